@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(survey VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+
+option(SURVEY_NATIVE "Build with -O3 -march=native (not portable)" OFF)
+option(SURVEY_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(SURVEY_BUILD_TESTS "Build the tests" ON)
+option(SURVEY_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+set(SURVEY_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Real imagery for tests (../shared/data); tests that need it skip when absent")
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake" "/usr/share/cmake/geographiclib")
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs ximgproc)
+find_package(GDAL 3 REQUIRED)
+find_package(GeographicLib REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(survey_warnings INTERFACE)
+target_compile_options(survey_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wno-deprecated-enum-enum-conversion)
+if(SURVEY_NATIVE)
+  add_compile_options(-O3 -march=native)
+endif()
+if(SURVEY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(libsurvey)
+add_subdirectory(tools)
+
+if(SURVEY_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,60 @@
+// Per-pixel maximum-likelihood classification with a trained Model (see
+// model.h for the decision rule and the rejection threshold).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+#include "survey/classify/features.h"
+#include "survey/classify/model.h"
+#include "survey/raster/raster.h"
+
+namespace survey::classify {
+
+// Classifies feature stacks. Immutable after construction: one instance may be
+// shared by threads.
+class Classifier {
+ public:
+  // Throws IncompatibleError if a class covariance is not positive definite.
+  explicit Classifier(const Model& model);
+
+  // `valid` (CV_8UC1, 255 = classify) may be empty. Writes CV_8UC1 codes:
+  // kNodata where !valid, kUnclassified where rejected, else a class code.
+  void Classify(const FeatureStack& features, const cv::Mat& valid, cv::Mat* labels) const;
+
+  const Model& model() const { return model_; }
+
+ private:
+  struct ClassTerms {
+    ClassCode code;
+    std::vector<float> mean;        // D
+    std::vector<float> whitening;   // D x D lower triangular, row-major: W = L^-1
+    float offset;                   // log det Sigma - 2 log P
+  };
+  Model model_;
+  std::vector<ClassTerms> terms_;
+  float reject_d2_ = 0.0f;  // +inf when rejection is off
+};
+
+// Feature extraction and classification of whole images with reused buffers:
+// the per-frame entry point for tiles and camera frames. Not thread-safe (one
+// per thread).
+class ImageClassifier {
+ public:
+  explicit ImageClassifier(const Model& model);
+
+  // Throws IncompatibleError if the image's band layout is not the model's,
+  // OptionError if the GSD is not positive. Labels are CV_8UC1 codes.
+  void Classify(const raster::Image& image, double gsd_m, cv::Mat* labels);
+
+  const FeatureStack& last_features() const { return features_; }
+  const Classifier& classifier() const { return classifier_; }
+
+ private:
+  Classifier classifier_;
+  FeatureExtractor extractor_;
+  FeatureStack features_;
+};
+
+}  // namespace survey::classify

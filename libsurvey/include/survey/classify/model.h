@@ -1,0 +1,71 @@
+// The maximum-likelihood classifier's model (seed section 3.1): one
+// multivariate Gaussian per class over the feature vector x,
+//   p(x | c) = N(x; mu_c, Sigma_c),
+//   c*(x) = argmax_c [log P(c) + log p(x | c)]
+//         = argmin_c [d_c^2(x) + log det Sigma_c - 2 log P(c)],
+//   d_c^2(x) = (x - mu_c)^T Sigma_c^-1 (x - mu_c),
+// with a rejection threshold: a pixel whose winning class has d^2 above the
+// chi-square quantile chi2_D(rejection_probability) is left unclassified (255).
+//
+// As in the paper, road is modelled on intensity features only: its Gaussian
+// is block-diagonal, the intensity block trained on road samples and the
+// frequency block the pooled distribution of all training samples, so
+// frequency features do not discriminate road from the rest while greenery,
+// water and background use them fully. (`road_uses_frequency` = true trains
+// road like the others.)
+//
+// The model file is YAML (OpenCV FileStorage), human-readable and versioned:
+// `format: survey-ml-classifier`, `format_version: 1`.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+#include "survey/classify/classes.h"
+#include "survey/classify/features.h"
+#include "survey/raster/raster.h"
+
+namespace survey::classify {
+
+struct ClassModel {
+  ClassCode code = kRoad;
+  int64_t sample_count = 0;
+  double prior = 0.0;
+  Eigen::VectorXd mean;
+  Eigen::MatrixXd covariance;  // regularised, symmetric positive definite
+};
+
+struct Model {
+  static constexpr int kFormatVersion = 1;
+
+  raster::BandLayout layout = raster::BandLayout::kRgb;
+  FeatureOptions features;
+  std::vector<std::string> feature_names;
+  int intensity_count = 0;
+  bool road_uses_frequency = false;
+  double rejection_probability = 0.999;  // chi-square quantile; 1 disables rejection
+  std::vector<ClassModel> classes;       // the trained classes, code order
+  std::vector<std::string> training_sources;
+  std::string software_version;
+  std::string created_utc;
+
+  int dims() const { return static_cast<int>(feature_names.size()); }
+  const ClassModel* Find(ClassCode code) const;
+
+  // Throws IncompatibleError if an image's band layout is not the model's.
+  void CheckCompatible(raster::BandLayout image_layout, const std::string& what) const;
+
+  // Throws OutputError.
+  void Save(const std::string& path) const;
+  // Throws InputError (missing, unparsable) or IncompatibleError (a newer
+  // format version, an inconsistent model).
+  static Model Load(const std::string& path);
+};
+
+// Chi-square quantile for `dof` degrees of freedom, p in (0, 1) (bisection on
+// the regularised incomplete gamma function, to about 1e-10 relative).
+double ChiSquareQuantile(int dof, double probability);
+
+}  // namespace survey::classify

@@ -1,0 +1,111 @@
+// Raster input and output through GDAL.
+//
+// Reading gives an `Image`: 8-bit colour planes plus a validity mask. Band
+// layouts GDAL gives are mapped as follows (alpha bands are detected by their
+// colour interpretation, or as the 4th band of an RGBA-looking 4-band raster):
+//   1 band (+ alpha)            -> BandLayout::kGray
+//   3 bands (+ alpha)           -> BandLayout::kRgb
+//   4 bands, 4th not alpha      -> BandLayout::kRgbNir (R, G, B, near infrared)
+// Pixels that are nodata (every colour band equal to its nodata value) or have
+// alpha 0 are invalid; they are never classified.
+// 16-bit (and other wider) bands are scaled to 8 bits linearly from 0 to a
+// per-band maximum: the 99.5th percentile of a subsample of the band unless
+// set explicitly, so one scaling holds for all windows of a raster.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "survey/raster/georef.h"
+
+namespace survey::raster {
+
+enum class BandLayout { kGray, kRgb, kRgbNir };
+
+// "gray", "rgb", "rgbn".
+const char* BandLayoutName(BandLayout layout);
+// Throws InputError on an unknown name.
+BandLayout BandLayoutFromName(const std::string& name);
+int ColourBandCount(BandLayout layout);
+
+struct Image {
+  BandLayout layout = BandLayout::kRgb;
+  cv::Mat colour;  // CV_8UC3 (BGR order, as OpenCV) or CV_8UC1 for kGray
+  cv::Mat nir;     // CV_8UC1 for kRgbNir, empty otherwise
+  cv::Mat valid;   // CV_8UC1, 255 = valid pixel, 0 = nodata/alpha 0
+  GeoRef georef;   // of this image (window origin applied)
+  double gsd_m = 0.0;  // metres per pixel; 0 when unknown
+
+  int width() const { return colour.cols; }
+  int height() const { return colour.rows; }
+};
+
+struct RasterInfo {
+  std::string path;
+  int width = 0;
+  int height = 0;
+  int band_count = 0;         // all bands, alpha included
+  std::string data_type;      // GDAL's name, e.g. "Byte", "UInt16"
+  BandLayout layout = BandLayout::kRgb;
+  int alpha_band = 0;         // 1-based GDAL index, 0 when none
+  std::vector<std::optional<double>> nodata;  // per colour band
+  GeoRef georef;
+  double gsd_m = 0.0;         // 0 when not georeferenced
+};
+
+// Reads windows of a raster. Not thread-safe: use one reader per thread.
+class RasterReader {
+ public:
+  // Throws InputError if the file is missing or not a raster GDAL can read,
+  // or has a band count survey does not support.
+  explicit RasterReader(const std::string& path);
+  ~RasterReader();
+  RasterReader(const RasterReader&) = delete;
+  RasterReader& operator=(const RasterReader&) = delete;
+
+  const RasterInfo& info() const { return info_; }
+
+  // Reads a window (clipped to the raster). Throws InputError if GDAL fails to
+  // read it. The result's georef has the window's origin.
+  Image Read(const cv::Rect& window) const;
+  Image ReadAll() const { return Read(cv::Rect(0, 0, info_.width, info_.height)); }
+
+  // Per colour band 8-bit scaling maxima (1.0 = identity for Byte data).
+  const std::vector<double>& scale_max() const { return scale_max_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  RasterInfo info_;
+  std::vector<double> scale_max_;
+};
+
+// Convenience: opens and reads the whole raster.
+Image ReadImage(const std::string& path);
+
+// Reads a single-band 8-bit raster (a label raster) whole. Throws InputError.
+cv::Mat ReadLabelRaster(const std::string& path, GeoRef* georef = nullptr);
+
+struct WriteOptions {
+  std::optional<double> nodata;   // written as the band's nodata value
+  bool compress = true;           // DEFLATE, tiled
+  std::vector<std::string> band_descriptions;
+  // Optional colour table for a single-band 8-bit raster: index -> RGBA.
+  std::vector<std::array<unsigned char, 4>> colour_table;
+};
+
+// Writes a GeoTIFF from a CV_8UC1, CV_8UC3 (BGR, written as RGB) or CV_32FC1
+// matrix with the given georeference (none if !georef.valid). Writes to a
+// temporary file and renames it, so a failure never leaves a partial output.
+// Throws OutputError.
+void WriteGeoTiff(const std::string& path, const cv::Mat& data, const GeoRef& georef,
+                  const WriteOptions& options = {});
+
+// Writes a PNG (BGR or gray) through OpenCV. Throws OutputError.
+void WritePng(const std::string& path, const cv::Mat& image);
+
+}  // namespace survey::raster

@@ -1,0 +1,170 @@
+#include "survey/classify/labels.h"
+
+#include <gdal_priv.h>
+#include <ogrsf_frmts.h>
+#include <opencv2/imgproc.hpp>
+
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+#include "survey/classify/classes.h"
+#include "survey/util/error.h"
+
+namespace survey::classify {
+namespace {
+
+using Ring = std::vector<cv::Point>;
+
+// Fixed-point shift for sub-pixel drawing with OpenCV.
+constexpr int kShift = 4;
+constexpr double kScale = 1 << kShift;
+
+struct Painter {
+  const raster::GeoRef& georef;
+  std::unique_ptr<raster::CrsTransform> to_image;
+
+  cv::Point ToPixel(double x, double y) const {
+    if (to_image) to_image->Transform(&x, &y);
+    double px = 0.0, py = 0.0;
+    georef.map_from_pixel.PixelFromMap(x, y, &px, &py);
+    // Pixel centres are at +0.5; OpenCV draws at integer centres.
+    return {static_cast<int>(std::lround((px - 0.5) * kScale)),
+            static_cast<int>(std::lround((py - 0.5) * kScale))};
+  }
+  Ring ToRing(const OGRSimpleCurve* curve) const {
+    Ring ring;
+    for (int i = 0; i < curve->getNumPoints(); ++i) {
+      ring.push_back(ToPixel(curve->getX(i), curve->getY(i)));
+    }
+    return ring;
+  }
+};
+
+void Paint(const OGRGeometry* g, const Painter& painter, int thickness_px, cv::Mat* mask) {
+  const auto type = wkbFlatten(g->getGeometryType());
+  switch (type) {
+    case wkbLineString: {
+      Ring ring = painter.ToRing(g->toLineString());
+      if (ring.size() >= 2) {
+        cv::polylines(*mask, std::vector<Ring>{ring}, false, cv::Scalar(255), thickness_px,
+                      cv::LINE_8, kShift);
+      }
+      break;
+    }
+    case wkbPolygon: {
+      const OGRPolygon* poly = g->toPolygon();
+      if (poly->getExteriorRing() == nullptr) break;
+      std::vector<Ring> rings{painter.ToRing(poly->getExteriorRing())};
+      for (int i = 0; i < poly->getNumInteriorRings(); ++i) {
+        rings.push_back(painter.ToRing(poly->getInteriorRing(i)));
+      }
+      // Even-odd fill of all rings keeps holes.
+      cv::fillPoly(*mask, rings, cv::Scalar(255), cv::LINE_8, kShift);
+      break;
+    }
+    case wkbMultiLineString:
+    case wkbMultiPolygon:
+    case wkbGeometryCollection: {
+      const OGRGeometryCollection* coll = g->toGeometryCollection();
+      for (int i = 0; i < coll->getNumGeometries(); ++i) {
+        Paint(coll->getGeometryRef(i), painter, thickness_px, mask);
+      }
+      break;
+    }
+    case wkbPoint:
+    case wkbMultiPoint:
+      throw InputError("point features cannot be training labels (use lines or polygons)");
+    default:
+      throw InputError(StrCat("unsupported label geometry type ", OGRGeometryTypeToName(type)));
+  }
+}
+
+bool IsLine(const OGRGeometry* g) {
+  const auto t = wkbFlatten(g->getGeometryType());
+  return t == wkbLineString || t == wkbMultiLineString;
+}
+
+}  // namespace
+
+void VectorLabelOptions::Check() const {
+  if (!(line_width_m > 0.0 && line_width_m <= 100.0)) {
+    throw OptionError(StrCat("line width must be in (0, 100] m, got ", line_width_m));
+  }
+}
+
+cv::Mat RasterizeVectorLabels(const std::string& path, const raster::GeoRef& georef,
+                              cv::Size size, double gsd_m, const VectorLabelOptions& options,
+                              int* feature_count) {
+  options.Check();
+  if (!georef.valid) {
+    throw InputError("vector labels need a georeferenced image (no geotransform or CRS)");
+  }
+  SURVEY_CHECK(gsd_m > 0.0);
+  GDALAllRegister();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such file"));
+  GDALDataset* ds = static_cast<GDALDataset*>(
+      GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+  if (ds == nullptr) throw InputError(StrCat(path, ": not a vector file OGR can read"));
+  struct Closer {
+    GDALDataset* d;
+    ~Closer() { GDALClose(d); }
+  } closer{ds};
+
+  std::array<cv::Mat, kNumClasses> masks;
+  for (auto& m : masks) m = cv::Mat::zeros(size, CV_8UC1);
+  int count = 0;
+  for (OGRLayer* layer : ds->GetLayers()) {
+    Painter painter{georef, nullptr};
+    if (const OGRSpatialReference* srs = layer->GetSpatialRef()) {
+      char* wkt = nullptr;
+      srs->exportToWkt(&wkt);
+      std::string layer_wkt = wkt ? wkt : "";
+      CPLFree(wkt);
+      painter.to_image = std::make_unique<raster::CrsTransform>(layer_wkt, georef.crs_wkt);
+    }
+    layer->ResetReading();
+    const int class_field = layer->GetLayerDefn()->GetFieldIndex("class");
+    const int width_field = layer->GetLayerDefn()->GetFieldIndex("width_m");
+    for (auto& feature : *layer) {
+      const OGRGeometry* g = feature->GetGeometryRef();
+      if (g == nullptr || g->IsEmpty()) continue;
+      ClassCode cls = kRoad;
+      if (class_field >= 0 && feature->IsFieldSetAndNotNull(class_field)) {
+        try {
+          cls = ClassFromName(feature->GetFieldAsString(class_field));
+        } catch (const InputError& e) {
+          throw InputError(StrCat(path, ": feature ", feature->GetFID(), ": ", e.what()));
+        }
+      } else if (!IsLine(g)) {
+        throw InputError(StrCat(path, ": feature ", feature->GetFID(),
+                                " is not a line and has no 'class' property"));
+      }
+      double width_m = options.line_width_m;
+      if (width_field >= 0 && feature->IsFieldSetAndNotNull(width_field)) {
+        width_m = feature->GetFieldAsDouble(width_field);
+      }
+      const int thickness = std::max(1, static_cast<int>(std::lround(width_m / gsd_m)));
+      try {
+        Paint(g, painter, thickness, &masks[cls - 1]);
+      } catch (const InputError& e) {
+        throw InputError(StrCat(path, ": feature ", feature->GetFID(), ": ", e.what()));
+      }
+      ++count;
+    }
+  }
+  if (feature_count) *feature_count = count;
+  cv::Mat labels = cv::Mat::zeros(size, CV_8UC1);
+  for (ClassCode c : {kBackground, kGreenery, kWater, kRoad}) labels.setTo(c, masks[c - 1]);
+  if (options.background_beyond_m > 0.0) {
+    cv::Mat unlabelled = labels == 0;
+    cv::Mat dist;
+    cv::distanceTransform(unlabelled, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    labels.setTo(kBackground, dist > options.background_beyond_m / gsd_m);
+  }
+  return labels;
+}
+
+}  // namespace survey::classify

@@ -1,0 +1,336 @@
+#include "survey/raster/raster.h"
+
+#include <cpl_conv.h>
+#include <cpl_error.h>
+#include <gdal_priv.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <mutex>
+
+#include "survey/util/error.h"
+
+namespace survey::raster {
+namespace {
+
+void RegisterGdal() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    GDALAllRegister();
+    // Quiet GDAL's own stderr output: survey reports errors itself.
+    CPLSetErrorHandler(CPLQuietErrorHandler);
+  });
+}
+
+std::string LastGdalError() {
+  const char* msg = CPLGetLastErrorMsg();
+  return (msg && *msg) ? std::string(": ") + msg : std::string();
+}
+
+}  // namespace
+
+const char* BandLayoutName(BandLayout layout) {
+  switch (layout) {
+    case BandLayout::kGray: return "gray";
+    case BandLayout::kRgb: return "rgb";
+    case BandLayout::kRgbNir: return "rgbn";
+  }
+  return "?";
+}
+
+BandLayout BandLayoutFromName(const std::string& name) {
+  if (name == "gray") return BandLayout::kGray;
+  if (name == "rgb") return BandLayout::kRgb;
+  if (name == "rgbn") return BandLayout::kRgbNir;
+  throw InputError(StrCat("unknown band layout '", name, "' (expected gray, rgb or rgbn)"));
+}
+
+int ColourBandCount(BandLayout layout) {
+  switch (layout) {
+    case BandLayout::kGray: return 1;
+    case BandLayout::kRgb: return 3;
+    case BandLayout::kRgbNir: return 4;
+  }
+  return 0;
+}
+
+struct RasterReader::Impl {
+  GDALDataset* dataset = nullptr;
+  std::vector<int> colour_bands;  // GDAL band indices in R, G, B(, NIR) or gray order
+  ~Impl() {
+    if (dataset) GDALClose(dataset);
+  }
+};
+
+RasterReader::RasterReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  RegisterGdal();
+  info_.path = path;
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such file"));
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError(StrCat(path, ": is a directory, not a raster"));
+  }
+  CPLErrorReset();
+  impl_->dataset = static_cast<GDALDataset*>(
+      GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+  if (impl_->dataset == nullptr) {
+    throw InputError(StrCat(path, ": not a raster GDAL can read", LastGdalError()));
+  }
+  GDALDataset* ds = impl_->dataset;
+  info_.width = ds->GetRasterXSize();
+  info_.height = ds->GetRasterYSize();
+  info_.band_count = ds->GetRasterCount();
+  if (info_.width <= 0 || info_.height <= 0 || info_.band_count <= 0) {
+    throw InputError(StrCat(path, ": raster has no pixels or no bands"));
+  }
+
+  std::vector<int> colour;
+  for (int b = 1; b <= info_.band_count; ++b) {
+    if (ds->GetRasterBand(b)->GetColorInterpretation() == GCI_AlphaBand) {
+      if (info_.alpha_band == 0) info_.alpha_band = b;
+    } else {
+      colour.push_back(b);
+    }
+  }
+  switch (colour.size()) {
+    case 1: info_.layout = BandLayout::kGray; break;
+    case 3: info_.layout = BandLayout::kRgb; break;
+    case 4: info_.layout = BandLayout::kRgbNir; break;
+    default:
+      throw InputError(StrCat(path, ": ", colour.size(),
+                              " colour bands; survey reads 1 (gray), 3 (RGB) or 4 (RGB+NIR) bands "
+                              "plus an optional alpha band"));
+  }
+  impl_->colour_bands = colour;
+  GDALRasterBand* first = ds->GetRasterBand(colour[0]);
+  info_.data_type = GDALGetDataTypeName(first->GetRasterDataType());
+  for (int b : colour) {
+    int has = 0;
+    double v = ds->GetRasterBand(b)->GetNoDataValue(&has);
+    info_.nodata.push_back(has ? std::optional<double>(v) : std::nullopt);
+  }
+
+  double gt[6];
+  const char* wkt = ds->GetProjectionRef();
+  if (ds->GetGeoTransform(gt) == CE_None && wkt != nullptr && *wkt != '\0') {
+    info_.georef.valid = true;
+    std::copy(gt, gt + 6, info_.georef.map_from_pixel.gt.begin());
+    info_.georef.crs_wkt = wkt;
+    try {
+      info_.gsd_m = info_.georef.GsdMetres(info_.width, info_.height);
+    } catch (const InputError&) {
+      info_.gsd_m = 0.0;
+    }
+  }
+
+  // 8-bit scaling of wider bands: 99.5th percentile of a decimated read.
+  for (int b : colour) {
+    GDALRasterBand* band = ds->GetRasterBand(b);
+    if (band->GetRasterDataType() == GDT_Byte) {
+      scale_max_.push_back(255.0);
+      continue;
+    }
+    const int sw = std::min(info_.width, 512);
+    const int sh = std::min(info_.height, 512);
+    std::vector<float> sample(static_cast<size_t>(sw) * sh);
+    CPLErrorReset();
+    if (band->RasterIO(GF_Read, 0, 0, info_.width, info_.height, sample.data(), sw, sh,
+                       GDT_Float32, 0, 0) != CE_None) {
+      throw InputError(StrCat(path, ": cannot read band ", b, LastGdalError()));
+    }
+    int has_nodata = 0;
+    const double nodata = band->GetNoDataValue(&has_nodata);
+    std::vector<float> values;
+    values.reserve(sample.size());
+    for (float v : sample) {
+      if (!(has_nodata && v == static_cast<float>(nodata))) values.push_back(v);
+    }
+    double max_value = 1.0;
+    if (!values.empty()) {
+      const size_t k = std::min(values.size() - 1, static_cast<size_t>(0.995 * values.size()));
+      std::nth_element(values.begin(), values.begin() + k, values.end());
+      max_value = std::max(1.0, static_cast<double>(values[k]));
+    }
+    scale_max_.push_back(max_value);
+  }
+}
+
+RasterReader::~RasterReader() = default;
+
+Image RasterReader::Read(const cv::Rect& requested) const {
+  const cv::Rect window = requested & cv::Rect(0, 0, info_.width, info_.height);
+  SURVEY_CHECK(window.area() > 0) << "empty window";
+  GDALDataset* ds = impl_->dataset;
+  const int w = window.width;
+  const int h = window.height;
+  const int n = static_cast<int>(impl_->colour_bands.size());
+
+  Image image;
+  image.layout = info_.layout;
+  std::vector<cv::Mat> planes(n);  // R, G, B, (NIR) or gray; 8-bit
+  cv::Mat nodata_count(h, w, CV_8UC1, cv::Scalar(0));
+  cv::Mat raw(h, w, CV_32FC1);
+  for (int i = 0; i < n; ++i) {
+    GDALRasterBand* band = ds->GetRasterBand(impl_->colour_bands[i]);
+    CPLErrorReset();
+    if (band->RasterIO(GF_Read, window.x, window.y, w, h, raw.ptr<float>(), w, h, GDT_Float32, 0,
+                       0) != CE_None) {
+      throw InputError(StrCat(info_.path, ": cannot read window ", w, "x", h, "+", window.x, "+",
+                              window.y, " of band ", impl_->colour_bands[i], LastGdalError()));
+    }
+    if (info_.nodata[i]) {
+      cv::Mat is_nodata = (raw == static_cast<float>(*info_.nodata[i])) / 255;
+      nodata_count += is_nodata;
+    }
+    raw.convertTo(planes[i], CV_8U, 255.0 / scale_max_[i]);
+  }
+  image.valid = cv::Mat(h, w, CV_8UC1, cv::Scalar(255));
+  if (std::any_of(info_.nodata.begin(), info_.nodata.end(), [](auto v) { return v.has_value(); })) {
+    image.valid.setTo(0, nodata_count == n);
+  }
+  if (info_.alpha_band > 0) {
+    cv::Mat alpha(h, w, CV_8UC1);
+    CPLErrorReset();
+    if (ds->GetRasterBand(info_.alpha_band)
+            ->RasterIO(GF_Read, window.x, window.y, w, h, alpha.data, w, h, GDT_Byte, 0, 0) !=
+        CE_None) {
+      throw InputError(StrCat(info_.path, ": cannot read alpha band", LastGdalError()));
+    }
+    image.valid.setTo(0, alpha == 0);
+  }
+
+  if (info_.layout == BandLayout::kGray) {
+    image.colour = planes[0];
+  } else {
+    cv::merge(std::vector<cv::Mat>{planes[2], planes[1], planes[0]}, image.colour);
+    if (info_.layout == BandLayout::kRgbNir) image.nir = planes[3];
+  }
+  image.georef = info_.georef;
+  if (info_.georef.valid) {
+    double ox = 0.0, oy = 0.0;
+    info_.georef.map_from_pixel.MapFromPixel(window.x, window.y, &ox, &oy);
+    image.georef.map_from_pixel.gt[0] = ox;
+    image.georef.map_from_pixel.gt[3] = oy;
+  }
+  image.gsd_m = info_.gsd_m;
+  return image;
+}
+
+Image ReadImage(const std::string& path) { return RasterReader(path).ReadAll(); }
+
+cv::Mat ReadLabelRaster(const std::string& path, GeoRef* georef) {
+  RegisterGdal();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such file"));
+  CPLErrorReset();
+  GDALDataset* ds = static_cast<GDALDataset*>(
+      GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+  if (ds == nullptr) throw InputError(StrCat(path, ": not a raster GDAL can read", LastGdalError()));
+  struct Closer {
+    GDALDataset* d;
+    ~Closer() { GDALClose(d); }
+  } closer{ds};
+  if (ds->GetRasterCount() != 1) {
+    throw InputError(StrCat(path, ": a label raster has one band, this one has ",
+                            ds->GetRasterCount()));
+  }
+  const int w = ds->GetRasterXSize();
+  const int h = ds->GetRasterYSize();
+  cv::Mat labels(h, w, CV_8UC1);
+  CPLErrorReset();
+  if (ds->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, w, h, labels.data, w, h, GDT_Byte, 0, 0) !=
+      CE_None) {
+    throw InputError(StrCat(path, ": cannot read labels", LastGdalError()));
+  }
+  if (georef) {
+    *georef = GeoRef();
+    double gt[6];
+    const char* wkt = ds->GetProjectionRef();
+    if (ds->GetGeoTransform(gt) == CE_None && wkt && *wkt) {
+      georef->valid = true;
+      std::copy(gt, gt + 6, georef->map_from_pixel.gt.begin());
+      georef->crs_wkt = wkt;
+    }
+  }
+  return labels;
+}
+
+void WriteGeoTiff(const std::string& path, const cv::Mat& data, const GeoRef& georef,
+                  const WriteOptions& options) {
+  RegisterGdal();
+  SURVEY_CHECK(!data.empty());
+  SURVEY_CHECK(data.type() == CV_8UC1 || data.type() == CV_8UC3 || data.type() == CV_32FC1)
+      << "unsupported matrix type " << data.type();
+  GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
+  SURVEY_CHECK(driver != nullptr);
+  const std::string tmp = path + ".partial";
+  const int bands = data.channels();
+  const GDALDataType type = data.depth() == CV_8U ? GDT_Byte : GDT_Float32;
+  CPLStringList create_options;
+  if (options.compress) {
+    create_options.SetNameValue("COMPRESS", "DEFLATE");
+    create_options.SetNameValue("TILED", "YES");
+  }
+  if (bands == 3) create_options.SetNameValue("PHOTOMETRIC", "RGB");
+  CPLErrorReset();
+  GDALDataset* ds =
+      driver->Create(tmp.c_str(), data.cols, data.rows, bands, type, create_options.List());
+  if (ds == nullptr) throw OutputError(StrCat(path, ": cannot create", LastGdalError()));
+  bool ok = true;
+  if (georef.valid) {
+    double gt[6];
+    std::copy(georef.map_from_pixel.gt.begin(), georef.map_from_pixel.gt.end(), gt);
+    ok = ok && ds->SetGeoTransform(gt) == CE_None;
+    ok = ok && ds->SetProjection(georef.crs_wkt.c_str()) == CE_None;
+  }
+  std::vector<cv::Mat> planes;
+  cv::split(data, planes);
+  if (bands == 3) std::swap(planes[0], planes[2]);  // BGR -> RGB
+  for (int b = 0; b < bands && ok; ++b) {
+    GDALRasterBand* band = ds->GetRasterBand(b + 1);
+    cv::Mat plane = planes[b].isContinuous() ? planes[b] : planes[b].clone();
+    ok = band->RasterIO(GF_Write, 0, 0, data.cols, data.rows, plane.data, data.cols, data.rows,
+                        type, 0, 0) == CE_None;
+    if (options.nodata) band->SetNoDataValue(*options.nodata);
+    if (b < static_cast<int>(options.band_descriptions.size())) {
+      band->SetDescription(options.band_descriptions[b].c_str());
+    }
+    if (bands == 3) band->SetColorInterpretation(static_cast<GDALColorInterp>(GCI_RedBand + b));
+    if (bands == 1 && !options.colour_table.empty()) {
+      GDALColorTable table;
+      for (size_t i = 0; i < options.colour_table.size(); ++i) {
+        const auto& c = options.colour_table[i];
+        GDALColorEntry entry{c[0], c[1], c[2], c[3]};
+        table.SetColorEntry(static_cast<int>(i), &entry);
+      }
+      band->SetColorTable(&table);
+      band->SetColorInterpretation(GCI_PaletteIndex);
+    }
+  }
+  GDALClose(ds);
+  if (CPLGetLastErrorType() >= CE_Failure) ok = false;
+  const std::string error = LastGdalError();
+  std::error_code ec;
+  if (!ok) {
+    std::filesystem::remove(tmp, ec);
+    throw OutputError(StrCat(path, ": cannot write", error));
+  }
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw OutputError(StrCat(path, ": cannot write: ", ec.message()));
+  }
+}
+
+void WritePng(const std::string& path, const cv::Mat& image) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, image);
+  } catch (const cv::Exception& e) {
+    throw OutputError(StrCat(path, ": cannot write PNG: ", e.what()));
+  }
+  if (!ok) throw OutputError(StrCat(path, ": cannot write PNG"));
+}
+
+}  // namespace survey::raster

@@ -1,0 +1,23 @@
+include(GoogleTest)
+
+# One test binary per module folder: tests/<module>/*_test.cc -> <module>_test.
+file(GLOB SURVEY_TEST_DIRS LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*")
+foreach(dir ${SURVEY_TEST_DIRS})
+  if(IS_DIRECTORY ${dir})
+    get_filename_component(module ${dir} NAME)
+    file(GLOB sources CONFIGURE_DEPENDS "${dir}/*_test.cc")
+    if(sources)
+      add_executable(${module}_test ${sources} "${CMAKE_CURRENT_SOURCE_DIR}/test_main.cc")
+      target_link_libraries(${module}_test PRIVATE survey::survey survey_commands GTest::gtest
+                            GDAL::GDAL survey_warnings)
+      target_include_directories(${module}_test PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+      target_compile_definitions(${module}_test PRIVATE
+        SURVEY_DATA_DIR="${SURVEY_DATA_DIR}"
+        SURVEY_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+        SURVEY_BINARY="$<TARGET_FILE:survey_tool>")
+      add_dependencies(${module}_test survey_tool)
+      gtest_discover_tests(${module}_test DISCOVERY_TIMEOUT 60
+                           PROPERTIES LABELS ${module})
+    endif()
+  endif()
+endforeach()

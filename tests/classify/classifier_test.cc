@@ -1,0 +1,206 @@
+#include "survey/classify/classifier.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "survey/classify/evaluation.h"
+#include "survey/classify/training.h"
+#include <fstream>
+
+#include "test_support.h"
+
+namespace survey::classify {
+namespace {
+
+// Four vertical stripes of class-like colour and texture, with per-pixel noise.
+TrainingImage Stripes(uint64_t seed, bool noise = true) {
+  const int w = 256, h = 160;
+  TrainingImage ti;
+  ti.gsd_m = 0.5;
+  ti.image.layout = raster::BandLayout::kRgb;
+  ti.image.colour = cv::Mat(h, w, CV_8UC3);
+  ti.image.valid = cv::Mat(h, w, CV_8UC1, cv::Scalar(255));
+  ti.labels = cv::Mat(h, w, CV_8UC1);
+  const cv::Scalar colours[4] = {{105, 108, 110}, {50, 120, 60}, {90, 60, 30}, {140, 170, 200}};
+  const double texture[4] = {4, 25, 2, 8};
+  cv::RNG rng(seed);
+  for (int k = 0; k < 4; ++k) {
+    cv::Rect r(k * w / 4, 0, w / 4, h);
+    cv::Mat tile(h, w / 4, CV_8UC3, colours[k]);
+    if (noise) {
+      cv::Mat n(tile.size(), CV_32FC3);
+      rng.fill(n, cv::RNG::NORMAL, 0, texture[k]);
+      if (k == 1) cv::GaussianBlur(n, n, cv::Size(0, 0), 1.5);
+      cv::Mat f;
+      tile.convertTo(f, CV_32FC3);
+      f += n;
+      f.convertTo(tile, CV_8UC3);
+    }
+    tile.copyTo(ti.image.colour(r));
+    ti.labels(r).setTo(kClasses[k]);
+  }
+  ti.source = "stripes";
+  return ti;
+}
+
+TEST(Classifier, SeparatesSyntheticClassesOnAnotherImage) {
+  TrainOptions options;
+  Model model = Train({Stripes(1)}, options);
+  ASSERT_EQ(model.classes.size(), 4u);
+  TrainingImage test = Stripes(2);
+  ImageClassifier classifier(model);
+  cv::Mat labels;
+  classifier.Classify(test.image, test.gsd_m, &labels);
+  ClassificationReport report = EvaluateClassification(labels, test.labels);
+  EXPECT_GT(report.overall_accuracy, 0.95);
+  EXPECT_GT(report.score(kRoad).iou, 0.9);
+  EXPECT_GT(report.score(kWater).iou, 0.9);
+}
+
+TEST(Classifier, RoadIgnoresFrequencyFeaturesByDefault) {
+  Model model = Train({Stripes(1)}, TrainOptions{});
+  const ClassModel* road = model.Find(kRoad);
+  ASSERT_NE(road, nullptr);
+  const int ni = model.intensity_count;
+  // Intensity-frequency cross covariance is zero, frequency block is pooled.
+  EXPECT_EQ(road->covariance.topRightCorner(ni, model.dims() - ni).norm(), 0.0);
+  const ClassModel* green = model.Find(kGreenery);
+  EXPECT_GT(green->covariance.topRightCorner(ni, model.dims() - ni).norm(), 0.0);
+
+  TrainOptions all;
+  all.road_uses_frequency = true;
+  Model model2 = Train({Stripes(1)}, all);
+  EXPECT_GT(model2.Find(kRoad)->covariance.topRightCorner(ni, model.dims() - ni).norm(), 0.0);
+}
+
+TEST(Classifier, RejectsOutliersAndKeepsNodata) {
+  Model model = Train({Stripes(1)}, TrainOptions{});
+  TrainingImage test = Stripes(3);
+  test.image.colour(cv::Rect(0, 0, 40, 40)).setTo(cv::Scalar(255, 0, 255));  // magenta
+  test.image.valid(cv::Rect(200, 100, 20, 20)).setTo(0);
+  ImageClassifier classifier(model);
+  cv::Mat labels;
+  classifier.Classify(test.image, test.gsd_m, &labels);
+  EXPECT_EQ(labels.at<uint8_t>(20, 20), kUnclassified);
+  EXPECT_EQ(labels.at<uint8_t>(110, 210), kNodata);
+  EXPECT_EQ(cv::countNonZero(labels(cv::Rect(200, 100, 20, 20))), 0);
+
+  model.rejection_probability = 1.0;  // rejection off
+  ImageClassifier no_reject(model);
+  no_reject.Classify(test.image, test.gsd_m, &labels);
+  EXPECT_NE(labels.at<uint8_t>(20, 20), kUnclassified);
+}
+
+TEST(Classifier, RefusesAnotherBandLayout) {
+  Model model = Train({Stripes(1)}, TrainOptions{});
+  raster::Image gray;
+  gray.layout = raster::BandLayout::kGray;
+  gray.colour = cv::Mat(32, 32, CV_8UC1, cv::Scalar(100));
+  ImageClassifier classifier(model);
+  cv::Mat labels;
+  EXPECT_THROW(classifier.Classify(gray, 0.5, &labels), IncompatibleError);
+}
+
+TEST(Training, ConstantColourClassIsRegularised) {
+  // No noise at all: every class covariance is singular before the ridge.
+  Model model = Train({Stripes(1, /*noise=*/false)}, TrainOptions{});
+  TrainingImage test = Stripes(1, false);
+  ImageClassifier classifier(model);
+  cv::Mat labels;
+  classifier.Classify(test.image, test.gsd_m, &labels);
+  // Stripe interiors (away from the texture windows at the borders).
+  EXPECT_EQ(labels.at<uint8_t>(80, 32), kRoad);
+  EXPECT_EQ(labels.at<uint8_t>(80, 96), kGreenery);
+  EXPECT_EQ(labels.at<uint8_t>(80, 160), kWater);
+  EXPECT_EQ(labels.at<uint8_t>(80, 224), kBackground);
+}
+
+TEST(Training, RefusesEmptyAndTooSmallLabelSets) {
+  TrainingImage ti = Stripes(1);
+  TrainingImage empty = ti;
+  empty.labels.setTo(0);
+  EXPECT_THROW(Train({empty}, TrainOptions{}), InputError);
+
+  TrainingImage one = ti;
+  one.labels.setTo(kRoad);
+  EXPECT_THROW(Train({one}, TrainOptions{}), InputError) << "one class is not a classifier";
+
+  TrainingImage tiny = ti;
+  tiny.labels(cv::Rect(64, 0, 64, 160)).setTo(0);      // no greenery
+  tiny.labels(cv::Rect(70, 10, 3, 3)).setTo(kGreenery);  // 1 px after erosion
+  try {
+    Train({tiny}, TrainOptions{});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("greenery"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Model, SaveLoadRoundTripAndVersionCheck) {
+  testing::TempDir tmp;
+  Model model = Train({Stripes(1)}, TrainOptions{});
+  const std::string path = tmp.Path("model.yml");
+  model.Save(path);
+  Model loaded = Model::Load(path);
+  EXPECT_EQ(loaded.layout, model.layout);
+  EXPECT_EQ(loaded.feature_names, model.feature_names);
+  ASSERT_EQ(loaded.classes.size(), model.classes.size());
+  for (size_t i = 0; i < model.classes.size(); ++i) {
+    EXPECT_NEAR((loaded.classes[i].mean - model.classes[i].mean).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((loaded.classes[i].covariance - model.classes[i].covariance).norm(), 0.0, 1e-9);
+  }
+  // Same labels from the reloaded model.
+  TrainingImage test = Stripes(4);
+  cv::Mat a, b;
+  ImageClassifier(model).Classify(test.image, test.gsd_m, &a);
+  ImageClassifier(loaded).Classify(test.image, test.gsd_m, &b);
+  EXPECT_EQ(cv::countNonZero(a != b), 0);
+
+  // A newer format version is refused.
+  std::string text;
+  {
+    std::ifstream in(path);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const auto pos = text.find("format_version: 1");
+  ASSERT_NE(pos, std::string::npos);
+  text.replace(pos, 17, "format_version: 9");
+  {
+    std::ofstream out(tmp.Path("newer.yml"));
+    out << text;
+  }
+  EXPECT_THROW(Model::Load(tmp.Path("newer.yml")), IncompatibleError);
+  EXPECT_THROW(Model::Load(tmp.Path("missing.yml")), InputError);
+  {
+    std::ofstream out(tmp.Path("junk.yml"));
+    out << "this is: [not a model";
+  }
+  EXPECT_THROW(Model::Load(tmp.Path("junk.yml")), InputError);
+}
+
+TEST(Model, ChiSquareQuantile) {
+  // Reference values: chi2.ppf(0.999, k) = 16.266 (k=3), 24.322 (k=7).
+  EXPECT_NEAR(ChiSquareQuantile(3, 0.999), 16.2662, 1e-3);
+  EXPECT_NEAR(ChiSquareQuantile(7, 0.999), 24.3219, 1e-3);
+  EXPECT_NEAR(ChiSquareQuantile(7, 0.99), 18.4753, 1e-3);
+  EXPECT_NEAR(ChiSquareQuantile(2, 0.95), 5.99146, 1e-4);  // -2 ln(0.05)
+}
+
+TEST(Evaluation, HandComputedConfusion) {
+  // truth:  R R G W | predicted: R G G 255 ; one nodata and one ignored pixel
+  cv::Mat truth = (cv::Mat_<uint8_t>(1, 6) << 1, 1, 2, 3, 0, 6);
+  cv::Mat pred = (cv::Mat_<uint8_t>(1, 6) << 1, 2, 2, 255, 1, 1);
+  ClassificationReport r = EvaluateClassification(pred, truth);
+  EXPECT_EQ(r.evaluated_pixels, 4);
+  EXPECT_DOUBLE_EQ(r.overall_accuracy, 0.5);
+  EXPECT_DOUBLE_EQ(r.score(kRoad).precision, 1.0);
+  EXPECT_DOUBLE_EQ(r.score(kRoad).recall, 0.5);
+  EXPECT_DOUBLE_EQ(r.score(kRoad).iou, 0.5);
+  EXPECT_DOUBLE_EQ(r.score(kGreenery).iou, 0.5);  // tp 1, fp 1
+  EXPECT_DOUBLE_EQ(r.score(kWater).recall, 0.0);
+  EXPECT_TRUE(std::isnan(r.score(kBackground).precision));
+  EXPECT_NE(r.ToJson().find("\"iou\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace survey::classify

@@ -1,0 +1,54 @@
+// Helpers shared by the tests: locations of real data, temporary folders.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace survey::testing {
+
+// The real imagery folder: $SURVEY_DATA_DIR, else the CMake setting
+// SURVEY_DATA_DIR (default ../shared/data beside the source tree).
+inline std::string DataDir() {
+  if (const char* env = std::getenv("SURVEY_DATA_DIR")) return env;
+  return SURVEY_DATA_DIR;
+}
+
+// Path of a file under DataDir(), or "" if it does not exist.
+inline std::string DataFile(const std::string& relative) {
+  std::filesystem::path p = std::filesystem::path(DataDir()) / relative;
+  return std::filesystem::exists(p) ? p.string() : std::string();
+}
+
+// A fresh temporary folder for one test, removed by the destructor.
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string("survey_") + (info ? info->test_suite_name() : "t") + "_" +
+                       (info ? info->name() : "x");
+    path_ = std::filesystem::temp_directory_path() / name;
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    if (!std::getenv("SURVEY_KEEP_TEST_OUTPUT")) std::filesystem::remove_all(path_);
+  }
+  std::string Path(const std::string& name) const { return (path_ / name).string(); }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+}  // namespace survey::testing
+
+// Skips the test with a message when a real-data file is missing.
+#define SURVEY_REQUIRE_DATA(var, relative)                                               \
+  const std::string var = ::survey::testing::DataFile(relative);                         \
+  if (var.empty()) {                                                                     \
+    GTEST_SKIP() << "real data not found: " << ::survey::testing::DataDir() << "/"       \
+                 << (relative) << " (set SURVEY_DATA_DIR)";                              \
+  }

@@ -1,0 +1,120 @@
+// survey classify: per-pixel road/greenery/water/background classification.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "commands.h"
+#include "survey/classify/classes.h"
+#include "survey/classify/classifier.h"
+#include "survey/classify/evaluation.h"
+#include "survey/util/error.h"
+
+namespace survey::tools {
+
+void AddVectorLabelOptions(CLI::App* sub, classify::VectorLabelOptions* v);
+
+CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* o) {
+  CLI::App* sub = app.add_subcommand(
+      "classify",
+      "Classify every pixel of an image with a trained model (maximum likelihood).\n"
+      "Writes a label GeoTIFF with the input's georeferencing and a colour table, a colour\n"
+      "preview PNG and an overlay PNG. Label codes:\n"
+      "  0 nodata (alpha 0 / nodata: never classified)   1 road   2 greenery   3 water\n"
+      "  4 background   255 unclassified (rejected by the likelihood threshold)\n"
+      "  truth rasters may also hold 5 parking (counts as road), 6 road-like roof and\n"
+      "  7 glare (both ignored in evaluation).\n"
+      "With --truth or --truth-vector, prints per-class precision, recall and IoU as JSON.");
+  sub->add_option("image", o->image, "Input raster (1, 3 or 4 bands, 8 or 16 bit)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--model,-m", o->model, "Model file from `survey train`")->required();
+  sub->add_option("--output,-o", o->output, "Label GeoTIFF to write")->required();
+  sub->add_option("--preview", o->preview,
+                  "Colour preview PNG (default: <output without .tif>.png, and _overlay.png)");
+  sub->add_option("--truth", o->truth, "Truth label raster to evaluate against");
+  sub->add_option("--truth-vector", o->truth_vector,
+                  "Truth vector labels to evaluate against (rasterised as in training)");
+  AddVectorLabelOptions(sub, &o->vector);
+  sub->add_option("--report", o->report, "Write the accuracy JSON here ('-' = stdout, default)");
+  sub->add_option("--window", o->window, "Classify only this pixel window: COL,ROW,WIDTH,HEIGHT")
+      ->delimiter(',')
+      ->expected(4);
+  sub->add_option("--gsd", o->gsd_m, "Metres per pixel (overrides the georeferencing)");
+  sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
+  return sub;
+}
+
+int RunClassify(const ClassifyOptions& o) {
+  const classify::Model model = classify::Model::Load(o.model);
+  cv::Rect rect;
+  raster::Image image = ReadInputImage(o.image, o.window, o.gsd_m, &rect);
+  model.CheckCompatible(image.layout, o.image);
+  const auto t0 = std::chrono::steady_clock::now();
+  classify::ImageClassifier classifier(model);
+  cv::Mat labels;
+  classifier.Classify(image, image.gsd_m, &labels);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  raster::WriteOptions wo;
+  wo.nodata = 0;
+  wo.band_descriptions = {"survey label code"};
+  wo.colour_table.resize(256);
+  for (int i = 0; i < 256; ++i) wo.colour_table[i] = classify::ClassColourRgba(i);
+  raster::WriteGeoTiff(o.output, labels, image.georef, wo);
+  std::string preview = o.preview;
+  if (preview.empty()) {
+    std::filesystem::path p(o.output);
+    preview = (p.parent_path() / p.stem()).string() + ".png";
+  }
+  raster::WritePng(preview, classify::ColourizeLabels(labels));
+  std::filesystem::path pp(preview);
+  const std::string overlay = (pp.parent_path() / pp.stem()).string() + "_overlay.png";
+  raster::WritePng(overlay, classify::OverlayLabels(image.colour, labels));
+
+  if (!o.quiet) {
+    std::fprintf(stderr, "classify: %dx%d px at %.3f m in %.0f ms; wrote %s, %s, %s\n",
+                 labels.cols, labels.rows, image.gsd_m, seconds * 1e3, o.output.c_str(),
+                 preview.c_str(), overlay.c_str());
+  }
+
+  if (!o.truth.empty() || !o.truth_vector.empty()) {
+    cv::Mat truth;
+    if (!o.truth.empty()) {
+      cv::Mat full = raster::ReadLabelRaster(o.truth);
+      raster::RasterReader probe(o.image);
+      if (full.cols != probe.info().width || full.rows != probe.info().height) {
+        throw InputError(StrCat(o.truth, ": truth size ", full.cols, "x", full.rows,
+                                " differs from the image's"));
+      }
+      truth = full(rect).clone();
+    } else {
+      truth = classify::RasterizeVectorLabels(o.truth_vector, image.georef, labels.size(),
+                                              image.gsd_m, o.vector);
+    }
+    const classify::ClassificationReport report =
+        classify::EvaluateClassification(labels, truth);
+    const std::string json = report.ToJson(2) + "\n";
+    if (o.report.empty() || o.report == "-") {
+      std::fwrite(json.data(), 1, json.size(), stdout);
+    } else {
+      std::ofstream out(o.report);
+      out << json;
+      if (!out) throw OutputError(StrCat(o.report, ": cannot write report"));
+    }
+    if (!o.quiet) {
+      std::fprintf(stderr, "classify: overall accuracy %.3f;", report.overall_accuracy);
+      for (classify::ClassCode c : classify::kClasses) {
+        const auto& s = report.score(c);
+        if (s.tp + s.fn == 0) continue;
+        std::fprintf(stderr, " %s IoU %.3f (P %.3f R %.3f);", classify::ClassName(c), s.iou,
+                     s.precision, s.recall);
+      }
+      std::fprintf(stderr, "\n");
+    }
+  }
+  return 0;
+}
+
+}  // namespace survey::tools

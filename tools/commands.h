@@ -1,0 +1,69 @@
+// The verbs of the `survey` tool. Each verb has an options struct, an
+// Add<Verb>Command that binds its flags on a CLI11 subcommand, and a
+// Run<Verb> that does the work and returns the process exit code (tests call
+// Run<Verb> directly). Errors are thrown as survey::Error; main() prints them.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+#include "survey/classify/features.h"
+#include "survey/classify/labels.h"
+#include "survey/classify/training.h"
+#include "survey/sim/scene.h"
+
+namespace survey::tools {
+
+// Pixel window COL,ROW,WIDTH,HEIGHT (as gdal_translate -srcwin); empty = all.
+struct Window {
+  std::vector<int> values;
+  bool empty() const { return values.empty(); }
+};
+
+struct SynthOptions {
+  std::string out_dir;
+  std::string recipe;  // optional YAML recipe (samples/suburb/scene.yml)
+  sim::SceneOptions scene;
+};
+CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* options);
+int RunSynth(const SynthOptions& options);
+
+struct TrainOptions {
+  std::vector<std::string> images;         // one per training pair
+  std::vector<std::string> label_rasters;  // aligned label rasters, or
+  std::vector<std::string> vector_labels;  // vector label files
+  std::vector<int> window;                 // training window (pixels), all images
+  std::string output;
+  double gsd_m = 0.0;                      // override / for ungeoreferenced images
+  classify::VectorLabelOptions vector;
+  classify::TrainOptions train;
+  bool quiet = false;
+};
+CLI::App* AddTrainCommand(CLI::App& app, TrainOptions* options);
+int RunTrain(const TrainOptions& options);
+
+struct ClassifyOptions {
+  std::string image;
+  std::string model;
+  std::string output;          // label GeoTIFF
+  std::string preview;         // colour preview PNG; default <output>.png
+  std::string truth;           // label raster to evaluate against
+  std::string truth_vector;    // or vector truth (rasterised like training)
+  classify::VectorLabelOptions vector;
+  std::string report;          // accuracy JSON file; "-" = stdout
+  std::vector<int> window;
+  double gsd_m = 0.0;
+  bool quiet = false;
+};
+CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* options);
+int RunClassify(const ClassifyOptions& options);
+
+// Shared helpers of the verbs.
+// Reads an image (optionally a window) and its GSD (override > georef);
+// throws InputError if no GSD is known.
+raster::Image ReadInputImage(const std::string& path, const std::vector<int>& window,
+                             double gsd_override_m, cv::Rect* read_window = nullptr);
+
+}  // namespace survey::tools

@@ -1,0 +1,57 @@
+// survey: road-feature map databases from georeferenced imagery.
+// main() only dispatches to the verbs (commands.h) and maps errors to exit
+// codes (survey/util/error.h).
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+#include <functional>
+#include <iostream>
+
+#include "commands.h"
+#include "survey/util/error.h"
+
+int main(int argc, char** argv) {
+  using namespace survey::tools;
+  CLI::App app{
+      "survey " SURVEY_VERSION
+      ": builds road-feature map databases from georeferenced imagery (ARFEM).\n"
+      "Exit codes: 0 ok, 1 internal error, 2 usage error, 3 bad input data,\n"
+      "4 incompatible model or store, 5 cannot write output."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("survey ") + SURVEY_VERSION);
+
+  SynthOptions synth;
+  TrainOptions train;
+  ClassifyOptions classify;
+  std::vector<std::pair<CLI::App*, std::function<int()>>> verbs = {
+      {AddSynthCommand(app, &synth), [&] { return RunSynth(synth); }},
+      {AddTrainCommand(app, &train), [&] { return RunTrain(train); }},
+      {AddClassifyCommand(app, &classify), [&] { return RunClassify(classify); }},
+  };
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "survey: error: %s (see survey --help)\n", e.what());
+    return survey::kExitUsage;
+  }
+  try {
+    for (auto& [sub, run] : verbs) {
+      if (sub->parsed()) return run();
+    }
+  } catch (const survey::Error& e) {
+    std::fprintf(stderr, "survey: error: %s\n", e.what());
+    return e.exit_code();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "survey: internal error: %s\n", e.what());
+    return survey::kExitInternal;
+  }
+  return survey::kExitUsage;
+}
