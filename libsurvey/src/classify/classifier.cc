@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "survey/util/error.h"
@@ -47,6 +48,118 @@ Classifier::Classifier(const Model& model) : model_(model) {
                    : static_cast<float>(ChiSquareQuantile(d, model.rejection_probability));
 }
 
+namespace {
+
+// Parameters of all classes, flattened for the row kernels.
+struct PackedTerms {
+  int d = 0, nc = 0;
+  float mean[kMaxClasses][kMaxDims];
+  float w[kMaxClasses][kMaxDims][kMaxDims];  // lower-triangular whitening
+  float offset[kMaxClasses];
+  int code[kMaxClasses];
+};
+
+// GCC vector extensions: 8 floats, split into two SSE registers in the
+// baseline build and one AVX register in the AVX2 clone.
+typedef float V8f __attribute__((vector_size(32)));
+typedef int V8i __attribute__((vector_size(32)));
+
+// Per pixel i of a row: for every class c, d2 = |W_c (x - mu_c)|^2 and the
+// score d2 + offset_c; keeps the class of least score and its d2. Eight pixels
+// at a time, D and NC compile-time so everything stays in registers; the row
+// tail goes through the generic loop.
+void ArgminRowGeneric(const float* const* x, int begin, int n, const PackedTerms& t,
+                      int* best_code, float* best_d2);
+
+template <int D, int NC>
+inline __attribute__((always_inline)) void ArgminRowT(const float* const* x, int n,
+                                                      const PackedTerms& t, int* best_code,
+                                                      float* best_d2) {
+  int i = 0;
+  for (; i + 8 <= n; i += 8) {
+    V8f xv[D];
+    for (int k = 0; k < D; ++k) std::memcpy(&xv[k], x[k] + i, sizeof(V8f));
+    V8f best = V8f{} + 3.0e38f;
+    V8f bd2 = V8f{};
+    V8i code = V8i{};
+    for (int c = 0; c < NC; ++c) {
+      V8f centred[D];
+      for (int k = 0; k < D; ++k) centred[k] = xv[k] - t.mean[c][k];
+      V8f d2 = V8f{};
+      for (int k = 0; k < D; ++k) {
+        V8f yk = centred[0] * t.w[c][k][0];
+        for (int j = 1; j <= k; ++j) yk += centred[j] * t.w[c][k][j];
+        d2 += yk * yk;
+      }
+      const V8f score = d2 + t.offset[c];
+      const V8i better = score < best;
+      best = better ? score : best;
+      bd2 = better ? d2 : bd2;
+      code = better ? (V8i{} + t.code[c]) : code;
+    }
+    std::memcpy(best_code + i, &code, sizeof(V8i));
+    std::memcpy(best_d2 + i, &bd2, sizeof(V8f));
+  }
+  ArgminRowGeneric(x, i, n, t, best_code, best_d2);
+}
+
+// Generic loop, pixels [begin, n): row tails and dimensions without an
+// instantiation.
+void ArgminRowGeneric(const float* const* x, int begin, int n, const PackedTerms& t,
+                      int* best_code, float* best_d2) {
+  for (int i = begin; i < n; ++i) {
+    float best = 3.0e38f, bd2 = 0.0f;
+    int code = 0;
+    for (int c = 0; c < t.nc; ++c) {
+      float cv[kMaxDims];
+      for (int k = 0; k < t.d; ++k) cv[k] = x[k][i] - t.mean[c][k];
+      float d2 = 0.0f;
+      for (int k = 0; k < t.d; ++k) {
+        float yk = 0.0f;
+        for (int j = 0; j <= k; ++j) yk += t.w[c][k][j] * cv[j];
+        d2 += yk * yk;
+      }
+      const float score = d2 + t.offset[c];
+      if (score < best) {
+        best = score;
+        bd2 = d2;
+        code = t.code[c];
+      }
+    }
+    best_code[i] = code;
+    best_d2[i] = bd2;
+  }
+}
+
+template <int D>
+inline __attribute__((always_inline)) void ArgminRowD(const float* const* x, int n,
+                                                      const PackedTerms& t, int* code,
+                                                      float* d2) {
+  switch (t.nc) {
+    case 2: ArgminRowT<D, 2>(x, n, t, code, d2); break;
+    case 3: ArgminRowT<D, 3>(x, n, t, code, d2); break;
+    case 4: ArgminRowT<D, 4>(x, n, t, code, d2); break;
+    default: ArgminRowGeneric(x, 0, n, t, code, d2);
+  }
+}
+
+// Compiled for AVX2+FMA and for baseline x86-64, chosen at run time.
+__attribute__((target_clones("avx2", "default"))) void ArgminRow(const float* const* x, int n,
+                                                                 const PackedTerms& t,
+                                                                 int* code, float* d2) {
+  switch (t.d) {
+    case 4: ArgminRowD<4>(x, n, t, code, d2); break;
+    case 5: ArgminRowD<5>(x, n, t, code, d2); break;
+    case 6: ArgminRowD<6>(x, n, t, code, d2); break;
+    case 7: ArgminRowD<7>(x, n, t, code, d2); break;
+    case 8: ArgminRowD<8>(x, n, t, code, d2); break;
+    case 9: ArgminRowD<9>(x, n, t, code, d2); break;
+    default: ArgminRowGeneric(x, 0, n, t, code, d2);
+  }
+}
+
+}  // namespace
+
 void Classifier::Classify(const FeatureStack& features, const cv::Mat& valid,
                           cv::Mat* labels) const {
   const int d = model_.dims();
@@ -56,53 +169,32 @@ void Classifier::Classify(const FeatureStack& features, const cv::Mat& valid,
   SURVEY_CHECK(valid.empty() || (valid.size() == size && valid.type() == CV_8UC1));
   labels->create(size, CV_8UC1);
   const int n = size.width;
-  const int nc = static_cast<int>(terms_.size());
-  // Row buffers: centred features, whitened accumulator, per-class scores.
-  std::vector<float> centred(static_cast<size_t>(d) * n), y(n), d2(n), best(n), best_d2(n);
-  std::vector<uint8_t> best_code(n);
+  PackedTerms packed{};
+  packed.d = d;
+  packed.nc = static_cast<int>(terms_.size());
+  for (int c = 0; c < packed.nc; ++c) {
+    const ClassTerms& t = terms_[c];
+    for (int k = 0; k < d; ++k) {
+      packed.mean[c][k] = t.mean[k];
+      for (int j = 0; j < d; ++j) packed.w[c][k][j] = t.whitening[k * d + j];
+    }
+    packed.offset[c] = t.offset;
+    packed.code[c] = t.code;
+  }
+  std::vector<int> best_code(n);
+  std::vector<float> best_d2(n);
   const float* x[kMaxDims];
   for (int r = 0; r < size.height; ++r) {
     for (int k = 0; k < d; ++k) x[k] = features.planes[k].ptr<float>(r);
-    std::fill(best.begin(), best.end(), std::numeric_limits<float>::infinity());
-    for (int ci = 0; ci < nc; ++ci) {
-      const ClassTerms& t = terms_[ci];
-      for (int k = 0; k < d; ++k) {
-        float* __restrict c = centred.data() + static_cast<size_t>(k) * n;
-        const float* __restrict xk = x[k];
-        const float mu = t.mean[k];
-        for (int i = 0; i < n; ++i) c[i] = xk[i] - mu;
-      }
-      std::fill(d2.begin(), d2.end(), 0.0f);
-      // d^2 = |W (x - mu)|^2, row by row of the triangular W.
-      for (int k = 0; k < d; ++k) {
-        float* __restrict yy = y.data();
-        std::fill(y.begin(), y.end(), 0.0f);
-        for (int j = 0; j <= k; ++j) {
-          const float wkj = t.whitening[k * d + j];
-          const float* __restrict c = centred.data() + static_cast<size_t>(j) * n;
-          for (int i = 0; i < n; ++i) yy[i] += wkj * c[i];
-        }
-        float* __restrict dd = d2.data();
-        for (int i = 0; i < n; ++i) dd[i] += yy[i] * yy[i];
-      }
-      const float offset = t.offset;
-      const uint8_t code = t.code;
-      for (int i = 0; i < n; ++i) {
-        const float score = d2[i] + offset;
-        if (score < best[i]) {
-          best[i] = score;
-          best_d2[i] = d2[i];
-          best_code[i] = code;
-        }
-      }
-    }
+    ArgminRow(x, n, packed, best_code.data(), best_d2.data());
     uint8_t* out = labels->ptr<uint8_t>(r);
     const uint8_t* v = valid.empty() ? nullptr : valid.ptr<uint8_t>(r);
     for (int i = 0; i < n; ++i) {
-      uint8_t code = best_d2[i] > reject_d2_ ? static_cast<uint8_t>(kUnclassified) : best_code[i];
-      // NaN features (never expected) fall to unclassified too.
-      if (!(best[i] < std::numeric_limits<float>::infinity())) code = kUnclassified;
-      out[i] = (v != nullptr && v[i] == 0) ? static_cast<uint8_t>(kNodata) : code;
+      // NaN distances (never expected) fail the comparison: unclassified.
+      const bool accept = best_d2[i] <= reject_d2_;
+      uint8_t code = accept ? static_cast<uint8_t>(best_code[i]) : uint8_t{kUnclassified};
+      if (v != nullptr && v[i] == 0) code = kNodata;
+      out[i] = code;
     }
   }
 }

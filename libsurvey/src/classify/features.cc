@@ -10,6 +10,8 @@
 namespace survey::classify {
 namespace {
 
+using GaborScratch = FeatureExtractor::GaborScratch;
+
 constexpr double kPi = 3.14159265358979323846;
 
 std::string WavelengthName(double w) {
@@ -24,83 +26,112 @@ void Log1p(cv::Mat& m) {
   cv::log(m, m);
 }
 
-// Separable complex Gabor filter bank at one decimation level: energy per
-// orientation (see header for the factorisation).
+// Pads a CV_32F image by `r` pixels on every side, reflecting (101).
+void PadReflect(const cv::Mat& src, int r, cv::Mat* dst) {
+  cv::copyMakeBorder(src, *dst, r, r, r, r, cv::BORDER_REFLECT_101);
+}
+
+// Separable complex Gabor filter bank at one decimation level (see header for
+// the factorisation): energy |g_o * L|^2 per orientation o, every filter made
+// zero-mean. Row pass: Rc = L * (G cos ux), Rs = L * (G sin ux); column pass:
+// Re = Rc*Cy - Rs*Sy, Im = Rc*Sy + Rs*Cy, both fused into one loop each.
 void GaborEnergies(const cv::Mat& level, double wavelength_px, int orientations,
-                   std::vector<cv::Mat>* energies) {
+                   GaborScratch* s, std::vector<cv::Mat>* energies) {
   const double sigma = 0.5 * wavelength_px;
   const int radius = static_cast<int>(std::ceil(2.5 * sigma));
   const int n = 2 * radius + 1;
   const double k = 2.0 * kPi / wavelength_px;
-  cv::Mat gauss(1, n, CV_32F);
+  std::vector<float> gauss(n);
   double sum = 0.0;
   for (int i = 0; i < n; ++i) {
     const double x = i - radius;
-    gauss.at<float>(i) = static_cast<float>(std::exp(-0.5 * x * x / (sigma * sigma)));
-    sum += gauss.at<float>(i);
+    gauss[i] = static_cast<float>(std::exp(-0.5 * x * x / (sigma * sigma)));
+    sum += gauss[i];
   }
-  gauss /= sum;
-  auto modulated = [&](double freq, bool sine) {
-    cv::Mat kern(1, n, CV_32F);
+  for (float& g : gauss) g = static_cast<float>(g / sum);
+
+  const int w = level.cols, h = level.rows;
+  PadReflect(level, radius, &s->padded);
+  // Gaussian blur of the level, for the DC correction (separable, in place
+  // through the same row/column machinery).
+  s->rc.create(h + 2 * radius, w, CV_32F);
+  s->rs.create(h + 2 * radius, w, CV_32F);
+  s->blur.create(h, w, CV_32F);
+  energies->resize(orientations);
+  std::vector<float> cx(n), sx(n), cy(n), sy(n);
+  for (int o = -1; o < orientations; ++o) {
+    // o == -1: the plain Gaussian (blur for DC correction).
+    const double theta = kPi * std::max(o, 0) / orientations;
+    const double u = o < 0 ? 0.0 : k * std::cos(theta);
+    const double v = o < 0 ? 0.0 : k * std::sin(theta);
+    double dc_cx = 0, dc_sx = 0, dc_cy = 0, dc_sy = 0;
     for (int i = 0; i < n; ++i) {
       const double x = i - radius;
-      kern.at<float>(i) =
-          gauss.at<float>(i) * static_cast<float>(sine ? std::sin(freq * x) : std::cos(freq * x));
+      cx[i] = gauss[i] * static_cast<float>(std::cos(u * x));
+      sx[i] = gauss[i] * static_cast<float>(std::sin(u * x));
+      cy[i] = gauss[i] * static_cast<float>(std::cos(v * x));
+      sy[i] = gauss[i] * static_cast<float>(std::sin(v * x));
+      dc_cx += cx[i];
+      dc_sx += sx[i];
+      dc_cy += cy[i];
+      dc_sy += sy[i];
     }
-    return kern;
-  };
-  const cv::Mat one = cv::Mat::ones(1, 1, CV_32F);
-  energies->resize(orientations);
-  // The truncated kernels keep a small DC response K (complex); subtracting
-  // K times the Gaussian-blurred level makes every filter zero-mean, so flat
-  // areas give exactly zero energy at any brightness.
-  cv::Mat blurred;
-  cv::sepFilter2D(level, blurred, CV_32F, gauss, gauss.t(), cv::Point(-1, -1), 0,
-                  cv::BORDER_REFLECT);
-  cv::Mat rc, rs, a, b, re, im;
-  for (int o = 0; o < orientations; ++o) {
-    const double theta = kPi * o / orientations;
-    const double u = k * std::cos(theta);
-    const double v = k * std::sin(theta);
-    const bool has_u = std::abs(u) > 1e-9;
-    const bool has_v = std::abs(v) > 1e-9;
-    // Row pass: Rc = L * (G cos ux), Rs = L * (G sin ux).
-    cv::sepFilter2D(level, rc, CV_32F, modulated(u, false), one, cv::Point(-1, -1), 0,
-                    cv::BORDER_REFLECT);
-    if (has_u) {
-      cv::sepFilter2D(level, rs, CV_32F, modulated(u, true), one, cv::Point(-1, -1), 0,
-                      cv::BORDER_REFLECT);
-    }
-    // Column pass: Re = Rc*Cy - Rs*Sy, Im = Rc*Sy + Rs*Cy.
-    const cv::Mat cy = modulated(v, false).t();
-    const cv::Mat sy = modulated(v, true).t();
-    cv::sepFilter2D(rc, re, CV_32F, one, cy, cv::Point(-1, -1), 0, cv::BORDER_REFLECT);
-    if (has_v) {
-      cv::sepFilter2D(rc, im, CV_32F, one, sy, cv::Point(-1, -1), 0, cv::BORDER_REFLECT);
-    } else {
-      im = cv::Mat::zeros(level.size(), CV_32F);
-    }
-    if (has_u) {
-      cv::sepFilter2D(rs, b, CV_32F, one, cy, cv::Point(-1, -1), 0, cv::BORDER_REFLECT);
-      im += b;
-      if (has_v) {
-        cv::sepFilter2D(rs, a, CV_32F, one, sy, cv::Point(-1, -1), 0, cv::BORDER_REFLECT);
-        re -= a;
+    // Row pass over all padded rows.
+    for (int y = 0; y < h + 2 * radius; ++y) {
+      const float* __restrict in = s->padded.ptr<float>(y);
+      float* __restrict oc = s->rc.ptr<float>(y);
+      float* __restrict os = s->rs.ptr<float>(y);
+      for (int x = 0; x < w; ++x) {
+        oc[x] = 0.0f;
+        os[x] = 0.0f;
+      }
+      for (int t = 0; t < n; ++t) {
+        const float kc = cx[t], ks = sx[t];
+        const float* __restrict src = in + t;
+        for (int x = 0; x < w; ++x) {
+          oc[x] += kc * src[x];
+          os[x] += ks * src[x];
+        }
       }
     }
-    {
-      const cv::Mat cx = modulated(u, false), sx = modulated(u, true);
-      const double dc_cx = cv::sum(cx)[0], dc_sx = cv::sum(sx)[0];
-      const double dc_cy = cv::sum(cy)[0], dc_sy = cv::sum(sy)[0];
-      const double k_re = dc_cx * dc_cy - dc_sx * dc_sy;
-      const double k_im = dc_cx * dc_sy + dc_sx * dc_cy;
-      cv::scaleAdd(blurred, -k_re, re, re);
-      cv::scaleAdd(blurred, -k_im, im, im);
+    if (o < 0) {
+      for (int y = 0; y < h; ++y) {
+        float* __restrict out = s->blur.ptr<float>(y);
+        for (int x = 0; x < w; ++x) out[x] = 0.0f;
+        for (int t = 0; t < n; ++t) {
+          const float kc = cy[t];
+          const float* __restrict a = s->rc.ptr<float>(y + t);
+          for (int x = 0; x < w; ++x) out[x] += kc * a[x];
+        }
+      }
+      continue;
     }
+    const float k_re = static_cast<float>(dc_cx * dc_cy - dc_sx * dc_sy);
+    const float k_im = static_cast<float>(dc_cx * dc_sy + dc_sx * dc_cy);
     cv::Mat& e = (*energies)[o];
-    cv::multiply(re, re, e);
-    cv::multiply(im, im, a);
-    e += a;
+    e.create(h, w, CV_32F);
+    s->re.resize(w);
+    s->im.resize(w);
+    for (int y = 0; y < h; ++y) {
+      float* __restrict re = s->re.data();
+      float* __restrict im = s->im.data();
+      const float* __restrict bl = s->blur.ptr<float>(y);
+      for (int x = 0; x < w; ++x) {
+        re[x] = -k_re * bl[x];
+        im[x] = -k_im * bl[x];
+      }
+      for (int t = 0; t < n; ++t) {
+        const float kc = cy[t], ks = sy[t];
+        const float* __restrict a = s->rc.ptr<float>(y + t);
+        const float* __restrict b = s->rs.ptr<float>(y + t);
+        for (int x = 0; x < w; ++x) {
+          re[x] += kc * a[x] - ks * b[x];
+          im[x] += ks * a[x] + kc * b[x];
+        }
+      }
+      float* __restrict out = e.ptr<float>(y);
+      for (int x = 0; x < w; ++x) out[x] = re[x] * re[x] + im[x] * im[x];
+    }
   }
 }
 
@@ -152,32 +183,48 @@ void FeatureExtractor::Compute(const raster::Image& image, double gsd_m, Feature
   out->planes.resize(d);
   for (auto& p : out->planes) p.create(size, CV_32F);
 
-  // Colour.
+  // Colour: 8-bit L (kept for the texture features) and float planes.
   int next = 0;
   if (image.layout == raster::BandLayout::kGray) {
+    l8_ = image.colour;
     image.colour.convertTo(out->planes[next++], CV_32F);
   } else {
     cv::cvtColor(image.colour, lab_, cv::COLOR_BGR2Lab);
-    std::vector<cv::Mat> lab_planes;
-    cv::split(lab_, lab_planes);
-    for (int c = 0; c < 3; ++c) lab_planes[c].convertTo(out->planes[next++], CV_32F);
+    l8_.create(size, CV_8UC1);
+    for (int r = 0; r < size.height; ++r) {
+      const uint8_t* __restrict in = lab_.ptr<uint8_t>(r);
+      uint8_t* __restrict l8 = l8_.ptr<uint8_t>(r);
+      float* __restrict pl = out->planes[0].ptr<float>(r);
+      float* __restrict pa = out->planes[1].ptr<float>(r);
+      float* __restrict pb = out->planes[2].ptr<float>(r);
+      for (int c = 0; c < size.width; ++c) {
+        l8[c] = in[3 * c];
+        pl[c] = in[3 * c];
+        pa[c] = in[3 * c + 1];
+        pb[c] = in[3 * c + 2];
+      }
+    }
+    next = 3;
   }
-  const cv::Mat& l = out->planes[0];
 
-  // Local variance of L, box filters over the window.
+  // Local variance of L over the window: E[L^2] - E[L]^2 from box filters of
+  // the 8-bit plane, then log(1 + var).
   int win = static_cast<int>(std::lround(options_.variance_window_m / gsd_m));
   win = std::max(3, win | 1);
-  if (win > std::min(size.width, size.height)) win = std::max(1, std::min(size.width, size.height) | 1);
-  cv::boxFilter(l, mean_, CV_32F, cv::Size(win, win), cv::Point(-1, -1), true,
+  const int smallest = std::min(size.width, size.height);
+  if (win > smallest) win = std::max(1, (smallest - 1) | 1);
+  cv::boxFilter(l8_, mean_, CV_32F, cv::Size(win, win), cv::Point(-1, -1), true,
                 cv::BORDER_REFLECT);
-  cv::multiply(l, l, l2_);
-  cv::boxFilter(l2_, mean2_, CV_32F, cv::Size(win, win), cv::Point(-1, -1), true,
-                cv::BORDER_REFLECT);
+  cv::sqrBoxFilter(l8_, mean2_, CV_32F, cv::Size(win, win), cv::Point(-1, -1), true,
+                   cv::BORDER_REFLECT);
   cv::Mat& var = out->planes[next++];
-  cv::multiply(mean_, mean_, var);
-  cv::subtract(mean2_, var, var);
-  cv::max(var, 0.0f, var);
-  Log1p(var);
+  for (int r = 0; r < size.height; ++r) {
+    const float* __restrict m = mean_.ptr<float>(r);
+    const float* __restrict m2 = mean2_.ptr<float>(r);
+    float* __restrict v = var.ptr<float>(r);
+    for (int c = 0; c < size.width; ++c) v[c] = std::max(m2[c] - m[c] * m[c], 0.0f) + 1.0f;
+  }
+  cv::log(var, var);
 
   if (image.layout == raster::BandLayout::kRgbNir) {
     SURVEY_CHECK(!image.nir.empty());
@@ -192,11 +239,12 @@ void FeatureExtractor::Compute(const raster::Image& image, double gsd_m, Feature
   }
   SURVEY_CHECK(next == out->intensity_count);
 
-  // Gabor energies on a pyramid of L.
-  gabor_level_.resize(1);
-  gabor_level_[0] = l;
-  std::vector<cv::Mat> energies;
-  cv::Mat mean_energy, lo;
+  // Gabor energies on a pyramid of L: each wavelength at the level that brings
+  // it to 3-6 pixels.
+  // Levels are rebuilt per call (the image changes) into kept buffers.
+  if (gabor_level_.empty()) gabor_level_.resize(1);
+  l8_.convertTo(gabor_level_[0], CV_32F);
+  size_t levels_built = 1;
   for (size_t wi = 0; wi < options_.gabor_wavelengths_m.size(); ++wi) {
     const double wavelength_px = options_.gabor_wavelengths_m[wi] / gsd_m;
     if (wavelength_px < 2.5) {
@@ -206,39 +254,44 @@ void FeatureExtractor::Compute(const raster::Image& image, double gsd_m, Feature
     }
     size_t level = 0;
     double lambda = wavelength_px;
-    while (lambda >= 8.0 && gabor_level_[level].cols >= 32 && gabor_level_[level].rows >= 32) {
-      if (level + 1 >= gabor_level_.size()) {
-        gabor_level_.emplace_back();
+    while (lambda >= 6.0 && gabor_level_[level].cols >= 32 && gabor_level_[level].rows >= 32) {
+      if (level + 1 >= levels_built) {
+        if (level + 1 >= gabor_level_.size()) gabor_level_.emplace_back();
         cv::pyrDown(gabor_level_[level], gabor_level_[level + 1]);
+        levels_built = level + 2;
       }
       ++level;
       lambda *= 0.5;
     }
-    GaborEnergies(gabor_level_[level], lambda, options_.gabor_orientations, &energies);
+    std::vector<cv::Mat>& energies = energies_;
+    GaborEnergies(gabor_level_[level], lambda, options_.gabor_orientations, &scratch_, &energies);
     const int smooth = std::max(3, static_cast<int>(std::lround(lambda)) | 1);
     for (auto& e : energies) {
       cv::boxFilter(e, e, CV_32F, cv::Size(smooth, smooth), cv::Point(-1, -1), true,
                     cv::BORDER_REFLECT);
     }
-    mean_energy = energies[0].clone();
+    cv::Mat& mean_energy = scratch_.mean;
+    energies[0].copyTo(mean_energy);
     for (size_t o = 1; o < energies.size(); ++o) mean_energy += energies[o];
     mean_energy *= 1.0 / static_cast<double>(energies.size());
     Log1p(mean_energy);
     cv::resize(mean_energy, out->planes[next++], size, 0, 0, cv::INTER_LINEAR);
     if (wi == 0) {
-      cv::Mat emax = energies[0].clone(), emin = energies[0].clone();
+      cv::Mat& emax = scratch_.emax;
+      cv::Mat& emin = scratch_.emin;
+      energies[0].copyTo(emax);
+      energies[0].copyTo(emin);
       for (size_t o = 1; o < energies.size(); ++o) {
         cv::max(emax, energies[o], emax);
         cv::min(emin, energies[o], emin);
       }
       emax += 1.0f;
       emin += 1.0f;
-      cv::divide(emax, emin, lo);
-      cv::log(lo, lo);
-      // Written last (after all wavelengths).
-      aniso_ = lo.clone();
+      cv::divide(emax, emin, aniso_);
+      cv::log(aniso_, aniso_);
     }
   }
+  // The anisotropy plane comes last.
   cv::resize(aniso_, out->planes[next++], size, 0, 0, cv::INTER_LINEAR);
   SURVEY_CHECK(next == d);
 }

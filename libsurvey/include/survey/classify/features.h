@@ -17,7 +17,7 @@
 // wavelength), so each complex kernel is separable for any orientation:
 //   g(x, y) = G(x) e^{i u x} * G(y) e^{i v y},  (u, v) = 2 pi / w (cos t, sin t).
 // Each wavelength is filtered at the power-of-two decimation that brings it to
-// 4-8 pixels, so cost hardly depends on GSD.
+// 3-6 pixels, so cost hardly depends on GSD.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -63,10 +63,18 @@ class FeatureExtractor {
   // GSD makes the windows degenerate (below 1 pixel or above the image).
   void Compute(const raster::Image& image, double gsd_m, FeatureStack* out);
 
+  // Buffers of the Gabor filter bank (kept between calls).
+  struct GaborScratch {
+    cv::Mat padded, rc, rs, blur, mean, emax, emin;
+    std::vector<float> re, im;
+  };
+
  private:
   FeatureOptions options_;
   // Reused buffers.
-  cv::Mat lab_, l_, l2_, mean_, mean2_;
+  cv::Mat lab_, l8_, mean_, mean2_;
+  std::vector<cv::Mat> energies_;
+  GaborScratch scratch_;
   std::vector<cv::Mat> gabor_level_;
   cv::Mat aniso_;
 };

@@ -1,0 +1,98 @@
+// Times pixel feature computation and ML classification of a 1024x768 frame on
+// one thread (issue target: <= 12 ms median for both).
+// one thread (issue target: <= 12 ms median for both). Run as
+//       --benchmark_report_aggregates_only=true
+// The frame is a 1024x768 crop of ../shared/data/vegas when present (else a
+// procedural textured frame); the model is trained on it with four label
+// stripes, so its dimension (7 features, 4 classes) is the real one.
+#include <benchmark/benchmark.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "survey/classify/classifier.h"
+#include "survey/classify/training.h"
+#include "survey/raster/raster.h"
+
+namespace {
+
+using namespace survey;
+
+struct Fixture {
+  raster::Image frame;
+  classify::Model model;
+  double gsd_m = 0.5;
+
+  Fixture() {
+    cv::setNumThreads(1);
+    const char* env = std::getenv("SURVEY_DATA_DIR");
+    const std::string dir = env ? env : SURVEY_BENCH_DATA_DIR;
+    const std::string vegas = dir + "/vegas/vegas_img0_rgb.tif";
+    if (std::filesystem::exists(vegas)) {
+      raster::RasterReader reader(vegas);
+      frame = reader.Read(cv::Rect(0, 0, 1024, 768));
+      gsd_m = frame.gsd_m;
+    } else {
+      frame.layout = raster::BandLayout::kRgb;
+      frame.colour = cv::Mat(768, 1024, CV_8UC3);
+      cv::randn(frame.colour, cv::Scalar(110, 120, 100), cv::Scalar(30, 30, 30));
+      cv::GaussianBlur(frame.colour, frame.colour, cv::Size(0, 0), 2.0);
+      frame.valid = cv::Mat(768, 1024, CV_8UC1, cv::Scalar(255));
+    }
+    classify::TrainingImage ti;
+    ti.image = frame;
+    ti.gsd_m = gsd_m;
+    ti.labels = cv::Mat(frame.colour.size(), CV_8UC1);
+    for (int k = 0; k < 4; ++k) {
+      ti.labels(cv::Rect(k * 256, 0, 256, 768)).setTo(classify::kClasses[k]);
+    }
+    model = classify::Train({ti}, classify::TrainOptions{});
+  }
+};
+
+Fixture& Get() {
+  static Fixture f;
+  return f;
+}
+
+void BM_Features(benchmark::State& state) {
+  Fixture& f = Get();
+  classify::FeatureExtractor fx(f.model.features);
+  classify::FeatureStack stack;
+  for (auto _ : state) {
+    fx.Compute(f.frame, f.gsd_m, &stack);
+    benchmark::DoNotOptimize(stack.planes[0].data);
+  }
+}
+BENCHMARK(BM_Features)->Unit(benchmark::kMillisecond);
+
+void BM_ClassifyOnly(benchmark::State& state) {
+  Fixture& f = Get();
+  classify::FeatureExtractor fx(f.model.features);
+  classify::FeatureStack stack;
+  fx.Compute(f.frame, f.gsd_m, &stack);
+  classify::Classifier classifier(f.model);
+  cv::Mat labels;
+  for (auto _ : state) {
+    classifier.Classify(stack, f.frame.valid, &labels);
+    benchmark::DoNotOptimize(labels.data);
+  }
+}
+BENCHMARK(BM_ClassifyOnly)->Unit(benchmark::kMillisecond);
+
+void BM_FeaturesAndClassify(benchmark::State& state) {
+  Fixture& f = Get();
+  classify::ImageClassifier classifier(f.model);
+  cv::Mat labels;
+  for (auto _ : state) {
+    classifier.Classify(f.frame, f.gsd_m, &labels);
+    benchmark::DoNotOptimize(labels.data);
+  }
+}
+BENCHMARK(BM_FeaturesAndClassify)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
