@@ -26,8 +26,7 @@ CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* o) {
       "  7 glare (both ignored in evaluation).\n"
       "With --truth or --truth-vector, prints per-class precision, recall and IoU as JSON.");
   sub->add_option("image", o->image, "Input raster (1, 3 or 4 bands, 8 or 16 bit)")
-      ->required()
-      ->check(CLI::ExistingFile);
+      ->required();
   sub->add_option("--model,-m", o->model, "Model file from `survey train`")->required();
   sub->add_option("--output,-o", o->output, "Label GeoTIFF to write")->required();
   sub->add_option("--preview", o->preview,

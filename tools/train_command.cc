@@ -40,8 +40,7 @@ CLI::App* AddTrainCommand(CLI::App& app, TrainOptions* o) {
       "lines without it are roads, buffered to 'width_m' or --line-width-m).\n"
       "Writes a human-readable YAML model.");
   sub->add_option("--image,-i", o->images, "Training image (repeat for 3-5 images)")
-      ->required()
-      ->check(CLI::ExistingFile);
+      ->required();
   sub->add_option("--labels,-l", o->label_rasters, "Label raster for each --image");
   sub->add_option("--vector-labels", o->vector_labels, "Vector labels for each --image");
   sub->add_option("--window", o->window,

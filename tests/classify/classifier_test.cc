@@ -204,3 +204,24 @@ TEST(Evaluation, HandComputedConfusion) {
 
 }  // namespace
 }  // namespace survey::classify
+
+namespace survey::classify {
+namespace {
+
+TEST(Classifier, CoarseToFineAgreesWithExact) {
+  Model model = Train({Stripes(1)}, TrainOptions{});
+  TrainingImage test = Stripes(5);
+  // Add small blobs and a thin line so class borders are not just straight.
+  cv::circle(test.image.colour, {60, 80}, 9, cv::Scalar(50, 120, 60), -1);
+  cv::line(test.image.colour, {140, 10}, {250, 150}, cv::Scalar(105, 108, 110), 3);
+  ClassifierOptions exact_options;
+  exact_options.coarse_to_fine = false;
+  cv::Mat fast, exact;
+  ImageClassifier(model).Classify(test.image, test.gsd_m, &fast);
+  ImageClassifier(model, exact_options).Classify(test.image, test.gsd_m, &exact);
+  const double agreement = 1.0 - cv::countNonZero(fast != exact) / double(fast.total());
+  EXPECT_GT(agreement, 0.99);
+}
+
+}  // namespace
+}  // namespace survey::classify

@@ -1,10 +1,12 @@
 // Times pixel feature computation and ML classification of a 1024x768 frame on
-// one thread (issue target: <= 12 ms median for both).
 // one thread (issue target: <= 12 ms median for both). Run as
+//   build/tools/classify_bench --benchmark_repetitions=10
 //       --benchmark_report_aggregates_only=true
 // The frame is a 1024x768 crop of ../shared/data/vegas when present (else a
-// procedural textured frame); the model is trained on it with four label
-// stripes, so its dimension (7 features, 4 classes) is the real one.
+// procedural textured frame). With Vegas, the model is trained on the frame
+// from its SpaceNet centrelines (as tests/classify/vegas_test.cc), so the
+// label structure, and with it the coarse-to-fine work, is realistic; without
+// it, from four label stripes (same dimension, 7 features).
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -13,6 +15,7 @@
 #include <filesystem>
 
 #include "survey/classify/classifier.h"
+#include "survey/classify/labels.h"
 #include "survey/classify/training.h"
 #include "survey/raster/raster.h"
 
@@ -44,9 +47,18 @@ struct Fixture {
     classify::TrainingImage ti;
     ti.image = frame;
     ti.gsd_m = gsd_m;
-    ti.labels = cv::Mat(frame.colour.size(), CV_8UC1);
-    for (int k = 0; k < 4; ++k) {
-      ti.labels(cv::Rect(k * 256, 0, 256, 768)).setTo(classify::kClasses[k]);
+    const std::string roads = dir + "/vegas/vegas_img0_roads.geojson";
+    if (std::filesystem::exists(vegas) && std::filesystem::exists(roads)) {
+      classify::VectorLabelOptions vo;
+      vo.line_width_m = 4.0;
+      vo.background_beyond_m = 12.0;
+      ti.labels = classify::RasterizeVectorLabels(roads, frame.georef, frame.colour.size(),
+                                                  gsd_m, vo);
+    } else {
+      ti.labels = cv::Mat(frame.colour.size(), CV_8UC1);
+      for (int k = 0; k < 4; ++k) {
+        ti.labels(cv::Rect(k * 256, 0, 256, 768)).setTo(classify::kClasses[k]);
+      }
     }
     model = classify::Train({ti}, classify::TrainOptions{});
   }
@@ -73,14 +85,17 @@ void BM_ClassifyOnly(benchmark::State& state) {
   classify::FeatureExtractor fx(f.model.features);
   classify::FeatureStack stack;
   fx.Compute(f.frame, f.gsd_m, &stack);
-  classify::Classifier classifier(f.model);
+  classify::ClassifierOptions options;
+  options.coarse_to_fine = state.range(0) != 0;
+  classify::Classifier classifier(f.model, options);
   cv::Mat labels;
   for (auto _ : state) {
     classifier.Classify(stack, f.frame.valid, &labels);
     benchmark::DoNotOptimize(labels.data);
   }
 }
-BENCHMARK(BM_ClassifyOnly)->Unit(benchmark::kMillisecond);
+// Argument: 1 = coarse-to-fine (default), 0 = every pixel exactly.
+BENCHMARK(BM_ClassifyOnly)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
 void BM_FeaturesAndClassify(benchmark::State& state) {
   Fixture& f = Get();

@@ -1,6 +1,7 @@
 #include "survey/classify/classifier.h"
 
 #include <Eigen/Cholesky>
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <cstring>
@@ -16,7 +17,8 @@ constexpr int kMaxClasses = 8;
 
 }  // namespace
 
-Classifier::Classifier(const Model& model) : model_(model) {
+Classifier::Classifier(const Model& model, const ClassifierOptions& options)
+    : model_(model), options_(options) {
   const int d = model.dims();
   SURVEY_CHECK(d > 0 && d <= kMaxDims) << "feature dimension " << d;
   SURVEY_CHECK(!model.classes.empty() && model.classes.size() <= kMaxClasses);
@@ -168,7 +170,6 @@ void Classifier::Classify(const FeatureStack& features, const cv::Mat& valid,
   const cv::Size size = features.planes[0].size();
   SURVEY_CHECK(valid.empty() || (valid.size() == size && valid.type() == CV_8UC1));
   labels->create(size, CV_8UC1);
-  const int n = size.width;
   PackedTerms packed{};
   packed.d = d;
   packed.nc = static_cast<int>(terms_.size());
@@ -181,26 +182,78 @@ void Classifier::Classify(const FeatureStack& features, const cv::Mat& valid,
     packed.offset[c] = t.offset;
     packed.code[c] = t.code;
   }
-  std::vector<int> best_code(n);
-  std::vector<float> best_d2(n);
+  const int w = size.width;
+  std::vector<int> best_code(w);
+  std::vector<float> best_d2(w);
+  std::vector<float> gathered(static_cast<size_t>(d) * w);
+  std::vector<int> where(w);
   const float* x[kMaxDims];
-  for (int r = 0; r < size.height; ++r) {
-    for (int k = 0; k < d; ++k) x[k] = features.planes[k].ptr<float>(r);
-    ArgminRow(x, n, packed, best_code.data(), best_d2.data());
-    uint8_t* out = labels->ptr<uint8_t>(r);
-    const uint8_t* v = valid.empty() ? nullptr : valid.ptr<uint8_t>(r);
-    for (int i = 0; i < n; ++i) {
-      // NaN distances (never expected) fail the comparison: unclassified.
-      const bool accept = best_d2[i] <= reject_d2_;
-      uint8_t code = accept ? static_cast<uint8_t>(best_code[i]) : uint8_t{kUnclassified};
-      if (v != nullptr && v[i] == 0) code = kNodata;
-      out[i] = code;
+  const float* g[kMaxDims];
+  for (int k = 0; k < d; ++k) g[k] = gathered.data() + static_cast<size_t>(k) * w;
+  auto decide = [&](int i) -> uint8_t {
+    // NaN distances (never expected) fail the comparison: unclassified.
+    return best_d2[i] <= reject_d2_ ? static_cast<uint8_t>(best_code[i])
+                                    : static_cast<uint8_t>(kUnclassified);
+  };
+  // Classifies the listed pixels (columns where[0..m)) of full-resolution row r.
+  auto classify_listed = [&](int r, int m, uint8_t* out) {
+    if (m == 0) return;
+    for (int k = 0; k < d; ++k) {
+      const float* __restrict src = features.planes[k].ptr<float>(r);
+      float* __restrict dst = gathered.data() + static_cast<size_t>(k) * w;
+      for (int j = 0; j < m; ++j) dst[j] = src[where[j]];
+    }
+    ArgminRow(g, m, packed, best_code.data(), best_d2.data());
+    for (int j = 0; j < m; ++j) out[where[j]] = decide(j);
+  };
+
+  if (!options_.coarse_to_fine || w < 8 || size.height < 8) {
+    for (int r = 0; r < size.height; ++r) {
+      for (int k = 0; k < d; ++k) x[k] = features.planes[k].ptr<float>(r);
+      ArgminRow(x, w, packed, best_code.data(), best_d2.data());
+      uint8_t* out = labels->ptr<uint8_t>(r);
+      for (int i = 0; i < w; ++i) out[i] = decide(i);
+    }
+  } else {
+    // Coarse pass on the even pixels, written straight into the labels.
+    const int wc = (w + 1) / 2, hc = (size.height + 1) / 2;
+    coarse_.create(hc, wc, CV_8UC1);
+    for (int j = 0; j < wc; ++j) where[j] = 2 * j;
+    for (int rc = 0; rc < hc; ++rc) {
+      uint8_t* out = labels->ptr<uint8_t>(2 * rc);
+      classify_listed(2 * rc, wc, out);
+      uint8_t* c = coarse_.ptr<uint8_t>(rc);
+      for (int j = 0; j < wc; ++j) c[j] = out[2 * j];
+    }
+    // A coarse sample whose 3x3 coarse neighbourhood holds one label is
+    // interior: the full-resolution pixels it stands for take its label.
+    // Everything else (class borders) is classified exactly.
+    cv::erode(coarse_, coarse_min_, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+    cv::dilate(coarse_, coarse_max_, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+    for (int r = 0; r < size.height; ++r) {
+      const int rc = r / 2;
+      const uint8_t* c = coarse_.ptr<uint8_t>(rc);
+      const uint8_t* lo = coarse_min_.ptr<uint8_t>(rc);
+      const uint8_t* hi = coarse_max_.ptr<uint8_t>(rc);
+      uint8_t* out = labels->ptr<uint8_t>(r);
+      int m = 0;
+      const bool even_row = (r & 1) == 0;
+      for (int i = 0; i < w; ++i) {
+        const int ic = i / 2;
+        if (lo[ic] == hi[ic]) {
+          out[i] = c[ic];
+        } else if (!(even_row && (i & 1) == 0)) {
+          where[m++] = i;  // even samples are already exact
+        }
+      }
+      classify_listed(r, m, out);
     }
   }
+  if (!valid.empty()) labels->setTo(static_cast<uint8_t>(kNodata), valid == 0);
 }
 
-ImageClassifier::ImageClassifier(const Model& model)
-    : classifier_(model), extractor_(model.features) {}
+ImageClassifier::ImageClassifier(const Model& model, const ClassifierOptions& options)
+    : classifier_(model, options), extractor_(model.features) {}
 
 void ImageClassifier::Classify(const raster::Image& image, double gsd_m, cv::Mat* labels) {
   classifier_.model().CheckCompatible(image.layout, "the image");

@@ -12,12 +12,20 @@
 
 namespace survey::classify {
 
-// Classifies feature stacks. Immutable after construction: one instance may be
-// shared by threads.
+struct ClassifierOptions {
+  // Classify the even pixels first; pixels whose 3x3 neighbourhood of coarse
+  // samples agrees take that label, the rest (class borders) are classified
+  // exactly. Differs from the exact result only inside structures under two
+  // pixels wide (tests measure > 99% agreement); about 2.5x faster.
+  bool coarse_to_fine = true;
+};
+
+// Classifies feature stacks. Not thread-safe (keeps scratch buffers): one
+// instance per thread.
 class Classifier {
  public:
   // Throws IncompatibleError if a class covariance is not positive definite.
-  explicit Classifier(const Model& model);
+  explicit Classifier(const Model& model, const ClassifierOptions& options = {});
 
   // `valid` (CV_8UC1, 255 = classify) may be empty. Writes CV_8UC1 codes:
   // kNodata where !valid, kUnclassified where rejected, else a class code.
@@ -33,8 +41,10 @@ class Classifier {
     float offset;                   // log det Sigma - 2 log P
   };
   Model model_;
+  ClassifierOptions options_;
   std::vector<ClassTerms> terms_;
   float reject_d2_ = 0.0f;  // +inf when rejection is off
+  mutable cv::Mat coarse_, coarse_min_, coarse_max_;
 };
 
 // Feature extraction and classification of whole images with reused buffers:
@@ -42,7 +52,7 @@ class Classifier {
 // per thread).
 class ImageClassifier {
  public:
-  explicit ImageClassifier(const Model& model);
+  explicit ImageClassifier(const Model& model, const ClassifierOptions& options = {});
 
   // Throws IncompatibleError if the image's band layout is not the model's,
   // OptionError if the GSD is not positive. Labels are CV_8UC1 codes.

@@ -1,0 +1,195 @@
+// Runs the real `survey` binary: exit codes, one-line errors, outputs.
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "survey/classify/classes.h"
+#include "survey/raster/raster.h"
+#include "test_support.h"
+
+namespace survey {
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+// Runs `survey ARGS`, capturing stdout and stderr through files.
+Result Run(const std::string& args, const testing::TempDir& tmp) {
+  const std::string out = tmp.Path("stdout.txt"), err = tmp.Path("stderr.txt");
+  const std::string cmd = std::string(SURVEY_BINARY) + " " + args + " >" + out + " 2>" + err;
+  const int status = std::system(cmd.c_str());
+  Result r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+// One line on stderr that starts with "survey: error:".
+void ExpectOneErrorLine(const Result& r, const std::string& fragment) {
+  EXPECT_EQ(r.err.rfind("survey: error: ", 0), 0u) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(fragment), std::string::npos) << "missing '" << fragment << "' in "
+                                                     << r.err;
+}
+
+// A small georeferenced RGB image of four stripes and its label raster.
+void WriteStripes(const testing::TempDir& tmp, bool gray = false) {
+  const int w = 256, h = 128;
+  cv::Mat image(h, w, CV_8UC3), labels(h, w, CV_8UC1);
+  const cv::Scalar colours[4] = {{105, 108, 110}, {50, 120, 60}, {90, 60, 30}, {140, 170, 200}};
+  cv::RNG rng(1);
+  for (int k = 0; k < 4; ++k) {
+    cv::Rect r(k * w / 4, 0, w / 4, h);
+    image(r).setTo(colours[k]);
+    labels(r).setTo(classify::kClasses[k]);
+  }
+  cv::Mat noise(h, w, CV_8UC3);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 12);
+  image += noise;
+  raster::GeoRef ref = raster::GeoRef::FromEpsg(32615, 362000.0, 4105000.0, 0.5);
+  raster::WriteGeoTiff(tmp.Path("rgb.tif"), image, ref);
+  raster::WriteGeoTiff(tmp.Path("labels.tif"), labels, ref);
+  cv::Mat g;
+  cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
+  raster::WriteGeoTiff(tmp.Path("gray.tif"), g, ref);
+  cv::imwrite(tmp.Path("plain.png"), image);
+  (void)gray;
+}
+
+TEST(Cli, HelpListsVerbsAndExitsZero) {
+  testing::TempDir tmp;
+  Result r = Run("--help", tmp);
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* verb : {"synth", "train", "classify"}) {
+    EXPECT_NE(r.out.find(verb), std::string::npos) << verb;
+  }
+  r = Run("classify --help", tmp);
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("255 unclassified"), std::string::npos) << "class codes documented";
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+  testing::TempDir tmp;
+  Result r = Run("classify", tmp);
+  EXPECT_EQ(r.exit_code, 2);
+  ExpectOneErrorLine(r, "required");
+  r = Run("frobnicate", tmp);
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+TEST(Cli, TrainClassifyRoundTrip) {
+  testing::TempDir tmp;
+  WriteStripes(tmp);
+  Result r = Run("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
+                     tmp.Path("m.yml"),
+                 tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = Run("classify " + tmp.Path("rgb.tif") + " -m " + tmp.Path("m.yml") + " -o " +
+              tmp.Path("out.tif") + " --truth " + tmp.Path("labels.tif"),
+          tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"overall_accuracy\""), std::string::npos) << r.out;
+  raster::GeoRef ref;
+  cv::Mat out = raster::ReadLabelRaster(tmp.Path("out.tif"), &ref);
+  EXPECT_TRUE(ref.valid);
+  EXPECT_DOUBLE_EQ(ref.map_from_pixel.gt[0], 362000.0);
+  EXPECT_EQ(out.at<uint8_t>(64, 32), classify::kRoad);
+  EXPECT_EQ(out.at<uint8_t>(64, 224), classify::kBackground);
+  EXPECT_FALSE(cv::imread(tmp.Path("out.png")).empty());
+  EXPECT_FALSE(cv::imread(tmp.Path("out_overlay.png")).empty());
+}
+
+TEST(Cli, BadInputGetsOneLineAndExitThree) {
+  testing::TempDir tmp;
+  WriteStripes(tmp);
+  Result r = Run("train -i " + tmp.Path("nope.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
+                     tmp.Path("m.yml"),
+                 tmp);
+  EXPECT_EQ(r.exit_code, 3);
+  ExpectOneErrorLine(r, "no such file");
+
+  {
+    std::ofstream text(tmp.Path("notes.tif"));
+    text << "not a raster\n";
+  }
+  r = Run("train -i " + tmp.Path("notes.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
+              tmp.Path("m.yml"),
+          tmp);
+  EXPECT_EQ(r.exit_code, 3);
+  ExpectOneErrorLine(r, "not a raster");
+
+  // Empty label set.
+  cv::Mat empty(128, 256, CV_8UC1, cv::Scalar(0));
+  raster::WriteGeoTiff(tmp.Path("empty.tif"), empty, raster::GeoRef());
+  r = Run("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("empty.tif") + " -o " +
+              tmp.Path("m.yml"),
+          tmp);
+  EXPECT_EQ(r.exit_code, 3);
+  ExpectOneErrorLine(r, "empty label set");
+
+  // A class with too few samples.
+  cv::Mat few = raster::ReadLabelRaster(tmp.Path("labels.tif"));
+  few(cv::Rect(128, 0, 64, 128)).setTo(0);
+  few(cv::Rect(150, 50, 4, 4)).setTo(classify::kWater);
+  raster::WriteGeoTiff(tmp.Path("few.tif"), few, raster::GeoRef());
+  r = Run("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("few.tif") + " -o " +
+              tmp.Path("m.yml"),
+          tmp);
+  EXPECT_EQ(r.exit_code, 3);
+  ExpectOneErrorLine(r, "class water has");
+  EXPECT_FALSE(std::filesystem::exists(tmp.Path("m.yml"))) << "nothing written on failure";
+
+  // Vector labels need georeferencing: a plain PNG has none.
+  {
+    std::ofstream gj(tmp.Path("roads.geojson"));
+    gj << R"({"type":"FeatureCollection","features":[{"type":"Feature","properties":{},)"
+          R"("geometry":{"type":"LineString","coordinates":[[-93.6,37.08],[-93.59,37.08]]}}]})";
+  }
+  r = Run("train -i " + tmp.Path("plain.png") + " --vector-labels " + tmp.Path("roads.geojson") +
+              " --gsd 0.5 -o " + tmp.Path("m.yml"),
+          tmp);
+  EXPECT_EQ(r.exit_code, 3);
+  ExpectOneErrorLine(r, "georeferenced");
+  // Nor does it have a pixel size.
+  r = Run("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
+              tmp.Path("m.yml"),
+          tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = Run("classify " + tmp.Path("plain.png") + " -m " + tmp.Path("m.yml") + " -o " +
+              tmp.Path("o.tif"),
+          tmp);
+  EXPECT_EQ(r.exit_code, 3);
+  ExpectOneErrorLine(r, "--gsd");
+}
+
+TEST(Cli, ModelForAnotherBandLayoutIsRefused) {
+  testing::TempDir tmp;
+  WriteStripes(tmp);
+  Result r = Run("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
+                     tmp.Path("m.yml"),
+                 tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = Run("classify " + tmp.Path("gray.tif") + " -m " + tmp.Path("m.yml") + " -o " +
+              tmp.Path("o.tif"),
+          tmp);
+  EXPECT_EQ(r.exit_code, 4);
+  ExpectOneErrorLine(r, "band layout 'gray'");
+  EXPECT_FALSE(std::filesystem::exists(tmp.Path("o.tif")));
+}
+
+}  // namespace
+}  // namespace survey
