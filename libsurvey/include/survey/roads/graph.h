@@ -1,0 +1,52 @@
+// Skeleton to road graph (seed section 3.3): junction nodes, end nodes and
+// branches as pixel chains, with spur pruning.
+//
+// A skeleton pixel is classified by its 8-neighbourhood: the crossing number
+// A (0->1 transitions around it, as in thinning.h) counts the separate
+// skeleton runs that touch it, B the neighbour pixels. Redundant staircase
+// pixels (A == 1, 2 <= B <= 6) are removed first, in one sequential pass.
+//   end       B <= 1
+//   junction  A >= 3 (three or more separate runs meet)
+// 8-connected clusters of junction pixels form one junction node at their
+// centroid. Branches are traced from node to node preferring 4-neighbours, so
+// the staircases Zhang-Suen leaves are walked pixel by pixel. Closed loops
+// without any node get one node of kind kLoop.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+namespace survey::roads {
+
+enum class NodeKind { kJunction, kEnd, kLoop };
+
+struct GraphNode {
+  NodeKind kind = NodeKind::kEnd;
+  cv::Point2d position_px;       // pixel-centre coordinates (x right, y down)
+  std::vector<int> branches;     // incident branch ids (a loop branch twice)
+};
+
+struct GraphBranch {
+  int from = -1, to = -1;        // node ids
+  std::vector<cv::Point> pixels; // from the node at `from` to the node at `to`
+  double length_px = 0.0;        // polyline length of `pixels`
+};
+
+struct RoadGraph {
+  std::vector<GraphNode> nodes;
+  std::vector<GraphBranch> branches;
+
+  int Degree(int node) const { return static_cast<int>(nodes[node].branches.size()); }
+};
+
+// `skeleton`: CV_8UC1, non-zero = skeleton pixel (one pixel wide).
+RoadGraph BuildRoadGraph(const cv::Mat& skeleton);
+
+// Removes end branches shorter than `min_length_px` that hang off a junction
+// (spurs of the thinning), repeatedly, merging the branches of nodes left
+// with degree 2. Isolated branches (end to end) are removed when shorter than
+// `min_isolated_length_px`. Node and branch ids are compacted.
+void PruneSpurs(RoadGraph* graph, double min_length_px, double min_isolated_length_px);
+
+}  // namespace survey::roads

@@ -1,0 +1,323 @@
+#include "survey/roads/graph.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "survey/util/error.h"
+
+namespace survey::roads {
+namespace {
+
+// Neighbour order: N, NE, E, SE, S, SW, W, NW (as thinning.h's P2..P9).
+constexpr int kDx[8] = {0, 1, 1, 1, 0, -1, -1, -1};
+constexpr int kDy[8] = {-1, -1, 0, 1, 1, 1, 0, -1};
+
+// Drops staircase corners (pixels whose neighbours in the chain touch each
+// other), so diagonal runs measure sqrt(2) per step rather than 2.
+void DropCorners(std::vector<cv::Point>* chain) {
+  std::vector<cv::Point>& p = *chain;
+  if (p.size() < 3) return;
+  std::vector<cv::Point> out;
+  out.reserve(p.size());
+  out.push_back(p[0]);
+  for (size_t i = 1; i + 1 < p.size(); ++i) {
+    const cv::Point& a = out.back();
+    const cv::Point& c = p[i + 1];
+    if (std::abs(a.x - c.x) <= 1 && std::abs(a.y - c.y) <= 1) continue;
+    out.push_back(p[i]);
+  }
+  out.push_back(p.back());
+  p.swap(out);
+}
+
+double PolylineLength(const std::vector<cv::Point>& p) {
+  double len = 0.0;
+  for (size_t i = 1; i < p.size(); ++i) len += std::hypot(p[i].x - p[i - 1].x, p[i].y - p[i - 1].y);
+  return len;
+}
+
+}  // namespace
+
+RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
+  SURVEY_CHECK(skeleton.type() == CV_8UC1);
+  const int w = skeleton.cols, h = skeleton.rows;
+  const int stride = w + 2;
+  std::vector<uint8_t> on(static_cast<size_t>(stride) * (h + 2), 0);
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* s = skeleton.ptr<uint8_t>(y);
+    for (int x = 0; x < w; ++x) on[(y + 1) * stride + x + 1] = s[x] != 0;
+  }
+  int off[8];
+  for (int k = 0; k < 8; ++k) off[k] = kDy[k] * stride + kDx[k];
+  auto to_point = [&](int i) { return cv::Point(i % stride - 1, i / stride - 1); };
+
+  // Remove redundant staircase pixels: a pixel whose neighbours form a single
+  // run (A == 1) but are more than one (B >= 2) keeps connectivity without
+  // it. Sequential, so each removal sees the previous ones.
+  for (int y = 1; y <= h; ++y) {
+    for (int x = 1; x <= w; ++x) {
+      const int i = y * stride + x;
+      if (!on[i]) continue;
+      int b = 0, a = 0;
+      for (int k = 0; k < 8; ++k) {
+        b += on[i + off[k]];
+        a += !on[i + off[k]] && on[i + off[(k + 1) % 8]];
+      }
+      if (a == 1 && b >= 2 && b <= 6) on[i] = 0;
+    }
+  }
+
+  // Pixel kinds.
+  std::vector<int> node_of(on.size(), -1);
+  std::vector<uint8_t> is_junction(on.size(), 0);
+  std::vector<int> pixels;
+  for (int i = stride; i < static_cast<int>(on.size()) - stride; ++i) {
+    if (on[i]) pixels.push_back(i);
+  }
+  RoadGraph g;
+  for (int i : pixels) {
+    int b = 0, a = 0;
+    for (int k = 0; k < 8; ++k) {
+      b += on[i + off[k]];
+      a += !on[i + off[k]] && on[i + off[(k + 1) % 8]];
+    }
+    if (a >= 3) {
+      is_junction[i] = 1;
+    } else if (b <= 1) {
+      GraphNode n;
+      n.kind = NodeKind::kEnd;
+      n.position_px = to_point(i);
+      node_of[i] = static_cast<int>(g.nodes.size());
+      g.nodes.push_back(n);
+    }
+  }
+  // Junction clusters.
+  std::vector<int> stack;
+  for (int i : pixels) {
+    if (!is_junction[i] || node_of[i] >= 0) continue;
+    const int id = static_cast<int>(g.nodes.size());
+    GraphNode n;
+    n.kind = NodeKind::kJunction;
+    cv::Point2d sum(0, 0);
+    int count = 0;
+    stack.assign(1, i);
+    node_of[i] = id;
+    while (!stack.empty()) {
+      const int p = stack.back();
+      stack.pop_back();
+      const cv::Point pt = to_point(p);
+      sum += cv::Point2d(pt.x, pt.y);
+      ++count;
+      for (int k = 0; k < 8; ++k) {
+        const int q = p + off[k];
+        if (is_junction[q] && node_of[q] < 0) {
+          node_of[q] = id;
+          stack.push_back(q);
+        }
+      }
+    }
+    n.position_px = sum / count;
+    g.nodes.push_back(n);
+  }
+
+  // Trace branches from every node pixel.
+  std::vector<uint8_t> visited(on.size(), 0);
+  std::map<std::pair<int, int>, int> direct;  // node-node adjacency already linked
+  auto trace = [&](int start, int first) {
+    GraphBranch br;
+    br.from = node_of[start];
+    br.pixels.push_back(to_point(start));
+    int prev = start, cur = first;
+    while (true) {
+      br.pixels.push_back(to_point(cur));
+      if (node_of[cur] >= 0 && (cur != start || br.pixels.size() > 2)) {
+        br.to = node_of[cur];
+        break;
+      }
+      visited[cur] = 1;
+      int next = -1;
+      // A node pixel next to us ends the branch (other than where we came from
+      // at the very first step).
+      for (int k = 0; k < 8 && next < 0; ++k) {
+        const int q = cur + off[k];
+        if (on[q] && node_of[q] >= 0 && q != prev && !(node_of[q] == br.from && br.pixels.size() <= 2)) {
+          next = q;
+        }
+      }
+      for (int pass = 0; pass < 2 && next < 0; ++pass) {
+        for (int k = pass; k < 8; k += 2) {  // 4-neighbours first, then diagonals
+          const int q = cur + off[k];
+          if (on[q] && q != prev && node_of[q] < 0 && !visited[q]) {
+            next = q;
+            break;
+          }
+        }
+      }
+      if (next < 0) {
+        // Closed back onto the start node or a dead end: end at the start
+        // node if adjacent, else make an end node here.
+        bool back = false;
+        for (int k = 0; k < 8; ++k) back = back || (cur + off[k] == start && prev != start);
+        if (back) {
+          br.pixels.push_back(to_point(start));
+          br.to = br.from;
+        } else {
+          GraphNode n;
+          n.kind = NodeKind::kEnd;
+          n.position_px = to_point(cur);
+          node_of[cur] = static_cast<int>(g.nodes.size());
+          g.nodes.push_back(n);
+          br.to = node_of[cur];
+        }
+        break;
+      }
+      prev = cur;
+      cur = next;
+    }
+    DropCorners(&br.pixels);
+    br.length_px = PolylineLength(br.pixels);
+    const int id = static_cast<int>(g.branches.size());
+    g.nodes[br.from].branches.push_back(id);
+    g.nodes[br.to].branches.push_back(id);
+    g.branches.push_back(std::move(br));
+  };
+  auto trace_from_nodes = [&]() {
+    for (int i : pixels) {
+      if (node_of[i] < 0) continue;
+      for (int k = 0; k < 8; ++k) {
+        const int q = i + off[k];
+        if (!on[q]) continue;
+        if (node_of[q] >= 0) {
+          if (node_of[q] == node_of[i]) continue;
+          auto key = std::minmax(node_of[i], node_of[q]);
+          if (direct.count(key)) continue;
+          direct[key] = 1;
+          GraphBranch br;
+          br.from = node_of[i];
+          br.to = node_of[q];
+          br.pixels = {to_point(i), to_point(q)};
+          br.length_px = PolylineLength(br.pixels);
+          const int id = static_cast<int>(g.branches.size());
+          g.nodes[br.from].branches.push_back(id);
+          g.nodes[br.to].branches.push_back(id);
+          g.branches.push_back(std::move(br));
+        } else if (!visited[q]) {
+          trace(i, q);
+        }
+      }
+    }
+  };
+  trace_from_nodes();
+  // Loops with no node at all.
+  for (int i : pixels) {
+    if (visited[i] || node_of[i] >= 0) continue;
+    GraphNode n;
+    n.kind = NodeKind::kLoop;
+    n.position_px = to_point(i);
+    node_of[i] = static_cast<int>(g.nodes.size());
+    g.nodes.push_back(n);
+    for (int k = 0; k < 8; ++k) {
+      const int q = i + off[k];
+      if (on[q] && !visited[q] && node_of[q] < 0) {
+        trace(i, q);
+        break;
+      }
+    }
+  }
+  return g;
+}
+
+void PruneSpurs(RoadGraph* graph, double min_length_px, double min_isolated_length_px) {
+  RoadGraph& g = *graph;
+  std::vector<uint8_t> branch_alive(g.branches.size(), 1), node_alive(g.nodes.size(), 1);
+  auto detach = [&](int b) {
+    branch_alive[b] = 0;
+    for (int n : {g.branches[b].from, g.branches[b].to}) {
+      auto& v = g.nodes[n].branches;
+      auto it = std::find(v.begin(), v.end(), b);
+      if (it != v.end()) v.erase(it);
+    }
+  };
+  bool changed = true;
+  while (changed) {
+    changed = false;
+    // Spurs: end node -- junction, short.
+    for (size_t b = 0; b < g.branches.size(); ++b) {
+      if (!branch_alive[b]) continue;
+      const GraphBranch& br = g.branches[b];
+      const int df = g.Degree(br.from), dt = g.Degree(br.to);
+      const bool spur = (df == 1) != (dt == 1) && br.from != br.to;
+      const bool isolated = df == 1 && dt == 1;
+      if ((spur && br.length_px < min_length_px) ||
+          (isolated && br.length_px < min_isolated_length_px)) {
+        const int end = df == 1 ? br.from : br.to;
+        detach(static_cast<int>(b));
+        node_alive[end] = 0;
+        if (isolated) node_alive[br.from == end ? br.to : br.from] = 0;
+        changed = true;
+      }
+    }
+    // Merge through degree-2 nodes (not loops on themselves).
+    for (size_t n = 0; n < g.nodes.size(); ++n) {
+      if (!node_alive[n] || g.Degree(static_cast<int>(n)) != 2) continue;
+      const int b1 = g.nodes[n].branches[0], b2 = g.nodes[n].branches[1];
+      if (b1 == b2) continue;
+      GraphBranch a = g.branches[b1], c = g.branches[b2];
+      // Orient a to end at n and c to start at n.
+      if (a.to != static_cast<int>(n)) {
+        std::reverse(a.pixels.begin(), a.pixels.end());
+        std::swap(a.from, a.to);
+      }
+      if (c.from != static_cast<int>(n)) {
+        std::reverse(c.pixels.begin(), c.pixels.end());
+        std::swap(c.from, c.to);
+      }
+      if (a.from == static_cast<int>(n) || c.to == static_cast<int>(n)) continue;
+      detach(b1);
+      detach(b2);
+      GraphBranch merged;
+      merged.from = a.from;
+      merged.to = c.to;
+      merged.pixels = a.pixels;
+      merged.pixels.insert(merged.pixels.end(), c.pixels.begin() + 1, c.pixels.end());
+      merged.length_px = PolylineLength(merged.pixels);
+      const int id = static_cast<int>(g.branches.size());
+      g.branches.push_back(merged);
+      branch_alive.push_back(1);
+      g.nodes[merged.from].branches.push_back(id);
+      g.nodes[merged.to].branches.push_back(id);
+      node_alive[n] = 0;
+      changed = true;
+    }
+  }
+  // Compact.
+  RoadGraph out;
+  std::vector<int> node_map(g.nodes.size(), -1);
+  for (size_t n = 0; n < g.nodes.size(); ++n) {
+    if (!node_alive[n] || g.nodes[n].branches.empty()) continue;
+    node_map[n] = static_cast<int>(out.nodes.size());
+    GraphNode copy = g.nodes[n];
+    copy.branches.clear();
+    out.nodes.push_back(copy);
+  }
+  for (size_t b = 0; b < g.branches.size(); ++b) {
+    if (!branch_alive[b]) continue;
+    GraphBranch br = g.branches[b];
+    br.from = node_map[br.from];
+    br.to = node_map[br.to];
+    SURVEY_CHECK(br.from >= 0 && br.to >= 0);
+    const int id = static_cast<int>(out.branches.size());
+    out.nodes[br.from].branches.push_back(id);
+    out.nodes[br.to].branches.push_back(id);
+    out.branches.push_back(std::move(br));
+  }
+  // Kinds follow degrees after pruning.
+  for (auto& n : out.nodes) {
+    if (n.kind == NodeKind::kLoop) continue;
+    n.kind = n.branches.size() >= 3 ? NodeKind::kJunction : NodeKind::kEnd;
+  }
+  *graph = std::move(out);
+}
+
+}  // namespace survey::roads

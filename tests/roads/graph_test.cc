@@ -1,0 +1,78 @@
+#include "survey/roads/graph.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "survey/roads/thinning.h"
+
+namespace survey::roads {
+namespace {
+
+RoadGraph GraphOf(const cv::Mat& mask, double spur_px = 15.0) {
+  RoadGraph g = BuildRoadGraph(Thin(mask));
+  PruneSpurs(&g, spur_px, 10.0);
+  return g;
+}
+
+int CountKind(const RoadGraph& g, NodeKind k) {
+  return static_cast<int>(std::count_if(g.nodes.begin(), g.nodes.end(),
+                                        [&](const GraphNode& n) { return n.kind == k; }));
+}
+
+TEST(RoadGraph, CrossHasOneFourWayJunction) {
+  cv::Mat m(200, 200, CV_8UC1, cv::Scalar(0));
+  cv::line(m, {10, 100}, {190, 100}, cv::Scalar(255), 12);
+  cv::line(m, {100, 10}, {100, 190}, cv::Scalar(255), 12);
+  RoadGraph g = GraphOf(m);
+  ASSERT_EQ(CountKind(g, NodeKind::kJunction), 1);
+  EXPECT_EQ(CountKind(g, NodeKind::kEnd), 4);
+  EXPECT_EQ(g.branches.size(), 4u);
+  for (const auto& n : g.nodes) {
+    if (n.kind != NodeKind::kJunction) continue;
+    EXPECT_EQ(n.branches.size(), 4u);
+    EXPECT_NEAR(n.position_px.x, 100, 2.0);
+    EXPECT_NEAR(n.position_px.y, 100, 2.0);
+  }
+}
+
+TEST(RoadGraph, TeeAndBranchChains) {
+  cv::Mat m(200, 300, CV_8UC1, cv::Scalar(0));
+  cv::line(m, {10, 60}, {290, 60}, cv::Scalar(255), 14);
+  cv::line(m, {150, 60}, {150, 190}, cv::Scalar(255), 14);
+  RoadGraph g = GraphOf(m);
+  ASSERT_EQ(CountKind(g, NodeKind::kJunction), 1);
+  EXPECT_EQ(g.branches.size(), 3u);
+  double total = 0;
+  for (const auto& b : g.branches) {
+    total += b.length_px;
+    // Chains are 8-connected.
+    for (size_t i = 1; i < b.pixels.size(); ++i) {
+      EXPECT_LE(std::abs(b.pixels[i].x - b.pixels[i - 1].x), 1);
+      EXPECT_LE(std::abs(b.pixels[i].y - b.pixels[i - 1].y), 1);
+    }
+  }
+  // 280 px of through road plus about 130 px of stem, less thinning end losses.
+  EXPECT_NEAR(total, 280 + 130, 30);
+}
+
+TEST(RoadGraph, LoopAndSpurs) {
+  cv::Mat m(200, 200, CV_8UC1, cv::Scalar(0));
+  cv::circle(m, {100, 100}, 60, cv::Scalar(255), 10);
+  RoadGraph g = GraphOf(m);
+  ASSERT_EQ(g.nodes.size(), 1u);
+  EXPECT_EQ(g.nodes[0].kind, NodeKind::kLoop);
+  ASSERT_EQ(g.branches.size(), 1u);
+  EXPECT_NEAR(g.branches[0].length_px, 2 * M_PI * 60, 25);
+
+  // A blob with bumps: spurs get pruned.
+  cv::Mat r(120, 300, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(r, {10, 50}, {290, 70}, cv::Scalar(255), -1);
+  cv::rectangle(r, {100, 40}, {106, 50}, cv::Scalar(255), -1);  // a bump
+  RoadGraph pruned = GraphOf(r, 25.0);  // the bump's spur is about 18 px
+  EXPECT_EQ(CountKind(pruned, NodeKind::kJunction), 0);
+  EXPECT_EQ(pruned.branches.size(), 1u);
+  EXPECT_TRUE(GraphOf(cv::Mat::zeros(10, 10, CV_8UC1)).nodes.empty());
+}
+
+}  // namespace
+}  // namespace survey::roads

@@ -1,0 +1,52 @@
+#include "survey/roads/thinning.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/ximgproc.hpp>
+
+namespace survey::roads {
+namespace {
+
+cv::Mat Scene(uint64_t seed) {
+  cv::Mat m(300, 400, CV_8UC1, cv::Scalar(0));
+  cv::RNG rng(seed);
+  for (int i = 0; i < 12; ++i) {
+    cv::Point a(rng.uniform(0, 400), rng.uniform(0, 300));
+    cv::Point b(rng.uniform(0, 400), rng.uniform(0, 300));
+    cv::line(m, a, b, cv::Scalar(255), rng.uniform(3, 25));
+  }
+  cv::circle(m, {200, 150}, 40, cv::Scalar(255), -1);
+  cv::rectangle(m, {0, 0}, {30, 299}, cv::Scalar(255), -1);  // touches the border
+  return m;
+}
+
+TEST(Thinning, EqualsOpenCvZhangSuen) {
+  for (uint64_t seed : {1, 2, 3, 4}) {
+    cv::Mat m = Scene(seed);
+    cv::Mat ours = Thin(m);
+    cv::Mat reference;
+    // OpenCV pads nothing: compare away from the image border.
+    cv::Mat padded;
+    cv::copyMakeBorder(m, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+    cv::ximgproc::thinning(padded, reference, cv::ximgproc::THINNING_ZHANGSUEN);
+    reference = reference(cv::Rect(1, 1, m.cols, m.rows));
+    EXPECT_EQ(cv::countNonZero(ours != reference), 0) << "seed " << seed;
+    EXPECT_GT(cv::countNonZero(ours), 100);
+  }
+}
+
+TEST(Thinning, LineBecomesOnePixelWide) {
+  cv::Mat m(60, 200, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(m, {20, 25}, {180, 34}, cv::Scalar(255), -1);
+  cv::Mat s = Thin(m);
+  for (int x = 40; x < 160; ++x) EXPECT_EQ(cv::countNonZero(s.col(x)), 1) << x;
+  // Centred to within a pixel.
+  cv::Mat col = s.col(100);
+  cv::Point p;
+  cv::minMaxLoc(col, nullptr, nullptr, nullptr, &p);
+  EXPECT_NEAR(p.y, 29.5, 1.0);
+  EXPECT_EQ(cv::countNonZero(Thin(cv::Mat::zeros(10, 10, CV_8UC1))), 0);
+}
+
+}  // namespace
+}  // namespace survey::roads
