@@ -40,6 +40,10 @@ CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* o) {
       ->delimiter(',')
       ->expected(4);
   sub->add_option("--gsd", o->gsd_m, "Metres per pixel (overrides the georeferencing)");
+  sub->add_option("--majority-passes", o->classifier.majority_passes,
+                  "3x3 majority-filter passes over the labels (0 = off) [0, 3]")
+      ->capture_default_str();
+  sub->add_flag("--exact", o->exact, "Classify every pixel (no coarse-to-fine pass)");
   sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
   return sub;
 }
@@ -50,7 +54,12 @@ int RunClassify(const ClassifyOptions& o) {
   raster::Image image = ReadInputImage(o.image, o.window, o.gsd_m, &rect);
   model.CheckCompatible(image.layout, o.image);
   const auto t0 = std::chrono::steady_clock::now();
-  classify::ImageClassifier classifier(model);
+  classify::ClassifierOptions copts = o.classifier;
+  if (o.exact) copts.coarse_to_fine = false;
+  if (copts.majority_passes < 0 || copts.majority_passes > 3) {
+    throw OptionError("--majority-passes must be in [0, 3]");
+  }
+  classify::ImageClassifier classifier(model, copts);
   cv::Mat labels;
   classifier.Classify(image, image.gsd_m, &labels);
   const double seconds =

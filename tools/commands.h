@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "survey/classify/classifier.h"
 #include "survey/classify/features.h"
 #include "survey/classify/labels.h"
 #include "survey/classify/training.h"
@@ -55,6 +56,8 @@ struct ClassifyOptions {
   std::string report;          // accuracy JSON file; "-" = stdout
   std::vector<int> window;
   double gsd_m = 0.0;
+  classify::ClassifierOptions classifier;
+  bool exact = false;
   bool quiet = false;
 };
 CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* options);

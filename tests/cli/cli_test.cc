@@ -21,7 +21,7 @@ struct Result {
 };
 
 // Runs `survey ARGS`, capturing stdout and stderr through files.
-Result Run(const std::string& args, const testing::TempDir& tmp) {
+Result RunSurvey(const std::string& args, const testing::TempDir& tmp) {
   const std::string out = tmp.Path("stdout.txt"), err = tmp.Path("stderr.txt");
   const std::string cmd = std::string(SURVEY_BINARY) + " " + args + " >" + out + " 2>" + err;
   const int status = std::system(cmd.c_str());
@@ -72,33 +72,33 @@ void WriteStripes(const testing::TempDir& tmp, bool gray = false) {
 
 TEST(Cli, HelpListsVerbsAndExitsZero) {
   testing::TempDir tmp;
-  Result r = Run("--help", tmp);
+  Result r = RunSurvey("--help", tmp);
   EXPECT_EQ(r.exit_code, 0);
   for (const char* verb : {"synth", "train", "classify"}) {
     EXPECT_NE(r.out.find(verb), std::string::npos) << verb;
   }
-  r = Run("classify --help", tmp);
+  r = RunSurvey("classify --help", tmp);
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("255 unclassified"), std::string::npos) << "class codes documented";
 }
 
 TEST(Cli, UsageErrorsExitTwo) {
   testing::TempDir tmp;
-  Result r = Run("classify", tmp);
+  Result r = RunSurvey("classify", tmp);
   EXPECT_EQ(r.exit_code, 2);
   ExpectOneErrorLine(r, "required");
-  r = Run("frobnicate", tmp);
+  r = RunSurvey("frobnicate", tmp);
   EXPECT_EQ(r.exit_code, 2);
 }
 
 TEST(Cli, TrainClassifyRoundTrip) {
   testing::TempDir tmp;
   WriteStripes(tmp);
-  Result r = Run("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
+  Result r = RunSurvey("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
                      tmp.Path("m.yml"),
                  tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = Run("classify " + tmp.Path("rgb.tif") + " -m " + tmp.Path("m.yml") + " -o " +
+  r = RunSurvey("classify " + tmp.Path("rgb.tif") + " -m " + tmp.Path("m.yml") + " -o " +
               tmp.Path("out.tif") + " --truth " + tmp.Path("labels.tif"),
           tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -116,7 +116,7 @@ TEST(Cli, TrainClassifyRoundTrip) {
 TEST(Cli, BadInputGetsOneLineAndExitThree) {
   testing::TempDir tmp;
   WriteStripes(tmp);
-  Result r = Run("train -i " + tmp.Path("nope.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
+  Result r = RunSurvey("train -i " + tmp.Path("nope.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
                      tmp.Path("m.yml"),
                  tmp);
   EXPECT_EQ(r.exit_code, 3);
@@ -126,7 +126,7 @@ TEST(Cli, BadInputGetsOneLineAndExitThree) {
     std::ofstream text(tmp.Path("notes.tif"));
     text << "not a raster\n";
   }
-  r = Run("train -i " + tmp.Path("notes.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
+  r = RunSurvey("train -i " + tmp.Path("notes.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
               tmp.Path("m.yml"),
           tmp);
   EXPECT_EQ(r.exit_code, 3);
@@ -135,7 +135,7 @@ TEST(Cli, BadInputGetsOneLineAndExitThree) {
   // Empty label set.
   cv::Mat empty(128, 256, CV_8UC1, cv::Scalar(0));
   raster::WriteGeoTiff(tmp.Path("empty.tif"), empty, raster::GeoRef());
-  r = Run("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("empty.tif") + " -o " +
+  r = RunSurvey("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("empty.tif") + " -o " +
               tmp.Path("m.yml"),
           tmp);
   EXPECT_EQ(r.exit_code, 3);
@@ -146,7 +146,7 @@ TEST(Cli, BadInputGetsOneLineAndExitThree) {
   few(cv::Rect(128, 0, 64, 128)).setTo(0);
   few(cv::Rect(150, 50, 4, 4)).setTo(classify::kWater);
   raster::WriteGeoTiff(tmp.Path("few.tif"), few, raster::GeoRef());
-  r = Run("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("few.tif") + " -o " +
+  r = RunSurvey("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("few.tif") + " -o " +
               tmp.Path("m.yml"),
           tmp);
   EXPECT_EQ(r.exit_code, 3);
@@ -159,17 +159,17 @@ TEST(Cli, BadInputGetsOneLineAndExitThree) {
     gj << R"({"type":"FeatureCollection","features":[{"type":"Feature","properties":{},)"
           R"("geometry":{"type":"LineString","coordinates":[[-93.6,37.08],[-93.59,37.08]]}}]})";
   }
-  r = Run("train -i " + tmp.Path("plain.png") + " --vector-labels " + tmp.Path("roads.geojson") +
+  r = RunSurvey("train -i " + tmp.Path("plain.png") + " --vector-labels " + tmp.Path("roads.geojson") +
               " --gsd 0.5 -o " + tmp.Path("m.yml"),
           tmp);
   EXPECT_EQ(r.exit_code, 3);
   ExpectOneErrorLine(r, "georeferenced");
   // Nor does it have a pixel size.
-  r = Run("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
+  r = RunSurvey("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
               tmp.Path("m.yml"),
           tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = Run("classify " + tmp.Path("plain.png") + " -m " + tmp.Path("m.yml") + " -o " +
+  r = RunSurvey("classify " + tmp.Path("plain.png") + " -m " + tmp.Path("m.yml") + " -o " +
               tmp.Path("o.tif"),
           tmp);
   EXPECT_EQ(r.exit_code, 3);
@@ -179,11 +179,11 @@ TEST(Cli, BadInputGetsOneLineAndExitThree) {
 TEST(Cli, ModelForAnotherBandLayoutIsRefused) {
   testing::TempDir tmp;
   WriteStripes(tmp);
-  Result r = Run("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
+  Result r = RunSurvey("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
                      tmp.Path("m.yml"),
                  tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = Run("classify " + tmp.Path("gray.tif") + " -m " + tmp.Path("m.yml") + " -o " +
+  r = RunSurvey("classify " + tmp.Path("gray.tif") + " -m " + tmp.Path("m.yml") + " -o " +
               tmp.Path("o.tif"),
           tmp);
   EXPECT_EQ(r.exit_code, 4);

@@ -250,6 +250,39 @@ void Classifier::Classify(const FeatureStack& features, const cv::Mat& valid,
     }
   }
   if (!valid.empty()) labels->setTo(static_cast<uint8_t>(kNodata), valid == 0);
+  for (int p = 0; p < options_.majority_passes; ++p) MajorityFilter3x3(labels, &majority_);
+  if (options_.majority_passes > 0 && !valid.empty()) {
+    labels->setTo(static_cast<uint8_t>(kNodata), valid == 0);
+  }
+}
+
+void MajorityFilter3x3(cv::Mat* labels, cv::Mat* scratch) {
+  SURVEY_CHECK(labels->type() == CV_8UC1);
+  const int w = labels->cols, h = labels->rows;
+  labels->copyTo(*scratch);
+  for (int y = 1; y + 1 < h; ++y) {
+    const uint8_t* r[3] = {scratch->ptr<uint8_t>(y - 1), scratch->ptr<uint8_t>(y),
+                           scratch->ptr<uint8_t>(y + 1)};
+    uint8_t* out = labels->ptr<uint8_t>(y);
+    for (int x = 1; x + 1 < w; ++x) {
+      const uint8_t c = r[1][x];
+      // Fast path: centre agrees with its 4-neighbours.
+      if (r[0][x] == c && r[2][x] == c && r[1][x - 1] == c && r[1][x + 1] == c) continue;
+      uint8_t v[9];
+      int n = 0;
+      for (int dy = 0; dy < 3; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) v[n++] = r[dy][x + dx];
+      }
+      for (int i = 0; i < 9; ++i) {
+        int count = 0;
+        for (int j = 0; j < 9; ++j) count += v[j] == v[i];
+        if (count >= 5) {
+          out[x] = v[i];
+          break;
+        }
+      }
+    }
+  }
 }
 
 ImageClassifier::ImageClassifier(const Model& model, const ClassifierOptions& options)

@@ -138,6 +138,9 @@ void GaborEnergies(const cv::Mat& level, double wavelength_px, int orientations,
 }  // namespace
 
 void FeatureOptions::Check() const {
+  if (!(colour_smoothing_m >= 0.0 && colour_smoothing_m <= 5.0)) {
+    throw OptionError(StrCat("colour_smoothing_m must be in [0, 5], got ", colour_smoothing_m));
+  }
   if (!(variance_window_m > 0.0 && variance_window_m <= 50.0)) {
     throw OptionError(StrCat("variance_window_m must be in (0, 50], got ", variance_window_m));
   }
@@ -185,12 +188,26 @@ void FeatureExtractor::Compute(const raster::Image& image, double gsd_m, Feature
 
   // Colour: 8-bit L (kept for the texture features) and float planes.
   int next = 0;
+  const double smoothing_px = options_.colour_smoothing_m / gsd_m;
+  const bool smooth_colour = smoothing_px >= 0.25;
   if (image.layout == raster::BandLayout::kGray) {
     l8_ = image.colour;
-    image.colour.convertTo(out->planes[next++], CV_32F);
+    if (smooth_colour) {
+      cv::GaussianBlur(image.colour, smoothed_, cv::Size(0, 0), smoothing_px);
+      smoothed_.convertTo(out->planes[next++], CV_32F);
+    } else {
+      image.colour.convertTo(out->planes[next++], CV_32F);
+    }
   } else {
     cv::cvtColor(image.colour, lab_, cv::COLOR_BGR2Lab);
-    l8_.create(size, CV_8UC1);
+    if (smooth_colour) {
+      // Texture features keep the sharp L; colour features use the smoothed Lab.
+      l8_.create(size, CV_8UC1);
+      cv::extractChannel(lab_, l8_, 0);
+      cv::GaussianBlur(lab_, smoothed_, cv::Size(0, 0), smoothing_px);
+      lab_ = smoothed_;
+    }
+    if (!smooth_colour) l8_.create(size, CV_8UC1);
     for (int r = 0; r < size.height; ++r) {
       const uint8_t* __restrict in = lab_.ptr<uint8_t>(r);
       uint8_t* __restrict l8 = l8_.ptr<uint8_t>(r);
@@ -198,7 +215,7 @@ void FeatureExtractor::Compute(const raster::Image& image, double gsd_m, Feature
       float* __restrict pa = out->planes[1].ptr<float>(r);
       float* __restrict pb = out->planes[2].ptr<float>(r);
       for (int c = 0; c < size.width; ++c) {
-        l8[c] = in[3 * c];
+        if (!smooth_colour) l8[c] = in[3 * c];
         pl[c] = in[3 * c];
         pa[c] = in[3 * c + 1];
         pb[c] = in[3 * c + 2];

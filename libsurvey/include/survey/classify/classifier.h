@@ -18,7 +18,14 @@ struct ClassifierOptions {
   // exactly. Differs from the exact result only inside structures under two
   // pixels wide (tests measure > 99% agreement); about 2.5x faster.
   bool coarse_to_fine = true;
+  // Passes of a 3x3 majority (mode) filter over the labels: a pixel takes the
+  // code held by at least 5 of its 9 neighbourhood pixels, if any. Removes
+  // single-pixel speckle (shadow flecks, lane paint); 0 = off. [0, 3]
+  int majority_passes = 1;
 };
+
+// One 3x3 majority pass over CV_8UC1 codes (in place through `scratch`).
+void MajorityFilter3x3(cv::Mat* labels, cv::Mat* scratch);
 
 // Classifies feature stacks. Not thread-safe (keeps scratch buffers): one
 // instance per thread.
@@ -44,7 +51,7 @@ class Classifier {
   ClassifierOptions options_;
   std::vector<ClassTerms> terms_;
   float reject_d2_ = 0.0f;  // +inf when rejection is off
-  mutable cv::Mat coarse_, coarse_min_, coarse_max_;
+  mutable cv::Mat coarse_, coarse_min_, coarse_max_, majority_;
 };
 
 // Feature extraction and classification of whole images with reused buffers:

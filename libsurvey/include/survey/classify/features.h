@@ -1,8 +1,10 @@
 // Per-pixel features for the maximum-likelihood classifier (seed section 3.1).
 //
 // Intensity features (full resolution):
-//   L, a, b         CIELab colour of the 8-bit image (OpenCV's 8-bit scaling:
-//                   L in [0, 255], a and b offset by 128); gray images give L
+//   L, a, b         CIELab colour of the 8-bit image smoothed with a Gaussian of
+//                   colour_smoothing_m (OpenCV's 8-bit scaling: L in [0, 255],
+//                   a and b offset by 128); gray images give L
+//   (the variance and Gabor features use the unsmoothed L)
 //   log_var_L       log(1 + var(L)) over a square window of variance_window_m
 //   ndvi            (NIR - R) / (NIR + R + 1), RGB+NIR images only
 // Frequency features (computed at reduced resolution, bilinearly upsampled):
@@ -31,6 +33,10 @@
 namespace survey::classify {
 
 struct FeatureOptions {
+  // Gaussian smoothing (sigma, metres) of the image before the colour
+  // features: colour is taken at about a metre's scale, so asphalt grain and
+  // sensor noise do not speckle the classes. 0 = off. [0, 5]
+  double colour_smoothing_m = 0.0;
   double variance_window_m = 2.0;                     // (0, 50]
   std::vector<double> gabor_wavelengths_m{4.0, 8.0};  // 1-4 values in (0, 200]
   int gabor_orientations = 4;                         // [2, 8]
@@ -72,7 +78,7 @@ class FeatureExtractor {
  private:
   FeatureOptions options_;
   // Reused buffers.
-  cv::Mat lab_, l8_, mean_, mean2_;
+  cv::Mat lab_, l8_, smoothed_, mean_, mean2_;
   std::vector<cv::Mat> energies_;
   GaborScratch scratch_;
   std::vector<cv::Mat> gabor_level_;

@@ -31,8 +31,10 @@ struct TrainOptions {
   // 10 x the feature dimension.
   int64_t min_samples_per_class = 0;
   // Label regions are eroded by this many pixels before sampling, to keep
-  // mixed edge pixels out of the class statistics. [0, 10]
-  int erode_px = 1;
+  // mixed edge pixels out of the class statistics when labels are drawn
+  // loosely. Off by default: with exact labels the mixed pixels belong in the
+  // statistics (synthetic road IoU 0.906 with 0, 0.876 with 1). [0, 10]
+  int erode_px = 0;
   bool road_uses_frequency = false;       // see model.h
   bool uniform_priors = false;            // else priors = sample proportions
   double rejection_probability = 0.999;   // (0, 1]; 1 disables rejection
