@@ -46,9 +46,9 @@ class TempDir {
 }  // namespace survey::testing
 
 // Skips the test with a message when a real-data file is missing.
-#define SURVEY_REQUIRE_DATA(var, relative)                                               \
-  const std::string var = ::survey::testing::DataFile(relative);                         \
-  if (var.empty()) {                                                                     \
-    GTEST_SKIP() << "real data not found: " << ::survey::testing::DataDir() << "/"       \
-                 << (relative) << " (set SURVEY_DATA_DIR)";                              \
+#define SURVEY_REQUIRE_DATA(var, relative)                                                       \
+  const std::string var = ::survey::testing::DataFile(relative);                                 \
+  if (var.empty()) {                                                                             \
+    GTEST_SKIP() << "real data not found: " << ::survey::testing::DataDir() << "/" << (relative) \
+                 << " (set SURVEY_DATA_DIR)";                                                    \
   }

@@ -4,11 +4,12 @@
 #include <filesystem>
 #include <fstream>
 
-#include "commands.h"
 #include "survey/classify/classes.h"
 #include "survey/classify/classifier.h"
 #include "survey/classify/evaluation.h"
 #include "survey/util/error.h"
+
+#include "commands.h"
 
 namespace survey::tools {
 
@@ -25,14 +26,15 @@ CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* o) {
       "  truth rasters may also hold 5 parking (counts as road), 6 road-like roof and\n"
       "  7 glare (both ignored in evaluation).\n"
       "With --truth or --truth-vector, prints per-class precision, recall and IoU as JSON.");
-  sub->add_option("image", o->image, "Input raster (1, 3 or 4 bands, 8 or 16 bit)")
-      ->required();
+  sub->add_option("image", o->image, "Input raster (1, 3 or 4 bands, 8 or 16 bit)")->required();
   sub->add_option("--model,-m", o->model, "Model file from `survey train`")->required();
   sub->add_option("--output,-o", o->output, "Label GeoTIFF to write")->required();
-  sub->add_option("--preview", o->preview,
+  sub->add_option("--preview",
+                  o->preview,
                   "Colour preview PNG (default: <output without .tif>.png, and _overlay.png)");
   sub->add_option("--truth", o->truth, "Truth label raster to evaluate against");
-  sub->add_option("--truth-vector", o->truth_vector,
+  sub->add_option("--truth-vector",
+                  o->truth_vector,
                   "Truth vector labels to evaluate against (rasterised as in training)");
   AddVectorLabelOptions(sub, &o->vector);
   sub->add_option("--report", o->report, "Write the accuracy JSON here ('-' = stdout, default)");
@@ -40,7 +42,8 @@ CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* o) {
       ->delimiter(',')
       ->expected(4);
   sub->add_option("--gsd", o->gsd_m, "Metres per pixel (overrides the georeferencing)");
-  sub->add_option("--majority-passes", o->classifier.majority_passes,
+  sub->add_option("--majority-passes",
+                  o->classifier.majority_passes,
                   "3x3 majority-filter passes over the labels (0 = off) [0, 3]")
       ->capture_default_str();
   sub->add_flag("--exact", o->exact, "Classify every pixel (no coarse-to-fine pass)");
@@ -82,9 +85,15 @@ int RunClassify(const ClassifyOptions& o) {
   raster::WritePng(overlay, classify::OverlayLabels(image.colour, labels));
 
   if (!o.quiet) {
-    std::fprintf(stderr, "classify: %dx%d px at %.3f m in %.0f ms; wrote %s, %s, %s\n",
-                 labels.cols, labels.rows, image.gsd_m, seconds * 1e3, o.output.c_str(),
-                 preview.c_str(), overlay.c_str());
+    std::fprintf(stderr,
+                 "classify: %dx%d px at %.3f m in %.0f ms; wrote %s, %s, %s\n",
+                 labels.cols,
+                 labels.rows,
+                 image.gsd_m,
+                 seconds * 1e3,
+                 o.output.c_str(),
+                 preview.c_str(),
+                 overlay.c_str());
   }
 
   if (!o.truth.empty() || !o.truth_vector.empty()) {
@@ -93,16 +102,15 @@ int RunClassify(const ClassifyOptions& o) {
       cv::Mat full = raster::ReadLabelRaster(o.truth);
       raster::RasterReader probe(o.image);
       if (full.cols != probe.info().width || full.rows != probe.info().height) {
-        throw InputError(StrCat(o.truth, ": truth size ", full.cols, "x", full.rows,
-                                " differs from the image's"));
+        throw InputError(StrCat(
+            o.truth, ": truth size ", full.cols, "x", full.rows, " differs from the image's"));
       }
       truth = full(rect).clone();
     } else {
-      truth = classify::RasterizeVectorLabels(o.truth_vector, image.georef, labels.size(),
-                                              image.gsd_m, o.vector);
+      truth = classify::RasterizeVectorLabels(
+          o.truth_vector, image.georef, labels.size(), image.gsd_m, o.vector);
     }
-    const classify::ClassificationReport report =
-        classify::EvaluateClassification(labels, truth);
+    const classify::ClassificationReport report = classify::EvaluateClassification(labels, truth);
     const std::string json = report.ToJson(2) + "\n";
     if (o.report.empty() || o.report == "-") {
       std::fwrite(json.data(), 1, json.size(), stdout);
@@ -116,8 +124,12 @@ int RunClassify(const ClassifyOptions& o) {
       for (classify::ClassCode c : classify::kClasses) {
         const auto& s = report.score(c);
         if (s.tp + s.fn == 0) continue;
-        std::fprintf(stderr, " %s IoU %.3f (P %.3f R %.3f);", classify::ClassName(c), s.iou,
-                     s.precision, s.recall);
+        std::fprintf(stderr,
+                     " %s IoU %.3f (P %.3f R %.3f);",
+                     classify::ClassName(c),
+                     s.iou,
+                     s.precision,
+                     s.recall);
       }
       std::fprintf(stderr, "\n");
     }

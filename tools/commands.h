@@ -37,7 +37,7 @@ struct TrainOptions {
   std::vector<std::string> vector_labels;  // vector label files
   std::vector<int> window;                 // training window (pixels), all images
   std::string output;
-  double gsd_m = 0.0;                      // override / for ungeoreferenced images
+  double gsd_m = 0.0;  // override / for ungeoreferenced images
   classify::VectorLabelOptions vector;
   classify::TrainOptions train;
   bool quiet = false;
@@ -48,12 +48,12 @@ int RunTrain(const TrainOptions& options);
 struct ClassifyOptions {
   std::string image;
   std::string model;
-  std::string output;          // label GeoTIFF
-  std::string preview;         // colour preview PNG; default <output>.png
-  std::string truth;           // label raster to evaluate against
-  std::string truth_vector;    // or vector truth (rasterised like training)
+  std::string output;        // label GeoTIFF
+  std::string preview;       // colour preview PNG; default <output>.png
+  std::string truth;         // label raster to evaluate against
+  std::string truth_vector;  // or vector truth (rasterised like training)
   classify::VectorLabelOptions vector;
-  std::string report;          // accuracy JSON file; "-" = stdout
+  std::string report;  // accuracy JSON file; "-" = stdout
   std::vector<int> window;
   double gsd_m = 0.0;
   classify::ClassifierOptions classifier;
@@ -66,7 +66,9 @@ int RunClassify(const ClassifyOptions& options);
 // Shared helpers of the verbs.
 // Reads an image (optionally a window) and its GSD (override > georef);
 // throws InputError if no GSD is known.
-raster::Image ReadInputImage(const std::string& path, const std::vector<int>& window,
-                             double gsd_override_m, cv::Rect* read_window = nullptr);
+raster::Image ReadInputImage(const std::string& path,
+                             const std::vector<int>& window,
+                             double gsd_override_m,
+                             cv::Rect* read_window = nullptr);
 
 }  // namespace survey::tools

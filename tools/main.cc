@@ -8,16 +8,16 @@
 #include <functional>
 #include <iostream>
 
-#include "commands.h"
 #include "survey/util/error.h"
+
+#include "commands.h"
 
 int main(int argc, char** argv) {
   using namespace survey::tools;
-  CLI::App app{
-      "survey " SURVEY_VERSION
-      ": builds road-feature map databases from georeferenced imagery (ARFEM).\n"
-      "Exit codes: 0 ok, 1 internal error, 2 usage error, 3 bad input data,\n"
-      "4 incompatible model or store, 5 cannot write output."};
+  CLI::App app{"survey " SURVEY_VERSION
+               ": builds road-feature map databases from georeferenced imagery (ARFEM).\n"
+               "Exit codes: 0 ok, 1 internal error, 2 usage error, 3 bad input data,\n"
+               "4 incompatible model or store, 5 cannot write output."};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("survey ") + SURVEY_VERSION);
 

@@ -2,8 +2,9 @@
 #include <chrono>
 #include <cstdio>
 
-#include "commands.h"
 #include "survey/sim/scene.h"
+
+#include "commands.h"
 
 namespace survey::tools {
 
@@ -13,8 +14,10 @@ CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* o) {
       "Generate a synthetic georeferenced suburb (several imagery years) with exact truth:\n"
       "  <year>.tif (RGB GeoTIFF), <year>_labels.tif (label codes, see `survey classify\n"
       "  --help`), <year>_roads.geojson, <year>_junctions.geojson, scene.json");
-  sub->set_config("--recipe", "", "Read options from a TOML/INI recipe (e.g. "
-                                  "samples/suburb/scene.toml); flags given override it");
+  sub->set_config("--recipe",
+                  "",
+                  "Read options from a TOML/INI recipe (e.g. "
+                  "samples/suburb/scene.toml); flags given override it");
   sub->add_option("--out,-o", o->out_dir, "Output folder (created)")->required();
   sub->add_option("--seed", o->scene.seed, "Random seed; same seed, same scene")
       ->capture_default_str();
@@ -26,13 +29,14 @@ CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* o) {
   sub->add_option("--height-m", o->scene.height_m, "Scene height, metres")->capture_default_str();
   sub->add_option("--epsg", o->scene.epsg, "Projected CRS (EPSG code, metres)")
       ->capture_default_str();
-  sub->add_option("--origin-easting", o->scene.origin_easting_m,
-                  "Map x of the top-left corner, metres")
+  sub->add_option(
+         "--origin-easting", o->scene.origin_easting_m, "Map x of the top-left corner, metres")
       ->capture_default_str();
-  sub->add_option("--origin-northing", o->scene.origin_northing_m,
-                  "Map y of the top-left corner, metres")
+  sub->add_option(
+         "--origin-northing", o->scene.origin_northing_m, "Map y of the top-left corner, metres")
       ->capture_default_str();
-  sub->add_option("--misregistration-m", o->scene.misregistration_m,
+  sub->add_option("--misregistration-m",
+                  o->scene.misregistration_m,
                   "Largest global shift of later years, metres")
       ->capture_default_str();
   return sub;
@@ -43,12 +47,18 @@ int RunSynth(const SynthOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   sim::Scene scene = sim::GenerateScene(o.scene);
   sim::WriteScene(scene, o.out_dir);
-  const double s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const auto& e : scene.epochs) {
-    std::fprintf(stderr, "synth: %s (%s): %dx%d px, %zu roads, %zu junctions, shift (%.2f, %.2f) m\n",
-                 e.name.c_str(), e.date.c_str(), e.image.cols, e.image.rows, e.roads.size(),
-                 e.junctions.size(), e.shift_x_m, e.shift_y_m);
+    std::fprintf(stderr,
+                 "synth: %s (%s): %dx%d px, %zu roads, %zu junctions, shift (%.2f, %.2f) m\n",
+                 e.name.c_str(),
+                 e.date.c_str(),
+                 e.image.cols,
+                 e.image.rows,
+                 e.roads.size(),
+                 e.junctions.size(),
+                 e.shift_x_m,
+                 e.shift_y_m);
   }
   std::fprintf(stderr, "synth: wrote %s in %.1f s\n", o.out_dir.c_str(), s);
   return 0;

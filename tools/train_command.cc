@@ -1,33 +1,39 @@
 // survey train: fits the maximum-likelihood pixel classifier to labelled images.
 #include <cstdio>
 
-#include "commands.h"
 #include "survey/classify/classes.h"
 #include "survey/util/error.h"
+
+#include "commands.h"
 
 namespace survey::tools {
 
 void AddFeatureOptions(CLI::App* sub, classify::FeatureOptions* f) {
-  sub->add_option("--colour-smoothing-m", f->colour_smoothing_m,
+  sub->add_option("--colour-smoothing-m",
+                  f->colour_smoothing_m,
                   "Gaussian sigma applied before the colour features, metres (0 = off)")
       ->capture_default_str();
-  sub->add_option("--variance-window-m", f->variance_window_m,
+  sub->add_option("--variance-window-m",
+                  f->variance_window_m,
                   "Window of the local colour variance feature, metres")
       ->capture_default_str();
-  sub->add_option("--gabor-wavelengths-m", f->gabor_wavelengths_m,
+  sub->add_option("--gabor-wavelengths-m",
+                  f->gabor_wavelengths_m,
                   "Gabor filter-bank wavelengths, metres (1-4 values)")
       ->capture_default_str()
       ->delimiter(',');
-  sub->add_option("--gabor-orientations", f->gabor_orientations,
-                  "Gabor orientations per wavelength [2, 8]")
+  sub->add_option(
+         "--gabor-orientations", f->gabor_orientations, "Gabor orientations per wavelength [2, 8]")
       ->capture_default_str();
 }
 
 void AddVectorLabelOptions(CLI::App* sub, classify::VectorLabelOptions* v) {
-  sub->add_option("--line-width-m", v->line_width_m,
+  sub->add_option("--line-width-m",
+                  v->line_width_m,
                   "Buffer width of line labels without a width_m property, metres")
       ->capture_default_str();
-  sub->add_option("--background-beyond-m", v->background_beyond_m,
+  sub->add_option("--background-beyond-m",
+                  v->background_beyond_m,
                   "Unlabelled pixels farther than this from any label become background "
                   "(for road-only label sets); <= 0 off")
       ->capture_default_str();
@@ -42,32 +48,36 @@ CLI::App* AddTrainCommand(CLI::App& app, TrainOptions* o) {
       "(GeoJSON or any OGR vector: a 'class' property road|greenery|water|background;\n"
       "lines without it are roads, buffered to 'width_m' or --line-width-m).\n"
       "Writes a human-readable YAML model.");
-  sub->add_option("--image,-i", o->images, "Training image (repeat for 3-5 images)")
-      ->required();
+  sub->add_option("--image,-i", o->images, "Training image (repeat for 3-5 images)")->required();
   sub->add_option("--labels,-l", o->label_rasters, "Label raster for each --image");
   sub->add_option("--vector-labels", o->vector_labels, "Vector labels for each --image");
-  sub->add_option("--window", o->window,
-                  "Train on this pixel window of every image: COL,ROW,WIDTH,HEIGHT")
+  sub->add_option(
+         "--window", o->window, "Train on this pixel window of every image: COL,ROW,WIDTH,HEIGHT")
       ->delimiter(',')
       ->expected(4);
   sub->add_option("--output,-o", o->output, "Model file to write (YAML)")->required();
-  sub->add_option("--gsd", o->gsd_m,
-                  "Metres per pixel (overrides the georeferencing; needed without it)");
+  sub->add_option(
+      "--gsd", o->gsd_m, "Metres per pixel (overrides the georeferencing; needed without it)");
   AddFeatureOptions(sub, &o->train.features);
   AddVectorLabelOptions(sub, &o->vector);
-  sub->add_option("--max-samples", o->train.max_samples_per_class,
+  sub->add_option("--max-samples",
+                  o->train.max_samples_per_class,
                   "Samples per class per image (regular subsampling above)")
       ->capture_default_str();
-  sub->add_option("--min-samples", o->train.min_samples_per_class,
+  sub->add_option("--min-samples",
+                  o->train.min_samples_per_class,
                   "Refuse a class with fewer samples (0: 10 x feature count)")
       ->capture_default_str();
   sub->add_option("--erode-px", o->train.erode_px, "Erode label regions before sampling, px")
       ->capture_default_str();
-  sub->add_flag("--road-uses-frequency", o->train.road_uses_frequency,
+  sub->add_flag("--road-uses-frequency",
+                o->train.road_uses_frequency,
                 "Model road on all features (default: intensity only, as the paper)");
-  sub->add_flag("--uniform-priors", o->train.uniform_priors,
+  sub->add_flag("--uniform-priors",
+                o->train.uniform_priors,
                 "Equal class priors (default: training sample proportions)");
-  sub->add_option("--reject-probability", o->train.rejection_probability,
+  sub->add_option("--reject-probability",
+                  o->train.rejection_probability,
                   "Chi-square quantile above which a pixel is unclassified (1 = never)")
       ->capture_default_str();
   sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
@@ -83,7 +93,9 @@ int RunTrain(const TrainOptions& o) {
   }
   const auto& labels = rasters ? o.label_rasters : o.vector_labels;
   if (labels.size() != o.images.size()) {
-    throw OptionError(StrCat(o.images.size(), " --image but ", labels.size(),
+    throw OptionError(StrCat(o.images.size(),
+                             " --image but ",
+                             labels.size(),
                              rasters ? " --labels" : " --vector-labels",
                              ": give one label file per image"));
   }
@@ -97,16 +109,23 @@ int RunTrain(const TrainOptions& o) {
       cv::Mat full = raster::ReadLabelRaster(labels[i]);
       raster::RasterReader probe(o.images[i]);
       if (full.cols != probe.info().width || full.rows != probe.info().height) {
-        throw InputError(StrCat(labels[i], ": ", full.cols, "x", full.rows,
-                                " labels do not match the ", probe.info().width, "x",
-                                probe.info().height, " image ", o.images[i]));
+        throw InputError(StrCat(labels[i],
+                                ": ",
+                                full.cols,
+                                "x",
+                                full.rows,
+                                " labels do not match the ",
+                                probe.info().width,
+                                "x",
+                                probe.info().height,
+                                " image ",
+                                o.images[i]));
       }
       ti.labels = full(rect).clone();
     } else {
       int count = 0;
-      ti.labels = classify::RasterizeVectorLabels(labels[i], ti.image.georef,
-                                                  ti.image.colour.size(), ti.gsd_m, o.vector,
-                                                  &count);
+      ti.labels = classify::RasterizeVectorLabels(
+          labels[i], ti.image.georef, ti.image.colour.size(), ti.gsd_m, o.vector, &count);
       if (count == 0) throw InputError(StrCat(labels[i], ": empty label set (no features)"));
     }
     ti.source = StrCat(o.images[i], " + ", labels[i]);
@@ -116,12 +135,18 @@ int RunTrain(const TrainOptions& o) {
   classify::Model model = classify::Train(pairs, o.train, &report);
   model.Save(o.output);
   if (!o.quiet) {
-    std::fprintf(stderr, "train: %zu image(s), %d features (%s), band layout %s\n", pairs.size(),
-                 model.dims(), model.road_uses_frequency ? "road on all" : "road on intensity",
+    std::fprintf(stderr,
+                 "train: %zu image(s), %d features (%s), band layout %s\n",
+                 pairs.size(),
+                 model.dims(),
+                 model.road_uses_frequency ? "road on all" : "road on intensity",
                  raster::BandLayoutName(model.layout));
     for (const auto& c : model.classes) {
-      std::fprintf(stderr, "train:   %-10s %9lld samples  prior %.3f\n", classify::ClassName(c.code),
-                   static_cast<long long>(c.sample_count), c.prior);
+      std::fprintf(stderr,
+                   "train:   %-10s %9lld samples  prior %.3f\n",
+                   classify::ClassName(c.code),
+                   static_cast<long long>(c.sample_count),
+                   c.prior);
     }
     std::fprintf(stderr, "train: wrote %s\n", o.output.c_str());
   }

@@ -3,9 +3,10 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <fstream>
+
 #include "survey/classify/evaluation.h"
 #include "survey/classify/training.h"
-#include <fstream>
 
 #include "test_support.h"
 
@@ -126,7 +127,7 @@ TEST(Training, RefusesEmptyAndTooSmallLabelSets) {
   EXPECT_THROW(Train({one}, TrainOptions{}), InputError) << "one class is not a classifier";
 
   TrainingImage tiny = ti;
-  tiny.labels(cv::Rect(64, 0, 64, 160)).setTo(0);      // no greenery
+  tiny.labels(cv::Rect(64, 0, 64, 160)).setTo(0);        // no greenery
   tiny.labels(cv::Rect(70, 10, 3, 3)).setTo(kGreenery);  // 1 px after erosion
   try {
     Train({tiny}, TrainOptions{});

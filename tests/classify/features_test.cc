@@ -14,8 +14,8 @@ raster::Image Grating(int size, double wavelength_px, double angle_rad) {
   cv::Mat gray(size, size, CV_8UC1);
   for (int y = 0; y < size; ++y) {
     for (int x = 0; x < size; ++x) {
-      const double t = (x * std::cos(angle_rad) + y * std::sin(angle_rad)) * 2 * CV_PI /
-                       wavelength_px;
+      const double t =
+          (x * std::cos(angle_rad) + y * std::sin(angle_rad)) * 2 * CV_PI / wavelength_px;
       gray.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(128 + 60 * std::sin(t));
     }
   }

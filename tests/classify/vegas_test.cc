@@ -9,6 +9,7 @@
 #include "survey/classify/evaluation.h"
 #include "survey/classify/labels.h"
 #include "survey/classify/training.h"
+
 #include "test_support.h"
 
 namespace survey::classify {
@@ -33,8 +34,8 @@ TEST(Vegas, TrainWestClassifyEastRoadIou) {
   ti.gsd_m = ti.image.gsd_m;
   // 2.7e-6 degree pixels at 36.2 N: 0.24 m east-west x 0.30 m north-south.
   ASSERT_NEAR(ti.gsd_m, 0.27, 0.01);
-  ti.labels = RasterizeVectorLabels(roads_path, ti.image.georef, ti.image.colour.size(), ti.gsd_m,
-                                    train_labels);
+  ti.labels = RasterizeVectorLabels(
+      roads_path, ti.image.georef, ti.image.colour.size(), ti.gsd_m, train_labels);
   ti.source = "vegas west";
   Model model = Train({ti}, TrainOptions{});
 
@@ -48,23 +49,27 @@ TEST(Vegas, TrainWestClassifyEastRoadIou) {
   VectorLabelOptions truth_labels;
   truth_labels.line_width_m = 6.0;
   truth_labels.background_beyond_m = 12.0;
-  cv::Mat truth = RasterizeVectorLabels(roads_path, test.georef, test.colour.size(), test.gsd_m,
-                                        truth_labels);
+  cv::Mat truth =
+      RasterizeVectorLabels(roads_path, test.georef, test.colour.size(), test.gsd_m, truth_labels);
   ClassificationReport report = EvaluateClassification(labels, truth);
   const ClassScore& road = report.score(kRoad);
   std::printf("vegas east half: road precision %.3f recall %.3f IoU %.3f (%lld truth px)\n",
-              road.precision, road.recall, road.iou,
+              road.precision,
+              road.recall,
+              road.iou,
               static_cast<long long>(road.tp + road.fn));
   EXPECT_GT(road.iou, kRoadIouFloor);
 
   // For the record only: every pixel scored, all outside the 6 m buffer
   // counted as background (penalises every wide road and parking lot).
   truth_labels.background_beyond_m = 0.01;
-  cv::Mat strict = RasterizeVectorLabels(roads_path, test.georef, test.colour.size(), test.gsd_m,
-                                         truth_labels);
+  cv::Mat strict =
+      RasterizeVectorLabels(roads_path, test.georef, test.colour.size(), test.gsd_m, truth_labels);
   const ClassScore strict_road = EvaluateClassification(labels, strict).score(kRoad);
   std::printf("vegas east half, strict truth: road precision %.3f recall %.3f IoU %.3f\n",
-              strict_road.precision, strict_road.recall, strict_road.iou);
+              strict_road.precision,
+              strict_road.recall,
+              strict_road.iou);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "survey/classify/classes.h"
 #include "survey/raster/raster.h"
+
 #include "test_support.h"
 
 namespace survey {
@@ -42,8 +43,7 @@ Result RunSurvey(const std::string& args, const testing::TempDir& tmp) {
 void ExpectOneErrorLine(const Result& r, const std::string& fragment) {
   EXPECT_EQ(r.err.rfind("survey: error: ", 0), 0u) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_NE(r.err.find(fragment), std::string::npos) << "missing '" << fragment << "' in "
-                                                     << r.err;
+  EXPECT_NE(r.err.find(fragment), std::string::npos) << "missing '" << fragment << "' in " << r.err;
 }
 
 // A small georeferenced RGB image of four stripes and its label raster.
@@ -70,6 +70,13 @@ void WriteStripes(const testing::TempDir& tmp, bool gray = false) {
   (void)gray;
 }
 
+// Trains m.yml from the stripes written by WriteStripes.
+Result TrainStripes(const testing::TempDir& tmp) {
+  return RunSurvey("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
+                       tmp.Path("m.yml"),
+                   tmp);
+}
+
 TEST(Cli, HelpListsVerbsAndExitsZero) {
   testing::TempDir tmp;
   Result r = RunSurvey("--help", tmp);
@@ -94,13 +101,11 @@ TEST(Cli, UsageErrorsExitTwo) {
 TEST(Cli, TrainClassifyRoundTrip) {
   testing::TempDir tmp;
   WriteStripes(tmp);
-  Result r = RunSurvey("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
-                     tmp.Path("m.yml"),
-                 tmp);
+  Result r = TrainStripes(tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = RunSurvey("classify " + tmp.Path("rgb.tif") + " -m " + tmp.Path("m.yml") + " -o " +
-              tmp.Path("out.tif") + " --truth " + tmp.Path("labels.tif"),
-          tmp);
+                    tmp.Path("out.tif") + " --truth " + tmp.Path("labels.tif"),
+                tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"overall_accuracy\""), std::string::npos) << r.out;
   raster::GeoRef ref;
@@ -116,9 +121,9 @@ TEST(Cli, TrainClassifyRoundTrip) {
 TEST(Cli, BadInputGetsOneLineAndExitThree) {
   testing::TempDir tmp;
   WriteStripes(tmp);
-  Result r = RunSurvey("train -i " + tmp.Path("nope.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
-                     tmp.Path("m.yml"),
-                 tmp);
+  Result r = RunSurvey("train -i " + tmp.Path("nope.tif") + " -l " + tmp.Path("labels.tif") +
+                           " -o " + tmp.Path("m.yml"),
+                       tmp);
   EXPECT_EQ(r.exit_code, 3);
   ExpectOneErrorLine(r, "no such file");
 
@@ -127,8 +132,8 @@ TEST(Cli, BadInputGetsOneLineAndExitThree) {
     text << "not a raster\n";
   }
   r = RunSurvey("train -i " + tmp.Path("notes.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
-              tmp.Path("m.yml"),
-          tmp);
+                    tmp.Path("m.yml"),
+                tmp);
   EXPECT_EQ(r.exit_code, 3);
   ExpectOneErrorLine(r, "not a raster");
 
@@ -136,8 +141,8 @@ TEST(Cli, BadInputGetsOneLineAndExitThree) {
   cv::Mat empty(128, 256, CV_8UC1, cv::Scalar(0));
   raster::WriteGeoTiff(tmp.Path("empty.tif"), empty, raster::GeoRef());
   r = RunSurvey("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("empty.tif") + " -o " +
-              tmp.Path("m.yml"),
-          tmp);
+                    tmp.Path("m.yml"),
+                tmp);
   EXPECT_EQ(r.exit_code, 3);
   ExpectOneErrorLine(r, "empty label set");
 
@@ -146,9 +151,9 @@ TEST(Cli, BadInputGetsOneLineAndExitThree) {
   few(cv::Rect(128, 0, 64, 128)).setTo(0);
   few(cv::Rect(150, 50, 4, 4)).setTo(classify::kWater);
   raster::WriteGeoTiff(tmp.Path("few.tif"), few, raster::GeoRef());
-  r = RunSurvey("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("few.tif") + " -o " +
-              tmp.Path("m.yml"),
-          tmp);
+  r = RunSurvey(
+      "train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("few.tif") + " -o " + tmp.Path("m.yml"),
+      tmp);
   EXPECT_EQ(r.exit_code, 3);
   ExpectOneErrorLine(r, "class water has");
   EXPECT_FALSE(std::filesystem::exists(tmp.Path("m.yml"))) << "nothing written on failure";
@@ -159,19 +164,17 @@ TEST(Cli, BadInputGetsOneLineAndExitThree) {
     gj << R"({"type":"FeatureCollection","features":[{"type":"Feature","properties":{},)"
           R"("geometry":{"type":"LineString","coordinates":[[-93.6,37.08],[-93.59,37.08]]}}]})";
   }
-  r = RunSurvey("train -i " + tmp.Path("plain.png") + " --vector-labels " + tmp.Path("roads.geojson") +
-              " --gsd 0.5 -o " + tmp.Path("m.yml"),
-          tmp);
+  r = RunSurvey("train -i " + tmp.Path("plain.png") + " --vector-labels " +
+                    tmp.Path("roads.geojson") + " --gsd 0.5 -o " + tmp.Path("m.yml"),
+                tmp);
   EXPECT_EQ(r.exit_code, 3);
   ExpectOneErrorLine(r, "georeferenced");
   // Nor does it have a pixel size.
-  r = RunSurvey("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
-              tmp.Path("m.yml"),
-          tmp);
+  r = TrainStripes(tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = RunSurvey("classify " + tmp.Path("plain.png") + " -m " + tmp.Path("m.yml") + " -o " +
-              tmp.Path("o.tif"),
-          tmp);
+  r = RunSurvey(
+      "classify " + tmp.Path("plain.png") + " -m " + tmp.Path("m.yml") + " -o " + tmp.Path("o.tif"),
+      tmp);
   EXPECT_EQ(r.exit_code, 3);
   ExpectOneErrorLine(r, "--gsd");
 }
@@ -179,13 +182,11 @@ TEST(Cli, BadInputGetsOneLineAndExitThree) {
 TEST(Cli, ModelForAnotherBandLayoutIsRefused) {
   testing::TempDir tmp;
   WriteStripes(tmp);
-  Result r = RunSurvey("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("labels.tif") + " -o " +
-                     tmp.Path("m.yml"),
-                 tmp);
+  Result r = TrainStripes(tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = RunSurvey("classify " + tmp.Path("gray.tif") + " -m " + tmp.Path("m.yml") + " -o " +
-              tmp.Path("o.tif"),
-          tmp);
+  r = RunSurvey(
+      "classify " + tmp.Path("gray.tif") + " -m " + tmp.Path("m.yml") + " -o " + tmp.Path("o.tif"),
+      tmp);
   EXPECT_EQ(r.exit_code, 4);
   ExpectOneErrorLine(r, "band layout 'gray'");
   EXPECT_FALSE(std::filesystem::exists(tmp.Path("o.tif")));

@@ -1,12 +1,13 @@
 #include "survey/raster/raster.h"
 
+#include <GeographicLib/UTMUPS.hpp>
 #include <gdal_priv.h>
 #include <gtest/gtest.h>
 
-#include <GeographicLib/UTMUPS.hpp>
 #include <cmath>
 
 #include "survey/util/error.h"
+
 #include "test_support.h"
 
 namespace survey::raster {
@@ -15,8 +16,16 @@ namespace {
 // Writes a GeoTIFF with GDAL directly: `bands` bands of `type`, band b pixel
 // (x, y) = fill(b, x, y); optional alpha as the last band, optional nodata.
 template <typename F>
-void WriteRaw(const std::string& path, int w, int h, int bands, GDALDataType type, F fill,
-              bool alpha_last, std::optional<double> nodata, const double* gt, int epsg) {
+void WriteRaw(const std::string& path,
+              int w,
+              int h,
+              int bands,
+              GDALDataType type,
+              F fill,
+              bool alpha_last,
+              std::optional<double> nodata,
+              const double* gt,
+              int epsg) {
   GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
   GDALDataset* ds = drv->Create(path.c_str(), w, h, bands, type, nullptr);
   ASSERT_NE(ds, nullptr);
@@ -50,9 +59,17 @@ const double kUtmGt[6] = {362000.0, 0.5, 0.0, 4105000.0, 0.0, -0.5};
 TEST(Raster, RgbaAlphaMarksInvalid) {
   testing::TempDir tmp;
   const std::string p = tmp.Path("rgba.tif");
-  WriteRaw(p, 40, 30, 4, GDT_Byte,
-           [](int b, int x, int) { return b == 3 ? (x < 10 ? 0.0 : 255.0) : 50.0 * (b + 1); },
-           true, std::nullopt, kUtmGt, 32615);
+  WriteRaw(
+      p,
+      40,
+      30,
+      4,
+      GDT_Byte,
+      [](int b, int x, int) { return b == 3 ? (x < 10 ? 0.0 : 255.0) : 50.0 * (b + 1); },
+      true,
+      std::nullopt,
+      kUtmGt,
+      32615);
   RasterReader r(p);
   EXPECT_EQ(r.info().layout, BandLayout::kRgb);
   EXPECT_EQ(r.info().alpha_band, 4);
@@ -68,12 +85,20 @@ TEST(Raster, NodataNeedsEveryBand) {
   testing::TempDir tmp;
   const std::string p = tmp.Path("nodata.tif");
   // Band 0 is 0 on the left half; bands 1-2 are 0 only in the top-left 5x5.
-  WriteRaw(p, 20, 20, 3, GDT_Byte,
-           [](int b, int x, int y) {
-             if (b == 0) return x < 10 ? 0.0 : 90.0;
-             return (x < 5 && y < 5) ? 0.0 : 90.0;
-           },
-           false, 0.0, kUtmGt, 32615);
+  WriteRaw(
+      p,
+      20,
+      20,
+      3,
+      GDT_Byte,
+      [](int b, int x, int y) {
+        if (b == 0) return x < 10 ? 0.0 : 90.0;
+        return (x < 5 && y < 5) ? 0.0 : 90.0;
+      },
+      false,
+      0.0,
+      kUtmGt,
+      32615);
   Image im = ReadImage(p);
   EXPECT_EQ(cv::countNonZero(im.valid == 0), 25) << "only pixels where all bands are nodata";
 }
@@ -81,8 +106,17 @@ TEST(Raster, NodataNeedsEveryBand) {
 TEST(Raster, SixteenBitScaledByPercentile) {
   testing::TempDir tmp;
   const std::string p = tmp.Path("u16.tif");
-  WriteRaw(p, 100, 100, 1, GDT_UInt16, [](int, int x, int y) { return 20.0 * ((x + y) % 100); },
-           false, std::nullopt, kUtmGt, 32615);
+  WriteRaw(
+      p,
+      100,
+      100,
+      1,
+      GDT_UInt16,
+      [](int, int x, int y) { return 20.0 * ((x + y) % 100); },
+      false,
+      std::nullopt,
+      kUtmGt,
+      32615);
   RasterReader r(p);
   EXPECT_EQ(r.info().layout, BandLayout::kGray);
   EXPECT_EQ(r.info().data_type, "UInt16");
@@ -97,8 +131,17 @@ TEST(Raster, SixteenBitScaledByPercentile) {
 TEST(Raster, FourBandsWithoutAlphaAreRgbNir) {
   testing::TempDir tmp;
   const std::string p = tmp.Path("rgbn.tif");
-  WriteRaw(p, 16, 16, 4, GDT_Byte, [](int b, int, int) { return 10.0 * (b + 1); }, false,
-           std::nullopt, kUtmGt, 26914);
+  WriteRaw(
+      p,
+      16,
+      16,
+      4,
+      GDT_Byte,
+      [](int b, int, int) { return 10.0 * (b + 1); },
+      false,
+      std::nullopt,
+      kUtmGt,
+      26914);
   Image im = ReadImage(p);
   EXPECT_EQ(im.layout, BandLayout::kRgbNir);
   EXPECT_EQ(im.nir.at<uint8_t>(3, 3), 40);
@@ -108,8 +151,8 @@ TEST(Raster, FourBandsWithoutAlphaAreRgbNir) {
 TEST(Raster, UnsupportedBandCountAndBadFiles) {
   testing::TempDir tmp;
   const std::string p = tmp.Path("two.tif");
-  WriteRaw(p, 8, 8, 2, GDT_Byte, [](int, int, int) { return 1.0; }, false, std::nullopt, kUtmGt,
-           32615);
+  WriteRaw(
+      p, 8, 8, 2, GDT_Byte, [](int, int, int) { return 1.0; }, false, std::nullopt, kUtmGt, 32615);
   EXPECT_THROW(RasterReader{p}, InputError);
   EXPECT_THROW(RasterReader{tmp.Path("missing.tif")}, InputError);
   EXPECT_THROW(RasterReader{tmp.path().string()}, InputError);
@@ -119,11 +162,11 @@ TEST(Raster, WindowGeoreferenceAndRotatedGsd) {
   testing::TempDir tmp;
   // A geotransform rotated by 30 degrees with 0.6 m pixels.
   const double a = 30.0 * M_PI / 180.0, s = 0.6;
-  const double gt[6] = {362000.0, s * std::cos(a), s * std::sin(a),
-                        4105000.0, s * std::sin(a), -s * std::cos(a)};
+  const double gt[6] = {
+      362000.0, s * std::cos(a), s * std::sin(a), 4105000.0, s * std::sin(a), -s * std::cos(a)};
   const std::string p = tmp.Path("rot.tif");
-  WriteRaw(p, 64, 48, 3, GDT_Byte, [](int, int x, int) { return x; }, false, std::nullopt, gt,
-           32615);
+  WriteRaw(
+      p, 64, 48, 3, GDT_Byte, [](int, int x, int) { return x; }, false, std::nullopt, gt, 32615);
   RasterReader r(p);
   EXPECT_NEAR(r.info().gsd_m, 0.6, 0.003);
   Image im = r.Read(cv::Rect(10, 5, 20, 20));

@@ -15,8 +15,8 @@ RoadGraph GraphOf(const cv::Mat& mask, double spur_px = 15.0) {
 }
 
 int CountKind(const RoadGraph& g, NodeKind k) {
-  return static_cast<int>(std::count_if(g.nodes.begin(), g.nodes.end(),
-                                        [&](const GraphNode& n) { return n.kind == k; }));
+  return static_cast<int>(std::count_if(
+      g.nodes.begin(), g.nodes.end(), [&](const GraphNode& n) { return n.kind == k; }));
 }
 
 TEST(RoadGraph, CrossHasOneFourWayJunction) {
@@ -68,7 +68,7 @@ TEST(RoadGraph, LoopAndSpurs) {
   cv::Mat r(120, 300, CV_8UC1, cv::Scalar(0));
   cv::rectangle(r, {10, 50}, {290, 70}, cv::Scalar(255), -1);
   cv::rectangle(r, {100, 40}, {106, 50}, cv::Scalar(255), -1);  // a bump
-  RoadGraph pruned = GraphOf(r, 25.0);  // the bump's spur is about 18 px
+  RoadGraph pruned = GraphOf(r, 25.0);                          // the bump's spur is about 18 px
   EXPECT_EQ(CountKind(pruned, NodeKind::kJunction), 0);
   EXPECT_EQ(pruned.branches.size(), 1u);
   EXPECT_TRUE(GraphOf(cv::Mat::zeros(10, 10, CV_8UC1)).nodes.empty());

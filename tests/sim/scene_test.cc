@@ -92,8 +92,8 @@ TEST(SceneOptionsTest, RejectsOutOfRangeValues) {
   rejects([](SceneOptions& o) { o.block_size_m = 20.0; });
   rejects([](SceneOptions& o) { o.misregistration_m = -0.5; });
   rejects([](SceneOptions& o) { o.max_grid_rotation_deg = 60.0; });
-  rejects([](SceneOptions& o) { o.epsg = 4326; });       // geographic, not metres
-  rejects([](SceneOptions& o) { o.epsg = 999999; });     // unknown
+  rejects([](SceneOptions& o) { o.epsg = 4326; });    // geographic, not metres
+  rejects([](SceneOptions& o) { o.epsg = 999999; });  // unknown
   rejects([](SceneOptions& o) { o.origin_easting_m = INFINITY; });
 }
 
@@ -161,7 +161,8 @@ void ExpectGraphConsistent(const Scene& s, const Epoch& e) {
     return std::abs(p.x - x0) < 1e-6 || std::abs(p.x - x1) < 1e-6 || std::abs(p.y - y0) < 1e-6 ||
            std::abs(p.y - y1) < 1e-6;
   };
-  std::map<int, std::vector<std::pair<const TruthRoad*, bool>>> ends;  // junction -> (road, at start)
+  std::map<int, std::vector<std::pair<const TruthRoad*, bool>>>
+      ends;  // junction -> (road, at start)
   for (const TruthRoad& r : e.roads) {
     ASSERT_GE(r.centreline_m.size(), 2u);
     EXPECT_GE(r.width_m, 6.0);
@@ -336,7 +337,8 @@ TEST(SceneTest, ObjectsCarryTheirLabels) {
       const cv::Point2d p0 = PixelOfMapPoint(e, xmin, ymax), p1 = PixelOfMapPoint(e, xmax, ymin);
       const auto& gt = e.georef.map_from_pixel.gt;
       int inside = 0, labelled = 0, covered = 0;
-      for (int r = std::max(0, int(p0.y) - 1); r <= std::min(e.labels.rows - 1, int(p1.y) + 1); ++r) {
+      for (int r = std::max(0, int(p0.y) - 1); r <= std::min(e.labels.rows - 1, int(p1.y) + 1);
+           ++r) {
         for (int c = std::max(0, int(p0.x) - 1); c <= std::min(e.labels.cols - 1, int(p1.x) + 1);
              ++c) {
           const cv::Point2d centre(gt[0] + (c + 0.5) * gt[1] - e.shift_x_m,
@@ -384,7 +386,8 @@ TEST(SceneTest, LaterYearChangesAndIsMisregistered) {
     for (const TruthRoad& r : from.roads) {
       const cv::Point2d mid = PointAt(r.centreline_m, 0.5 * Length(r.centreline_m));
       double best = 1e300;
-      for (const TruthRoad& q : in.roads) best = std::min(best, DistanceToLine(mid, q.centreline_m));
+      for (const TruthRoad& q : in.roads)
+        best = std::min(best, DistanceToLine(mid, q.centreline_m));
       n += best > 10.0;
     }
     return n;

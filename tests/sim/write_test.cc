@@ -2,9 +2,9 @@
 // the in-memory scene.
 #include <gdal.h>
 #include <gdal_priv.h>
+#include <gtest/gtest.h>
 #include <ogr_spatialref.h>
 #include <ogrsf_frmts.h>
-#include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
@@ -13,6 +13,7 @@
 #include "survey/raster/georef.h"
 #include "survey/sim/scene.h"
 #include "survey/util/error.h"
+
 #include "test_support.h"
 
 namespace survey::sim {
@@ -99,8 +100,8 @@ TEST_F(WriteSceneTest, GeoJsonHasOneFeaturePerTruthItem) {
     for (const Expect& x : {Expect{e.name + "_roads.geojson", e.roads.size()},
                             Expect{e.name + "_junctions.geojson", e.junctions.size()},
                             Expect{e.name + "_objects.geojson", e.objects.size()}}) {
-      GDALDatasetH ds = GDALOpenEx(dir.Path(x.file).c_str(), GDAL_OF_VECTOR, nullptr, nullptr,
-                                   nullptr);
+      GDALDatasetH ds =
+          GDALOpenEx(dir.Path(x.file).c_str(), GDAL_OF_VECTOR, nullptr, nullptr, nullptr);
       ASSERT_NE(ds, nullptr) << x.file;
       ASSERT_EQ(GDALDatasetGetLayerCount(ds), 1);
       OGRLayerH layer = GDALDatasetGetLayer(ds, 0);
@@ -108,8 +109,8 @@ TEST_F(WriteSceneTest, GeoJsonHasOneFeaturePerTruthItem) {
       GDALClose(ds);
     }
     // Junction coordinates: lon/lat geometry and the x_m/y_m properties.
-    GDALDataset* ds = GDALDataset::Open(dir.Path(e.name + "_junctions.geojson").c_str(),
-                                        GDAL_OF_VECTOR);
+    GDALDataset* ds =
+        GDALDataset::Open(dir.Path(e.name + "_junctions.geojson").c_str(), GDAL_OF_VECTOR);
     ASSERT_NE(ds, nullptr);
     OGRLayer* layer = ds->GetLayer(0);
     int n = 0;

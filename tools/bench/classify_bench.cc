@@ -52,8 +52,8 @@ struct Fixture {
       classify::VectorLabelOptions vo;
       vo.line_width_m = 4.0;
       vo.background_beyond_m = 12.0;
-      ti.labels = classify::RasterizeVectorLabels(roads, frame.georef, frame.colour.size(),
-                                                  gsd_m, vo);
+      ti.labels =
+          classify::RasterizeVectorLabels(roads, frame.georef, frame.colour.size(), gsd_m, vo);
     } else {
       ti.labels = cv::Mat(frame.colour.size(), CV_8UC1);
       for (int k = 0; k < 4; ++k) {

@@ -10,16 +10,26 @@ namespace survey::classify {
 
 const char* ClassName(uint8_t code) {
   switch (code) {
-    case kNodata: return "nodata";
-    case kRoad: return "road";
-    case kGreenery: return "greenery";
-    case kWater: return "water";
-    case kBackground: return "background";
-    case kParkingTruth: return "parking";
-    case kRoadLikeRoofTruth: return "road_like_roof";
-    case kGlareTruth: return "glare";
-    case kUnclassified: return "unclassified";
-    default: return "unknown";
+    case kNodata:
+      return "nodata";
+    case kRoad:
+      return "road";
+    case kGreenery:
+      return "greenery";
+    case kWater:
+      return "water";
+    case kBackground:
+      return "background";
+    case kParkingTruth:
+      return "parking";
+    case kRoadLikeRoofTruth:
+      return "road_like_roof";
+    case kGlareTruth:
+      return "glare";
+    case kUnclassified:
+      return "unclassified";
+    default:
+      return "unknown";
   }
 }
 
@@ -27,33 +37,48 @@ ClassCode ClassFromName(const std::string& name) {
   for (ClassCode c : kClasses) {
     if (name == ClassName(c) || name == std::to_string(static_cast<int>(c))) return c;
   }
-  throw InputError(StrCat("unknown class '", name,
-                          "' (expected road, greenery, water, background or 1-4)"));
+  throw InputError(
+      StrCat("unknown class '", name, "' (expected road, greenery, water, background or 1-4)"));
 }
 
 ClassCode TrainingClassOf(uint8_t code) {
   switch (code) {
     case kRoad:
-    case kParkingTruth: return kRoad;
-    case kGreenery: return kGreenery;
-    case kWater: return kWater;
-    case kBackground: return kBackground;
-    default: return kNodata;
+    case kParkingTruth:
+      return kRoad;
+    case kGreenery:
+      return kGreenery;
+    case kWater:
+      return kWater;
+    case kBackground:
+      return kBackground;
+    default:
+      return kNodata;
   }
 }
 
 std::array<unsigned char, 4> ClassColourRgba(uint8_t code) {
   switch (code) {
-    case kNodata: return {0, 0, 0, 0};
-    case kRoad: return {230, 60, 50, 255};
-    case kGreenery: return {40, 170, 60, 255};
-    case kWater: return {40, 90, 220, 255};
-    case kBackground: return {200, 185, 150, 255};
-    case kParkingTruth: return {255, 150, 0, 255};
-    case kRoadLikeRoofTruth: return {220, 0, 220, 255};
-    case kGlareTruth: return {0, 230, 230, 255};
-    case kUnclassified: return {255, 255, 255, 255};
-    default: return {128, 128, 128, 255};
+    case kNodata:
+      return {0, 0, 0, 0};
+    case kRoad:
+      return {230, 60, 50, 255};
+    case kGreenery:
+      return {40, 170, 60, 255};
+    case kWater:
+      return {40, 90, 220, 255};
+    case kBackground:
+      return {200, 185, 150, 255};
+    case kParkingTruth:
+      return {255, 150, 0, 255};
+    case kRoadLikeRoofTruth:
+      return {220, 0, 220, 255};
+    case kGlareTruth:
+      return {0, 230, 230, 255};
+    case kUnclassified:
+      return {255, 255, 255, 255};
+    default:
+      return {128, 128, 128, 255};
   }
 }
 

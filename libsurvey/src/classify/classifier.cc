@@ -25,12 +25,12 @@ Classifier::Classifier(const Model& model, const ClassifierOptions& options)
   for (const auto& c : model.classes) {
     Eigen::LLT<Eigen::MatrixXd> llt(c.covariance);
     if (llt.info() != Eigen::Success) {
-      throw IncompatibleError(StrCat("class ", ClassName(c.code),
-                                     ": covariance is not positive definite"));
+      throw IncompatibleError(
+          StrCat("class ", ClassName(c.code), ": covariance is not positive definite"));
     }
     const Eigen::MatrixXd l = llt.matrixL();
-    const Eigen::MatrixXd w = l.triangularView<Eigen::Lower>().solve(
-        Eigen::MatrixXd::Identity(d, d));
+    const Eigen::MatrixXd w =
+        l.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(d, d));
     ClassTerms t;
     t.code = c.code;
     t.mean.resize(d);
@@ -70,13 +70,12 @@ typedef int V8i __attribute__((vector_size(32)));
 // score d2 + offset_c; keeps the class of least score and its d2. Eight pixels
 // at a time, D and NC compile-time so everything stays in registers; the row
 // tail goes through the generic loop.
-void ArgminRowGeneric(const float* const* x, int begin, int n, const PackedTerms& t,
-                      int* best_code, float* best_d2);
+void ArgminRowGeneric(
+    const float* const* x, int begin, int n, const PackedTerms& t, int* best_code, float* best_d2);
 
 template <int D, int NC>
-inline __attribute__((always_inline)) void ArgminRowT(const float* const* x, int n,
-                                                      const PackedTerms& t, int* best_code,
-                                                      float* best_d2) {
+inline __attribute__((always_inline)) void ArgminRowT(
+    const float* const* x, int n, const PackedTerms& t, int* best_code, float* best_d2) {
   int i = 0;
   for (; i + 8 <= n; i += 8) {
     V8f xv[D];
@@ -107,8 +106,8 @@ inline __attribute__((always_inline)) void ArgminRowT(const float* const* x, int
 
 // Generic loop, pixels [begin, n): row tails and dimensions without an
 // instantiation.
-void ArgminRowGeneric(const float* const* x, int begin, int n, const PackedTerms& t,
-                      int* best_code, float* best_d2) {
+void ArgminRowGeneric(
+    const float* const* x, int begin, int n, const PackedTerms& t, int* best_code, float* best_d2) {
   for (int i = begin; i < n; ++i) {
     float best = 3.0e38f, bd2 = 0.0f;
     int code = 0;
@@ -134,39 +133,58 @@ void ArgminRowGeneric(const float* const* x, int begin, int n, const PackedTerms
 }
 
 template <int D>
-inline __attribute__((always_inline)) void ArgminRowD(const float* const* x, int n,
-                                                      const PackedTerms& t, int* code,
-                                                      float* d2) {
+inline __attribute__((always_inline)) void ArgminRowD(
+    const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
   switch (t.nc) {
-    case 2: ArgminRowT<D, 2>(x, n, t, code, d2); break;
-    case 3: ArgminRowT<D, 3>(x, n, t, code, d2); break;
-    case 4: ArgminRowT<D, 4>(x, n, t, code, d2); break;
-    default: ArgminRowGeneric(x, 0, n, t, code, d2);
+    case 2:
+      ArgminRowT<D, 2>(x, n, t, code, d2);
+      break;
+    case 3:
+      ArgminRowT<D, 3>(x, n, t, code, d2);
+      break;
+    case 4:
+      ArgminRowT<D, 4>(x, n, t, code, d2);
+      break;
+    default:
+      ArgminRowGeneric(x, 0, n, t, code, d2);
   }
 }
 
 // Compiled for AVX2+FMA and for baseline x86-64, chosen at run time.
-__attribute__((target_clones("avx2", "default"))) void ArgminRow(const float* const* x, int n,
-                                                                 const PackedTerms& t,
-                                                                 int* code, float* d2) {
+__attribute__((target_clones("avx2", "default"))) void ArgminRow(
+    const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
   switch (t.d) {
-    case 4: ArgminRowD<4>(x, n, t, code, d2); break;
-    case 5: ArgminRowD<5>(x, n, t, code, d2); break;
-    case 6: ArgminRowD<6>(x, n, t, code, d2); break;
-    case 7: ArgminRowD<7>(x, n, t, code, d2); break;
-    case 8: ArgminRowD<8>(x, n, t, code, d2); break;
-    case 9: ArgminRowD<9>(x, n, t, code, d2); break;
-    default: ArgminRowGeneric(x, 0, n, t, code, d2);
+    case 4:
+      ArgminRowD<4>(x, n, t, code, d2);
+      break;
+    case 5:
+      ArgminRowD<5>(x, n, t, code, d2);
+      break;
+    case 6:
+      ArgminRowD<6>(x, n, t, code, d2);
+      break;
+    case 7:
+      ArgminRowD<7>(x, n, t, code, d2);
+      break;
+    case 8:
+      ArgminRowD<8>(x, n, t, code, d2);
+      break;
+    case 9:
+      ArgminRowD<9>(x, n, t, code, d2);
+      break;
+    default:
+      ArgminRowGeneric(x, 0, n, t, code, d2);
   }
 }
 
 }  // namespace
 
-void Classifier::Classify(const FeatureStack& features, const cv::Mat& valid,
+void Classifier::Classify(const FeatureStack& features,
+                          const cv::Mat& valid,
                           cv::Mat* labels) const {
   const int d = model_.dims();
-  SURVEY_CHECK(features.size() == d) << "feature stack has " << features.size()
-                                     << " planes, model " << d;
+  SURVEY_CHECK(features.size() == d)
+      << "feature stack has " << features.size() << " planes, model " << d;
   const cv::Size size = features.planes[0].size();
   SURVEY_CHECK(valid.empty() || (valid.size() == size && valid.type() == CV_8UC1));
   labels->create(size, CV_8UC1);
@@ -261,8 +279,8 @@ void MajorityFilter3x3(cv::Mat* labels, cv::Mat* scratch) {
   const int w = labels->cols, h = labels->rows;
   labels->copyTo(*scratch);
   for (int y = 1; y + 1 < h; ++y) {
-    const uint8_t* r[3] = {scratch->ptr<uint8_t>(y - 1), scratch->ptr<uint8_t>(y),
-                           scratch->ptr<uint8_t>(y + 1)};
+    const uint8_t* r[3] = {
+        scratch->ptr<uint8_t>(y - 1), scratch->ptr<uint8_t>(y), scratch->ptr<uint8_t>(y + 1)};
     uint8_t* out = labels->ptr<uint8_t>(y);
     for (int x = 1; x + 1 < w; ++x) {
       const uint8_t c = r[1][x];

@@ -35,8 +35,11 @@ void PadReflect(const cv::Mat& src, int r, cv::Mat* dst) {
 // the factorisation): energy |g_o * L|^2 per orientation o, every filter made
 // zero-mean. Row pass: Rc = L * (G cos ux), Rs = L * (G sin ux); column pass:
 // Re = Rc*Cy - Rs*Sy, Im = Rc*Sy + Rs*Cy, both fused into one loop each.
-void GaborEnergies(const cv::Mat& level, double wavelength_px, int orientations,
-                   GaborScratch* s, std::vector<cv::Mat>* energies) {
+void GaborEnergies(const cv::Mat& level,
+                   double wavelength_px,
+                   int orientations,
+                   GaborScratch* s,
+                   std::vector<cv::Mat>* energies) {
   const double sigma = 0.5 * wavelength_px;
   const int radius = static_cast<int>(std::ceil(2.5 * sigma));
   const int n = 2 * radius + 1;
@@ -157,7 +160,8 @@ void FeatureOptions::Check() const {
   }
 }
 
-std::vector<std::string> FeatureNames(const FeatureOptions& options, raster::BandLayout layout,
+std::vector<std::string> FeatureNames(const FeatureOptions& options,
+                                      raster::BandLayout layout,
                                       int* intensity_count) {
   std::vector<std::string> names;
   if (layout == raster::BandLayout::kGray) {
@@ -230,10 +234,10 @@ void FeatureExtractor::Compute(const raster::Image& image, double gsd_m, Feature
   win = std::max(3, win | 1);
   const int smallest = std::min(size.width, size.height);
   if (win > smallest) win = std::max(1, (smallest - 1) | 1);
-  cv::boxFilter(l8_, mean_, CV_32F, cv::Size(win, win), cv::Point(-1, -1), true,
-                cv::BORDER_REFLECT);
-  cv::sqrBoxFilter(l8_, mean2_, CV_32F, cv::Size(win, win), cv::Point(-1, -1), true,
-                   cv::BORDER_REFLECT);
+  cv::boxFilter(
+      l8_, mean_, CV_32F, cv::Size(win, win), cv::Point(-1, -1), true, cv::BORDER_REFLECT);
+  cv::sqrBoxFilter(
+      l8_, mean2_, CV_32F, cv::Size(win, win), cv::Point(-1, -1), true, cv::BORDER_REFLECT);
   cv::Mat& var = out->planes[next++];
   for (int r = 0; r < size.height; ++r) {
     const float* __restrict m = mean_.ptr<float>(r);
@@ -265,8 +269,10 @@ void FeatureExtractor::Compute(const raster::Image& image, double gsd_m, Feature
   for (size_t wi = 0; wi < options_.gabor_wavelengths_m.size(); ++wi) {
     const double wavelength_px = options_.gabor_wavelengths_m[wi] / gsd_m;
     if (wavelength_px < 2.5) {
-      throw OptionError(StrCat("Gabor wavelength ", options_.gabor_wavelengths_m[wi],
-                               " m is under 2.5 pixels at a GSD of ", gsd_m,
+      throw OptionError(StrCat("Gabor wavelength ",
+                               options_.gabor_wavelengths_m[wi],
+                               " m is under 2.5 pixels at a GSD of ",
+                               gsd_m,
                                " m: use longer wavelengths for this imagery"));
     }
     size_t level = 0;
@@ -284,8 +290,8 @@ void FeatureExtractor::Compute(const raster::Image& image, double gsd_m, Feature
     GaborEnergies(gabor_level_[level], lambda, options_.gabor_orientations, &scratch_, &energies);
     const int smooth = std::max(3, static_cast<int>(std::lround(lambda)) | 1);
     for (auto& e : energies) {
-      cv::boxFilter(e, e, CV_32F, cv::Size(smooth, smooth), cv::Point(-1, -1), true,
-                    cv::BORDER_REFLECT);
+      cv::boxFilter(
+          e, e, CV_32F, cv::Size(smooth, smooth), cv::Point(-1, -1), true, cv::BORDER_REFLECT);
     }
     cv::Mat& mean_energy = scratch_.mean;
     energies[0].copyTo(mean_energy);

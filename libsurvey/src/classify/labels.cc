@@ -48,8 +48,13 @@ void Paint(const OGRGeometry* g, const Painter& painter, int thickness_px, cv::M
     case wkbLineString: {
       Ring ring = painter.ToRing(g->toLineString());
       if (ring.size() >= 2) {
-        cv::polylines(*mask, std::vector<Ring>{ring}, false, cv::Scalar(255), thickness_px,
-                      cv::LINE_8, kShift);
+        cv::polylines(*mask,
+                      std::vector<Ring>{ring},
+                      false,
+                      cv::Scalar(255),
+                      thickness_px,
+                      cv::LINE_8,
+                      kShift);
       }
       break;
     }
@@ -94,8 +99,11 @@ void VectorLabelOptions::Check() const {
   }
 }
 
-cv::Mat RasterizeVectorLabels(const std::string& path, const raster::GeoRef& georef,
-                              cv::Size size, double gsd_m, const VectorLabelOptions& options,
+cv::Mat RasterizeVectorLabels(const std::string& path,
+                              const raster::GeoRef& georef,
+                              cv::Size size,
+                              double gsd_m,
+                              const VectorLabelOptions& options,
                               int* feature_count) {
   options.Check();
   if (!georef.valid) {
@@ -139,8 +147,8 @@ cv::Mat RasterizeVectorLabels(const std::string& path, const raster::GeoRef& geo
           throw InputError(StrCat(path, ": feature ", feature->GetFID(), ": ", e.what()));
         }
       } else if (!IsLine(g)) {
-        throw InputError(StrCat(path, ": feature ", feature->GetFID(),
-                                " is not a line and has no 'class' property"));
+        throw InputError(StrCat(
+            path, ": feature ", feature->GetFID(), " is not a line and has no 'class' property"));
       }
       double width_m = options.line_width_m;
       if (width_field >= 0 && feature->IsFieldSetAndNotNull(width_field)) {

@@ -64,10 +64,14 @@ const ClassModel* Model::Find(ClassCode code) const {
 
 void Model::CheckCompatible(raster::BandLayout image_layout, const std::string& what) const {
   if (image_layout != layout) {
-    throw IncompatibleError(StrCat(what, " has band layout '", raster::BandLayoutName(image_layout),
-                                   "' (", raster::ColourBandCount(image_layout),
+    throw IncompatibleError(StrCat(what,
+                                   " has band layout '",
+                                   raster::BandLayoutName(image_layout),
+                                   "' (",
+                                   raster::ColourBandCount(image_layout),
                                    " colour bands) but the model was trained on '",
-                                   raster::BandLayoutName(layout), "' (",
+                                   raster::BandLayoutName(layout),
+                                   "' (",
                                    raster::ColourBandCount(layout),
                                    " colour bands): train a model for this imagery"));
   }
@@ -83,7 +87,8 @@ void Model::Save(const std::string& path) const {
     fs << "software_version" << software_version;
     fs << "created_utc" << created_utc;
     fs << "band_layout" << raster::BandLayoutName(layout);
-    fs << "feature_options" << "{";
+    fs << "feature_options"
+       << "{";
     fs << "colour_smoothing_m" << features.colour_smoothing_m;
     fs << "variance_window_m" << features.variance_window_m;
     fs << "gabor_wavelengths_m" << features.gabor_wavelengths_m;
@@ -94,7 +99,8 @@ void Model::Save(const std::string& path) const {
     fs << "road_uses_frequency" << static_cast<int>(road_uses_frequency);
     fs << "rejection_probability" << rejection_probability;
     fs << "training_sources" << training_sources;
-    fs << "classes" << "[";
+    fs << "classes"
+       << "[";
     for (const auto& c : classes) {
       cv::Mat mean, cov;
       cv::eigen2cv(c.mean, mean);
@@ -138,8 +144,11 @@ Model Model::Load(const std::string& path) {
     int version = 0;
     fs["format_version"] >> version;
     if (version > kFormatVersion) {
-      throw IncompatibleError(StrCat(path, ": model format version ", version,
-                                     " is newer than this survey supports (", kFormatVersion,
+      throw IncompatibleError(StrCat(path,
+                                     ": model format version ",
+                                     version,
+                                     " is newer than this survey supports (",
+                                     kFormatVersion,
                                      "): upgrade survey"));
     }
     fs["software_version"] >> m.software_version;
@@ -186,8 +195,9 @@ Model Model::Load(const std::string& path) {
   // Consistency: the feature list must be what this version computes.
   int ic = 0;
   if (FeatureNames(m.features, m.layout, &ic) != m.feature_names || ic != m.intensity_count) {
-    throw IncompatibleError(StrCat(path, ": the model's feature list does not match what this "
-                                         "survey computes for its options"));
+    throw IncompatibleError(StrCat(path,
+                                   ": the model's feature list does not match what this "
+                                   "survey computes for its options"));
   }
   if (m.classes.size() < 2) {
     throw IncompatibleError(StrCat(path, ": a model needs at least two classes"));
@@ -195,8 +205,8 @@ Model Model::Load(const std::string& path) {
   for (const auto& c : m.classes) {
     if (c.mean.size() != m.dims() || c.covariance.rows() != m.dims() ||
         c.covariance.cols() != m.dims()) {
-      throw IncompatibleError(StrCat(path, ": class ", ClassName(c.code),
-                                     " has the wrong dimension"));
+      throw IncompatibleError(
+          StrCat(path, ": class ", ClassName(c.code), " has the wrong dimension"));
     }
   }
   if (!(m.rejection_probability > 0.0 && m.rejection_probability <= 1.0)) {

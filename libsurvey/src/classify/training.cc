@@ -1,8 +1,8 @@
 #include "survey/classify/training.h"
 
+#include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -58,23 +58,24 @@ void Regularise(Eigen::MatrixXd* cov, double ridge_relative) {
 void TrainOptions::Check() const {
   features.Check();
   if (max_samples_per_class < 1000 || max_samples_per_class > 100000000) {
-    throw OptionError(StrCat("max_samples_per_class must be in [1000, 1e8], got ",
-                             max_samples_per_class));
+    throw OptionError(
+        StrCat("max_samples_per_class must be in [1000, 1e8], got ", max_samples_per_class));
   }
   if (min_samples_per_class < 0) throw OptionError("min_samples_per_class must be >= 0");
   if (erode_px < 0 || erode_px > 10) {
     throw OptionError(StrCat("erode_px must be in [0, 10], got ", erode_px));
   }
   if (!(rejection_probability > 0.0 && rejection_probability <= 1.0)) {
-    throw OptionError(StrCat("rejection_probability must be in (0, 1], got ",
-                             rejection_probability));
+    throw OptionError(
+        StrCat("rejection_probability must be in (0, 1], got ", rejection_probability));
   }
   if (!(ridge_relative >= 0.0 && ridge_relative <= 1.0)) {
     throw OptionError("ridge_relative must be in [0, 1]");
   }
 }
 
-Model Train(const std::vector<TrainingImage>& images, const TrainOptions& options,
+Model Train(const std::vector<TrainingImage>& images,
+            const TrainOptions& options,
             TrainReport* report) {
   options.Check();
   if (images.empty()) throw InputError("no training images");
@@ -101,9 +102,13 @@ Model Train(const std::vector<TrainingImage>& images, const TrainOptions& option
   Eigen::VectorXd x(d);
   for (const TrainingImage& ti : images) {
     if (ti.image.layout != layout) {
-      throw InputError(StrCat("training image ", ti.source, " has band layout '",
-                              raster::BandLayoutName(ti.image.layout), "', the first has '",
-                              raster::BandLayoutName(layout), "'"));
+      throw InputError(StrCat("training image ",
+                              ti.source,
+                              " has band layout '",
+                              raster::BandLayoutName(ti.image.layout),
+                              "', the first has '",
+                              raster::BandLayoutName(layout),
+                              "'"));
     }
     if (ti.labels.size() != ti.image.colour.size() || ti.labels.type() != CV_8UC1) {
       throw InputError(StrCat("labels of ", ti.source, " do not match the image size"));
@@ -143,17 +148,24 @@ Model Train(const std::vector<TrainingImage>& images, const TrainOptions& option
   for (int k = 0; k < kNumClasses; ++k) {
     if (acc[k].n == 0) continue;
     if (acc[k].n < min_samples) {
-      throw InputError(StrCat("class ", ClassName(kClasses[k]), " has ", acc[k].n,
-                              " training pixels (after a ", options.erode_px,
-                              " px erosion); at least ", min_samples,
-                              " are needed for a ", d,
+      throw InputError(StrCat("class ",
+                              ClassName(kClasses[k]),
+                              " has ",
+                              acc[k].n,
+                              " training pixels (after a ",
+                              options.erode_px,
+                              " px erosion); at least ",
+                              min_samples,
+                              " are needed for a ",
+                              d,
                               "-feature Gaussian: label more of it, or none at all"));
     }
     total += acc[k].n;
     ++trained;
   }
   if (trained < 2) {
-    throw InputError(StrCat("empty label set: ", trained == 0 ? "no" : "only one",
+    throw InputError(StrCat("empty label set: ",
+                            trained == 0 ? "no" : "only one",
                             " class has training pixels; at least two are needed"));
   }
   const int ni = model.intensity_count;

@@ -28,8 +28,7 @@ namespace {
 OGRSpatialReference ParseSrs(const std::string& wkt) {
   OGRSpatialReference srs;
   if (wkt.empty() || srs.SetFromUserInput(wkt.c_str()) != OGRERR_NONE) {
-    throw InputError(StrCat("cannot parse coordinate reference system: '", wkt.substr(0, 80),
-                            "'"));
+    throw InputError(StrCat("cannot parse coordinate reference system: '", wkt.substr(0, 80), "'"));
   }
   srs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
   return srs;

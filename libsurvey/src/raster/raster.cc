@@ -32,9 +32,12 @@ std::string LastGdalError() {
 
 const char* BandLayoutName(BandLayout layout) {
   switch (layout) {
-    case BandLayout::kGray: return "gray";
-    case BandLayout::kRgb: return "rgb";
-    case BandLayout::kRgbNir: return "rgbn";
+    case BandLayout::kGray:
+      return "gray";
+    case BandLayout::kRgb:
+      return "rgb";
+    case BandLayout::kRgbNir:
+      return "rgbn";
   }
   return "?";
 }
@@ -48,9 +51,12 @@ BandLayout BandLayoutFromName(const std::string& name) {
 
 int ColourBandCount(BandLayout layout) {
   switch (layout) {
-    case BandLayout::kGray: return 1;
-    case BandLayout::kRgb: return 3;
-    case BandLayout::kRgbNir: return 4;
+    case BandLayout::kGray:
+      return 1;
+    case BandLayout::kRgb:
+      return 3;
+    case BandLayout::kRgbNir:
+      return 4;
   }
   return 0;
 }
@@ -94,11 +100,19 @@ RasterReader::RasterReader(const std::string& path) : impl_(std::make_unique<Imp
     }
   }
   switch (colour.size()) {
-    case 1: info_.layout = BandLayout::kGray; break;
-    case 3: info_.layout = BandLayout::kRgb; break;
-    case 4: info_.layout = BandLayout::kRgbNir; break;
+    case 1:
+      info_.layout = BandLayout::kGray;
+      break;
+    case 3:
+      info_.layout = BandLayout::kRgb;
+      break;
+    case 4:
+      info_.layout = BandLayout::kRgbNir;
+      break;
     default:
-      throw InputError(StrCat(path, ": ", colour.size(),
+      throw InputError(StrCat(path,
+                              ": ",
+                              colour.size(),
                               " colour bands; survey reads 1 (gray), 3 (RGB) or 4 (RGB+NIR) bands "
                               "plus an optional alpha band"));
   }
@@ -135,8 +149,9 @@ RasterReader::RasterReader(const std::string& path) : impl_(std::make_unique<Imp
     const int sh = std::min(info_.height, 512);
     std::vector<float> sample(static_cast<size_t>(sw) * sh);
     CPLErrorReset();
-    if (band->RasterIO(GF_Read, 0, 0, info_.width, info_.height, sample.data(), sw, sh,
-                       GDT_Float32, 0, 0) != CE_None) {
+    if (band->RasterIO(
+            GF_Read, 0, 0, info_.width, info_.height, sample.data(), sw, sh, GDT_Float32, 0, 0) !=
+        CE_None) {
       throw InputError(StrCat(path, ": cannot read band ", b, LastGdalError()));
     }
     int has_nodata = 0;
@@ -174,10 +189,21 @@ Image RasterReader::Read(const cv::Rect& requested) const {
   for (int i = 0; i < n; ++i) {
     GDALRasterBand* band = ds->GetRasterBand(impl_->colour_bands[i]);
     CPLErrorReset();
-    if (band->RasterIO(GF_Read, window.x, window.y, w, h, raw.ptr<float>(), w, h, GDT_Float32, 0,
-                       0) != CE_None) {
-      throw InputError(StrCat(info_.path, ": cannot read window ", w, "x", h, "+", window.x, "+",
-                              window.y, " of band ", impl_->colour_bands[i], LastGdalError()));
+    if (band->RasterIO(
+            GF_Read, window.x, window.y, w, h, raw.ptr<float>(), w, h, GDT_Float32, 0, 0) !=
+        CE_None) {
+      throw InputError(StrCat(info_.path,
+                              ": cannot read window ",
+                              w,
+                              "x",
+                              h,
+                              "+",
+                              window.x,
+                              "+",
+                              window.y,
+                              " of band ",
+                              impl_->colour_bands[i],
+                              LastGdalError()));
     }
     if (info_.nodata[i]) {
       cv::Mat is_nodata = (raw == static_cast<float>(*info_.nodata[i])) / 255;
@@ -226,14 +252,15 @@ cv::Mat ReadLabelRaster(const std::string& path, GeoRef* georef) {
   CPLErrorReset();
   GDALDataset* ds = static_cast<GDALDataset*>(
       GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
-  if (ds == nullptr) throw InputError(StrCat(path, ": not a raster GDAL can read", LastGdalError()));
+  if (ds == nullptr)
+    throw InputError(StrCat(path, ": not a raster GDAL can read", LastGdalError()));
   struct Closer {
     GDALDataset* d;
     ~Closer() { GDALClose(d); }
   } closer{ds};
   if (ds->GetRasterCount() != 1) {
-    throw InputError(StrCat(path, ": a label raster has one band, this one has ",
-                            ds->GetRasterCount()));
+    throw InputError(
+        StrCat(path, ": a label raster has one band, this one has ", ds->GetRasterCount()));
   }
   const int w = ds->GetRasterXSize();
   const int h = ds->GetRasterYSize();
@@ -256,7 +283,9 @@ cv::Mat ReadLabelRaster(const std::string& path, GeoRef* georef) {
   return labels;
 }
 
-void WriteGeoTiff(const std::string& path, const cv::Mat& data, const GeoRef& georef,
+void WriteGeoTiff(const std::string& path,
+                  const cv::Mat& data,
+                  const GeoRef& georef,
                   const WriteOptions& options) {
   RegisterGdal();
   SURVEY_CHECK(!data.empty());
@@ -290,8 +319,9 @@ void WriteGeoTiff(const std::string& path, const cv::Mat& data, const GeoRef& ge
   for (int b = 0; b < bands && ok; ++b) {
     GDALRasterBand* band = ds->GetRasterBand(b + 1);
     cv::Mat plane = planes[b].isContinuous() ? planes[b] : planes[b].clone();
-    ok = band->RasterIO(GF_Write, 0, 0, data.cols, data.rows, plane.data, data.cols, data.rows,
-                        type, 0, 0) == CE_None;
+    ok = band->RasterIO(
+             GF_Write, 0, 0, data.cols, data.rows, plane.data, data.cols, data.rows, type, 0, 0) ==
+         CE_None;
     if (options.nodata) band->SetNoDataValue(*options.nodata);
     if (b < static_cast<int>(options.band_descriptions.size())) {
       band->SetDescription(options.band_descriptions[b].c_str());

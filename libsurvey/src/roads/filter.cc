@@ -49,7 +49,8 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
     const cv::Mat ring_kernel = Disc(o.glare_ring_m / gsd_m);
     for (int i = 1; i < n; ++i) {
       const int pad = ring_kernel.cols;
-      cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT) - pad, stats.at<int>(i, cv::CC_STAT_TOP) - pad,
+      cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT) - pad,
+                   stats.at<int>(i, cv::CC_STAT_TOP) - pad,
                    stats.at<int>(i, cv::CC_STAT_WIDTH) + 2 * pad,
                    stats.at<int>(i, cv::CC_STAT_HEIGHT) + 2 * pad);
       box &= cv::Rect(0, 0, labels.cols, labels.rows);

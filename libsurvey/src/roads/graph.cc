@@ -141,7 +141,8 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
       // at the very first step).
       for (int k = 0; k < 8 && next < 0; ++k) {
         const int q = cur + off[k];
-        if (on[q] && node_of[q] >= 0 && q != prev && !(node_of[q] == br.from && br.pixels.size() <= 2)) {
+        if (on[q] && node_of[q] >= 0 && q != prev &&
+            !(node_of[q] == br.from && br.pixels.size() <= 2)) {
           next = q;
         }
       }

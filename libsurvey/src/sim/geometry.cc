@@ -267,7 +267,9 @@ Vec2 Centroid(const Polygon& polygon) {
   return polygon.empty() ? c : c * (1.0 / static_cast<double>(polygon.size()));
 }
 
-Polygon OrientedRectangle(const Vec2& centre, const Vec2& axis, double half_along,
+Polygon OrientedRectangle(const Vec2& centre,
+                          const Vec2& axis,
+                          double half_along,
                           double half_across) {
   const Vec2 u = Normalized(axis) * half_along;
   const Vec2 v = LeftNormal(Normalized(axis)) * half_across;
@@ -291,8 +293,8 @@ Polygon OffsetPolygon(const Polygon& polygon, double offset) {
   return out;
 }
 
-Polyline CubicBezier(const Vec2& p0, const Vec2& p1, const Vec2& p2, const Vec2& p3,
-                     double spacing) {
+Polyline CubicBezier(
+    const Vec2& p0, const Vec2& p1, const Vec2& p2, const Vec2& p3, double spacing) {
   const double approx = Norm(p1 - p0) + Norm(p2 - p1) + Norm(p3 - p2);
   const int n = std::max(2, static_cast<int>(std::ceil(approx / spacing)));
   Polyline out;

@@ -39,11 +39,11 @@ class Rng {
  public:
   explicit Rng(uint64_t seed);
   uint64_t Next();
-  double Uniform();                        // [0, 1)
-  double Uniform(double lo, double hi);    // [lo, hi)
-  int Int(int lo, int hi);                 // [lo, hi], inclusive
+  double Uniform();                      // [0, 1)
+  double Uniform(double lo, double hi);  // [lo, hi)
+  int Int(int lo, int hi);               // [lo, hi], inclusive
   bool Chance(double p);
-  double Normal();                         // standard normal (Box-Muller)
+  double Normal();  // standard normal (Box-Muller)
   // A seed for a sub-stream (cv::RNG or another Rng).
   uint64_t Fork() { return Next(); }
 
@@ -93,21 +93,22 @@ Vec2 Centroid(const Polygon& polygon);      // vertex mean
 
 // Rectangle centred at `centre` with unit axis `axis` (half sizes along the
 // axis and across it), counter-clockwise in a y-up frame.
-Polygon OrientedRectangle(const Vec2& centre, const Vec2& axis, double half_along,
+Polygon OrientedRectangle(const Vec2& centre,
+                          const Vec2& axis,
+                          double half_along,
                           double half_across);
 // The polygon shrunk (negative) or grown by moving each vertex along its
 // bisector; good for convex polygons and gentle blobs.
 Polygon OffsetPolygon(const Polygon& polygon, double offset);
 
 // Cubic Bezier sampled at roughly `spacing`; the end points are exact.
-Polyline CubicBezier(const Vec2& p0, const Vec2& p1, const Vec2& p2, const Vec2& p3,
-                     double spacing);
+Polyline CubicBezier(
+    const Vec2& p0, const Vec2& p1, const Vec2& p2, const Vec2& p3, double spacing);
 
 struct Box {
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
   bool Overlaps(const Box& o, double margin) const {
-    return x0 - margin <= o.x1 && o.x0 - margin <= x1 && y0 - margin <= o.y1 &&
-           o.y0 - margin <= y1;
+    return x0 - margin <= o.x1 && o.x0 - margin <= x1 && y0 - margin <= o.y1 && o.y0 - margin <= y1;
   }
   bool Contains(const Vec2& p) const { return p.x >= x0 && p.x <= x1 && p.y >= y0 && p.y <= y1; }
 };

@@ -13,8 +13,8 @@ cv::Mat1f NoiseField(cv::RNG& rng, cv::Size size, double scale_px) {
   if (scale_px <= kDirectMax) {
     field.create(size);
     rng.fill(field, cv::RNG::NORMAL, 0.0, 1.0);
-    if (scale_px >= 0.3) cv::GaussianBlur(field, field, cv::Size(), scale_px, scale_px,
-                                          cv::BORDER_REFLECT);
+    if (scale_px >= 0.3)
+      cv::GaussianBlur(field, field, cv::Size(), scale_px, scale_px, cv::BORDER_REFLECT);
   } else {
     // Blur with sigma 1.5 at 1/factor resolution, then interpolate up.
     const double factor = scale_px / 1.5;

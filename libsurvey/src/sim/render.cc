@@ -99,8 +99,11 @@ Coverage PolygonCoverage(const std::vector<Vec2>& poly, cv::Size size) {
   for (size_t i = 0, j = n - 1; i < n; j = i++) {
     const Vec2& a = poly[j];
     const Vec2& bb = poly[i];
-    const cv::Rect e = ClippedBox(std::min(a.x, bb.x) - 1.5, std::min(a.y, bb.y) - 1.5,
-                                  std::max(a.x, bb.x) + 1.5, std::max(a.y, bb.y) + 1.5, size) &
+    const cv::Rect e = ClippedBox(std::min(a.x, bb.x) - 1.5,
+                                  std::min(a.y, bb.y) - 1.5,
+                                  std::max(a.x, bb.x) + 1.5,
+                                  std::max(a.y, bb.y) + 1.5,
+                                  size) &
                        c.roi;
     for (int r = e.y; r < e.y + e.height; ++r) {
       float* drow = dist.ptr<float>(r - c.roi.y);
@@ -123,11 +126,14 @@ Coverage PolygonCoverage(const std::vector<Vec2>& poly, cv::Size size) {
   return c;
 }
 
-void AddSegment(DistanceField* f, const Vec2& a, const Vec2& b, double half_width, int id,
-                double reach) {
+void AddSegment(
+    DistanceField* f, const Vec2& a, const Vec2& b, double half_width, int id, double reach) {
   const double m = half_width + reach;
-  const cv::Rect box = ClippedBox(std::min(a.x, b.x) - m, std::min(a.y, b.y) - m,
-                                  std::max(a.x, b.x) + m, std::max(a.y, b.y) + m, f->sd.size());
+  const cv::Rect box = ClippedBox(std::min(a.x, b.x) - m,
+                                  std::min(a.y, b.y) - m,
+                                  std::max(a.x, b.x) + m,
+                                  std::max(a.y, b.y) + m,
+                                  f->sd.size());
   for (int r = box.y; r < box.y + box.height; ++r) {
     float* sd = f->sd.ptr<float>(r);
     int* ids = f->id.ptr<int>(r);
@@ -144,7 +150,8 @@ void AddSegment(DistanceField* f, const Vec2& a, const Vec2& b, double half_widt
 
 void AddPolyline(DistanceField* f, const Polyline& px, double half_width, int id, double reach) {
   const Polyline dense = Densified(px, 12.0);
-  for (size_t i = 1; i < dense.size(); ++i) AddSegment(f, dense[i - 1], dense[i], half_width, id, reach);
+  for (size_t i = 1; i < dense.size(); ++i)
+    AddSegment(f, dense[i - 1], dense[i], half_width, id, reach);
 }
 
 void AddDisc(DistanceField* f, const Vec2& centre, double radius, int id, double reach) {
@@ -155,8 +162,11 @@ void AddDisc(DistanceField* f, const Vec2& centre, double radius, int id, double
 // one-pixel box filter across it, combined by maximum.
 void AddPaint(cv::Mat1f* paint, const Vec2& a, const Vec2& b, double hw) {
   const double m = hw + 1.0;
-  const cv::Rect box = ClippedBox(std::min(a.x, b.x) - m, std::min(a.y, b.y) - m,
-                                  std::max(a.x, b.x) + m, std::max(a.y, b.y) + m, paint->size());
+  const cv::Rect box = ClippedBox(std::min(a.x, b.x) - m,
+                                  std::min(a.y, b.y) - m,
+                                  std::max(a.x, b.x) + m,
+                                  std::max(a.y, b.y) + m,
+                                  paint->size());
   for (int r = box.y; r < box.y + box.height; ++r) {
     float* p = paint->ptr<float>(r);
     for (int c = box.x; c < box.x + box.width; ++c) {
@@ -173,9 +183,14 @@ void AddPaintLine(cv::Mat1f* paint, const Polyline& px, double hw) {
 
 class Renderer {
  public:
-  Renderer(const Network& net, const EpochGraph& graph, const SitePlan& plan,
-           const std::vector<Polygon>& glare, const SceneOptions& o, const EpochLook& look,
-           double sx, double sy)
+  Renderer(const Network& net,
+           const EpochGraph& graph,
+           const SitePlan& plan,
+           const std::vector<Polygon>& glare,
+           const SceneOptions& o,
+           const EpochLook& look,
+           double sx,
+           double sy)
       : net_(net),
         graph_(graph),
         plan_(plan),
@@ -286,7 +301,8 @@ void Renderer::Soil() {
   for (const Polygon& soil : plan_.soil_m) {
     Composite(PolygonCoverage(frame_.Px(soil), frame_.size()), kTruthBackground, [&](int x, int y) {
       const double tex = 1.0 + 0.06 * n1_(y, x) + 0.05 * nf_(y, x) + 0.05 * n4_(y, x);
-      return cv::Vec3f(static_cast<float>(138 * tex), static_cast<float>(112 * tex),
+      return cv::Vec3f(static_cast<float>(138 * tex),
+                       static_cast<float>(112 * tex),
                        static_cast<float>(84 * tex));
     });
   }
@@ -304,7 +320,8 @@ void Renderer::Footpath() {
       const float a = Clamp01(0.5 - sd[x]);
       if (a <= 0.0f) continue;
       const double tex = 1.0 + 0.05 * nf_(y, x) + 0.04 * n1_(y, x);
-      const cv::Vec3f col(static_cast<float>(186 * tex), static_cast<float>(175 * tex),
+      const cv::Vec3f col(static_cast<float>(186 * tex),
+                          static_cast<float>(175 * tex),
                           static_cast<float>(150 * tex));
       px[x] += a * (col - px[x]);
       if (sd[x] < 0.0f) lab[x] = kTruthBackground;
@@ -321,17 +338,17 @@ void Renderer::Water() {
   const double w = look_.water_shift;
   const cv::Vec3d deep(30 + 1.5 * w, 56 + 1.0 * w, 80 - 1.5 * w);
   const cv::Vec3d shallow(48 + 1.5 * w, 74 + 1.0 * w, 64 - 1.5 * w);
-  Composite(PolygonCoverage(frame_.Px(plan_.water_m), frame_.size()), kTruthWater,
-            [&](int x, int y) {
-              const double mix = Clamp01(0.45 + 0.3 * n20_(y, x) + 0.15 * n4_(y, x));
-              const double tone = 1.0 + 0.04 * n4_(y, x);
-              const double fine = 1.6 * n1_(y, x) + 1.0 * nf_(y, x);
-              cv::Vec3f col;
-              for (int c = 0; c < 3; ++c) {
-                col[c] = static_cast<float>((deep[c] * (1.0 - mix) + shallow[c] * mix) * tone + fine);
-              }
-              return col;
-            });
+  Composite(
+      PolygonCoverage(frame_.Px(plan_.water_m), frame_.size()), kTruthWater, [&](int x, int y) {
+        const double mix = Clamp01(0.45 + 0.3 * n20_(y, x) + 0.15 * n4_(y, x));
+        const double tone = 1.0 + 0.04 * n4_(y, x);
+        const double fine = 1.6 * n1_(y, x) + 1.0 * nf_(y, x);
+        cv::Vec3f col;
+        for (int c = 0; c < 3; ++c) {
+          col[c] = static_cast<float>((deep[c] * (1.0 - mix) + shallow[c] * mix) * tone + fine);
+        }
+        return col;
+      });
   for (const Polygon& g : glare_) {
     const std::vector<Vec2> px = frame_.Px(g);
     const Vec2 c = Centroid(px);
@@ -342,8 +359,8 @@ void Renderer::Water() {
       // Brightest in the middle, still well above the water at the rim.
       const double q = Norm(Vec2(x + 0.5, y + 0.5) - c) / std::max(1.0, radius);
       const double v = brightness * (0.88 + 0.12 * (1.0 - q * q)) + 0.02 * nf_(y, x);
-      return cv::Vec3f(static_cast<float>(200 * v), static_cast<float>(207 * v),
-                       static_cast<float>(214 * v));
+      return cv::Vec3f(
+          static_cast<float>(200 * v), static_cast<float>(207 * v), static_cast<float>(214 * v));
     });
   }
 }
@@ -364,7 +381,8 @@ void Renderer::Sidewalks(const DistanceField& f, const DistanceField& all) {
                                Clamp01(std::min(da + 0.5, b1) - std::max(da - 0.5, b0)));
       if (a <= 0.0f) continue;
       const double tex = 1.0 + 0.035 * n4_(y, x) + 0.03 * nf_(y, x);
-      const cv::Vec3f col(static_cast<float>(192 * tex), static_cast<float>(188 * tex),
+      const cv::Vec3f col(static_cast<float>(192 * tex),
+                          static_cast<float>(188 * tex),
                           static_cast<float>(178 * tex));
       px[x] += a * (col - px[x]);
       if (d > b0 && d < b1 && da > b0 && da < b1) lab[x] = kTruthBackground;
@@ -375,19 +393,26 @@ void Renderer::Sidewalks(const DistanceField& f, const DistanceField& all) {
 void Renderer::Driveways() {
   for (const Driveway& d : plan_.driveways) {
     if (d.first_epoch > look_.epoch) continue;
-    Composite(PolygonCoverage(frame_.Px(d.outline_m), frame_.size()), kTruthBackground,
+    Composite(PolygonCoverage(frame_.Px(d.outline_m), frame_.size()),
+              kTruthBackground,
               [&](int x, int y) {
                 const double tex = 1.0 + 0.04 * n4_(y, x) + 0.035 * nf_(y, x);
-                return cv::Vec3f(static_cast<float>(190 * tex), static_cast<float>(185 * tex),
+                return cv::Vec3f(static_cast<float>(190 * tex),
+                                 static_cast<float>(185 * tex),
                                  static_cast<float>(174 * tex));
               });
   }
 }
 
 void Renderer::Parking() {
-  static const cv::Vec3d kCars[] = {{228, 228, 226}, {30, 31, 35},   {168, 170, 174},
-                                    {146, 30, 32},   {38, 58, 128},  {98, 99, 104},
-                                    {210, 205, 190}, {60, 90, 60}};
+  static const cv::Vec3d kCars[] = {{228, 228, 226},
+                                    {30, 31, 35},
+                                    {168, 170, 174},
+                                    {146, 30, 32},
+                                    {38, 58, 128},
+                                    {98, 99, 104},
+                                    {210, 205, 190},
+                                    {60, 90, 60}};
   for (const ParkingLot& lot : plan_.parking) {
     const Coverage cov = PolygonCoverage(frame_.Px(lot.outline_m), frame_.size());
     Composite(cov, kTruthParking, [&](int x, int y) {
@@ -414,11 +439,13 @@ void Renderer::Parking() {
       const Vec2 axis = Rotate(slot.axis, rng_.Uniform(-0.05, 0.05));
       const Polygon car = OrientedRectangle(c, axis, 2.25, 0.88);
       // Cars are what is visible there: background, not parking asphalt.
-      Composite(PolygonCoverage(frame_.Px(car), frame_.size()), kTruthBackground, [&](int x, int y) {
-        const float t = static_cast<float>(2.0 * nf_(y, x));
-        return cv::Vec3f(static_cast<float>(body[0]) + t, static_cast<float>(body[1]) + t,
-                         static_cast<float>(body[2]) + t);
-      });
+      Composite(
+          PolygonCoverage(frame_.Px(car), frame_.size()), kTruthBackground, [&](int x, int y) {
+            const float t = static_cast<float>(2.0 * nf_(y, x));
+            return cv::Vec3f(static_cast<float>(body[0]) + t,
+                             static_cast<float>(body[1]) + t,
+                             static_cast<float>(body[2]) + t);
+          });
       const Polygon glass = OrientedRectangle(c + axis * 0.2, axis, 1.0, 0.7);
       const double k = body[0] + body[1] + body[2] < 200 ? 1.6 : 0.45;
       Composite(PolygonCoverage(frame_.Px(glass), frame_.size()), 0, [&](int, int) {
@@ -457,7 +484,8 @@ void Renderer::Roads(const DistanceField& f) {
       const double hw = half_width[s];
       const double lateral = std::abs(sd[x] * gsd + hw);
       const double lane = 0.5 * hw;
-      const double dp = std::min(std::abs(lateral - (lane - 0.85)), std::abs(lateral - (lane + 0.85)));
+      const double dp =
+          std::min(std::abs(lateral - (lane - 0.85)), std::abs(lateral - (lane + 0.85)));
       col *= static_cast<float>(1.0 - 0.06 * std::exp(-dp * dp / (2.0 * 0.35 * 0.35)));
       px[x] += a * (col - px[x]);
       if (sd[x] < 0.0f) lab[x] = kTruthRoad;
@@ -485,15 +513,17 @@ void Renderer::Markings(const DistanceField& road_field) {
       if (sa < 0.0 || sa + 3.0 > len) continue;
       const Vec2 p = PointAt(line, sa + 1.5), t = TangentAt(line, sa + 1.5), n = LeftNormal(t);
       for (double off = -0.5 * w + 0.9; off <= 0.5 * w - 0.9; off += 1.1) {
-        AddPaint(&white, frame_.Px(p + n * off - t * 1.4), frame_.Px(p + n * off + t * 1.4),
+        AddPaint(&white,
+                 frame_.Px(p + n * off - t * 1.4),
+                 frame_.Px(p + n * off + t * 1.4),
                  frame_.Len(0.25));
       }
       if (end == 0) s0 = std::max(s0, sa + 4.5);
       if (end == 1) s1 = std::min(s1, sa - 1.5);
     }
     if (s1 - s0 < 4.0) continue;
-    cv::Mat1f* centre_paint = st.yellow_centre && st.markings != Markings::kCarriageway ? &yellow
-                                                                                         : &white;
+    cv::Mat1f* centre_paint =
+        st.yellow_centre && st.markings != Markings::kCarriageway ? &yellow : &white;
     const double dash = 3.0, gap = st.markings == Markings::kCarriageway ? 6.0 : 5.0;
     for (double s = s0 + rng_.Uniform(0.0, gap); s < s1; s += dash + gap) {
       AddPaintLine(centre_paint, frame_.Px(SubPolyline(line, s, std::min(s + dash, s1))), hw_line);
@@ -640,18 +670,19 @@ void Renderer::Trees() {
     if (!t.ExistsIn(look_.epoch)) continue;
     const Vec2 c = frame_.Px(t.centre_m);
     const double r = frame_.Len(t.radius_m);
-    const cv::Vec3d base(t.rgb[0] * (1.0 + 0.10 * f) + 4.0 * f, t.rgb[1] * (1.0 + 0.03 * f),
+    const cv::Vec3d base(t.rgb[0] * (1.0 + 0.10 * f) + 4.0 * f,
+                         t.rgb[1] * (1.0 + 0.03 * f),
                          t.rgb[2] * (1.0 - 0.05 * f));
-    Composite(PolygonCoverage(frame_.Px(t.crown_m), frame_.size()), kTruthGreenery,
-              [&](int x, int y) {
-                const Vec2 q = (Vec2(x + 0.5, y + 0.5) - c) * (1.0 / r);
-                const double shade = std::max(0.25, 0.95 + 0.3 * Dot(q, sun_px_) -
-                                                        0.22 * Dot(q, q) + 0.3 * nc_(y, x) +
-                                                        0.1 * n1_(y, x));
-                return cv::Vec3f(static_cast<float>(base[0] * shade),
-                                 static_cast<float>(base[1] * shade),
-                                 static_cast<float>(base[2] * shade));
-              });
+    Composite(
+        PolygonCoverage(frame_.Px(t.crown_m), frame_.size()), kTruthGreenery, [&](int x, int y) {
+          const Vec2 q = (Vec2(x + 0.5, y + 0.5) - c) * (1.0 / r);
+          const double shade = std::max(
+              0.25,
+              0.95 + 0.3 * Dot(q, sun_px_) - 0.22 * Dot(q, q) + 0.3 * nc_(y, x) + 0.1 * n1_(y, x));
+          return cv::Vec3f(static_cast<float>(base[0] * shade),
+                           static_cast<float>(base[1] * shade),
+                           static_cast<float>(base[2] * shade));
+        });
   }
 }
 
@@ -699,7 +730,8 @@ EpochRender Renderer::Run() {
     if (e.bulb_radius_m > 0.0) {
       const Vec2 c = frame_.Px(net_.nodes_m[e.to]);
       AddDisc(&roads, c, frame_.Len(e.bulb_radius_m), e.street, sidewalk_reach);
-      if (st.sidewalks) AddDisc(&sidewalks, c, frame_.Len(e.bulb_radius_m), e.street, sidewalk_reach);
+      if (st.sidewalks)
+        AddDisc(&sidewalks, c, frame_.Len(e.bulb_radius_m), e.street, sidewalk_reach);
     }
   }
   Ground();
@@ -721,9 +753,14 @@ EpochRender Renderer::Run() {
 
 }  // namespace
 
-EpochRender RenderEpoch(const Network& network, const EpochGraph& graph, const SitePlan& plan,
-                        const std::vector<Polygon>& glare_m, const SceneOptions& options,
-                        const EpochLook& look, double shift_x_m, double shift_y_m) {
+EpochRender RenderEpoch(const Network& network,
+                        const EpochGraph& graph,
+                        const SitePlan& plan,
+                        const std::vector<Polygon>& glare_m,
+                        const SceneOptions& options,
+                        const EpochLook& look,
+                        double shift_x_m,
+                        double shift_y_m) {
   Renderer renderer(network, graph, plan, glare_m, options, look, shift_x_m, shift_y_m);
   return renderer.Run();
 }

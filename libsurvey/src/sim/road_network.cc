@@ -96,8 +96,8 @@ Street MakeStreet(Rng& rng, double width_m, int built_epoch) {
   s.built_epoch = built_epoch;
   s.asphalt_grey = rng.Uniform(88.0, 124.0);
   const double warm = rng.Uniform(-1.0, 1.0);
-  s.asphalt_tint = cv::Vec3d(3.0 * warm + rng.Uniform(-1.5, 1.5), 0.8 * warm,
-                             -3.0 * warm + rng.Uniform(-1.5, 1.5));
+  s.asphalt_tint = cv::Vec3d(
+      3.0 * warm + rng.Uniform(-1.5, 1.5), 0.8 * warm, -3.0 * warm + rng.Uniform(-1.5, 1.5));
   if (s.width_m >= 9.5) {
     s.markings = Markings::kCentreAndEdges;
   } else if (s.width_m >= 7.5) {
@@ -117,9 +117,7 @@ class LayoutAttempt {
   Network Run();
 
  private:
-  Vec2 ToLocal(double u, double v) const {
-    return centre_ + Rotate(Vec2(u, v), theta_);
-  }
+  Vec2 ToLocal(double u, double v) const { return centre_ + Rotate(Vec2(u, v), theta_); }
   bool InsideScene(const Vec2& p, double margin) const {
     return p.x >= margin && p.x <= o_.width_m - margin && p.y <= -margin &&
            p.y >= -o_.height_m + margin;
@@ -145,8 +143,10 @@ class LayoutAttempt {
     return true;
   }
   Polygon CellPolygon(int i, int j, int ni, int nj) const {
-    return {b_.net.nodes_m[Node(i, j, +1)], b_.net.nodes_m[Node(i + ni, j, +1)],
-            b_.net.nodes_m[Node(i + ni, j + nj, -1)], b_.net.nodes_m[Node(i, j + nj, -1)]};
+    return {b_.net.nodes_m[Node(i, j, +1)],
+            b_.net.nodes_m[Node(i + ni, j, +1)],
+            b_.net.nodes_m[Node(i + ni, j + nj, -1)],
+            b_.net.nodes_m[Node(i, j + nj, -1)]};
   }
 
   void ChooseRegions();
@@ -175,9 +175,9 @@ class LayoutAttempt {
   double dual_sep_m_ = 0.0;
   int wavy_line_ = -1;
   double wave_amp_ = 0.0, wave_len_ = 1.0, wave_phase_ = 0.0;
-  int quarter_i_ = -1, quarter_j_ = -1;   // 2x2 cells of curved streets
+  int quarter_i_ = -1, quarter_j_ = -1;  // 2x2 cells of curved streets
   int park_i_ = -1, park_j_ = -1, park_ni_ = 0, park_nj_ = 0;
-  std::vector<int> special_nodes_;        // not to be removed or split
+  std::vector<int> special_nodes_;  // not to be removed or split
   std::vector<std::pair<int, int>> used_cells_;
 };
 
@@ -309,7 +309,8 @@ void LayoutAttempt::BuildLattice() {
       (k == 0 ? dual_north_street_ : dual_south_street_) = b_.AddStreet(s);
     }
     const double wd = b_.net.streets[dual_north_street_].width_m;
-    dual_sep_m_ = std::max({2.0 * max_vertical_w + 1.0, max_vertical_w + kStreetClearance_m + 1.5,
+    dual_sep_m_ = std::max({2.0 * max_vertical_w + 1.0,
+                            max_vertical_w + kStreetClearance_m + 1.5,
                             wd + kStreetClearance_m + 1.5});
     const double reach = us_.back() - us_.front();
     b_.net.median_m = {ToLocal(us_.front() - reach, vs_[dual_line_]),
@@ -394,10 +395,9 @@ void LayoutAttempt::BuildLattice() {
 bool LayoutAttempt::TryCurvedQuarter(int variant) {
   const int i = quarter_i_, j = quarter_j_;
   // Corners SW, SE, NE, NW and side midpoints S, E, N, W (grid frame).
-  const int c[4] = {Node(i, j, +1), Node(i + 2, j, +1), Node(i + 2, j + 2, -1),
-                    Node(i, j + 2, -1)};
-  const int m[4] = {Node(i + 1, j, +1), Node(i + 2, j + 1, 0), Node(i + 1, j + 2, -1),
-                    Node(i, j + 1, 0)};
+  const int c[4] = {Node(i, j, +1), Node(i + 2, j, +1), Node(i + 2, j + 2, -1), Node(i, j + 2, -1)};
+  const int m[4] = {
+      Node(i + 1, j, +1), Node(i + 2, j + 1, 0), Node(i + 1, j + 2, -1), Node(i, j + 1, 0)};
   const int centre = Node(i + 1, j + 1, 0);
   const auto& nodes = b_.net.nodes_m;
   Vec2 region_centre(0, 0);
@@ -435,11 +435,14 @@ bool LayoutAttempt::TryCurvedQuarter(int variant) {
   Street crescent_street = MakeStreet(rng_, rng_.Uniform(6.5, 8.0), 0);
   crescent_street.curved = o_.curved_streets;
   const int crescent_street_id = b_.AddStreet(crescent_street);
-  const int crescent =
-      b_.AddEdge(node_p, node_q,
-                 CubicBezier(p, p + rng_.Uniform(0.45, 0.6) * dist * np,
-                             q + rng_.Uniform(0.45, 0.6) * dist * nq, q, 2.0),
-                 crescent_street_id);
+  const int crescent = b_.AddEdge(node_p,
+                                  node_q,
+                                  CubicBezier(p,
+                                              p + rng_.Uniform(0.45, 0.6) * dist * np,
+                                              q + rng_.Uniform(0.45, 0.6) * dist * nq,
+                                              q,
+                                              2.0),
+                                  crescent_street_id);
   if (o_.cul_de_sacs) {
     // Cul-de-sac off the crescent, towards the corner it bulges to.
     const Polyline& arc = b_.net.edges[crescent].points_m;
@@ -501,7 +504,8 @@ void LayoutAttempt::BuildCurvedQuarter() {
       }
       variants.push_back(v);
     }
-    const bool built = TryCurvedQuarter(variants[rng_.Int(0, static_cast<int>(variants.size()) - 1)]);
+    const bool built =
+        TryCurvedQuarter(variants[rng_.Int(0, static_cast<int>(variants.size()) - 1)]);
     if (built && CheckNetwork(b_.net, o_.years).empty()) {
       const int i = quarter_i_, j = quarter_j_;
       b_.net.special_areas.push_back(CellPolygon(i, j, 2, 2));
@@ -540,8 +544,7 @@ void LayoutAttempt::BuildPark() {
 
 void LayoutAttempt::RemoveRandomEdges() {
   auto plain = [&](int node) {
-    return std::find(special_nodes_.begin(), special_nodes_.end(), node) ==
-               special_nodes_.end() &&
+    return std::find(special_nodes_.begin(), special_nodes_.end(), node) == special_nodes_.end() &&
            InsideScene(b_.net.nodes_m[node], 5.0);
   };
   std::vector<int> candidates;
@@ -620,8 +623,7 @@ void LayoutAttempt::AddStructuralChanges() {
       const int b0 = north_south ? nw : se, b1 = ne;
       const int ea = b_.FindEdge(a0, a1), eb = b_.FindEdge(b0, b1);
       auto permanent = [&](int e) {
-        return e >= 0 && b_.net.edges[e].first_epoch == 0 &&
-               b_.net.edges[e].last_epoch == kForever;
+        return e >= 0 && b_.net.edges[e].first_epoch == 0 && b_.net.edges[e].last_epoch == kForever;
       };
       if (!permanent(ea) || !permanent(eb)) continue;
       const bool through = rng_.Chance(0.5) || !o_.cul_de_sacs;
@@ -654,7 +656,9 @@ void LayoutAttempt::AddStructuralChanges() {
 }
 
 void LayoutAttempt::ClipToSurroundings() {
-  const Box box{-kOutsideMargin_m, -o_.height_m - kOutsideMargin_m, o_.width_m + kOutsideMargin_m,
+  const Box box{-kOutsideMargin_m,
+                -o_.height_m - kOutsideMargin_m,
+                o_.width_m + kOutsideMargin_m,
                 kOutsideMargin_m};
   const size_t n = b_.net.edges.size();
   for (size_t k = 0; k < n; ++k) {
@@ -693,8 +697,9 @@ Network LayoutAttempt::Run() {
   centre_ = Vec2(0.5 * o_.width_m, -0.5 * o_.height_m);
   theta_ = rng_.Uniform(-1.0, 1.0) * o_.max_grid_rotation_deg * kDeg;
   if (rng_.Chance(0.5)) theta_ += 0.5 * kPi;  // dual carriageway east-west or north-south
-  const double reach = 0.5 * std::hypot(o_.width_m + 2.0 * kOutsideMargin_m,
-                                        o_.height_m + 2.0 * kOutsideMargin_m) + block_;
+  const double reach =
+      0.5 * std::hypot(o_.width_m + 2.0 * kOutsideMargin_m, o_.height_m + 2.0 * kOutsideMargin_m) +
+      block_;
   const int n = static_cast<int>(std::ceil(2.0 * reach / block_)) + 1;
   nu_ = nv_ = n;
   const double phase_u = rng_.Uniform(0.0, block_), phase_v = rng_.Uniform(0.0, block_);
@@ -769,8 +774,8 @@ std::string CheckNetwork(const Network& net, int epochs) {
       const double reach = 0.5 * (sa.width_m + sb.width_m) + kStreetClearance_m +
                            std::max(ea.bulb_radius_m, eb.bulb_radius_m);
       if (!boxes[a].Overlaps(boxes[b], reach)) continue;
-      const bool share = ea.from == eb.from || ea.from == eb.to || ea.to == eb.from ||
-                         ea.to == eb.to;
+      const bool share =
+          ea.from == eb.from || ea.from == eb.to || ea.to == eb.from || ea.to == eb.to;
       if (!share && !(sa.dual_carriageway && sb.dual_carriageway)) {
         const double d = DistancePolylinePolyline(ea.points_m, eb.points_m);
         if (d < 0.5 * (sa.width_m + sb.width_m) + kStreetClearance_m) {
@@ -851,7 +856,9 @@ EpochGraph BuildEpochGraph(const Network& net, int epoch, const SceneOptions& o)
     incident[edges[k].from].push_back(static_cast<int>(k));
     incident[edges[k].to].push_back(static_cast<int>(k));
   }
-  auto far_end = [&](int e, int node) { return edges[e].from == node ? edges[e].to : edges[e].from; };
+  auto far_end = [&](int e, int node) {
+    return edges[e].from == node ? edges[e].to : edges[e].from;
+  };
   // Chains through degree-2 nodes.
   std::vector<bool> used(edges.size(), false);
   for (size_t k0 = 0; k0 < edges.size(); ++k0) {
@@ -874,8 +881,8 @@ EpochGraph BuildEpochGraph(const Network& net, int epoch, const SceneOptions& o)
       const Edge& e = edges[edge];
       const bool forward = e.from == node;
       Polyline pts = forward ? e.points_m : Reversed(e.points_m);
-      chain.points_m.insert(chain.points_m.end(), pts.begin() + (chain.points_m.empty() ? 0 : 1),
-                            pts.end());
+      chain.points_m.insert(
+          chain.points_m.end(), pts.begin() + (chain.points_m.empty() ? 0 : 1), pts.end());
       if (!forward && e.bulb_radius_m > 0.0 && chain.points_m.size() == pts.size()) {
         // The bulb is at this (first) edge's `to`, the chain start; fixed below.
         chain.bulb_radius_m = -e.bulb_radius_m;
@@ -925,12 +932,10 @@ EpochGraph BuildEpochGraph(const Network& net, int epoch, const SceneOptions& o)
     if (incident[c.to_node].size() >= 3) c.clear_to_m = 0.5 * node_max_width[c.to_node] + 2.0;
     if (c.bulb_radius_m > 0.0) c.clear_to_m = c.bulb_radius_m;
     if (junction_id[c.from_node] >= 0) {
-      branches[junction_id[c.from_node]].push_back(
-          {AzimuthDeg(EndDirection(c.points_m, true)), w});
+      branches[junction_id[c.from_node]].push_back({AzimuthDeg(EndDirection(c.points_m, true)), w});
     }
     if (junction_id[c.to_node] >= 0) {
-      branches[junction_id[c.to_node]].push_back(
-          {AzimuthDeg(EndDirection(c.points_m, false)), w});
+      branches[junction_id[c.to_node]].push_back({AzimuthDeg(EndDirection(c.points_m, false)), w});
     }
   }
   for (size_t k = 0; k < g.junctions.size(); ++k) {

@@ -9,8 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "geometry.h"
 #include "survey/sim/scene.h"
+
+#include "geometry.h"
 
 namespace survey::sim::internal {
 
@@ -43,9 +44,9 @@ struct Street {
   bool yellow_centre = false;
   bool curved = false;
   Markings markings = Markings::kNone;
-  double asphalt_grey = 105.0;       // base grey level, 0-255
-  cv::Vec3d asphalt_tint{0, 0, 0};   // added to (R, G, B)
-  int built_epoch = 0;               // first epoch it exists in (fresh asphalt)
+  double asphalt_grey = 105.0;      // base grey level, 0-255
+  cv::Vec3d asphalt_tint{0, 0, 0};  // added to (R, G, B)
+  int built_epoch = 0;              // first epoch it exists in (fresh asphalt)
 };
 
 // A piece of street between two network nodes. The polyline starts exactly at
@@ -60,9 +61,7 @@ struct Edge {
   double bulb_radius_m = 0.0;  // > 0: cul-de-sac turning circle centred at `to`
   bool removed = false;        // scratch flag of the builder
 
-  bool ActiveIn(int epoch) const {
-    return !removed && first_epoch <= epoch && epoch <= last_epoch;
-  }
+  bool ActiveIn(int epoch) const { return !removed && first_epoch <= epoch && epoch <= last_epoch; }
 };
 
 struct Network {
@@ -70,12 +69,12 @@ struct Network {
   std::vector<Vec2> nodes_m;
   std::vector<Edge> edges;
   std::vector<Street> streets;
-  Polygon water_area;                    // cell area for the lake; empty: none
-  std::vector<Polygon> no_house_areas;   // parks: greenery only
-  std::vector<Polygon> special_areas;    // curved quarter, park: no parking lots
-  std::vector<int> removed_edges;        // edges that disappear in a later epoch
-  Polyline median_m;                     // centre of the dual carriageway's median
-  double median_width_m = 0.0;           // between the carriageway edges
+  Polygon water_area;                   // cell area for the lake; empty: none
+  std::vector<Polygon> no_house_areas;  // parks: greenery only
+  std::vector<Polygon> special_areas;   // curved quarter, park: no parking lots
+  std::vector<int> removed_edges;       // edges that disappear in a later epoch
+  Polyline median_m;                    // centre of the dual carriageway's median
+  double median_width_m = 0.0;          // between the carriageway edges
 };
 
 // Generates the network for `options` (already checked). Deterministic in

@@ -6,11 +6,12 @@
 #include <cmath>
 #include <cstdio>
 
+#include "survey/util/error.h"
+
 #include "geometry.h"
 #include "render.h"
 #include "road_network.h"
 #include "site_plan.h"
-#include "survey/util/error.h"
 
 namespace survey::sim {
 
@@ -21,8 +22,8 @@ namespace {
 
 void RequireRange(const char* name, double value, double lo, double hi) {
   if (!(value >= lo && value <= hi)) {  // also rejects NaN
-    throw OptionError(StrCat("scene option ", name, " = ", value, " is out of range [", lo, ", ",
-                             hi, "]"));
+    throw OptionError(
+        StrCat("scene option ", name, " = ", value, " is out of range [", lo, ", ", hi, "]"));
   }
 }
 
@@ -98,7 +99,12 @@ void SceneOptions::Check() const {
     throw OptionError("scene options origin_easting_m/origin_northing_m must be finite");
   }
   if (width_m / gsd_m > 16384.0 || height_m / gsd_m > 16384.0) {
-    throw OptionError(StrCat("scene of ", width_m, " m x ", height_m, " m at gsd_m = ", gsd_m,
+    throw OptionError(StrCat("scene of ",
+                             width_m,
+                             " m x ",
+                             height_m,
+                             " m at gsd_m = ",
+                             gsd_m,
                              " exceeds 16384 pixels per side"));
   }
   OGRSpatialReference srs;
@@ -106,25 +112,30 @@ void SceneOptions::Check() const {
     throw OptionError(StrCat("scene option epsg = ", epsg, " is not a known EPSG code"));
   }
   if (!srs.IsProjected() || std::abs(srs.GetLinearUnits() - 1.0) > 1e-9) {
-    throw OptionError(StrCat("scene option epsg = ", epsg,
+    throw OptionError(StrCat("scene option epsg = ",
+                             epsg,
                              " must be a projected CRS in metres (e.g. a UTM zone, 326xx)"));
   }
 }
 
 const char* JunctionKindName(JunctionKind kind) {
   switch (kind) {
-    case JunctionKind::kT: return "T";
-    case JunctionKind::kX: return "X";
-    case JunctionKind::kY: return "Y";
-    case JunctionKind::kOther: return "other";
+    case JunctionKind::kT:
+      return "T";
+    case JunctionKind::kX:
+      return "X";
+    case JunctionKind::kY:
+      return "Y";
+    case JunctionKind::kOther:
+      return "other";
   }
   return "other";
 }
 
 cv::Point2d PixelOfMapPoint(const Epoch& epoch, double x_m, double y_m) {
   cv::Point2d px;
-  epoch.georef.map_from_pixel.PixelFromMap(x_m + epoch.shift_x_m, y_m + epoch.shift_y_m, &px.x,
-                                           &px.y);
+  epoch.georef.map_from_pixel.PixelFromMap(
+      x_m + epoch.shift_x_m, y_m + epoch.shift_y_m, &px.x, &px.y);
   return px;
 }
 
@@ -170,8 +181,8 @@ Scene GenerateScene(const SceneOptions& options) {
     internal::EpochGraph graph = internal::BuildEpochGraph(network, k, options);
     const std::vector<internal::Polygon> glare =
         internal::PlanGlare(plan, MixSeed(options.seed, kStreamGlare + k));
-    internal::EpochRender render = internal::RenderEpoch(network, graph, plan, glare, options,
-                                                         looks[k], e.shift_x_m, e.shift_y_m);
+    internal::EpochRender render = internal::RenderEpoch(
+        network, graph, plan, glare, options, looks[k], e.shift_x_m, e.shift_y_m);
     e.image = render.image;
     e.labels = render.labels;
     e.roads = std::move(graph.roads);

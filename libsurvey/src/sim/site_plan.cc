@@ -26,12 +26,13 @@ bool Overlap(int f0, int l0, int f1, int l1) { return f0 <= l1 && f1 <= l0; }
 
 cv::Vec3d Jitter(Rng& rng, const cv::Vec3d& rgb, double amount) {
   const double common = rng.Uniform(-amount, amount);
-  return cv::Vec3d(rgb[0] + common + rng.Uniform(-2, 2), rgb[1] + common + rng.Uniform(-2, 2),
+  return cv::Vec3d(rgb[0] + common + rng.Uniform(-2, 2),
+                   rgb[1] + common + rng.Uniform(-2, 2),
                    rgb[2] + common + rng.Uniform(-2, 2));
 }
 
-Polygon Blob(Rng& rng, const Vec2& centre, double rx, double ry, double angle, double roughness,
-             int n) {
+Polygon Blob(
+    Rng& rng, const Vec2& centre, double rx, double ry, double angle, double roughness, int n) {
   double amp[6], phase[6];
   for (int k = 2; k < 6; ++k) {
     amp[k] = rng.Uniform(0.0, roughness);
@@ -120,8 +121,8 @@ class Planner {
   void PlanParking();
   bool TryParkingLot(const RoadShape& road, bool attached);
   void PlanHouses();
-  House MakeHouse(const Vec2& centre, const Vec2& axis, double half_along, double half_across,
-                  int first_epoch);
+  House MakeHouse(
+      const Vec2& centre, const Vec2& axis, double half_along, double half_across, int first_epoch);
   void PlanSoil();
   void PlanTrees();
   bool TreeConflict(const Vec2& t, double r, int epoch) const;
@@ -215,8 +216,14 @@ bool Planner::TryParkingLot(const RoadShape& road, bool attached) {
     outline = {at(-hl, v_front), at(hl, v_front), at(hl, v_back), at(-hl, v_back)};
   } else {
     const double vs = road.half_width - 0.3;
-    outline = {at(-3.0, vs), at(3.0, vs),   at(3.0, v_front), at(hl, v_front),
-               at(hl, v_back), at(-hl, v_back), at(-hl, v_front), at(-3.0, v_front)};
+    outline = {at(-3.0, vs),
+               at(3.0, vs),
+               at(3.0, v_front),
+               at(hl, v_front),
+               at(hl, v_back),
+               at(-hl, v_back),
+               at(-hl, v_front),
+               at(-3.0, v_front)};
   }
   const Polygon lot_only = {at(-hl, v_front), at(hl, v_front), at(hl, v_back), at(-hl, v_back)};
   if (RoadGap(lot_only, 0, kForever, road.edge) < 3.0) return false;
@@ -256,8 +263,8 @@ bool Planner::TryParkingLot(const RoadShape& road, bool attached) {
     const double store_depth = rng_.Uniform(16.0, 24.0);
     const double half = hl * rng_.Uniform(0.7, 0.9);
     const double v0 = v_back + 1.5;
-    House store = MakeHouse(at(rng_.Uniform(-0.1, 0.1) * hl, v0 + 0.5 * store_depth), t, half,
-                            0.5 * store_depth, 0);
+    House store = MakeHouse(
+        at(rng_.Uniform(-0.1, 0.1) * hl, v0 + 0.5 * store_depth), t, half, 0.5 * store_depth, 0);
     store.roof = RoofKind::kFlat;
     store.road_like = true;
     const double g = rng_.Uniform(96.0, 120.0);
@@ -297,8 +304,8 @@ void Planner::PlanParking() {
   }
 }
 
-House Planner::MakeHouse(const Vec2& centre, const Vec2& axis, double half_along,
-                         double half_across, int first_epoch) {
+House Planner::MakeHouse(
+    const Vec2& centre, const Vec2& axis, double half_along, double half_across, int first_epoch) {
   House h;
   h.centre_m = centre;
   h.first_epoch = first_epoch;
@@ -317,14 +324,14 @@ House Planner::MakeHouse(const Vec2& centre, const Vec2& axis, double half_along
   h.roof = kind < 0.47 ? RoofKind::kGable : kind < 0.85 ? RoofKind::kHip : RoofKind::kFlat;
   h.height_m = h.roof == RoofKind::kFlat ? rng_.Uniform(3.5, 6.0) : rng_.Uniform(5.0, 8.0);
   static const cv::Vec3d kPalette[] = {
-      {170, 86, 62},   // terracotta
-      {128, 72, 56},   // red-brown
-      {116, 96, 76},   // brown
-      {80, 67, 58},    // dark brown-grey (warmer than asphalt)
-      {198, 196, 188}, // light grey (lighter than asphalt)
-      {214, 212, 205}, // white
-      {128, 108, 90},  // weathered wood
-      {150, 112, 82},  // tan shingle
+      {170, 86, 62},    // terracotta
+      {128, 72, 56},    // red-brown
+      {116, 96, 76},    // brown
+      {80, 67, 58},     // dark brown-grey (warmer than asphalt)
+      {198, 196, 188},  // light grey (lighter than asphalt)
+      {214, 212, 205},  // white
+      {128, 108, 90},   // weathered wood
+      {150, 112, 82},   // tan shingle
   };
   static const double kWeights[] = {0.2, 0.14, 0.14, 0.12, 0.12, 0.1, 0.1, 0.08};
   double u = rng_.Uniform(), acc = 0.0;
@@ -391,8 +398,8 @@ void Planner::PlanHouses() {
           const Vec2 nd = LeftNormal(TangentAt(road.points, ds)) * static_cast<double>(side);
           const double v0 = road.half_width - 0.3, v1 = front + 0.6;
           Driveway d;
-          d.outline_m = OrientedRectangle(pd + nd * (0.5 * (v0 + v1)), nd, 0.5 * (v1 - v0),
-                                          rng_.Uniform(1.5, 1.8));
+          d.outline_m = OrientedRectangle(
+              pd + nd * (0.5 * (v0 + v1)), nd, 0.5 * (v1 - v0), rng_.Uniform(1.5, 1.8));
           d.first_epoch = h.first_epoch;
           // Must not touch another house or a lot.
           bool ok = PolygonGap(d.outline_m, lots) > 1.0 && WaterGap(d.outline_m) > 3.0;
@@ -411,8 +418,8 @@ void Planner::PlanHouses() {
     for (double s = 14.0; s < len - 14.0; s += rng_.Uniform(16.0, 22.0)) {
       const Vec2 t = TangentAt(edge.points_m, s);
       const Vec2 p = PointAt(edge.points_m, s) + LeftNormal(t) * rng_.Uniform(-1.0, 1.0);
-      House h = MakeHouse(p, t, rng_.Uniform(5.0, 7.0), rng_.Uniform(4.5, 6.0),
-                          edge.last_epoch + 1);
+      House h =
+          MakeHouse(p, t, rng_.Uniform(5.0, 7.0), rng_.Uniform(4.5, 6.0), edge.last_epoch + 1);
       if (fits(h)) AddHouse(h);
     }
   }
@@ -435,8 +442,8 @@ void Planner::PlanHouses() {
 }
 
 void Planner::PlanSoil() {
-  const int wanted = std::max(1, static_cast<int>(std::round(3.0 * o_.width_m * o_.height_m /
-                                                             (512.0 * 512.0))));
+  const int wanted =
+      std::max(1, static_cast<int>(std::round(3.0 * o_.width_m * o_.height_m / (512.0 * 512.0))));
   int placed = 0;
   std::vector<Polygon> houses;
   for (const House& h : plan_.houses) houses.push_back(h.footprint_m);
@@ -495,7 +502,8 @@ void Planner::TryTree(const Vec2& t, double r, int first_epoch) {
     }
   }
   for (const ParkingLot& lot : plan_.parking) {
-    if (PointInPolygon(t, lot.outline_m) || DistancePointPolygonBoundary(t, lot.outline_m) < 0.5 * r) {
+    if (PointInPolygon(t, lot.outline_m) ||
+        DistancePointPolygonBoundary(t, lot.outline_m) < 0.5 * r) {
       return;
     }
   }
@@ -547,12 +555,13 @@ void Planner::PlanTrees() {
     const double len = PolylineLength(road.points);
     const double spacing = rng_.Uniform(9.0, 14.0);
     for (int side = -1; side <= 1; side += 2) {
-      for (double s = rng_.Uniform(3.0, 8.0); s < len - 3.0; s += spacing * rng_.Uniform(0.85, 1.15)) {
+      for (double s = rng_.Uniform(3.0, 8.0); s < len - 3.0;
+           s += spacing * rng_.Uniform(0.85, 1.15)) {
         if (rng_.Chance(0.15)) continue;
-        const double off = road.half_width + (street.sidewalks ? 0.5 * plan_.verge_m
-                                                               : rng_.Uniform(1.2, 2.6));
-        const Vec2 t = PointAt(road.points, s) +
-                       LeftNormal(TangentAt(road.points, s)) * (side * off);
+        const double off =
+            road.half_width + (street.sidewalks ? 0.5 * plan_.verge_m : rng_.Uniform(1.2, 2.6));
+        const Vec2 t =
+            PointAt(road.points, s) + LeftNormal(TangentAt(road.points, s)) * (side * off);
         const double r = std::min(rng_.Uniform(2.6, 4.6), off - 0.3 * road.width - 0.05);
         TryTree(t, road.first > 0 ? std::min(r, 2.4) : r, road.first);
       }
@@ -566,7 +575,8 @@ void Planner::PlanTrees() {
       const Vec2 p = PointAt(net_.median_m, s);
       if (!InsideExtended(p, 15.0)) continue;
       TryTree(p + LeftNormal(TangentAt(net_.median_m, s)) * rng_.Uniform(-1.0, 1.0),
-              std::min(rng_.Uniform(2.5, 4.5), half_sep + 0.2 * 7.0), 0);
+              std::min(rng_.Uniform(2.5, 4.5), half_sep + 0.2 * 7.0),
+              0);
     }
   }
   // Park trees, then yard trees.
@@ -620,8 +630,7 @@ std::vector<Polygon> PlanGlare(const SitePlan& plan, uint64_t seed) {
     Polygon p = Blob(rng, c, rx, ry, rng.Uniform(0.0, kPi), 0.05, 28);
     bool ok = true;
     for (const Vec2& v : p) {
-      if (!PointInPolygon(v, plan.water_m) ||
-          DistancePointPolygonBoundary(v, plan.water_m) < 2.0) {
+      if (!PointInPolygon(v, plan.water_m) || DistancePointPolygonBoundary(v, plan.water_m) < 2.0) {
         ok = false;
         break;
       }

@@ -15,7 +15,7 @@ enum class RoofKind { kGable, kHip, kFlat };
 struct House {
   Polygon footprint_m;  // oriented rectangle
   Vec2 centre_m;
-  Vec2 axis;            // unit vector along the ridge (long roof axis)
+  Vec2 axis;  // unit vector along the ridge (long roof axis)
   double half_along_m = 0.0;
   double half_across_m = 0.0;
   double height_m = 6.0;

@@ -97,14 +97,22 @@ std::string JunctionsGeoJson(const Epoch& e, const ToWgs84& to_wgs84, int epsg) 
 
 const char* LabelName(TruthLabel label) {
   switch (label) {
-    case kTruthNodata: return "nodata";
-    case kTruthRoad: return "road";
-    case kTruthGreenery: return "greenery";
-    case kTruthWater: return "water";
-    case kTruthBackground: return "background";
-    case kTruthParking: return "parking";
-    case kTruthRoadLikeRoof: return "road_like_roof";
-    case kTruthGlare: return "glare";
+    case kTruthNodata:
+      return "nodata";
+    case kTruthRoad:
+      return "road";
+    case kTruthGreenery:
+      return "greenery";
+    case kTruthWater:
+      return "water";
+    case kTruthBackground:
+      return "background";
+    case kTruthParking:
+      return "parking";
+    case kTruthRoadLikeRoof:
+      return "road_like_roof";
+    case kTruthGlare:
+      return "glare";
   }
   return "unknown";
 }
@@ -171,8 +179,9 @@ void WriteScene(const Scene& scene, const std::string& out_dir) {
   js.Key("options");
   OptionsJson(js, scene.options);
   js.Key("misregistration_convention")
-      .String("georef is nominal for every epoch; content of an epoch is displaced by "
-              "(shift_x_m, shift_y_m) in map coordinates: true = georef(pixel) - shift");
+      .String(
+          "georef is nominal for every epoch; content of an epoch is displaced by "
+          "(shift_x_m, shift_y_m) in map coordinates: true = georef(pixel) - shift");
   js.Key("label_codes").BeginObject();
   for (int code = 0; code <= kTruthGlare; ++code) {
     js.Key(std::to_string(code)).String(LabelName(static_cast<TruthLabel>(code)));

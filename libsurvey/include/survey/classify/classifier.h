@@ -43,9 +43,9 @@ class Classifier {
  private:
   struct ClassTerms {
     ClassCode code;
-    std::vector<float> mean;        // D
-    std::vector<float> whitening;   // D x D lower triangular, row-major: W = L^-1
-    float offset;                   // log det Sigma - 2 log P
+    std::vector<float> mean;       // D
+    std::vector<float> whitening;  // D x D lower triangular, row-major: W = L^-1
+    float offset;                  // log det Sigma - 2 log P
   };
   Model model_;
   ClassifierOptions options_;

@@ -56,7 +56,8 @@ struct FeatureStack {
 };
 
 // Names of the features computed for a band layout, intensity ones first.
-std::vector<std::string> FeatureNames(const FeatureOptions& options, raster::BandLayout layout,
+std::vector<std::string> FeatureNames(const FeatureOptions& options,
+                                      raster::BandLayout layout,
                                       int* intensity_count = nullptr);
 
 // Computes features; keeps its buffers between calls, so reuse one extractor

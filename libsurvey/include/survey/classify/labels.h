@@ -30,8 +30,11 @@ struct VectorLabelOptions {
 // Returns a CV_8UC1 label raster (codes of classes.h, 0 = unlabelled) of the
 // given size over `georef`'s grid. Throws InputError if the file cannot be
 // read, the image is not georeferenced, or a feature has an unknown class.
-cv::Mat RasterizeVectorLabels(const std::string& path, const raster::GeoRef& georef,
-                              cv::Size size, double gsd_m, const VectorLabelOptions& options,
+cv::Mat RasterizeVectorLabels(const std::string& path,
+                              const raster::GeoRef& georef,
+                              cv::Size size,
+                              double gsd_m,
+                              const VectorLabelOptions& options,
                               int* feature_count = nullptr);
 
 }  // namespace survey::classify

@@ -35,9 +35,9 @@ struct TrainOptions {
   // loosely. Off by default: with exact labels the mixed pixels belong in the
   // statistics (synthetic road IoU 0.906 with 0, 0.876 with 1). [0, 10]
   int erode_px = 0;
-  bool road_uses_frequency = false;       // see model.h
-  bool uniform_priors = false;            // else priors = sample proportions
-  double rejection_probability = 0.999;   // (0, 1]; 1 disables rejection
+  bool road_uses_frequency = false;      // see model.h
+  bool uniform_priors = false;           // else priors = sample proportions
+  double rejection_probability = 0.999;  // (0, 1]; 1 disables rejection
   // Ridge added to each covariance: ridge_relative * trace / D + 1e-4, so a
   // class with a degenerate feature (constant colour) still trains.
   double ridge_relative = 1e-3;
@@ -53,7 +53,8 @@ struct TrainReport {
 // Throws InputError for an empty label set (fewer than two classes with
 // samples), a class with too few samples, images of different band layouts,
 // or labels of the wrong size.
-Model Train(const std::vector<TrainingImage>& images, const TrainOptions& options,
+Model Train(const std::vector<TrainingImage>& images,
+            const TrainOptions& options,
             TrainReport* report = nullptr);
 
 }  // namespace survey::classify

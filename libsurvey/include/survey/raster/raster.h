@@ -34,10 +34,10 @@ int ColourBandCount(BandLayout layout);
 
 struct Image {
   BandLayout layout = BandLayout::kRgb;
-  cv::Mat colour;  // CV_8UC3 (BGR order, as OpenCV) or CV_8UC1 for kGray
-  cv::Mat nir;     // CV_8UC1 for kRgbNir, empty otherwise
-  cv::Mat valid;   // CV_8UC1, 255 = valid pixel, 0 = nodata/alpha 0
-  GeoRef georef;   // of this image (window origin applied)
+  cv::Mat colour;      // CV_8UC3 (BGR order, as OpenCV) or CV_8UC1 for kGray
+  cv::Mat nir;         // CV_8UC1 for kRgbNir, empty otherwise
+  cv::Mat valid;       // CV_8UC1, 255 = valid pixel, 0 = nodata/alpha 0
+  GeoRef georef;       // of this image (window origin applied)
   double gsd_m = 0.0;  // metres per pixel; 0 when unknown
 
   int width() const { return colour.cols; }
@@ -48,13 +48,13 @@ struct RasterInfo {
   std::string path;
   int width = 0;
   int height = 0;
-  int band_count = 0;         // all bands, alpha included
-  std::string data_type;      // GDAL's name, e.g. "Byte", "UInt16"
+  int band_count = 0;     // all bands, alpha included
+  std::string data_type;  // GDAL's name, e.g. "Byte", "UInt16"
   BandLayout layout = BandLayout::kRgb;
-  int alpha_band = 0;         // 1-based GDAL index, 0 when none
+  int alpha_band = 0;                         // 1-based GDAL index, 0 when none
   std::vector<std::optional<double>> nodata;  // per colour band
   GeoRef georef;
-  double gsd_m = 0.0;         // 0 when not georeferenced
+  double gsd_m = 0.0;  // 0 when not georeferenced
 };
 
 // Reads windows of a raster. Not thread-safe: use one reader per thread.
@@ -91,8 +91,8 @@ Image ReadImage(const std::string& path);
 cv::Mat ReadLabelRaster(const std::string& path, GeoRef* georef = nullptr);
 
 struct WriteOptions {
-  std::optional<double> nodata;   // written as the band's nodata value
-  bool compress = true;           // DEFLATE, tiled
+  std::optional<double> nodata;  // written as the band's nodata value
+  bool compress = true;          // DEFLATE, tiled
   std::vector<std::string> band_descriptions;
   // Optional colour table for a single-band 8-bit raster: index -> RGBA.
   std::vector<std::array<unsigned char, 4>> colour_table;
@@ -102,7 +102,9 @@ struct WriteOptions {
 // matrix with the given georeference (none if !georef.valid). Writes to a
 // temporary file and renames it, so a failure never leaves a partial output.
 // Throws OutputError.
-void WriteGeoTiff(const std::string& path, const cv::Mat& data, const GeoRef& georef,
+void WriteGeoTiff(const std::string& path,
+                  const cv::Mat& data,
+                  const GeoRef& georef,
                   const WriteOptions& options = {});
 
 // Writes a PNG (BGR or gray) through OpenCV. Throws OutputError.

@@ -29,11 +29,11 @@
 namespace survey::roads {
 
 struct FilterOptions {
-  double min_area_m2 = 150.0;       // A_thresh
-  double min_aspect_ratio = 3.0;    // t_AR, eq. (1)
-  double max_road_ratio = 0.45;     // t_RR, eq. (2)
-  double max_road_width_m = 24.0;   // wider regions are blobs, not roads
-  double close_m = 1.0;             // closing radius
+  double min_area_m2 = 150.0;      // A_thresh
+  double min_aspect_ratio = 3.0;   // t_AR, eq. (1)
+  double max_road_ratio = 0.45;    // t_RR, eq. (2)
+  double max_road_width_m = 24.0;  // wider regions are blobs, not roads
+  double close_m = 1.0;            // closing radius
   double glare_ring_m = 4.0;
   double glare_water_fraction = 0.6;
 
@@ -43,10 +43,10 @@ struct FilterOptions {
 enum class ComponentVerdict { kRoad, kTooSmall, kCompact, kGlare };
 
 struct RoadComponent {
-  int label = 0;             // in FilterResult::components_image
+  int label = 0;  // in FilterResult::components_image
   double area_m2 = 0.0;
-  double aspect_ratio = 0.0; // eq. (1)
-  double road_ratio = 0.0;   // eq. (2)
+  double aspect_ratio = 0.0;  // eq. (1)
+  double road_ratio = 0.0;    // eq. (2)
   cv::Point2d centroid_px;
   double semi_major_px = 0.0, semi_minor_px = 0.0, angle_rad = 0.0;
   ComponentVerdict verdict = ComponentVerdict::kRoad;

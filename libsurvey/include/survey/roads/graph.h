@@ -23,14 +23,14 @@ enum class NodeKind { kJunction, kEnd, kLoop };
 
 struct GraphNode {
   NodeKind kind = NodeKind::kEnd;
-  cv::Point2d position_px;       // pixel-centre coordinates (x right, y down)
-  std::vector<int> branches;     // incident branch ids (a loop branch twice)
+  cv::Point2d position_px;    // pixel-centre coordinates (x right, y down)
+  std::vector<int> branches;  // incident branch ids (a loop branch twice)
 };
 
 struct GraphBranch {
-  int from = -1, to = -1;        // node ids
-  std::vector<cv::Point> pixels; // from the node at `from` to the node at `to`
-  double length_px = 0.0;        // polyline length of `pixels`
+  int from = -1, to = -1;         // node ids
+  std::vector<cv::Point> pixels;  // from the node at `from` to the node at `to`
+  double length_px = 0.0;         // polyline length of `pixels`
 };
 
 struct RoadGraph {

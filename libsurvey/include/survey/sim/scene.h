@@ -66,25 +66,25 @@ namespace survey::sim {
 // them to the classifier's classes (classify/classes.h).
 enum TruthLabel : uint8_t {
   kTruthNodata = 0,
-  kTruthRoad = 1,         // carriageway (asphalt, markings, road in shadow)
-  kTruthGreenery = 2,     // grass, trees (tree crowns over roads are greenery)
-  kTruthWater = 3,        // water body without glare
-  kTruthBackground = 4,   // houses, roofs, bare soil, pavements, anything else
-  kTruthParking = 5,      // parking lot: asphalt, but not a road
-  kTruthRoadLikeRoof = 6, // flat roof with road-like colour: not a road
-  kTruthGlare = 7,        // bright glare patch on water: water, looks like road
+  kTruthRoad = 1,          // carriageway (asphalt, markings, road in shadow)
+  kTruthGreenery = 2,      // grass, trees (tree crowns over roads are greenery)
+  kTruthWater = 3,         // water body without glare
+  kTruthBackground = 4,    // houses, roofs, bare soil, pavements, anything else
+  kTruthParking = 5,       // parking lot: asphalt, but not a road
+  kTruthRoadLikeRoof = 6,  // flat roof with road-like colour: not a road
+  kTruthGlare = 7,         // bright glare patch on water: water, looks like road
 };
 
 struct SceneOptions {
   uint64_t seed = 1;
-  double gsd_m = 0.5;           // metres per pixel, [0.3, 1.0]
-  double width_m = 512.0;       // scene extent east-west, metres
-  double height_m = 512.0;      // scene extent north-south, metres
-  int epsg = 32615;             // projected CRS (metres); default UTM 15N
-  double origin_easting_m = 362000.0;    // top-left corner, map coordinates
+  double gsd_m = 0.5;                  // metres per pixel, [0.3, 1.0]
+  double width_m = 512.0;              // scene extent east-west, metres
+  double height_m = 512.0;             // scene extent north-south, metres
+  int epsg = 32615;                    // projected CRS (metres); default UTM 15N
+  double origin_easting_m = 362000.0;  // top-left corner, map coordinates
   double origin_northing_m = 4105000.0;
-  int years = 2;                // number of epochs, [1, 8]
-  double block_size_m = 110.0;  // street grid spacing
+  int years = 2;                   // number of epochs, [1, 8]
+  double block_size_m = 110.0;     // street grid spacing
   double misregistration_m = 1.5;  // max global shift of later years, metres
   // Content toggles (all on by default; tests may switch parts off).
   bool curved_streets = true;
@@ -96,7 +96,7 @@ struct SceneOptions {
   bool shadows = true;
   // Further knobs (additions).
   double max_grid_rotation_deg = 12.0;  // grid rotation drawn in [-max, max], [0, 45]
-  int first_year = 2009;        // calendar year of epoch 0, [1950, 2100]
+  int first_year = 2009;                // calendar year of epoch 0, [1950, 2100]
 
   // Throws OptionError naming the option and its allowed range: gsd_m
   // [0.3, 1.0]; width_m, height_m [200, 5000] and at most 16384 pixels;
@@ -137,7 +137,7 @@ struct TruthRoad {
   double width_m = 0.0;                   // carriageway width
   int from_junction = -1;                 // TruthJunction id, -1 for an end
   int to_junction = -1;
-  bool dual_carriageway = false;          // one of the two carriageways
+  bool dual_carriageway = false;  // one of the two carriageways
   // Additions.
   int street_id = -1;          // procedural street, the same in every epoch
   double bulb_radius_m = 0.0;  // > 0: cul-de-sac turning circle at the `to` end
@@ -154,15 +154,15 @@ struct TruthObject {
 };
 
 struct Epoch {
-  std::string name;       // "year1", "year2", ...
-  std::string date;       // ISO date, e.g. "2009-08-08"
-  cv::Mat image;          // CV_8UC3, BGR
-  cv::Mat labels;         // CV_8UC1, TruthLabel codes
-  raster::GeoRef georef;  // the nominal georeference (see the convention above)
-  double shift_x_m = 0.0; // misregistration applied to this epoch (image
-  double shift_y_m = 0.0; // content is shifted by this in map coordinates)
-  double sun_azimuth_deg = 0.0;    // addition: clockwise from north
-  double sun_elevation_deg = 0.0;  // addition
+  std::string name;                      // "year1", "year2", ...
+  std::string date;                      // ISO date, e.g. "2009-08-08"
+  cv::Mat image;                         // CV_8UC3, BGR
+  cv::Mat labels;                        // CV_8UC1, TruthLabel codes
+  raster::GeoRef georef;                 // the nominal georeference (see the convention above)
+  double shift_x_m = 0.0;                // misregistration applied to this epoch (image
+  double shift_y_m = 0.0;                // content is shifted by this in map coordinates)
+  double sun_azimuth_deg = 0.0;          // addition: clockwise from north
+  double sun_elevation_deg = 0.0;        // addition
   std::vector<TruthRoad> roads;          // in true map coordinates
   std::vector<TruthJunction> junctions;  // in true map coordinates
   std::vector<TruthObject> objects;      // parking lots, road-like roofs, glare

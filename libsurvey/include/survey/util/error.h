@@ -90,9 +90,9 @@ class Thrower {
 }  // namespace survey
 
 // Programmer-error check: throws survey::CheckError with file:line.
-#define SURVEY_CHECK(cond)                                           \
-  if (cond) {                                                        \
-  } else /* NOLINT */                                                \
+#define SURVEY_CHECK(cond) \
+  if (cond) {              \
+  } else /* NOLINT */      \
     ::survey::internal::Thrower<::survey::CheckError>(__FILE__, __LINE__, #cond)
 
 namespace survey {
