@@ -46,7 +46,10 @@ CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* o) {
                   o->classifier.majority_passes,
                   "3x3 majority-filter passes over the labels (0 = off) [0, 3]")
       ->capture_default_str();
-  sub->add_flag("--exact", o->exact, "Classify every pixel (no coarse-to-fine pass)");
+  sub->add_flag("--coarse-to-fine",
+                o->classifier.coarse_to_fine,
+                "Classify even pixels first, re-classify only class borders (faster on smooth "
+                "label maps)");
   sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
   return sub;
 }
@@ -58,7 +61,6 @@ int RunClassify(const ClassifyOptions& o) {
   model.CheckCompatible(image.layout, o.image);
   const auto t0 = std::chrono::steady_clock::now();
   classify::ClassifierOptions copts = o.classifier;
-  if (o.exact) copts.coarse_to_fine = false;
   if (copts.majority_passes < 0 || copts.majority_passes > 3) {
     throw OptionError("--majority-passes must be in [0, 3]");
   }

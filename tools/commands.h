@@ -57,7 +57,6 @@ struct ClassifyOptions {
   std::vector<int> window;
   double gsd_m = 0.0;
   classify::ClassifierOptions classifier;
-  bool exact = false;
   bool quiet = false;
 };
 CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* options);

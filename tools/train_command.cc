@@ -9,10 +9,6 @@
 namespace survey::tools {
 
 void AddFeatureOptions(CLI::App* sub, classify::FeatureOptions* f) {
-  sub->add_option("--colour-smoothing-m",
-                  f->colour_smoothing_m,
-                  "Gaussian sigma applied before the colour features, metres (0 = off)")
-      ->capture_default_str();
   sub->add_option("--variance-window-m",
                   f->variance_window_m,
                   "Window of the local colour variance feature, metres")

@@ -96,3 +96,30 @@ TEST(Features, RejectsDegenerateWavelengths) {
 
 }  // namespace
 }  // namespace survey::classify
+
+namespace survey::classify {
+namespace {
+
+TEST(Features, LabMatchesOpenCv) {
+  cv::Mat bgr(64, 67, CV_8UC3);  // odd width: the scalar tail too
+  cv::randu(bgr, 0, 256);
+  bgr.at<cv::Vec3b>(0, 0) = {0, 0, 0};
+  bgr.at<cv::Vec3b>(0, 1) = {255, 255, 255};
+  cv::Mat l(bgr.size(), CV_32F), a(bgr.size(), CV_32F), b(bgr.size(), CV_32F), l8;
+  BgrToLab(bgr, &l, &a, &b, &l8);
+  cv::Mat ref;
+  cv::cvtColor(bgr, ref, cv::COLOR_BGR2Lab);
+  std::vector<cv::Mat> planes;
+  cv::split(ref, planes);
+  const cv::Mat ours[3] = {l, a, b};
+  for (int c = 0; c < 3; ++c) {
+    cv::Mat r;
+    planes[c].convertTo(r, CV_32F);
+    EXPECT_LE(cv::norm(ours[c], r, cv::NORM_INF), 2.5) << "channel " << c;
+  }
+  EXPECT_EQ(l8.at<uint8_t>(0, 1), 255);
+  EXPECT_EQ(l8.at<uint8_t>(0, 0), 0);
+}
+
+}  // namespace
+}  // namespace survey::classify

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "survey/util/error.h"
 
@@ -25,6 +26,102 @@ void Log1p(cv::Mat& m) {
   m += 1.0f;
   cv::log(m, m);
 }
+
+// GCC vector extensions (see classifier.cc); the helpers are always inlined,
+// so the -Wpsabi note about AVX argument passing does not apply.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+typedef float V8f __attribute__((vector_size(32)));
+typedef int V8i __attribute__((vector_size(32)));
+
+// Cube root for t > 0 by exponent division and two Newton steps (relative
+// error under 1e-6 on [1e-3, 2]): vectorises, unlike std::cbrt.
+inline __attribute__((always_inline)) V8f Cbrt(V8f t) {
+  V8i i;
+  std::memcpy(&i, &t, sizeof(i));
+  i = i / 3 + 709921077;
+  V8f y;
+  std::memcpy(&y, &i, sizeof(y));
+  y = (2.0f * y + t / (y * y)) * (1.0f / 3.0f);
+  y = (2.0f * y + t / (y * y)) * (1.0f / 3.0f);
+  return y;
+}
+
+// CIE f(t) of the Lab definition.
+inline __attribute__((always_inline)) V8f LabF(V8f t) {
+  const V8f cube = Cbrt(t + 1e-12f);
+  const V8f linear = 7.787f * t + 16.0f / 116.0f;
+  return t > 0.008856f ? cube : linear;
+}
+
+struct SrgbTable {
+  float linear[256];
+  SrgbTable() {
+    for (int i = 0; i < 256; ++i) {
+      const double c = i / 255.0;
+      linear[i] = static_cast<float>(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+    }
+  }
+};
+
+// One row of 8-bit BGR (sRGB, D65) to CIELab with OpenCV's 8-bit scaling
+// (L * 255 / 100, a + 128, b + 128) as floats, plus L rounded to 8 bits.
+// Small tables only (1 KB), so it stays fast when the rest of the pipeline
+// has flushed the caches, which OpenCV's 200 KB Lab table does not.
+__attribute__((target_clones("avx2", "default"))) void BgrRowToLab(const uint8_t* bgr, int n,
+                                                                   const float* lin, float* pl,
+                                                                   float* pa, float* pb,
+                                                                   uint8_t* l8) {
+  int x = 0;
+  for (; x + 8 <= n; x += 8) {
+    float rr[8], gg[8], bb[8];
+    for (int k = 0; k < 8; ++k) {
+      bb[k] = lin[bgr[3 * (x + k)]];
+      gg[k] = lin[bgr[3 * (x + k) + 1]];
+      rr[k] = lin[bgr[3 * (x + k) + 2]];
+    }
+    V8f r, g, b;
+    std::memcpy(&r, rr, sizeof(r));
+    std::memcpy(&g, gg, sizeof(g));
+    std::memcpy(&b, bb, sizeof(b));
+    const V8f fx = LabF((0.412453f * r + 0.357580f * g + 0.180423f * b) * (1.0f / 0.950456f));
+    const V8f fy = LabF(0.212671f * r + 0.715160f * g + 0.072169f * b);
+    const V8f fz = LabF((0.019334f * r + 0.119193f * g + 0.950227f * b) * (1.0f / 1.088754f));
+    const V8f l = (116.0f * fy - 16.0f) * (255.0f / 100.0f);
+    const V8f la = 500.0f * (fx - fy) + 128.0f;
+    const V8f lb = 200.0f * (fy - fz) + 128.0f;
+    std::memcpy(pl + x, &l, sizeof(l));
+    std::memcpy(pa + x, &la, sizeof(la));
+    std::memcpy(pb + x, &lb, sizeof(lb));
+  }
+  for (; x < n; ++x) {
+    const float b = lin[bgr[3 * x]], g = lin[bgr[3 * x + 1]], r = lin[bgr[3 * x + 2]];
+    auto f = [](float t) {
+      return t > 0.008856f ? std::cbrt(t) : 7.787f * t + 16.0f / 116.0f;
+    };
+    const float fx = f((0.412453f * r + 0.357580f * g + 0.180423f * b) / 0.950456f);
+    const float fy = f(0.212671f * r + 0.715160f * g + 0.072169f * b);
+    const float fz = f((0.019334f * r + 0.119193f * g + 0.950227f * b) / 1.088754f);
+    pl[x] = (116.0f * fy - 16.0f) * (255.0f / 100.0f);
+    pa[x] = 500.0f * (fx - fy) + 128.0f;
+    pb[x] = 200.0f * (fy - fz) + 128.0f;
+  }
+  for (x = 0; x < n; ++x) l8[x] = static_cast<uint8_t>(std::min(255.0f, pl[x] + 0.5f));
+}
+#pragma GCC diagnostic pop
+
+}  // namespace
+
+void BgrToLab(const cv::Mat& bgr, cv::Mat* l, cv::Mat* a, cv::Mat* b, cv::Mat* l8) {
+  static const SrgbTable table;
+  l8->create(bgr.size(), CV_8UC1);
+  for (int r = 0; r < bgr.rows; ++r) {
+    BgrRowToLab(bgr.ptr<uint8_t>(r), bgr.cols, table.linear, l->ptr<float>(r), a->ptr<float>(r),
+                b->ptr<float>(r), l8->ptr<uint8_t>(r));
+  }
+}
+
+namespace {
 
 // Pads a CV_32F image by `r` pixels on every side, reflecting (101).
 void PadReflect(const cv::Mat& src, int r, cv::Mat* dst) {
@@ -141,9 +238,6 @@ void GaborEnergies(const cv::Mat& level,
 }  // namespace
 
 void FeatureOptions::Check() const {
-  if (!(colour_smoothing_m >= 0.0 && colour_smoothing_m <= 5.0)) {
-    throw OptionError(StrCat("colour_smoothing_m must be in [0, 5], got ", colour_smoothing_m));
-  }
   if (!(variance_window_m > 0.0 && variance_window_m <= 50.0)) {
     throw OptionError(StrCat("variance_window_m must be in (0, 50], got ", variance_window_m));
   }
@@ -192,39 +286,11 @@ void FeatureExtractor::Compute(const raster::Image& image, double gsd_m, Feature
 
   // Colour: 8-bit L (kept for the texture features) and float planes.
   int next = 0;
-  const double smoothing_px = options_.colour_smoothing_m / gsd_m;
-  const bool smooth_colour = smoothing_px >= 0.25;
   if (image.layout == raster::BandLayout::kGray) {
     l8_ = image.colour;
-    if (smooth_colour) {
-      cv::GaussianBlur(image.colour, smoothed_, cv::Size(0, 0), smoothing_px);
-      smoothed_.convertTo(out->planes[next++], CV_32F);
-    } else {
-      image.colour.convertTo(out->planes[next++], CV_32F);
-    }
+    image.colour.convertTo(out->planes[next++], CV_32F);
   } else {
-    cv::cvtColor(image.colour, lab_, cv::COLOR_BGR2Lab);
-    if (smooth_colour) {
-      // Texture features keep the sharp L; colour features use the smoothed Lab.
-      l8_.create(size, CV_8UC1);
-      cv::extractChannel(lab_, l8_, 0);
-      cv::GaussianBlur(lab_, smoothed_, cv::Size(0, 0), smoothing_px);
-      lab_ = smoothed_;
-    }
-    if (!smooth_colour) l8_.create(size, CV_8UC1);
-    for (int r = 0; r < size.height; ++r) {
-      const uint8_t* __restrict in = lab_.ptr<uint8_t>(r);
-      uint8_t* __restrict l8 = l8_.ptr<uint8_t>(r);
-      float* __restrict pl = out->planes[0].ptr<float>(r);
-      float* __restrict pa = out->planes[1].ptr<float>(r);
-      float* __restrict pb = out->planes[2].ptr<float>(r);
-      for (int c = 0; c < size.width; ++c) {
-        if (!smooth_colour) l8[c] = in[3 * c];
-        pl[c] = in[3 * c];
-        pa[c] = in[3 * c + 1];
-        pb[c] = in[3 * c + 2];
-      }
-    }
+    BgrToLab(image.colour, &out->planes[0], &out->planes[1], &out->planes[2], &l8_);
     next = 3;
   }
 

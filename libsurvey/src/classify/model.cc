@@ -89,7 +89,6 @@ void Model::Save(const std::string& path) const {
     fs << "band_layout" << raster::BandLayoutName(layout);
     fs << "feature_options"
        << "{";
-    fs << "colour_smoothing_m" << features.colour_smoothing_m;
     fs << "variance_window_m" << features.variance_window_m;
     fs << "gabor_wavelengths_m" << features.gabor_wavelengths_m;
     fs << "gabor_orientations" << features.gabor_orientations;
@@ -157,7 +156,6 @@ Model Model::Load(const std::string& path) {
     fs["band_layout"] >> layout;
     m.layout = raster::BandLayoutFromName(layout);
     cv::FileNode fo = fs["feature_options"];
-    fo["colour_smoothing_m"] >> m.features.colour_smoothing_m;
     fo["variance_window_m"] >> m.features.variance_window_m;
     fo["gabor_wavelengths_m"] >> m.features.gabor_wavelengths_m;
     fo["gabor_orientations"] >> m.features.gabor_orientations;

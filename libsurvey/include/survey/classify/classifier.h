@@ -16,8 +16,11 @@ struct ClassifierOptions {
   // Classify the even pixels first; pixels whose 3x3 neighbourhood of coarse
   // samples agrees take that label, the rest (class borders) are classified
   // exactly. Differs from the exact result only inside structures under two
-  // pixels wide (tests measure > 99% agreement); about 2.5x faster.
-  bool coarse_to_fine = true;
+  // pixels wide (tests measure > 99% agreement). Pays off on smooth label
+  // maps only: on real 0.3 m imagery (Vegas) most pixels border another
+  // class and it is slower (7.9 vs 6.4 ms per 1024x768 frame), so it is off
+  // by default.
+  bool coarse_to_fine = false;
   // Passes of a 3x3 majority (mode) filter over the labels: a pixel takes the
   // code held by at least 5 of its 9 neighbourhood pixels, if any. Removes
   // single-pixel speckle (shadow flecks, lane paint); 0 = off. [0, 3]

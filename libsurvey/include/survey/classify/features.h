@@ -1,10 +1,9 @@
 // Per-pixel features for the maximum-likelihood classifier (seed section 3.1).
 //
 // Intensity features (full resolution):
-//   L, a, b         CIELab colour of the 8-bit image smoothed with a Gaussian of
-//                   colour_smoothing_m (OpenCV's 8-bit scaling: L in [0, 255],
-//                   a and b offset by 128); gray images give L
-//   (the variance and Gabor features use the unsmoothed L)
+//   L, a, b         CIELab colour (sRGB, D65) of the 8-bit image, in OpenCV's
+//                   8-bit scaling: L in [0, 255], a and b offset by 128; gray
+//                   images give L = the gray value
 //   log_var_L       log(1 + var(L)) over a square window of variance_window_m
 //   ndvi            (NIR - R) / (NIR + R + 1), RGB+NIR images only
 // Frequency features (computed at reduced resolution, bilinearly upsampled):
@@ -33,10 +32,6 @@
 namespace survey::classify {
 
 struct FeatureOptions {
-  // Gaussian smoothing (sigma, metres) of the image before the colour
-  // features: colour is taken at about a metre's scale, so asphalt grain and
-  // sensor noise do not speckle the classes. 0 = off. [0, 5]
-  double colour_smoothing_m = 0.0;
   double variance_window_m = 2.0;                     // (0, 50]
   std::vector<double> gabor_wavelengths_m{4.0, 8.0};  // 1-4 values in (0, 200]
   int gabor_orientations = 4;                         // [2, 8]
@@ -54,6 +49,12 @@ struct FeatureStack {
   int intensity_count = 0;
   int size() const { return static_cast<int>(planes.size()); }
 };
+
+// CIELab planes (CV_32FC1, OpenCV's 8-bit scaling) and L rounded to CV_8UC1
+// of an 8-bit BGR image; l, a and b must be allocated at the image size.
+// Agrees with cv::cvtColor(COLOR_BGR2Lab) to about two 8-bit units (OpenCV
+// interpolates a table).
+void BgrToLab(const cv::Mat& bgr, cv::Mat* l, cv::Mat* a, cv::Mat* b, cv::Mat* l8);
 
 // Names of the features computed for a band layout, intensity ones first.
 std::vector<std::string> FeatureNames(const FeatureOptions& options,
@@ -79,7 +80,7 @@ class FeatureExtractor {
  private:
   FeatureOptions options_;
   // Reused buffers.
-  cv::Mat lab_, l8_, smoothed_, mean_, mean2_;
+  cv::Mat l8_, mean_, mean2_;
   std::vector<cv::Mat> energies_;
   GaborScratch scratch_;
   std::vector<cv::Mat> gabor_level_;
