@@ -15,7 +15,10 @@ target_link_libraries(survey
 target_include_directories(survey SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_include_directories(survey SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
 # The per-pixel classification kernels are worth the stronger vectoriser.
+# They use GCC vector types in always-inlined helpers; -Wpsabi only notes
+# that AVX vectors would be passed differently across a call, which never
+# happens there.
 set_source_files_properties(
   "${CMAKE_CURRENT_SOURCE_DIR}/src/classify/classifier.cc"
   "${CMAKE_CURRENT_SOURCE_DIR}/src/classify/features.cc"
-  PROPERTIES COMPILE_OPTIONS "-O3")
+  PROPERTIES COMPILE_OPTIONS "-O3;-Wno-psabi")

@@ -27,10 +27,7 @@ void Log1p(cv::Mat& m) {
   cv::log(m, m);
 }
 
-// GCC vector extensions (see classifier.cc); the helpers are always inlined,
-// so the -Wpsabi note about AVX argument passing does not apply.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
+// GCC vector extensions (see classifier.cc); the helpers are always inlined.
 typedef float V8f __attribute__((vector_size(32)));
 typedef int V8i __attribute__((vector_size(32)));
 
@@ -108,7 +105,6 @@ __attribute__((target_clones("avx2", "default"))) void BgrRowToLab(const uint8_t
   }
   for (x = 0; x < n; ++x) l8[x] = static_cast<uint8_t>(std::min(255.0f, pl[x] + 0.5f));
 }
-#pragma GCC diagnostic pop
 
 }  // namespace
 
