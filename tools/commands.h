@@ -13,6 +13,7 @@
 #include "survey/classify/features.h"
 #include "survey/classify/labels.h"
 #include "survey/classify/training.h"
+#include "survey/features/extract.h"
 #include "survey/sim/scene.h"
 
 namespace survey::tools {
@@ -61,6 +62,19 @@ struct ClassifyOptions {
 };
 CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* options);
 int RunClassify(const ClassifyOptions& options);
+
+struct ExtractOptions {
+  std::string image;
+  std::string model;
+  std::string output;
+  std::string debug_dir;
+  std::vector<int> window;
+  double gsd_m = 0.0;
+  features::ExtractOptions extract;
+  bool quiet = false;
+};
+CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* options);
+int RunExtract(const ExtractOptions& options);
 
 // Shared helpers of the verbs.
 // Reads an image (optionally a window) and its GSD (override > georef);

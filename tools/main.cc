@@ -24,10 +24,12 @@ int main(int argc, char** argv) {
   SynthOptions synth;
   TrainOptions train;
   ClassifyOptions classify;
+  ExtractOptions extract;
   std::vector<std::pair<CLI::App*, std::function<int()>>> verbs = {
       {AddSynthCommand(app, &synth), [&] { return RunSynth(synth); }},
       {AddTrainCommand(app, &train), [&] { return RunTrain(train); }},
       {AddClassifyCommand(app, &classify), [&] { return RunClassify(classify); }},
+      {AddExtractCommand(app, &extract), [&] { return RunExtract(extract); }},
   };
 
   try {

@@ -1,0 +1,64 @@
+// The extraction core, one for satellite tiles and camera frames: image ->
+// classification (classify) -> road filtering, thinning, road graph, spur
+// pruning (roads) -> descriptors (network.h).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <string>
+
+#include "survey/classify/classifier.h"
+#include "survey/features/network.h"
+#include "survey/raster/raster.h"
+#include "survey/roads/filter.h"
+#include "survey/roads/graph.h"
+
+namespace survey::features {
+
+struct ExtractOptions {
+  roads::FilterOptions filter;
+  double spur_length_m = 10.0;          // end branches shorter than this are pruned
+  double min_isolated_length_m = 25.0;  // isolated pieces shorter than this too
+  DescribeOptions describe;
+
+  void Check() const;  // throws OptionError
+};
+
+// Wall time of each stage of one Extract call, milliseconds.
+struct StageTimes {
+  double classify_ms = 0, filter_ms = 0, thin_ms = 0, graph_ms = 0, describe_ms = 0;
+  double total_ms() const { return classify_ms + filter_ms + thin_ms + graph_ms + describe_ms; }
+};
+
+struct ExtractResult {
+  cv::Mat labels;              // classifier output (classes.h codes)
+  roads::FilterResult filter;  // road mask, corrected labels, components
+  cv::Mat skeleton;            // CV_8UC1, 255 on the thinned road mask
+  roads::RoadGraph graph;      // pruned
+  RoadNetwork network;
+  StageTimes times;
+};
+
+// Not thread-safe (keeps buffers): one per thread.
+class NetworkExtractor {
+ public:
+  // Throws OptionError for bad options, IncompatibleError for a bad model.
+  NetworkExtractor(const classify::Model& model, const ExtractOptions& options);
+
+  // Throws IncompatibleError if the image's band layout is not the model's.
+  void Extract(const raster::Image& image, double gsd_m, ExtractResult* result);
+
+ private:
+  ExtractOptions options_;
+  classify::ImageClassifier classifier_;
+};
+
+// RFC 7946 GeoJSON of a network: Point features for intersections
+// (properties id, n_branches, branch_azimuths_deg, angle_gaps_deg,
+// branch_widths_m, road_ids) and LineString features for centrelines (id,
+// width_m, length_m, intersection_ids), in WGS84 lon/lat when `georef` is
+// valid, else in pixel coordinates (and then not RFC 7946: a "crs" member
+// says so). Azimuths are relative to the map CRS's grid north.
+std::string NetworkToGeoJson(const RoadNetwork& network, const raster::GeoRef& georef);
+
+}  // namespace survey::features

@@ -1,0 +1,69 @@
+// Road network descriptors (seed section 3.4): intersections
+//   I = [position], n_b, psi_bN (branch azimuths from north), psi_b (angle
+//       gaps between successive branches), branch widths         (eq. 4)
+// and roads
+//   R = [centreline nodes], w_r (mean width), n_i, i_i (connected
+//       intersections)                                            (eq. 3)
+// computed from a pruned road graph. Positions are kept in pixels and in the
+// map CRS of `map_from_pixel`; azimuths are degrees clockwise from the map
+// CRS's grid north (+y), in [0, 360). True-north correction and geodetic/ECEF
+// coordinates come with georegistration (store).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+#include "survey/raster/georef.h"
+#include "survey/roads/graph.h"
+
+namespace survey::features {
+
+struct DescribeOptions {
+  // Branch direction: from the junction to the mean of the branch's pixels
+  // between these arc lengths (metres), away from the junction's own blob.
+  double azimuth_from_m = 4.0;
+  double azimuth_to_m = 14.0;
+
+  void Check() const;  // throws OptionError
+};
+
+struct Intersection {
+  int id = 0;
+  cv::Point2d position_px;
+  cv::Point2d position_map;              // map CRS units (metres when projected)
+  int n_branches = 0;
+  std::vector<double> branch_azimuths_deg;  // sorted ascending, [0, 360)
+  std::vector<double> angle_gaps_deg;       // gap i: azimuth i+1 - azimuth i (cyclic)
+  std::vector<double> branch_widths_m;      // same order as the azimuths
+  std::vector<int> road_ids;                // same order as the azimuths
+};
+
+struct Road {
+  int id = 0;
+  std::vector<cv::Point2d> centreline_px;
+  std::vector<cv::Point2d> centreline_map;
+  double width_m = 0.0;   // median carriageway width along the centreline
+  double length_m = 0.0;
+  int from_intersection = -1;  // Intersection id, -1 at a dead end
+  int to_intersection = -1;
+};
+
+struct RoadNetwork {
+  std::vector<Intersection> intersections;
+  std::vector<Road> roads;
+};
+
+// `distance_px`: CV_32FC1 distance transform of the road mask (distance of
+// each road pixel to the nearest non-road pixel), for widths.
+RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,
+                            const cv::Mat& distance_px,
+                            const raster::GeoTransform& map_from_pixel,
+                            double gsd_m,
+                            const DescribeOptions& options = {});
+
+// Azimuth, degrees clockwise from grid north in [0, 360), of the map-frame
+// direction (dx east, dy north).
+double AzimuthDeg(double dx, double dy);
+
+}  // namespace survey::features

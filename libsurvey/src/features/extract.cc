@@ -1,0 +1,121 @@
+#include "survey/features/extract.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <memory>
+
+#include "survey/roads/thinning.h"
+#include "survey/util/error.h"
+#include "survey/util/json_writer.h"
+
+namespace survey::features {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point* t) {
+  const auto now = std::chrono::steady_clock::now();
+  const double ms = std::chrono::duration<double, std::milli>(now - *t).count();
+  *t = now;
+  return ms;
+}
+
+}  // namespace
+
+void ExtractOptions::Check() const {
+  filter.Check();
+  describe.Check();
+  if (!(spur_length_m >= 0.0)) throw OptionError("spur_length_m must be >= 0");
+  if (!(min_isolated_length_m >= 0.0)) throw OptionError("min_isolated_length_m must be >= 0");
+}
+
+NetworkExtractor::NetworkExtractor(const classify::Model& model, const ExtractOptions& options)
+    : options_(options), classifier_(model) {
+  options_.Check();
+}
+
+void NetworkExtractor::Extract(const raster::Image& image, double gsd_m, ExtractResult* r) {
+  SURVEY_CHECK(r != nullptr);
+  auto t = std::chrono::steady_clock::now();
+  classifier_.Classify(image, gsd_m, &r->labels);
+  r->times.classify_ms = MsSince(&t);
+  r->filter = roads::FilterRoads(r->labels, gsd_m, options_.filter);
+  r->times.filter_ms = MsSince(&t);
+  r->skeleton = roads::Thin(r->filter.road_mask);
+  r->times.thin_ms = MsSince(&t);
+  r->graph = roads::BuildRoadGraph(r->skeleton);
+  roads::PruneSpurs(
+      &r->graph, options_.spur_length_m / gsd_m, options_.min_isolated_length_m / gsd_m);
+  r->times.graph_ms = MsSince(&t);
+  cv::Mat distance;
+  cv::distanceTransform(r->filter.road_mask, distance, cv::DIST_L2, cv::DIST_MASK_3);
+  // Without georeferencing, a metric frame with north up the image.
+  raster::GeoTransform pixel_frame;
+  pixel_frame.gt = {0.0, gsd_m, 0.0, 0.0, 0.0, -gsd_m};
+  const raster::GeoTransform& map_from_pixel =
+      image.georef.valid ? image.georef.map_from_pixel : pixel_frame;
+  r->network = DescribeNetwork(r->graph, distance, map_from_pixel, gsd_m, options_.describe);
+  r->times.describe_ms = MsSince(&t);
+}
+
+std::string NetworkToGeoJson(const RoadNetwork& network, const raster::GeoRef& georef) {
+  std::unique_ptr<raster::CrsTransform> to_wgs84;
+  if (georef.valid) to_wgs84 = std::make_unique<raster::CrsTransform>(georef.crs_wkt, raster::Wgs84Wkt());
+  auto coords = [&](JsonWriter& w, cv::Point2d map, cv::Point2d px) {
+    double x = map.x, y = map.y;
+    if (to_wgs84) {
+      to_wgs84->Transform(&x, &y);
+    } else {
+      x = px.x;
+      y = px.y;
+    }
+    w.BeginArray().Double(x, 12).Double(y, 12).EndArray();
+  };
+  JsonWriter w(1);
+  w.BeginObject();
+  w.Key("type").String("FeatureCollection");
+  if (!to_wgs84) {
+    w.Key("crs").BeginObject().Key("type").String("name");
+    w.Key("properties").BeginObject().Key("name").String("survey:pixel").EndObject().EndObject();
+  }
+  w.Key("features").BeginArray();
+  for (const Intersection& in : network.intersections) {
+    w.BeginObject().Key("type").String("Feature");
+    w.Key("properties").BeginObject();
+    w.Key("kind").String("intersection");
+    w.Key("id").Int(in.id);
+    w.Key("n_branches").Int(in.n_branches);
+    w.Key("branch_azimuths_deg").DoubleArray(in.branch_azimuths_deg, 6);
+    w.Key("angle_gaps_deg").DoubleArray(in.angle_gaps_deg, 6);
+    w.Key("branch_widths_m").DoubleArray(in.branch_widths_m, 4);
+    std::vector<double> roads(in.road_ids.begin(), in.road_ids.end());
+    w.Key("road_ids").DoubleArray(roads, 10);
+    w.Key("x_px").Double(in.position_px.x, 7).Key("y_px").Double(in.position_px.y, 7);
+    w.EndObject();
+    w.Key("geometry").BeginObject().Key("type").String("Point").Key("coordinates");
+    coords(w, in.position_map, in.position_px);
+    w.EndObject().EndObject();
+  }
+  for (const Road& r : network.roads) {
+    w.BeginObject().Key("type").String("Feature");
+    w.Key("properties").BeginObject();
+    w.Key("kind").String("road");
+    w.Key("id").Int(r.id);
+    w.Key("width_m").Double(r.width_m, 4);
+    w.Key("length_m").Double(r.length_m, 6);
+    std::vector<double> ids;
+    if (r.from_intersection >= 0) ids.push_back(r.from_intersection);
+    if (r.to_intersection >= 0) ids.push_back(r.to_intersection);
+    w.Key("intersection_ids").DoubleArray(ids, 10);
+    w.EndObject();
+    w.Key("geometry").BeginObject().Key("type").String("LineString").Key("coordinates");
+    w.BeginArray();
+    for (size_t i = 0; i < r.centreline_map.size(); ++i) coords(w, r.centreline_map[i], r.centreline_px[i]);
+    w.EndArray();
+    w.EndObject().EndObject();
+  }
+  w.EndArray();
+  w.EndObject();
+  return w.str() + "\n";
+}
+
+}  // namespace survey::features

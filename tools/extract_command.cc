@@ -1,0 +1,142 @@
+// survey extract: road network (intersections, centrelines) of an image.
+#include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "commands.h"
+#include "survey/classify/classes.h"
+#include "survey/features/extract.h"
+#include "survey/util/error.h"
+
+namespace survey::tools {
+namespace {
+
+// Debug images as the paper's Fig. 8: (a) segmentation, (b) road components
+// over the image, (c) skeleton, (d) network with centrelines and
+// intersections.
+void WriteDebugImages(const std::string& dir,
+                      const raster::Image& image,
+                      const features::ExtractResult& r) {
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path d(dir);
+  raster::WritePng((d / "a_segmentation.png").string(), classify::ColourizeLabels(r.labels));
+  cv::Mat base;
+  if (image.colour.channels() == 1) {
+    cv::cvtColor(image.colour, base, cv::COLOR_GRAY2BGR);
+  } else {
+    base = image.colour.clone();
+  }
+  // (b): kept road components yellow, rejected compact ones magenta, too
+  // small grey, blobs cut as too wide orange, glare moved to water cyan.
+  cv::Mat comps = base.clone();
+  std::vector<cv::Vec3b> colour_of(r.filter.components.size() + 1, cv::Vec3b(0, 0, 0));
+  for (const auto& c : r.filter.components) {
+    switch (c.verdict) {
+      case roads::ComponentVerdict::kRoad: colour_of[c.label] = {0, 230, 255}; break;
+      case roads::ComponentVerdict::kCompact: colour_of[c.label] = {255, 0, 255}; break;
+      default: colour_of[c.label] = {128, 128, 128};
+    }
+  }
+  for (int y = 0; y < comps.rows; ++y) {
+    const int* cc = r.filter.components_image.ptr<int>(y);
+    for (int x = 0; x < comps.cols; ++x) {
+      cv::Vec3b& px = comps.at<cv::Vec3b>(y, x);
+      if (cc[x] > 0) px = px * 0.4 + colour_of[cc[x]] * 0.6;
+      if (r.filter.blob_mask.at<uint8_t>(y, x)) px = px * 0.4 + cv::Vec3b(0, 140, 255) * 0.6;
+      if (r.filter.labels.at<uint8_t>(y, x) == classify::kWater &&
+          r.labels.at<uint8_t>(y, x) == classify::kRoad) {
+        px = cv::Vec3b(255, 255, 0);
+      }
+    }
+  }
+  raster::WritePng((d / "b_components.png").string(), comps);
+  raster::WritePng((d / "c_skeleton.png").string(), r.skeleton);
+  cv::Mat net = base.clone();
+  for (const auto& road : r.network.roads) {
+    std::vector<cv::Point> pts;
+    for (const auto& p : road.centreline_px) pts.emplace_back(cvRound(p.x), cvRound(p.y));
+    cv::polylines(net, std::vector<std::vector<cv::Point>>{pts}, false, cv::Scalar(0, 255, 255), 2);
+  }
+  for (const auto& in : r.network.intersections) {
+    const cv::Point c(cvRound(in.position_px.x), cvRound(in.position_px.y));
+    cv::circle(net, c, 6, cv::Scalar(0, 0, 255), 2);
+    for (double az : in.branch_azimuths_deg) {
+      // Branch direction in the image (north up for north-up rasters).
+      const double a = az * CV_PI / 180.0;
+      cv::line(net, c, c + cv::Point(cvRound(18 * std::sin(a)), cvRound(-18 * std::cos(a))),
+               cv::Scalar(0, 0, 255), 1);
+    }
+  }
+  raster::WritePng((d / "d_network.png").string(), net);
+}
+
+}  // namespace
+
+CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* o) {
+  CLI::App* sub = app.add_subcommand(
+      "extract",
+      "Extract the road network of an image: classification, road filtering (area,\n"
+      "bounding-ellipse aspect ratio and road ratio, glare), thinning, road graph, spur\n"
+      "pruning and descriptors. Writes GeoJSON (RFC 7946, WGS84 lon/lat when georeferenced):\n"
+      "Point features for intersections (n_branches, branch_azimuths_deg clockwise from\n"
+      "grid north, angle_gaps_deg, branch_widths_m) and LineString features for\n"
+      "centrelines (width_m, length_m, intersection_ids).");
+  sub->add_option("image", o->image, "Input raster")->required();
+  sub->add_option("--model,-m", o->model, "Classifier model from `survey train`")->required();
+  sub->add_option("--output,-o", o->output, "GeoJSON to write")->required();
+  sub->add_option("--debug-dir", o->debug_dir,
+                  "Write the stage images (segmentation, components, skeleton, network)");
+  sub->add_option("--window", o->window, "Only this pixel window: COL,ROW,WIDTH,HEIGHT")
+      ->delimiter(',')
+      ->expected(4);
+  sub->add_option("--gsd", o->gsd_m, "Metres per pixel (overrides the georeferencing)");
+  sub->add_option("--min-area-m2", o->extract.filter.min_area_m2, "A_thresh: smallest road component")
+      ->capture_default_str();
+  sub->add_option("--min-aspect-ratio", o->extract.filter.min_aspect_ratio,
+                  "t_AR (eq. 1): elongated components are roads")
+      ->capture_default_str();
+  sub->add_option("--max-road-ratio", o->extract.filter.max_road_ratio,
+                  "t_RR (eq. 2): components filling less of their ellipse are roads")
+      ->capture_default_str();
+  sub->add_option("--max-road-width-m", o->extract.filter.max_road_width_m,
+                  "Regions wider than this are cut as parking lots or plazas")
+      ->capture_default_str();
+  sub->add_option("--spur-length-m", o->extract.spur_length_m, "Prune end branches shorter than this")
+      ->capture_default_str();
+  sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
+  return sub;
+}
+
+int RunExtract(const ExtractOptions& o) {
+  const classify::Model model = classify::Model::Load(o.model);
+  raster::Image image = ReadInputImage(o.image, o.window, o.gsd_m);
+  model.CheckCompatible(image.layout, o.image);
+  features::NetworkExtractor extractor(model, o.extract);
+  features::ExtractResult result;
+  extractor.Extract(image, image.gsd_m, &result);
+  const std::string json = features::NetworkToGeoJson(result.network, image.georef);
+  const std::string tmp = o.output + ".partial";
+  {
+    std::ofstream out(tmp);
+    out << json;
+    if (!out) throw OutputError(StrCat(o.output, ": cannot write"));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, o.output, ec);
+  if (ec) throw OutputError(StrCat(o.output, ": cannot write: ", ec.message()));
+  if (!o.debug_dir.empty()) WriteDebugImages(o.debug_dir, image, result);
+  if (!o.quiet) {
+    const auto& t = result.times;
+    std::fprintf(stderr,
+                 "extract: %zu intersections, %zu roads in %.0f ms (classify %.0f, filter %.0f, "
+                 "thin %.0f, graph %.0f, describe %.0f); wrote %s\n",
+                 result.network.intersections.size(), result.network.roads.size(), t.total_ms(),
+                 t.classify_ms, t.filter_ms, t.thin_ms, t.graph_ms, t.describe_ms,
+                 o.output.c_str());
+  }
+  return 0;
+}
+
+}  // namespace survey::tools
