@@ -28,6 +28,7 @@ void FilterOptions::Check() const {
     throw OptionError(StrCat("max_road_ratio must be in (0, 1], got ", max_road_ratio));
   }
   if (!(close_m >= 0.0)) throw OptionError("close_m must be >= 0");
+  if (!(blob_close_m >= 0.0)) throw OptionError("blob_close_m must be >= 0");
   if (!(glare_water_fraction > 0.0 && glare_water_fraction <= 1.0)) {
     throw OptionError("glare_water_fraction must be in (0, 1]");
   }
@@ -70,7 +71,12 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
 
   // Clean-up closing, then cut blobs wider than a road.
   if (o.close_m > 0.0) cv::morphologyEx(road, road, cv::MORPH_CLOSE, Disc(o.close_m / gsd_m));
-  cv::morphologyEx(road, result.blob_mask, cv::MORPH_OPEN, Disc(0.5 * o.max_road_width_m / gsd_m));
+  // Blobs are found on a mask closed over car-sized holes (parked cars break
+  // a lot's asphalt into aisles), but cut from the real mask.
+  cv::Mat solid;
+  cv::morphologyEx(road, solid, cv::MORPH_CLOSE, Disc(o.blob_close_m / gsd_m));
+  cv::morphologyEx(solid, result.blob_mask, cv::MORPH_OPEN, Disc(0.5 * o.max_road_width_m / gsd_m));
+  result.blob_mask &= road;
   road.setTo(0, result.blob_mask);
 
   cv::Mat stats, centroids;

@@ -14,8 +14,9 @@
 //     mostly water (>= glare_water_fraction) become water, as the paper's
 //     contextual rule (no islands or built-up areas in confined water);
 //   - blobs: road regions wider than max_road_width_m (what survives a
-//     morphological opening with a disc of that diameter) are parking lots or
-//     plazas fused to a road; they are cut off;
+//     morphological opening with a disc of that diameter, after a closing of
+//     blob_close_m that fills parked cars) are parking lots or plazas fused
+//     to a road; they are cut off;
 //   - clean-up: a closing of close_m fills lane markings and small holes.
 // All thresholds are in metres or square metres, converted with the GSD.
 #pragma once
@@ -34,6 +35,7 @@ struct FilterOptions {
   double max_road_ratio = 0.45;    // t_RR, eq. (2)
   double max_road_width_m = 24.0;  // wider regions are blobs, not roads
   double close_m = 1.0;            // closing radius
+  double blob_close_m = 3.0;       // closing radius before the blob test (cars)
   double glare_ring_m = 4.0;
   double glare_water_fraction = 0.6;
 
