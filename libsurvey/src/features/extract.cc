@@ -70,7 +70,7 @@ std::string NetworkToGeoJson(const RoadNetwork& network, const raster::GeoRef& g
     }
     w.BeginArray().Double(x, 12).Double(y, 12).EndArray();
   };
-  JsonWriter w(1);
+  JsonWriter w(0);  // compact: coordinates dominate
   w.BeginObject();
   w.Key("type").String("FeatureCollection");
   if (!to_wgs84) {
@@ -106,6 +106,11 @@ std::string NetworkToGeoJson(const RoadNetwork& network, const raster::GeoRef& g
     if (r.from_intersection >= 0) ids.push_back(r.from_intersection);
     if (r.to_intersection >= 0) ids.push_back(r.to_intersection);
     w.Key("intersection_ids").DoubleArray(ids, 10);
+    w.Key("n_intersections").Int(static_cast<int64_t>(ids.size()));
+    // Spline nodes (the descriptor's [X, Y, Z]_s) as [lon, lat] pairs.
+    w.Key("nodes").BeginArray();
+    for (size_t i = 0; i < r.nodes_map.size(); ++i) coords(w, r.nodes_map[i], r.nodes_px[i]);
+    w.EndArray();
     w.EndObject();
     w.Key("geometry").BeginObject().Key("type").String("LineString").Key("coordinates");
     w.BeginArray();

@@ -38,6 +38,7 @@ void DescribeOptions::Check() const {
   if (!(azimuth_from_m >= 0.0 && azimuth_to_m > azimuth_from_m)) {
     throw OptionError("branch azimuth window must satisfy 0 <= from < to (metres)");
   }
+  spline.Check();
 }
 
 double AzimuthDeg(double dx, double dy) {
@@ -73,16 +74,26 @@ RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,
     Road r;
     r.id = static_cast<int>(b);
     std::vector<double> widths;
+    std::vector<cv::Point2d> chain;
     for (const cv::Point& p : br.pixels) {
-      r.centreline_px.emplace_back(p.x, p.y);
-      r.centreline_map.push_back(ToMap(map_from_pixel, cv::Point2d(p.x, p.y)));
+      chain.emplace_back(p.x, p.y);
       if (!distance_px.empty() && p.x >= 0 && p.y >= 0 && p.x < distance_px.cols &&
           p.y < distance_px.rows) {
         widths.push_back(2.0 * distance_px.at<float>(p) * gsd_m);
       }
     }
+    if (chain.size() >= 2) {
+      const roads::Centreline spline = roads::FitCentreline(chain, gsd_m, options.spline);
+      r.centreline_px = spline.samples_px;
+      r.nodes_px = spline.Nodes();
+      r.length_m = spline.length_px * gsd_m;
+    } else {
+      r.centreline_px = chain;
+      r.nodes_px = chain;
+    }
+    for (const auto& p : r.centreline_px) r.centreline_map.push_back(ToMap(map_from_pixel, p));
+    for (const auto& p : r.nodes_px) r.nodes_map.push_back(ToMap(map_from_pixel, p));
     r.width_m = Median(widths);
-    r.length_m = br.length_px * gsd_m;
     r.from_intersection = intersection_of[br.from];
     r.to_intersection = intersection_of[br.to];
     net.roads.push_back(std::move(r));

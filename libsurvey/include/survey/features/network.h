@@ -16,6 +16,7 @@
 
 #include "survey/raster/georef.h"
 #include "survey/roads/graph.h"
+#include "survey/roads/spline.h"
 
 namespace survey::features {
 
@@ -24,6 +25,7 @@ struct DescribeOptions {
   // between these arc lengths (metres), away from the junction's own blob.
   double azimuth_from_m = 4.0;
   double azimuth_to_m = 14.0;
+  roads::SplineOptions spline;
 
   void Check() const;  // throws OptionError
 };
@@ -41,8 +43,12 @@ struct Intersection {
 
 struct Road {
   int id = 0;
+  // The B-spline centreline sampled every spline.sample_spacing_m, and its
+  // curvature-based nodes (spline.h), in pixels and map coordinates.
   std::vector<cv::Point2d> centreline_px;
   std::vector<cv::Point2d> centreline_map;
+  std::vector<cv::Point2d> nodes_px;
+  std::vector<cv::Point2d> nodes_map;
   double width_m = 0.0;   // median carriageway width along the centreline
   double length_m = 0.0;
   int from_intersection = -1;  // Intersection id, -1 at a dead end
