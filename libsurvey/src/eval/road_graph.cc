@@ -206,27 +206,35 @@ RoadGraph BuildRoadGraph(const std::vector<Polyline>& input, double snap_m) {
       vertex_ids.emplace_back(static_cast<int>(l), static_cast<int>(i));
     }
   }
+  // Whether vertex i of line l is within snap_m of a vertex of another line,
+  // or of its own line more than 2 snap_m away along it.
+  auto near_vertex = [&](size_t l, int i) {
+    bool shared = false;
+    vertices.ForNear(lines[l][i], [&](int id) {
+      const auto [l2, j] = vertex_ids[id];
+      if ((lines[l2][j] - lines[l][i]).norm() > snap_m) return;
+      if (l2 == static_cast<int>(l) && std::abs(arc[l][j] - arc[l][i]) <= 2.0 * snap_m) return;
+      shared = true;
+    });
+    return shared;
+  };
   for (size_t l = 0; l < lines.size(); ++l) {
     const int n = static_cast<int>(lines[l].size());
     add_vertex(static_cast<int>(l), 0);
     add_vertex(static_cast<int>(l), n - 1);
     for (int i = 1; i + 1 < n; ++i) {
-      bool shared = false;
-      vertices.ForNear(lines[l][i], [&](int id) {
-        const auto [l2, j] = vertex_ids[id];
-        if ((lines[l2][j] - lines[l][i]).norm() > snap_m) return;
-        if (l2 == static_cast<int>(l) && std::abs(arc[l][j] - arc[l][i]) <= 2.0 * snap_m) return;
-        shared = true;
-      });
-      if (shared) add_vertex(static_cast<int>(l), i);
+      if (near_vertex(l, i)) add_vertex(static_cast<int>(l), i);
     }
   }
-  // Ends on the interior of another segment (T junctions).
+  // Ends on the interior of another segment (T junctions). An end near a
+  // vertex already joins that vertex's node; projecting it as well would
+  // only pull the node off the other line.
   {
     const SegmentIndex segments(lines, snap_m);
     for (size_t l = 0; l < lines.size(); ++l) {
       const int n = static_cast<int>(lines[l].size());
       for (int i : {0, n - 1}) {
+        if (near_vertex(l, i)) continue;
         const double s_end = arc[l][i];
         auto accept = [&](int l2, int k) {
           if (l2 != static_cast<int>(l)) return true;

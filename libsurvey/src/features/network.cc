@@ -1,5 +1,6 @@
 #include "survey/features/network.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -39,6 +40,7 @@ void DescribeOptions::Check() const {
     throw OptionError("branch azimuth window must satisfy 0 <= from < to (metres)");
   }
   spline.Check();
+  if (!(max_correction_m >= 0.0)) throw OptionError("max_correction_m must be >= 0");
 }
 
 double AzimuthDeg(double dx, double dy) {
@@ -98,45 +100,105 @@ RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,
     r.to_intersection = intersection_of[br.to];
     net.roads.push_back(std::move(r));
   }
-  // Branch azimuths and widths per intersection.
+  // Branch lines, the junction correction and the descriptors.
   const double from_px = options.azimuth_from_m / gsd_m, to_px = options.azimuth_to_m / gsd_m;
   for (size_t n = 0; n < graph.nodes.size(); ++n) {
     const int id = intersection_of[n];
     if (id < 0) continue;
     Intersection& in = net.intersections[id];
-    struct BranchDir {
-      double azimuth_deg, width_m;
+    in.raw_position_px = in.position_px;
+    struct BranchLine {
+      cv::Point2d mean_px, dir_px;  // a point of the branch line and its unit direction
+      double width_m;
       int road;
     };
-    std::vector<BranchDir> dirs;
+    std::vector<BranchLine> lines;
     // A loop branch leaves the node twice: once from each end.
     std::vector<int> seen_once(graph.branches.size(), 0);
     for (int b : graph.nodes[n].branches) {
       const roads::GraphBranch& br = graph.branches[b];
       const bool second_end = br.from == br.to && seen_once[b]++ > 0;
       const std::vector<cv::Point> p = Outward(br, static_cast<int>(n), second_end);
+      // The junction distorts the skeleton for about a road width (more with
+      // kerb fillets): start the window past 1.5 branch widths.
+      double begin_px = from_px;
+      if (!distance_px.empty()) {
+        std::vector<double> near;
+        double a = 0.0;
+        for (size_t i = 1; i < p.size() && a < to_px; ++i) {
+          a += std::hypot(p[i].x - p[i - 1].x, p[i].y - p[i - 1].y);
+          if (a >= from_px) near.push_back(2.0 * distance_px.at<float>(p[i]));
+        }
+        begin_px = std::max(from_px, 1.5 * Median(near));
+      }
+      const double end_px = begin_px + (to_px - from_px);
       double arc = 0.0;
-      cv::Point2d sum(0, 0);
-      int count = 0;
+      std::vector<cv::Point2d> window;
       std::vector<double> widths;
       for (size_t i = 1; i < p.size(); ++i) {
         arc += std::hypot(p[i].x - p[i - 1].x, p[i].y - p[i - 1].y);
-        if (arc < from_px) continue;
-        if (arc > to_px && count > 0) break;
-        sum += cv::Point2d(p[i].x, p[i].y);
-        ++count;
+        if (arc < begin_px) continue;
+        if (arc > end_px && !window.empty()) break;
+        window.emplace_back(p[i].x, p[i].y);
         if (!distance_px.empty()) widths.push_back(2.0 * distance_px.at<float>(p[i]) * gsd_m);
       }
-      if (count == 0) {  // very short branch: use its far end
-        sum = cv::Point2d(p.back().x, p.back().y);
-        count = 1;
+      if (window.empty()) window.emplace_back(p.back().x, p.back().y);  // very short branch
+      cv::Point2d mean(0, 0);
+      for (const auto& q : window) mean += q;
+      mean /= static_cast<double>(window.size());
+      // Principal direction of the window, oriented away from the junction.
+      cv::Point2d dir = mean - in.position_px;
+      if (window.size() >= 3) {
+        double sxx = 0, syy = 0, sxy = 0;
+        for (const auto& q : window) {
+          sxx += (q.x - mean.x) * (q.x - mean.x);
+          syy += (q.y - mean.y) * (q.y - mean.y);
+          sxy += (q.x - mean.x) * (q.y - mean.y);
+        }
+        const double angle = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+        cv::Point2d axis(std::cos(angle), std::sin(angle));
+        if (axis.dot(dir) < 0.0) axis = -axis;
+        dir = axis;
       }
-      const cv::Point2d target = ToMap(map_from_pixel, sum / count);
-      const cv::Point2d origin = in.position_map;
-      dirs.push_back({AzimuthDeg(target.x - origin.x, target.y - origin.y), Median(widths), b});
+      const double len = cv::norm(dir);
+      if (len > 0.0) dir /= len;
+      lines.push_back({mean, dir, Median(widths), b});
+    }
+    // Junction correction (seed 3.3.3): the point closest, in least squares,
+    // to all branch lines; the skeleton's junction is pulled towards the stem
+    // of a T, the branch lines away from it are not.
+    if (options.correct_junctions && lines.size() >= 3) {
+      Eigen::Matrix2d a = Eigen::Matrix2d::Zero();
+      Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+      for (const auto& l : lines) {
+        const Eigen::Vector2d d(l.dir_px.x, l.dir_px.y);
+        const Eigen::Matrix2d proj = Eigen::Matrix2d::Identity() - d * d.transpose();
+        a += proj;
+        rhs += proj * Eigen::Vector2d(l.mean_px.x, l.mean_px.y);
+      }
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(a);
+      if (eig.eigenvalues()(0) > 0.2 * static_cast<double>(lines.size()) / 3.0) {
+        const Eigen::Vector2d x = a.ldlt().solve(rhs);
+        const cv::Point2d corrected(x(0), x(1));
+        if (cv::norm(corrected - in.position_px) * gsd_m <= options.max_correction_m) {
+          in.position_px = corrected;
+          in.position_map = ToMap(map_from_pixel, in.position_px);
+        }
+      }
+    }
+    // Azimuths in the map frame (handles rotated geotransforms).
+    struct BranchDir {
+      double azimuth_deg, width_m;
+      int road;
+    };
+    std::vector<BranchDir> dirs;
+    for (const auto& l : lines) {
+      const cv::Point2d a0 = ToMap(map_from_pixel, l.mean_px);
+      const cv::Point2d a1 = ToMap(map_from_pixel, l.mean_px + l.dir_px);
+      dirs.push_back({AzimuthDeg(a1.x - a0.x, a1.y - a0.y), l.width_m, l.road});
     }
     std::sort(dirs.begin(), dirs.end(),
-              [](const BranchDir& a, const BranchDir& c) { return a.azimuth_deg < c.azimuth_deg; });
+              [](const BranchDir& x, const BranchDir& y) { return x.azimuth_deg < y.azimuth_deg; });
     in.n_branches = static_cast<int>(dirs.size());
     for (size_t i = 0; i < dirs.size(); ++i) {
       in.branch_azimuths_deg.push_back(dirs[i].azimuth_deg);

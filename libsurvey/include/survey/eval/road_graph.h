@@ -5,8 +5,8 @@
 //  1. Node candidates: every polyline end; every interior vertex within
 //     snap_m of a vertex of another polyline (shared vertex), or of a vertex
 //     of the same polyline more than 2 snap_m away along it; and, for every
-//     polyline end within snap_m of the interior of another segment (a T),
-//     the closest point of that segment.
+//     polyline end within snap_m of the interior of another segment (a T)
+//     but not of a vertex, the closest point of that segment.
 //  2. Candidates within snap_m of each other are merged (transitively); a
 //     node sits at the mean of its candidates.
 //  3. Every polyline is split at its candidates into edges whose end points

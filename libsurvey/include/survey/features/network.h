@@ -21,10 +21,17 @@
 namespace survey::features {
 
 struct DescribeOptions {
-  // Branch direction: from the junction to the mean of the branch's pixels
-  // between these arc lengths (metres), away from the junction's own blob.
-  double azimuth_from_m = 4.0;
-  double azimuth_to_m = 14.0;
+  // Each branch's line: the principal axis of its skeleton pixels over
+  // (azimuth_to_m - azimuth_from_m) of arc starting at max(azimuth_from_m,
+  // 1.5 branch widths) from the junction, past the zone the junction distorts;
+  // it gives the branch azimuth.
+  double azimuth_from_m = 5.0;
+  double azimuth_to_m = 20.0;
+  // Junction correction (seed 3.3.3, T-junctions): move the junction to the
+  // least-squares intersection of its branch lines, when they are not all
+  // parallel and the move is at most max_correction_m.
+  bool correct_junctions = true;
+  double max_correction_m = 8.0;
   roads::SplineOptions spline;
 
   void Check() const;  // throws OptionError
@@ -32,8 +39,9 @@ struct DescribeOptions {
 
 struct Intersection {
   int id = 0;
-  cv::Point2d position_px;
+  cv::Point2d position_px;               // after the junction correction
   cv::Point2d position_map;              // map CRS units (metres when projected)
+  cv::Point2d raw_position_px;           // the skeleton's junction centroid
   int n_branches = 0;
   std::vector<double> branch_azimuths_deg;  // sorted ascending, [0, 360)
   std::vector<double> angle_gaps_deg;       // gap i: azimuth i+1 - azimuth i (cyclic)

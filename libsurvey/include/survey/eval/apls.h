@@ -1,0 +1,97 @@
+// Average Path Length Similarity (APLS), Van Etten, Lindenbaum & Bacastow
+// (2018), "SpaceNet: A Remote Sensing Dataset and Challenge Series", as the
+// CosmiQ reference apls/apls.py computes it (make_graphs, path_sim_metric,
+// compute_apls_metric). Not Sat2Graph's variant (10 m snap, 100 m minimum
+// path, arithmetic mean).
+//
+// For a source graph A and a target graph B (one direction):
+//  1. Control points of A: all its nodes, plus points inserted along each
+//     edge of length L as create_graph_midpoints does with is_curved_eps < 0
+//     (curved or not): none if L < 0.75 spacing, the midpoint if
+//     L <= spacing, else ceil(L / spacing) - 1 evenly spaced interior points
+//     (np.linspace(0, L, ceil(L / spacing) + 1)[1:-1]).
+//  2. Each control point is snapped onto B as insert_control_points does:
+//     onto the closest point of B's edges if that is within snap_m (inserting
+//     a node there, splitting the edge), else it stays unmatched.
+//  3. For every ordered pair (i, j), i != j, of control points connected in
+//     A with path length L_A(i, j) >= min_path_m, the pair scores
+//       1 - min(1, |L_A - L_B| / L_A)
+//     where L_B is the shortest path in B between the snapped points; 0 if
+//     either point is unmatched or they are not connected in B. Pairs not
+//     connected in A are not scored. The direction's score is the mean over
+//     scored pairs (0 if there are none).
+//  gt_to_prop is this with A = truth, prop_to_gt with A = prediction;
+//  apls = harmonic mean of the two, 0 if either is 0.
+//
+// Differences from the reference, all deliberate:
+//  - Defaults are the SpaceNet challenge's (50 m spacing, 4 m snap, 10 m
+//    minimum path), not apls.py's command-line defaults (200 m, 4 m,
+//    0.001 m).
+//  - path_sim_metric skips the minimum-length test for pairs whose start
+//    point is unmatched (so it also zeroes their short paths); here every
+//    pair shorter than min_path_m is skipped.
+//  - Several control points snapping to the same place of B all keep their
+//    snapped node (the reference's allow_renaming=True keeps only the last).
+//  - Node ids of the two graphs are separate (the reference silently skips a
+//    control point whose id collides with a node id of the other graph).
+//  - No subgraph cleaning (_clean_sub_graphs): components shorter than the
+//    minimum path only add pairs that are skipped anyway.
+//  - With more than 500 truth nodes the reference (make_graphs_yuge) drops
+//    the edge points and samples 500 nodes at random. Here all control points
+//    are kept up to max_control_points per graph; above it the points
+//    floor(k n / max), k = 0 .. max - 1, of the ordered list (nodes, then
+//    edge points in edge order) are kept, so results are reproducible.
+//    `sampled` reports it.
+//  Path lengths are arc lengths along the edges (weight = 'length').
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "survey/eval/road_graph.h"
+
+namespace survey::eval {
+
+struct AplsOptions {
+  double spacing_m = 50.0;       // control point spacing along edges, (0, 10000]
+  double snap_m = 4.0;           // (0, 100]
+  double min_path_m = 10.0;      // [0, 10000]
+  int max_control_points = 2000; // per graph, [2, 100000]
+  void Check() const;            // throws OptionError
+};
+
+// A point on a graph: a node, or a point s_m along an edge (from its start).
+struct GraphPoint {
+  int node = -1;  // >= 0: this node
+  int edge = -1;  // else this edge ...
+  double s_m = 0.0;
+  Vec2 position_m = Vec2::Zero();
+};
+
+struct AplsDirection {
+  int control_points = 0;  // of the source graph (after sampling)
+  int snapped = 0;         // of those, snapped onto the target graph
+  int64_t paths = 0;       // ordered pairs scored
+  double score = 0.0;
+  bool sampled = false;    // control points were subsampled
+};
+
+struct AplsScores {
+  double apls = 0.0;
+  AplsDirection gt_to_prop;
+  AplsDirection prop_to_gt;
+};
+
+// Control points of `graph` (step 1): nodes in order, then edge points in
+// edge order.
+std::vector<GraphPoint> ControlPoints(const RoadGraph& graph, double spacing_m);
+
+// One direction (steps 1-3) with A = source, B = target.
+AplsDirection AplsOneWay(const RoadGraph& source, const RoadGraph& target, const AplsOptions& o);
+
+// Both directions and their harmonic mean. Throws OptionError on bad
+// options. Cost: one Dijkstra per control point in each of the four graphs
+// involved, O(n_cp (V + E) log V).
+AplsScores ComputeApls(const RoadGraph& truth, const RoadGraph& pred, const AplsOptions& options);
+
+}  // namespace survey::eval

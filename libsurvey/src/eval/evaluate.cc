@@ -1,0 +1,213 @@
+#include "survey/eval/evaluate.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "survey/eval/vector_io.h"
+#include "survey/util/error.h"
+#include "survey/util/json_writer.h"
+
+namespace survey::eval {
+
+void EvaluationOptions::Check() const {
+  junctions.Check();
+  centrelines.Check();
+  apls.Check();
+  if (!(graph_snap_m > 0.0 && graph_snap_m <= 10.0)) {
+    throw OptionError(StrCat("--graph-snap-m must be in (0, 10] m, got ", graph_snap_m));
+  }
+  if (!(branch_length_m > 0.0 && branch_length_m <= 100.0)) {
+    throw OptionError(StrCat("--branch-length-m must be in (0, 100] m, got ", branch_length_m));
+  }
+}
+
+EvaluationReport Evaluate(const EvaluationInputs& in, const EvaluationOptions& options) {
+  options.Check();
+  double truth_length = 0.0;
+  for (const Polyline& l : in.truth_lines) truth_length += PolylineLength(l);
+  if (!(truth_length > 0.0)) throw InputError("the truth has no centreline of positive length");
+
+  EvaluationReport r;
+  const RoadGraph truth_graph = BuildRoadGraph(in.truth_lines, options.graph_snap_m);
+  const RoadGraph pred_graph = BuildRoadGraph(in.pred_lines, options.graph_snap_m);
+  r.truth_graph_nodes = static_cast<int>(truth_graph.nodes_m.size());
+  r.truth_graph_edges = static_cast<int>(truth_graph.edges.size());
+  r.pred_graph_nodes = static_cast<int>(pred_graph.nodes_m.size());
+  r.pred_graph_edges = static_cast<int>(pred_graph.edges.size());
+
+  std::vector<Junction> derived_truth, derived_pred;
+  if (!in.truth_junctions_given) derived_truth = DeriveJunctions(truth_graph, options.branch_length_m);
+  if (options.pred_junctions_from_lines) {
+    derived_pred = DeriveJunctions(pred_graph, options.branch_length_m);
+  }
+  r.truth_junction_source = in.truth_junctions_given ? "file" : "derived";
+  r.pred_junction_source = options.pred_junctions_from_lines ? "derived" : "file";
+  r.junctions = ScoreJunctions(in.truth_junctions_given ? in.truth_junctions : derived_truth,
+                               options.pred_junctions_from_lines ? derived_pred : in.pred_junctions,
+                               options.junctions);
+  r.centrelines = ScoreCentrelines(in.truth_lines, in.pred_lines, options.centrelines);
+  r.apls = ComputeApls(truth_graph, pred_graph, options.apls);
+  return r;
+}
+
+EvaluationReport EvaluateFiles(const EvaluationFiles& files, const EvaluationOptions& options) {
+  options.Check();
+  const VectorFeatures truth = ReadVectorFeatures(files.truth);
+  const VectorFeatures pred = ReadVectorFeatures(files.pred);
+  VectorFeatures junctions;
+  if (!files.truth_junctions.empty()) {
+    junctions = ReadVectorFeatures(files.truth_junctions);
+    if (junctions.points.empty()) {
+      throw InputError(StrCat(files.truth_junctions, ": no point features (truth junctions)"));
+    }
+  }
+  if (truth.lines.empty()) {
+    throw InputError(StrCat(files.truth, ": no line features (truth centrelines)"));
+  }
+
+  // Frame origin: centre of the bounding box of all centreline and junction
+  // coordinates.
+  double lon0 = std::numeric_limits<double>::infinity(), lon1 = -lon0;
+  double lat0 = lon0, lat1 = -lon0;
+  auto extend = [&](const LonLat& p) {
+    lon0 = std::min(lon0, p.x());
+    lon1 = std::max(lon1, p.x());
+    lat0 = std::min(lat0, p.y());
+    lat1 = std::max(lat1, p.y());
+  };
+  const VectorFeatures* const all[] = {&truth, &pred, &junctions};
+  for (const VectorFeatures* f : all) {
+    for (const auto& line : f->lines) std::for_each(line.begin(), line.end(), extend);
+    for (const auto& point : f->points) extend(point.lonlat_deg);
+  }
+  const LocalFrame frame(0.5 * (lon0 + lon1), 0.5 * (lat0 + lat1));
+
+  auto project_lines = [&](const VectorFeatures& f) {
+    std::vector<Polyline> out;
+    for (const auto& line : f.lines) {
+      Polyline p;
+      for (const LonLat& q : line) p.push_back(frame.EnuFromLonLat(q.x(), q.y()));
+      out.push_back(std::move(p));
+    }
+    return out;
+  };
+  auto project_points = [&](const VectorFeatures& f) {
+    std::vector<Junction> out;
+    for (const JunctionRecord& r : f.points) {
+      Junction j;
+      j.position_m = frame.EnuFromLonLat(r.lonlat_deg.x(), r.lonlat_deg.y());
+      j.n_branches = r.n_branches;
+      j.branch_azimuths_deg = r.branch_azimuths_deg;
+      out.push_back(std::move(j));
+    }
+    return out;
+  };
+  EvaluationInputs in;
+  in.truth_lines = project_lines(truth);
+  in.pred_lines = project_lines(pred);
+  in.pred_junctions = project_points(pred);
+  in.truth_junctions_given = !files.truth_junctions.empty();
+  if (in.truth_junctions_given) in.truth_junctions = project_points(junctions);
+
+  EvaluationReport r;
+  try {
+    r = Evaluate(in, options);
+  } catch (const InputError& e) {
+    throw InputError(StrCat(files.truth, ": ", e.what()));
+  }
+  r.truth_path = files.truth;
+  r.pred_path = files.pred;
+  r.truth_junctions_path = files.truth_junctions;
+  r.truth_lines = static_cast<int>(truth.lines.size());
+  r.pred_lines = static_cast<int>(pred.lines.size());
+  r.ignored_features = truth.ignored_features + pred.ignored_features + junctions.ignored_features;
+  r.frame_origin_lon_deg = 0.5 * (lon0 + lon1);
+  r.frame_origin_lat_deg = 0.5 * (lat0 + lat1);
+  return r;
+}
+
+std::string EvaluationReport::ToJson(const EvaluationOptions& o, int indent) const {
+  JsonWriter w(indent);
+  w.BeginObject();
+  const JunctionScores& j = junctions;
+  w.Key("junctions").BeginObject();
+  w.Key("truth_source").String(truth_junction_source);
+  w.Key("pred_source").String(pred_junction_source);
+  w.Key("truth_count").Int(j.truth_count);
+  w.Key("pred_count").Int(j.pred_count);
+  w.Key("matched").Int(j.matched);
+  w.Key("precision").Double(j.precision);
+  w.Key("recall").Double(j.recall);
+  w.Key("f1").Double(j.f1);
+  w.Key("branch_count_pairs").Int(j.branch_count_pairs);
+  w.Key("branch_count_agreement").Double(j.branch_count_agreement);
+  w.Key("median_position_error_m").Double(j.median_position_error_m);
+  w.Key("mean_position_error_m").Double(j.mean_position_error_m);
+  w.Key("azimuth_pairs").Int(j.azimuth_pairs);
+  w.Key("azimuth_branches").Int(j.azimuth_branches);
+  w.Key("median_azimuth_error_deg").Double(j.median_azimuth_error_deg);
+  w.Key("mean_azimuth_error_deg").Double(j.mean_azimuth_error_deg);
+  w.Key("azimuth_within_tolerance").Double(j.azimuth_within_tolerance);
+  w.EndObject();
+
+  const CentrelineScores& c = centrelines;
+  w.Key("centrelines").BeginObject();
+  w.Key("truth_length_m").Double(c.truth_length_m);
+  w.Key("pred_length_m").Double(c.pred_length_m);
+  w.Key("matched_truth_length_m").Double(c.matched_truth_length_m);
+  w.Key("matched_pred_length_m").Double(c.matched_pred_length_m);
+  w.Key("completeness").Double(c.completeness);
+  w.Key("correctness").Double(c.correctness);
+  w.Key("quality").Double(c.quality);
+  w.Key("rms_m").Double(c.rms_m);
+  w.EndObject();
+
+  w.Key("apls").BeginObject();
+  w.Key("apls").Double(apls.apls);
+  w.Key("gt_to_prop").Double(apls.gt_to_prop.score);
+  w.Key("prop_to_gt").Double(apls.prop_to_gt.score);
+  w.Key("control_points_gt").Int(apls.gt_to_prop.control_points);
+  w.Key("control_points_prop").Int(apls.prop_to_gt.control_points);
+  w.Key("snapped_gt").Int(apls.gt_to_prop.snapped);
+  w.Key("snapped_prop").Int(apls.prop_to_gt.snapped);
+  w.Key("paths_gt_to_prop").Int(apls.gt_to_prop.paths);
+  w.Key("paths_prop_to_gt").Int(apls.prop_to_gt.paths);
+  w.Key("sampled").Bool(apls.gt_to_prop.sampled || apls.prop_to_gt.sampled);
+  w.Key("graph_nodes_gt").Int(truth_graph_nodes);
+  w.Key("graph_edges_gt").Int(truth_graph_edges);
+  w.Key("graph_nodes_prop").Int(pred_graph_nodes);
+  w.Key("graph_edges_prop").Int(pred_graph_edges);
+  w.EndObject();
+
+  w.Key("parameters").BeginObject();
+  w.Key("junction_radius_m").Double(o.junctions.radius_m);
+  w.Key("azimuth_tolerance_deg").Double(o.junctions.azimuth_tolerance_deg);
+  w.Key("buffer_m").Double(o.centrelines.buffer_m);
+  w.Key("sample_step_m").Double(o.centrelines.step_m);
+  w.Key("graph_snap_m").Double(o.graph_snap_m);
+  w.Key("branch_length_m").Double(o.branch_length_m);
+  w.Key("apls_spacing_m").Double(o.apls.spacing_m);
+  w.Key("apls_snap_m").Double(o.apls.snap_m);
+  w.Key("apls_min_path_m").Double(o.apls.min_path_m);
+  w.Key("apls_max_points").Int(o.apls.max_control_points);
+  w.EndObject();
+
+  w.Key("inputs").BeginObject();
+  w.Key("truth").String(truth_path);
+  w.Key("pred").String(pred_path);
+  if (truth_junctions_path.empty()) {
+    w.Key("truth_junctions").Null();
+  } else {
+    w.Key("truth_junctions").String(truth_junctions_path);
+  }
+  w.Key("truth_lines").Int(truth_lines);
+  w.Key("pred_lines").Int(pred_lines);
+  w.Key("ignored_features").Int(ignored_features);
+  w.Key("frame_origin_lon_deg").Double(frame_origin_lon_deg, 12);
+  w.Key("frame_origin_lat_deg").Double(frame_origin_lat_deg, 12);
+  w.EndObject();
+  w.EndObject();
+  return w.str();
+}
+
+}  // namespace survey::eval
