@@ -13,6 +13,7 @@
 #include "survey/classify/features.h"
 #include "survey/classify/labels.h"
 #include "survey/classify/training.h"
+#include "survey/eval/evaluate.h"
 #include "survey/features/extract.h"
 #include "survey/sim/scene.h"
 
@@ -75,6 +76,17 @@ struct ExtractOptions {
 };
 CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* options);
 int RunExtract(const ExtractOptions& options);
+
+struct EvalOptions {
+  std::string pred;             // predicted features (GeoJSON)
+  std::string truth;            // truth centrelines
+  std::string truth_junctions;  // optional truth junctions; "" = derive
+  std::string report;           // JSON report file; "" or "-" = stdout
+  eval::EvaluationOptions evaluation;
+  bool quiet = false;
+};
+CLI::App* AddEvalCommand(CLI::App& app, EvalOptions* options);
+int RunEval(const EvalOptions& options);
 
 // Shared helpers of the verbs.
 // Reads an image (optionally a window) and its GSD (override > georef);

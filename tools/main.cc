@@ -25,11 +25,13 @@ int main(int argc, char** argv) {
   TrainOptions train;
   ClassifyOptions classify;
   ExtractOptions extract;
+  EvalOptions eval;
   std::vector<std::pair<CLI::App*, std::function<int()>>> verbs = {
       {AddSynthCommand(app, &synth), [&] { return RunSynth(synth); }},
       {AddTrainCommand(app, &train), [&] { return RunTrain(train); }},
       {AddClassifyCommand(app, &classify), [&] { return RunClassify(classify); }},
       {AddExtractCommand(app, &extract), [&] { return RunExtract(extract); }},
+      {AddEvalCommand(app, &eval), [&] { return RunEval(eval); }},
   };
 
   try {

@@ -132,8 +132,7 @@ void AplsOptions::Check() const {
     throw OptionError(StrCat("--apls-min-path-m must be in [0, 10000] m, got ", min_path_m));
   }
   if (max_control_points < 2 || max_control_points > 100000) {
-    throw OptionError(
-        StrCat("--apls-max-points must be in [2, 100000], got ", max_control_points));
+    throw OptionError(StrCat("--apls-max-points must be in [2, 100000], got ", max_control_points));
   }
 }
 

@@ -36,7 +36,8 @@ EvaluationReport Evaluate(const EvaluationInputs& in, const EvaluationOptions& o
   r.pred_graph_edges = static_cast<int>(pred_graph.edges.size());
 
   std::vector<Junction> derived_truth, derived_pred;
-  if (!in.truth_junctions_given) derived_truth = DeriveJunctions(truth_graph, options.branch_length_m);
+  if (!in.truth_junctions_given)
+    derived_truth = DeriveJunctions(truth_graph, options.branch_length_m);
   if (options.pred_junctions_from_lines) {
     derived_pred = DeriveJunctions(pred_graph, options.branch_length_m);
   }

@@ -133,10 +133,9 @@ JunctionScores ScoreJunctions(const std::vector<Junction>& truth,
   s.matched = static_cast<int>(s.matches.size());
   s.precision = Ratio(s.matched, s.pred_count);
   s.recall = Ratio(s.matched, s.truth_count);
-  s.f1 = (s.precision + s.recall > 0.0) ? 2.0 * s.precision * s.recall / (s.precision + s.recall)
-                                        : (std::isnan(s.precision) || std::isnan(s.recall)
-                                               ? kNaN
-                                               : 0.0);
+  s.f1 = (s.precision + s.recall > 0.0)
+             ? 2.0 * s.precision * s.recall / (s.precision + s.recall)
+             : (std::isnan(s.precision) || std::isnan(s.recall) ? kNaN : 0.0);
 
   std::vector<double> position_errors, branch_errors;
   int count_equal = 0, within = 0;
@@ -153,8 +152,8 @@ JunctionScores ScoreJunctions(const std::vector<Junction>& truth,
         static_cast<int>(p.branch_azimuths_deg.size()) != np || nt == 0) {
       continue;
     }
-    const std::vector<double> errors = BranchAzimuthErrors(t.branch_azimuths_deg,
-                                                           p.branch_azimuths_deg);
+    const std::vector<double> errors =
+        BranchAzimuthErrors(t.branch_azimuths_deg, p.branch_azimuths_deg);
     ++s.azimuth_pairs;
     s.azimuth_branches += static_cast<int>(errors.size());
     branch_errors.insert(branch_errors.end(), errors.begin(), errors.end());

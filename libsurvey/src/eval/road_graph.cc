@@ -331,8 +331,8 @@ std::vector<Junction> DeriveJunctions(const RoadGraph& graph, double branch_leng
     for (const auto& [e, end] : inc[n]) {
       const RoadGraph::Edge& edge = graph.edges[e];
       const double s = std::min(branch_length_m, edge.length_m);
-      const Vec2 q = end == 0 ? PointAlong(edge.points_m, s)
-                              : PointAlong(edge.points_m, edge.length_m - s);
+      const Vec2 q =
+          end == 0 ? PointAlong(edge.points_m, s) : PointAlong(edge.points_m, edge.length_m - s);
       j.branch_azimuths_deg.push_back(AzimuthDeg(q - j.position_m));
     }
     std::sort(j.branch_azimuths_deg.begin(), j.branch_azimuths_deg.end());

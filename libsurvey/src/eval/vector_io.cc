@@ -84,7 +84,8 @@ bool Collect(const OGRGeometry* g,
     case wkbLineString: {
       const OGRLineString* l = g->toLineString();
       std::vector<LonLat> line;
-      for (int i = 0; i < l->getNumPoints(); ++i) line.push_back(ToLonLat(ctx, l->getX(i), l->getY(i)));
+      for (int i = 0; i < l->getNumPoints(); ++i)
+        line.push_back(ToLonLat(ctx, l->getX(i), l->getY(i)));
       if (!line.empty()) out->lines.push_back(std::move(line));
       return true;
     }
@@ -109,10 +110,10 @@ std::string Describe(const std::string& path, GIntBig fid, const char* field) {
 
 int ReadBranchCount(const std::string& path, OGRFeature& f, int index) {
   const OGRFieldType type = f.GetFieldDefnRef(index)->GetType();
-  if (type == OFTInteger || type == OFTInteger64) return static_cast<int>(f.GetFieldAsInteger64(index));
-  const std::vector<double> v =
-      type == OFTReal ? std::vector<double>{f.GetFieldAsDouble(index)}
-                      : ParseNumberList(f.GetFieldAsString(index));
+  if (type == OFTInteger || type == OFTInteger64)
+    return static_cast<int>(f.GetFieldAsInteger64(index));
+  const std::vector<double> v = type == OFTReal ? std::vector<double>{f.GetFieldAsDouble(index)}
+                                                : ParseNumberList(f.GetFieldAsString(index));
   if (v.size() != 1 || v[0] < 0.0 || v[0] > 1000.0 || v[0] != std::floor(v[0])) {
     throw InputError(Describe(path, f.GetFID(), "n_branches") +
                      StrCat(" '", f.GetFieldAsString(index), "' is not a branch count"));
@@ -209,8 +210,8 @@ VectorFeatures ReadVectorFeatures(const std::string& path) {
   if (ds == nullptr) {
     throw InputError(StrCat(path, ": not a vector file OGR can read", LastGdalError()));
   }
-  std::unique_ptr<GDALDataset, void (*)(GDALDataset*)> closer(
-      ds, [](GDALDataset* d) { GDALClose(d); });
+  std::unique_ptr<GDALDataset, void (*)(GDALDataset*)> closer(ds,
+                                                              [](GDALDataset* d) { GDALClose(d); });
 
   VectorFeatures out;
   for (OGRLayer* layer : ds->GetLayers()) {

@@ -210,6 +210,25 @@ RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,
       in.angle_gaps_deg.push_back(gap);
     }
   }
+  // Roads end exactly on their (corrected) intersections, so the network is
+  // connected where the skeleton was.
+  for (Road& r : net.roads) {
+    if (r.centreline_px.empty()) continue;
+    if (r.from_intersection >= 0) {
+      const Intersection& in = net.intersections[r.from_intersection];
+      r.centreline_px.front() = in.position_px;
+      r.centreline_map.front() = in.position_map;
+      r.nodes_px.front() = in.position_px;
+      r.nodes_map.front() = in.position_map;
+    }
+    if (r.to_intersection >= 0) {
+      const Intersection& in = net.intersections[r.to_intersection];
+      r.centreline_px.back() = in.position_px;
+      r.centreline_map.back() = in.position_map;
+      r.nodes_px.back() = in.position_px;
+      r.nodes_map.back() = in.position_map;
+    }
+  }
   return net;
 }
 

@@ -30,12 +30,20 @@
 //  - path_sim_metric skips the minimum-length test for pairs whose start
 //    point is unmatched (so it also zeroes their short paths); here every
 //    pair shorter than min_path_m is skipped.
-//  - Several control points snapping to the same place of B all keep their
-//    snapped node (the reference's allow_renaming=True keeps only the last).
+//  - Several control points snapping to the same node of B all keep it (with
+//    allow_renaming=True, its command-line default, the reference renames
+//    the node each time, so only the last one is found).
+//  - Graphs come from BuildRoadGraph (road_graph.h): line vertices and ends
+//    within graph_snap_m are joined, where the reference's GeoJSON reader
+//    joins only identical coordinates. Duplicate edges are kept (the
+//    reference drops edges of identical geometry); they add control points
+//    but change no path length.
 //  - Node ids of the two graphs are separate (the reference silently skips a
 //    control point whose id collides with a node id of the other graph).
-//  - No subgraph cleaning (_clean_sub_graphs): components shorter than the
-//    minimum path only add pairs that are skipped anyway.
+//  - No subgraph cleaning (_clean_sub_graphs drops components whose longest
+//    path is under 5 m in the truth, 10 m in the proposal): their own pairs
+//    are below the minimum path and skipped anyway; they can only catch a
+//    snap of the other graph's control point.
 //  - With more than 500 truth nodes the reference (make_graphs_yuge) drops
 //    the edge points and samples 500 nodes at random. Here all control points
 //    are kept up to max_control_points per graph; above it the points
@@ -53,11 +61,11 @@
 namespace survey::eval {
 
 struct AplsOptions {
-  double spacing_m = 50.0;       // control point spacing along edges, (0, 10000]
-  double snap_m = 4.0;           // (0, 100]
-  double min_path_m = 10.0;      // [0, 10000]
-  int max_control_points = 2000; // per graph, [2, 100000]
-  void Check() const;            // throws OptionError
+  double spacing_m = 50.0;        // control point spacing along edges, (0, 10000]
+  double snap_m = 4.0;            // (0, 100]
+  double min_path_m = 10.0;       // [0, 10000]
+  int max_control_points = 2000;  // per graph, [2, 100000]
+  void Check() const;             // throws OptionError
 };
 
 // A point on a graph: a node, or a point s_m along an edge (from its start).
@@ -73,7 +81,7 @@ struct AplsDirection {
   int snapped = 0;         // of those, snapped onto the target graph
   int64_t paths = 0;       // ordered pairs scored
   double score = 0.0;
-  bool sampled = false;    // control points were subsampled
+  bool sampled = false;  // control points were subsampled
 };
 
 struct AplsScores {

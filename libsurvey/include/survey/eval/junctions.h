@@ -57,8 +57,8 @@ struct JunctionScores {
   int branch_count_pairs = 0;  // matched pairs with both counts known
   double branch_count_agreement = 0.0;
   double median_position_error_m = 0.0, mean_position_error_m = 0.0;
-  int azimuth_pairs = 0;       // matched pairs whose azimuths were compared
-  int azimuth_branches = 0;    // branches paired over those
+  int azimuth_pairs = 0;     // matched pairs whose azimuths were compared
+  int azimuth_branches = 0;  // branches paired over those
   double median_azimuth_error_deg = 0.0, mean_azimuth_error_deg = 0.0;
   double azimuth_within_tolerance = 0.0;
   std::vector<JunctionMatch> matches;  // in acceptance order

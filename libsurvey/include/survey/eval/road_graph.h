@@ -8,7 +8,10 @@
 //     polyline end within snap_m of the interior of another segment (a T)
 //     but not of a vertex, the closest point of that segment.
 //  2. Candidates within snap_m of each other are merged (transitively); a
-//     node sits at the mean of its candidates.
+//     node sits at the mean of its candidates. So a piece shorter than
+//     snap_m collapses into one node (e.g. the sub-metre stubs to the scene
+//     border at some junctions of `survey synth` truth, whose branch count
+//     then drops by one).
 //  3. Every polyline is split at its candidates into edges whose end points
 //     are moved onto their nodes. Zero-length edges, and loops no longer than
 //     2 snap_m (artefacts of merging), are dropped.

@@ -1,0 +1,172 @@
+// Runs the real `survey eval`: exit codes, one-line errors, JSON output.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "test_support.h"
+
+namespace survey {
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Result RunSurvey(const std::string& args, const testing::TempDir& tmp) {
+  const std::string out = tmp.Path("stdout.txt"), err = tmp.Path("stderr.txt");
+  const std::string cmd = std::string(SURVEY_BINARY) + " " + args + " >" + out + " 2>" + err;
+  const int status = std::system(cmd.c_str());
+  Result r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = Slurp(out);
+  r.err = Slurp(err);
+  return r;
+}
+
+void ExpectOneErrorLine(const Result& r, const std::string& fragment) {
+  EXPECT_EQ(r.err.rfind("survey: error: ", 0), 0u) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(fragment), std::string::npos) << "missing '" << fragment << "' in " << r.err;
+}
+
+// Truth: a T of two roads near Joplin (lon/lat). Prediction: the same T moved
+// 1e-5 deg east and north (0.89 m, 1.11 m) as one MultiLineString, and its
+// junction point.
+void WriteInputs(const testing::TempDir& tmp) {
+  std::ofstream(tmp.Path("truth.geojson")) << R"({"type": "FeatureCollection", "features": [
+{"type": "Feature", "properties": {}, "geometry": {"type": "LineString",
+ "coordinates": [[-94.5500, 37.0700], [-94.5480, 37.0700], [-94.5460, 37.0700]]}},
+{"type": "Feature", "properties": {}, "geometry": {"type": "LineString",
+ "coordinates": [[-94.5480, 37.0700], [-94.5480, 37.0720]]}}]})";
+  std::ofstream(tmp.Path("pred.geojson")) << R"({"type": "FeatureCollection", "features": [
+{"type": "Feature", "properties": {"n_branches": 3, "branch_azimuths_deg": [0, 90, 270]},
+ "geometry": {"type": "Point", "coordinates": [-94.54799, 37.07001]}},
+{"type": "Feature", "properties": {}, "geometry": {"type": "MultiLineString",
+ "coordinates": [[[-94.54999, 37.07001], [-94.54599, 37.07001]],
+                 [[-94.54799, 37.07001], [-94.54799, 37.07201]]]}}]})";
+}
+
+// The first number value of "key" in a JSON text (NaN if none; an object
+// value such as "apls": {...} is passed over).
+double Number(const std::string& json, const std::string& key) {
+  const std::string quoted = "\"" + key + "\":";
+  for (size_t at = json.find(quoted); at != std::string::npos; at = json.find(quoted, at + 1)) {
+    const char* begin = json.c_str() + at + quoted.size();
+    char* end = nullptr;
+    const double v = std::strtod(begin, &end);
+    if (end != begin) return v;
+  }
+  return std::nan("");
+}
+
+TEST(EvalCli, ReportsJson) {
+  testing::TempDir tmp;
+  WriteInputs(tmp);
+  Result r = RunSurvey(
+      "eval --pred " + tmp.Path("pred.geojson") + " --truth " + tmp.Path("truth.geojson"), tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* key : {"junctions",
+                          "centrelines",
+                          "apls",
+                          "parameters",
+                          "gt_to_prop",
+                          "prop_to_gt",
+                          "control_points_gt",
+                          "completeness",
+                          "correctness",
+                          "quality",
+                          "precision",
+                          "recall",
+                          "branch_count_agreement"}) {
+    EXPECT_NE(r.out.find(std::string("\"") + key + "\""), std::string::npos) << key;
+  }
+  // The prediction is 1.42 m off: all matched at 3 m, the junction (derived
+  // from the truth) found with 3 branches.
+  EXPECT_NEAR(Number(r.out, "completeness"), 1.0, 1e-9);
+  EXPECT_NEAR(Number(r.out, "recall"), 1.0, 1e-9);
+  EXPECT_NEAR(Number(r.out, "branch_count_agreement"), 1.0, 1e-9);
+  EXPECT_GT(Number(r.out, "apls"), 0.9);
+  EXPECT_NE(r.err.find("eval: "), std::string::npos);  // the summary line
+
+  // --report writes the same JSON to a file; --quiet silences stderr.
+  r = RunSurvey("eval -q --pred " + tmp.Path("pred.geojson") + " --truth " +
+                    tmp.Path("truth.geojson") + " --buffer-m 0.5 --report " +
+                    tmp.Path("report.json"),
+                tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_TRUE(r.err.empty());
+  const std::string report = Slurp(tmp.Path("report.json"));
+  EXPECT_NEAR(Number(report, "buffer_m"), 0.5, 1e-12);
+  // 0.89 m and 1.11 m > 0.5 m: only the 1 m of the truth's stem that crosses
+  // the predicted through road (y in [0.61, 1.61] m) is matched, of 578 m.
+  EXPECT_NEAR(Number(report, "completeness"), 1.0 / 578.0, 0.0002);
+}
+
+TEST(EvalCli, ErrorsExitWithOneLine) {
+  testing::TempDir tmp;
+  WriteInputs(tmp);
+  Result r = RunSurvey(
+      "eval --pred " + tmp.Path("missing.geojson") + " --truth " + tmp.Path("truth.geojson"), tmp);
+  EXPECT_EQ(r.exit_code, 3);
+  ExpectOneErrorLine(r, "missing.geojson: no such file");
+
+  // Truth with only a point: no centrelines.
+  r = RunSurvey("eval --pred " + tmp.Path("pred.geojson") + " --truth " + tmp.Path("pred.geojson"),
+                tmp);
+  EXPECT_EQ(r.exit_code, 0) << "the prediction file has lines too: " << r.err;
+  std::ofstream(tmp.Path("points.geojson"))
+      << R"({"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {},
+ "geometry": {"type": "Point", "coordinates": [-94.548, 37.07]}}]})";
+  r = RunSurvey(
+      "eval --pred " + tmp.Path("pred.geojson") + " --truth " + tmp.Path("points.geojson"), tmp);
+  EXPECT_EQ(r.exit_code, 3);
+  ExpectOneErrorLine(r, "no line features");
+
+  r = RunSurvey("eval --pred " + tmp.Path("pred.geojson") + " --truth " +
+                    tmp.Path("truth.geojson") + " --apls-snap-m 0",
+                tmp);
+  EXPECT_EQ(r.exit_code, 2);
+  ExpectOneErrorLine(r, "--apls-snap-m");
+
+  r = RunSurvey("eval --pred " + tmp.Path("pred.geojson"), tmp);
+  EXPECT_EQ(r.exit_code, 2);
+  ExpectOneErrorLine(r, "truth");
+
+  r = RunSurvey("eval --pred " + tmp.Path("pred.geojson") + " --truth " +
+                    tmp.Path("truth.geojson") + " --report " + tmp.Path("no/such/dir/r.json"),
+                tmp);
+  EXPECT_EQ(r.exit_code, 5);
+  ExpectOneErrorLine(r, "cannot write report");
+}
+
+TEST(EvalCli, HelpStatesTheDefinitions) {
+  testing::TempDir tmp;
+  const Result r = RunSurvey("eval --help", tmp);
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* text : {"precision = matched/predicted",
+                           "completeness =",
+                           "correctness =",
+                           "TP/(TP+FP+FN)",
+                           "harmonic mean",
+                           "1 - min(1, |L - L'|/L)"}) {
+    EXPECT_NE(r.out.find(text), std::string::npos) << text;
+  }
+  EXPECT_NE(RunSurvey("--help", tmp).out.find("eval"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace survey
