@@ -77,6 +77,31 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   cv::morphologyEx(road, solid, cv::MORPH_CLOSE, Disc(o.blob_close_m / gsd_m));
   cv::morphologyEx(solid, result.blob_mask, cv::MORPH_OPEN, Disc(0.5 * o.max_road_width_m / gsd_m));
   result.blob_mask &= road;
+  // A wide region that is itself elongated is a wide road (an arterial with
+  // its median), not a lot: keep it.
+  {
+    cv::Mat cc, st, ct;
+    const int nb = cv::connectedComponentsWithStats(result.blob_mask, cc, st, ct, 8, CV_32S);
+    std::vector<cv::Moments> moments(nb);
+    std::vector<uint8_t> keep_blob(nb, 0);
+    for (int i = 1; i < nb; ++i) {
+      const cv::Rect box(st.at<int>(i, cv::CC_STAT_LEFT), st.at<int>(i, cv::CC_STAT_TOP),
+                         st.at<int>(i, cv::CC_STAT_WIDTH), st.at<int>(i, cv::CC_STAT_HEIGHT));
+      const cv::Moments mo = cv::moments(cc(box) == i, true);
+      const double cxx = mo.mu20 / mo.m00, cyy = mo.mu02 / mo.m00, cxy = mo.mu11 / mo.m00;
+      const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
+      const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
+      const double l1 = 0.5 * tr + disc, l2 = std::max(1e-12, 0.5 * tr - disc);
+      keep_blob[i] = std::sqrt(l1 / l2) >= o.min_aspect_ratio;
+    }
+    for (int y = 0; y < cc.rows; ++y) {
+      const int* c = cc.ptr<int>(y);
+      uint8_t* b = result.blob_mask.ptr<uint8_t>(y);
+      for (int x = 0; x < cc.cols; ++x) {
+        if (keep_blob[c[x]]) b[x] = 0;
+      }
+    }
+  }
   road.setTo(0, result.blob_mask);
 
   cv::Mat stats, centroids;

@@ -16,7 +16,8 @@
 //   - blobs: road regions wider than max_road_width_m (what survives a
 //     morphological opening with a disc of that diameter, after a closing of
 //     blob_close_m that fills parked cars) are parking lots or plazas fused
-//     to a road; they are cut off;
+//     to a road; they are cut off, unless the wide region is itself
+//     elongated (aspect ratio >= min_aspect_ratio: a wide arterial);
 //   - clean-up: a closing of close_m fills lane markings and small holes.
 // All thresholds are in metres or square metres, converted with the GSD.
 #pragma once
