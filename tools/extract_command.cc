@@ -5,10 +5,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "commands.h"
 #include "survey/classify/classes.h"
 #include "survey/features/extract.h"
 #include "survey/util/error.h"
+
+#include "commands.h"
 
 namespace survey::tools {
 namespace {
@@ -34,9 +35,14 @@ void WriteDebugImages(const std::string& dir,
   std::vector<cv::Vec3b> colour_of(r.filter.components.size() + 1, cv::Vec3b(0, 0, 0));
   for (const auto& c : r.filter.components) {
     switch (c.verdict) {
-      case roads::ComponentVerdict::kRoad: colour_of[c.label] = {0, 230, 255}; break;
-      case roads::ComponentVerdict::kCompact: colour_of[c.label] = {255, 0, 255}; break;
-      default: colour_of[c.label] = {128, 128, 128};
+      case roads::ComponentVerdict::kRoad:
+        colour_of[c.label] = {0, 230, 255};
+        break;
+      case roads::ComponentVerdict::kCompact:
+        colour_of[c.label] = {255, 0, 255};
+        break;
+      default:
+        colour_of[c.label] = {128, 128, 128};
     }
   }
   for (int y = 0; y < comps.rows; ++y) {
@@ -65,8 +71,11 @@ void WriteDebugImages(const std::string& dir,
     for (double az : in.branch_azimuths_deg) {
       // Branch direction in the image (north up for north-up rasters).
       const double a = az * CV_PI / 180.0;
-      cv::line(net, c, c + cv::Point(cvRound(18 * std::sin(a)), cvRound(-18 * std::cos(a))),
-               cv::Scalar(0, 0, 255), 1);
+      cv::line(net,
+               c,
+               c + cv::Point(cvRound(18 * std::sin(a)), cvRound(-18 * std::cos(a))),
+               cv::Scalar(0, 0, 255),
+               1);
     }
   }
   raster::WritePng((d / "d_network.png").string(), net);
@@ -86,24 +95,30 @@ CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* o) {
   sub->add_option("image", o->image, "Input raster")->required();
   sub->add_option("--model,-m", o->model, "Classifier model from `survey train`")->required();
   sub->add_option("--output,-o", o->output, "GeoJSON to write")->required();
-  sub->add_option("--debug-dir", o->debug_dir,
+  sub->add_option("--debug-dir",
+                  o->debug_dir,
                   "Write the stage images (segmentation, components, skeleton, network)");
   sub->add_option("--window", o->window, "Only this pixel window: COL,ROW,WIDTH,HEIGHT")
       ->delimiter(',')
       ->expected(4);
   sub->add_option("--gsd", o->gsd_m, "Metres per pixel (overrides the georeferencing)");
-  sub->add_option("--min-area-m2", o->extract.filter.min_area_m2, "A_thresh: smallest road component")
+  sub->add_option(
+         "--min-area-m2", o->extract.filter.min_area_m2, "A_thresh: smallest road component")
       ->capture_default_str();
-  sub->add_option("--min-aspect-ratio", o->extract.filter.min_aspect_ratio,
+  sub->add_option("--min-aspect-ratio",
+                  o->extract.filter.min_aspect_ratio,
                   "t_AR (eq. 1): elongated components are roads")
       ->capture_default_str();
-  sub->add_option("--max-road-ratio", o->extract.filter.max_road_ratio,
+  sub->add_option("--max-road-ratio",
+                  o->extract.filter.max_road_ratio,
                   "t_RR (eq. 2): components filling less of their ellipse are roads")
       ->capture_default_str();
-  sub->add_option("--max-road-width-m", o->extract.filter.max_road_width_m,
+  sub->add_option("--max-road-width-m",
+                  o->extract.filter.max_road_width_m,
                   "Regions wider than this are cut as parking lots or plazas")
       ->capture_default_str();
-  sub->add_option("--spur-length-m", o->extract.spur_length_m, "Prune end branches shorter than this")
+  sub->add_option(
+         "--spur-length-m", o->extract.spur_length_m, "Prune end branches shorter than this")
       ->capture_default_str();
   sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
   return sub;
@@ -132,8 +147,14 @@ int RunExtract(const ExtractOptions& o) {
     std::fprintf(stderr,
                  "extract: %zu intersections, %zu roads in %.0f ms (classify %.0f, filter %.0f, "
                  "thin %.0f, graph %.0f, describe %.0f); wrote %s\n",
-                 result.network.intersections.size(), result.network.roads.size(), t.total_ms(),
-                 t.classify_ms, t.filter_ms, t.thin_ms, t.graph_ms, t.describe_ms,
+                 result.network.intersections.size(),
+                 result.network.roads.size(),
+                 t.total_ms(),
+                 t.classify_ms,
+                 t.filter_ms,
+                 t.thin_ms,
+                 t.graph_ms,
+                 t.describe_ms,
                  o.output.c_str());
   }
   return 0;

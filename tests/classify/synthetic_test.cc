@@ -9,21 +9,10 @@
 #include "survey/classify/training.h"
 #include "survey/sim/scene.h"
 
+#include "sim_support.h"
+
 namespace survey::classify {
 namespace {
-
-TrainingImage FromEpoch(const sim::Epoch& e, double gsd_m) {
-  TrainingImage ti;
-  ti.image.layout = raster::BandLayout::kRgb;
-  ti.image.colour = e.image;
-  ti.image.valid = cv::Mat(e.image.size(), CV_8UC1, cv::Scalar(255));
-  ti.image.georef = e.georef;
-  ti.image.gsd_m = gsd_m;
-  ti.gsd_m = gsd_m;
-  ti.labels = e.labels;
-  ti.source = e.name;
-  return ti;
-}
 
 // As the paper (3-5 training images per class): trains on three scenes of
 // other seeds and seasons, classifies a held-out seed's scene.
@@ -35,13 +24,13 @@ ClassificationReport TrainAndClassify(double gsd_m, uint64_t seed, int test_epoc
   for (const auto& [s, epoch] : sources) {
     o.seed = s;
     o.years = epoch + 1;
-    training.push_back(FromEpoch(sim::GenerateScene(o).epochs[epoch], gsd_m));
+    training.push_back(testing::TrainingImageFromEpoch(sim::GenerateScene(o).epochs[epoch], gsd_m));
   }
   Model model = Train(training, TrainOptions{});
   o.seed = seed;
   o.years = test_epoch + 1;
   const sim::Scene test = sim::GenerateScene(o);
-  const TrainingImage t = FromEpoch(test.epochs[test_epoch], gsd_m);
+  const TrainingImage t = testing::TrainingImageFromEpoch(test.epochs[test_epoch], gsd_m);
   ImageClassifier classifier(model);
   cv::Mat labels;
   classifier.Classify(t.image, gsd_m, &labels);

@@ -11,40 +11,15 @@
 #include "survey/classify/classes.h"
 #include "survey/raster/raster.h"
 
+#include "cli_support.h"
 #include "test_support.h"
 
 namespace survey {
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-// Runs `survey ARGS`, capturing stdout and stderr through files.
-Result RunSurvey(const std::string& args, const testing::TempDir& tmp) {
-  const std::string out = tmp.Path("stdout.txt"), err = tmp.Path("stderr.txt");
-  const std::string cmd = std::string(SURVEY_BINARY) + " " + args + " >" + out + " 2>" + err;
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  auto slurp = [](const std::string& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  };
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
-
-// One line on stderr that starts with "survey: error:".
-void ExpectOneErrorLine(const Result& r, const std::string& fragment) {
-  EXPECT_EQ(r.err.rfind("survey: error: ", 0), 0u) << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_NE(r.err.find(fragment), std::string::npos) << "missing '" << fragment << "' in " << r.err;
-}
+using testing::ExpectOneErrorLine;
+using testing::RunSurvey;
+using Result = testing::CliResult;
 
 // A small georeferenced RGB image of four stripes and its label raster.
 void WriteStripes(const testing::TempDir& tmp, bool gray = false) {

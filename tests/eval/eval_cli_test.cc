@@ -8,39 +8,16 @@
 #include <fstream>
 #include <sstream>
 
+#include "cli_support.h"
 #include "test_support.h"
 
 namespace survey {
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-Result RunSurvey(const std::string& args, const testing::TempDir& tmp) {
-  const std::string out = tmp.Path("stdout.txt"), err = tmp.Path("stderr.txt");
-  const std::string cmd = std::string(SURVEY_BINARY) + " " + args + " >" + out + " 2>" + err;
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = Slurp(out);
-  r.err = Slurp(err);
-  return r;
-}
-
-void ExpectOneErrorLine(const Result& r, const std::string& fragment) {
-  EXPECT_EQ(r.err.rfind("survey: error: ", 0), 0u) << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_NE(r.err.find(fragment), std::string::npos) << "missing '" << fragment << "' in " << r.err;
-}
+using testing::ExpectOneErrorLine;
+using testing::RunSurvey;
+using testing::Slurp;
+using Result = testing::CliResult;
 
 // Truth: a T of two roads near Joplin (lon/lat). Prediction: the same T moved
 // 1e-5 deg east and north (0.89 m, 1.11 m) as one MultiLineString, and its

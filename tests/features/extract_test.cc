@@ -8,21 +8,10 @@
 #include "survey/classify/training.h"
 #include "survey/sim/scene.h"
 
+#include "sim_support.h"
+
 namespace survey::features {
 namespace {
-
-classify::TrainingImage FromEpoch(const sim::Epoch& e, double gsd_m) {
-  classify::TrainingImage ti;
-  ti.image.layout = raster::BandLayout::kRgb;
-  ti.image.colour = e.image;
-  ti.image.valid = cv::Mat(e.image.size(), CV_8UC1, cv::Scalar(255));
-  ti.image.georef = e.georef;
-  ti.image.gsd_m = gsd_m;
-  ti.gsd_m = gsd_m;
-  ti.labels = e.labels;
-  ti.source = e.name;
-  return ti;
-}
 
 const classify::Model& SyntheticModel() {
   static const classify::Model model = [] {
@@ -31,7 +20,7 @@ const classify::Model& SyntheticModel() {
       sim::SceneOptions o;
       o.seed = seed;
       o.years = 1;
-      training.push_back(FromEpoch(sim::GenerateScene(o).epochs[0], o.gsd_m));
+      training.push_back(testing::TrainingImageFromEpoch(sim::GenerateScene(o).epochs[0], o.gsd_m));
     }
     return classify::Train(training, classify::TrainOptions{});
   }();
@@ -49,7 +38,7 @@ TEST(Extract, SyntheticJunctionsBaseline) {
   const sim::Epoch& e = scene.epochs[0];
   NetworkExtractor extractor(SyntheticModel(), ExtractOptions{});
   ExtractResult r;
-  raster::Image image = FromEpoch(e, o.gsd_m).image;
+  raster::Image image = testing::TrainingImageFromEpoch(e, o.gsd_m).image;
   extractor.Extract(image, o.gsd_m, &r);
   // Greedy matching within 8 m.
   std::vector<bool> used(r.network.intersections.size(), false);
@@ -75,10 +64,15 @@ TEST(Extract, SyntheticJunctionsBaseline) {
   }
   const double recall = static_cast<double>(matched) / e.junctions.size();
   const double precision = static_cast<double>(matched) / r.network.intersections.size();
-  std::printf("synthetic seed 100: %zu truth junctions, %zu extracted, recall %.3f precision %.3f "
-              "branch-count agreement %.3f; %.0f ms\n",
-              e.junctions.size(), r.network.intersections.size(), recall, precision,
-              matched ? static_cast<double>(same_branches) / matched : 0.0, r.times.total_ms());
+  std::printf(
+      "synthetic seed 100: %zu truth junctions, %zu extracted, recall %.3f precision %.3f "
+      "branch-count agreement %.3f; %.0f ms\n",
+      e.junctions.size(),
+      r.network.intersections.size(),
+      recall,
+      precision,
+      matched ? static_cast<double>(same_branches) / matched : 0.0,
+      r.times.total_ms());
   EXPECT_GE(recall, 0.85);
   EXPECT_GE(precision, 0.5);
 }

@@ -40,8 +40,8 @@ TEST(Network, TeeCorrectionReducesCentroidOffset) {
   ASSERT_EQ(fixed.intersections.size(), 1u);
   const double raw_error = cv::norm(raw.intersections[0].position_px - truth);
   const double fixed_error = cv::norm(fixed.intersections[0].position_px - truth);
-  std::printf("T-junction centroid offset: skeleton %.2f px, corrected %.2f px\n", raw_error,
-              fixed_error);
+  std::printf(
+      "T-junction centroid offset: skeleton %.2f px, corrected %.2f px\n", raw_error, fixed_error);
   EXPECT_GT(raw_error, 2.0) << "the medial axis meets the stem below the crossing";
   EXPECT_LT(fixed_error, 1.5);
   EXPECT_LT(fixed_error, 0.5 * raw_error);

@@ -65,10 +65,8 @@ struct SrgbTable {
 // (L * 255 / 100, a + 128, b + 128) as floats, plus L rounded to 8 bits.
 // Small tables only (1 KB), so it stays fast when the rest of the pipeline
 // has flushed the caches, which OpenCV's 200 KB Lab table does not.
-__attribute__((target_clones("avx2", "default"))) void BgrRowToLab(const uint8_t* bgr, int n,
-                                                                   const float* lin, float* pl,
-                                                                   float* pa, float* pb,
-                                                                   uint8_t* l8) {
+__attribute__((target_clones("avx2", "default"))) void BgrRowToLab(
+    const uint8_t* bgr, int n, const float* lin, float* pl, float* pa, float* pb, uint8_t* l8) {
   int x = 0;
   for (; x + 8 <= n; x += 8) {
     float rr[8], gg[8], bb[8];
@@ -93,9 +91,7 @@ __attribute__((target_clones("avx2", "default"))) void BgrRowToLab(const uint8_t
   }
   for (; x < n; ++x) {
     const float b = lin[bgr[3 * x]], g = lin[bgr[3 * x + 1]], r = lin[bgr[3 * x + 2]];
-    auto f = [](float t) {
-      return t > 0.008856f ? std::cbrt(t) : 7.787f * t + 16.0f / 116.0f;
-    };
+    auto f = [](float t) { return t > 0.008856f ? std::cbrt(t) : 7.787f * t + 16.0f / 116.0f; };
     const float fx = f((0.412453f * r + 0.357580f * g + 0.180423f * b) / 0.950456f);
     const float fy = f(0.212671f * r + 0.715160f * g + 0.072169f * b);
     const float fz = f((0.019334f * r + 0.119193f * g + 0.950227f * b) / 1.088754f);
@@ -112,8 +108,13 @@ void BgrToLab(const cv::Mat& bgr, cv::Mat* l, cv::Mat* a, cv::Mat* b, cv::Mat* l
   static const SrgbTable table;
   l8->create(bgr.size(), CV_8UC1);
   for (int r = 0; r < bgr.rows; ++r) {
-    BgrRowToLab(bgr.ptr<uint8_t>(r), bgr.cols, table.linear, l->ptr<float>(r), a->ptr<float>(r),
-                b->ptr<float>(r), l8->ptr<uint8_t>(r));
+    BgrRowToLab(bgr.ptr<uint8_t>(r),
+                bgr.cols,
+                table.linear,
+                l->ptr<float>(r),
+                a->ptr<float>(r),
+                b->ptr<float>(r),
+                l8->ptr<uint8_t>(r));
   }
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "survey/classify/classes.h"
+#include "survey/raster/gdal.h"
 #include "survey/util/error.h"
 
 namespace survey::classify {
@@ -110,7 +111,7 @@ cv::Mat RasterizeVectorLabels(const std::string& path,
     throw InputError("vector labels need a georeferenced image (no geotransform or CRS)");
   }
   SURVEY_CHECK(gsd_m > 0.0);
-  GDALAllRegister();
+  raster::EnsureGdalRegistered();
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such file"));
   GDALDataset* ds = static_cast<GDALDataset*>(

@@ -11,25 +11,14 @@
 #include <memory>
 #include <mutex>
 
+#include "survey/raster/gdal.h"
 #include "survey/raster/georef.h"
 #include "survey/util/error.h"
 
 namespace survey::eval {
 namespace {
 
-void RegisterGdal() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    GDALAllRegister();
-    // survey reports errors itself (as raster/ does).
-    CPLSetErrorHandler(CPLQuietErrorHandler);
-  });
-}
-
-std::string LastGdalError() {
-  const char* msg = CPLGetLastErrorMsg();
-  return (msg && *msg) ? std::string(": ") + msg : std::string();
-}
+using raster::LastGdalError;
 
 bool IsWgs84(const OGRSpatialReference& srs) {
   OGRSpatialReference wgs84;
@@ -198,7 +187,7 @@ std::vector<double> ParseNumberList(const std::string& text) {
 }
 
 VectorFeatures ReadVectorFeatures(const std::string& path) {
-  RegisterGdal();
+  raster::EnsureGdalRegistered();
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such file"));
   if (std::filesystem::is_directory(path, ec)) {

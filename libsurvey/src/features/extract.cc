@@ -59,7 +59,8 @@ void NetworkExtractor::Extract(const raster::Image& image, double gsd_m, Extract
 
 std::string NetworkToGeoJson(const RoadNetwork& network, const raster::GeoRef& georef) {
   std::unique_ptr<raster::CrsTransform> to_wgs84;
-  if (georef.valid) to_wgs84 = std::make_unique<raster::CrsTransform>(georef.crs_wkt, raster::Wgs84Wkt());
+  if (georef.valid)
+    to_wgs84 = std::make_unique<raster::CrsTransform>(georef.crs_wkt, raster::Wgs84Wkt());
   auto coords = [&](JsonWriter& w, cv::Point2d map, cv::Point2d px) {
     double x = map.x, y = map.y;
     if (to_wgs84) {
@@ -114,7 +115,8 @@ std::string NetworkToGeoJson(const RoadNetwork& network, const raster::GeoRef& g
     w.EndObject();
     w.Key("geometry").BeginObject().Key("type").String("LineString").Key("coordinates");
     w.BeginArray();
-    for (size_t i = 0; i < r.centreline_map.size(); ++i) coords(w, r.centreline_map[i], r.centreline_px[i]);
+    for (size_t i = 0; i < r.centreline_map.size(); ++i)
+      coords(w, r.centreline_map[i], r.centreline_px[i]);
     w.EndArray();
     w.EndObject().EndObject();
   }

@@ -1,6 +1,7 @@
 #include "survey/features/network.h"
 
 #include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -197,8 +198,9 @@ RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,
       const cv::Point2d a1 = ToMap(map_from_pixel, l.mean_px + l.dir_px);
       dirs.push_back({AzimuthDeg(a1.x - a0.x, a1.y - a0.y), l.width_m, l.road});
     }
-    std::sort(dirs.begin(), dirs.end(),
-              [](const BranchDir& x, const BranchDir& y) { return x.azimuth_deg < y.azimuth_deg; });
+    std::sort(dirs.begin(), dirs.end(), [](const BranchDir& x, const BranchDir& y) {
+      return x.azimuth_deg < y.azimuth_deg;
+    });
     in.n_branches = static_cast<int>(dirs.size());
     for (size_t i = 0; i < dirs.size(); ++i) {
       in.branch_azimuths_deg.push_back(dirs[i].azimuth_deg);

@@ -9,12 +9,11 @@
 #include <filesystem>
 #include <mutex>
 
+#include "survey/raster/gdal.h"
 #include "survey/util/error.h"
 
 namespace survey::raster {
-namespace {
-
-void RegisterGdal() {
+void EnsureGdalRegistered() {
   static std::once_flag once;
   std::call_once(once, [] {
     GDALAllRegister();
@@ -27,8 +26,6 @@ std::string LastGdalError() {
   const char* msg = CPLGetLastErrorMsg();
   return (msg && *msg) ? std::string(": ") + msg : std::string();
 }
-
-}  // namespace
 
 const char* BandLayoutName(BandLayout layout) {
   switch (layout) {
@@ -70,7 +67,7 @@ struct RasterReader::Impl {
 };
 
 RasterReader::RasterReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
-  RegisterGdal();
+  EnsureGdalRegistered();
   info_.path = path;
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such file"));
@@ -246,7 +243,7 @@ Image RasterReader::Read(const cv::Rect& requested) const {
 Image ReadImage(const std::string& path) { return RasterReader(path).ReadAll(); }
 
 cv::Mat ReadLabelRaster(const std::string& path, GeoRef* georef) {
-  RegisterGdal();
+  EnsureGdalRegistered();
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such file"));
   CPLErrorReset();
@@ -287,7 +284,7 @@ void WriteGeoTiff(const std::string& path,
                   const cv::Mat& data,
                   const GeoRef& georef,
                   const WriteOptions& options) {
-  RegisterGdal();
+  EnsureGdalRegistered();
   SURVEY_CHECK(!data.empty());
   SURVEY_CHECK(data.type() == CV_8UC1 || data.type() == CV_8UC3 || data.type() == CV_32FC1)
       << "unsupported matrix type " << data.type();

@@ -85,8 +85,10 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
     std::vector<cv::Moments> moments(nb);
     std::vector<uint8_t> keep_blob(nb, 0);
     for (int i = 1; i < nb; ++i) {
-      const cv::Rect box(st.at<int>(i, cv::CC_STAT_LEFT), st.at<int>(i, cv::CC_STAT_TOP),
-                         st.at<int>(i, cv::CC_STAT_WIDTH), st.at<int>(i, cv::CC_STAT_HEIGHT));
+      const cv::Rect box(st.at<int>(i, cv::CC_STAT_LEFT),
+                         st.at<int>(i, cv::CC_STAT_TOP),
+                         st.at<int>(i, cv::CC_STAT_WIDTH),
+                         st.at<int>(i, cv::CC_STAT_HEIGHT));
       const cv::Moments mo = cv::moments(cc(box) == i, true);
       const double cxx = mo.mu20 / mo.m00, cyy = mo.mu02 / mo.m00, cxy = mo.mu11 / mo.m00;
       const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;

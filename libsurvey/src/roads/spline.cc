@@ -58,7 +58,8 @@ std::vector<cv::Point2d> Centreline::Nodes() const {
   return nodes;
 }
 
-Centreline FitCentreline(const std::vector<cv::Point2d>& chain, double gsd_m,
+Centreline FitCentreline(const std::vector<cv::Point2d>& chain,
+                         double gsd_m,
                          const SplineOptions& o) {
   o.Check();
   SURVEY_CHECK(gsd_m > 0.0);

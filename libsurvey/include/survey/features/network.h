@@ -39,9 +39,9 @@ struct DescribeOptions {
 
 struct Intersection {
   int id = 0;
-  cv::Point2d position_px;               // after the junction correction
-  cv::Point2d position_map;              // map CRS units (metres when projected)
-  cv::Point2d raw_position_px;           // the skeleton's junction centroid
+  cv::Point2d position_px;      // after the junction correction
+  cv::Point2d position_map;     // map CRS units (metres when projected)
+  cv::Point2d raw_position_px;  // the skeleton's junction centroid
   int n_branches = 0;
   std::vector<double> branch_azimuths_deg;  // sorted ascending, [0, 360)
   std::vector<double> angle_gaps_deg;       // gap i: azimuth i+1 - azimuth i (cyclic)
@@ -57,7 +57,7 @@ struct Road {
   std::vector<cv::Point2d> centreline_map;
   std::vector<cv::Point2d> nodes_px;
   std::vector<cv::Point2d> nodes_map;
-  double width_m = 0.0;   // median carriageway width along the centreline
+  double width_m = 0.0;  // median carriageway width along the centreline
   double length_m = 0.0;
   int from_intersection = -1;  // Intersection id, -1 at a dead end
   int to_intersection = -1;

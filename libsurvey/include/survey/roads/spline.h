@@ -36,18 +36,19 @@ struct SplineOptions {
 };
 
 struct Centreline {
-  std::vector<cv::Point2d> control_px;  // B-spline control points
-  std::vector<double> knots;            // clamped knot vector, arc length in px
-  std::vector<cv::Point2d> samples_px;  // evaluated every sample_spacing_m
-  std::vector<double> curvature_per_px; // signed, at each sample (0 at ends)
-  std::vector<int> node_indices;        // indices into samples_px
-  double length_px = 0.0;               // of the sampled spline
+  std::vector<cv::Point2d> control_px;   // B-spline control points
+  std::vector<double> knots;             // clamped knot vector, arc length in px
+  std::vector<cv::Point2d> samples_px;   // evaluated every sample_spacing_m
+  std::vector<double> curvature_per_px;  // signed, at each sample (0 at ends)
+  std::vector<int> node_indices;         // indices into samples_px
+  double length_px = 0.0;                // of the sampled spline
 
   std::vector<cv::Point2d> Nodes() const;
 };
 
 // Fits a chain of at least two points. `gsd_m` converts the options' metres.
-Centreline FitCentreline(const std::vector<cv::Point2d>& chain, double gsd_m,
+Centreline FitCentreline(const std::vector<cv::Point2d>& chain,
+                         double gsd_m,
                          const SplineOptions& options = {});
 
 }  // namespace survey::roads
