@@ -74,7 +74,7 @@ TEST(Extract, SyntheticJunctionsBaseline) {
       matched ? static_cast<double>(same_branches) / matched : 0.0,
       r.times.total_ms());
   EXPECT_GE(recall, 0.85);
-  EXPECT_GE(precision, 0.5);
+  EXPECT_GE(precision, 0.55);
 }
 
 TEST(Extract, DegenerateImagesGiveEmptyOrSaneResults) {

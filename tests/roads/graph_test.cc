@@ -76,3 +76,41 @@ TEST(RoadGraph, LoopAndSpurs) {
 
 }  // namespace
 }  // namespace survey::roads
+
+namespace survey::roads {
+namespace {
+
+TEST(RoadGraph, CloseJunctionsMerge) {
+  // Two side streets meeting a main road 10 px apart on opposite sides: a
+  // staggered crossing whose two T-junctions sit closer than a road width.
+  cv::Mat m(300, 300, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(m, {0, 140}, {299, 159}, cv::Scalar(255), -1);   // 20 px main road
+  cv::rectangle(m, {135, 0}, {150, 150}, cv::Scalar(255), -1);   // from the north
+  cv::rectangle(m, {145, 150}, {160, 299}, cv::Scalar(255), -1);  // to the south, 10 px east
+  RoadGraph g = BuildRoadGraph(Thin(m));
+  PruneSpurs(&g, 15.0, 10.0);
+  ASSERT_EQ(CountKind(g, NodeKind::kJunction), 2);
+  cv::Mat dist;
+  cv::distanceTransform(m, dist, cv::DIST_L2, cv::DIST_MASK_3);
+  EXPECT_EQ(MergeCloseJunctions(&g, dist, 1.0), 1);
+  PruneSpurs(&g, 15.0, 10.0);
+  ASSERT_EQ(CountKind(g, NodeKind::kJunction), 1);
+  for (const auto& n : g.nodes) {
+    if (n.kind == NodeKind::kJunction) {
+      EXPECT_EQ(n.branches.size(), 4u);
+    }
+  }
+  // Far-apart junctions stay.
+  cv::Mat far(300, 400, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(far, {0, 140}, {399, 159}, cv::Scalar(255), -1);
+  cv::rectangle(far, {100, 0}, {115, 150}, cv::Scalar(255), -1);
+  cv::rectangle(far, {280, 150}, {295, 299}, cv::Scalar(255), -1);
+  RoadGraph g2 = BuildRoadGraph(Thin(far));
+  PruneSpurs(&g2, 15.0, 10.0);
+  cv::distanceTransform(far, dist, cv::DIST_L2, cv::DIST_MASK_3);
+  EXPECT_EQ(MergeCloseJunctions(&g2, dist, 1.0), 0);
+  EXPECT_EQ(CountKind(g2, NodeKind::kJunction), 2);
+}
+
+}  // namespace
+}  // namespace survey::roads

@@ -26,6 +26,7 @@ void ExtractOptions::Check() const {
   describe.Check();
   if (!(spur_length_m >= 0.0)) throw OptionError("spur_length_m must be >= 0");
   if (!(min_isolated_length_m >= 0.0)) throw OptionError("min_isolated_length_m must be >= 0");
+  if (!(junction_merge_widths >= 0.0)) throw OptionError("junction_merge_widths must be >= 0");
 }
 
 NetworkExtractor::NetworkExtractor(const classify::Model& model, const ExtractOptions& options)
@@ -42,12 +43,18 @@ void NetworkExtractor::Extract(const raster::Image& image, double gsd_m, Extract
   r->times.filter_ms = MsSince(&t);
   r->skeleton = roads::Thin(r->filter.road_mask);
   r->times.thin_ms = MsSince(&t);
+  cv::Mat distance;
+  cv::distanceTransform(r->filter.road_mask, distance, cv::DIST_L2, cv::DIST_MASK_3);
   r->graph = roads::BuildRoadGraph(r->skeleton);
   roads::PruneSpurs(
       &r->graph, options_.spur_length_m / gsd_m, options_.min_isolated_length_m / gsd_m);
+  if (options_.junction_merge_widths > 0.0 &&
+      roads::MergeCloseJunctions(&r->graph, distance, options_.junction_merge_widths) > 0) {
+    // Merging can leave spurs and degree-2 nodes: prune again.
+    roads::PruneSpurs(
+        &r->graph, options_.spur_length_m / gsd_m, options_.min_isolated_length_m / gsd_m);
+  }
   r->times.graph_ms = MsSince(&t);
-  cv::Mat distance;
-  cv::distanceTransform(r->filter.road_mask, distance, cv::DIST_L2, cv::DIST_MASK_3);
   // Without georeferencing, a metric frame with north up the image.
   raster::GeoTransform pixel_frame;
   pixel_frame.gt = {0.0, gsd_m, 0.0, 0.0, 0.0, -gsd_m};

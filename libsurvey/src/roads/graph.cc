@@ -229,6 +229,71 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
   return g;
 }
 
+int MergeCloseJunctions(RoadGraph* graph, const cv::Mat& distance_px, double width_factor) {
+  SURVEY_CHECK(distance_px.type() == CV_32FC1);
+  RoadGraph& g = *graph;
+  int merges = 0;
+  bool changed = true;
+  while (changed) {
+    changed = false;
+    for (size_t b = 0; b < g.branches.size(); ++b) {
+      GraphBranch& br = g.branches[b];
+      if (br.from < 0 || br.from == br.to) continue;
+      if (g.nodes[br.from].kind != NodeKind::kJunction ||
+          g.nodes[br.to].kind != NodeKind::kJunction) {
+        continue;
+      }
+      const cv::Point mid = br.pixels[br.pixels.size() / 2];
+      const double width_px = 2.0 * distance_px.at<float>(mid);
+      if (br.length_px >= width_factor * width_px) continue;
+      // Contract: keep `from`, move `to`'s branches onto it.
+      const int keep = br.from, gone = br.to;
+      GraphNode& k = g.nodes[keep];
+      GraphNode& o = g.nodes[gone];
+      k.position_px = 0.5 * (k.position_px + o.position_px);
+      auto drop = [&](std::vector<int>& v, int id) {
+        v.erase(std::remove(v.begin(), v.end(), id), v.end());
+      };
+      drop(k.branches, static_cast<int>(b));
+      drop(o.branches, static_cast<int>(b));
+      for (int ob : o.branches) {
+        GraphBranch& other = g.branches[ob];
+        if (other.from == gone) other.from = keep;
+        if (other.to == gone) other.to = keep;
+        k.branches.push_back(ob);
+      }
+      o.branches.clear();
+      o.kind = NodeKind::kEnd;  // orphaned; compacted below
+      br.from = br.to = -1;     // dead branch
+      ++merges;
+      changed = true;
+    }
+  }
+  if (merges == 0) return 0;
+  // Compact nodes and branches.
+  RoadGraph out;
+  std::vector<int> node_map(g.nodes.size(), -1);
+  for (size_t n = 0; n < g.nodes.size(); ++n) {
+    if (g.nodes[n].branches.empty()) continue;
+    node_map[n] = static_cast<int>(out.nodes.size());
+    GraphNode copy = g.nodes[n];
+    copy.branches.clear();
+    out.nodes.push_back(copy);
+  }
+  for (const GraphBranch& br : g.branches) {
+    if (br.from < 0) continue;
+    GraphBranch copy = br;
+    copy.from = node_map[br.from];
+    copy.to = node_map[br.to];
+    const int id = static_cast<int>(out.branches.size());
+    out.nodes[copy.from].branches.push_back(id);
+    out.nodes[copy.to].branches.push_back(id);
+    out.branches.push_back(std::move(copy));
+  }
+  *graph = std::move(out);
+  return merges;
+}
+
 void PruneSpurs(RoadGraph* graph, double min_length_px, double min_isolated_length_px) {
   RoadGraph& g = *graph;
   std::vector<uint8_t> branch_alive(g.branches.size(), 1), node_alive(g.nodes.size(), 1);

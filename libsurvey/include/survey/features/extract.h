@@ -19,6 +19,8 @@ struct ExtractOptions {
   roads::FilterOptions filter;
   double spur_length_m = 10.0;          // end branches shorter than this are pruned
   double min_isolated_length_m = 25.0;  // isolated pieces shorter than this too
+  // Junctions joined by a branch shorter than this many road widths merge.
+  double junction_merge_widths = 1.0;
   DescribeOptions describe;
 
   void Check() const;  // throws OptionError

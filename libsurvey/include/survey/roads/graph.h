@@ -49,4 +49,12 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton);
 // `min_isolated_length_px`. Node and branch ids are compacted.
 void PruneSpurs(RoadGraph* graph, double min_length_px, double min_isolated_length_px);
 
+// Merges junction clusters (seed 3.3.3): two junction nodes joined by a
+// branch shorter than `width_factor` x the local road width (twice the
+// distance transform at the branch's middle pixel) become one node at their
+// mean position carrying the union of their other branches; repeated until
+// none is left. `distance_px` is the road mask's CV_32FC1 distance transform.
+// Returns the number of merges.
+int MergeCloseJunctions(RoadGraph* graph, const cv::Mat& distance_px, double width_factor);
+
 }  // namespace survey::roads
