@@ -114,3 +114,44 @@ TEST(RoadGraph, CloseJunctionsMerge) {
 
 }  // namespace
 }  // namespace survey::roads
+
+#include "survey/roads/join.h"
+
+namespace survey::roads {
+namespace {
+
+TEST(Join, OccludedRoadIsRejoinedOnMutualConfirmation) {
+  // A road broken by a 20 px (10 m) occlusion, and a side road that ends
+  // pointing at nothing.
+  cv::Mat m(200, 400, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(m, {0, 95}, {170, 106}, cv::Scalar(255), -1);
+  cv::rectangle(m, {190, 95}, {399, 106}, cv::Scalar(255), -1);
+  RoadGraph g = BuildRoadGraph(Thin(m));
+  PruneSpurs(&g, 10.0, 10.0);
+  ASSERT_EQ(g.branches.size(), 2u);
+  JoinReport r = JoinBranches(&g, 0.5);
+  EXPECT_EQ(r.joins, 1);
+  ASSERT_EQ(g.branches.size(), 1u);
+  EXPECT_EQ(CountKind(g, NodeKind::kEnd), 2);
+  EXPECT_NEAR(g.branches[0].length_px, 399 - 0, 25);
+
+  // Two tips side by side, both pointing east (parallel offset roads): each
+  // is outside the other's backward region, so no join.
+  cv::Mat p(200, 400, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(p, {0, 50}, {170, 60}, cv::Scalar(255), -1);
+  cv::rectangle(p, {0, 140}, {170, 150}, cv::Scalar(255), -1);
+  RoadGraph g2 = BuildRoadGraph(Thin(p));
+  PruneSpurs(&g2, 10.0, 10.0);
+  EXPECT_EQ(JoinBranches(&g2, 0.5).joins, 0);
+
+  // A gap beyond the search length stays open.
+  cv::Mat far(200, 600, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(far, {0, 95}, {200, 106}, cv::Scalar(255), -1);
+  cv::rectangle(far, {320, 95}, {599, 106}, cv::Scalar(255), -1);  // 60 m gap
+  RoadGraph g3 = BuildRoadGraph(Thin(far));
+  PruneSpurs(&g3, 10.0, 10.0);
+  EXPECT_EQ(JoinBranches(&g3, 0.5).joins, 0);
+}
+
+}  // namespace
+}  // namespace survey::roads

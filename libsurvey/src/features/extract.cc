@@ -24,6 +24,7 @@ double MsSince(std::chrono::steady_clock::time_point* t) {
 void ExtractOptions::Check() const {
   filter.Check();
   describe.Check();
+  join.Check();
   if (!(spur_length_m >= 0.0)) throw OptionError("spur_length_m must be >= 0");
   if (!(min_isolated_length_m >= 0.0)) throw OptionError("min_isolated_length_m must be >= 0");
   if (!(junction_merge_widths >= 0.0)) throw OptionError("junction_merge_widths must be >= 0");
@@ -48,6 +49,8 @@ void NetworkExtractor::Extract(const raster::Image& image, double gsd_m, Extract
   r->graph = roads::BuildRoadGraph(r->skeleton);
   roads::PruneSpurs(
       &r->graph, options_.spur_length_m / gsd_m, options_.min_isolated_length_m / gsd_m);
+  r->join = roads::JoinReport();
+  if (options_.join_branches) r->join = roads::JoinBranches(&r->graph, gsd_m, options_.join);
   if (options_.junction_merge_widths > 0.0 &&
       roads::MergeCloseJunctions(&r->graph, distance, options_.junction_merge_widths) > 0) {
     // Merging can leave spurs and degree-2 nodes: prune again.

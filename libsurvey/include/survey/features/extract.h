@@ -1,6 +1,7 @@
 // The extraction core, one for satellite tiles and camera frames: image ->
 // classification (classify) -> road filtering, thinning, road graph, spur
-// pruning (roads) -> descriptors (network.h).
+// pruning, extrapolation joining, junction-cluster merging (roads) ->
+// B-spline centrelines, junction correction and descriptors (network.h).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -12,6 +13,7 @@
 #include "survey/raster/raster.h"
 #include "survey/roads/filter.h"
 #include "survey/roads/graph.h"
+#include "survey/roads/join.h"
 
 namespace survey::features {
 
@@ -19,6 +21,8 @@ struct ExtractOptions {
   roads::FilterOptions filter;
   double spur_length_m = 10.0;          // end branches shorter than this are pruned
   double min_isolated_length_m = 25.0;  // isolated pieces shorter than this too
+  roads::JoinOptions join;
+  bool join_branches = true;
   // Junctions joined by a branch shorter than this many road widths merge.
   double junction_merge_widths = 1.0;
   DescribeOptions describe;
@@ -36,7 +40,8 @@ struct ExtractResult {
   cv::Mat labels;              // classifier output (classes.h codes)
   roads::FilterResult filter;  // road mask, corrected labels, components
   cv::Mat skeleton;            // CV_8UC1, 255 on the thinned road mask
-  roads::RoadGraph graph;      // pruned
+  roads::RoadGraph graph;      // pruned, joined, junction clusters merged
+  roads::JoinReport join;      // search regions and bridges (Fig. 5)
   RoadNetwork network;
   StageTimes times;
 };
