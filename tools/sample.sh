@@ -2,7 +2,8 @@
 # The main job on the bundled sample: installs and builds survey, generates the
 # sample scene from samples/suburb/scene.toml, trains the classifier on the
 # first year, classifies the second year, prints the accuracy and writes the
-# preview images. Outputs go to out/sample/ (never into git).
+# preview images, then extracts the second year's road network and scores it
+# against the truth. Outputs go to out/sample/ (never into git).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh
@@ -18,5 +19,12 @@ echo "== survey classify: year2 (another season, shifted), against its truth"
 "$survey" classify "$out/scene/year2.tif" --model "$out/model.yml" -o "$out/year2_classes.tif" \
   --truth "$out/scene/year2_labels.tif" --report "$out/year2_accuracy.json"
 cat "$out/year2_accuracy.json"
+echo "== survey extract: year2's road network (intersections, centrelines), stage images"
+"$survey" extract "$out/scene/year2.tif" --model "$out/model.yml" -o "$out/year2_features.geojson" \
+  --debug-dir "$out/year2_stages"
+echo "== survey eval: against year2's truth centrelines and junctions"
+"$survey" eval --pred "$out/year2_features.geojson" --truth "$out/scene/year2_roads.geojson" \
+  --truth-junctions "$out/scene/year2_junctions.geojson" --report "$out/year2_network_eval.json"
 echo "== outputs in $out: year2_classes.tif (labels), year2_classes.png (colours),"
-echo "   year2_classes_overlay.png (over the image), year2_accuracy.json, model.yml"
+echo "   year2_classes_overlay.png (over the image), year2_accuracy.json, model.yml,"
+echo "   year2_features.geojson, year2_stages/*.png (Figs. 8, 5, 6), year2_network_eval.json"
