@@ -109,8 +109,10 @@ int RunClassify(const ClassifyOptions& o) {
       }
       truth = full(rect).clone();
     } else {
+      int count = 0;
       truth = classify::RasterizeVectorLabels(
-          o.truth_vector, image.georef, labels.size(), image.gsd_m, o.vector);
+          o.truth_vector, image.georef, labels.size(), image.gsd_m, o.vector, &count);
+      if (count == 0) throw InputError(StrCat(o.truth_vector, ": empty label set (no features)"));
     }
     const classify::ClassificationReport report = classify::EvaluateClassification(labels, truth);
     const std::string json = report.ToJson(2) + "\n";

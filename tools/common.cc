@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cstdint>
 #include <filesystem>
 
 #include "survey/util/error.h"
@@ -12,12 +14,23 @@ raster::Image ReadInputImage(const std::string& path,
                              cv::Rect* read_window) {
   raster::RasterReader reader(path);
   const auto& info = reader.info();
+  if (gsd_override_m < 0.0)
+    throw OptionError(StrCat("--gsd must be positive, got ", gsd_override_m));
   cv::Rect rect(0, 0, info.width, info.height);
   if (!window.empty()) {
-    if (window.size() != 4 || window[2] <= 0 || window[3] <= 0) {
-      throw OptionError("--window takes COL,ROW,WIDTH,HEIGHT with positive WIDTH and HEIGHT");
+    if (window.size() != 4 || window[2] <= 0 || window[3] <= 0 || window[0] < 0 || window[1] < 0) {
+      throw OptionError(
+          "--window takes COL,ROW,WIDTH,HEIGHT with COL, ROW >= 0 and positive WIDTH, HEIGHT");
     }
-    rect = cv::Rect(window[0], window[1], window[2], window[3]) & rect;
+    // Clip in 64 bits: COL + WIDTH may not fit an int.
+    const int64_t x1 = std::min<int64_t>(info.width, int64_t{window[0]} + window[2]);
+    const int64_t y1 = std::min<int64_t>(info.height, int64_t{window[1]} + window[3]);
+    rect = window[0] < info.width && window[1] < info.height
+               ? cv::Rect(window[0],
+                          window[1],
+                          static_cast<int>(x1 - window[0]),
+                          static_cast<int>(y1 - window[1]))
+               : cv::Rect();
     if (rect.area() == 0) {
       throw OptionError(
           StrCat("--window lies outside the ", info.width, "x", info.height, " raster ", path));

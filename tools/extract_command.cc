@@ -90,8 +90,11 @@ void WriteDebugImages(const std::string& dir,
     cv::polylines(join, std::vector<std::vector<cv::Point>>{poly}, true, cv::Scalar(0, 0, 255), 1);
   }
   for (const auto& [a, b] : r.join.bridges) {
-    cv::line(join, cv::Point(cvRound(a.x), cvRound(a.y)), cv::Point(cvRound(b.x), cvRound(b.y)),
-             cv::Scalar(0, 255, 0), 2);
+    cv::line(join,
+             cv::Point(cvRound(a.x), cvRound(a.y)),
+             cv::Point(cvRound(b.x), cvRound(b.y)),
+             cv::Scalar(0, 255, 0),
+             2);
   }
   raster::WritePng((d / "e_joining.png").string(), join);
   // Fig. 6: spline centrelines (yellow) and their curvature-based nodes (red).
@@ -99,8 +102,8 @@ void WriteDebugImages(const std::string& dir,
   for (const auto& road : r.network.roads) {
     std::vector<cv::Point> pts;
     for (const auto& p : road.centreline_px) pts.emplace_back(cvRound(p.x), cvRound(p.y));
-    cv::polylines(nodes, std::vector<std::vector<cv::Point>>{pts}, false, cv::Scalar(0, 255, 255),
-                  1);
+    cv::polylines(
+        nodes, std::vector<std::vector<cv::Point>>{pts}, false, cv::Scalar(0, 255, 255), 1);
     for (const auto& p : road.nodes_px) {
       cv::circle(nodes, cv::Point(cvRound(p.x), cvRound(p.y)), 3, cv::Scalar(0, 0, 255), -1);
     }
@@ -122,9 +125,10 @@ CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* o) {
   sub->add_option("image", o->image, "Input raster")->required();
   sub->add_option("--model,-m", o->model, "Classifier model from `survey train`")->required();
   sub->add_option("--output,-o", o->output, "GeoJSON to write")->required();
-  sub->add_option("--debug-dir",
-                  o->debug_dir,
-                  "Write the stage images: a-d as the paper's Fig. 8 (segmentation, components, skeleton, "
+  sub->add_option(
+      "--debug-dir",
+      o->debug_dir,
+      "Write the stage images: a-d as the paper's Fig. 8 (segmentation, components, skeleton, "
       "network), e its Fig. 5 (joining search regions), f its Fig. 6 (spline nodes)");
   sub->add_option("--window", o->window, "Only this pixel window: COL,ROW,WIDTH,HEIGHT")
       ->delimiter(',')

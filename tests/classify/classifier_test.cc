@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <fstream>
+#include <limits>
 
 #include "survey/classify/evaluation.h"
 #include "survey/classify/training.h"
@@ -222,6 +223,68 @@ TEST(Classifier, CoarseToFineAgreesWithExact) {
   ImageClassifier(model, exact_options).Classify(test.image, test.gsd_m, &exact);
   const double agreement = 1.0 - cv::countNonZero(fast != exact) / double(fast.total());
   EXPECT_GT(agreement, 0.99);
+}
+
+}  // namespace
+}  // namespace survey::classify
+
+#include "survey/classify/labels.h"
+
+namespace survey::classify {
+namespace {
+
+TEST(Labels, PolygonsFillPixelCentresAndWidthsAreChecked) {
+  testing::TempDir tmp;
+  // 5 m x 5 m square on pixel boundaries at 0.5 m: exactly 10 x 10 pixels,
+  // as gdal_rasterize gives.
+  raster::GeoRef ref = raster::GeoRef::FromEpsg(32615, 362000.0, 4105000.0, 0.5);
+  {
+    std::ofstream gj(tmp.Path("square.geojson"));
+    gj << R"({"type":"FeatureCollection","crs":{"type":"name","properties":{"name":"EPSG:32615"}},)"
+          R"("features":[{"type":"Feature","properties":{"class":"water"},"geometry":)"
+          R"({"type":"Polygon","coordinates":[[[362005,4104995],[362010,4104995],)"
+          R"([362010,4104990],[362005,4104990],[362005,4104995]]]}}]})";
+  }
+  cv::Mat labels =
+      RasterizeVectorLabels(tmp.Path("square.geojson"), ref, {64, 64}, 0.5, VectorLabelOptions{});
+  EXPECT_EQ(cv::countNonZero(labels == kWater), 100);
+  EXPECT_EQ(labels.at<uint8_t>(10, 10), kWater);
+  EXPECT_EQ(labels.at<uint8_t>(19, 19), kWater);
+  EXPECT_EQ(labels.at<uint8_t>(20, 20), 0);
+  {
+    std::ofstream gj(tmp.Path("wide.geojson"));
+    gj << R"({"type":"FeatureCollection","crs":{"type":"name","properties":{"name":"EPSG:32615"}},)"
+          R"("features":[{"type":"Feature","properties":{"width_m":100000},"geometry":)"
+          R"({"type":"LineString","coordinates":[[362005,4104995],[362010,4104995]]}}]})";
+  }
+  EXPECT_THROW(
+      RasterizeVectorLabels(tmp.Path("wide.geojson"), ref, {64, 64}, 0.5, VectorLabelOptions{}),
+      InputError);
+}
+
+TEST(Model, NonFiniteAndCorruptModelsAreRefused) {
+  testing::TempDir tmp;
+  Model model = Train({Stripes(1)}, TrainOptions{});
+  model.classes[0].mean[0] = std::numeric_limits<double>::quiet_NaN();
+  model.Save(tmp.Path("nan.yml"));
+  EXPECT_THROW(Model::Load(tmp.Path("nan.yml")), IncompatibleError);
+  Model good = Train({Stripes(1)}, TrainOptions{});
+  good.Save(tmp.Path("good.yml"));
+  std::string text;
+  {
+    std::ifstream in(tmp.Path("good.yml"));
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  {
+    std::ofstream out(tmp.Path("cut.yml"));
+    out << text.substr(0, text.size() / 2);
+  }
+  try {
+    Model::Load(tmp.Path("cut.yml"));
+    FAIL() << "a truncated model loaded";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "one line: " << e.what();
+  }
 }
 
 }  // namespace

@@ -87,7 +87,7 @@ TEST(Features, RejectsDegenerateWavelengths) {
   FeatureExtractor fx(FeatureOptions{});
   FeatureStack s;
   raster::Image im = Grating(64, 8, 0);
-  EXPECT_THROW(fx.Compute(im, 10.0, &s), OptionError);  // 4 m = 0.4 px
+  EXPECT_THROW(fx.Compute(im, 10.0, &s), IncompatibleError);  // 4 m = 0.4 px
   EXPECT_THROW(fx.Compute(im, 0.0, &s), OptionError);
   FeatureOptions bad;
   bad.gabor_orientations = 1;

@@ -211,3 +211,30 @@ TEST(Raster, WriteGeoTiffRoundTrip) {
 
 }  // namespace
 }  // namespace survey::raster
+
+namespace survey::raster {
+namespace {
+
+TEST(Raster, NanNodataIsMaskedAndKeptOutOfTheStretch) {
+  testing::TempDir tmp;
+  const std::string p = tmp.Path("nan.tif");
+  WriteRaw(
+      p,
+      40,
+      40,
+      3,
+      GDT_Float32,
+      [](int b, int x, int) { return x < 10 ? std::nan("") : 100.0 * (b + 1); },
+      false,
+      std::nan(""),
+      kUtmGt,
+      32615);
+  RasterReader r(p);
+  for (double m : r.scale_max()) EXPECT_DOUBLE_EQ(m, 300.0) << "one scale, NaN excluded";
+  Image im = r.ReadAll();
+  EXPECT_EQ(cv::countNonZero(im.valid == 0), 10 * 40);
+  EXPECT_EQ(im.colour.at<cv::Vec3b>(5, 20), cv::Vec3b(255, 170, 85));  // B, G, R of 300/200/100
+}
+
+}  // namespace
+}  // namespace survey::raster

@@ -84,8 +84,8 @@ TEST(RoadGraph, CloseJunctionsMerge) {
   // Two side streets meeting a main road 10 px apart on opposite sides: a
   // staggered crossing whose two T-junctions sit closer than a road width.
   cv::Mat m(300, 300, CV_8UC1, cv::Scalar(0));
-  cv::rectangle(m, {0, 140}, {299, 159}, cv::Scalar(255), -1);   // 20 px main road
-  cv::rectangle(m, {135, 0}, {150, 150}, cv::Scalar(255), -1);   // from the north
+  cv::rectangle(m, {0, 140}, {299, 159}, cv::Scalar(255), -1);    // 20 px main road
+  cv::rectangle(m, {135, 0}, {150, 150}, cv::Scalar(255), -1);    // from the north
   cv::rectangle(m, {145, 150}, {160, 299}, cv::Scalar(255), -1);  // to the south, 10 px east
   RoadGraph g = BuildRoadGraph(Thin(m));
   PruneSpurs(&g, 15.0, 10.0);

@@ -82,7 +82,7 @@ inline __attribute__((always_inline)) void ArgminRowT(
     for (int k = 0; k < D; ++k) std::memcpy(&xv[k], x[k] + i, sizeof(V8f));
     V8f best = V8f{} + 3.0e38f;
     V8f bd2 = V8f{};
-    V8i code = V8i{};
+    V8i code = V8i{} + static_cast<int>(kUnclassified);  // NaN never wins
     for (int c = 0; c < NC; ++c) {
       V8f centred[D];
       for (int k = 0; k < D; ++k) centred[k] = xv[k] - t.mean[c][k];
@@ -110,7 +110,7 @@ void ArgminRowGeneric(
     const float* const* x, int begin, int n, const PackedTerms& t, int* best_code, float* best_d2) {
   for (int i = begin; i < n; ++i) {
     float best = 3.0e38f, bd2 = 0.0f;
-    int code = 0;
+    int code = kUnclassified;  // NaN scores never win a comparison
     for (int c = 0; c < t.nc; ++c) {
       float cv[kMaxDims];
       for (int k = 0; k < t.d; ++k) cv[k] = x[k][i] - t.mean[c][k];
@@ -179,9 +179,7 @@ __attribute__((target_clones("avx2", "default"))) void ArgminRow(
 
 }  // namespace
 
-void Classifier::Classify(const FeatureStack& features,
-                          const cv::Mat& valid,
-                          cv::Mat* labels) const {
+void Classifier::Classify(const FeatureStack& features, const cv::Mat& valid, cv::Mat* labels) {
   const int d = model_.dims();
   SURVEY_CHECK(features.size() == d)
       << "feature stack has " << features.size() << " planes, model " << d;

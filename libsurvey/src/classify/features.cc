@@ -332,11 +332,13 @@ void FeatureExtractor::Compute(const raster::Image& image, double gsd_m, Feature
   for (size_t wi = 0; wi < options_.gabor_wavelengths_m.size(); ++wi) {
     const double wavelength_px = options_.gabor_wavelengths_m[wi] / gsd_m;
     if (wavelength_px < 2.5) {
-      throw OptionError(StrCat("Gabor wavelength ",
-                               options_.gabor_wavelengths_m[wi],
-                               " m is under 2.5 pixels at a GSD of ",
-                               gsd_m,
-                               " m: use longer wavelengths for this imagery"));
+      throw IncompatibleError(StrCat("Gabor wavelength ",
+                                     options_.gabor_wavelengths_m[wi],
+                                     " m is under 2.5 pixels at a GSD of ",
+                                     gsd_m,
+                                     " m: the model suits imagery of at most ",
+                                     options_.gabor_wavelengths_m[wi] / 2.5,
+                                     " m per pixel (train one with longer wavelengths)"));
     }
     size_t level = 0;
     double lambda = wavelength_px;

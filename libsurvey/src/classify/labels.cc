@@ -4,6 +4,7 @@
 #include <ogrsf_frmts.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -22,9 +23,52 @@ using Ring = std::vector<cv::Point>;
 constexpr int kShift = 4;
 constexpr double kScale = 1 << kShift;
 
+// Fills the pixels whose centres lie inside the rings (even-odd rule, so
+// holes stay empty), as GDAL's rasteriser does. Ring vertices are in GDAL
+// pixel coordinates (pixel (i, j) covers [i, i+1) x [j, j+1)).
+void FillByPixelCentres(const std::vector<std::vector<cv::Point2d>>& rings, cv::Mat* mask) {
+  std::vector<double> xs;
+  for (int j = 0; j < mask->rows; ++j) {
+    const double yc = j + 0.5;
+    xs.clear();
+    for (const auto& ring : rings) {
+      const size_t n = ring.size();
+      for (size_t k = 0; k < n; ++k) {
+        const cv::Point2d& a = ring[k];
+        const cv::Point2d& b = ring[(k + 1) % n];
+        if ((a.y <= yc && yc < b.y) || (b.y <= yc && yc < a.y)) {
+          xs.push_back(a.x + (yc - a.y) * (b.x - a.x) / (b.y - a.y));
+        }
+      }
+    }
+    std::sort(xs.begin(), xs.end());
+    uint8_t* row = mask->ptr<uint8_t>(j);
+    for (size_t k = 0; k + 1 < xs.size(); k += 2) {
+      // Centres i + 0.5 in [x0, x1).
+      const int first = std::max(0, static_cast<int>(std::ceil(xs[k] - 0.5)));
+      const int last = std::min(mask->cols, static_cast<int>(std::ceil(xs[k + 1] - 0.5)));
+      for (int i = first; i < last; ++i) row[i] = 255;
+    }
+  }
+}
+
 struct Painter {
   const raster::GeoRef& georef;
   std::unique_ptr<raster::CrsTransform> to_image;
+
+  cv::Point2d ToGdalPixel(double x, double y) const {
+    if (to_image) to_image->Transform(&x, &y);
+    double px = 0.0, py = 0.0;
+    georef.map_from_pixel.PixelFromMap(x, y, &px, &py);
+    return {px, py};
+  }
+  std::vector<cv::Point2d> ToGdalRing(const OGRSimpleCurve* curve) const {
+    std::vector<cv::Point2d> ring;
+    for (int i = 0; i < curve->getNumPoints(); ++i) {
+      ring.push_back(ToGdalPixel(curve->getX(i), curve->getY(i)));
+    }
+    return ring;
+  }
 
   cv::Point ToPixel(double x, double y) const {
     if (to_image) to_image->Transform(&x, &y);
@@ -62,12 +106,11 @@ void Paint(const OGRGeometry* g, const Painter& painter, int thickness_px, cv::M
     case wkbPolygon: {
       const OGRPolygon* poly = g->toPolygon();
       if (poly->getExteriorRing() == nullptr) break;
-      std::vector<Ring> rings{painter.ToRing(poly->getExteriorRing())};
+      std::vector<std::vector<cv::Point2d>> rings{painter.ToGdalRing(poly->getExteriorRing())};
       for (int i = 0; i < poly->getNumInteriorRings(); ++i) {
-        rings.push_back(painter.ToRing(poly->getInteriorRing(i)));
+        rings.push_back(painter.ToGdalRing(poly->getInteriorRing(i)));
       }
-      // Even-odd fill of all rings keeps holes.
-      cv::fillPoly(*mask, rings, cv::Scalar(255), cv::LINE_8, kShift);
+      FillByPixelCentres(rings, mask);
       break;
     }
     case wkbMultiLineString:
@@ -154,6 +197,14 @@ cv::Mat RasterizeVectorLabels(const std::string& path,
       double width_m = options.line_width_m;
       if (width_field >= 0 && feature->IsFieldSetAndNotNull(width_field)) {
         width_m = feature->GetFieldAsDouble(width_field);
+        if (!(width_m > 0.0 && width_m <= 100.0)) {
+          throw InputError(StrCat(path,
+                                  ": feature ",
+                                  feature->GetFID(),
+                                  ": width_m ",
+                                  width_m,
+                                  " is not in (0, 100] m"));
+        }
       }
       const int thickness = std::max(1, static_cast<int>(std::lround(width_m / gsd_m)));
       try {

@@ -2,6 +2,7 @@
 
 #include <opencv2/core/eigen.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -184,12 +185,21 @@ Model Model::Load(const std::string& path) {
       m.classes.push_back(c);
     }
   } catch (const cv::Exception& e) {
-    throw InputError(StrCat(path, ": cannot parse model: ", e.what()));
+    // OpenCV's own message spans lines and names its sources: keep its gist.
+    std::string msg = e.msg;
+    for (char& ch : msg) {
+      if (ch == '\n' || ch == '\r') ch = ' ';
+    }
+    throw InputError(StrCat(path, ": not a valid model file (", msg, ")"));
   } catch (const InputError& e) {
     if (std::string(e.what()).rfind(path, 0) == 0) throw;
     throw InputError(StrCat(path, ": ", e.what()));
   }
-  m.features.Check();
+  try {
+    m.features.Check();
+  } catch (const OptionError& e) {
+    throw IncompatibleError(StrCat(path, ": invalid feature options in the model: ", e.what()));
+  }
   // Consistency: the feature list must be what this version computes.
   int ic = 0;
   if (FeatureNames(m.features, m.layout, &ic) != m.feature_names || ic != m.intensity_count) {
@@ -200,12 +210,25 @@ Model Model::Load(const std::string& path) {
   if (m.classes.size() < 2) {
     throw IncompatibleError(StrCat(path, ": a model needs at least two classes"));
   }
+  std::vector<int> seen;
   for (const auto& c : m.classes) {
     if (c.mean.size() != m.dims() || c.covariance.rows() != m.dims() ||
         c.covariance.cols() != m.dims()) {
       throw IncompatibleError(
           StrCat(path, ": class ", ClassName(c.code), " has the wrong dimension"));
     }
+    if (!c.mean.allFinite() || !c.covariance.allFinite()) {
+      throw IncompatibleError(
+          StrCat(path, ": class ", ClassName(c.code), " has non-finite mean or covariance values"));
+    }
+    if (!(c.prior > 0.0 && c.prior <= 1.0)) {
+      throw IncompatibleError(
+          StrCat(path, ": class ", ClassName(c.code), " has prior ", c.prior, ", outside (0, 1]"));
+    }
+    if (std::find(seen.begin(), seen.end(), c.code) != seen.end()) {
+      throw IncompatibleError(StrCat(path, ": class ", ClassName(c.code), " appears twice"));
+    }
+    seen.push_back(c.code);
   }
   if (!(m.rejection_probability > 0.0 && m.rejection_probability <= 1.0)) {
     throw IncompatibleError(StrCat(path, ": rejection_probability must be in (0, 1]"));

@@ -25,9 +25,15 @@ void ExtractOptions::Check() const {
   filter.Check();
   describe.Check();
   join.Check();
-  if (!(spur_length_m >= 0.0)) throw OptionError("spur_length_m must be >= 0");
-  if (!(min_isolated_length_m >= 0.0)) throw OptionError("min_isolated_length_m must be >= 0");
-  if (!(junction_merge_widths >= 0.0)) throw OptionError("junction_merge_widths must be >= 0");
+  if (!(spur_length_m >= 0.0 && spur_length_m <= 1000.0)) {
+    throw OptionError(StrCat("spur_length_m must be in [0, 1000], got ", spur_length_m));
+  }
+  if (!(min_isolated_length_m >= 0.0 && min_isolated_length_m <= 1000.0)) {
+    throw OptionError("min_isolated_length_m must be in [0, 1000]");
+  }
+  if (!(junction_merge_widths >= 0.0 && junction_merge_widths <= 10.0)) {
+    throw OptionError("junction_merge_widths must be in [0, 10]");
+  }
 }
 
 NetworkExtractor::NetworkExtractor(const classify::Model& model, const ExtractOptions& options)
@@ -63,7 +69,12 @@ void NetworkExtractor::Extract(const raster::Image& image, double gsd_m, Extract
   pixel_frame.gt = {0.0, gsd_m, 0.0, 0.0, 0.0, -gsd_m};
   const raster::GeoTransform& map_from_pixel =
       image.georef.valid ? image.georef.map_from_pixel : pixel_frame;
-  r->network = DescribeNetwork(r->graph, distance, map_from_pixel, gsd_m, options_.describe);
+  r->network = DescribeNetwork(r->graph,
+                               distance,
+                               map_from_pixel,
+                               gsd_m,
+                               options_.describe,
+                               image.georef.valid && image.georef.IsGeographic());
   r->times.describe_ms = MsSince(&t);
 }
 

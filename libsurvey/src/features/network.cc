@@ -55,7 +55,8 @@ RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,
                             const cv::Mat& distance_px,
                             const raster::GeoTransform& map_from_pixel,
                             double gsd_m,
-                            const DescribeOptions& options) {
+                            const DescribeOptions& options,
+                            bool map_is_geographic) {
   options.Check();
   SURVEY_CHECK(gsd_m > 0.0);
   SURVEY_CHECK(distance_px.empty() || distance_px.type() == CV_32FC1);
@@ -196,7 +197,8 @@ RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,
     for (const auto& l : lines) {
       const cv::Point2d a0 = ToMap(map_from_pixel, l.mean_px);
       const cv::Point2d a1 = ToMap(map_from_pixel, l.mean_px + l.dir_px);
-      dirs.push_back({AzimuthDeg(a1.x - a0.x, a1.y - a0.y), l.width_m, l.road});
+      const double east_scale = map_is_geographic ? std::cos(a0.y * M_PI / 180.0) : 1.0;
+      dirs.push_back({AzimuthDeg((a1.x - a0.x) * east_scale, a1.y - a0.y), l.width_m, l.road});
     }
     std::sort(dirs.begin(), dirs.end(), [](const BranchDir& x, const BranchDir& y) {
       return x.azimuth_deg < y.azimuth_deg;

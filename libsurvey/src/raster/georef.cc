@@ -75,6 +75,13 @@ std::string WktFromEpsg(int epsg) {
   return result;
 }
 
+bool GeoRef::IsGeographic() const {
+  if (!valid) return false;
+  OGRSpatialReference srs;
+  if (srs.SetFromUserInput(crs_wkt.c_str()) != OGRERR_NONE) return false;
+  return srs.IsGeographic() != 0;
+}
+
 GeoRef GeoRef::FromEpsg(int epsg, double origin_x, double origin_y, double pixel_size) {
   GeoRef ref;
   ref.valid = true;

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <mutex>
 
@@ -156,7 +157,9 @@ RasterReader::RasterReader(const std::string& path) : impl_(std::make_unique<Imp
     std::vector<float> values;
     values.reserve(sample.size());
     for (float v : sample) {
-      if (!(has_nodata && v == static_cast<float>(nodata))) values.push_back(v);
+      const bool is_nodata =
+          has_nodata && (std::isnan(nodata) ? std::isnan(v) : v == static_cast<float>(nodata));
+      if (!is_nodata && std::isfinite(v)) values.push_back(v);
     }
     double max_value = 1.0;
     if (!values.empty()) {
@@ -165,6 +168,11 @@ RasterReader::RasterReader(const std::string& path) : impl_(std::make_unique<Imp
       max_value = std::max(1.0, static_cast<double>(values[k]));
     }
     scale_max_.push_back(max_value);
+  }
+  // One scale for all colour bands, so colour balance survives the stretch.
+  if (!scale_max_.empty() && first->GetRasterDataType() != GDT_Byte) {
+    const double common = *std::max_element(scale_max_.begin(), scale_max_.end());
+    for (double& v : scale_max_) v = common;
   }
 }
 
@@ -203,9 +211,19 @@ Image RasterReader::Read(const cv::Rect& requested) const {
                               LastGdalError()));
     }
     if (info_.nodata[i]) {
-      cv::Mat is_nodata = (raw == static_cast<float>(*info_.nodata[i])) / 255;
-      nodata_count += is_nodata;
+      // NaN nodata never compares equal: test it with a self-comparison.
+      if (std::isnan(*info_.nodata[i])) {
+        for (int y = 0; y < h; ++y) {
+          const float* v = raw.ptr<float>(y);
+          uint8_t* c = nodata_count.ptr<uint8_t>(y);
+          for (int x = 0; x < w; ++x) c[x] += std::isnan(v[x]) ? 1 : 0;
+        }
+      } else {
+        nodata_count += (raw == static_cast<float>(*info_.nodata[i])) / 255;
+      }
     }
+    // Other NaN samples (no NaN nodata declared) read as 0.
+    cv::patchNaNs(raw, 0.0);
     raw.convertTo(planes[i], CV_8U, 255.0 / scale_max_[i]);
   }
   image.valid = cv::Mat(h, w, CV_8UC1, cv::Scalar(255));

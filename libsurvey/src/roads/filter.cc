@@ -17,18 +17,22 @@ cv::Mat Disc(double radius_px) {
 }  // namespace
 
 void FilterOptions::Check() const {
-  auto positive = [](double v, const char* name) {
-    if (!(v > 0.0)) throw OptionError(StrCat(name, " must be positive, got ", v));
+  auto in_range = [](double v, double hi, const char* name) {
+    if (!(v > 0.0 && v <= hi)) {
+      throw OptionError(StrCat(name, " must be in (0, ", hi, "], got ", v));
+    }
   };
-  positive(min_area_m2, "min_area_m2");
-  positive(min_aspect_ratio, "min_aspect_ratio");
-  positive(max_road_width_m, "max_road_width_m");
-  positive(glare_ring_m, "glare_ring_m");
+  in_range(min_area_m2, 1e6, "min_area_m2");
+  in_range(min_aspect_ratio, 100.0, "min_aspect_ratio");
+  in_range(max_road_width_m, 200.0, "max_road_width_m");
+  in_range(glare_ring_m, 100.0, "glare_ring_m");
   if (!(max_road_ratio > 0.0 && max_road_ratio <= 1.0)) {
     throw OptionError(StrCat("max_road_ratio must be in (0, 1], got ", max_road_ratio));
   }
-  if (!(close_m >= 0.0)) throw OptionError("close_m must be >= 0");
-  if (!(blob_close_m >= 0.0)) throw OptionError("blob_close_m must be >= 0");
+  if (!(close_m >= 0.0 && close_m <= 20.0)) throw OptionError("close_m must be in [0, 20]");
+  if (!(blob_close_m >= 0.0 && blob_close_m <= 20.0)) {
+    throw OptionError("blob_close_m must be in [0, 20]");
+  }
   if (!(glare_water_fraction > 0.0 && glare_water_fraction <= 1.0)) {
     throw OptionError("glare_water_fraction must be in (0, 1]");
   }

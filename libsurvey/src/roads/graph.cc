@@ -238,7 +238,7 @@ int MergeCloseJunctions(RoadGraph* graph, const cv::Mat& distance_px, double wid
     changed = false;
     for (size_t b = 0; b < g.branches.size(); ++b) {
       GraphBranch& br = g.branches[b];
-      if (br.from < 0 || br.from == br.to) continue;
+      if (br.from < 0 || br.from == br.to) continue;  // dead or a loop
       if (g.nodes[br.from].kind != NodeKind::kJunction ||
           g.nodes[br.to].kind != NodeKind::kJunction) {
         continue;
@@ -265,6 +265,16 @@ int MergeCloseJunctions(RoadGraph* graph, const cv::Mat& distance_px, double wid
       o.branches.clear();
       o.kind = NodeKind::kEnd;  // orphaned; compacted below
       br.from = br.to = -1;     // dead branch
+      // A second branch between the two nodes is now a short loop on `keep`:
+      // it is the other side of the same junction blob, not a road.
+      for (size_t ob = 0; ob < g.branches.size(); ++ob) {
+        GraphBranch& other = g.branches[ob];
+        if (other.from == keep && other.to == keep &&
+            other.length_px < 2.0 * width_factor * width_px) {
+          drop(k.branches, static_cast<int>(ob));
+          other.from = other.to = -1;
+        }
+      }
       ++merges;
       changed = true;
     }

@@ -68,7 +68,8 @@ JoinReport JoinBranches(RoadGraph* graph, double gsd_m, const JoinOptions& o) {
     const cv::Point2d side(-dir.y, dir.x);
     SearchRegion region;
     region.node = static_cast<int>(n);
-    region.corners = {cv::Point2f(tip + side * half_px), cv::Point2f(tip - side * half_px),
+    region.corners = {cv::Point2f(tip + side * half_px),
+                      cv::Point2f(tip - side * half_px),
                       cv::Point2f(tip + dir * length_px - side * half_px),
                       cv::Point2f(tip + dir * length_px + side * half_px)};
     report.regions.push_back(region);
@@ -88,7 +89,8 @@ JoinReport JoinBranches(RoadGraph* graph, double gsd_m, const JoinOptions& o) {
     for (size_t j = i + 1; j < tips.size(); ++j) {
       if (tips[i].branch == tips[j].branch) continue;  // both ends of one piece
       if (inside(tips[i], tips[j].position) && inside(tips[j], tips[i].position)) {
-        pairs.push_back({cv::norm(tips[i].position - tips[j].position), static_cast<int>(i),
+        pairs.push_back({cv::norm(tips[i].position - tips[j].position),
+                         static_cast<int>(i),
                          static_cast<int>(j)});
       }
     }
@@ -107,7 +109,8 @@ JoinReport JoinBranches(RoadGraph* graph, double gsd_m, const JoinOptions& o) {
     bridge.from = a.node;
     bridge.to = b.node;
     cv::LineIterator it(cv::Point(cvRound(a.position.x), cvRound(a.position.y)),
-                        cv::Point(cvRound(b.position.x), cvRound(b.position.y)), 8);
+                        cv::Point(cvRound(b.position.x), cvRound(b.position.y)),
+                        8);
     for (int k = 0; k < it.count; ++k, ++it) bridge.pixels.push_back(it.pos());
     bridge.length_px = cv::norm(a.position - b.position);
     const int id = static_cast<int>(g.branches.size());

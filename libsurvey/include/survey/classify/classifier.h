@@ -39,7 +39,7 @@ class Classifier {
 
   // `valid` (CV_8UC1, 255 = classify) may be empty. Writes CV_8UC1 codes:
   // kNodata where !valid, kUnclassified where rejected, else a class code.
-  void Classify(const FeatureStack& features, const cv::Mat& valid, cv::Mat* labels) const;
+  void Classify(const FeatureStack& features, const cv::Mat& valid, cv::Mat* labels);
 
   const Model& model() const { return model_; }
 
@@ -53,8 +53,8 @@ class Classifier {
   Model model_;
   ClassifierOptions options_;
   std::vector<ClassTerms> terms_;
-  float reject_d2_ = 0.0f;  // +inf when rejection is off
-  mutable cv::Mat coarse_, coarse_min_, coarse_max_, majority_;
+  float reject_d2_ = 0.0f;                               // +inf when rejection is off
+  cv::Mat coarse_, coarse_min_, coarse_max_, majority_;  // scratch
 };
 
 // Feature extraction and classification of whole images with reused buffers:
@@ -69,7 +69,7 @@ class ImageClassifier {
   void Classify(const raster::Image& image, double gsd_m, cv::Mat* labels);
 
   const FeatureStack& last_features() const { return features_; }
-  const Classifier& classifier() const { return classifier_; }
+  const Model& model() const { return classifier_.model(); }
 
  private:
   Classifier classifier_;

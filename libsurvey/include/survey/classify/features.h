@@ -67,8 +67,9 @@ class FeatureExtractor {
  public:
   explicit FeatureExtractor(const FeatureOptions& options);
 
-  // `gsd_m` > 0 is the image's metres per pixel. Throws OptionError if the
-  // GSD makes the windows degenerate (below 1 pixel or above the image).
+  // `gsd_m` > 0 is the image's metres per pixel (OptionError otherwise).
+  // Throws IncompatibleError if a Gabor wavelength falls under 2.5 pixels at
+  // this GSD (the options, hence the model, do not suit the imagery).
   void Compute(const raster::Image& image, double gsd_m, FeatureStack* out);
 
   // Buffers of the Gabor filter bank (kept between calls).

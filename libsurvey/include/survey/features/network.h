@@ -69,12 +69,15 @@ struct RoadNetwork {
 };
 
 // `distance_px`: CV_32FC1 distance transform of the road mask (distance of
-// each road pixel to the nearest non-road pixel), for widths.
+// each road pixel to the nearest non-road pixel), for widths. When
+// `map_is_geographic`, map coordinates are longitude/latitude degrees and
+// azimuths scale the longitude difference by cos(latitude).
 RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,
                             const cv::Mat& distance_px,
                             const raster::GeoTransform& map_from_pixel,
                             double gsd_m,
-                            const DescribeOptions& options = {});
+                            const DescribeOptions& options = {},
+                            bool map_is_geographic = false);
 
 // Azimuth, degrees clockwise from grid north in [0, 360), of the map-frame
 // direction (dx east, dy north).

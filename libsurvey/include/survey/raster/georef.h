@@ -30,6 +30,9 @@ struct GeoRef {
   // projected and geographic CRSs alike. Throws InputError if !valid.
   double GsdMetres(int width_px, int height_px) const;
 
+  // True when the CRS is geographic (degrees of longitude and latitude).
+  bool IsGeographic() const;
+
   // A georeference for a projected EPSG code with a north-up transform.
   static GeoRef FromEpsg(int epsg, double origin_x, double origin_y, double pixel_size);
 };

@@ -8,9 +8,11 @@
 //   4 bands, 4th not alpha      -> BandLayout::kRgbNir (R, G, B, near infrared)
 // Pixels that are nodata (every colour band equal to its nodata value) or have
 // alpha 0 are invalid; they are never classified.
-// 16-bit (and other wider) bands are scaled to 8 bits linearly from 0 to a
-// per-band maximum: the 99.5th percentile of a subsample of the band unless
-// set explicitly, so one scaling holds for all windows of a raster.
+// 16-bit (and other wider) bands are scaled to 8 bits linearly from 0 to one
+// maximum shared by the colour bands (the largest of their 99.5th
+// percentiles over a subsample), so one scaling holds for all windows of a
+// raster and colour balance is kept. NaN nodata is honoured; other
+// non-finite samples read as 0.
 #pragma once
 
 #include <opencv2/core.hpp>

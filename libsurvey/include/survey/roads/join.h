@@ -22,9 +22,9 @@
 namespace survey::roads {
 
 struct JoinOptions {
-  double fit_length_m = 15.0;       // (0, 200]
-  double search_length_m = 40.0;    // (0, 500]
-  double search_half_width_m = 4.0; // (0, 50]
+  double fit_length_m = 15.0;        // (0, 200]
+  double search_length_m = 40.0;     // (0, 500]
+  double search_half_width_m = 4.0;  // (0, 50]
 
   void Check() const;  // throws OptionError
 };
