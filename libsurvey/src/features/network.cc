@@ -145,20 +145,11 @@ RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,
         if (!distance_px.empty()) widths.push_back(2.0 * distance_px.at<float>(p[i]) * gsd_m);
       }
       if (window.empty()) window.emplace_back(p.back().x, p.back().y);  // very short branch
-      cv::Point2d mean(0, 0);
-      for (const auto& q : window) mean += q;
-      mean /= static_cast<double>(window.size());
       // Principal direction of the window, oriented away from the junction.
+      cv::Point2d mean, axis;
+      roads::FitLine(window, &mean, &axis);
       cv::Point2d dir = mean - in.position_px;
       if (window.size() >= 3) {
-        double sxx = 0, syy = 0, sxy = 0;
-        for (const auto& q : window) {
-          sxx += (q.x - mean.x) * (q.x - mean.x);
-          syy += (q.y - mean.y) * (q.y - mean.y);
-          sxy += (q.x - mean.x) * (q.y - mean.y);
-        }
-        const double angle = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
-        cv::Point2d axis(std::cos(angle), std::sin(angle));
         if (axis.dot(dir) < 0.0) axis = -axis;
         dir = axis;
       }

@@ -39,6 +39,22 @@ double PolylineLength(const std::vector<cv::Point>& p) {
 
 }  // namespace
 
+void FitLine(const std::vector<cv::Point2d>& points, cv::Point2d* mean, cv::Point2d* axis) {
+  SURVEY_CHECK(!points.empty());
+  cv::Point2d m(0, 0);
+  for (const auto& q : points) m += q;
+  m /= static_cast<double>(points.size());
+  double sxx = 0, syy = 0, sxy = 0;
+  for (const auto& q : points) {
+    sxx += (q.x - m.x) * (q.x - m.x);
+    syy += (q.y - m.y) * (q.y - m.y);
+    sxy += (q.x - m.x) * (q.y - m.y);
+  }
+  const double angle = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+  *mean = m;
+  *axis = cv::Point2d(std::cos(angle), std::sin(angle));
+}
+
 RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
   SURVEY_CHECK(skeleton.type() == CV_8UC1);
   const int w = skeleton.cols, h = skeleton.rows;

@@ -51,17 +51,8 @@ JoinReport JoinBranches(RoadGraph* graph, double gsd_m, const JoinOptions& o) {
       window.emplace_back(p[i].x, p[i].y);
     }
     if (window.size() < 3) continue;
-    cv::Point2d mean(0, 0);
-    for (const auto& q : window) mean += q;
-    mean /= static_cast<double>(window.size());
-    double sxx = 0, syy = 0, sxy = 0;
-    for (const auto& q : window) {
-      sxx += (q.x - mean.x) * (q.x - mean.x);
-      syy += (q.y - mean.y) * (q.y - mean.y);
-      sxy += (q.x - mean.x) * (q.y - mean.y);
-    }
-    const double angle = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
-    cv::Point2d dir(std::cos(angle), std::sin(angle));
+    cv::Point2d mean, dir;
+    FitLine(window, &mean, &dir);
     const cv::Point2d tip(p[0].x, p[0].y);
     if (dir.dot(tip - mean) < 0.0) dir = -dir;
     tips.push_back({static_cast<int>(n), g.nodes[n].branches[0], tip, dir});

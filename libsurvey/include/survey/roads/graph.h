@@ -40,6 +40,10 @@ struct RoadGraph {
   int Degree(int node) const { return static_cast<int>(nodes[node].branches.size()); }
 };
 
+// Mean and principal axis (unit vector, sign arbitrary) of a point set of
+// at least two points: the least-squares line through them.
+void FitLine(const std::vector<cv::Point2d>& points, cv::Point2d* mean, cv::Point2d* axis);
+
 // `skeleton`: CV_8UC1, non-zero = skeleton pixel (one pixel wide).
 RoadGraph BuildRoadGraph(const cv::Mat& skeleton);
 
