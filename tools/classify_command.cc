@@ -56,8 +56,8 @@ CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* o) {
 
 int RunClassify(const ClassifyOptions& o) {
   const classify::Model model = classify::Model::Load(o.model);
-  cv::Rect rect;
-  raster::Image image = ReadInputImage(o.image, o.window, o.gsd_m, &rect);
+  ReadWindow window;
+  raster::Image image = ReadInputImage(o.image, o.window, o.gsd_m, &window);
   model.CheckCompatible(image.layout, o.image);
   const auto t0 = std::chrono::steady_clock::now();
   classify::ClassifierOptions copts = o.classifier;
@@ -99,21 +99,8 @@ int RunClassify(const ClassifyOptions& o) {
   }
 
   if (!o.truth.empty() || !o.truth_vector.empty()) {
-    cv::Mat truth;
-    if (!o.truth.empty()) {
-      cv::Mat full = raster::ReadLabelRaster(o.truth);
-      raster::RasterReader probe(o.image);
-      if (full.cols != probe.info().width || full.rows != probe.info().height) {
-        throw InputError(StrCat(
-            o.truth, ": truth size ", full.cols, "x", full.rows, " differs from the image's"));
-      }
-      truth = full(rect).clone();
-    } else {
-      int count = 0;
-      truth = classify::RasterizeVectorLabels(
-          o.truth_vector, image.georef, labels.size(), image.gsd_m, o.vector, &count);
-      if (count == 0) throw InputError(StrCat(o.truth_vector, ": empty label set (no features)"));
-    }
+    const cv::Mat truth = !o.truth.empty() ? ReadAlignedLabels(o.truth, o.image, window)
+                                           : RasterizeLabelsFor(o.truth_vector, image, o.vector);
     const classify::ClassificationReport report = classify::EvaluateClassification(labels, truth);
     const std::string json = report.ToJson(2) + "\n";
     if (o.report.empty() || o.report == "-") {

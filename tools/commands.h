@@ -89,11 +89,30 @@ CLI::App* AddEvalCommand(CLI::App& app, EvalOptions* options);
 int RunEval(const EvalOptions& options);
 
 // Shared helpers of the verbs.
+
+// Where an input image was read from: the window and the whole raster's size.
+struct ReadWindow {
+  cv::Rect rect;
+  cv::Size raster;
+};
+
 // Reads an image (optionally a window) and its GSD (override > georef);
 // throws InputError if no GSD is known.
 raster::Image ReadInputImage(const std::string& path,
                              const std::vector<int>& window,
                              double gsd_override_m,
-                             cv::Rect* read_window = nullptr);
+                             ReadWindow* read_window = nullptr);
+
+// A label raster aligned pixel for pixel with the image at `image_path`,
+// cropped to the image's read window. Throws InputError on a size mismatch.
+cv::Mat ReadAlignedLabels(const std::string& labels_path,
+                          const std::string& image_path,
+                          const ReadWindow& window);
+
+// Vector labels rasterised over a read image. Throws InputError when the file
+// holds no features.
+cv::Mat RasterizeLabelsFor(const std::string& vector_path,
+                           const raster::Image& image,
+                           const classify::VectorLabelOptions& options);
 
 }  // namespace survey::tools

@@ -11,7 +11,7 @@ namespace survey::tools {
 raster::Image ReadInputImage(const std::string& path,
                              const std::vector<int>& window,
                              double gsd_override_m,
-                             cv::Rect* read_window) {
+                             ReadWindow* read_window) {
   raster::RasterReader reader(path);
   const auto& info = reader.info();
   if (gsd_override_m < 0.0)
@@ -47,8 +47,38 @@ raster::Image ReadInputImage(const std::string& path,
                             image.gsd_m,
                             " m per pixel (survey handles 0.05-100 m)"));
   }
-  if (read_window) *read_window = rect;
+  if (read_window) *read_window = {rect, cv::Size(info.width, info.height)};
   return image;
+}
+
+cv::Mat ReadAlignedLabels(const std::string& labels_path,
+                          const std::string& image_path,
+                          const ReadWindow& window) {
+  cv::Mat full = raster::ReadLabelRaster(labels_path);
+  if (full.size() != window.raster) {
+    throw InputError(StrCat(labels_path,
+                            ": ",
+                            full.cols,
+                            "x",
+                            full.rows,
+                            " labels do not match the ",
+                            window.raster.width,
+                            "x",
+                            window.raster.height,
+                            " image ",
+                            image_path));
+  }
+  return full(window.rect).clone();
+}
+
+cv::Mat RasterizeLabelsFor(const std::string& vector_path,
+                           const raster::Image& image,
+                           const classify::VectorLabelOptions& options) {
+  int count = 0;
+  cv::Mat labels = classify::RasterizeVectorLabels(
+      vector_path, image.georef, image.colour.size(), image.gsd_m, options, &count);
+  if (count == 0) throw InputError(StrCat(vector_path, ": empty label set (no features)"));
+  return labels;
 }
 
 }  // namespace survey::tools

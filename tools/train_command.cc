@@ -98,32 +98,11 @@ int RunTrain(const TrainOptions& o) {
   std::vector<classify::TrainingImage> pairs;
   for (size_t i = 0; i < o.images.size(); ++i) {
     classify::TrainingImage ti;
-    cv::Rect rect;
-    ti.image = ReadInputImage(o.images[i], o.window, o.gsd_m, &rect);
+    ReadWindow window;
+    ti.image = ReadInputImage(o.images[i], o.window, o.gsd_m, &window);
     ti.gsd_m = ti.image.gsd_m;
-    if (rasters) {
-      cv::Mat full = raster::ReadLabelRaster(labels[i]);
-      raster::RasterReader probe(o.images[i]);
-      if (full.cols != probe.info().width || full.rows != probe.info().height) {
-        throw InputError(StrCat(labels[i],
-                                ": ",
-                                full.cols,
-                                "x",
-                                full.rows,
-                                " labels do not match the ",
-                                probe.info().width,
-                                "x",
-                                probe.info().height,
-                                " image ",
-                                o.images[i]));
-      }
-      ti.labels = full(rect).clone();
-    } else {
-      int count = 0;
-      ti.labels = classify::RasterizeVectorLabels(
-          labels[i], ti.image.georef, ti.image.colour.size(), ti.gsd_m, o.vector, &count);
-      if (count == 0) throw InputError(StrCat(labels[i], ": empty label set (no features)"));
-    }
+    ti.labels = rasters ? ReadAlignedLabels(labels[i], o.images[i], window)
+                        : RasterizeLabelsFor(labels[i], ti.image, o.vector);
     ti.source = StrCat(o.images[i], " + ", labels[i]);
     pairs.push_back(std::move(ti));
   }

@@ -18,10 +18,7 @@ using namespace survey;
 
 classify::TrainingImage FromEpoch(const sim::Epoch& e, double gsd_m) {
   classify::TrainingImage ti;
-  ti.image.layout = raster::BandLayout::kRgb;
-  ti.image.colour = e.image;
-  ti.image.valid = cv::Mat(e.image.size(), CV_8UC1, cv::Scalar(255));
-  ti.image.georef = e.georef;
+  ti.image = sim::ImageOfEpoch(e, gsd_m);
   ti.gsd_m = gsd_m;
   ti.labels = e.labels;
   ti.source = e.name;

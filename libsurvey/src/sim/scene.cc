@@ -201,4 +201,14 @@ Scene GenerateScene(const SceneOptions& options) {
   return scene;
 }
 
+raster::Image ImageOfEpoch(const Epoch& epoch, double gsd_m) {
+  raster::Image image;
+  image.layout = raster::BandLayout::kRgb;
+  image.colour = epoch.image;
+  image.valid = cv::Mat(epoch.image.size(), CV_8UC1, cv::Scalar(255));
+  image.georef = epoch.georef;
+  image.gsd_m = gsd_m;
+  return image;
+}
+
 }  // namespace survey::sim

@@ -59,6 +59,7 @@
 #include <vector>
 
 #include "survey/raster/georef.h"
+#include "survey/raster/raster.h"
 
 namespace survey::sim {
 
@@ -204,5 +205,9 @@ void WriteScene(const Scene& scene, const std::string& out_dir);
 
 // "T", "X", "Y", "other".
 const char* JunctionKindName(JunctionKind kind);
+
+// An epoch's image as the extraction core reads it: RGB layout, every pixel
+// valid, the epoch's georeference and the scene's GSD.
+raster::Image ImageOfEpoch(const Epoch& epoch, double gsd_m);
 
 }  // namespace survey::sim
