@@ -28,6 +28,13 @@ void ExtractOptions::Check() const {
   if (!(spur_length_m >= 0.0 && spur_length_m <= 1000.0)) {
     throw OptionError(StrCat("spur_length_m must be in [0, 1000], got ", spur_length_m));
   }
+  if (!(min_road_width_m >= 0.0 && min_road_width_m <= 50.0)) {
+    throw OptionError(StrCat("min_road_width_m must be in [0, 50], got ", min_road_width_m));
+  }
+  if (!(narrow_spur_length_m >= 0.0 && narrow_spur_length_m <= 1000.0)) {
+    throw OptionError(
+        StrCat("narrow_spur_length_m must be in [0, 1000], got ", narrow_spur_length_m));
+  }
   if (!(min_isolated_length_m >= 0.0 && min_isolated_length_m <= 1000.0)) {
     throw OptionError("min_isolated_length_m must be in [0, 1000]");
   }
@@ -53,15 +60,18 @@ void NetworkExtractor::Extract(const raster::Image& image, double gsd_m, Extract
   cv::Mat distance;
   cv::distanceTransform(r->filter.road_mask, distance, cv::DIST_L2, cv::DIST_MASK_3);
   r->graph = roads::BuildRoadGraph(r->skeleton);
-  roads::PruneSpurs(
-      &r->graph, options_.spur_length_m / gsd_m, options_.min_isolated_length_m / gsd_m);
+  roads::SpurRule spurs;
+  spurs.min_length_px = options_.spur_length_m / gsd_m;
+  spurs.min_width_px = options_.min_road_width_m / gsd_m;
+  spurs.max_narrow_length_px = options_.narrow_spur_length_m / gsd_m;
+  const double min_isolated_px = options_.min_isolated_length_m / gsd_m;
+  roads::PruneSpurs(&r->graph, distance, spurs, min_isolated_px);
   r->join = roads::JoinReport();
   if (options_.join_branches) r->join = roads::JoinBranches(&r->graph, gsd_m, options_.join);
   if (options_.junction_merge_widths > 0.0 &&
       roads::MergeCloseJunctions(&r->graph, distance, options_.junction_merge_widths) > 0) {
     // Merging can leave spurs and degree-2 nodes: prune again.
-    roads::PruneSpurs(
-        &r->graph, options_.spur_length_m / gsd_m, options_.min_isolated_length_m / gsd_m);
+    roads::PruneSpurs(&r->graph, distance, spurs, min_isolated_px);
   }
   r->times.graph_ms = MsSince(&t);
   // Without georeferencing, a metric frame with north up the image.

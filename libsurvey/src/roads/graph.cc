@@ -108,6 +108,30 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
       g.nodes.push_back(n);
     }
   }
+  // Zhang-Suen leaves some crossings as a 2x2 block whose pixels all have
+  // A == 2: walked through as two bends, the crossing would be lost. A
+  // one-pixel line never holds such a block.
+  for (int i : pixels) {
+    if (on[i + 1] && on[i + stride] && on[i + stride + 1]) {
+      for (int q : {i, i + 1, i + stride, i + stride + 1}) is_junction[q] = 1;
+    }
+  }
+  // Thinning leaves tiny 3-cycles at some junctions: pixels next to a
+  // junction pixel that have three or more neighbours themselves. Traced as
+  // branches they would close on the junction as a zero-length loop and
+  // strand a real branch at a dead end; as part of the cluster they cannot.
+  std::vector<int> absorbed;
+  for (int i : pixels) {
+    if (is_junction[i] || node_of[i] >= 0) continue;
+    int b = 0;
+    bool touches = false;
+    for (int k = 0; k < 8; ++k) {
+      b += on[i + off[k]];
+      touches = touches || is_junction[i + off[k]];
+    }
+    if (touches && b >= 3) absorbed.push_back(i);
+  }
+  for (int i : absorbed) is_junction[i] = 1;
   // Junction clusters.
   std::vector<int> stack;
   for (int i : pixels) {
@@ -320,7 +344,15 @@ int MergeCloseJunctions(RoadGraph* graph, const cv::Mat& distance_px, double wid
   return merges;
 }
 
-void PruneSpurs(RoadGraph* graph, double min_length_px, double min_isolated_length_px) {
+namespace {
+
+// `is_spur(branch, junction)`: whether an end branch hanging off `junction`
+// is to be removed. Loops on one node shorter than `max_loop_px` go too.
+template <typename SpurTest>
+void PruneSpursIf(RoadGraph* graph,
+                  const SpurTest& is_spur,
+                  double min_isolated_length_px,
+                  double max_loop_px) {
   RoadGraph& g = *graph;
   std::vector<uint8_t> branch_alive(g.branches.size(), 1), node_alive(g.nodes.size(), 1);
   auto detach = [&](int b) {
@@ -341,7 +373,14 @@ void PruneSpurs(RoadGraph* graph, double min_length_px, double min_isolated_leng
       const int df = g.Degree(br.from), dt = g.Degree(br.to);
       const bool spur = (df == 1) != (dt == 1) && br.from != br.to;
       const bool isolated = df == 1 && dt == 1;
-      if ((spur && br.length_px < min_length_px) ||
+      // A short loop on one node is thinning's ring around a small hole in
+      // the road mask (a car, a misclassified patch), not a road.
+      if (br.from == br.to && br.length_px < max_loop_px) {
+        detach(static_cast<int>(b));
+        changed = true;
+        continue;
+      }
+      if ((spur && is_spur(br, df == 1 ? br.to : br.from)) ||
           (isolated && br.length_px < min_isolated_length_px)) {
         const int end = df == 1 ? br.from : br.to;
         detach(static_cast<int>(b));
@@ -410,6 +449,48 @@ void PruneSpurs(RoadGraph* graph, double min_length_px, double min_isolated_leng
     n.kind = n.branches.size() >= 3 ? NodeKind::kJunction : NodeKind::kEnd;
   }
   *graph = std::move(out);
+}
+
+}  // namespace
+
+void PruneSpurs(RoadGraph* graph, double min_length_px, double min_isolated_length_px) {
+  PruneSpursIf(
+      graph,
+      [&](const GraphBranch& br, int) { return br.length_px < min_length_px; },
+      min_isolated_length_px,
+      2.0 * min_length_px);
+}
+
+void PruneSpurs(RoadGraph* graph,
+                const cv::Mat& distance_px,
+                const SpurRule& rule,
+                double min_isolated_length_px) {
+  SURVEY_CHECK(distance_px.type() == CV_32FC1);
+  std::vector<float> widths;
+  auto is_spur = [&](const GraphBranch& br, int junction) {
+    // The junction's distance to the road edge: the part of the branch
+    // inside the road it leaves is not its own.
+    const cv::Point2d& j = graph->nodes[junction].position_px;
+    const cv::Point jp(std::clamp(static_cast<int>(std::lround(j.x)), 0, distance_px.cols - 1),
+                       std::clamp(static_cast<int>(std::lround(j.y)), 0, distance_px.rows - 1));
+    const double inside = distance_px.at<float>(jp);
+    const double reach = br.length_px - inside;
+    if (reach < rule.min_length_px) return true;
+    if (reach >= rule.max_narrow_length_px) return false;
+    widths.clear();
+    const bool forward = br.from == junction;
+    double arc = 0.0;
+    for (size_t k = 1; k < br.pixels.size(); ++k) {
+      const cv::Point& p = br.pixels[forward ? k : br.pixels.size() - 1 - k];
+      const cv::Point& q = br.pixels[forward ? k - 1 : br.pixels.size() - k];
+      arc += std::hypot(p.x - q.x, p.y - q.y);
+      if (arc > inside + 1.0) widths.push_back(2.0f * distance_px.at<float>(p));
+    }
+    if (widths.empty()) return true;
+    std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
+    return widths[widths.size() / 2] < rule.min_width_px;
+  };
+  PruneSpursIf(graph, is_spur, min_isolated_length_px, 2.0 * rule.min_length_px);
 }
 
 }  // namespace survey::roads

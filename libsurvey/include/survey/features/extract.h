@@ -19,7 +19,12 @@ namespace survey::features {
 
 struct ExtractOptions {
   roads::FilterOptions filter;
-  double spur_length_m = 10.0;          // end branches shorter than this are pruned
+  // End branches reaching less than this beyond the road they leave are
+  // pruned, and narrower ones (driveways, footpaths) reaching less than
+  // narrow_spur_length_m (roads::SpurRule).
+  double spur_length_m = 10.0;
+  double min_road_width_m = 4.0;
+  double narrow_spur_length_m = 30.0;
   double min_isolated_length_m = 25.0;  // isolated pieces shorter than this too
   roads::JoinOptions join;
   bool join_branches = true;

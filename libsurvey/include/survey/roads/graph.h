@@ -50,8 +50,30 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton);
 // Removes end branches shorter than `min_length_px` that hang off a junction
 // (spurs of the thinning), repeatedly, merging the branches of nodes left
 // with degree 2. Isolated branches (end to end) are removed when shorter than
-// `min_isolated_length_px`. Node and branch ids are compacted.
+// `min_isolated_length_px`, loops on one node (thinning's rings around small
+// holes) when shorter than 2 x `min_length_px`. Node and branch ids are
+// compacted.
 void PruneSpurs(RoadGraph* graph, double min_length_px, double min_isolated_length_px);
+
+// What makes an end branch hanging off a junction a spur rather than a road,
+// judged with the road mask's distance transform. Its reach is its length
+// beyond the edge of the road it leaves (length minus the junction's distance
+// to the road edge), its width the median of twice the distance transform
+// over that part. A spur reaches less than min_length_px, or is narrower
+// than min_width_px and reaches less than max_narrow_length_px (driveways,
+// footpaths, the necks of parking bays).
+struct SpurRule {
+  double min_length_px = 0.0;
+  double min_width_px = 0.0;
+  double max_narrow_length_px = 0.0;
+};
+
+// As above with the spur rule; loops on one node shorter than twice
+// rule.min_length_px are removed too.
+void PruneSpurs(RoadGraph* graph,
+                const cv::Mat& distance_px,
+                const SpurRule& rule,
+                double min_isolated_length_px);
 
 // Merges junction clusters (seed 3.3.3): two junction nodes joined by a
 // branch shorter than `width_factor` x the local road width (twice the
