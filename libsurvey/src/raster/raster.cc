@@ -70,10 +70,13 @@ struct RasterReader::Impl {
 RasterReader::RasterReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
   EnsureGdalRegistered();
   info_.path = path;
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such file"));
-  if (std::filesystem::is_directory(path, ec)) {
-    throw InputError(StrCat(path, ": is a directory, not a raster"));
+  // GDAL's virtual file systems (/vsimem/ mosaics, /vsicurl/) are not on disk.
+  if (path.rfind("/vsi", 0) != 0) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such file"));
+    if (std::filesystem::is_directory(path, ec)) {
+      throw InputError(StrCat(path, ": is a directory, not a raster"));
+    }
   }
   CPLErrorReset();
   impl_->dataset = static_cast<GDALDataset*>(

@@ -62,8 +62,9 @@ struct RasterInfo {
 // Reads windows of a raster. Not thread-safe: use one reader per thread.
 class RasterReader {
  public:
-  // Throws InputError if the file is missing or not a raster GDAL can read,
-  // or has a band count survey does not support.
+  // `path` may name a file in one of GDAL's virtual file systems (/vsimem/,
+  // /vsicurl/, ...). Throws InputError if the file is missing or not a raster
+  // GDAL can read, or has a band count survey does not support.
   explicit RasterReader(const std::string& path);
   ~RasterReader();
   RasterReader(const RasterReader&) = delete;

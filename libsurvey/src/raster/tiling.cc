@@ -1,0 +1,64 @@
+#include "survey/raster/tiling.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "survey/util/error.h"
+
+namespace survey::raster {
+
+TileGrid::TileGrid(int width_px, int height_px, int tile_size_px, int overlap_px)
+    : width_(width_px), height_(height_px), tile_size_px_(tile_size_px), overlap_px_(overlap_px) {
+  if (width_px <= 0 || height_px <= 0) {
+    throw OptionError(StrCat("cannot tile an empty raster (", width_px, "x", height_px, ")"));
+  }
+  if (tile_size_px < 1)
+    throw OptionError(StrCat("tile size must be >= 1 pixel, not ", tile_size_px));
+  if (overlap_px < 0)
+    throw OptionError(StrCat("tile overlap must be >= 0 pixels, not ", overlap_px));
+  cols_ = (width_px + tile_size_px - 1) / tile_size_px;
+  rows_ = (height_px + tile_size_px - 1) / tile_size_px;
+}
+
+Tile TileGrid::At(int index) const {
+  SURVEY_CHECK(index >= 0 && index < size()) << "tile " << index << " of " << size();
+  Tile t;
+  t.index = index;
+  t.row = index / cols_;
+  t.col = index % cols_;
+  const cv::Rect raster(0, 0, width_, height_);
+  t.core =
+      cv::Rect(t.col * tile_size_px_, t.row * tile_size_px_, tile_size_px_, tile_size_px_) & raster;
+  t.window = cv::Rect(t.core.x - overlap_px_,
+                      t.core.y - overlap_px_,
+                      t.core.width + 2 * overlap_px_,
+                      t.core.height + 2 * overlap_px_) &
+             raster;
+  return t;
+}
+
+int TileGrid::OwnerOf(const cv::Point2d& pixel) const {
+  if (!(pixel.x >= 0.0 && pixel.x < width_ && pixel.y >= 0.0 && pixel.y < height_)) return -1;
+  const int col = static_cast<int>(std::floor(pixel.x)) / tile_size_px_;
+  const int row = static_cast<int>(std::floor(pixel.y)) / tile_size_px_;
+  return row * cols_ + col;
+}
+
+Shard Shard::Parse(const std::string& text) {
+  Shard s;
+  char tail = '\0';
+  if (std::sscanf(text.c_str(), "%d/%d%c", &s.index, &s.count, &tail) != 2 || s.count < 1 ||
+      s.index < 1 || s.index > s.count) {
+    throw OptionError(StrCat("--shard must be K/N with 1 <= K <= N (e.g. 2/8), not '", text, "'"));
+  }
+  return s;
+}
+
+std::vector<int> Shard::Tiles(const TileGrid& grid) const {
+  SURVEY_CHECK(count >= 1 && index >= 1 && index <= count) << "shard " << index << "/" << count;
+  std::vector<int> tiles;
+  for (int t = index - 1; t < grid.size(); t += count) tiles.push_back(t);
+  return tiles;
+}
+
+}  // namespace survey::raster
