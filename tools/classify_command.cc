@@ -6,6 +6,7 @@
 
 #include "survey/classify/classes.h"
 #include "survey/classify/classifier.h"
+#include "survey/classify/default_model.h"
 #include "survey/classify/evaluation.h"
 #include "survey/util/error.h"
 
@@ -27,7 +28,10 @@ CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* o) {
       "  7 glare (both ignored in evaluation).\n"
       "With --truth or --truth-vector, prints per-class precision, recall and IoU as JSON.");
   sub->add_option("image", o->image, "Input raster (1, 3 or 4 bands, 8 or 16 bit)")->required();
-  sub->add_option("--model,-m", o->model, "Model file from `survey train`")->required();
+  sub->add_option("--model,-m",
+                  o->model,
+                  std::string("Model file from `survey train` (default: ") +
+                      classify::kDefaultModelSummary + ")");
   sub->add_option("--output,-o", o->output, "Label GeoTIFF to write")->required();
   sub->add_option("--preview",
                   o->preview,
@@ -55,9 +59,13 @@ CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* o) {
 }
 
 int RunClassify(const ClassifyOptions& o) {
-  const classify::Model model = classify::Model::Load(o.model);
+  // A given model is loaded first, so a bad model file fails before a large
+  // image is read; the default depends on the image's band layout.
+  classify::Model model;
+  if (!o.model.empty()) model = classify::Model::Load(o.model);
   ReadWindow window;
   raster::Image image = ReadInputImage(o.image, o.window, o.gsd_m, &window);
+  if (o.model.empty()) model = classify::DefaultModel(image.layout, o.image);
   model.CheckCompatible(image.layout, o.image);
   const auto t0 = std::chrono::steady_clock::now();
   classify::ClassifierOptions copts = o.classifier;

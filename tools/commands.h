@@ -49,7 +49,7 @@ int RunTrain(const TrainOptions& options);
 
 struct ClassifyOptions {
   std::string image;
-  std::string model;
+  std::string model;  // "" = the bundled default (classify/default_model.h)
   std::string output;        // label GeoTIFF
   std::string preview;       // colour preview PNG; default <output>.png
   std::string truth;         // label raster to evaluate against
@@ -66,7 +66,7 @@ int RunClassify(const ClassifyOptions& options);
 
 struct ExtractOptions {
   std::string image;
-  std::string model;
+  std::string model;  // "" = the bundled default (classify/default_model.h)
   std::string output;
   std::string debug_dir;
   std::vector<int> window;

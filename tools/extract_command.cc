@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "survey/classify/classes.h"
+#include "survey/classify/default_model.h"
 #include "survey/features/extract.h"
 #include "survey/util/error.h"
 
@@ -123,7 +124,10 @@ CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* o) {
       "grid north, angle_gaps_deg, branch_widths_m) and LineString features for\n"
       "centrelines (width_m, length_m, intersection_ids).");
   sub->add_option("image", o->image, "Input raster")->required();
-  sub->add_option("--model,-m", o->model, "Classifier model from `survey train`")->required();
+  sub->add_option("--model,-m",
+                  o->model,
+                  std::string("Classifier model from `survey train` (default: ") +
+                      classify::kDefaultModelSummary + ")");
   sub->add_option("--output,-o", o->output, "GeoJSON to write")->required();
   sub->add_option(
       "--debug-dir",
@@ -157,8 +161,10 @@ CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* o) {
 }
 
 int RunExtract(const ExtractOptions& o) {
-  const classify::Model model = classify::Model::Load(o.model);
+  classify::Model model;
+  if (!o.model.empty()) model = classify::Model::Load(o.model);
   raster::Image image = ReadInputImage(o.image, o.window, o.gsd_m);
+  if (o.model.empty()) model = classify::DefaultModel(image.layout, o.image);
   model.CheckCompatible(image.layout, o.image);
   features::NetworkExtractor extractor(model, o.extract);
   features::ExtractResult result;

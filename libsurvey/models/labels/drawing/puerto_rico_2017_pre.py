@@ -1,0 +1,21 @@
+NAME = 'puerto_rico_2017_pre'
+FEATURES = [
+ ('road','line',[(356,95),(91,505)],3.5),
+ ('road','line',[(358.3,89.9),(504.4,40.0)],3.5),
+ ('road','line',[(469.5,142.9),(407.4,335.3)],3.0),
+ ('greenery','rect',(10,10,200,120)),
+ ('greenery','rect',(0,200,90,280)),
+ ('greenery','rect',(20,300,100,360)),
+ ('background','rect',(170,160,210,203)),
+ ('background','rect',(418,112,443,146)),
+ ('background','rect',(325,152,382,190)),
+ ('background','rect',(358,370,402,428)),
+ ('background','rect',(110,203,144,237)),
+ ('background','rect',(17,415,57,462)),
+ ('background','rect',(160,436,190,484)),
+ ('background','rect',(157,257,195,290)),
+ ('greenery','rect',(205,215,235,245)),
+ ('greenery','rect',(430,330,490,365)),
+ ('greenery','rect',(430,390,500,450)),
+ ('greenery','rect',(280,440,335,495)),
+]
