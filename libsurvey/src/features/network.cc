@@ -34,6 +34,50 @@ double Median(std::vector<double> v) {
   return v[mid];
 }
 
+struct BranchLine {
+  cv::Point2d mean_px, dir_px;  // a point of the branch line and its unit direction
+  double width_m = 0.0;
+  int road = -1;
+  std::vector<cv::Point2d> window;  // the skeleton pixels it was fitted to
+};
+
+// The lines a junction's position is corrected with: two branches leaving in
+// opposite directions (within 15 deg) are one road passing through, fitted
+// as one line over both windows, which averages out the skeleton's wobble
+// on either side; the other branches keep their own lines.
+std::vector<BranchLine> ThroughLines(const std::vector<BranchLine>& lines) {
+  const double kOpposite = -std::cos(15.0 * M_PI / 180.0);
+  std::vector<BranchLine> out;
+  std::vector<uint8_t> used(lines.size(), 0);
+  while (true) {
+    int bi = -1, bj = -1;
+    double best = kOpposite;
+    for (size_t i = 0; i < lines.size(); ++i) {
+      for (size_t j = i + 1; j < lines.size(); ++j) {
+        const double c = lines[i].dir_px.dot(lines[j].dir_px);
+        if (!used[i] && !used[j] && c < best && lines[i].window.size() >= 3 &&
+            lines[j].window.size() >= 3) {
+          best = c;
+          bi = static_cast<int>(i);
+          bj = static_cast<int>(j);
+        }
+      }
+    }
+    if (bi < 0) break;
+    used[bi] = used[bj] = 1;
+    BranchLine through;
+    through.window = lines[bi].window;
+    through.window.insert(through.window.end(), lines[bj].window.begin(), lines[bj].window.end());
+    roads::FitLine(through.window, &through.mean_px, &through.dir_px);
+    through.width_m = 0.5 * (lines[bi].width_m + lines[bj].width_m);
+    out.push_back(std::move(through));
+  }
+  for (size_t i = 0; i < lines.size(); ++i) {
+    if (!used[i]) out.push_back(lines[i]);
+  }
+  return out;
+}
+
 }  // namespace
 
 void DescribeOptions::Check() const {
@@ -109,11 +153,6 @@ RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,
     if (id < 0) continue;
     Intersection& in = net.intersections[id];
     in.raw_position_px = in.position_px;
-    struct BranchLine {
-      cv::Point2d mean_px, dir_px;  // a point of the branch line and its unit direction
-      double width_m;
-      int road;
-    };
     std::vector<BranchLine> lines;
     // A loop branch leaves the node twice: once from each end.
     std::vector<int> seen_once(graph.branches.size(), 0);
@@ -155,22 +194,32 @@ RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,
       }
       const double len = cv::norm(dir);
       if (len > 0.0) dir /= len;
-      lines.push_back({mean, dir, Median(widths), b});
+      lines.push_back({mean, dir, Median(widths), b, std::move(window)});
     }
     // Junction correction (seed 3.3.3): the point closest, in least squares,
     // to all branch lines; the skeleton's junction is pulled towards the stem
     // of a T, the branch lines away from it are not.
     if (options.correct_junctions && lines.size() >= 3) {
+      // A branch that bends soon after the junction gives a line that misses
+      // it: only lines passing within half their road width of the
+      // skeleton's junction take part (the bias corrected is smaller).
+      std::vector<BranchLine> fitted;
+      for (BranchLine& l : ThroughLines(lines)) {
+        const cv::Point2d d = in.position_px - l.mean_px;
+        const double off_px = std::abs(d.x * l.dir_px.y - d.y * l.dir_px.x);
+        if (off_px * gsd_m <= 0.5 * l.width_m) fitted.push_back(std::move(l));
+      }
       Eigen::Matrix2d a = Eigen::Matrix2d::Zero();
       Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
-      for (const auto& l : lines) {
+      for (const auto& l : fitted) {
         const Eigen::Vector2d d(l.dir_px.x, l.dir_px.y);
         const Eigen::Matrix2d proj = Eigen::Matrix2d::Identity() - d * d.transpose();
         a += proj;
         rhs += proj * Eigen::Vector2d(l.mean_px.x, l.mean_px.y);
       }
       const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(a);
-      if (eig.eigenvalues()(0) > 0.2 * static_cast<double>(lines.size()) / 3.0) {
+      if (fitted.size() >= 2 &&
+          eig.eigenvalues()(0) > 0.2 * static_cast<double>(fitted.size()) / 3.0) {
         const Eigen::Vector2d x = a.ldlt().solve(rhs);
         const cv::Point2d corrected(x(0), x(1));
         if (cv::norm(corrected - in.position_px) * gsd_m <= options.max_correction_m) {

@@ -117,9 +117,9 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
     }
   }
   // Thinning leaves tiny 3-cycles at some junctions: pixels next to a
-  // junction pixel that have three or more neighbours themselves. Traced as
-  // branches they would close on the junction as a zero-length loop and
-  // strand a real branch at a dead end; as part of the cluster they cannot.
+  // junction pixel that have three or more neighbours themselves. Walked as a
+  // branch, such a cycle would take the pixel another branch goes on from;
+  // as part of the cluster it cannot.
   std::vector<int> absorbed;
   for (int i : pixels) {
     if (is_junction[i] || node_of[i] >= 0) continue;
@@ -177,23 +177,27 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
       }
       visited[cur] = 1;
       int next = -1;
-      // A node pixel next to us ends the branch (other than where we came from
-      // at the very first step).
+      // Another node's pixel next to us ends the branch.
       for (int k = 0; k < 8 && next < 0; ++k) {
         const int q = cur + off[k];
-        if (on[q] && node_of[q] >= 0 && q != prev &&
-            !(node_of[q] == br.from && br.pixels.size() <= 2)) {
-          next = q;
-        }
+        if (on[q] && node_of[q] >= 0 && node_of[q] != br.from) next = q;
       }
+      // Else the chain goes on, 4-neighbours first, then diagonals.
       for (int pass = 0; pass < 2 && next < 0; ++pass) {
-        for (int k = pass; k < 8; k += 2) {  // 4-neighbours first, then diagonals
+        for (int k = pass; k < 8; k += 2) {
           const int q = cur + off[k];
           if (on[q] && q != prev && node_of[q] < 0 && !visited[q]) {
             next = q;
             break;
           }
         }
+      }
+      // Only then does it close on its own node, as a loop: a chain that
+      // merely brushes its start cluster (thinning's tiny cycles) must not,
+      // or it would strand the branch that goes on there.
+      for (int k = 0; k < 8 && next < 0; ++k) {
+        const int q = cur + off[k];
+        if (on[q] && node_of[q] == br.from && q != prev && br.pixels.size() > 2) next = q;
       }
       if (next < 0) {
         // Closed back onto the start node or a dead end: end at the start
