@@ -26,6 +26,12 @@ void FilterOptions::Check() const {
   in_range(min_aspect_ratio, 100.0, "min_aspect_ratio");
   in_range(max_road_width_m, 200.0, "max_road_width_m");
   in_range(glare_ring_m, 100.0, "glare_ring_m");
+  if (!(blob_margin_m >= 0.0 && blob_margin_m <= 20.0)) {
+    throw OptionError(StrCat("blob_margin_m must be in [0, 20], got ", blob_margin_m));
+  }
+  if (!(max_hole_m2 >= 0.0 && max_hole_m2 <= 1e4)) {
+    throw OptionError(StrCat("max_hole_m2 must be in [0, 10000], got ", max_hole_m2));
+  }
   if (!(max_road_ratio > 0.0 && max_road_ratio <= 1.0)) {
     throw OptionError(StrCat("max_road_ratio must be in (0, 1], got ", max_road_ratio));
   }
@@ -80,6 +86,11 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   cv::Mat solid;
   cv::morphologyEx(road, solid, cv::MORPH_CLOSE, Disc(o.blob_close_m / gsd_m));
   cv::morphologyEx(solid, result.blob_mask, cv::MORPH_OPEN, Disc(0.5 * o.max_road_width_m / gsd_m));
+  // The opening stops just short of the far kerb of a road running along a
+  // lot; the sliver it leaves would pull that road's centreline off. Cut a
+  // little wider, so the road ends cleanly either side of the lot and the
+  // joining step bridges it along its own centreline.
+  if (o.blob_margin_m > 0.0) cv::dilate(result.blob_mask, result.blob_mask, Disc(o.blob_margin_m / gsd_m));
   result.blob_mask &= road;
   // A wide region that is itself elongated is a wide road (an arterial with
   // its median), not a lot: keep it.
@@ -165,6 +176,24 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
     const int* c = result.components_image.ptr<int>(y);
     uint8_t* out = result.road_mask.ptr<uint8_t>(y);
     for (int x = 0; x < road.cols; ++x) out[x] = keep[c[x]] ? 255 : 0;
+  }
+  // Holes smaller than max_hole_m2 (crossings' zebra stripes, cars, the
+  // islands of cul-de-sac bulbs) are road: thinning would ring them.
+  if (o.max_hole_m2 > 0.0) {
+    std::vector<std::vector<cv::Point>> contours;
+    std::vector<cv::Vec4i> hierarchy;
+    cv::findContours(
+        result.road_mask.clone(), contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_SIMPLE);
+    // Contour areas run through boundary pixel centres: add half a pixel of
+    // perimeter so a one-pixel hole counts about one pixel.
+    const double max_px = o.max_hole_m2 / px_area;
+    for (size_t i = 0; i < contours.size(); ++i) {
+      if (hierarchy[i][3] < 0) continue;  // outer boundary, not a hole
+      const double area = cv::contourArea(contours[i]) + 0.5 * cv::arcLength(contours[i], true);
+      if (area <= max_px) {
+        cv::drawContours(result.road_mask, contours, static_cast<int>(i), cv::Scalar(255), cv::FILLED);
+      }
+    }
   }
   // Road-class pixels that are not kept road become background.
   cv::Mat dropped = (labels == classify::kRoad) & ~result.road_mask;

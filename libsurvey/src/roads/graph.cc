@@ -491,8 +491,10 @@ void PruneSpurs(RoadGraph* graph,
       if (arc > inside + 1.0) widths.push_back(2.0f * distance_px.at<float>(p));
     }
     if (widths.empty()) return true;
-    std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
-    return widths[widths.size() / 2] < rule.min_width_px;
+    // The lower quartile, not the median: a driveway's neck still counts
+    // when it opens onto a road-coloured roof or yard.
+    std::nth_element(widths.begin(), widths.begin() + widths.size() / 4, widths.end());
+    return widths[widths.size() / 4] < rule.min_width_px;
   };
   PruneSpursIf(graph, is_spur, min_isolated_length_px, 2.0 * rule.min_length_px);
 }

@@ -16,9 +16,13 @@
 //   - blobs: road regions wider than max_road_width_m (what survives a
 //     morphological opening with a disc of that diameter, after a closing of
 //     blob_close_m that fills parked cars) are parking lots or plazas fused
-//     to a road; they are cut off, unless the wide region is itself
+//     to a road; they are cut off, blob_margin_m wider so no sliver of a
+//     road running along them is left, unless the wide region is itself
 //     elongated (aspect ratio >= min_aspect_ratio: a wide arterial);
-//   - clean-up: a closing of close_m fills lane markings and small holes.
+//   - clean-up: a closing of close_m fills lane markings and small holes;
+//     after the component tests, holes in the kept road up to max_hole_m2
+//     (zebra crossings, cars, cul-de-sac islands) are filled, since thinning
+//     would turn each into a ring and two false junctions.
 // All thresholds are in metres or square metres, converted with the GSD.
 #pragma once
 
@@ -37,7 +41,9 @@ struct FilterOptions {
   double max_road_width_m = 24.0;  // wider regions are blobs, not roads
   double close_m = 1.0;            // closing radius
   double blob_close_m = 3.0;       // closing radius before the blob test (cars)
+  double blob_margin_m = 3.0;      // blobs are cut this much wider
   double glare_ring_m = 4.0;
+  double max_hole_m2 = 60.0;  // 0 = keep all holes
   double glare_water_fraction = 0.6;
 
   void Check() const;  // throws OptionError naming the option

@@ -58,8 +58,8 @@ void PruneSpurs(RoadGraph* graph, double min_length_px, double min_isolated_leng
 // What makes an end branch hanging off a junction a spur rather than a road,
 // judged with the road mask's distance transform. Its reach is its length
 // beyond the edge of the road it leaves (length minus the junction's distance
-// to the road edge), its width the median of twice the distance transform
-// over that part. A spur reaches less than min_length_px, or is narrower
+// to the road edge), its width the lower quartile of twice the distance
+// transform over that part. A spur reaches less than min_length_px, or is narrower
 // than min_width_px and reaches less than max_narrow_length_px (driveways,
 // footpaths, the necks of parking bays).
 struct SpurRule {
