@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <string>
+#include <vector>
+
 #include "survey/roads/thinning.h"
 
 namespace survey::roads {
@@ -119,6 +122,91 @@ TEST(RoadGraph, CloseJunctionsMerge) {
 
 namespace survey::roads {
 namespace {
+
+// A skeleton drawn pixel by pixel from rows of '#' and '.'.
+cv::Mat Pattern(const std::vector<std::string>& rows, int pad = 20) {
+  cv::Mat m = cv::Mat::zeros(static_cast<int>(rows.size()) + 2 * pad,
+                             static_cast<int>(rows[0].size()) + 2 * pad, CV_8UC1);
+  for (size_t y = 0; y < rows.size(); ++y) {
+    for (size_t x = 0; x < rows[y].size(); ++x) {
+      if (rows[y][x] == '#') {
+        m.at<uint8_t>(static_cast<int>(y) + pad, static_cast<int>(x) + pad) = 255;
+      }
+    }
+  }
+  return m;
+}
+
+// Seen on synthetic scenes: Zhang-Suen left this crossing as a 2x2 block in
+// which every pixel has crossing number 2; traced through, it became two
+// bends and the junction was lost.
+TEST(RoadGraph, CrossingLeftAsTwoByTwoBlockIsOneJunction) {
+  const std::string v = ".........#..........";
+  std::vector<std::string> rows(9, v);
+  rows.push_back(".........###########");
+  rows.push_back("###########.........");
+  for (int i = 0; i < 9; ++i) rows.push_back("..........#.........");
+  RoadGraph g = BuildRoadGraph(Pattern(rows));
+  PruneSpurs(&g, 0.0, 0.0);
+  ASSERT_EQ(CountKind(g, NodeKind::kJunction), 1);
+  for (const GraphNode& n : g.nodes) {
+    if (n.kind == NodeKind::kJunction) {
+      EXPECT_EQ(n.branches.size(), 4u);
+    }
+  }
+}
+
+// Seen on synthetic scenes: a 3-cycle beside a junction pixel. Walked as a
+// loop it took the pixel the southern branch goes on from, stranding that
+// branch at a dead end; the junction must keep its three branches.
+TEST(RoadGraph, TinyCycleAtJunctionKeepsEveryBranch) {
+  std::vector<std::string> rows(8, "........#........");
+  rows.push_back(".......##........");
+  rows.push_back(".......#.#.......");
+  rows.push_back(".......#..#......");
+  rows.push_back(".......#...#.....");
+  rows.push_back(".......#....#####");
+  for (int i = 0; i < 8; ++i) rows.push_back(".......#.........");
+  RoadGraph g = BuildRoadGraph(Pattern(rows));
+  PruneSpurs(&g, 2.0, 0.0);
+  ASSERT_EQ(CountKind(g, NodeKind::kJunction), 1);
+  EXPECT_EQ(CountKind(g, NodeKind::kEnd), 3);
+  for (const GraphNode& n : g.nodes) {
+    if (n.kind == NodeKind::kJunction) {
+      EXPECT_EQ(n.branches.size(), 3u);
+    }
+  }
+}
+
+// At 0.5 m: an 8 m street with 3 m driveways every 15 m (8 m long beyond the
+// kerb) and one 7 m side street, a 25 m dead end. The spur rule must remove
+// every driveway, keep the side street, and not peel the street's own end,
+// which the driveways cut into short pieces.
+TEST(RoadGraph, SpurRulePrunesDrivewaysAndKeepsSideStreets) {
+  const double gsd = 0.5;
+  cv::Mat mask = cv::Mat::zeros(300, 500, CV_8UC1);
+  cv::rectangle(mask, cv::Rect(120, 142, 360, 16), cv::Scalar(255), cv::FILLED);  // 8 m
+  // The western 50 m narrowed to 3.5 m by trees: each piece between two
+  // driveways looks like a narrow spur once the one before it is gone.
+  cv::rectangle(mask, cv::Rect(20, 147, 100, 7), cv::Scalar(255), cv::FILLED);
+  for (int x = 45; x < 460; x += 30) {
+    cv::rectangle(mask, cv::Rect(x, 150, 6, 24), cv::Scalar(255), cv::FILLED);  // 3 m wide
+  }
+  cv::rectangle(mask, cv::Rect(243, 92, 14, 50), cv::Scalar(255), cv::FILLED);  // 7 m x 25 m
+  cv::Mat distance;
+  cv::distanceTransform(mask, distance, cv::DIST_L2, cv::DIST_MASK_3);
+  RoadGraph g = BuildRoadGraph(Thin(mask));
+  SpurRule rule;
+  rule.min_length_px = 10.0 / gsd;
+  rule.min_width_px = 4.0 / gsd;
+  rule.max_narrow_length_px = 30.0 / gsd;
+  PruneSpurs(&g, distance, rule, 25.0 / gsd);
+  ASSERT_EQ(CountKind(g, NodeKind::kJunction), 1);
+  EXPECT_EQ(CountKind(g, NodeKind::kEnd), 3);
+  double west = 1e9;
+  for (const GraphNode& n : g.nodes) west = std::min(west, n.position_px.x);
+  EXPECT_LT(west, 30.0);  // the street's western end, not peeled
+}
 
 TEST(Join, OccludedRoadIsRejoinedOnMutualConfirmation) {
   // A road broken by a 20 px (10 m) occlusion, and a side road that ends

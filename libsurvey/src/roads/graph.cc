@@ -370,24 +370,34 @@ void PruneSpursIf(RoadGraph* graph,
   bool changed = true;
   while (changed) {
     changed = false;
-    // Spurs: end node -- junction, short.
+    // Spurs: end node -- junction, shortest first, and only while the
+    // junction keeps three branches: a road that driveways split into short
+    // pieces must lose the driveways, not be peeled piece by piece from its
+    // end.
+    std::vector<int> order;
     for (size_t b = 0; b < g.branches.size(); ++b) {
+      if (branch_alive[b]) order.push_back(static_cast<int>(b));
+    }
+    std::stable_sort(order.begin(), order.end(), [&](int x, int y) {
+      return g.branches[x].length_px < g.branches[y].length_px;
+    });
+    for (int b : order) {
       if (!branch_alive[b]) continue;
       const GraphBranch& br = g.branches[b];
       const int df = g.Degree(br.from), dt = g.Degree(br.to);
-      const bool spur = (df == 1) != (dt == 1) && br.from != br.to;
+      const bool spur = (df == 1) != (dt == 1) && br.from != br.to && std::max(df, dt) >= 3;
       const bool isolated = df == 1 && dt == 1;
       // A short loop on one node is thinning's ring around a small hole in
       // the road mask (a car, a misclassified patch), not a road.
       if (br.from == br.to && br.length_px < max_loop_px) {
-        detach(static_cast<int>(b));
+        detach(b);
         changed = true;
         continue;
       }
       if ((spur && is_spur(br, df == 1 ? br.to : br.from)) ||
           (isolated && br.length_px < min_isolated_length_px)) {
         const int end = df == 1 ? br.from : br.to;
-        detach(static_cast<int>(b));
+        detach(b);
         node_alive[end] = 0;
         if (isolated) node_alive[br.from == end ? br.to : br.from] = 0;
         changed = true;

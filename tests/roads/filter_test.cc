@@ -1,0 +1,81 @@
+// Road component filtering (seed 3.2) on a held-out synthetic scene: the
+// scene's truth objects say where the parking lots, road-coloured roofs and
+// glare patches are; none of them may survive as road.
+#include "survey/roads/filter.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+
+#include "survey/classify/classes.h"
+#include "survey/classify/classifier.h"
+#include "survey/sim/scene.h"
+
+#include "sim_support.h"
+
+namespace survey::roads {
+namespace {
+
+TEST(Filter, SyntheticLotsRoofsAndGlareAreNotRoad) {
+  std::vector<classify::TrainingImage> training;
+  for (uint64_t seed : {101, 102, 103}) {
+    sim::SceneOptions o;
+    o.seed = seed;
+    o.years = 1;
+    training.push_back(testing::TrainingImageFromEpoch(sim::GenerateScene(o).epochs[0], o.gsd_m));
+  }
+  const classify::Model model = classify::Train(training, classify::TrainOptions{});
+  int checked[3] = {0, 0, 0}, kept_count[3] = {0, 0, 0};
+  for (uint64_t seed : {100, 104, 105}) {
+    sim::SceneOptions o;
+    o.seed = seed;
+    o.years = 1;
+    const sim::Scene scene = sim::GenerateScene(o);
+    const sim::Epoch& e = scene.epochs[0];
+    classify::ImageClassifier classifier(model);
+    cv::Mat labels;
+    classifier.Classify(sim::ImageOfEpoch(e, o.gsd_m), o.gsd_m, &labels);
+    const FilterResult r = FilterRoads(labels, o.gsd_m, FilterOptions{});
+    for (const sim::TruthObject& object : e.objects) {
+      std::vector<cv::Point> outline;
+      for (const cv::Point2d& p : object.outline_m) {
+        double px, py;
+        e.georef.map_from_pixel.PixelFromMap(p.x, p.y, &px, &py);
+        outline.emplace_back(static_cast<int>(std::lround(px)), static_cast<int>(std::lround(py)));
+      }
+      cv::Mat inside = cv::Mat::zeros(labels.size(), CV_8UC1);
+      cv::fillPoly(inside, std::vector<std::vector<cv::Point>>{outline}, cv::Scalar(255));
+      // A lot's access strip and the road along its edge are road: score the
+      // object's interior, 3 m in from its outline.
+      cv::erode(inside, inside, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(13, 13)));
+      const int area = cv::countNonZero(inside);
+      if (area < 20) continue;
+      const int as_road = cv::countNonZero(inside & r.road_mask);
+      const int k = object.label == sim::kTruthParking        ? 0
+                    : object.label == sim::kTruthRoadLikeRoof ? 1
+                                                              : 2;
+      ++checked[k];
+      const bool kept = as_road > 0.05 * area;
+      kept_count[k] += kept;
+      if (kept) {
+        std::printf("seed %llu: object kind %d kept as road (%d of %d px)\n",
+                    static_cast<unsigned long long>(seed), k, as_road, area);
+      }
+    }
+  }
+  std::printf("kept as road: %d of %d lots, %d of %d road-coloured roofs, %d of %d glare\n",
+              kept_count[0], checked[0], kept_count[1], checked[1], kept_count[2], checked[2]);
+  ASSERT_GT(checked[0], 0);
+  ASSERT_GT(checked[1], 0);
+  ASSERT_GT(checked[2], 0);
+  EXPECT_EQ(kept_count[0], 0);  // every lot cut
+  EXPECT_EQ(kept_count[2], 0);  // no glare patch is road
+  // A roof joined to its street by a driveway of the same colour stays in
+  // the road component (measured: 2 of 43); the spur rule keeps it out of
+  // the network (Extract.SyntheticAccuracyFloors).
+  EXPECT_LE(kept_count[1], 0.1 * checked[1]);
+}
+
+}  // namespace
+}  // namespace survey::roads
