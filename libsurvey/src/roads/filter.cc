@@ -14,6 +14,33 @@ cv::Mat Disc(double radius_px) {
   return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
 }
 
+cv::Rect BoxOf(const cv::Mat& stats, int i) {
+  return cv::Rect(stats.at<int>(i, cv::CC_STAT_LEFT),
+                  stats.at<int>(i, cv::CC_STAT_TOP),
+                  stats.at<int>(i, cv::CC_STAT_WIDTH),
+                  stats.at<int>(i, cv::CC_STAT_HEIGHT));
+}
+
+// Whether at least `fraction` of the ring that `ring_kernel` grows around
+// component `i` of `components` is water.
+bool IsGlare(const cv::Mat& components,
+             int i,
+             const cv::Mat& stats,
+             const cv::Mat& water,
+             const cv::Mat& ring_kernel,
+             double fraction) {
+  const int pad = ring_kernel.cols;
+  cv::Rect box = BoxOf(stats, i);
+  box = cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
+        cv::Rect(0, 0, components.cols, components.rows);
+  const cv::Mat comp = components(box) == i;
+  cv::Mat grown;
+  cv::dilate(comp, grown, ring_kernel);
+  const cv::Mat ring = grown & ~comp;
+  const int ring_px = cv::countNonZero(ring);
+  return ring_px > 0 && cv::countNonZero(ring & water(box)) >= fraction * ring_px;
+}
+
 }  // namespace
 
 void FilterOptions::Check() const {
@@ -26,6 +53,7 @@ void FilterOptions::Check() const {
   in_range(min_aspect_ratio, 100.0, "min_aspect_ratio");
   in_range(max_road_width_m, 200.0, "max_road_width_m");
   in_range(glare_ring_m, 100.0, "glare_ring_m");
+  in_range(glare_max_area_m2, 1e6, "glare_max_area_m2");
   if (!(blob_margin_m >= 0.0 && blob_margin_m <= 20.0)) {
     throw OptionError(StrCat("blob_margin_m must be in [0, 20], got ", blob_margin_m));
   }
@@ -51,59 +79,39 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   FilterResult result;
   result.labels = labels.clone();
   cv::Mat road = labels == classify::kRoad;
-  const cv::Mat water = labels == classify::kWater;
-
-  // Glare: road components surrounded by water.
-  {
-    cv::Mat cc, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(road, cc, stats, centroids, 8, CV_32S);
-    const cv::Mat ring_kernel = Disc(o.glare_ring_m / gsd_m);
-    for (int i = 1; i < n; ++i) {
-      const int pad = ring_kernel.cols;
-      cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT) - pad,
-                   stats.at<int>(i, cv::CC_STAT_TOP) - pad,
-                   stats.at<int>(i, cv::CC_STAT_WIDTH) + 2 * pad,
-                   stats.at<int>(i, cv::CC_STAT_HEIGHT) + 2 * pad);
-      box &= cv::Rect(0, 0, labels.cols, labels.rows);
-      cv::Mat comp = cc(box) == i;
-      cv::Mat grown;
-      cv::dilate(comp, grown, ring_kernel);
-      cv::Mat ring = grown & ~comp;
-      const int ring_px = cv::countNonZero(ring);
-      if (ring_px == 0) continue;
-      const int water_px = cv::countNonZero(ring & water(box));
-      if (water_px >= o.glare_water_fraction * ring_px) {
-        result.labels(box).setTo(classify::kWater, comp);
-        road(box).setTo(0, comp);
-      }
-    }
-  }
 
   // Clean-up closing, then cut blobs wider than a road.
   if (o.close_m > 0.0) cv::morphologyEx(road, road, cv::MORPH_CLOSE, Disc(o.close_m / gsd_m));
   // Blobs are found on a mask closed over car-sized holes (parked cars break
   // a lot's asphalt into aisles), but cut from the real mask.
-  cv::Mat solid;
-  cv::morphologyEx(road, solid, cv::MORPH_CLOSE, Disc(o.blob_close_m / gsd_m));
-  cv::morphologyEx(solid, result.blob_mask, cv::MORPH_OPEN, Disc(0.5 * o.max_road_width_m / gsd_m));
-  // The opening stops just short of the far kerb of a road running along a
-  // lot; the sliver it leaves would pull that road's centreline off. Cut a
-  // little wider, so the road ends cleanly either side of the lot and the
-  // joining step bridges it along its own centreline.
-  if (o.blob_margin_m > 0.0) cv::dilate(result.blob_mask, result.blob_mask, Disc(o.blob_margin_m / gsd_m));
-  result.blob_mask &= road;
+  // Blobs are tens of metres across, so the test runs on the mask reduced to
+  // pixels of about kBlobPixelM: the opening's disc costs ~30 ms per
+  // 1024x768 frame at 0.5 m at full resolution, ~1 ms reduced; the margin
+  // below covers the coarser edge.
+  constexpr double kBlobPixelM = 1.0;
+  const int f = std::max(1, static_cast<int>(std::lround(kBlobPixelM / gsd_m)));
+  const double coarse_m = f * gsd_m;
+  cv::Mat small;
+  if (f > 1) {
+    // Padded to whole blocks, so each reduced pixel is exactly one f x f block.
+    cv::Mat padded;
+    cv::copyMakeBorder(road, padded, 0, (f - road.rows % f) % f, 0, (f - road.cols % f) % f,
+                       cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::resize(padded, small, cv::Size(padded.cols / f, padded.rows / f), 0, 0, cv::INTER_AREA);
+    cv::threshold(small, small, 127, 255, cv::THRESH_BINARY);
+  } else {
+    small = road.clone();
+  }
+  cv::morphologyEx(small, small, cv::MORPH_CLOSE, Disc(o.blob_close_m / coarse_m));
+  cv::morphologyEx(small, small, cv::MORPH_OPEN, Disc(0.5 * o.max_road_width_m / coarse_m));
   // A wide region that is itself elongated is a wide road (an arterial with
   // its median), not a lot: keep it.
   {
     cv::Mat cc, st, ct;
-    const int nb = cv::connectedComponentsWithStats(result.blob_mask, cc, st, ct, 8, CV_32S);
-    std::vector<cv::Moments> moments(nb);
+    const int nb = cv::connectedComponentsWithStats(small, cc, st, ct, 8, CV_32S);
     std::vector<uint8_t> keep_blob(nb, 0);
     for (int i = 1; i < nb; ++i) {
-      const cv::Rect box(st.at<int>(i, cv::CC_STAT_LEFT),
-                         st.at<int>(i, cv::CC_STAT_TOP),
-                         st.at<int>(i, cv::CC_STAT_WIDTH),
-                         st.at<int>(i, cv::CC_STAT_HEIGHT));
+      const cv::Rect box = BoxOf(st, i);
       const cv::Moments mo = cv::moments(cc(box) == i, true);
       const double cxx = mo.mu20 / mo.m00, cyy = mo.mu02 / mo.m00, cxy = mo.mu11 / mo.m00;
       const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
@@ -113,25 +121,48 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
     }
     for (int y = 0; y < cc.rows; ++y) {
       const int* c = cc.ptr<int>(y);
-      uint8_t* b = result.blob_mask.ptr<uint8_t>(y);
+      uint8_t* b = small.ptr<uint8_t>(y);
       for (int x = 0; x < cc.cols; ++x) {
         if (keep_blob[c[x]]) b[x] = 0;
       }
     }
   }
+  // The opening stops just short of the far kerb of a road running along a
+  // lot; the sliver it leaves would pull that road's centreline off. Cut a
+  // little wider, so the road ends cleanly either side of the lot and the
+  // joining step bridges it along its own centreline.
+  if (o.blob_margin_m > 0.0) cv::dilate(small, small, Disc(o.blob_margin_m / coarse_m));
+  if (f > 1) {
+    cv::resize(small, result.blob_mask, cv::Size(small.cols * f, small.rows * f), 0,
+               0, cv::INTER_NEAREST);
+    result.blob_mask = result.blob_mask(cv::Rect(0, 0, road.cols, road.rows)).clone();
+  } else {
+    result.blob_mask = small;
+  }
+  result.blob_mask &= road;
   road.setTo(0, result.blob_mask);
 
   cv::Mat stats, centroids;
   const int n =
-      cv::connectedComponentsWithStats(road, result.components_image, stats, centroids, 8, CV_32S);
+      cv::connectedComponentsWithStats(
+          road, result.components_image, stats, centroids, 8, CV_32S, cv::CCL_BOLELLI);
   // Second moments per component in one pass.
+  // Glare candidates: components that come within the ring of some water
+  // (a square dilation, a superset of the disc's ring, finds them).
+  const cv::Mat water = labels == classify::kWater;
+  const cv::Mat ring_kernel = Disc(o.glare_ring_m / gsd_m);
+  cv::Mat near_water;
+  cv::dilate(water, near_water, cv::Mat::ones(ring_kernel.size(), CV_8UC1));
   std::vector<double> sx(n, 0), sy(n, 0), sxx(n, 0), syy(n, 0), sxy(n, 0);
   std::vector<int64_t> count(n, 0);
+  std::vector<uint8_t> near(n, 0);
   for (int y = 0; y < road.rows; ++y) {
     const int* c = result.components_image.ptr<int>(y);
+    const uint8_t* w = near_water.ptr<uint8_t>(y);
     for (int x = 0; x < road.cols; ++x) {
       const int i = c[x];
       if (i == 0) continue;
+      near[i] |= w[x];
       ++count[i];
       sx[i] += x;
       sy[i] += y;
@@ -161,7 +192,12 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
     rc.angle_rad = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);
     rc.aspect_ratio = rc.semi_major_px / rc.semi_minor_px;
     rc.road_ratio = m / (M_PI * rc.semi_major_px * rc.semi_minor_px);
-    if (rc.area_m2 < o.min_area_m2) {
+    if (near[i] && rc.area_m2 <= o.glare_max_area_m2 &&
+        IsGlare(result.components_image, i, stats, water, ring_kernel, o.glare_water_fraction)) {
+      rc.verdict = ComponentVerdict::kGlare;
+      const cv::Rect box = BoxOf(stats, i);
+      result.labels(box).setTo(classify::kWater, result.components_image(box) == i);
+    } else if (rc.area_m2 < o.min_area_m2) {
       rc.verdict = ComponentVerdict::kTooSmall;
     } else if (rc.aspect_ratio >= o.min_aspect_ratio || rc.road_ratio <= o.max_road_ratio) {
       rc.verdict = ComponentVerdict::kRoad;

@@ -11,7 +11,9 @@
 // or RR_i <= max_road_ratio): parking lots and roofs are compact (low AR) and
 // fill their ellipse (high RR). Before that:
 //   - glare: road components whose surroundings (a ring of glare_ring_m) are
-//     mostly water (>= glare_water_fraction) become water, as the paper's
+//     mostly water (>= glare_water_fraction) and that are at most
+//     glare_max_area_m2 (glare is a highlight, not an island's road network)
+//     become water, as the paper's
 //     contextual rule (no islands or built-up areas in confined water);
 //   - blobs: road regions wider than max_road_width_m (what survives a
 //     morphological opening with a disc of that diameter, after a closing of
@@ -45,6 +47,7 @@ struct FilterOptions {
   double glare_ring_m = 4.0;
   double max_hole_m2 = 60.0;  // 0 = keep all holes
   double glare_water_fraction = 0.6;
+  double glare_max_area_m2 = 2500.0;
 
   void Check() const;  // throws OptionError naming the option
 };
