@@ -1,0 +1,133 @@
+// Reading: whole surveys and region queries (R-tree candidates, then an exact
+// test in double precision: the R-tree holds float32 boxes rounded outward).
+#include <algorithm>
+
+#include "survey/store/store.h"
+
+#include "ellipse.h"
+#include "rows.h"
+#include "store_impl.h"
+
+namespace survey::store {
+
+using internal::Cursor;
+
+namespace {
+
+// Liang-Barsky: does the segment a-b meet the box (edges included)?
+bool SegmentTouchesBox(const LonLat& a, const LonLat& b, const LonLatBox& box) {
+  const double dx = b.lon_deg - a.lon_deg, dy = b.lat_deg - a.lat_deg;
+  double t0 = 0.0, t1 = 1.0;
+  const double p[4] = {-dx, dx, -dy, dy};
+  const double q[4] = {a.lon_deg - box.lon_min_deg,
+                       box.lon_max_deg - a.lon_deg,
+                       a.lat_deg - box.lat_min_deg,
+                       box.lat_max_deg - a.lat_deg};
+  for (int k = 0; k < 4; ++k) {
+    if (p[k] == 0.0) {
+      if (q[k] < 0.0) return false;
+      continue;
+    }
+    const double t = q[k] / p[k];
+    if (p[k] < 0.0) {
+      t0 = std::max(t0, t);
+    } else {
+      t1 = std::min(t1, t);
+    }
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+bool PolylineTouchesBox(const std::vector<LonLat>& line, const LonLatBox& box) {
+  if (line.size() == 1) return box.Contains(line[0]);
+  for (size_t k = 1; k < line.size(); ++k) {
+    if (SegmentTouchesBox(line[k - 1], line[k], box)) return true;
+  }
+  return false;
+}
+
+void BindBox(Cursor& c, const LonLatBox& box, SurveyId survey) {
+  c.Bind(1, box.lon_min_deg).Bind(2, box.lat_min_deg).Bind(3, box.lon_max_deg);
+  c.Bind(4, box.lat_max_deg).Bind(5, survey);
+}
+
+template <typename Record>
+void SortById(std::vector<Record>* records) {
+  std::sort(records->begin(), records->end(), [](const Record& a, const Record& b) {
+    return a.id < b.id;
+  });
+}
+
+// Runs the R-tree box statement and keeps the rows whose position passes
+// `keep`; the rest of a row is decoded only for those.
+template <typename Keep>
+std::vector<IntersectionRecord> IntersectionsIn(Store::Impl& impl,
+                                                const LonLatBox& box,
+                                                SurveyId survey,
+                                                const Keep& keep) {
+  Cursor c(impl.statements->box_intersections);
+  BindBox(c, box, survey);
+  std::vector<IntersectionRecord> out;
+  while (c.Step()) {
+    const LonLat p = internal::ReadIntersectionPosition(c, impl.db);
+    if (!keep(p)) continue;
+    out.emplace_back();
+    internal::ReadIntersectionRow(c, impl.db, p, &out.back());
+  }
+  SortById(&out);
+  return out;
+}
+
+}  // namespace
+
+std::vector<IntersectionRecord> Store::Intersections(SurveyId survey) const {
+  Cursor c(impl_->statements->survey_intersections);
+  c.Bind(1, survey);
+  std::vector<IntersectionRecord> out;
+  while (c.Step()) {
+    out.emplace_back();
+    internal::ReadIntersectionRow(
+        c, impl_->db, internal::ReadIntersectionPosition(c, impl_->db), &out.back());
+  }
+  return out;
+}
+
+std::vector<RoadRecord> Store::Roads(SurveyId survey) const {
+  Cursor c(impl_->statements->survey_roads);
+  c.Bind(1, survey);
+  std::vector<RoadRecord> out;
+  while (c.Step()) {
+    out.emplace_back();
+    internal::ReadRoadRow(c, impl_->db, &out.back());
+  }
+  return out;
+}
+
+std::vector<IntersectionRecord> Store::QueryBox(const LonLatBox& box, SurveyId survey) const {
+  box.Check();
+  return IntersectionsIn(*impl_, box, survey, [&](const LonLat& p) { return box.Contains(p); });
+}
+
+std::vector<IntersectionRecord> Store::QueryEllipse(const UncertaintyEllipse& ellipse,
+                                                    SurveyId survey) const {
+  const internal::EllipseRegion region(ellipse);
+  return IntersectionsIn(
+      *impl_, region.bounding_box(), survey, [&](const LonLat& p) { return region.Contains(p); });
+}
+
+std::vector<RoadRecord> Store::QueryRoadsBox(const LonLatBox& box, SurveyId survey) const {
+  box.Check();
+  Cursor c(impl_->statements->box_roads);
+  BindBox(c, box, survey);
+  std::vector<RoadRecord> out;
+  RoadRecord road;
+  while (c.Step()) {
+    internal::ReadRoadRow(c, impl_->db, &road);
+    if (PolylineTouchesBox(road.polyline, box)) out.push_back(road);
+  }
+  SortById(&out);
+  return out;
+}
+
+}  // namespace survey::store

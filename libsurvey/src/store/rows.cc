@@ -1,0 +1,94 @@
+#include "rows.h"
+
+#include "survey/util/error.h"
+
+#include "coding.h"
+#include "geometry_blob.h"
+#include "spline_blob.h"
+
+namespace survey::store::internal {
+
+const char* const kIntersectionColumns =
+    "i.geom, i.fid, i.survey_id, i.tile_id, i.lineage_id, i.persistence, i.height_m, "
+    "i.ecef_x_m, i.ecef_y_m, i.ecef_z_m, i.n_branches, i.branch_azimuths_deg, "
+    "i.angle_gaps_deg, i.branch_widths_m";
+
+const char* const kRoadColumns =
+    "r.geom, r.fid, r.survey_id, r.tile_id, r.lineage_id, r.persistence, r.width_m, "
+    "r.length_m, r.spline, "
+    "(SELECT intersection_id FROM road_intersections WHERE road_id = r.fid AND road_end = 0), "
+    "(SELECT intersection_id FROM road_intersections WHERE road_id = r.fid AND road_end = 1)";
+
+namespace {
+
+[[noreturn]] void Malformed(const Database& db, const char* layer, int64_t fid, const char* what) {
+  throw InputError(StrCat(db.path(), ": ", layer, " ", fid, ": malformed ", what));
+}
+
+void ReadNumbers(const Cursor& row,
+                 int col,
+                 const Database& db,
+                 int64_t fid,
+                 const char* what,
+                 std::vector<double>* values) {
+  if (!ParseJsonNumbers(row.TextView(col), values)) Malformed(db, "intersection", fid, what);
+}
+
+}  // namespace
+
+LonLat ReadIntersectionPosition(const Cursor& row, const Database& db) {
+  size_t size = 0;
+  const uint8_t* blob = row.Blob(0, &size);
+  LonLat p;
+  if (!ReadPointBlob(blob, size, &p)) Malformed(db, "intersection", row.Int(1), "geometry");
+  return p;
+}
+
+void ReadIntersectionRow(const Cursor& row,
+                         const Database& db,
+                         const LonLat& position,
+                         IntersectionRecord* record) {
+  record->position = position;
+  record->id = row.Int(1);
+  record->survey_id = row.Int(2);
+  record->tile_id = row.Int(3);
+  record->lineage_id = row.Int(4);
+  record->persistence = static_cast<int>(row.Int(5));
+  record->height_m = row.Double(6);
+  record->ecef_m = {row.Double(7), row.Double(8), row.Double(9)};
+  const int64_t fid = record->id;
+  ReadNumbers(row, 11, db, fid, "branch_azimuths_deg", &record->branch_azimuths_deg);
+  ReadNumbers(row, 12, db, fid, "angle_gaps_deg", &record->angle_gaps_deg);
+  ReadNumbers(row, 13, db, fid, "branch_widths_m", &record->branch_widths_m);
+  if (static_cast<int64_t>(record->branch_azimuths_deg.size()) != row.Int(10) ||
+      record->angle_gaps_deg.size() != record->branch_azimuths_deg.size() ||
+      record->branch_widths_m.size() != record->branch_azimuths_deg.size()) {
+    Malformed(db, "intersection", fid, "branches (counts disagree)");
+  }
+}
+
+void ReadRoadRow(const Cursor& row, const Database& db, RoadRecord* record) {
+  record->id = row.Int(1);
+  size_t size = 0;
+  const uint8_t* blob = row.Blob(0, &size);
+  if (!ReadLineStringBlob(blob, size, &record->polyline)) {
+    Malformed(db, "road", record->id, "geometry");
+  }
+  record->survey_id = row.Int(2);
+  record->tile_id = row.Int(3);
+  record->lineage_id = row.Int(4);
+  record->persistence = static_cast<int>(row.Int(5));
+  record->width_m = row.Double(6);
+  record->length_m = row.Double(7);
+  record->spline = SplineRecord();
+  if (!row.IsNull(8)) {
+    blob = row.Blob(8, &size);
+    if (!ReadSplineBlob(blob, size, &record->spline)) Malformed(db, "road", record->id, "spline");
+  }
+  for (int end = 0; end < 2; ++end) {
+    record->ends[end] = IntersectionRef();
+    if (!row.IsNull(9 + end)) record->ends[end].stored_id = row.Int(9 + end);
+  }
+}
+
+}  // namespace survey::store::internal

@@ -1,0 +1,361 @@
+// Opening a store (checks, WAL, migrations) and the surveys table.
+#include "survey/store/store.h"
+
+#include <filesystem>
+
+#include "survey/store/schema.h"
+#include "survey/util/error.h"
+#include "survey/util/json_writer.h"
+
+#include "rows.h"
+#include "sql_functions.h"
+#include "store_impl.h"
+#include "validate.h"
+
+namespace survey::store {
+
+using internal::Cursor;
+using internal::Database;
+using internal::Statement;
+
+namespace {
+
+constexpr int64_t kGeoPackageApplicationId = 0x47504B47;
+
+bool Writable(OpenMode mode) { return mode == OpenMode::kReadWrite || mode == OpenMode::kCreate; }
+
+int OpenFlags(OpenMode mode) {
+  switch (mode) {
+    case OpenMode::kReadOnly:
+      return SQLITE_OPEN_READONLY;
+    case OpenMode::kImmutable:
+      return SQLITE_OPEN_READONLY | SQLITE_OPEN_URI;
+    case OpenMode::kReadWrite:
+      return SQLITE_OPEN_READWRITE;
+    default:
+      return SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
+  }
+}
+
+// A missing file gets its own message (SQLite says only "unable to open
+// database file", and as an output error for the writable modes).
+const std::string& RequireFile(const std::string& path, OpenMode mode) {
+  if (mode != OpenMode::kCreate && !std::filesystem::exists(path)) {
+    throw InputError(StrCat(path, ": no such store"));
+  }
+  return path;
+}
+
+// The name SQLite opens: the path itself, or for kImmutable a file: URI with
+// the characters URIs reserve percent-encoded.
+std::string SqliteFilename(const std::string& path, OpenMode mode) {
+  if (mode != OpenMode::kImmutable) return path;
+  std::string uri = "file:";
+  for (const char c : path) {
+    if (c == '%' || c == '?' || c == '#') {
+      static const char kHex[] = "0123456789ABCDEF";
+      uri += '%';
+      uri += kHex[(c >> 4) & 0xf];
+      uri += kHex[c & 0xf];
+    } else {
+      uri += c;
+    }
+  }
+  return uri + "?immutable=1";
+}
+
+int64_t PragmaInt(Database& db, const std::string& pragma) {
+  Statement s(db, "PRAGMA " + pragma);
+  Cursor c(s);
+  return c.Step() ? c.Int(0) : 0;
+}
+
+bool HasTable(Database& db, const std::string& name) {
+  Statement s(db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?1");
+  Cursor c(s);
+  c.Bind(1, name);
+  return c.Step();
+}
+
+// The store's schema version: 0 for an empty database. Throws InputError for
+// a database that is not a survey store.
+int ReadSchemaVersion(Database& db) {
+  // The first read of the file: SQLite notices here a file that is not a
+  // database (SQLITE_NOTADB -> InputError). An empty database may already
+  // have a header page (switching to WAL writes one).
+  const int64_t application_id = PragmaInt(db, "application_id");
+  if (application_id == 0 && PragmaInt(db, "schema_version") == 0) return 0;
+  if (application_id != kGeoPackageApplicationId) {
+    throw InputError(StrCat(db.path(),
+                            ": not a GeoPackage (SQLite application_id ",
+                            application_id,
+                            ", expected 0x47504B47)"));
+  }
+  if (!HasTable(db, "survey_schema")) {
+    throw InputError(StrCat(db.path(), ": a GeoPackage but not a survey store (no survey_schema)"));
+  }
+  Statement s(db, "SELECT version FROM survey_schema");
+  Cursor c(s);
+  if (!c.Step()) throw InputError(StrCat(db.path(), ": survey_schema has no version row"));
+  return static_cast<int>(c.Int(0));
+}
+
+// Applies the migrations after the stored version in one IMMEDIATE
+// transaction, re-reading the version inside it so two processes opening the
+// same old store migrate it once.
+int Migrate(Database& db) {
+  internal::Transaction transaction(db);
+  const int from = ReadSchemaVersion(db);
+  for (const Migration& m : Migrations()) {
+    if (m.version <= from) continue;
+    db.Exec(m.sql, StrCat("applying schema ", m.name));
+    // Prepared after 0001 has created the table.
+    Statement set_version(db, "UPDATE survey_schema SET version = ?1");
+    Cursor(set_version).Bind(1, static_cast<int64_t>(m.version)).Run();
+  }
+  transaction.Commit();
+  return CurrentSchemaVersion();
+}
+
+void CheckVersion(const Database& db, int version, OpenMode mode) {
+  const int current = CurrentSchemaVersion();
+  if (version > current) {
+    throw IncompatibleError(StrCat(db.path(),
+                                   ": store schema version ",
+                                   version,
+                                   " is newer than this survey software supports (",
+                                   current,
+                                   "); use a newer survey"));
+  }
+  if (version < current && !Writable(mode)) {
+    throw IncompatibleError(StrCat(db.path(),
+                                   ": store schema version ",
+                                   version,
+                                   " is older than ",
+                                   current,
+                                   "; open it once for writing to migrate it"));
+  }
+}
+
+SurveyRecord ReadSurveyRow(const Cursor& c, Database& db) {
+  SurveyRecord s;
+  s.id = c.Int(0);
+  s.name = c.Text(1);
+  s.acquisition_date = c.Text(2);
+  s.sensor = c.Text(3);
+  s.gsd_m = c.Double(5);
+  s.crs_wkt = c.Text(6);
+  s.extraction_parameters_json = c.Text(7);
+  s.model_hash = c.Text(8);
+  s.software_version = c.Text(9);
+  s.created_utc = c.Text(10);
+  s.completed_utc = c.Text(11);
+  s.status = c.Text(12) == "complete" ? SurveyStatus::kComplete : SurveyStatus::kIngesting;
+  // SQLite's own JSON functions read the file list back.
+  Statement files(db,
+                  "SELECT json_extract(value, '$.path'), json_extract(value, '$.sha256'), "
+                  "json_extract(value, '$.size_bytes') FROM json_each(?1)");
+  Cursor f(files);
+  f.Bind(1, c.Text(4));
+  while (f.Step()) s.source_files.push_back({f.Text(0), f.Text(1), f.Int(2)});
+  return s;
+}
+
+const char* const kSurveyColumns =
+    "id, name, acquisition_date, sensor, source_files, gsd_m, crs_wkt, extraction_parameters, "
+    "model_hash, software_version, created_utc, completed_utc, status";
+
+std::string SourceFilesJson(const std::vector<SourceFile>& files) {
+  JsonWriter w;
+  w.BeginArray();
+  for (const SourceFile& f : files) {
+    w.BeginObject().Key("path").String(f.path).Key("sha256").String(f.sha256);
+    w.Key("size_bytes").Int(f.size_bytes).EndObject();
+  }
+  w.EndArray();
+  return w.str();
+}
+
+}  // namespace
+
+Statements::Statements(Database& db)
+    : insert_intersection(db,
+                          "INSERT INTO intersections (fid, geom, survey_id, tile_id, lineage_id, "
+                          "persistence, height_m, ecef_x_m, ecef_y_m, ecef_z_m, n_branches, "
+                          "branch_azimuths_deg, angle_gaps_deg, branch_widths_m) "
+                          "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)"),
+      insert_road(db,
+                  "INSERT INTO roads (fid, geom, survey_id, tile_id, lineage_id, persistence, "
+                  "width_m, length_m, spline) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"),
+      insert_road_end(db,
+                      "INSERT INTO road_intersections (road_id, road_end, intersection_id) "
+                      "VALUES (?1, ?2, ?3)"),
+      insert_tile(db,
+                  "INSERT INTO ingest_tiles (survey_id, tile_key, status, n_intersections, "
+                  "n_roads, error_message) VALUES (?1, ?2, ?3, ?4, ?5, ?6)"),
+      find_tile(db, "SELECT id, status FROM ingest_tiles WHERE survey_id = ?1 AND tile_key = ?2"),
+      delete_tile(db, "DELETE FROM ingest_tiles WHERE id = ?1"),
+      // The largest fid ever used (AUTOINCREMENT's sqlite_sequence), so an
+      // explicit fid, and the lineage id taken from it, is never reused.
+      next_intersection_fid(db,
+                            "SELECT 1 + MAX(COALESCE((SELECT seq FROM sqlite_sequence WHERE "
+                            "name = 'intersections'), 0), COALESCE((SELECT MAX(fid) FROM "
+                            "intersections), 0))"),
+      next_road_fid(db,
+                    "SELECT 1 + MAX(COALESCE((SELECT seq FROM sqlite_sequence WHERE "
+                    "name = 'roads'), 0), COALESCE((SELECT MAX(fid) FROM roads), 0))"),
+      extend_extent(db,
+                    "UPDATE gpkg_contents SET min_x = MIN(COALESCE(min_x, ?2), ?2), "
+                    "max_x = MAX(COALESCE(max_x, ?3), ?3), min_y = MIN(COALESCE(min_y, ?4), ?4), "
+                    "max_y = MAX(COALESCE(max_y, ?5), ?5), "
+                    "last_change = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE table_name = ?1"),
+      survey_status(db, "SELECT status FROM surveys WHERE id = ?1"),
+      update_intersection_lineage(
+          db, "UPDATE intersections SET lineage_id = ?2, persistence = ?3 WHERE fid = ?1"),
+      update_road_lineage(db, "UPDATE roads SET lineage_id = ?2, persistence = ?3 WHERE fid = ?1"),
+      // CROSS JOIN keeps the R-tree as the outer loop: the planner must not
+      // scan the feature table first.
+      box_intersections(db,
+                        StrCat("SELECT ",
+                               internal::kIntersectionColumns,
+                               " FROM rtree_intersections_geom AS t CROSS JOIN intersections "
+                               "AS i ON i.fid = t.id WHERE t.minx <= ?3 AND t.maxx >= ?1 AND "
+                               "t.miny <= ?4 AND t.maxy >= ?2 AND (?5 = 0 OR i.survey_id = ?5)")),
+      box_roads(db,
+                StrCat("SELECT ",
+                       internal::kRoadColumns,
+                       " FROM rtree_roads_geom AS t CROSS JOIN roads AS r ON r.fid = t.id "
+                       "WHERE t.minx <= ?3 AND t.maxx >= ?1 AND t.miny <= ?4 AND t.maxy >= ?2 "
+                       "AND (?5 = 0 OR r.survey_id = ?5)")),
+      survey_intersections(db,
+                           StrCat("SELECT ",
+                                  internal::kIntersectionColumns,
+                                  " FROM intersections AS i WHERE i.survey_id = ?1 ORDER BY "
+                                  "i.fid")),
+      survey_roads(db,
+                   StrCat("SELECT ",
+                          internal::kRoadColumns,
+                          " FROM roads AS r WHERE r.survey_id = ?1 ORDER BY r.fid")) {}
+
+Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& options)
+    : db(RequireFile(path, mode), SqliteFilename(path, mode), OpenFlags(mode)) {
+  options.Check();
+  if (Writable(mode) && db.read_only()) {
+    throw OutputError(StrCat(path,
+                             ": the store is read-only (file permissions or medium); "
+                             "cannot open it for writing"));
+  }
+  db.Check(internal::RegisterGeoPackageFunctions(db.get()), "registering ST_* functions");
+  // trusted_schema stays on: SQLite 3.40 counts the R-tree the GeoPackage
+  // triggers write to as unsafe in a trigger without it.
+  db.Exec("PRAGMA foreign_keys = ON", "configuring the connection");
+  // Queries and R-tree inserts touch pages at random: with SQLite's 2 MB
+  // default cache each touch was a pread (8 us a hit on a 1M-feature store).
+  // Memory-mapping the file makes a cached page a plain memory read, and a
+  // larger cache keeps the R-tree's inner nodes for writers. Both only
+  // reserve: the cache grows as pages are used, the map is address space.
+  db.Exec("PRAGMA cache_size = -65536; PRAGMA mmap_size = 2147418112", "configuring the cache");
+  schema_version = ReadSchemaVersion(db);
+  if (schema_version == 0 && mode != OpenMode::kCreate) {
+    throw InputError(StrCat(path, ": empty file, not a survey store"));
+  }
+  CheckVersion(db, schema_version, mode);
+  if (Writable(mode)) {
+    // WAL: readers query while an ingest writes, and a crash leaves the last
+    // committed tile. synchronous=NORMAL keeps that after a process crash
+    // (kill -9); only an OS crash may lose the last commits, never
+    // consistency.
+    db.Exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL", "switching to WAL");
+    if (options.max_size_bytes > 0) {
+      const int64_t page = PragmaInt(db, "page_size");
+      PragmaInt(db, StrCat("max_page_count = ", (options.max_size_bytes + page - 1) / page));
+    }
+    if (schema_version < CurrentSchemaVersion()) schema_version = Migrate(db);
+  }
+  statements = std::make_unique<Statements>(db);
+}
+
+SurveyStatus Store::Impl::RequireSurvey(SurveyId survey) {
+  Cursor c(statements->survey_status);
+  c.Bind(1, survey);
+  SURVEY_CHECK(c.Step()) << db.path() << ": no survey with id " << survey;
+  return c.Text(0) == "complete" ? SurveyStatus::kComplete : SurveyStatus::kIngesting;
+}
+
+Store::Store(const std::string& path, OpenMode mode, const StoreOptions& options)
+    : impl_(std::make_unique<Impl>(path, mode, options)) {}
+
+Store::~Store() = default;
+Store::Store(Store&&) noexcept = default;
+Store& Store::operator=(Store&&) noexcept = default;
+
+const std::string& Store::path() const { return impl_->db.path(); }
+bool Store::read_only() const { return impl_->db.read_only(); }
+int Store::schema_version() const { return impl_->schema_version; }
+
+SurveyId Store::CreateSurvey(const SurveyRecord& survey) {
+  internal::CheckSurvey(survey);
+  Database& db = impl_->db;
+  {
+    Statement valid(db, "SELECT json_valid(?1)");
+    Cursor c(valid);
+    c.Bind(1,
+           survey.extraction_parameters_json.empty() ? std::string("{}")
+                                                     : survey.extraction_parameters_json);
+    SURVEY_CHECK(c.Step() && c.Int(0) == 1)
+        << "extraction_parameters_json is not JSON: " << survey.extraction_parameters_json;
+  }
+  internal::Transaction transaction(db);
+  if (auto existing = FindSurvey(survey.name)) {
+    throw InputError(StrCat(db.path(),
+                            ": a survey named '",
+                            survey.name,
+                            "' already exists (id ",
+                            existing->id,
+                            ", ",
+                            existing->acquisition_date,
+                            "); choose another name"));
+  }
+  Statement insert(db,
+                   "INSERT INTO surveys (name, acquisition_date, sensor, source_files, gsd_m, "
+                   "crs_wkt, extraction_parameters, model_hash, software_version) "
+                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
+  Cursor c(insert);
+  c.Bind(1, survey.name).Bind(2, survey.acquisition_date).Bind(3, survey.sensor);
+  c.Bind(4, SourceFilesJson(survey.source_files)).Bind(5, survey.gsd_m).Bind(6, survey.crs_wkt);
+  c.Bind(7,
+         survey.extraction_parameters_json.empty() ? std::string("{}")
+                                                   : survey.extraction_parameters_json);
+  c.Bind(8, survey.model_hash).Bind(9, survey.software_version).Run();
+  const SurveyId id = sqlite3_last_insert_rowid(db.get());
+  transaction.Commit();
+  return id;
+}
+
+std::optional<SurveyRecord> Store::FindSurvey(const std::string& name) const {
+  Statement s(impl_->db, StrCat("SELECT ", kSurveyColumns, " FROM surveys WHERE name = ?1"));
+  Cursor c(s);
+  c.Bind(1, name);
+  if (!c.Step()) return std::nullopt;
+  return ReadSurveyRow(c, impl_->db);
+}
+
+std::vector<SurveyRecord> Store::Surveys() const {
+  Statement s(impl_->db, StrCat("SELECT ", kSurveyColumns, " FROM surveys ORDER BY id"));
+  Cursor c(s);
+  std::vector<SurveyRecord> surveys;
+  while (c.Step()) surveys.push_back(ReadSurveyRow(c, impl_->db));
+  return surveys;
+}
+
+void Store::FinishSurvey(SurveyId survey) {
+  internal::Transaction transaction(impl_->db);
+  if (impl_->RequireSurvey(survey) == SurveyStatus::kComplete) return;
+  Statement s(impl_->db,
+              "UPDATE surveys SET status = 'complete', "
+              "completed_utc = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = ?1");
+  Cursor(s).Bind(1, survey).Run();
+  transaction.Commit();
+}
+
+}  // namespace survey::store

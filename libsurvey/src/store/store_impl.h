@@ -1,0 +1,52 @@
+// Internal to store: the state behind Store, shared by the files that
+// implement its parts (store.cc: open and surveys, tiles.cc: writing,
+// query.cc: reading, info.cc: summary and checks).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "survey/store/store.h"
+
+#include "sqlite.h"
+
+namespace survey::store {
+
+// The statements used per feature or per tile, prepared once per connection.
+struct Statements {
+  explicit Statements(internal::Database& db);
+
+  internal::Statement insert_intersection;
+  internal::Statement insert_road;
+  internal::Statement insert_road_end;
+  internal::Statement insert_tile;
+  internal::Statement find_tile;
+  internal::Statement delete_tile;
+  internal::Statement next_intersection_fid;
+  internal::Statement next_road_fid;
+  internal::Statement extend_extent;
+  internal::Statement survey_status;
+  internal::Statement update_intersection_lineage;
+  internal::Statement update_road_lineage;
+  internal::Statement box_intersections;
+  internal::Statement box_roads;
+  internal::Statement survey_intersections;
+  internal::Statement survey_roads;
+};
+
+struct Store::Impl {
+  Impl(const std::string& path, OpenMode mode, const StoreOptions& options);
+
+  // Throws CheckError unless the survey exists; returns its status.
+  SurveyStatus RequireSurvey(SurveyId survey);
+
+  internal::Database db;
+  int schema_version = 0;
+  std::unique_ptr<Statements> statements;  // after the schema is current
+  // Reused encoding buffers: no allocation per feature.
+  std::vector<uint8_t> geometry_buffer;
+  std::vector<uint8_t> spline_buffer;
+};
+
+}  // namespace survey::store

@@ -1,0 +1,226 @@
+// Times the feature store: region queries on a store of 1M intersections
+// (issue target: <= 50 us median for a +-100 m 3-sigma ellipse) and tile
+// writes. Run as
+//   build/tools/store_bench --benchmark_repetitions=10
+//       --benchmark_report_aggregates_only=true
+// The 1M stores are generated on first use into $TMPDIR/survey_store_bench*.gpkg
+// (1024 tiles of 977 uniformly random intersections over 40 x 40 km around
+// Joplin, MO: 625 per km^2, a dense city) and reused while they hold them;
+// generating one prints its insert rate on stderr. The tiled store writes each
+// tile's points in its own 1.25 km grid cell, as an ingest does; the
+// scattered one spreads every tile over the whole area, the worst case for
+// page locality.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <random>
+
+#include "survey/store/store.h"
+#include "survey/util/error.h"
+
+namespace {
+
+using namespace survey::store;
+
+constexpr double kLon0 = -94.5, kLat0 = 37.08;
+constexpr double kHalfSideM = 20000.0;
+
+// Tile t of a kGrid x kGrid grid over the 40 x 40 km square (as an ingest
+// writes them: spatially grouped), or with `scattered` points over the whole
+// square (the worst case for page locality). 3-5 branches each.
+constexpr int kGrid = 32;
+constexpr int kTiles = kGrid * kGrid, kPerTile = 977;  // 1.0004M intersections
+std::vector<IntersectionRecord> RandomTile(std::mt19937& rng, int t, int n, bool scattered) {
+  const double dlat = kHalfSideM / 111000.0;
+  const double dlon = dlat / std::cos(kLat0 * M_PI / 180.0);
+  const double cell = 2.0 / kGrid;
+  const double u0 = scattered ? -1.0 : -1.0 + cell * (t % kGrid);
+  const double v0 = scattered ? -1.0 : -1.0 + cell * ((t / kGrid) % kGrid);
+  const double size = scattered ? 2.0 : cell;
+  std::uniform_real_distribution<double> u(0.0, size);
+  std::vector<IntersectionRecord> tile(n);
+  for (int k = 0; k < n; ++k) {
+    IntersectionRecord& x = tile[k];
+    x.position = {kLon0 + dlon * (u0 + u(rng)), kLat0 + dlat * (v0 + u(rng))};
+    x.height_m = 290.0;
+    const int branches = 3 + k % 3;
+    for (int b = 0; b < branches; ++b) {
+      x.branch_azimuths_deg.push_back(b * 360.0 / branches + 7.5);
+      x.angle_gaps_deg.push_back(360.0 / branches);
+      x.branch_widths_m.push_back(7.0);
+    }
+  }
+  return tile;
+}
+
+std::string TempPath(const char* name) {
+  return (std::filesystem::temp_directory_path() / name).string();
+}
+
+std::string BenchStorePath(bool scattered) {
+  return TempPath(scattered ? "survey_store_bench_scattered.gpkg" : "survey_store_bench.gpkg");
+}
+
+// A new store at `path` (replacing any) with one survey; returns its id.
+SurveyId CreateStore(const std::string& path, std::unique_ptr<Store>* store) {
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
+  *store = std::make_unique<Store>(path, OpenMode::kCreate);
+  SurveyRecord survey;
+  survey.name = "bench";
+  survey.acquisition_date = "2011-01-01";
+  survey.gsd_m = 0.3;
+  return (*store)->CreateSurvey(survey);
+}
+
+void Generate(const std::string& path, bool scattered) {
+  std::unique_ptr<Store> store;
+  const SurveyId id = CreateStore(path, &store);
+  std::mt19937 rng(1);
+  std::vector<std::vector<IntersectionRecord>> tiles;
+  for (int t = 0; t < kTiles; ++t) tiles.push_back(RandomTile(rng, t, kPerTile, scattered));
+  const auto start = std::chrono::steady_clock::now();
+  for (int t = 0; t < kTiles; ++t) store->WriteTile(id, "t" + std::to_string(t), tiles[t], {});
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::fprintf(stderr,
+               "store_bench: wrote %d intersections in %.1f s (%.0f rows/s) to %s\n",
+               kTiles * kPerTile,
+               s,
+               kTiles * kPerTile / s,
+               path.c_str());
+}
+
+Store& BenchStore(bool scattered) {
+  static Store* stores[2] = {nullptr, nullptr};
+  Store*& store = stores[scattered ? 1 : 0];
+  if (store == nullptr) {
+    const std::string path = BenchStorePath(scattered);
+    bool ok = false;
+    if (std::filesystem::exists(path)) {
+      try {
+        ok = Store(path, OpenMode::kReadOnly).Info().intersections == kTiles * kPerTile;
+      } catch (const survey::Error&) {
+      }
+    }
+    if (!ok) Generate(path, scattered);
+    // The matcher's mode for a shipped store: no locks per query.
+    store = new Store(path, OpenMode::kImmutable);
+  }
+  return *store;
+}
+
+// Query centres uniformly over the inner area, so every query is full.
+std::vector<LonLat> Centres() {
+  std::mt19937 rng(7);
+  const double dlat = 0.9 * kHalfSideM / 111000.0;
+  const double dlon = dlat / std::cos(kLat0 * M_PI / 180.0);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<LonLat> centres(4096);
+  for (LonLat& c : centres) c = {kLon0 + dlon * u(rng), kLat0 + dlat * u(rng)};
+  return centres;
+}
+
+// Centres 30 m apart along an east-west line (an aircraft at 60 m/s queried
+// at 2 Hz): successive queries share pages, as the matcher's do.
+std::vector<LonLat> Track() {
+  const double step_deg = 30.0 / (111000.0 * std::cos(kLat0 * M_PI / 180.0));
+  std::vector<LonLat> centres(1000);
+  for (size_t k = 0; k < centres.size(); ++k) {
+    centres[k] = {kLon0 - 0.15 + step_deg * static_cast<double>(k), kLat0 + 0.01};
+  }
+  return centres;
+}
+
+void RunEllipses(benchmark::State& state,
+                 const Eigen::Matrix2d& covariance_m2,
+                 const std::vector<LonLat>& centres) {
+  Store& store = BenchStore(state.range(0) == 1);
+  UncertaintyEllipse e;
+  e.covariance_en_m2 = covariance_m2;
+  e.sigma = 3.0;
+  size_t k = 0, found = 0;
+  for (auto _ : state) {
+    e.centre = centres[k++ % centres.size()];
+    const std::vector<IntersectionRecord> hits = store.QueryEllipse(e);
+    found += hits.size();
+    benchmark::DoNotOptimize(hits.data());
+  }
+  state.counters["hits"] = benchmark::Counter(static_cast<double>(found) / state.iterations());
+}
+
+// +-100 m at 3 sigma: sigma 33.3 m in both directions, at random centres
+// (every query on cold pages) and along a track.
+const Eigen::Matrix2d kCircle100m = Eigen::Matrix2d::Identity() * (100.0 / 3.0) * (100.0 / 3.0);
+void BM_QueryEllipseCircle100m(benchmark::State& state) {
+  RunEllipses(state, kCircle100m, Centres());
+}
+// Argument: 0 the tiled store, 1 the scattered one.
+BENCHMARK(BM_QueryEllipseCircle100m)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// The same on an ordinary read-only connection (locks the WAL index per
+// query, as a reader during an ingest must).
+void BM_QueryEllipseCircle100mReadOnly(benchmark::State& state) {
+  BenchStore(false);  // generated if needed
+  const Store store(BenchStorePath(false), OpenMode::kReadOnly);
+  const std::vector<LonLat> centres = Centres();
+  UncertaintyEllipse e;
+  e.covariance_en_m2 = kCircle100m;
+  size_t k = 0;
+  for (auto _ : state) {
+    e.centre = centres[k++ % centres.size()];
+    benchmark::DoNotOptimize(store.QueryEllipse(e).data());
+  }
+}
+BENCHMARK(BM_QueryEllipseCircle100mReadOnly)->Unit(benchmark::kMicrosecond);
+
+void BM_QueryEllipseCircle100mTrack(benchmark::State& state) {
+  RunEllipses(state, kCircle100m, Track());
+}
+BENCHMARK(BM_QueryEllipseCircle100mTrack)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// Elongated and rotated: 3-sigma semi-axes 150 m and 30 m at 30 degrees.
+void BM_QueryEllipseElongated(benchmark::State& state) {
+  const double a = M_PI / 6.0;
+  Eigen::Matrix2d r;
+  r << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
+  const Eigen::Vector2d sigmas(50.0, 10.0);
+  Eigen::Matrix2d c = r * sigmas.cwiseProduct(sigmas).asDiagonal() * r.transpose();
+  c(1, 0) = c(0, 1);
+  RunEllipses(state, c, Centres());
+}
+BENCHMARK(BM_QueryEllipseElongated)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+void BM_QueryBox1km(benchmark::State& state) {
+  Store& store = BenchStore(state.range(0) == 1);
+  const std::vector<LonLat> centres = Centres();
+  const double dlat = 500.0 / 111000.0, dlon = dlat / std::cos(kLat0 * M_PI / 180.0);
+  size_t k = 0, found = 0;
+  for (auto _ : state) {
+    const LonLat c = centres[k++ % centres.size()];
+    const auto hits =
+        store.QueryBox({c.lon_deg - dlon, c.lat_deg - dlat, c.lon_deg + dlon, c.lat_deg + dlat});
+    found += hits.size();
+    benchmark::DoNotOptimize(hits.data());
+  }
+  state.counters["hits"] = benchmark::Counter(static_cast<double>(found) / state.iterations());
+}
+BENCHMARK(BM_QueryBox1km)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// One WriteTile of 1000 intersections (one transaction) into a growing store.
+void BM_WriteTile1000(benchmark::State& state) {
+  std::unique_ptr<Store> store;
+  const SurveyId id = CreateStore(TempPath("survey_store_bench_write.gpkg"), &store);
+  std::mt19937 rng(3);
+  const std::vector<IntersectionRecord> tile = RandomTile(rng, 0, 1000, false);
+  int t = 0;
+  for (auto _ : state) store->WriteTile(id, "t" + std::to_string(t++), tile, {});
+  state.SetItemsProcessed(state.iterations() * 1000);
+}
+BENCHMARK(BM_WriteTile1000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
