@@ -208,6 +208,40 @@ TEST(RoadGraph, SpurRulePrunesDrivewaysAndKeepsSideStreets) {
   EXPECT_LT(west, 30.0);  // the street's western end, not peeled
 }
 
+// T revision: a street that stops 6 m short of its cross street (the
+// corner's kerb radius, a shadow) ends on it at a new junction; one that
+// stops 6 m short of a parallel road does not.
+TEST(Join, TipShortOfACrossStreetBecomesATee) {
+  const double gsd = 0.5;
+  cv::Mat mask = cv::Mat::zeros(300, 400, CV_8UC1);
+  cv::rectangle(mask, cv::Rect(20, 200, 360, 16), cv::Scalar(255), cv::FILLED);  // cross street
+  cv::rectangle(mask, cv::Rect(192, 20, 16, 168), cv::Scalar(255), cv::FILLED);  // stops 12 px short
+  RoadGraph g = BuildRoadGraph(Thin(mask));
+  PruneSpurs(&g, 10.0, 10.0);
+  ASSERT_EQ(CountKind(g, NodeKind::kJunction), 0);
+  JoinOptions o;
+  const JoinReport r = JoinBranches(&g, gsd, o);
+  EXPECT_EQ(r.tees, 1);
+  ASSERT_EQ(CountKind(g, NodeKind::kJunction), 1);
+  for (const GraphNode& n : g.nodes) {
+    if (n.kind != NodeKind::kJunction) continue;
+    EXPECT_EQ(n.branches.size(), 3u);
+    EXPECT_NEAR(n.position_px.x, 200.0, 2.0);
+    EXPECT_NEAR(n.position_px.y, 207.5, 2.0);
+  }
+  // Parallel: a road ending beside another one, pointing along it.
+  cv::Mat parallel = cv::Mat::zeros(300, 400, CV_8UC1);
+  cv::rectangle(parallel, cv::Rect(20, 200, 360, 16), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(parallel, cv::Rect(20, 170, 150, 14), cv::Scalar(255), cv::FILLED);
+  RoadGraph p = BuildRoadGraph(Thin(parallel));
+  PruneSpurs(&p, 10.0, 10.0);
+  EXPECT_EQ(JoinBranches(&p, gsd, o).tees, 0);
+  o.tee_length_m = 0.0;  // off
+  RoadGraph g2 = BuildRoadGraph(Thin(mask));
+  PruneSpurs(&g2, 10.0, 10.0);
+  EXPECT_EQ(JoinBranches(&g2, gsd, o).tees, 0);
+}
+
 TEST(Join, OccludedRoadIsRejoinedOnMutualConfirmation) {
   // A road broken by a 20 px (10 m) occlusion, and a side road that ends
   // pointing at nothing.

@@ -9,6 +9,11 @@
 // on mutual confirmation (A proposes B and B proposes A). Each tip joins at
 // most once, closest pairs first. A joined pair becomes one branch through a
 // straight bridge, and the two end nodes disappear.
+//
+// T revision (seed 3.3.3): a tip still unjoined whose ray meets another
+// branch within tee_length_m (tee_half_width_m either side), at an angle of
+// at least tee_min_angle_deg, ends on it: that branch is split at a new
+// junction there and a bridge joins the tip to it (tee_length_m = 0: off).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -25,6 +30,9 @@ struct JoinOptions {
   double fit_length_m = 15.0;        // (0, 200]
   double search_length_m = 40.0;     // (0, 500]
   double search_half_width_m = 4.0;  // (0, 50]
+  double tee_length_m = 15.0;        // [0, 200]
+  double tee_half_width_m = 1.5;     // (0, 20]
+  double tee_min_angle_deg = 30.0;   // [0, 90]
 
   void Check() const;  // throws OptionError
 };
@@ -35,7 +43,8 @@ struct SearchRegion {
 };
 
 struct JoinReport {
-  int joins = 0;
+  int joins = 0;  // tip-to-tip
+  int tees = 0;   // tip-to-branch (T revision)
   std::vector<SearchRegion> regions;
   std::vector<std::pair<cv::Point2d, cv::Point2d>> bridges;  // joined tip pairs, px
 };
