@@ -30,7 +30,7 @@ struct JoinOptions {
   double fit_length_m = 15.0;        // (0, 200]
   double search_length_m = 40.0;     // (0, 500]
   double search_half_width_m = 4.0;  // (0, 50]
-  double tee_length_m = 15.0;        // [0, 200]
+  double tee_length_m = 40.0;        // [0, 200], as far as tip-to-tip joining reaches
   double tee_half_width_m = 1.5;     // (0, 20]
   double tee_min_angle_deg = 30.0;   // [0, 90]
 
