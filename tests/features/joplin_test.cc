@@ -1,0 +1,95 @@
+// Repeatability across imagery years, the property navigation depends on:
+// intersections extracted from the Joplin 2009 and 2011 mosaics (the same
+// streets before and after the 2011 tornado, 1-2 m misregistered) with the
+// bundled default model. After removing the inter-year offset (the median
+// displacement of nearest same-branch-count neighbours within 15 m), count
+// the 2009 intersections found again in 2011 within 8 m with the same branch
+// count (one-to-one, closest pairs first).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <tuple>
+
+#include "survey/classify/default_model.h"
+#include "survey/features/extract.h"
+#include "survey/raster/raster.h"
+
+#include "test_support.h"
+
+namespace survey::features {
+namespace {
+
+std::vector<Intersection> ExtractYear(const std::string& path) {
+  raster::RasterReader reader(path);
+  const raster::Image image = reader.ReadAll();
+  const double gsd = image.georef.GsdMetres(image.colour.cols, image.colour.rows);
+  NetworkExtractor extractor(classify::DefaultModel(image.layout, path), ExtractOptions{});
+  ExtractResult r;
+  extractor.Extract(image, gsd, &r);
+  return r.network.intersections;
+}
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+TEST(Joplin, IntersectionsRepeatAcrossYears) {
+  SURVEY_REQUIRE_DATA(path2009, "joplin/joplin_2009_utm15n.tif");
+  SURVEY_REQUIRE_DATA(path2011, "joplin/joplin_2011_utm15n.tif");
+  const std::vector<Intersection> a = ExtractYear(path2009), b = ExtractYear(path2011);
+  ASSERT_FALSE(a.empty());
+  ASSERT_FALSE(b.empty());
+  // Both mosaics are in UTM 15N: map coordinates are metres.
+  std::vector<double> dx, dy;
+  for (const Intersection& p : a) {
+    const Intersection* best = nullptr;
+    double best_d = 15.0;
+    for (const Intersection& q : b) {
+      const double d = cv::norm(q.position_map - p.position_map);
+      if (q.n_branches == p.n_branches && d < best_d) {
+        best_d = d;
+        best = &q;
+      }
+    }
+    if (best) {
+      dx.push_back(best->position_map.x - p.position_map.x);
+      dy.push_back(best->position_map.y - p.position_map.y);
+    }
+  }
+  ASSERT_GE(dx.size(), 3u);
+  const cv::Point2d offset(Median(dx), Median(dy));
+  std::vector<std::tuple<double, size_t, size_t>> pairs;
+  for (size_t i = 0; i < a.size(); ++i) {
+    for (size_t j = 0; j < b.size(); ++j) {
+      const double d = cv::norm(b[j].position_map - offset - a[i].position_map);
+      if (d <= 8.0) pairs.emplace_back(d, i, j);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<uint8_t> used_a(a.size(), 0), used_b(b.size(), 0);
+  int found = 0, same_branches = 0;
+  for (const auto& [d, i, j] : pairs) {
+    if (used_a[i] || used_b[j]) continue;
+    used_a[i] = used_b[j] = 1;
+    ++found;
+    same_branches += a[i].n_branches == b[j].n_branches;
+  }
+  const double repeat = static_cast<double>(same_branches) / a.size();
+  std::printf(
+      "Joplin: 2009 %zu intersections, 2011 %zu; offset (%.2f, %.2f) m from %zu pairs; 2009 "
+      "intersections found again in 2011 within 8 m: %d, with the same branch count: %d "
+      "(%.3f)\n",
+      a.size(), b.size(), offset.x, offset.y, dx.size(), found, same_branches, repeat);
+  // Measured 2026-12-14: 69 and 31 intersections, 14 repeated (0.203). The
+  // 2011 classification loses the streets in the debris field (see the note
+  // of the road-network issue); the floor guards against regressions.
+  EXPECT_GE(repeat, 0.18);
+  // The offset is the mosaics' misregistration, 1-2 m per the data README.
+  EXPECT_LT(cv::norm(offset), 3.0);
+}
+
+}  // namespace
+}  // namespace survey::features
