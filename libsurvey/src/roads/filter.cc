@@ -108,7 +108,7 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   // its median), not a lot: keep it.
   {
     cv::Mat cc, st, ct;
-    const int nb = cv::connectedComponentsWithStats(small, cc, st, ct, 8, CV_32S);
+    const int nb = cv::connectedComponentsWithStats(small, cc, st, ct, 8, CV_32S, cv::CCL_GRANA);
     std::vector<uint8_t> keep_blob(nb, 0);
     for (int i = 1; i < nb; ++i) {
       const cv::Rect box = BoxOf(st, i);
@@ -141,11 +141,33 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   }
   result.blob_mask &= road;
   road.setTo(0, result.blob_mask);
+  // Holes up to max_hole_m2 (crossings' zebra stripes, cars, the islands of
+  // cul-de-sac bulbs) are road: thinning would ring each one. A hole is a
+  // 4-connected component of non-road that does not touch the frame.
+  if (o.max_hole_m2 > 0.0) {
+    cv::Mat holes, hole_stats, hole_centroids;
+    const int nh = cv::connectedComponentsWithStats(
+        ~road, holes, hole_stats, hole_centroids, 4, CV_32S, cv::CCL_GRANA);
+    const double max_px = o.max_hole_m2 / (gsd_m * gsd_m);
+    std::vector<uint8_t> fill(nh, 0);
+    for (int i = 1; i < nh; ++i) {
+      const cv::Rect box = BoxOf(hole_stats, i);
+      const bool inner = box.x > 0 && box.y > 0 && box.br().x < road.cols && box.br().y < road.rows;
+      fill[i] = inner && hole_stats.at<int>(i, cv::CC_STAT_AREA) <= max_px;
+    }
+    for (int y = 0; y < road.rows; ++y) {
+      const int* h = holes.ptr<int>(y);
+      uint8_t* r = road.ptr<uint8_t>(y);
+      for (int x = 0; x < road.cols; ++x) {
+        if (fill[h[x]]) r[x] = 255;
+      }
+    }
+  }
 
   cv::Mat stats, centroids;
   const int n =
       cv::connectedComponentsWithStats(
-          road, result.components_image, stats, centroids, 8, CV_32S, cv::CCL_BOLELLI);
+          road, result.components_image, stats, centroids, 8, CV_32S, cv::CCL_GRANA);
   // Second moments per component in one pass.
   // Glare candidates: components that come within the ring of some water
   // (a square dilation, a superset of the disc's ring, finds them).
@@ -153,7 +175,7 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   const cv::Mat ring_kernel = Disc(o.glare_ring_m / gsd_m);
   cv::Mat near_water;
   cv::dilate(water, near_water, cv::Mat::ones(ring_kernel.size(), CV_8UC1));
-  std::vector<double> sx(n, 0), sy(n, 0), sxx(n, 0), syy(n, 0), sxy(n, 0);
+  std::vector<int64_t> sx(n, 0), sy(n, 0), sxx(n, 0), syy(n, 0), sxy(n, 0);
   std::vector<int64_t> count(n, 0);
   std::vector<uint8_t> near(n, 0);
   for (int y = 0; y < road.rows; ++y) {
@@ -166,9 +188,9 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
       ++count[i];
       sx[i] += x;
       sy[i] += y;
-      sxx[i] += static_cast<double>(x) * x;
-      syy[i] += static_cast<double>(y) * y;
-      sxy[i] += static_cast<double>(x) * y;
+      sxx[i] += static_cast<int64_t>(x) * x;
+      syy[i] += static_cast<int64_t>(y) * y;
+      sxy[i] += static_cast<int64_t>(x) * y;
     }
   }
   std::vector<uint8_t> keep(n, 0);
@@ -178,12 +200,12 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
     rc.label = i;
     const double m = static_cast<double>(count[i]);
     rc.area_m2 = m * px_area;
-    const double mx = sx[i] / m, my = sy[i] / m;
+    const double mx = static_cast<double>(sx[i]) / m, my = static_cast<double>(sy[i]) / m;
     rc.centroid_px = {mx, my};
     // Covariance of a pixel set: add 1/12 per axis for the pixel extent.
-    const double cxx = sxx[i] / m - mx * mx + 1.0 / 12.0;
-    const double cyy = syy[i] / m - my * my + 1.0 / 12.0;
-    const double cxy = sxy[i] / m - mx * my;
+    const double cxx = static_cast<double>(sxx[i]) / m - mx * mx + 1.0 / 12.0;
+    const double cyy = static_cast<double>(syy[i]) / m - my * my + 1.0 / 12.0;
+    const double cxy = static_cast<double>(sxy[i]) / m - mx * my;
     const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
     const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
     const double l1 = 0.5 * tr + disc, l2 = std::max(1e-12, 0.5 * tr - disc);
@@ -207,33 +229,17 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
     }
     result.components.push_back(rc);
   }
-  result.road_mask = cv::Mat::zeros(road.size(), CV_8UC1);
+  // The kept mask; road-class pixels not kept become background.
+  result.road_mask.create(road.size(), CV_8UC1);
   for (int y = 0; y < road.rows; ++y) {
     const int* c = result.components_image.ptr<int>(y);
     uint8_t* out = result.road_mask.ptr<uint8_t>(y);
-    for (int x = 0; x < road.cols; ++x) out[x] = keep[c[x]] ? 255 : 0;
-  }
-  // Holes smaller than max_hole_m2 (crossings' zebra stripes, cars, the
-  // islands of cul-de-sac bulbs) are road: thinning would ring them.
-  if (o.max_hole_m2 > 0.0) {
-    std::vector<std::vector<cv::Point>> contours;
-    std::vector<cv::Vec4i> hierarchy;
-    cv::findContours(
-        result.road_mask.clone(), contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_SIMPLE);
-    // Contour areas run through boundary pixel centres: add half a pixel of
-    // perimeter so a one-pixel hole counts about one pixel.
-    const double max_px = o.max_hole_m2 / px_area;
-    for (size_t i = 0; i < contours.size(); ++i) {
-      if (hierarchy[i][3] < 0) continue;  // outer boundary, not a hole
-      const double area = cv::contourArea(contours[i]) + 0.5 * cv::arcLength(contours[i], true);
-      if (area <= max_px) {
-        cv::drawContours(result.road_mask, contours, static_cast<int>(i), cv::Scalar(255), cv::FILLED);
-      }
+    uint8_t* l = result.labels.ptr<uint8_t>(y);
+    for (int x = 0; x < road.cols; ++x) {
+      out[x] = keep[c[x]] ? 255 : 0;
+      if (l[x] == classify::kRoad && !out[x]) l[x] = classify::kBackground;
     }
   }
-  // Road-class pixels that are not kept road become background.
-  cv::Mat dropped = (labels == classify::kRoad) & ~result.road_mask;
-  result.labels.setTo(classify::kBackground, dropped & (result.labels == classify::kRoad));
   return result;
 }
 

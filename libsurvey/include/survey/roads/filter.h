@@ -22,7 +22,7 @@
 //     road running along them is left, unless the wide region is itself
 //     elongated (aspect ratio >= min_aspect_ratio: a wide arterial);
 //   - clean-up: a closing of close_m fills lane markings and small holes;
-//     after the component tests, holes in the kept road up to max_hole_m2
+//     before the component tests, holes in the road up to max_hole_m2
 //     (zebra crossings, cars, cul-de-sac islands) are filled, since thinning
 //     would turn each into a ring and two false junctions.
 // All thresholds are in metres or square metres, converted with the GSD.
