@@ -15,6 +15,9 @@
 #include "survey/classify/training.h"
 #include "survey/eval/evaluate.h"
 #include "survey/features/extract.h"
+#include "survey/ingest/ingest.h"
+#include "survey/ingest/merge.h"
+#include "survey/store/store.h"
 #include "survey/sim/scene.h"
 
 namespace survey::tools {
@@ -88,7 +91,64 @@ struct EvalOptions {
 CLI::App* AddEvalCommand(CLI::App& app, EvalOptions* options);
 int RunEval(const EvalOptions& options);
 
+// Feature store verbs (README "Feature store and ingest").
+struct IngestOptions {
+  ingest::IngestOptions ingest;
+  std::vector<int> window;  // COL,ROW,WIDTH,HEIGHT
+  std::string shard;        // "K/N"; "" = all tiles
+  bool quiet = false;
+};
+CLI::App* AddIngestCommand(CLI::App& app, IngestOptions* options);
+int RunIngest(const IngestOptions& options);
+
+struct InfoOptions {
+  std::string db;
+};
+CLI::App* AddInfoCommand(CLI::App& app, InfoOptions* options);
+int RunInfo(const InfoOptions& options);
+
+struct QueryOptions {
+  std::string db;
+  std::vector<double> bbox;     // W S E N
+  std::vector<double> ellipse;  // LON LAT SEE SNN SEN SIGMA
+  std::string survey;           // "" = all
+  std::string format = "geojson";
+  std::string output;  // "" or "-" = stdout
+};
+CLI::App* AddQueryCommand(CLI::App& app, QueryOptions* options);
+int RunQuery(const QueryOptions& options);
+
+struct ExportGeoJsonOptions {
+  std::string db;
+  std::string layer = "intersections";
+  std::string survey;  // "" = all
+  std::string output;
+};
+CLI::App* AddExportGeoJsonCommand(CLI::App& app, ExportGeoJsonOptions* options);
+int RunExportGeoJson(const ExportGeoJsonOptions& options);
+
+struct MergeOptions {
+  ingest::MergeOptions merge;
+  bool quiet = false;
+};
+CLI::App* AddMergeCommand(CLI::App& app, MergeOptions* options);
+int RunMerge(const MergeOptions& options);
+
 // Shared helpers of the verbs.
+
+// The survey id of `name` in `store` (kAllSurveys for ""); throws InputError
+// naming the store when there is no such survey.
+store::SurveyId SurveyIdOf(const store::Store& store, const std::string& name);
+
+// RFC 7946 FeatureCollection of store records (properties as the layers'
+// columns; survey names looked up in `store`).
+std::string IntersectionsGeoJson(const store::Store& store,
+                                 const std::vector<store::IntersectionRecord>& records);
+std::string RoadsGeoJson(const store::Store& store, const std::vector<store::RoadRecord>& records);
+
+// Writes `text` to `path` through a temporary name and a rename ("" or "-":
+// stdout). Throws OutputError.
+void WriteTextOutput(const std::string& path, const std::string& text);
 
 // Where an input image was read from: the window and the whole raster's size.
 struct ReadWindow {

@@ -26,12 +26,23 @@ int main(int argc, char** argv) {
   ClassifyOptions classify;
   ExtractOptions extract;
   EvalOptions eval;
+  IngestOptions ingest;
+  InfoOptions info;
+  QueryOptions query;
+  ExportGeoJsonOptions export_geojson;
+  MergeOptions merge;
   std::vector<std::pair<CLI::App*, std::function<int()>>> verbs = {
       {AddSynthCommand(app, &synth), [&] { return RunSynth(synth); }},
       {AddTrainCommand(app, &train), [&] { return RunTrain(train); }},
       {AddClassifyCommand(app, &classify), [&] { return RunClassify(classify); }},
       {AddExtractCommand(app, &extract), [&] { return RunExtract(extract); }},
       {AddEvalCommand(app, &eval), [&] { return RunEval(eval); }},
+      {AddIngestCommand(app, &ingest), [&] { return RunIngest(ingest); }},
+      {AddInfoCommand(app, &info), [&] { return RunInfo(info); }},
+      {AddQueryCommand(app, &query), [&] { return RunQuery(query); }},
+      {AddExportGeoJsonCommand(app, &export_geojson),
+       [&] { return RunExportGeoJson(export_geojson); }},
+      {AddMergeCommand(app, &merge), [&] { return RunMerge(merge); }},
   };
 
   try {

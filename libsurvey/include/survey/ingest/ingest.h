@@ -1,0 +1,98 @@
+// survey ingest: one imagery survey (a SurveySource: files, folders, VRTs)
+// into the feature store as one survey.
+//
+// The source is cut into a TileGrid of tile_size_px cores with an overlap of
+// overlap_m (converted with the source GSD); worker threads read each tile's
+// window and run the extraction core on it; FeaturesOfTile keeps what the
+// core owns, georegistered (tile_features.h); SeamStitcher joins road pieces
+// across borders (stitch.h). The main thread writes tiles in tiling order,
+// one store transaction each, so the store's content does not depend on the
+// thread count. After the last tile the survey is matched to the earlier
+// ones (lineage.h) and marked complete.
+//
+// Sharding (--shard K/N, count > 1): only the shard's tiles are processed;
+// each tile's road pieces are written unstitched and no lineage matching is
+// done: MergeShards (merge.h) stitches and matches when it combines the
+// shard stores. Resume: the survey's completed tiles are skipped when
+// writing. Unsharded, every tile is still extracted again, because the
+// stitcher must see the pieces of the written tiles to finish the roads that
+// cross into the rest (pieces are not stored separately); sharded, completed
+// tiles are not extracted. Unreadable tiles are logged as failed in the
+// ingest log and the others go on; the survey then stays "ingesting" (no
+// lineage matching) so that --resume retries them.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "survey/features/extract.h"
+#include "survey/geo/georegistration.h"
+#include "survey/ingest/lineage.h"
+#include "survey/ingest/stitch.h"
+#include "survey/raster/tiling.h"
+#include "survey/store/store.h"
+
+namespace survey::ingest {
+
+struct IngestOptions {
+  std::string db_path;
+  std::string survey_name;
+  std::string acquisition_date;  // YYYY-MM-DD
+  std::string sensor;
+  std::vector<std::string> inputs;  // raster files, folders, VRTs
+  std::string model_path;           // "" = the bundled default model
+  int tile_size_px = 1024;          // [64, 16384]
+  // Overlap on each side of a core: wider than the widest road plus the
+  // junction context (branch azimuths are measured up to 20 m out).
+  double overlap_m = 60.0;  // [0, 1000]
+  int threads = 0;          // 0 = all cores
+  raster::Shard shard;
+  bool resume = false;
+  geo::TerrainOptions terrain;
+  // Only this pixel window of the source (COL, ROW, WIDTH, HEIGHT); empty =
+  // all. Tiles are anchored at its top-left corner.
+  cv::Rect window;
+  features::ExtractOptions extract;
+  StitchOptions stitch;
+  LineageOptions lineage;
+  store::StoreOptions store;
+
+  bool sharded() const { return shard.count > 1; }
+  void Check() const;  // throws OptionError naming the option
+};
+
+struct IngestProgress {
+  int done = 0;   // tiles handled (written, skipped or failed)
+  int total = 0;  // tiles this run handles
+  double elapsed_s = 0.0;
+};
+using ProgressCallback = std::function<void(const IngestProgress&)>;
+
+struct TileFailure {
+  std::string tile_key;
+  std::string message;
+};
+
+struct IngestSummary {
+  store::SurveyId survey = store::kInvalidSurveyId;
+  int tiles_total = 0;    // tiles in the grid
+  int tiles_written = 0;  // by this run
+  int tiles_skipped = 0;  // already done (resume)
+  std::vector<TileFailure> failures;
+  int64_t intersections = 0;  // written by this run
+  int64_t roads = 0;
+  double megapixels = 0.0;  // core pixels of the tiles this run extracted
+  double seconds = 0.0;
+  bool complete = false;  // survey marked complete
+  bool lineage_matched = false;
+  LineageResult lineage;
+};
+
+// Throws OptionError for bad options (also: --resume with options other
+// than the survey's), InputError for bad inputs (missing, mixed CRS, ...), an
+// existing survey name without --resume, or --resume of an unknown or
+// complete survey; the store's errors as Store documents.
+IngestSummary Ingest(const IngestOptions& options, const ProgressCallback& progress = {});
+
+}  // namespace survey::ingest

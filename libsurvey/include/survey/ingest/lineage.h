@@ -1,0 +1,57 @@
+// Versioning: the intersections of a new survey are matched to those of the
+// earlier surveys in the store, so one physical intersection keeps one
+// lineage id across years.
+//
+// References: for every lineage seen before the survey, its latest member
+// (highest survey id), near the survey's extent. Work is in metres, in the
+// east/north tangent plane at the extent's centre.
+//  1. Misregistration: the survey's global offset t (reference = new + t) is
+//     estimated robustly: pairs are nearest references of equal branch count
+//     within search_radius_m of p + t (t = 0 first); t becomes their
+//     component-wise median, then the mean of the pairs within inlier_m of
+//     it, iterated `iterations` times. Fewer than min_pairs pairs: t = 0.
+//  2. Matching: pairs (new + t, reference) within match_radius_m with equal
+//     branch count and branch azimuths agreeing within max_azimuth_diff_deg
+//     (best cyclic alignment of the sorted lists) are taken closest first,
+//     one to one. A matched intersection gets the reference's lineage id and
+//     persistence + 1; the others keep their own lineage (persistence 1).
+// Roads keep their own lineages (not matched yet).
+#pragma once
+
+#include <string>
+
+#include "survey/store/store.h"
+
+namespace survey::ingest {
+
+struct LineageOptions {
+  double search_radius_m = 20.0;
+  double inlier_m = 3.0;
+  int iterations = 5;
+  int min_pairs = 5;
+  double match_radius_m = 8.0;
+  double max_azimuth_diff_deg = 20.0;
+  void Check() const;  // throws OptionError
+};
+
+struct LineageResult {
+  double offset_east_m = 0.0;  // t: reference = new + t
+  double offset_north_m = 0.0;
+  int pairs = 0;                    // inlier pairs behind t
+  int matched = 0;                  // intersections that joined a lineage
+  int reference_intersections = 0;  // lineage heads considered
+  int survey_intersections = 0;
+};
+
+// Matches `survey` (already written) to the earlier surveys and updates its
+// intersections' lineages in one transaction, then records the result in
+// the survey_alignments table. No earlier survey: nothing changes and a
+// zero result is returned (and recorded). Throws as Store does.
+LineageResult MatchLineages(store::Store& store,
+                            store::SurveyId survey,
+                            const LineageOptions& options = {});
+
+// The survey_alignments row of a survey, if any (reads the file at `path`).
+bool ReadAlignment(const std::string& path, store::SurveyId survey, LineageResult* result);
+
+}  // namespace survey::ingest

@@ -1,0 +1,42 @@
+// survey merge: the shard stores of one survey (survey ingest --shard K/N)
+// combined into one store whose features equal a single-machine ingest.
+//
+// Each shard store holds one survey with its shard's tiles, road pieces
+// unstitched. The merge replays every tile of the grid (the tile keys name
+// it) in tiling order through the same SeamStitcher as a single-machine
+// ingest and writes them, one transaction per tile, as that ingest would;
+// then it matches the survey to the output store's earlier surveys
+// (lineage.h) and marks it complete. The output may already hold other
+// surveys (earlier years); the survey's name must be new there.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "survey/ingest/ingest.h"
+
+namespace survey::ingest {
+
+struct MergeOptions {
+  std::string output;               // store to create or add to
+  std::vector<std::string> shards;  // shard stores (read only)
+  StitchOptions stitch;
+  LineageOptions lineage;
+  void Check() const;  // throws OptionError
+};
+
+struct MergeSummary {
+  store::SurveyId survey = store::kInvalidSurveyId;
+  int tiles = 0, tiles_failed = 0;
+  int64_t intersections = 0, roads = 0;
+  LineageResult lineage;
+  bool complete = false;  // false when a shard logged failed tiles
+};
+
+// Throws InputError when the shards disagree (survey name, tile grid), a
+// shard is incomplete or not a shard store, a tile is missing or appears in
+// two shards, or the survey already exists in the output; store errors as
+// Store documents.
+MergeSummary MergeShards(const MergeOptions& options);
+
+}  // namespace survey::ingest

@@ -1,0 +1,338 @@
+#include "survey/ingest/ingest.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <thread>
+
+#include "survey/classify/default_model.h"
+#include "survey/ingest/sha256.h"
+#include "survey/ingest/tile_features.h"
+#include "survey/raster/survey_source.h"
+#include "survey/util/error.h"
+#include "survey/util/json_writer.h"
+
+namespace survey::classify::internal {
+extern const char kDefaultRgbModelYaml[];  // generated from models/default_rgb.yaml
+}
+
+namespace survey::ingest {
+namespace {
+
+struct Outcome {
+  bool ready = false;
+  TileFeatures features;
+  std::optional<std::string> failure;  // an unreadable tile
+  std::exception_ptr error;            // anything else stops the ingest
+};
+
+// Extracts tiles on worker threads, handing them out in `order` and keeping
+// at most `lookahead` finished tiles ahead of the consumer, so memory stays
+// bounded while the writer waits on a slow tile.
+class TilePipeline {
+ public:
+  TilePipeline(const raster::SurveySource& source,
+               const raster::TileGrid& grid,
+               const cv::Point& origin,
+               const geo::Georegistration& shared_geo,
+               const classify::Model& model,
+               const IngestOptions& options,
+               std::vector<int> order,
+               int threads)
+      : order_(std::move(order)), outcomes_(order_.size()), lookahead_(2 * threads + 2) {
+    for (int t = 0; t < threads; ++t) {
+      workers_.emplace_back([&, this] {
+        try {
+          auto reader = source.OpenReader();
+          geo::Georegistration geo(shared_geo.georef(), options.terrain);
+          while (true) {
+            const int k = Next();
+            if (k < 0) return;
+            Outcome out;
+            try {
+              const raster::Tile tile = grid.At(order_[k]);
+              raster::Image image = source.OpenReader()->Read(tile.window + origin);
+              out.features.index = tile.index;
+              if (cv::countNonZero(image.valid) > 0) {
+                // A fresh extractor per tile: one reused across tiles
+                // carries state from the previous tile (measured: 0.5 m
+                // position changes), which made the store depend on which
+                // worker got which tile.
+                features::NetworkExtractor extractor(model, options.extract);
+                features::ExtractResult result;
+                extractor.Extract(image, source.info().gsd_m, &result);
+                out.features = FeaturesOfTile(result.network, tile, grid, geo);
+              }
+            } catch (const InputError& e) {
+              out.features = TileFeatures();
+              out.features.index = order_[k];
+              out.failure = e.what();
+            } catch (...) {
+              out.error = std::current_exception();
+            }
+            Put(k, std::move(out));
+          }
+        } catch (...) {
+          Outcome out;
+          out.error = std::current_exception();
+          Fail(std::move(out));
+        }
+      });
+    }
+  }
+  ~TilePipeline() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    changed_.notify_all();
+    for (auto& w : workers_) w.join();
+  }
+
+  // The outcome of order[k], in order k = 0, 1, ...
+  Outcome Take(int k) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return outcomes_[k].ready || fatal_.ready; });
+    if (!outcomes_[k].ready) return std::move(fatal_);
+    Outcome out = std::move(outcomes_[k]);
+    outcomes_[k] = Outcome();
+    taken_ = k + 1;
+    changed_.notify_all();
+    return out;
+  }
+
+ private:
+  int Next() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return stop_ || next_ < taken_ + lookahead_; });
+    if (stop_ || next_ >= static_cast<int>(order_.size())) return -1;
+    return next_++;
+  }
+  void Put(int k, Outcome out) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    out.ready = true;
+    outcomes_[k] = std::move(out);
+    changed_.notify_all();
+  }
+  void Fail(Outcome out) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    out.ready = true;
+    if (!fatal_.ready) fatal_ = std::move(out);
+    changed_.notify_all();
+  }
+
+  std::vector<int> order_;
+  std::vector<Outcome> outcomes_;
+  Outcome fatal_;
+  int lookahead_;
+  int next_ = 0, taken_ = 0;
+  bool stop_ = false;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::vector<std::thread> workers_;
+};
+
+std::string ParametersJson(const IngestOptions& o, int overlap_px, const cv::Rect& window) {
+  JsonWriter w;
+  w.BeginObject();
+  w.Key("tile_size_px").Int(o.tile_size_px).Key("overlap_m").Double(o.overlap_m);
+  w.Key("overlap_px").Int(overlap_px);
+  w.Key("window").BeginArray().Int(window.x).Int(window.y).Int(window.width).Int(window.height);
+  w.EndArray();
+  w.Key("shard").String(StrCat(o.shard.index, "/", o.shard.count));
+  w.Key("terrain_height_m").Double(o.terrain.height_m).Key("dem").String(o.terrain.dem_path);
+  w.Key("model").String(o.model_path.empty() ? "default" : o.model_path);
+  const auto& f = o.extract.filter;
+  w.Key("min_area_m2").Double(f.min_area_m2).Key("min_aspect_ratio").Double(f.min_aspect_ratio);
+  w.Key("max_road_ratio").Double(f.max_road_ratio).Key("max_road_width_m").Double(f.max_road_width_m);
+  w.Key("spur_length_m").Double(o.extract.spur_length_m);
+  w.Key("stitch_max_gap_m").Double(o.stitch.max_gap_m);
+  w.Key("stitch_max_turn_deg").Double(o.stitch.max_turn_deg);
+  w.EndObject();
+  return w.str();
+}
+
+}  // namespace
+
+void IngestOptions::Check() const {
+  if (db_path.empty()) throw OptionError("--db is required");
+  if (survey_name.empty()) throw OptionError("--survey must not be empty");
+  if (acquisition_date.size() != 10 || acquisition_date[4] != '-' || acquisition_date[7] != '-')
+    throw OptionError(StrCat("--date must be YYYY-MM-DD, not '", acquisition_date, "'"));
+  if (inputs.empty()) throw OptionError("ingest needs at least one input raster");
+  if (tile_size_px < 64 || tile_size_px > 16384)
+    throw OptionError(StrCat("--tile-size must be in [64, 16384] pixels, not ", tile_size_px));
+  if (!(overlap_m >= 0 && overlap_m <= 1000))
+    throw OptionError(StrCat("--overlap-m must be in [0, 1000], not ", overlap_m));
+  if (threads < 0 || threads > 256)
+    throw OptionError(StrCat("--threads must be in [0, 256] (0 = all cores), not ", threads));
+  if (window.width < 0 || window.height < 0 || window.x < 0 || window.y < 0)
+    throw OptionError("--window takes COL,ROW,WIDTH,HEIGHT with non-negative values");
+  extract.Check();
+  stitch.Check();
+  lineage.Check();
+  store.Check();
+}
+
+IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
+  o.Check();
+  const auto start = std::chrono::steady_clock::now();
+  raster::SurveySource source(o.inputs);
+  const double gsd_m = source.info().gsd_m;
+  if (!(gsd_m >= 0.05 && gsd_m <= 100.0)) {
+    throw InputError(StrCat(source.files().front(), ": implausible ground sampling distance ",
+                            gsd_m, " m per pixel (survey handles 0.05-100 m)"));
+  }
+  const cv::Rect raster_rect(0, 0, source.width(), source.height());
+  const cv::Rect window = o.window.area() > 0 ? (o.window & raster_rect) : raster_rect;
+  if (window.area() == 0) {
+    throw OptionError(StrCat("--window lies outside the ", source.width(), "x", source.height(),
+                             " source"));
+  }
+  const classify::Model model =
+      classify::LoadModelOrDefault(o.model_path, source.info().layout, source.files().front());
+  model.CheckCompatible(source.info().layout, source.files().front());
+  const int overlap_px = static_cast<int>(std::ceil(o.overlap_m / gsd_m));
+  const raster::TileGrid grid(window.width, window.height, o.tile_size_px, overlap_px);
+  // Pixels are relative to the window from here on: its georef is shifted.
+  raster::GeoRef georef = source.georef();
+  {
+    auto& gt = georef.map_from_pixel.gt;
+    gt[0] += window.x * gt[1] + window.y * gt[2];
+    gt[3] += window.x * gt[4] + window.y * gt[5];
+  }
+  const geo::Georegistration geo(georef, o.terrain);
+  const std::string parameters = ParametersJson(o, overlap_px, window);
+
+  store::Store st(o.db_path, store::OpenMode::kCreate, o.store);
+  IngestSummary summary;
+  summary.tiles_total = grid.size();
+  std::set<std::string> completed;
+  std::map<std::string, std::vector<store::IntersectionId>> completed_ids;
+  if (o.resume) {
+    const auto existing = st.FindSurvey(o.survey_name);
+    if (!existing) {
+      throw InputError(StrCat(o.db_path, ": no survey '", o.survey_name, "' to resume"));
+    }
+    if (existing->status == store::SurveyStatus::kComplete) {
+      throw InputError(StrCat(o.db_path, ": survey '", o.survey_name,
+                              "' is already complete; nothing to resume"));
+    }
+    if (existing->extraction_parameters_json != parameters) {
+      throw OptionError(StrCat("--resume of survey '", o.survey_name,
+                               "' with options other than its first run (it used ",
+                               existing->extraction_parameters_json, ")"));
+    }
+    summary.survey = existing->id;
+    completed = st.CompletedTiles(summary.survey);
+    std::map<store::TileId, std::string> key_of;
+    for (const auto& e : st.TileLog(summary.survey)) key_of[e.id] = e.tile_key;
+    for (const auto& r : st.Intersections(summary.survey)) {
+      completed_ids[key_of[r.tile_id]].push_back(r.id);
+    }
+  } else {
+    store::SurveyRecord record;
+    record.name = o.survey_name;
+    record.acquisition_date = o.acquisition_date;
+    record.sensor = o.sensor;
+    for (const std::string& file : source.files()) {
+      store::SourceFile f;
+      f.path = file;
+      f.sha256 = Sha256OfFile(file, &f.size_bytes);
+      record.source_files.push_back(f);
+    }
+    record.gsd_m = gsd_m;
+    record.crs_wkt = georef.crs_wkt;
+    record.extraction_parameters_json = parameters;
+    if (o.model_path.empty()) {
+      const char* yaml = classify::internal::kDefaultRgbModelYaml;
+      record.model_hash = Sha256Hex(yaml, std::strlen(yaml));
+    } else {
+      record.model_hash = Sha256OfFile(o.model_path);
+    }
+    record.software_version = SURVEY_VERSION;
+    summary.survey = st.CreateSurvey(record);  // InputError if the name exists
+  }
+
+  // Tiles to extract, in tiling order: unsharded, all (see the header); a
+  // shard, its own that are not done yet.
+  std::vector<int> order;
+  for (int t : o.shard.Tiles(grid)) {
+    if (o.sharded() && completed.count(TileKey(grid.At(t), grid))) {
+      ++summary.tiles_skipped;
+      continue;
+    }
+    order.push_back(t);
+  }
+  // Parallelism is over tiles. OpenCV's own parallel_for_ splits an image
+  // into stripes by the threads it finds free, and some stages' results
+  // differ by a pixel with the split (measured: 1 vs 2 workers moved two
+  // intersections by 0.5 m), so it is switched off for the ingest.
+  const int opencv_threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  struct RestoreOpenCvThreads {
+    int n;
+    ~RestoreOpenCvThreads() { cv::setNumThreads(n); }
+  } restore{opencv_threads};
+  const int threads = o.threads > 0 ? o.threads
+                                    : std::max(1u, std::thread::hardware_concurrency());
+  std::optional<SeamStitcher> stitcher;
+  if (!o.sharded()) stitcher.emplace(grid.rows(), grid.cols(), o.stitch);
+  {
+    TilePipeline pipeline(source, grid, window.tl(), geo, model, o, order,
+                          std::min<int>(threads, std::max<size_t>(1, order.size())));
+    for (int k = 0; k < static_cast<int>(order.size()); ++k) {
+      Outcome out = pipeline.Take(k);
+      if (out.error) std::rethrow_exception(out.error);
+      const raster::Tile tile = grid.At(order[k]);
+      const std::string key = TileKey(tile, grid);
+      const bool done_before = completed.count(key) > 0;
+      std::vector<store::RoadRecord> roads =
+          stitcher ? stitcher->Add(out.features) : out.features.pieces;
+      std::vector<store::IntersectionId> ids;
+      if (done_before) {
+        ids = completed_ids[key];
+        SURVEY_CHECK(ids.size() == out.features.intersections.size())
+            << key << ": resumed tile disagrees with the stored one (" << ids.size() << " vs "
+            << out.features.intersections.size() << " intersections)";
+        ++summary.tiles_skipped;
+      } else if (out.failure) {
+        st.RecordFailedTile(summary.survey, key, *out.failure);
+        summary.failures.push_back({key, *out.failure});
+      } else {
+        const store::WriteTileResult written =
+            st.WriteTile(summary.survey, key, out.features.intersections, roads);
+        ids = written.intersection_ids;
+        ++summary.tiles_written;
+        summary.intersections += static_cast<int64_t>(written.intersection_ids.size());
+        summary.roads += static_cast<int64_t>(written.road_ids.size());
+      }
+      if (!done_before && !out.failure) summary.megapixels += tile.core.area() * 1e-6;
+      if (stitcher) stitcher->SetStoredIds(tile.index, ids);
+      if (progress) {
+        progress({k + 1, static_cast<int>(order.size()),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
+      }
+    }
+  }
+  if (summary.failures.empty()) {
+    if (!o.sharded()) {
+      summary.lineage = MatchLineages(st, summary.survey, o.lineage);
+      summary.lineage_matched = true;
+    }
+    st.FinishSurvey(summary.survey);
+    summary.complete = true;
+  }
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace survey::ingest

@@ -1,0 +1,263 @@
+#include "survey/ingest/lineage.h"
+
+#include <GeographicLib/LocalCartesian.hpp>
+#include <opencv2/core.hpp>
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <tuple>
+
+#include "survey/util/error.h"
+
+namespace survey::ingest {
+namespace {
+
+struct Point {
+  cv::Point2d en;  // metres in the tangent plane
+  const store::IntersectionRecord* record = nullptr;
+};
+
+// References bucketed on a square grid, for radius searches.
+class Grid {
+ public:
+  Grid(const std::vector<Point>& points, double cell_m) : points_(points), cell_m_(cell_m) {
+    for (int i = 0; i < static_cast<int>(points.size()); ++i) cells_[Key(points[i].en)].push_back(i);
+  }
+  // Indices within radius_m of p, in index order.
+  std::vector<int> Near(const cv::Point2d& p, double radius_m) const {
+    std::vector<int> out;
+    const auto [cx, cy] = Key(p);
+    const int reach = static_cast<int>(std::ceil(radius_m / cell_m_));
+    for (int dx = -reach; dx <= reach; ++dx) {
+      for (int dy = -reach; dy <= reach; ++dy) {
+        auto it = cells_.find({cx + dx, cy + dy});
+        if (it == cells_.end()) continue;
+        for (int i : it->second) {
+          if (cv::norm(points_[i].en - p) <= radius_m) out.push_back(i);
+        }
+      }
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+ private:
+  std::pair<int64_t, int64_t> Key(const cv::Point2d& p) const {
+    return {static_cast<int64_t>(std::floor(p.x / cell_m_)),
+            static_cast<int64_t>(std::floor(p.y / cell_m_))};
+  }
+  const std::vector<Point>& points_;
+  double cell_m_;
+  std::map<std::pair<int64_t, int64_t>, std::vector<int>> cells_;
+};
+
+double AngleDiffDeg(double a, double b) {
+  const double d = std::fmod(std::abs(a - b), 360.0);
+  return std::min(d, 360.0 - d);
+}
+
+// Largest branch azimuth difference under the best cyclic alignment.
+double BranchMismatchDeg(const std::vector<double>& a, const std::vector<double>& b) {
+  const size_t n = a.size();
+  double best = 360.0;
+  for (size_t shift = 0; shift < n; ++shift) {
+    double worst = 0.0;
+    for (size_t i = 0; i < n; ++i) worst = std::max(worst, AngleDiffDeg(a[i], b[(i + shift) % n]));
+    best = std::min(best, worst);
+  }
+  return best;
+}
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+void WriteAlignment(const std::string& path, store::SurveyId survey, const LineageResult& r) {
+  sqlite3* db = nullptr;
+  int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr);
+  if (rc == SQLITE_OK) {
+    sqlite3_busy_timeout(db, 10000);
+    sqlite3_stmt* st = nullptr;
+    rc = sqlite3_prepare_v2(db,
+                            "INSERT OR REPLACE INTO survey_alignments (survey_id, offset_east_m, "
+                            "offset_north_m, pairs, matched, reference_intersections) VALUES "
+                            "(?1, ?2, ?3, ?4, ?5, ?6)",
+                            -1,
+                            &st,
+                            nullptr);
+    if (rc == SQLITE_OK) {
+      sqlite3_bind_int64(st, 1, survey);
+      sqlite3_bind_double(st, 2, r.offset_east_m);
+      sqlite3_bind_double(st, 3, r.offset_north_m);
+      sqlite3_bind_int(st, 4, r.pairs);
+      sqlite3_bind_int(st, 5, r.matched);
+      sqlite3_bind_int(st, 6, r.reference_intersections);
+      rc = sqlite3_step(st) == SQLITE_DONE ? SQLITE_OK : sqlite3_errcode(db);
+    }
+    sqlite3_finalize(st);
+  }
+  const std::string message = db ? sqlite3_errmsg(db) : "out of memory";
+  sqlite3_close(db);
+  if (rc != SQLITE_OK)
+    throw OutputError(StrCat(path, ": cannot record the survey alignment: ", message));
+}
+
+}  // namespace
+
+void LineageOptions::Check() const {
+  if (!(search_radius_m > 0 && inlier_m > 0 && match_radius_m > 0))
+    throw OptionError("lineage radii must be > 0");
+  if (iterations < 1 || min_pairs < 1) throw OptionError("lineage iterations, min_pairs >= 1");
+  if (!(max_azimuth_diff_deg > 0 && max_azimuth_diff_deg <= 180))
+    throw OptionError("lineage max_azimuth_diff_deg must be in (0, 180]");
+}
+
+LineageResult MatchLineages(store::Store& store,
+                            store::SurveyId survey,
+                            const LineageOptions& options) {
+  options.Check();
+  LineageResult result;
+  const std::vector<store::IntersectionRecord> fresh = store.Intersections(survey);
+  result.survey_intersections = static_cast<int>(fresh.size());
+  if (fresh.empty()) {
+    WriteAlignment(store.path(), survey, result);
+    return result;
+  }
+  store::LonLatBox box{fresh[0].position.lon_deg,
+                       fresh[0].position.lat_deg,
+                       fresh[0].position.lon_deg,
+                       fresh[0].position.lat_deg};
+  for (const auto& r : fresh) {
+    box.lon_min_deg = std::min(box.lon_min_deg, r.position.lon_deg);
+    box.lon_max_deg = std::max(box.lon_max_deg, r.position.lon_deg);
+    box.lat_min_deg = std::min(box.lat_min_deg, r.position.lat_deg);
+    box.lat_max_deg = std::max(box.lat_max_deg, r.position.lat_deg);
+  }
+  const double centre_lat = 0.5 * (box.lat_min_deg + box.lat_max_deg);
+  const double centre_lon = 0.5 * (box.lon_min_deg + box.lon_max_deg);
+  // Grow by the search radius (plus slack) so edge intersections find theirs.
+  const double margin_deg = (options.search_radius_m + options.match_radius_m) * 2.0 / 111000.0;
+  const double margin_lon = margin_deg / std::max(0.01, std::cos(centre_lat * CV_PI / 180.0));
+  box.lon_min_deg = std::max(-180.0, box.lon_min_deg - margin_lon);
+  box.lon_max_deg = std::min(180.0, box.lon_max_deg + margin_lon);
+  box.lat_min_deg = std::max(-90.0, box.lat_min_deg - margin_deg);
+  box.lat_max_deg = std::min(90.0, box.lat_max_deg + margin_deg);
+
+  // Lineage heads: the latest earlier member of each lineage.
+  std::map<store::LineageId, store::IntersectionRecord> heads;
+  for (store::IntersectionRecord& r : store.QueryBox(box)) {
+    if (r.survey_id >= survey) continue;
+    auto it = heads.find(r.lineage_id);
+    if (it == heads.end() || r.survey_id > it->second.survey_id) heads[r.lineage_id] = std::move(r);
+  }
+  result.reference_intersections = static_cast<int>(heads.size());
+  if (heads.empty()) {
+    WriteAlignment(store.path(), survey, result);
+    return result;
+  }
+  const GeographicLib::LocalCartesian plane(centre_lat, centre_lon, 0.0);
+  auto en_of = [&](const store::IntersectionRecord& r) {
+    double e = 0, n = 0, u = 0;
+    plane.Forward(r.position.lat_deg, r.position.lon_deg, 0.0, e, n, u);
+    return cv::Point2d(e, n);
+  };
+  std::vector<Point> refs, news;
+  for (const auto& [lineage, r] : heads) refs.push_back({en_of(r), &r});
+  for (const auto& r : fresh) news.push_back({en_of(r), &r});
+  const Grid grid(refs, 25.0);
+
+  // 1. The global offset.
+  cv::Point2d t(0, 0);
+  for (int iteration = 0; iteration < options.iterations; ++iteration) {
+    std::vector<cv::Point2d> d;
+    for (const Point& p : news) {
+      double best = 1e300;
+      cv::Point2d best_d;
+      for (int i : grid.Near(p.en + t, options.search_radius_m)) {
+        if (refs[i].record->n_branches() != p.record->n_branches()) continue;
+        const double dist = cv::norm(refs[i].en - (p.en + t));
+        if (dist < best) best = dist, best_d = refs[i].en - p.en;
+      }
+      if (best < 1e300) d.push_back(best_d);
+    }
+    if (static_cast<int>(d.size()) < options.min_pairs) {
+      t = {0, 0};
+      result.pairs = 0;
+      break;
+    }
+    std::vector<double> dx, dy;
+    for (const auto& v : d) dx.push_back(v.x), dy.push_back(v.y);
+    const cv::Point2d median(Median(dx), Median(dy));
+    cv::Point2d sum(0, 0);
+    int inliers = 0;
+    for (const auto& v : d) {
+      if (cv::norm(v - median) <= options.inlier_m) sum += v, ++inliers;
+    }
+    t = inliers > 0 ? sum / inliers : median;
+    result.pairs = inliers;
+  }
+  result.offset_east_m = t.x;
+  result.offset_north_m = t.y;
+
+  // 2. One-to-one matches, closest first.
+  std::vector<std::tuple<double, int, int>> pairs;
+  for (int k = 0; k < static_cast<int>(news.size()); ++k) {
+    const Point& p = news[k];
+    for (int i : grid.Near(p.en + t, options.match_radius_m)) {
+      const auto& ref = *refs[i].record;
+      if (ref.n_branches() != p.record->n_branches()) continue;
+      if (BranchMismatchDeg(ref.branch_azimuths_deg, p.record->branch_azimuths_deg) >
+          options.max_azimuth_diff_deg)
+        continue;
+      pairs.emplace_back(cv::norm(refs[i].en - (p.en + t)), k, i);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<bool> new_used(news.size()), ref_used(refs.size());
+  std::vector<store::LineageUpdate> updates;
+  for (const auto& [dist, k, i] : pairs) {
+    if (new_used[k] || ref_used[i]) continue;
+    new_used[k] = ref_used[i] = true;
+    updates.push_back({news[k].record->id, refs[i].record->lineage_id,
+                       refs[i].record->persistence + 1});
+  }
+  std::sort(updates.begin(), updates.end(), [](const auto& a, const auto& b) {
+    return a.feature_id < b.feature_id;
+  });
+  result.matched = static_cast<int>(updates.size());
+  store.UpdateIntersectionLineages(updates);
+  WriteAlignment(store.path(), survey, result);
+  return result;
+}
+
+bool ReadAlignment(const std::string& path, store::SurveyId survey, LineageResult* result) {
+  sqlite3* db = nullptr;
+  bool found = false;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db,
+                           "SELECT offset_east_m, offset_north_m, pairs, matched, "
+                           "reference_intersections FROM survey_alignments WHERE survey_id = ?1",
+                           -1,
+                           &st,
+                           nullptr) == SQLITE_OK) {
+      sqlite3_bind_int64(st, 1, survey);
+      if (sqlite3_step(st) == SQLITE_ROW) {
+        found = true;
+        result->offset_east_m = sqlite3_column_double(st, 0);
+        result->offset_north_m = sqlite3_column_double(st, 1);
+        result->pairs = sqlite3_column_int(st, 2);
+        result->matched = sqlite3_column_int(st, 3);
+        result->reference_intersections = sqlite3_column_int(st, 4);
+      }
+    }
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(db);
+  return found;
+}
+
+}  // namespace survey::ingest

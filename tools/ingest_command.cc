@@ -1,0 +1,114 @@
+// survey ingest: imagery of one survey into the feature store (ingest/ingest.h).
+#include <cstdio>
+
+#include "survey/classify/default_model.h"
+#include "survey/util/error.h"
+
+#include "commands.h"
+
+namespace survey::tools {
+namespace {
+
+// One progress line, rewritten in place: tiles done/total, rate and ETA.
+void PrintProgress(const ingest::IngestProgress& p) {
+  const double rate = p.elapsed_s > 0 ? p.done / p.elapsed_s : 0.0;
+  const double eta_s = rate > 0 ? (p.total - p.done) / rate : 0.0;
+  std::fprintf(stderr,
+               "\ringest: %d/%d tiles (%3.0f%%), %.2f tiles/s, ETA %.0f s   ",
+               p.done,
+               p.total,
+               p.total ? 100.0 * p.done / p.total : 100.0,
+               rate,
+               eta_s);
+  if (p.done == p.total) std::fputc('\n', stderr);
+  std::fflush(stderr);
+}
+
+}  // namespace
+
+CLI::App* AddIngestCommand(CLI::App& app, IngestOptions* o) {
+  ingest::IngestOptions& in = o->ingest;
+  CLI::App* sub = app.add_subcommand(
+      "ingest",
+      "Extract the road network of one imagery survey (files, folders or VRTs) tile by tile\n"
+      "and add it to a GeoPackage feature store as one survey: intersections owned by the\n"
+      "tile whose core holds them, roads stitched across tile borders, positions in\n"
+      "lon/lat/height and ECEF, branch azimuths from true north; then match the survey's\n"
+      "intersections to the earlier surveys (lineage ids). One transaction per tile:\n"
+      "--resume finishes an interrupted ingest.");
+  sub->add_option("inputs", in.inputs, "Input rasters, folders or VRTs")->required();
+  sub->add_option("--db", in.db_path, "Feature store (created if missing)")->required();
+  sub->add_option("--survey", in.survey_name, "Survey name, new in the store")->required();
+  sub->add_option("--date", in.acquisition_date, "Acquisition date YYYY-MM-DD")->required();
+  sub->add_option("--sensor", in.sensor, "Sensor description (free text)");
+  sub->add_option("--model,-m",
+                  in.model_path,
+                  std::string("Classifier model from `survey train` (default: ") +
+                      classify::kDefaultModelSummary + ")");
+  sub->add_option("--tile-size", in.tile_size_px, "Tile core size, pixels [64, 16384]")
+      ->capture_default_str();
+  sub->add_option("--overlap-m", in.overlap_m, "Tile overlap on each side, metres")
+      ->capture_default_str();
+  sub->add_option("--threads", in.threads, "Worker threads (0 = all cores)")
+      ->capture_default_str();
+  sub->add_option("--shard",
+                  o->shard,
+                  "Process only shard K of N (every N-th tile) into its own store; "
+                  "combine the shards with `survey merge`");
+  sub->add_flag("--resume", in.resume, "Continue an interrupted ingest of --survey");
+  sub->add_option("--height-m", in.terrain.height_m, "Flat terrain ellipsoidal height, metres")
+      ->capture_default_str();
+  sub->add_option("--dem", in.terrain.dem_path, "DEM raster of ellipsoidal heights");
+  sub->add_option("--window", o->window, "Only this pixel window: COL,ROW,WIDTH,HEIGHT")
+      ->delimiter(',')
+      ->expected(4);
+  sub->add_flag("--quiet,-q", o->quiet, "No progress or summary on stderr");
+  return sub;
+}
+
+int RunIngest(const IngestOptions& o) {
+  ingest::IngestOptions in = o.ingest;
+  if (!o.shard.empty()) in.shard = raster::Shard::Parse(o.shard);
+  if (!o.window.empty()) {
+    if (o.window.size() != 4 || o.window[2] <= 0 || o.window[3] <= 0) {
+      throw OptionError("--window takes COL,ROW,WIDTH,HEIGHT with positive WIDTH, HEIGHT");
+    }
+    in.window = cv::Rect(o.window[0], o.window[1], o.window[2], o.window[3]);
+  }
+  const ingest::IngestSummary s =
+      ingest::Ingest(in, o.quiet ? ingest::ProgressCallback() : PrintProgress);
+  if (!s.failures.empty()) {
+    throw InputError(StrCat(s.failures.size(), " of ", s.tiles_total, " tiles could not be read",
+                            " (first: ", s.failures[0].tile_key, ": ", s.failures[0].message,
+                            "); the others are stored, the failed ones logged in ingest_tiles;",
+                            " run again with --resume to retry them"));
+  }
+  if (!o.quiet) {
+    std::fprintf(stderr,
+                 "ingest: survey '%s' (id %lld): %d tiles written, %d skipped, %lld "
+                 "intersections, %lld roads, %.1f Mpx in %.1f s (%.2f Mpx/s)",
+                 in.survey_name.c_str(),
+                 static_cast<long long>(s.survey),
+                 s.tiles_written,
+                 s.tiles_skipped,
+                 static_cast<long long>(s.intersections),
+                 static_cast<long long>(s.roads),
+                 s.megapixels,
+                 s.seconds,
+                 s.seconds > 0 ? s.megapixels / s.seconds : 0.0);
+    if (s.lineage_matched) {
+      std::fprintf(stderr,
+                   "; lineage: %d of %d matched to %d earlier, offset (%.2f, %.2f) m from %d pairs",
+                   s.lineage.matched,
+                   s.lineage.survey_intersections,
+                   s.lineage.reference_intersections,
+                   s.lineage.offset_east_m,
+                   s.lineage.offset_north_m,
+                   s.lineage.pairs);
+    }
+    std::fputc('\n', stderr);
+  }
+  return 0;
+}
+
+}  // namespace survey::tools

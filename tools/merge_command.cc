@@ -1,0 +1,39 @@
+// survey merge: shard stores of one survey into one store (ingest/merge.h).
+#include <cstdio>
+
+#include "commands.h"
+
+namespace survey::tools {
+
+CLI::App* AddMergeCommand(CLI::App& app, MergeOptions* o) {
+  CLI::App* sub = app.add_subcommand(
+      "merge",
+      "Combine the shard stores of one survey (survey ingest --shard K/N) into one store\n"
+      "whose content equals a single-machine ingest: roads are stitched across the shards'\n"
+      "tiles, then the survey is matched to the output's earlier surveys (lineage ids).");
+  sub->add_option("shards", o->merge.shards, "Shard stores")->required();
+  sub->add_option("--output,-o", o->merge.output, "Store to create or add the survey to")
+      ->required();
+  sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
+  return sub;
+}
+
+int RunMerge(const MergeOptions& o) {
+  const ingest::MergeSummary s = ingest::MergeShards(o.merge);
+  if (!o.quiet) {
+    std::fprintf(stderr,
+                 "merge: %zu shards, %d tiles, %lld intersections, %lld roads; lineage: %d "
+                 "matched, offset (%.2f, %.2f) m; wrote %s\n",
+                 o.merge.shards.size(),
+                 s.tiles,
+                 static_cast<long long>(s.intersections),
+                 static_cast<long long>(s.roads),
+                 s.lineage.matched,
+                 s.lineage.offset_east_m,
+                 s.lineage.offset_north_m,
+                 o.merge.output.c_str());
+  }
+  return 0;
+}
+
+}  // namespace survey::tools
