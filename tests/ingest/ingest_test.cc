@@ -63,10 +63,9 @@ TEST(IngestTest, TileSizeDoesNotChangeIntersections) {
   EXPECT_GE(rate, 0.95);
 }
 
-// Disabled: fails when run after other tests in the same process (passes
-// alone); see the ingest report: a raster read or extraction depends on
-// process state. Re-enable once found.
-TEST(IngestTest, DISABLED_ThreadCountDoesNotChangeTheStore) {
+// The same store whatever the worker count (the workers once read tile
+// windows through a dangling reference to the survey window's origin).
+TEST(IngestTest, ThreadCountDoesNotChangeTheStore) {
   TempDir tmp;
   const auto& scene = SharedIngestScene();
   std::string content[2];
@@ -147,9 +146,8 @@ TEST(IngestTest, LineageAcrossYearsRemovesTheMisregistration) {
   EXPECT_EQ(continuing, s.lineage.matched);
 }
 
-// Disabled for the same reason as the thread test (the merge logic itself
-// replays the same pieces; the shard runs extract differently).
-TEST(IngestTest, DISABLED_ShardsMergeToTheSingleRun) {
+// Three shards merged equal the single-machine run.
+TEST(IngestTest, ShardsMergeToTheSingleRun) {
   TempDir tmp;
   const auto& scene = SharedIngestScene();
   IngestOptions o = Options(tmp.Path("single.gpkg"), "y1", scene.year1);

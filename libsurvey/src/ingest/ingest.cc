@@ -48,24 +48,21 @@ class TilePipeline {
                int threads)
       : order_(std::move(order)), outcomes_(order_.size()), lookahead_(2 * threads + 2) {
     for (int t = 0; t < threads; ++t) {
-      workers_.emplace_back([&, this] {
+      // `origin` by value: the caller passes a temporary (window.tl()).
+      workers_.emplace_back([&, origin, this] {
         try {
           auto reader = source.OpenReader();
           geo::Georegistration geo(shared_geo.georef(), options.terrain);
+          features::NetworkExtractor extractor(model, options.extract);
           while (true) {
             const int k = Next();
             if (k < 0) return;
             Outcome out;
             try {
               const raster::Tile tile = grid.At(order_[k]);
-              raster::Image image = source.OpenReader()->Read(tile.window + origin);
+              raster::Image image = reader->Read(tile.window + origin);
               out.features.index = tile.index;
               if (cv::countNonZero(image.valid) > 0) {
-                // A fresh extractor per tile: one reused across tiles
-                // carries state from the previous tile (measured: 0.5 m
-                // position changes), which made the store depend on which
-                // worker got which tile.
-                features::NetworkExtractor extractor(model, options.extract);
                 features::ExtractResult result;
                 extractor.Extract(image, source.info().gsd_m, &result);
                 out.features = FeaturesOfTile(result.network, tile, grid, geo);
