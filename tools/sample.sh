@@ -2,8 +2,9 @@
 # The main job on the bundled sample: installs and builds survey, generates the
 # sample scene from samples/suburb/scene.toml, trains the classifier on the
 # first year, classifies the second year, prints the accuracy and writes the
-# preview images, then extracts the second year's road network and scores it
-# against the truth. Outputs go to out/sample/ (never into git).
+# preview images, extracts the second year's road network and scores it
+# against the truth, then ingests both years into one versioned feature store.
+# Outputs go to out/sample/ (never into git).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh
@@ -25,6 +26,17 @@ echo "== survey extract: year2's road network (intersections, centrelines), stag
 echo "== survey eval: against year2's truth centrelines and junctions"
 "$survey" eval --pred "$out/year2_features.geojson" --truth "$out/scene/year2_roads.geojson" \
   --truth-junctions "$out/scene/year2_junctions.geojson" --report "$out/year2_network_eval.json"
+echo "== survey ingest: both years into one versioned feature store (GeoPackage)"
+rm -f "$out/suburb.gpkg" "$out/suburb.gpkg-wal" "$out/suburb.gpkg-shm"
+"$survey" ingest --db "$out/suburb.gpkg" --survey year1 --date 2009-08-08 --model "$out/model.yml" \
+  --tile-size 512 "$out/scene/year1.tif"
+"$survey" ingest --db "$out/suburb.gpkg" --survey year2 --date 2011-07-15 --model "$out/model.yml" \
+  --tile-size 512 "$out/scene/year2.tif"
+"$survey" info --db "$out/suburb.gpkg" > "$out/suburb_info.json"
+"$survey" export-geojson --db "$out/suburb.gpkg" --layer intersections --survey year2 \
+  -o "$out/suburb_year2_intersections.geojson"
 echo "== outputs in $out: year2_classes.tif (labels), year2_classes.png (colours),"
 echo "   year2_classes_overlay.png (over the image), year2_accuracy.json, model.yml,"
-echo "   year2_features.geojson, year2_stages/*.png (Figs. 8, 5, 6), year2_network_eval.json"
+echo "   year2_features.geojson, year2_stages/*.png (Figs. 8, 5, 6), year2_network_eval.json,"
+echo "   suburb.gpkg (feature store: open it in QGIS), suburb_info.json,"
+echo "   suburb_year2_intersections.geojson"
