@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "survey/classify/classes.h"
@@ -168,4 +169,34 @@ TEST(Cli, ModelForAnotherBandLayoutIsRefused) {
 }
 
 }  // namespace
+// The road-network issue's bad input for extract: a 1x1 image gives an empty
+// network, an implausible GSD (too fine for any imagery, or too coarse for
+// the model's Gabor wavelengths) one clear line and exit 3 or 4.
+TEST(Cli, ExtractDegenerateImagesAndImplausibleGsd) {
+  testing::TempDir tmp;
+  WriteStripes(tmp);
+  ASSERT_EQ(TrainStripes(tmp).exit_code, 0);
+  cv::Mat one(1, 1, CV_8UC3, cv::Scalar(105, 108, 110));
+  raster::WriteGeoTiff(
+      tmp.Path("one.tif"), one, raster::GeoRef::FromEpsg(32615, 362000.0, 4105000.0, 0.5));
+  Result r = RunSurvey("extract " + tmp.Path("one.tif") + " -m " + tmp.Path("m.yml") + " -o " +
+                           tmp.Path("one.geojson"),
+                       tmp);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(tmp.Path("one.geojson"));
+  const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"features\":[]"), std::string::npos) << json;
+  r = RunSurvey("extract " + tmp.Path("rgb.tif") + " -m " + tmp.Path("m.yml") + " --gsd 0.01 -o " +
+                    tmp.Path("fine.geojson"),
+                tmp);
+  EXPECT_EQ(r.exit_code, 3);
+  ExpectOneErrorLine(r, "implausible ground sampling distance");
+  r = RunSurvey("extract " + tmp.Path("rgb.tif") + " -m " + tmp.Path("m.yml") + " --gsd 20 -o " +
+                    tmp.Path("coarse.geojson"),
+                tmp);
+  EXPECT_EQ(r.exit_code, 4);
+  ExpectOneErrorLine(r, "Gabor wavelength");
+  EXPECT_FALSE(std::ifstream(tmp.Path("coarse.geojson")).good());
+}
+
 }  // namespace survey

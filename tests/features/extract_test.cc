@@ -40,14 +40,17 @@ constexpr double kBorderM = 20.0;
 
 // The parts of `line` (densified to 0.5 m) inside the rectangle.
 template <typename Inside>
-void AddClipped(const eval::Polyline& line, const Inside& inside, std::vector<eval::Polyline>* out) {
+void AddClipped(const eval::Polyline& line,
+                const Inside& inside,
+                std::vector<eval::Polyline>* out) {
   eval::Polyline run;
   auto flush = [&] {
     if (run.size() >= 2) out->push_back(run);
     run.clear();
   };
   for (size_t i = 0; i + 1 < line.size(); ++i) {
-    const int steps = std::max(1, static_cast<int>(std::ceil((line[i + 1] - line[i]).norm() / 0.5)));
+    const int steps =
+        std::max(1, static_cast<int>(std::ceil((line[i + 1] - line[i]).norm() / 0.5)));
     for (int k = 0; k < steps; ++k) {
       const eval::Vec2 q = line[i] + (line[i + 1] - line[i]) * (static_cast<double>(k) / steps);
       if (inside(q.x(), q.y())) {
@@ -126,18 +129,32 @@ TEST(Extract, SyntheticAccuracyFloors) {
     double gsd_m;
   };
   int truth = 0, pred = 0, matched = 0, pairs = 0, same = 0;
-  for (const Case& c : {Case{100, 0.5}, Case{104, 0.5}, Case{105, 0.5}, Case{106, 0.5},
-                        Case{107, 0.5}, Case{108, 0.3}, Case{109, 1.0}}) {
+  for (const Case& c : {Case{100, 0.5},
+                        Case{104, 0.5},
+                        Case{105, 0.5},
+                        Case{106, 0.5},
+                        Case{107, 0.5},
+                        Case{108, 0.3},
+                        Case{109, 1.0}}) {
     const eval::EvaluationReport rep = ScoreScene(c.seed, c.gsd_m);
     const eval::JunctionScores& j = rep.junctions;
     std::printf(
         "seed %llu at %.1f m: junctions %d truth, %d extracted, %d matched (P %.3f R %.3f), "
         "branch counts %.3f, median position %.2f m, azimuth %.2f deg; centrelines "
         "completeness %.3f correctness %.3f; APLS %.3f\n",
-        static_cast<unsigned long long>(c.seed), c.gsd_m, j.truth_count, j.pred_count,
-        j.matched, j.precision, j.recall, j.branch_count_agreement,
-        j.median_position_error_m, j.median_azimuth_error_deg, rep.centrelines.completeness,
-        rep.centrelines.correctness, rep.apls.apls);
+        static_cast<unsigned long long>(c.seed),
+        c.gsd_m,
+        j.truth_count,
+        j.pred_count,
+        j.matched,
+        j.precision,
+        j.recall,
+        j.branch_count_agreement,
+        j.median_position_error_m,
+        j.median_azimuth_error_deg,
+        rep.centrelines.completeness,
+        rep.centrelines.correctness,
+        rep.apls.apls);
     truth += j.truth_count;
     pred += j.pred_count;
     matched += j.matched;
@@ -152,7 +169,9 @@ TEST(Extract, SyntheticAccuracyFloors) {
   const double recall = static_cast<double>(matched) / truth;
   const double agreement = static_cast<double>(same) / pairs;
   std::printf("pooled: precision %.3f recall %.3f branch-count agreement %.3f\n",
-              precision, recall, agreement);
+              precision,
+              recall,
+              agreement);
   EXPECT_GE(precision, 0.95);
   EXPECT_GE(recall, 0.95);
   EXPECT_GE(agreement, 0.95);

@@ -82,7 +82,14 @@ TEST(Joplin, IntersectionsRepeatAcrossYears) {
       "Joplin: 2009 %zu intersections, 2011 %zu; offset (%.2f, %.2f) m from %zu pairs; 2009 "
       "intersections found again in 2011 within 8 m: %d, with the same branch count: %d "
       "(%.3f)\n",
-      a.size(), b.size(), offset.x, offset.y, dx.size(), found, same_branches, repeat);
+      a.size(),
+      b.size(),
+      offset.x,
+      offset.y,
+      dx.size(),
+      found,
+      same_branches,
+      repeat);
   // Measured 2026-12-14: 69 and 31 intersections, 14 repeated (0.203). The
   // 2011 classification loses the streets in the debris field (see the note
   // of the road-network issue); the floor guards against regressions.

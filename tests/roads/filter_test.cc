@@ -60,12 +60,20 @@ TEST(Filter, SyntheticLotsRoofsAndGlareAreNotRoad) {
       kept_count[k] += kept;
       if (kept) {
         std::printf("seed %llu: object kind %d kept as road (%d of %d px)\n",
-                    static_cast<unsigned long long>(seed), k, as_road, area);
+                    static_cast<unsigned long long>(seed),
+                    k,
+                    as_road,
+                    area);
       }
     }
   }
   std::printf("kept as road: %d of %d lots, %d of %d road-coloured roofs, %d of %d glare\n",
-              kept_count[0], checked[0], kept_count[1], checked[1], kept_count[2], checked[2]);
+              kept_count[0],
+              checked[0],
+              kept_count[1],
+              checked[1],
+              kept_count[2],
+              checked[2]);
   ASSERT_GT(checked[0], 0);
   ASSERT_GT(checked[1], 0);
   ASSERT_GT(checked[2], 0);

@@ -125,8 +125,8 @@ namespace {
 
 // A skeleton drawn pixel by pixel from rows of '#' and '.'.
 cv::Mat Pattern(const std::vector<std::string>& rows, int pad = 20) {
-  cv::Mat m = cv::Mat::zeros(static_cast<int>(rows.size()) + 2 * pad,
-                             static_cast<int>(rows[0].size()) + 2 * pad, CV_8UC1);
+  cv::Mat m = cv::Mat::zeros(
+      static_cast<int>(rows.size()) + 2 * pad, static_cast<int>(rows[0].size()) + 2 * pad, CV_8UC1);
   for (size_t y = 0; y < rows.size(); ++y) {
     for (size_t x = 0; x < rows[y].size(); ++x) {
       if (rows[y][x] == '#') {
@@ -215,7 +215,8 @@ TEST(Join, TipShortOfACrossStreetBecomesATee) {
   const double gsd = 0.5;
   cv::Mat mask = cv::Mat::zeros(300, 400, CV_8UC1);
   cv::rectangle(mask, cv::Rect(20, 200, 360, 16), cv::Scalar(255), cv::FILLED);  // cross street
-  cv::rectangle(mask, cv::Rect(192, 20, 16, 168), cv::Scalar(255), cv::FILLED);  // stops 12 px short
+  cv::rectangle(
+      mask, cv::Rect(192, 20, 16, 168), cv::Scalar(255), cv::FILLED);  // stops 12 px short
   RoadGraph g = BuildRoadGraph(Thin(mask));
   PruneSpurs(&g, 10.0, 10.0);
   ASSERT_EQ(CountKind(g, NodeKind::kJunction), 0);

@@ -95,8 +95,14 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   if (f > 1) {
     // Padded to whole blocks, so each reduced pixel is exactly one f x f block.
     cv::Mat padded;
-    cv::copyMakeBorder(road, padded, 0, (f - road.rows % f) % f, 0, (f - road.cols % f) % f,
-                       cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::copyMakeBorder(road,
+                       padded,
+                       0,
+                       (f - road.rows % f) % f,
+                       0,
+                       (f - road.cols % f) % f,
+                       cv::BORDER_CONSTANT,
+                       cv::Scalar(0));
     cv::resize(padded, small, cv::Size(padded.cols / f, padded.rows / f), 0, 0, cv::INTER_AREA);
     cv::threshold(small, small, 127, 255, cv::THRESH_BINARY);
   } else {
@@ -133,8 +139,8 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   // joining step bridges it along its own centreline.
   if (o.blob_margin_m > 0.0) cv::dilate(small, small, Disc(o.blob_margin_m / coarse_m));
   if (f > 1) {
-    cv::resize(small, result.blob_mask, cv::Size(small.cols * f, small.rows * f), 0,
-               0, cv::INTER_NEAREST);
+    cv::resize(
+        small, result.blob_mask, cv::Size(small.cols * f, small.rows * f), 0, 0, cv::INTER_NEAREST);
     result.blob_mask = result.blob_mask(cv::Rect(0, 0, road.cols, road.rows)).clone();
   } else {
     result.blob_mask = small;
@@ -165,9 +171,8 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   }
 
   cv::Mat stats, centroids;
-  const int n =
-      cv::connectedComponentsWithStats(
-          road, result.components_image, stats, centroids, 8, CV_32S, cv::CCL_GRANA);
+  const int n = cv::connectedComponentsWithStats(
+      road, result.components_image, stats, centroids, 8, CV_32S, cv::CCL_GRANA);
   // Second moments per component in one pass.
   // Glare candidates: components that come within the ring of some water
   // (a square dilation, a superset of the disc's ring, finds them).
