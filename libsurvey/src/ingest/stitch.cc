@@ -62,6 +62,9 @@ void SeamStitcher::SetStoredIds(int index, const std::vector<store::Intersection
   stored_ids_[index] = ids;
 }
 
+// Dead ends this close across a seam are the two halves of one cut road.
+constexpr double kCoincidentM = 1.0;
+
 std::vector<store::RoadRecord> SeamStitcher::Add(const TileFeatures& tile) {
   SURVEY_CHECK(tile.index == next_tile_) << "tile " << tile.index << ", expected " << next_tile_;
   const int first_new = static_cast<int>(pieces_.size());
@@ -84,14 +87,19 @@ std::vector<store::RoadRecord> SeamStitcher::Add(const TileFeatures& tile) {
       const cv::Point2d da = OutwardDirection(pieces_[n].record, ne, options_.direction_span_m);
       for (int o : open_) {
         const Piece& op = pieces_[o];
-        if (op.tile == tile.index) continue;
+        if (o == n) continue;
         if (std::abs(op.tile / cols_ - row) > 1 || std::abs(op.tile % cols_ - col) > 1) continue;
         for (int oe = 0; oe < 2; ++oe) {
           if (!op.record.ends[oe].empty() || op.link[oe] >= 0) continue;
           const double gap = cv::norm(EnM(a, EndPoint(op.record, oe)));
           if (gap > options_.max_gap_m) continue;
+          // Two pieces of this tile meet only where a road running along the
+          // seam left the core for less than the neighbour keeps (a sliver).
+          if (op.tile == tile.index && gap > kCoincidentM) continue;
           const cv::Point2d db = OutwardDirection(op.record, oe, options_.direction_span_m);
-          if (-(da.dot(db)) < cos_limit) continue;  // must point at each other
+          // They must point at each other, unless they (nearly) coincide: a
+          // road cut where it runs along the seam has unreliable directions.
+          if (gap > kCoincidentM && -(da.dot(db)) < cos_limit) continue;
           pairs.emplace_back(gap, n, ne, o, oe);
         }
       }

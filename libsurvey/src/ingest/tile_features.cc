@@ -127,7 +127,9 @@ TileFeatures FeaturesOfTile(const features::RoadNetwork& network,
                             const geo::Georegistration& geo) {
   TileFeatures out;
   out.index = tile.index;
-  const cv::Point2d offset(tile.window.x, tile.window.y);
+  // The network's pixel coordinates have integers at pixel centres; the
+  // georegistration and the tile grid count from the top-left pixel corner.
+  const cv::Point2d offset(tile.window.x + 0.5, tile.window.y + 0.5);
   // Intersection id -> index in out.intersections, for owned ones only.
   std::vector<int> owned_index;
   for (const features::Intersection& in : network.intersections) {
