@@ -8,6 +8,7 @@
 #include "survey/classify/classes.h"
 #include "survey/classify/default_model.h"
 #include "survey/features/extract.h"
+#include "survey/raster/reduce.h"
 #include "survey/util/error.h"
 
 #include "commands.h"
@@ -24,11 +25,17 @@ void WriteDebugImages(const std::string& dir,
   std::filesystem::create_directories(dir);
   const std::filesystem::path d(dir);
   raster::WritePng((d / "a_segmentation.png").string(), classify::ColourizeLabels(r.labels));
+  // The stage rasters are at the working resolution: draw on the image
+  // reduced to it, the network's (input) pixel coordinates scaled down.
+  const raster::Image work = raster::ReduceImage(image, r.scale);
+  auto at = [&](const cv::Point2d& p) {
+    return cv::Point(cvRound((p.x + 0.5) / r.scale - 0.5), cvRound((p.y + 0.5) / r.scale - 0.5));
+  };
   cv::Mat base;
-  if (image.colour.channels() == 1) {
-    cv::cvtColor(image.colour, base, cv::COLOR_GRAY2BGR);
+  if (work.colour.channels() == 1) {
+    cv::cvtColor(work.colour, base, cv::COLOR_GRAY2BGR);
   } else {
-    base = image.colour.clone();
+    base = work.colour.clone();
   }
   // (b): kept road components yellow, rejected compact ones magenta, too
   // small grey, blobs cut as too wide orange, glare moved to water cyan.
@@ -63,11 +70,11 @@ void WriteDebugImages(const std::string& dir,
   cv::Mat net = base.clone();
   for (const auto& road : r.network.roads) {
     std::vector<cv::Point> pts;
-    for (const auto& p : road.centreline_px) pts.emplace_back(cvRound(p.x), cvRound(p.y));
+    for (const auto& p : road.centreline_px) pts.push_back(at(p));
     cv::polylines(net, std::vector<std::vector<cv::Point>>{pts}, false, cv::Scalar(0, 255, 255), 2);
   }
   for (const auto& in : r.network.intersections) {
-    const cv::Point c(cvRound(in.position_px.x), cvRound(in.position_px.y));
+    const cv::Point c = at(in.position_px);
     cv::circle(net, c, 6, cv::Scalar(0, 0, 255), 2);
     for (double az : in.branch_azimuths_deg) {
       // Branch direction in the image (north up for north-up rasters).
@@ -102,11 +109,11 @@ void WriteDebugImages(const std::string& dir,
   cv::Mat nodes = base.clone();
   for (const auto& road : r.network.roads) {
     std::vector<cv::Point> pts;
-    for (const auto& p : road.centreline_px) pts.emplace_back(cvRound(p.x), cvRound(p.y));
+    for (const auto& p : road.centreline_px) pts.push_back(at(p));
     cv::polylines(
         nodes, std::vector<std::vector<cv::Point>>{pts}, false, cv::Scalar(0, 255, 255), 1);
     for (const auto& p : road.nodes_px) {
-      cv::circle(nodes, cv::Point(cvRound(p.x), cvRound(p.y)), 3, cv::Scalar(0, 0, 255), -1);
+      cv::circle(nodes, at(p), 3, cv::Scalar(0, 0, 255), -1);
     }
   }
   raster::WritePng((d / "f_spline_nodes.png").string(), nodes);
@@ -153,8 +160,23 @@ CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* o) {
                   o->extract.filter.max_road_width_m,
                   "Regions wider than this are cut as parking lots or plazas")
       ->capture_default_str();
-  sub->add_option(
-         "--spur-length-m", o->extract.spur_length_m, "Prune end branches shorter than this")
+  sub->add_option("--spur-length-m",
+                  o->extract.spur_length_m,
+                  "Prune end branches reaching less than this beyond the road they leave")
+      ->capture_default_str();
+  sub->add_option("--min-road-width-m",
+                  o->extract.min_road_width_m,
+                  "End branches narrower than this reaching less than --narrow-spur-length-m are "
+                  "driveways or footpaths, pruned")
+      ->capture_default_str();
+  sub->add_option("--narrow-spur-length-m",
+                  o->extract.narrow_spur_length_m,
+                  "Reach under which a narrow end branch is pruned")
+      ->capture_default_str();
+  sub->add_option("--work-gsd-m",
+                  o->extract.work_gsd_m,
+                  "Working resolution: finer imagery is block-reduced by floor(this / GSD) "
+                  "before extraction (faster, less precise); 0 = the input's resolution")
       ->capture_default_str();
   sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
   return sub;

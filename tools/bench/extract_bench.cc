@@ -54,7 +54,9 @@ Fixture& Get() {
 
 void BM_Extract(benchmark::State& state) {
   Fixture& f = Get();
-  features::NetworkExtractor extractor(f.model, features::ExtractOptions{});
+  features::ExtractOptions options;
+  options.work_gsd_m = static_cast<double>(state.range(0));
+  features::NetworkExtractor extractor(f.model, options);
   features::ExtractResult r;
   features::StageTimes sum;
   int n = 0;
@@ -74,7 +76,9 @@ void BM_Extract(benchmark::State& state) {
   state.counters["describe_ms"] = sum.describe_ms / n;
   state.counters["intersections"] = static_cast<double>(r.network.intersections.size());
 }
-BENCHMARK(BM_Extract)->Unit(benchmark::kMillisecond);
+// Argument: the working resolution in metres (0 = the frame's 0.5 m; 1 =
+// block-reduced to 1 m, ExtractOptions::work_gsd_m).
+BENCHMARK(BM_Extract)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -3,8 +3,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <memory>
 
+#include "survey/raster/reduce.h"
 #include "survey/roads/thinning.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
@@ -19,9 +21,25 @@ double MsSince(std::chrono::steady_clock::time_point* t) {
   return ms;
 }
 
+// The network's pixel coordinates from working pixels to the input's.
+void ToInputPixels(int scale, RoadNetwork* network) {
+  auto full = [&](cv::Point2d& p) { p = raster::FullFromReduced(p, scale); };
+  for (Intersection& in : network->intersections) {
+    full(in.position_px);
+    full(in.raw_position_px);
+  }
+  for (Road& road : network->roads) {
+    for (cv::Point2d& p : road.centreline_px) full(p);
+    for (cv::Point2d& p : road.nodes_px) full(p);
+  }
+}
+
 }  // namespace
 
 void ExtractOptions::Check() const {
+  if (!(work_gsd_m >= 0.0 && work_gsd_m <= 10.0)) {
+    throw OptionError(StrCat("work_gsd_m must be in [0, 10], got ", work_gsd_m));
+  }
   filter.Check();
   describe.Check();
   join.Check();
@@ -48,9 +66,15 @@ NetworkExtractor::NetworkExtractor(const classify::Model& model, const ExtractOp
   options_.Check();
 }
 
-void NetworkExtractor::Extract(const raster::Image& image, double gsd_m, ExtractResult* r) {
+void NetworkExtractor::Extract(const raster::Image& input, double input_gsd_m, ExtractResult* r) {
   SURVEY_CHECK(r != nullptr);
   auto t = std::chrono::steady_clock::now();
+  r->scale =
+      options_.work_gsd_m > 0.0 && input_gsd_m > 0.0
+          ? std::max(1, static_cast<int>(std::floor(options_.work_gsd_m / input_gsd_m + 0.05)))
+          : 1;
+  const raster::Image image = raster::ReduceImage(input, r->scale);
+  const double gsd_m = input_gsd_m * r->scale;
   classifier_.Classify(image, gsd_m, &r->labels);
   r->times.classify_ms = MsSince(&t);
   r->filter = roads::FilterRoads(r->labels, gsd_m, options_.filter);
@@ -74,7 +98,8 @@ void NetworkExtractor::Extract(const raster::Image& image, double gsd_m, Extract
     roads::PruneSpurs(&r->graph, distance, spurs, min_isolated_px);
   }
   r->times.graph_ms = MsSince(&t);
-  // Without georeferencing, a metric frame with north up the image.
+  // Without georeferencing, a metric frame with north up the image
+  // (in working pixels; the input's are scale times smaller).
   raster::GeoTransform pixel_frame;
   pixel_frame.gt = {0.0, gsd_m, 0.0, 0.0, 0.0, -gsd_m};
   const raster::GeoTransform& map_from_pixel =
@@ -85,6 +110,7 @@ void NetworkExtractor::Extract(const raster::Image& image, double gsd_m, Extract
                                gsd_m,
                                options_.describe,
                                image.georef.valid && image.georef.IsGeographic());
+  if (r->scale > 1) ToInputPixels(r->scale, &r->network);
   r->times.describe_ms = MsSince(&t);
 }
 

@@ -18,6 +18,16 @@
 namespace survey::features {
 
 struct ExtractOptions {
+  // Working resolution: imagery finer than this is block-reduced by the
+  // integer factor floor(work_gsd_m / GSD + 0.05) (a geodesic GSD of 0.5001 m
+  // still halves at 1 m) before classification, so every
+  // stage runs on pixels of about work_gsd_m (0.5 m imagery at 1 m, 0.3 m at
+  // 0.9 m): 4-9 times fewer pixels, and the metric thresholds and the
+  // model's Gabor wavelengths hold as they are. 0 = always the input's GSD.
+  // Off by default: at 1 m the synthetic floors of Extract.SyntheticAccuracy
+  // Floors fail (measured: precision 0.947, median azimuth error up to 2.6
+  // deg on 0.5 m scenes, against 0.978 and 1.2 deg at full resolution).
+  double work_gsd_m = 0.0;
   roads::FilterOptions filter;
   // End branches reaching less than this beyond the road they leave are
   // pruned, and narrower ones (driveways, footpaths) reaching less than
@@ -41,7 +51,11 @@ struct StageTimes {
   double total_ms() const { return classify_ms + filter_ms + thin_ms + graph_ms + describe_ms; }
 };
 
+// The stage rasters (labels, filter, skeleton, graph pixels, join regions)
+// are at the working resolution, `scale` times coarser than the input; the
+// network's pixel coordinates are the input's.
 struct ExtractResult {
+  int scale = 1;               // input pixels per working pixel, per axis
   cv::Mat labels;              // classifier output (classes.h codes)
   roads::FilterResult filter;  // road mask, corrected labels, components
   cv::Mat skeleton;            // CV_8UC1, 255 on the thinned road mask
