@@ -1,4 +1,7 @@
 // survey ingest: imagery of one survey into the feature store (ingest/ingest.h).
+#include <signal.h>
+
+#include <atomic>
 #include <cstdio>
 
 #include "survey/classify/default_model.h"
@@ -8,6 +11,35 @@
 
 namespace survey::tools {
 namespace {
+
+// SIGINT / SIGTERM ask the ingest to stop between tiles (ingest.h); the
+// handler is reset by the first signal, so a second one kills the process at
+// once (the store still holds whole tiles: one transaction each).
+std::atomic<bool> g_stop{false};
+volatile sig_atomic_t g_signal = 0;
+
+void OnStopSignal(int sig) {
+  g_signal = sig;
+  g_stop.store(true);
+}
+
+struct StopSignals {
+  struct sigaction old_int {}, old_term {};
+  StopSignals() {
+    struct sigaction sa {};
+    sa.sa_handler = OnStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART | SA_RESETHAND;
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+  }
+};
+
+bool g_progress_open = false;  // a progress line without its newline
 
 // One progress line, rewritten in place: tiles done/total, rate and ETA.
 void PrintProgress(const ingest::IngestProgress& p) {
@@ -20,6 +52,7 @@ void PrintProgress(const ingest::IngestProgress& p) {
                p.total ? 100.0 * p.done / p.total : 100.0,
                rate,
                eta_s);
+  g_progress_open = p.done != p.total;
   if (p.done == p.total) std::fputc('\n', stderr);
   std::fflush(stderr);
 }
@@ -75,8 +108,24 @@ int RunIngest(const IngestOptions& o) {
     }
     in.window = cv::Rect(o.window[0], o.window[1], o.window[2], o.window[3]);
   }
+  StopSignals signals;
+  g_stop.store(false);
+  in.stop = &g_stop;
   const ingest::IngestSummary s =
       ingest::Ingest(in, o.quiet ? ingest::ProgressCallback() : PrintProgress);
+  if (s.interrupted) {
+    if (g_progress_open) std::fputc('\n', stderr);
+    const int sig = g_signal ? static_cast<int>(g_signal) : SIGINT;
+    std::fprintf(stderr,
+                 "survey: error: interrupted by %s after %d of %d tiles written by this run; "
+                 "the store holds whole tiles only: run the same command with --resume to "
+                 "finish survey '%s'\n",
+                 sig == SIGTERM ? "SIGTERM" : "SIGINT",
+                 s.tiles_written,
+                 s.tiles_total,
+                 in.survey_name.c_str());
+    return 128 + sig;  // the shell's convention: 130 for SIGINT, 143 for SIGTERM
+  }
   if (!s.failures.empty()) {
     throw InputError(StrCat(s.failures.size(), " of ", s.tiles_total, " tiles could not be read",
                             " (first: ", s.failures[0].tile_key, ": ", s.failures[0].message,

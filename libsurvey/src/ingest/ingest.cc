@@ -235,6 +235,16 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
       completed_ids[key_of[r.tile_id]].push_back(r.id);
     }
   } else {
+    // Before hashing the inputs (seconds for a large survey); CreateSurvey
+    // checks again inside its transaction.
+    if (const auto existing = st.FindSurvey(o.survey_name)) {
+      throw InputError(StrCat(o.db_path, ": a survey named '", o.survey_name,
+                              "' already exists (id ", existing->id, ", ",
+                              existing->acquisition_date, ", ",
+                              existing->status == store::SurveyStatus::kComplete ? "complete"
+                                                                                 : "ingesting",
+                              "); choose another name, or --resume an interrupted ingest"));
+    }
     store::SurveyRecord record;
     record.name = o.survey_name;
     record.acquisition_date = o.acquisition_date;
@@ -286,6 +296,10 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
     TilePipeline pipeline(source, grid, window.tl(), geo, model, o, order,
                           std::min<int>(threads, std::max<size_t>(1, order.size())));
     for (int k = 0; k < static_cast<int>(order.size()); ++k) {
+      if (o.stop && o.stop->load()) {
+        summary.interrupted = true;
+        break;
+      }
       Outcome out = pipeline.Take(k);
       if (out.error) std::rethrow_exception(out.error);
       const raster::Tile tile = grid.At(order[k]);
@@ -319,7 +333,7 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
       }
     }
   }
-  if (summary.failures.empty()) {
+  if (summary.failures.empty() && !summary.interrupted) {
     if (!o.sharded()) {
       summary.lineage = MatchLineages(st, summary.survey, o.lineage);
       summary.lineage_matched = true;

@@ -22,6 +22,7 @@
 // lineage matching) so that --resume retries them.
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -57,6 +58,12 @@ struct IngestOptions {
   StitchOptions stitch;
   LineageOptions lineage;
   store::StoreOptions store;
+  // Set (e.g. by a SIGINT handler; the store is lock-free) to stop the
+  // ingest between tiles: the tile being written is committed, workers finish
+  // the tile they extract and it is dropped, and Ingest returns with
+  // `interrupted` set, the survey left "ingesting" for --resume. Not an
+  // extraction parameter (--resume does not compare it).
+  const std::atomic<bool>* stop = nullptr;
 
   bool sharded() const { return shard.count > 1; }
   void Check() const;  // throws OptionError naming the option
@@ -85,6 +92,7 @@ struct IngestSummary {
   double megapixels = 0.0;  // core pixels of the tiles this run extracted
   double seconds = 0.0;
   bool complete = false;  // survey marked complete
+  bool interrupted = false;  // options.stop was set before the last tile
   bool lineage_matched = false;
   LineageResult lineage;
 };

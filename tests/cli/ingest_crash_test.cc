@@ -1,0 +1,145 @@
+// Crash safety of `survey ingest` as a process: SIGKILL and SIGINT in the
+// middle of an ingest leave a consistent store of whole tiles, and
+// `--resume` finishes it into the store an uninterrupted run gives.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <map>
+#include <thread>
+
+#include "survey/store/store.h"
+#include "survey/util/error.h"
+
+#include "cli/ingest_cli_support.h"
+#include "cli_support.h"
+#include "ingest/ingest_support.h"
+#include "test_support.h"
+
+namespace survey {
+namespace {
+
+using testing::RunSurvey;
+using testing::StoreContent;
+using Result = testing::CliResult;
+
+// A 2000x1600 px scene in 256 px tiles: 8 x 7 = 56 tiles, a few seconds on
+// one thread, so a signal lands in the middle.
+class IngestCrash : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    image_ = testing::SynthScene(tmp_, "scene", 1000, 800);
+    model_ = testing::TrainSynthModel(tmp_, "scene");
+    const Result r = RunSurvey(Args(tmp_.Path("reference.gpkg")), tmp_);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    reference_ = StoreContent(tmp_.Path("reference.gpkg"), "s");
+    ASSERT_GT(reference_.size(), 1000u) << reference_;
+  }
+  std::string Args(const std::string& db, bool resume = false) const {
+    return "ingest --quiet --threads 1 --tile-size 256 --db " + db +
+           " --survey s --date 2011-06-01 --model " + model_ + " " + (resume ? "--resume " : "") + image_;
+  }
+  // Done tiles of survey "s" as a reader sees them while the ingest runs
+  // (-1 while the store or the survey does not exist yet).
+  static int DoneTiles(const std::string& db) {
+    try {
+      store::Store st(db, store::OpenMode::kReadOnly);
+      const auto s = st.FindSurvey("s");
+      return s ? static_cast<int>(st.CompletedTiles(s->id).size()) : -1;
+    } catch (const Error&) {
+      return -1;
+    }
+  }
+  // Starts the ingest into `db` and sends `sig` once kSignalAfter tiles are
+  // committed (some roads are then written, others wait on later tiles);
+  // returns the wait status. Fails if the ingest ended first.
+  int InterruptAfterFirstTile(const std::string& db, int sig, int* done_at_signal) {
+    testing::SurveyChild child(Args(db), tmp_, "child");
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    *done_at_signal = -1;
+    while (child.Running() && std::chrono::steady_clock::now() < deadline) {
+      const int done = DoneTiles(db);
+      if (done >= kSignalAfter) {
+        child.Signal(sig);
+        *done_at_signal = done;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    EXPECT_GE(*done_at_signal, kSignalAfter) << "the ingest ended before the signal: " << child.err();
+    const int status = child.Wait();
+    err_ = child.err();
+    return status;
+  }
+  // CheckIntegrity is clean and every intersection and road belongs to a
+  // tile logged done, with the tile's logged counts: whole tiles only.
+  // Returns the number of done tiles.
+  static int ExpectWholeTiles(const std::string& db) {
+    store::Store st(db, store::OpenMode::kReadOnly);
+    const auto problems = st.CheckIntegrity();
+    EXPECT_TRUE(problems.empty()) << problems.front();
+    const auto s = st.FindSurvey("s");
+    EXPECT_TRUE(s.has_value());
+    if (!s) return 0;
+    EXPECT_EQ(s->status, store::SurveyStatus::kIngesting);
+    std::map<store::TileId, int64_t> n_intersections, n_roads;
+    for (const auto& r : st.Intersections(s->id)) ++n_intersections[r.tile_id];
+    for (const auto& r : st.Roads(s->id)) ++n_roads[r.tile_id];
+    int done = 0;
+    for (const auto& e : st.TileLog(s->id)) {
+      EXPECT_EQ(e.status, store::TileStatus::kDone) << e.tile_key;
+      EXPECT_EQ(n_intersections[e.id], e.n_intersections) << e.tile_key;
+      EXPECT_EQ(n_roads[e.id], e.n_roads) << e.tile_key;
+      n_intersections.erase(e.id);
+      n_roads.erase(e.id);
+      ++done;
+    }
+    EXPECT_TRUE(n_intersections.empty()) << "intersections of tiles not in the log";
+    EXPECT_TRUE(n_roads.empty()) << "roads of tiles not in the log";
+    return done;
+  }
+
+  static constexpr int kSignalAfter = 6;
+  testing::TempDir tmp_;
+  std::string image_, model_, reference_, err_;
+};
+
+TEST_F(IngestCrash, KillNineThenResumeEqualsUninterruptedRun) {
+  const std::string db = tmp_.Path("killed.gpkg");
+  int seen = 0;
+  const int status = InterruptAfterFirstTile(db, SIGKILL, &seen);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "status " << status << err_;
+  const int done = ExpectWholeTiles(db);
+  std::printf("SIGKILL with %d tiles seen done; store holds %d of 56 whole tiles\n", seen, done);
+  EXPECT_GE(done, seen);
+  EXPECT_LT(done, 56);
+  const Result r = RunSurvey(Args(db, true), tmp_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(StoreContent(db, "s"), reference_);
+  store::Store st(db, store::OpenMode::kReadOnly);
+  EXPECT_TRUE(st.CheckIntegrity().empty());
+  EXPECT_EQ(st.FindSurvey("s")->status, store::SurveyStatus::kComplete);
+}
+
+TEST_F(IngestCrash, SigintStopsCleanlyWithExit130ThenResumes) {
+  const std::string db = tmp_.Path("interrupted.gpkg");
+  int seen = 0;
+  const int status = InterruptAfterFirstTile(db, SIGINT, &seen);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping: " << status;
+  EXPECT_EQ(WEXITSTATUS(status), 130) << err_;
+  testing::CliResult r;
+  r.err = err_;
+  testing::ExpectOneErrorLine(r, "interrupted by SIGINT");
+  testing::ExpectOneErrorLine(r, "--resume");
+  EXPECT_FALSE(std::filesystem::exists(db + "-wal")) << "the store was not closed cleanly";
+  const int done = ExpectWholeTiles(db);
+  std::printf("SIGINT with %d tiles seen done; store holds %d of 56 whole tiles\n", seen, done);
+  EXPECT_GE(done, seen);
+  EXPECT_LT(done, 56);
+  r = RunSurvey(Args(db, true), tmp_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(StoreContent(db, "s"), reference_);
+}
+
+}  // namespace
+}  // namespace survey
