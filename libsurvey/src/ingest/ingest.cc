@@ -12,6 +12,10 @@
 #include <set>
 #include <thread>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "survey/classify/default_model.h"
 #include "survey/ingest/sha256.h"
 #include "survey/ingest/tile_features.h"
@@ -178,9 +182,37 @@ void IngestOptions::Check() const {
   store.Check();
 }
 
+// The extraction allocates and frees tens of MB of cv::Mat buffers per tile.
+// glibc serves blocks above its mmap threshold (128 kB, raised dynamically
+// only up to the largest block freed so far) with fresh mmaps and returns
+// freed heap tops to the kernel, so every tile paid page faults on first
+// touch of its buffers: 31% of an ingest's CPU samples were in the page
+// fault handler. Blocks up to 32 MB now come from the heap and freed memory
+// is kept (up to 512 MB) for the next tile. Process-wide and permanent, once.
+void KeepTileBuffersInTheHeap() {
+#if defined(__GLIBC__)
+  static const bool done = [] {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
+    mallopt(M_TOP_PAD, 64 << 20);
+    return true;
+  }();
+  (void)done;
+#endif
+}
+
 IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
   o.Check();
+  KeepTileBuffersInTheHeap();
   const auto start = std::chrono::steady_clock::now();
+  auto lap = start;
+  // Seconds since the previous call.
+  auto Lap = [&lap] {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - lap).count();
+    lap = now;
+    return s;
+  };
   raster::SurveySource source(o.inputs);
   const double gsd_m = source.info().gsd_m;
   if (!(gsd_m >= 0.05 && gsd_m <= 100.0)) {
@@ -245,6 +277,7 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
                                                                                  : "ingesting",
                               "); choose another name, or --resume an interrupted ingest"));
     }
+    summary.phases.setup_s += Lap();
     store::SurveyRecord record;
     record.name = o.survey_name;
     record.acquisition_date = o.acquisition_date;
@@ -265,6 +298,7 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
       record.model_hash = Sha256OfFile(o.model_path);
     }
     record.software_version = SURVEY_VERSION;
+    summary.phases.hash_s += Lap();
     summary.survey = st.CreateSurvey(record);  // InputError if the name exists
   }
 
@@ -300,7 +334,10 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
         summary.interrupted = true;
         break;
       }
+      summary.phases.setup_s += k == 0 ? Lap() : 0.0;
+      summary.phases.write_s += k > 0 ? Lap() : 0.0;
       Outcome out = pipeline.Take(k);
+      summary.phases.extract_wait_s += Lap();
       if (out.error) std::rethrow_exception(out.error);
       const raster::Tile tile = grid.At(order[k]);
       const std::string key = TileKey(tile, grid);
@@ -333,6 +370,7 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
       }
     }
   }
+  summary.phases.write_s += Lap();
   if (summary.failures.empty() && !summary.interrupted) {
     if (!o.sharded()) {
       summary.lineage = MatchLineages(st, summary.survey, o.lineage);
@@ -341,6 +379,7 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
     st.FinishSurvey(summary.survey);
     summary.complete = true;
   }
+  summary.phases.lineage_s += Lap();
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;

@@ -91,6 +91,13 @@ struct IngestSummary {
   int64_t roads = 0;
   double megapixels = 0.0;  // core pixels of the tiles this run extracted
   double seconds = 0.0;
+  // Where the wall time went (main thread), seconds: opening the source,
+  // model and store; hashing the inputs and the model; waiting on the
+  // workers' extraction; store writes (stitching included); lineage
+  // matching and finishing.
+  struct Phases {
+    double setup_s = 0.0, hash_s = 0.0, extract_wait_s = 0.0, write_s = 0.0, lineage_s = 0.0;
+  } phases;
   bool complete = false;  // survey marked complete
   bool interrupted = false;  // options.stop was set before the last tile
   bool lineage_matched = false;
@@ -101,6 +108,9 @@ struct IngestSummary {
 // than the survey's), InputError for bad inputs (missing, mixed CRS, ...), an
 // existing survey name without --resume, or --resume of an unknown or
 // complete survey; the store's errors as Store documents.
+// With glibc, the first call tunes malloc for the whole process (blocks up to
+// 32 MB from the heap, freed memory kept up to 512 MB: the tiles' buffers are
+// reused instead of page-faulted in again; see ingest.cc).
 IngestSummary Ingest(const IngestOptions& options, const ProgressCallback& progress = {});
 
 }  // namespace survey::ingest

@@ -14,4 +14,9 @@ std::string Sha256Hex(const void* data, size_t size);
 // size. Throws InputError if the file cannot be read.
 std::string Sha256OfFile(const std::string& path, int64_t* size_bytes = nullptr);
 
+namespace internal {
+// Sha256Hex without the SHA-NI path (for tests comparing the two).
+std::string PortableSha256Hex(const void* data, size_t size);
+}  // namespace internal
+
 }  // namespace survey::ingest
