@@ -225,6 +225,34 @@ TEST(Classifier, CoarseToFineAgreesWithExact) {
   EXPECT_GT(agreement, 0.99);
 }
 
+// ImageClassifier classifies row by row without whole feature planes; that
+// must be exactly Classifier::Classify on the planes FeatureExtractor gives
+// (what training sees), and last_features() must be those planes.
+TEST(Classifier, RowWiseImageClassifierEqualsPlanes) {
+  Model model = Train({Stripes(1)}, TrainOptions{});
+  TrainingImage test = Stripes(6);
+  cv::circle(test.image.colour, {60, 80}, 9, cv::Scalar(50, 120, 60), -1);
+  test.image.valid(cv::Rect(0, 0, 20, 20)).setTo(0);
+  ClassifierOptions options;
+  options.coarse_to_fine = false;
+  ImageClassifier image_classifier(model, options);
+  cv::Mat rows;
+  image_classifier.Classify(test.image, test.gsd_m, &rows);
+  FeatureExtractor extractor(model.features);
+  FeatureStack planes;
+  extractor.Compute(test.image, test.gsd_m, &planes);
+  Classifier classifier(model, options);
+  cv::Mat whole;
+  classifier.Classify(planes, test.image.valid, &whole);
+  EXPECT_EQ(cv::countNonZero(rows != whole), 0);
+  EXPECT_EQ(rows.at<uint8_t>(5, 5), kNodata);
+  const FeatureStack& last = image_classifier.last_features();
+  ASSERT_EQ(last.size(), planes.size());
+  for (int k = 0; k < planes.size(); ++k) {
+    EXPECT_EQ(cv::norm(last.planes[k], planes.planes[k], cv::NORM_INF), 0.0) << planes.names[k];
+  }
+}
+
 }  // namespace
 }  // namespace survey::classify
 

@@ -121,5 +121,64 @@ TEST(Features, LabMatchesOpenCv) {
   EXPECT_EQ(l8.at<uint8_t>(0, 0), 0);
 }
 
+// A textured frame whose size is not a multiple of the vector width.
+raster::Image Noise(int w, int h) {
+  raster::Image im;
+  im.layout = raster::BandLayout::kRgb;
+  im.colour = cv::Mat(h, w, CV_8UC3);
+  cv::RNG rng(7);
+  rng.fill(im.colour, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(im.colour, im.colour, cv::Size(0, 0), 1.2);
+  im.valid = cv::Mat(h, w, CV_8UC1, cv::Scalar(255));
+  return im;
+}
+
+// Rows handed out in any order equal the planes of Compute() (the column sums
+// of the local variance slide only between consecutive rows).
+TEST(Features, RowsInAnyOrderEqualPlanes) {
+  const raster::Image im = Noise(203, 77);
+  FeatureExtractor fx(FeatureOptions{});
+  FeatureStack s;
+  fx.Compute(im, 0.3, &s);
+  fx.Prepare(im, 0.3);
+  ASSERT_EQ(static_cast<int>(fx.names().size()), s.size());
+  std::vector<std::vector<float>> row(s.size(), std::vector<float>(im.colour.cols));
+  std::vector<float*> dst;
+  for (auto& r : row) dst.push_back(r.data());
+  for (int r : {40, 0, 76, 75, 74, 13, 14, 15, 16, 3}) {
+    fx.ComputeRow(r, dst.data());
+    for (int k = 0; k < s.size(); ++k) {
+      for (int x = 0; x < im.colour.cols; ++x) {
+        ASSERT_EQ(row[k][x], s.planes[k].at<float>(r, x)) << s.names[k] << " row " << r;
+      }
+    }
+  }
+}
+
+// The local variance against box filters of OpenCV (the reflected borders
+// included), and the Lab planes against BgrToLab.
+TEST(Features, LocalVarianceAndLabAgreeWithReferences) {
+  const raster::Image im = Noise(203, 77);
+  FeatureExtractor fx(FeatureOptions{});
+  FeatureStack s;
+  fx.Compute(im, 0.3, &s);  // window 2 m / 0.3 m: 7 pixels
+  cv::Mat l, a, b, l8;
+  l.create(im.colour.size(), CV_32F);
+  a.create(im.colour.size(), CV_32F);
+  b.create(im.colour.size(), CV_32F);
+  BgrToLab(im.colour, &l, &a, &b, &l8);
+  EXPECT_EQ(cv::norm(l, s.planes[Index(s, "L")], cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a, s.planes[Index(s, "a")], cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(b, s.planes[Index(s, "b")], cv::NORM_INF), 0.0);
+  cv::Mat mean, mean2;
+  cv::boxFilter(l8, mean, CV_64F, cv::Size(7, 7), cv::Point(-1, -1), true, cv::BORDER_REFLECT);
+  cv::sqrBoxFilter(l8, mean2, CV_64F, cv::Size(7, 7), cv::Point(-1, -1), true, cv::BORDER_REFLECT);
+  cv::Mat var = mean2 - mean.mul(mean);
+  cv::Mat ref;
+  cv::log(cv::max(var, 0.0) + 1.0, ref);
+  ref.convertTo(ref, CV_32F);
+  EXPECT_LT(cv::norm(ref, s.planes[Index(s, "log_var_L")], cv::NORM_INF), 1e-3);
+}
+
 }  // namespace
 }  // namespace survey::classify

@@ -17,6 +17,15 @@ constexpr int kMaxClasses = 8;
 
 }  // namespace
 
+// Parameters of all classes, flattened for the row kernels.
+struct Classifier::PackedTerms {
+  int d = 0, nc = 0;
+  float mean[kMaxClasses][kMaxDims];
+  float w[kMaxClasses][kMaxDims][kMaxDims];  // lower-triangular whitening
+  float offset[kMaxClasses];
+  int code[kMaxClasses];
+};
+
 Classifier::Classifier(const Model& model, const ClassifierOptions& options)
     : model_(model), options_(options) {
   const int d = model.dims();
@@ -45,21 +54,28 @@ Classifier::Classifier(const Model& model, const ClassifierOptions& options)
     t.offset = static_cast<float>(log_det - 2.0 * std::log(prior));
     terms_.push_back(std::move(t));
   }
+  auto packed = std::make_shared<PackedTerms>();
+  packed->d = d;
+  packed->nc = static_cast<int>(terms_.size());
+  for (int c = 0; c < packed->nc; ++c) {
+    const ClassTerms& t = terms_[c];
+    for (int k = 0; k < d; ++k) {
+      packed->mean[c][k] = t.mean[k];
+      for (int j = 0; j < d; ++j) packed->w[c][k][j] = t.whitening[k * d + j];
+    }
+    packed->offset[c] = t.offset;
+    packed->code[c] = t.code;
+  }
+  packed_ = std::move(packed);
   reject_d2_ = model.rejection_probability >= 1.0
                    ? std::numeric_limits<float>::infinity()
                    : static_cast<float>(ChiSquareQuantile(d, model.rejection_probability));
 }
 
+
 namespace {
 
-// Parameters of all classes, flattened for the row kernels.
-struct PackedTerms {
-  int d = 0, nc = 0;
-  float mean[kMaxClasses][kMaxDims];
-  float w[kMaxClasses][kMaxDims][kMaxDims];  // lower-triangular whitening
-  float offset[kMaxClasses];
-  int code[kMaxClasses];
-};
+using PackedTerms = Classifier::PackedTerms;
 
 // GCC vector extensions: 8 floats, split into two SSE registers in the
 // baseline build and one AVX register in the AVX2 clone.
@@ -151,7 +167,7 @@ inline __attribute__((always_inline)) void ArgminRowD(
 }
 
 // Compiled for AVX2+FMA and for baseline x86-64, chosen at run time.
-__attribute__((target_clones("avx2", "default"))) void ArgminRow(
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void ArgminRow(
     const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
   switch (t.d) {
     case 4:
@@ -177,6 +193,63 @@ __attribute__((target_clones("avx2", "default"))) void ArgminRow(
   }
 }
 
+// labels[i] = code[i] if d2[i] <= reject, else kUnclassified (also for NaN
+// distances, never expected: they fail the comparison).
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void DecideRow(
+    const int* __restrict code,
+    const float* __restrict d2,
+    float reject,
+    int n,
+    uint8_t* __restrict labels) {
+  for (int i = 0; i < n; ++i) {
+    labels[i] = d2[i] <= reject ? static_cast<uint8_t>(code[i])
+                                : static_cast<uint8_t>(kUnclassified);
+  }
+}
+
+// Pixel x of one majority-filter row (rows a, b, c, b the centre): the code
+// held by at least 5 of the 3x3 neighbourhood, or the pixel's own.
+inline uint8_t MajorityVote(const uint8_t* a, const uint8_t* b, const uint8_t* c, int x) {
+  const uint8_t v[9] = {
+      a[x - 1], a[x], a[x + 1], b[x - 1], b[x], b[x + 1], c[x - 1], c[x], c[x + 1]};
+  for (int i = 0; i < 9; ++i) {
+    int count = 0;
+    for (int j = 0; j < 9; ++j) count += v[j] == v[i];
+    if (count >= 5) return v[i];
+  }
+  return b[x];
+}
+
+// Columns [1, w - 1) of one majority-filter row into out. Pixels agreeing
+// with their 4-neighbours keep their code (a majority of 5 needs them); 32
+// of them are checked at a time.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void MajorityRow(
+    const uint8_t* a, const uint8_t* b, const uint8_t* c, int w, uint8_t* out) {
+  typedef uint8_t V32u __attribute__((vector_size(32)));
+  typedef uint64_t V4u __attribute__((vector_size(32)));
+  int x = 1;
+  for (; x + 32 + 1 <= w; x += 32) {
+    V32u up, mid, down, left, right;
+    std::memcpy(&up, a + x, 32);
+    std::memcpy(&mid, b + x, 32);
+    std::memcpy(&down, c + x, 32);
+    std::memcpy(&left, b + x - 1, 32);
+    std::memcpy(&right, b + x + 1, 32);
+    const V32u same = (up == mid) & (down == mid) & (left == mid) & (right == mid);
+    V4u words;
+    std::memcpy(&words, &same, 32);
+    if ((words[0] & words[1] & words[2] & words[3]) == ~uint64_t{0}) continue;
+    for (int k = 0; k < 32; ++k) {
+      if (!same[k]) out[x + k] = MajorityVote(a, b, c, x + k);
+    }
+  }
+  for (; x + 1 < w; ++x) {
+    const uint8_t m = b[x];
+    if (a[x] == m && c[x] == m && b[x - 1] == m && b[x + 1] == m) continue;
+    out[x] = MajorityVote(a, b, c, x);
+  }
+}
+
 }  // namespace
 
 void Classifier::Classify(const FeatureStack& features, const cv::Mat& valid, cv::Mat* labels) {
@@ -186,18 +259,7 @@ void Classifier::Classify(const FeatureStack& features, const cv::Mat& valid, cv
   const cv::Size size = features.planes[0].size();
   SURVEY_CHECK(valid.empty() || (valid.size() == size && valid.type() == CV_8UC1));
   labels->create(size, CV_8UC1);
-  PackedTerms packed{};
-  packed.d = d;
-  packed.nc = static_cast<int>(terms_.size());
-  for (int c = 0; c < packed.nc; ++c) {
-    const ClassTerms& t = terms_[c];
-    for (int k = 0; k < d; ++k) {
-      packed.mean[c][k] = t.mean[k];
-      for (int j = 0; j < d; ++j) packed.w[c][k][j] = t.whitening[k * d + j];
-    }
-    packed.offset[c] = t.offset;
-    packed.code[c] = t.code;
-  }
+  const PackedTerms& packed = *packed_;
   const int w = size.width;
   std::vector<int> best_code(w);
   std::vector<float> best_d2(w);
@@ -226,9 +288,7 @@ void Classifier::Classify(const FeatureStack& features, const cv::Mat& valid, cv
   if (!options_.coarse_to_fine || w < 8 || size.height < 8) {
     for (int r = 0; r < size.height; ++r) {
       for (int k = 0; k < d; ++k) x[k] = features.planes[k].ptr<float>(r);
-      ArgminRow(x, w, packed, best_code.data(), best_d2.data());
-      uint8_t* out = labels->ptr<uint8_t>(r);
-      for (int i = 0; i < w; ++i) out[i] = decide(i);
+      ClassifyRow(x, w, labels->ptr<uint8_t>(r));
     }
   } else {
     // Coarse pass on the even pixels, written straight into the labels.
@@ -265,6 +325,17 @@ void Classifier::Classify(const FeatureStack& features, const cv::Mat& valid, cv
       classify_listed(r, m, out);
     }
   }
+  Finish(valid, labels);
+}
+
+void Classifier::ClassifyRow(const float* const* x, int width, uint8_t* labels) {
+  best_code_.resize(width);
+  best_d2_.resize(width);
+  ArgminRow(x, width, *packed_, best_code_.data(), best_d2_.data());
+  DecideRow(best_code_.data(), best_d2_.data(), reject_d2_, width, labels);
+}
+
+void Classifier::Finish(const cv::Mat& valid, cv::Mat* labels) {
   if (!valid.empty()) labels->setTo(static_cast<uint8_t>(kNodata), valid == 0);
   for (int p = 0; p < options_.majority_passes; ++p) MajorityFilter3x3(labels, &majority_);
   if (options_.majority_passes > 0 && !valid.empty()) {
@@ -277,27 +348,11 @@ void MajorityFilter3x3(cv::Mat* labels, cv::Mat* scratch) {
   const int w = labels->cols, h = labels->rows;
   labels->copyTo(*scratch);
   for (int y = 1; y + 1 < h; ++y) {
-    const uint8_t* r[3] = {
-        scratch->ptr<uint8_t>(y - 1), scratch->ptr<uint8_t>(y), scratch->ptr<uint8_t>(y + 1)};
-    uint8_t* out = labels->ptr<uint8_t>(y);
-    for (int x = 1; x + 1 < w; ++x) {
-      const uint8_t c = r[1][x];
-      // Fast path: centre agrees with its 4-neighbours.
-      if (r[0][x] == c && r[2][x] == c && r[1][x - 1] == c && r[1][x + 1] == c) continue;
-      uint8_t v[9];
-      int n = 0;
-      for (int dy = 0; dy < 3; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) v[n++] = r[dy][x + dx];
-      }
-      for (int i = 0; i < 9; ++i) {
-        int count = 0;
-        for (int j = 0; j < 9; ++j) count += v[j] == v[i];
-        if (count >= 5) {
-          out[x] = v[i];
-          break;
-        }
-      }
-    }
+    MajorityRow(scratch->ptr<uint8_t>(y - 1),
+                scratch->ptr<uint8_t>(y),
+                scratch->ptr<uint8_t>(y + 1),
+                w,
+                labels->ptr<uint8_t>(y));
   }
 }
 
@@ -306,8 +361,38 @@ ImageClassifier::ImageClassifier(const Model& model, const ClassifierOptions& op
 
 void ImageClassifier::Classify(const raster::Image& image, double gsd_m, cv::Mat* labels) {
   classifier_.model().CheckCompatible(image.layout, "the image");
-  extractor_.Compute(image, gsd_m, &features_);
-  classifier_.Classify(features_, image.valid, labels);
+  features_current_ = false;
+  if (classifier_.options().coarse_to_fine) {
+    // Needs random access to the features: whole planes.
+    extractor_.Compute(image, gsd_m, &features_);
+    features_current_ = true;
+    classifier_.Classify(features_, image.valid, labels);
+    return;
+  }
+  extractor_.Prepare(image, gsd_m);
+  const int d = static_cast<int>(extractor_.names().size());
+  SURVEY_CHECK(d == classifier_.model().dims())
+      << "features give " << d << " values, the model " << classifier_.model().dims();
+  SURVEY_CHECK(image.valid.empty() ||
+               (image.valid.size() == extractor_.size() && image.valid.type() == CV_8UC1));
+  const cv::Size size = extractor_.size();
+  rows_.resize(static_cast<size_t>(d) * size.width);
+  float* x[kMaxDims];
+  for (int k = 0; k < d; ++k) x[k] = rows_.data() + static_cast<size_t>(k) * size.width;
+  labels->create(size, CV_8UC1);
+  for (int r = 0; r < size.height; ++r) {
+    extractor_.ComputeRow(r, x);
+    classifier_.ClassifyRow(x, size.width, labels->ptr<uint8_t>(r));
+  }
+  classifier_.Finish(image.valid, labels);
+}
+
+const FeatureStack& ImageClassifier::last_features() const {
+  if (!features_current_) {
+    extractor_.ComputePlanes(&features_);
+    features_current_ = true;
+  }
+  return features_;
 }
 
 }  // namespace survey::classify

@@ -14,6 +14,10 @@ namespace {
 using GaborScratch = FeatureExtractor::GaborScratch;
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr int kMaxFeatures = 16;
+// Local variance window, pixels: integer window sums of squares stay exact
+// in 32 bits (255^2 * 255^2 < 2^32).
+constexpr int kMaxWindow = 255;
 
 std::string WavelengthName(double w) {
   char buf[32];
@@ -31,8 +35,9 @@ void Log1p(cv::Mat& m) {
 typedef float V8f __attribute__((vector_size(32)));
 typedef int V8i __attribute__((vector_size(32)));
 
-// Cube root for t > 0 by exponent division and two Newton steps (relative
-// error under 1e-6 on [1e-3, 2]): vectorises, unlike std::cbrt.
+// Cube root for t > 0 by exponent division and one Halley step (relative
+// error under 3e-5 on [1e-3, 2], i.e. under 0.01 in L and 0.03 in a and b):
+// vectorises, unlike std::cbrt.
 inline __attribute__((always_inline)) V8f Cbrt(V8f t) {
   V8i i;
   std::memcpy(&i, &t, sizeof(i));
@@ -51,6 +56,20 @@ inline __attribute__((always_inline)) V8f LabF(V8f t) {
   return t > 0.008856f ? cube : linear;
 }
 
+// min(255, v + 0.5) truncated to 8 bits, for v >= 0 (L), eight at a time.
+inline __attribute__((always_inline)) void RoundToU8(const float* v, int n, uint8_t* out) {
+  int x = 0;
+  for (; x + 8 <= n; x += 8) {
+    V8f t;
+    std::memcpy(&t, v + x, sizeof(t));
+    t += 0.5f;
+    t = t < 255.0f ? t : V8f{} + 255.0f;
+    const V8i i = __builtin_convertvector(t, V8i);
+    for (int k = 0; k < 8; ++k) out[x + k] = static_cast<uint8_t>(i[k]);
+  }
+  for (; x < n; ++x) out[x] = static_cast<uint8_t>(std::min(255.0f, v[x] + 0.5f));
+}
+
 struct SrgbTable {
   float linear[256];
   SrgbTable() {
@@ -62,11 +81,12 @@ struct SrgbTable {
 };
 
 // One row of 8-bit BGR (sRGB, D65) to CIELab with OpenCV's 8-bit scaling
-// (L * 255 / 100, a + 128, b + 128) as floats, plus L rounded to 8 bits.
-// Small tables only (1 KB), so it stays fast when the rest of the pipeline
-// has flushed the caches, which OpenCV's 200 KB Lab table does not.
-__attribute__((target_clones("avx2", "default"))) void BgrRowToLab(
-    const uint8_t* bgr, int n, const float* lin, float* pl, float* pa, float* pb, uint8_t* l8) {
+// (L * 255 / 100, a + 128, b + 128) as floats; kAb false computes L only (pa,
+// pb unused). Small tables only (1 KB), so it stays fast when the rest of the
+// pipeline has flushed the caches, which OpenCV's 200 KB Lab table does not.
+template <bool kAb>
+inline __attribute__((always_inline)) void BgrRowToLabT(
+    const uint8_t* bgr, int n, const float* lin, float* pl, float* pa, float* pb) {
   int x = 0;
   for (; x + 8 <= n; x += 8) {
     float rr[8], gg[8], bb[8];
@@ -79,33 +99,203 @@ __attribute__((target_clones("avx2", "default"))) void BgrRowToLab(
     std::memcpy(&r, rr, sizeof(r));
     std::memcpy(&g, gg, sizeof(g));
     std::memcpy(&b, bb, sizeof(b));
-    const V8f fx = LabF((0.412453f * r + 0.357580f * g + 0.180423f * b) * (1.0f / 0.950456f));
     const V8f fy = LabF(0.212671f * r + 0.715160f * g + 0.072169f * b);
-    const V8f fz = LabF((0.019334f * r + 0.119193f * g + 0.950227f * b) * (1.0f / 1.088754f));
     const V8f l = (116.0f * fy - 16.0f) * (255.0f / 100.0f);
-    const V8f la = 500.0f * (fx - fy) + 128.0f;
-    const V8f lb = 200.0f * (fy - fz) + 128.0f;
     std::memcpy(pl + x, &l, sizeof(l));
-    std::memcpy(pa + x, &la, sizeof(la));
-    std::memcpy(pb + x, &lb, sizeof(lb));
+    if constexpr (kAb) {
+      const V8f fx = LabF((0.412453f * r + 0.357580f * g + 0.180423f * b) * (1.0f / 0.950456f));
+      const V8f fz = LabF((0.019334f * r + 0.119193f * g + 0.950227f * b) * (1.0f / 1.088754f));
+      const V8f la = 500.0f * (fx - fy) + 128.0f;
+      const V8f lb = 200.0f * (fy - fz) + 128.0f;
+      std::memcpy(pa + x, &la, sizeof(la));
+      std::memcpy(pb + x, &lb, sizeof(lb));
+    }
   }
   for (; x < n; ++x) {
     const float b = lin[bgr[3 * x]], g = lin[bgr[3 * x + 1]], r = lin[bgr[3 * x + 2]];
     auto f = [](float t) { return t > 0.008856f ? std::cbrt(t) : 7.787f * t + 16.0f / 116.0f; };
-    const float fx = f((0.412453f * r + 0.357580f * g + 0.180423f * b) / 0.950456f);
     const float fy = f(0.212671f * r + 0.715160f * g + 0.072169f * b);
-    const float fz = f((0.019334f * r + 0.119193f * g + 0.950227f * b) / 1.088754f);
     pl[x] = (116.0f * fy - 16.0f) * (255.0f / 100.0f);
-    pa[x] = 500.0f * (fx - fy) + 128.0f;
-    pb[x] = 200.0f * (fy - fz) + 128.0f;
+    if constexpr (kAb) {
+      const float fx = f((0.412453f * r + 0.357580f * g + 0.180423f * b) / 0.950456f);
+      const float fz = f((0.019334f * r + 0.119193f * g + 0.950227f * b) / 1.088754f);
+      pa[x] = 500.0f * (fx - fy) + 128.0f;
+      pb[x] = 200.0f * (fy - fz) + 128.0f;
+    }
   }
-  for (x = 0; x < n; ++x) l8[x] = static_cast<uint8_t>(std::min(255.0f, pl[x] + 0.5f));
+}
+
+// BgrRowToLabT for the whole of Lab, plus L rounded to 8 bits unless l8 is null.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void BgrRowToLab(
+    const uint8_t* bgr, int n, const float* lin, float* pl, float* pa, float* pb, uint8_t* l8) {
+  BgrRowToLabT<true>(bgr, n, lin, pl, pa, pb);
+  if (l8) RoundToU8(pl, n, l8);
+}
+
+// L only (the first pass needs 8-bit L for the texture features; a and b
+// come later, row by row); pl receives the float L.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void BgrRowToL8(
+    const uint8_t* bgr, int n, const float* lin, float* pl, uint8_t* l8) {
+  BgrRowToLabT<false>(bgr, n, lin, pl, nullptr, nullptr);
+  RoundToU8(pl, n, l8);
+}
+
+// Natural log of x >= 1 (finite), in place: Cephes' logf (relative error
+// about 1e-7), which vectorises, unlike std::log.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void LogRow(float* v, int n) {
+  int x = 0;
+  const auto log8 = [](V8f t) {
+    V8i bits;
+    std::memcpy(&bits, &t, sizeof(bits));
+    V8i e = ((bits >> 23) & 0xff) - 126;
+    bits = (bits & 0x807fffff) | 0x3f000000;  // mantissa in [0.5, 1)
+    V8f m;
+    std::memcpy(&m, &bits, sizeof(m));
+    const V8i small = m < 0.707106781186547524f;
+    e = small ? e - 1 : e;
+    m = small ? m + m - 1.0f : m - 1.0f;
+    const V8f z = m * m;
+    V8f y = 7.0376836292e-2f * m - 1.1514610310e-1f;
+    y = y * m + 1.1676998740e-1f;
+    y = y * m - 1.2420140846e-1f;
+    y = y * m + 1.4249322787e-1f;
+    y = y * m - 1.6668057665e-1f;
+    y = y * m + 2.0000714765e-1f;
+    y = y * m - 2.4999993993e-1f;
+    y = y * m + 3.3333331174e-1f;
+    y = y * m * z;
+    V8f ef = __builtin_convertvector(e, V8f);
+    y += -2.12194440e-4f * ef;
+    y += -0.5f * z;
+    return m + y + 0.693359375f * ef;
+  };
+  for (; x + 8 <= n; x += 8) {
+    V8f t;
+    std::memcpy(&t, v + x, sizeof(t));
+    t = log8(t);
+    std::memcpy(v + x, &t, sizeof(t));
+  }
+  if (x < n) {
+    V8f t = V8f{} + 1.0f;
+    for (int k = 0; x + k < n; ++k) t[k] = v[x + k];
+    t = log8(t);
+    for (int k = 0; x + k < n; ++k) v[x + k] = t[k];
+  }
+}
+
+// Column sums of the local variance (header) over the window's rows of 8-bit
+// L: s[x] = sum_t L_t[x], s2[x] = sum_t L_t[x]^2, for t in [0, win). Exact in
+// integers for win <= kMaxWindow.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void ColumnSums(
+    const uint8_t* const* rows, int win, int w, uint32_t* __restrict s, uint32_t* __restrict s2) {
+  for (int x = 0; x < w; ++x) {
+    s[x] = 0;
+    s2[x] = 0;
+  }
+  for (int t = 0; t < win; ++t) {
+    const uint8_t* __restrict p = rows[t];
+    for (int x = 0; x < w; ++x) {
+      const uint32_t v = p[x];
+      s[x] += v;
+      s2[x] += v * v;
+    }
+  }
+}
+
+// Slides the column sums one row down: adds row `in`, removes row `out`.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void SlideColumnSums(
+    const uint8_t* __restrict in,
+    const uint8_t* __restrict out,
+    int w,
+    uint32_t* __restrict s,
+    uint32_t* __restrict s2) {
+  for (int x = 0; x < w; ++x) {
+    const uint32_t a = in[x], b = out[x];
+    s[x] += a - b;
+    s2[x] += a * a - b * b;
+  }
+}
+
+// One row of the local variance from column sums s, s2 of w + win - 1 entries
+// (columns reflected at both ends): window sums go to a, b (w entries) and
+// var = max(E[L^2] - E[L]^2, 0) + 1.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void
+LocalVarianceRow(const uint32_t* __restrict s,
+                 const uint32_t* __restrict s2,
+                 int win,
+                 int w,
+                 uint32_t* __restrict a,
+                 uint32_t* __restrict b,
+                 float* __restrict var) {
+  for (int x = 0; x < w; ++x) {
+    a[x] = s[x];
+    b[x] = s2[x];
+  }
+  for (int t = 1; t < win; ++t) {
+    for (int x = 0; x < w; ++x) {
+      a[x] += s[x + t];
+      b[x] += s2[x + t];
+    }
+  }
+  const float inv_n = 1.0f / static_cast<float>(win * win);
+  for (int x = 0; x < w; ++x) {
+    const float m = static_cast<float>(a[x]) * inv_n;
+    const float m2 = static_cast<float>(b[x]) * inv_n;
+    var[x] = std::max(m2 - m * m, 0.0f) + 1.0f;
+  }
+}
+
+// dst[x] = (1 - fx[x]) src[x0[x]] + fx[x] src[x0[x] + 1] (the last column
+// clamped).
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void WidenRow(
+    const float* __restrict src,
+    int ws,
+    const int* __restrict x0,
+    const float* __restrict fx,
+    int w,
+    float* __restrict dst) {
+  for (int x = 0; x < w; ++x) {
+    const int sx = x0[x];
+    const int sx1 = std::min(sx + 1, ws - 1);
+    dst[x] = src[sx] * (1.0f - fx[x]) + src[sx1] * fx[x];
+  }
+}
+
+// cv::resize(INTER_LINEAR)'s source of destination index i (of n, from m
+// source samples): left sample *i0 and the weight *f of the next, with
+// x_src = (i + 0.5) m / n - 0.5 clamped to the first and last sample.
+void LinearSource(int i, int m, int n, int* i0, float* f) {
+  float t = static_cast<float>((i + 0.5) * m / n - 0.5);
+  int s = static_cast<int>(std::floor(t));
+  t -= static_cast<float>(s);
+  if (s < 0) {
+    s = 0;
+    t = 0.0f;
+  }
+  if (s >= m - 1) {
+    s = m - 1;
+    t = 0.0f;
+  }
+  *i0 = s;
+  *f = t;
+}
+
+// out = wa * a + wb * b.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void BlendRows(
+    const float* __restrict a, const float* __restrict b, float wa, float wb, int w,
+    float* __restrict out) {
+  for (int x = 0; x < w; ++x) out[x] = a[x] * wa + b[x] * wb;
+}
+
+const SrgbTable& Srgb() {
+  static const SrgbTable table;
+  return table;
 }
 
 }  // namespace
 
 void BgrToLab(const cv::Mat& bgr, cv::Mat* l, cv::Mat* a, cv::Mat* b, cv::Mat* l8) {
-  static const SrgbTable table;
+  const SrgbTable& table = Srgb();
   l8->create(bgr.size(), CV_8UC1);
   for (int r = 0; r < bgr.rows; ++r) {
     BgrRowToLab(bgr.ptr<uint8_t>(r),
@@ -273,55 +463,95 @@ FeatureExtractor::FeatureExtractor(const FeatureOptions& options) : options_(opt
 
 void FeatureExtractor::Compute(const raster::Image& image, double gsd_m, FeatureStack* out) {
   SURVEY_CHECK(out != nullptr);
+  Prepare(image, gsd_m);
+  ComputePlanes(out);
+}
+
+void FeatureExtractor::ComputePlanes(FeatureStack* out) {
+  SURVEY_CHECK(out != nullptr);
+  SURVEY_CHECK(!names_.empty()) << "ComputePlanes() before Prepare()";
+  out->names = names_;
+  out->intensity_count = intensity_count_;
+  const int d = static_cast<int>(names_.size());
+  out->planes.resize(d);
+  for (auto& p : out->planes) p.create(size_, CV_32F);
+  float* dst[kMaxFeatures];
+  for (int r = 0; r < size_.height; ++r) {
+    for (int k = 0; k < d; ++k) dst[k] = out->planes[k].ptr<float>(r);
+    ComputeRow(r, dst);
+  }
+}
+
+void FeatureExtractor::Widen(LowResPlane* p) {
+  const int ws = p->low.cols, w = size_.width;
+  wide_x0_.resize(w);
+  wide_fx_.resize(w);
+  for (int x = 0; x < w; ++x) LinearSource(x, ws, w, &wide_x0_[x], &wide_fx_[x]);
+  p->wide.create(p->low.rows, w, CV_32F);
+  for (int y = 0; y < p->low.rows; ++y) {
+    WidenRow(p->low.ptr<float>(y), ws, wide_x0_.data(), wide_fx_.data(), w, p->wide.ptr<float>(y));
+  }
+}
+
+void FeatureExtractor::Prepare(const raster::Image& image, double gsd_m) {
   if (!(gsd_m > 0.0)) throw OptionError(StrCat("GSD must be positive, got ", gsd_m));
   SURVEY_CHECK(!image.colour.empty());
   const cv::Size size = image.colour.size();
-  out->names = FeatureNames(options_, image.layout, &out->intensity_count);
-  const int d = static_cast<int>(out->names.size());
-  out->planes.resize(d);
-  for (auto& p : out->planes) p.create(size, CV_32F);
+  for (double w : options_.gabor_wavelengths_m) {
+    if (w / gsd_m < 2.5) {
+      throw IncompatibleError(StrCat("Gabor wavelength ",
+                                     w,
+                                     " m is under 2.5 pixels at a GSD of ",
+                                     gsd_m,
+                                     " m: the model suits imagery of at most ",
+                                     w / 2.5,
+                                     " m per pixel (train one with longer wavelengths)"));
+    }
+  }
+  if (image.layout == raster::BandLayout::kRgbNir) {
+    SURVEY_CHECK(!image.nir.empty());
+  }
+  size_ = size;
+  layout_ = image.layout;
+  colour_ = image.colour;
+  nir_ = image.nir;
+  names_ = FeatureNames(options_, image.layout, &intensity_count_);
+  SURVEY_CHECK(names_.size() <= static_cast<size_t>(kMaxFeatures));
 
-  // Colour: 8-bit L (kept for the texture features) and float planes.
-  int next = 0;
+  // 8-bit L, for the local variance and the Gabor pyramid.
   if (image.layout == raster::BandLayout::kGray) {
     l8_ = image.colour;
-    image.colour.convertTo(out->planes[next++], CV_32F);
   } else {
-    BgrToLab(image.colour, &out->planes[0], &out->planes[1], &out->planes[2], &l8_);
-    next = 3;
+    const SrgbTable& table = Srgb();
+    l8_.create(size, CV_8UC1);
+    row_l_.resize(size.width);
+    for (int r = 0; r < size.height; ++r) {
+      BgrRowToL8(image.colour.ptr<uint8_t>(r),
+                 size.width,
+                 table.linear,
+                 row_l_.data(),
+                 l8_.ptr<uint8_t>(r));
+    }
   }
 
-  // Local variance of L over the window: E[L^2] - E[L]^2 from box filters of
-  // the 8-bit plane, then log(1 + var).
+  // Local variance window (applied row by row in ComputeRow()).
   int win = static_cast<int>(std::lround(options_.variance_window_m / gsd_m));
   win = std::max(3, win | 1);
   const int smallest = std::min(size.width, size.height);
   if (win > smallest) win = std::max(1, (smallest - 1) | 1);
-  cv::boxFilter(
-      l8_, mean_, CV_32F, cv::Size(win, win), cv::Point(-1, -1), true, cv::BORDER_REFLECT);
-  cv::sqrBoxFilter(
-      l8_, mean2_, CV_32F, cv::Size(win, win), cv::Point(-1, -1), true, cv::BORDER_REFLECT);
-  cv::Mat& var = out->planes[next++];
-  for (int r = 0; r < size.height; ++r) {
-    const float* __restrict m = mean_.ptr<float>(r);
-    const float* __restrict m2 = mean2_.ptr<float>(r);
-    float* __restrict v = var.ptr<float>(r);
-    for (int c = 0; c < size.width; ++c) v[c] = std::max(m2[c] - m[c] * m[c], 0.0f) + 1.0f;
+  if (win > kMaxWindow) {
+    throw IncompatibleError(StrCat("variance window of ",
+                                   options_.variance_window_m,
+                                   " m is ",
+                                   win,
+                                   " pixels at a GSD of ",
+                                   gsd_m,
+                                   " m; at most ",
+                                   kMaxWindow,
+                                   " are supported"));
   }
-  cv::log(var, var);
-
-  if (image.layout == raster::BandLayout::kRgbNir) {
-    SURVEY_CHECK(!image.nir.empty());
-    cv::Mat nir, red, den;
-    image.nir.convertTo(nir, CV_32F);
-    cv::extractChannel(image.colour, red, 2);
-    red.convertTo(red, CV_32F);
-    cv::add(nir, red, den);
-    den += 1.0f;
-    cv::subtract(nir, red, nir);
-    cv::divide(nir, den, out->planes[next++]);
-  }
-  SURVEY_CHECK(next == out->intensity_count);
+  variance_window_ = win;
+  sums_row_ = -2;
 
   // Gabor energies on a pyramid of L: each wavelength at the level that brings
   // it to 3-6 pixels.
@@ -329,17 +559,10 @@ void FeatureExtractor::Compute(const raster::Image& image, double gsd_m, Feature
   if (gabor_level_.empty()) gabor_level_.resize(1);
   l8_.convertTo(gabor_level_[0], CV_32F);
   size_t levels_built = 1;
-  for (size_t wi = 0; wi < options_.gabor_wavelengths_m.size(); ++wi) {
+  const size_t nw = options_.gabor_wavelengths_m.size();
+  frequency_.resize(nw + 1);
+  for (size_t wi = 0; wi < nw; ++wi) {
     const double wavelength_px = options_.gabor_wavelengths_m[wi] / gsd_m;
-    if (wavelength_px < 2.5) {
-      throw IncompatibleError(StrCat("Gabor wavelength ",
-                                     options_.gabor_wavelengths_m[wi],
-                                     " m is under 2.5 pixels at a GSD of ",
-                                     gsd_m,
-                                     " m: the model suits imagery of at most ",
-                                     options_.gabor_wavelengths_m[wi] / 2.5,
-                                     " m per pixel (train one with longer wavelengths)"));
-    }
     size_t level = 0;
     double lambda = wavelength_px;
     while (lambda >= 6.0 && gabor_level_[level].cols >= 32 && gabor_level_[level].rows >= 32) {
@@ -358,12 +581,12 @@ void FeatureExtractor::Compute(const raster::Image& image, double gsd_m, Feature
       cv::boxFilter(
           e, e, CV_32F, cv::Size(smooth, smooth), cv::Point(-1, -1), true, cv::BORDER_REFLECT);
     }
-    cv::Mat& mean_energy = scratch_.mean;
+    cv::Mat& mean_energy = frequency_[wi].low;
     energies[0].copyTo(mean_energy);
     for (size_t o = 1; o < energies.size(); ++o) mean_energy += energies[o];
     mean_energy *= 1.0 / static_cast<double>(energies.size());
     Log1p(mean_energy);
-    cv::resize(mean_energy, out->planes[next++], size, 0, 0, cv::INTER_LINEAR);
+    Widen(&frequency_[wi]);
     if (wi == 0) {
       cv::Mat& emax = scratch_.emax;
       cv::Mat& emin = scratch_.emin;
@@ -375,13 +598,91 @@ void FeatureExtractor::Compute(const raster::Image& image, double gsd_m, Feature
       }
       emax += 1.0f;
       emin += 1.0f;
-      cv::divide(emax, emin, aniso_);
-      cv::log(aniso_, aniso_);
+      cv::divide(emax, emin, frequency_[nw].low);
+      cv::log(frequency_[nw].low, frequency_[nw].low);
+      Widen(&frequency_[nw]);
     }
   }
-  // The anisotropy plane comes last.
-  cv::resize(aniso_, out->planes[next++], size, 0, 0, cv::INTER_LINEAR);
-  SURVEY_CHECK(next == d);
+}
+
+void FeatureExtractor::ComputeRow(int r, float* const* dst) {
+  SURVEY_CHECK(r >= 0 && r < size_.height);
+  const int w = size_.width, h = size_.height;
+  int next = 0;
+  // Colour.
+  if (layout_ == raster::BandLayout::kGray) {
+    const uint8_t* g = colour_.ptr<uint8_t>(r);
+    float* l = dst[next++];
+    for (int x = 0; x < w; ++x) l[x] = g[x];
+  } else {
+    BgrRowToLab(colour_.ptr<uint8_t>(r), w, Srgb().linear, dst[0], dst[1], dst[2], nullptr);
+    next = 3;
+  }
+
+  // Local variance of L over the window: E[L^2] - E[L]^2 from exact integer
+  // window sums of the 8-bit plane (reflected borders), then log(1 + var).
+  // Column sums slide down when rows come in order.
+  {
+    const int win = variance_window_, half = win / 2;
+    auto row_at = [&](int rr) {
+      if (rr < 0) rr = -rr - 1;  // BORDER_REFLECT
+      if (rr >= h) rr = 2 * h - rr - 1;
+      return l8_.ptr<uint8_t>(rr);
+    };
+    col_sum_.resize(w + 2 * half);
+    col_sum2_.resize(w + 2 * half);
+    uint32_t* s = col_sum_.data() + half;
+    uint32_t* s2 = col_sum2_.data() + half;
+    if (r == sums_row_ + 1) {
+      SlideColumnSums(row_at(r + half), row_at(r - half - 1), w, s, s2);
+    } else {
+      const uint8_t* rows[kMaxWindow];
+      for (int t = -half; t <= half; ++t) rows[t + half] = row_at(r + t);
+      ColumnSums(rows, win, w, s, s2);
+    }
+    sums_row_ = r;
+    for (int k = 0; k < half; ++k) {
+      s[-1 - k] = s[k];
+      s2[-1 - k] = s2[k];
+      s[w + k] = s[w - 1 - k];
+      s2[w + k] = s2[w - 1 - k];
+    }
+    win_sum_.resize(w);
+    win_sum2_.resize(w);
+    float* var = dst[next++];
+    LocalVarianceRow(col_sum_.data(),
+                     col_sum2_.data(),
+                     win,
+                     w,
+                     win_sum_.data(),
+                     win_sum2_.data(),
+                     var);
+    LogRow(var, w);
+  }
+
+  if (layout_ == raster::BandLayout::kRgbNir) {
+    const uint8_t* n = nir_.ptr<uint8_t>(r);
+    const uint8_t* c = colour_.ptr<uint8_t>(r);
+    float* out = dst[next++];
+    for (int x = 0; x < w; ++x) {
+      const float nv = n[x], rv = c[3 * x + 2];
+      out[x] = (nv - rv) / (nv + rv + 1.0f);
+    }
+  }
+
+  // Frequency features: blend of two widened low-resolution rows.
+  for (LowResPlane& p : frequency_) {
+    const int hs = p.low.rows;
+    int sy;
+    float fy;
+    LinearSource(r, hs, h, &sy, &fy);
+    BlendRows(p.wide.ptr<float>(sy),
+              p.wide.ptr<float>(std::min(sy + 1, hs - 1)),
+              1.0f - fy,
+              fy,
+              w,
+              dst[next++]);
+  }
 }
 
 }  // namespace survey::classify

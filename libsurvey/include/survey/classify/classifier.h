@@ -4,6 +4,8 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "survey/classify/features.h"
@@ -41,7 +43,19 @@ class Classifier {
   // kNodata where !valid, kUnclassified where rejected, else a class code.
   void Classify(const FeatureStack& features, const cv::Mat& valid, cv::Mat* labels);
 
+  // Row-wise use (ImageClassifier): ClassifyRow() labels one row of features
+  // (x[k] points at `width` floats of feature k) with a class code or
+  // kUnclassified; Finish() then applies the valid mask and the majority
+  // passes to the whole label image. Classify() without coarse-to-fine is
+  // ClassifyRow() for every row plus Finish().
+  void ClassifyRow(const float* const* x, int width, uint8_t* labels);
+  void Finish(const cv::Mat& valid, cv::Mat* labels);
+
   const Model& model() const { return model_; }
+  const ClassifierOptions& options() const { return options_; }
+
+  // The class terms laid out for the row kernels (defined in classifier.cc).
+  struct PackedTerms;
 
  private:
   struct ClassTerms {
@@ -54,6 +68,9 @@ class Classifier {
   ClassifierOptions options_;
   std::vector<ClassTerms> terms_;
   float reject_d2_ = 0.0f;                               // +inf when rejection is off
+  std::shared_ptr<const PackedTerms> packed_;            // terms_ for the row kernels
+  std::vector<int> best_code_;                           // ClassifyRow() scratch
+  std::vector<float> best_d2_;
   cv::Mat coarse_, coarse_min_, coarse_max_, majority_;  // scratch
 };
 
@@ -68,13 +85,17 @@ class ImageClassifier {
   // OptionError if the GSD is not positive. Labels are CV_8UC1 codes.
   void Classify(const raster::Image& image, double gsd_m, cv::Mat* labels);
 
-  const FeatureStack& last_features() const { return features_; }
+  // Features of the last image, as whole planes (computed on the first call
+  // after Classify(), which itself works row by row).
+  const FeatureStack& last_features() const;
   const Model& model() const { return classifier_.model(); }
 
  private:
   Classifier classifier_;
-  FeatureExtractor extractor_;
-  FeatureStack features_;
+  mutable FeatureExtractor extractor_;
+  mutable FeatureStack features_;
+  mutable bool features_current_ = false;
+  std::vector<float> rows_;  // one row of every feature
 };
 
 }  // namespace survey::classify

@@ -23,6 +23,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -63,14 +64,38 @@ std::vector<std::string> FeatureNames(const FeatureOptions& options,
 
 // Computes features; keeps its buffers between calls, so reuse one extractor
 // per thread for a stream of frames of the same size. Not thread-safe.
+//
+// Two ways to get the features: Compute() fills whole planes (training,
+// inspection); Prepare() then ComputeRow() for each row hands them out a row
+// at a time (the classifier, which uses each row once: whole float planes of
+// a 1024x768 frame are 3 MB each, and writing then reading them costs more
+// than computing them). Compute() is Prepare() plus ComputeRow() for every
+// row, so both ways give identical values.
 class FeatureExtractor {
  public:
   explicit FeatureExtractor(const FeatureOptions& options);
 
   // `gsd_m` > 0 is the image's metres per pixel (OptionError otherwise).
   // Throws IncompatibleError if a Gabor wavelength falls under 2.5 pixels at
-  // this GSD (the options, hence the model, do not suit the imagery).
+  // this GSD, or the variance window exceeds 255 pixels (the options, hence
+  // the model, do not suit the imagery).
   void Compute(const raster::Image& image, double gsd_m, FeatureStack* out);
+
+  // The whole-image work: 8-bit L, its pyramid and the Gabor bank at reduced
+  // resolution. Throws as Compute(). Keeps a (shared, not deep) reference to
+  // the image's pixels until the next Prepare().
+  void Prepare(const raster::Image& image, double gsd_m);
+  // Of the prepared image: feature names (intensity ones first), the number of
+  // intensity features, the size.
+  const std::vector<std::string>& names() const { return names_; }
+  int intensity_count() const { return intensity_count_; }
+  cv::Size size() const { return size_; }
+  // Row `r` in [0, size().height) of every feature of the prepared image:
+  // dst[k] (k < names().size()) receives size().width floats.
+  void ComputeRow(int r, float* const* dst);
+  // Every row of the prepared image into whole planes (Compute() without
+  // the Prepare()).
+  void ComputePlanes(FeatureStack* out);
 
   // Buffers of the Gabor filter bank (kept between calls).
   struct GaborScratch {
@@ -79,13 +104,37 @@ class FeatureExtractor {
   };
 
  private:
+  // A frequency feature at reduced resolution, bilinearly upsampled as
+  // cv::resize(INTER_LINEAR) does: each low-resolution row is first
+  // interpolated to the full width (`wide`), then a full-resolution row is
+  // the blend of two wide rows.
+  struct LowResPlane {
+    cv::Mat low;   // CV_32F at the decimated size
+    cv::Mat wide;  // CV_32F, low.rows x image width
+  };
+  void Widen(LowResPlane* p);
+
   FeatureOptions options_;
+  // The prepared image.
+  cv::Mat colour_, nir_;
+  raster::BandLayout layout_ = raster::BandLayout::kRgb;
+  cv::Size size_;
+  std::vector<std::string> names_;
+  int intensity_count_ = 0;
+  int variance_window_ = 3;
+  int sums_row_ = -2;  // row whose column sums col_sum_ holds
   // Reused buffers.
-  cv::Mat l8_, mean_, mean2_;
+  cv::Mat l8_;
   std::vector<cv::Mat> energies_;
   GaborScratch scratch_;
   std::vector<cv::Mat> gabor_level_;
   cv::Mat aniso_;
+  std::vector<LowResPlane> frequency_;  // wavelengths, then anisotropy
+  std::vector<int> wide_x0_;            // Widen(): left source column ...
+  std::vector<float> wide_fx_;          // ... and weight of the right one
+  std::vector<uint32_t> col_sum_, col_sum2_;  // ComputeRow() scratch
+  std::vector<uint32_t> win_sum_, win_sum2_;
+  std::vector<float> row_l_;
 };
 
 }  // namespace survey::classify
