@@ -13,6 +13,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <vector>
 
 #include "survey/classify/classifier.h"
 #include "survey/classify/labels.h"
@@ -80,6 +81,48 @@ void BM_Features(benchmark::State& state) {
 }
 BENCHMARK(BM_Features)->Unit(benchmark::kMillisecond);
 
+// The whole-image part of the features (8-bit L, pyramid, Gabor bank at
+// reduced resolution); the rest is computed row by row.
+void BM_FeaturesPrepare(benchmark::State& state) {
+  Fixture& f = Get();
+  classify::FeatureExtractor fx(f.model.features);
+  for (auto _ : state) {
+    fx.Prepare(f.frame, f.gsd_m);
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_FeaturesPrepare)->Unit(benchmark::kMillisecond);
+
+// Every feature row into a one-row buffer (what ImageClassifier does),
+// without the Prepare().
+void BM_FeatureRows(benchmark::State& state) {
+  Fixture& f = Get();
+  classify::FeatureExtractor fx(f.model.features);
+  fx.Prepare(f.frame, f.gsd_m);
+  const int d = static_cast<int>(fx.names().size()), w = fx.size().width;
+  std::vector<float> rows(static_cast<size_t>(d) * w);
+  std::vector<float*> dst;
+  for (int k = 0; k < d; ++k) dst.push_back(rows.data() + static_cast<size_t>(k) * w);
+  for (auto _ : state) {
+    for (int r = 0; r < fx.size().height; ++r) fx.ComputeRow(r, dst.data());
+    benchmark::DoNotOptimize(rows.data());
+  }
+}
+BENCHMARK(BM_FeatureRows)->Unit(benchmark::kMillisecond);
+
+void BM_MajorityFilter(benchmark::State& state) {
+  Fixture& f = Get();
+  classify::ImageClassifier classifier(f.model);
+  cv::Mat labels, work, scratch;
+  classifier.Classify(f.frame, f.gsd_m, &labels);
+  for (auto _ : state) {
+    labels.copyTo(work);
+    classify::MajorityFilter3x3(&work, &scratch);
+    benchmark::DoNotOptimize(work.data);
+  }
+}
+BENCHMARK(BM_MajorityFilter)->Unit(benchmark::kMillisecond);
+
 void BM_ClassifyOnly(benchmark::State& state) {
   Fixture& f = Get();
   classify::FeatureExtractor fx(f.model.features);
@@ -94,9 +137,12 @@ void BM_ClassifyOnly(benchmark::State& state) {
     benchmark::DoNotOptimize(labels.data);
   }
 }
-// Argument: 1 = coarse-to-fine (default), 0 = every pixel exactly.
+// Argument: 1 = coarse-to-fine, 0 = every pixel exactly (the default).
+// Both from whole feature planes.
 BENCHMARK(BM_ClassifyOnly)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
+// The figure: ImageClassifier, features computed row by row and
+// classified at once.
 void BM_FeaturesAndClassify(benchmark::State& state) {
   Fixture& f = Get();
   classify::ImageClassifier classifier(f.model);
