@@ -310,6 +310,53 @@ void BgrToLab(const cv::Mat& bgr, cv::Mat* l, cv::Mat* a, cv::Mat* b, cv::Mat* l
 
 namespace {
 
+// Index i reflected into [0, n) as BORDER_REFLECT_101 (|i| < n).
+inline int Reflect101(int i, int n) { return i < 0 ? -i : (i >= n ? 2 * n - 2 - i : i); }
+
+// One row of cv::pyrDown's horizontal pass on 8 bits, kept in integers:
+// out[x] = [1 4 6 4 1] . src[2x-2 .. 2x+2] (borders reflected, 101).
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void PyrDownRowU8(
+    const uint8_t* __restrict src, int w, int wd, uint16_t* __restrict out) {
+  auto tap = [&](int x) {
+    return static_cast<uint16_t>(src[Reflect101(2 * x - 2, w)] + 4 * src[Reflect101(2 * x - 1, w)] +
+                                 6 * src[Reflect101(2 * x, w)] + 4 * src[Reflect101(2 * x + 1, w)] +
+                                 src[Reflect101(2 * x + 2, w)]);
+  };
+  out[0] = tap(0);
+  int x = 1;
+  for (; 2 * x + 2 < w; ++x) {
+    const uint8_t* p = src + 2 * x - 2;
+    out[x] = static_cast<uint16_t>(p[0] + 4 * p[1] + 6 * p[2] + 4 * p[3] + p[4]);
+  }
+  for (; x < wd; ++x) out[x] = tap(x);
+}
+
+// cv::pyrDown's vertical pass over five horizontal-pass rows, scaled to float.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void PyrDownColumns(
+    const uint16_t* const* r, int wd, float* __restrict out) {
+  const uint16_t *__restrict a = r[0], *__restrict b = r[1], *__restrict c = r[2],
+                 *__restrict d = r[3], *__restrict e = r[4];
+  for (int x = 0; x < wd; ++x) {
+    const uint32_t sum = a[x] + 4u * b[x] + 6u * c[x] + 4u * d[x] + e[x];
+    out[x] = static_cast<float>(sum) * (1.0f / 256.0f);
+  }
+}
+
+// cv::pyrDown of an 8-bit image (at least 3 x 3) to a float one, exactly as
+// cv::pyrDown of its float copy (the sums are integers below 2^24); `rows`
+// is scratch.
+void PyrDownU8(const cv::Mat& src, cv::Mat* dst, cv::Mat* rows) {
+  const int w = src.cols, h = src.rows, wd = (w + 1) / 2, hd = (h + 1) / 2;
+  rows->create(h, wd, CV_16U);
+  for (int y = 0; y < h; ++y) PyrDownRowU8(src.ptr<uint8_t>(y), w, wd, rows->ptr<uint16_t>(y));
+  dst->create(hd, wd, CV_32F);
+  for (int y = 0; y < hd; ++y) {
+    const uint16_t* r[5];
+    for (int t = 0; t < 5; ++t) r[t] = rows->ptr<uint16_t>(Reflect101(2 * y - 2 + t, h));
+    PyrDownColumns(r, wd, dst->ptr<float>(y));
+  }
+}
+
 // Pads a CV_32F image by `r` pixels on every side, reflecting (101).
 void PadReflect(const cv::Mat& src, int r, cv::Mat* dst) {
   cv::copyMakeBorder(src, *dst, r, r, r, r, cv::BORDER_REFLECT_101);
@@ -319,7 +366,8 @@ void PadReflect(const cv::Mat& src, int r, cv::Mat* dst) {
 // the factorisation): energy |g_o * L|^2 per orientation o, every filter made
 // zero-mean. Row pass: Rc = L * (G cos ux), Rs = L * (G sin ux); column pass:
 // Re = Rc*Cy - Rs*Sy, Im = Rc*Sy + Rs*Cy, both fused into one loop each.
-void GaborEnergies(const cv::Mat& level,
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void GaborEnergies(
+    const cv::Mat& level,
                    double wavelength_px,
                    int orientations,
                    GaborScratch* s,
@@ -556,8 +604,11 @@ void FeatureExtractor::Prepare(const raster::Image& image, double gsd_m) {
   // Gabor energies on a pyramid of L: each wavelength at the level that brings
   // it to 3-6 pixels.
   // Levels are rebuilt per call (the image changes) into kept buffers.
+  // Level 0 (float L) only when a wavelength is filtered there; level 1 comes
+  // straight from the 8-bit L.
   if (gabor_level_.empty()) gabor_level_.resize(1);
-  l8_.convertTo(gabor_level_[0], CV_32F);
+  bool level0_built = false;
+  auto level_size = [&](size_t level) { return level == 0 ? size : gabor_level_[level].size(); };
   size_t levels_built = 1;
   const size_t nw = options_.gabor_wavelengths_m.size();
   frequency_.resize(nw + 1);
@@ -565,14 +616,22 @@ void FeatureExtractor::Prepare(const raster::Image& image, double gsd_m) {
     const double wavelength_px = options_.gabor_wavelengths_m[wi] / gsd_m;
     size_t level = 0;
     double lambda = wavelength_px;
-    while (lambda >= 6.0 && gabor_level_[level].cols >= 32 && gabor_level_[level].rows >= 32) {
+    while (lambda >= 6.0 && level_size(level).width >= 32 && level_size(level).height >= 32) {
       if (level + 1 >= levels_built) {
         if (level + 1 >= gabor_level_.size()) gabor_level_.emplace_back();
-        cv::pyrDown(gabor_level_[level], gabor_level_[level + 1]);
+        if (level == 0) {
+          PyrDownU8(l8_, &gabor_level_[1], &pyramid_rows_);
+        } else {
+          cv::pyrDown(gabor_level_[level], gabor_level_[level + 1]);
+        }
         levels_built = level + 2;
       }
       ++level;
       lambda *= 0.5;
+    }
+    if (level == 0 && !level0_built) {
+      l8_.convertTo(gabor_level_[0], CV_32F);
+      level0_built = true;
     }
     std::vector<cv::Mat>& energies = energies_;
     GaborEnergies(gabor_level_[level], lambda, options_.gabor_orientations, &scratch_, &energies);

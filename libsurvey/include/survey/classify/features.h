@@ -128,6 +128,7 @@ class FeatureExtractor {
   std::vector<cv::Mat> energies_;
   GaborScratch scratch_;
   std::vector<cv::Mat> gabor_level_;
+  cv::Mat pyramid_rows_;
   cv::Mat aniso_;
   std::vector<LowResPlane> frequency_;  // wavelengths, then anisotropy
   std::vector<int> wide_x0_;            // Widen(): left source column ...
