@@ -18,10 +18,12 @@ struct ClassifierOptions {
   // Classify the even pixels first; pixels whose 3x3 neighbourhood of coarse
   // samples agrees take that label, the rest (class borders) are classified
   // exactly. Differs from the exact result only inside structures under two
-  // pixels wide (tests measure > 99% agreement). Pays off on smooth label
-  // maps only: on real 0.3 m imagery (Vegas) most pixels border another
-  // class and it is slower (7.9 vs 6.4 ms per 1024x768 frame), so it is off
-  // by default.
+  // pixels wide (tests measure > 99% agreement). It needs random access to
+  // the features, so ImageClassifier then computes whole planes instead of
+  // working row by row, and on real 0.3 m imagery (Vegas) most pixels border
+  // another class: it is slower (on a 1024x768 frame, classifying whole
+  // planes takes about 6.5 ms with it, 2.8 ms without), so it is off by
+  // default.
   bool coarse_to_fine = false;
   // Passes of a 3x3 majority (mode) filter over the labels: a pixel takes the
   // code held by at least 5 of its 9 neighbourhood pixels, if any. Removes
