@@ -2,6 +2,9 @@
 // by the ingest tests (generated once per test binary).
 #pragma once
 
+#include <unistd.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -18,10 +21,24 @@ struct IngestScene {
   sim::Scene scene;
 };
 
+// The scene's folder: one per process (ctest runs tests in parallel
+// processes), removed at exit.
+inline const std::string& IngestSceneDir() {
+  static const struct Dir {
+    std::string path = (std::filesystem::temp_directory_path() /
+                        ("survey_ingest_scene_" + std::to_string(::getpid())))
+                           .string();
+    ~Dir() {
+      if (!std::getenv("SURVEY_KEEP_TEST_OUTPUT")) std::filesystem::remove_all(path);
+    }
+  } dir;
+  return dir.path;
+}
+
 inline const IngestScene& SharedIngestScene() {
   static const IngestScene s = [] {
     IngestScene r;
-    r.dir = (std::filesystem::temp_directory_path() / "survey_ingest_scene").string();
+    r.dir = IngestSceneDir();
     sim::SceneOptions o;
     o.seed = 3;
     o.years = 2;
