@@ -109,6 +109,19 @@ TEST(IngestTest, RoadsAreStitchedAcrossTiles) {
     }
   }
   EXPECT_EQ(facing, 0);
+  // Long roads carry the core's cubic B-spline, refitted on the stitched
+  // line; a clamped spline starts on its first control point, which the
+  // smoothing fit keeps within 2 m of the road's start (the origin).
+  int cubic = 0;
+  for (const auto& r : roads) {
+    if (r.length_m < 50.0) continue;
+    EXPECT_EQ(r.spline.degree, 3);
+    ASSERT_FALSE(r.spline.control_en_m.empty());
+    EXPECT_LT(std::hypot(r.spline.control_en_m[0][0], r.spline.control_en_m[0][1]), 2.0);
+    EXPECT_EQ(r.spline.knots_m.size(), r.spline.control_en_m.size() + 4);
+    ++cubic;
+  }
+  EXPECT_GT(cubic, 0);
   EXPECT_TRUE(st.CheckIntegrity().empty());
 }
 

@@ -203,7 +203,7 @@ store::RoadRecord SeamStitcher::BuildChain(int sp, int se, std::vector<int>* wal
   }
   chain.width_m = total_length > 0 ? weighted_width / total_length : pieces_[sp].record.width_m;
   chain.length_m = PolylineLengthM(chain.polyline);
-  chain.spline = LinearSplineOf(chain.polyline, chain.spline.origin_height_m);
+  chain.spline = CubicSplineOf(chain.polyline, chain.spline.origin_height_m);
   return chain;
 }
 

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <numeric>
 
+#include "survey/roads/spline.h"
 #include "survey/util/error.h"
 
 namespace survey::ingest {
@@ -121,6 +122,25 @@ store::SplineRecord LinearSplineOf(const std::vector<store::LonLat>& polyline,
   return s;
 }
 
+store::SplineRecord CubicSplineOf(const std::vector<store::LonLat>& polyline,
+                                  double origin_height_m) {
+  store::SplineRecord linear = LinearSplineOf(polyline, origin_height_m);
+  if (linear.control_en_m.size() < 2) return linear;
+  // The extraction core's least-squares cubic fit (roads/spline.h), run in
+  // the local east-north plane with metres as its pixels.
+  std::vector<cv::Point2d> chain;
+  for (const auto& en : linear.control_en_m) chain.emplace_back(en[0], en[1]);
+  const roads::Centreline fit = roads::FitCentreline(chain, 1.0);
+  if (fit.knots.size() != fit.control_px.size() + 4) return linear;  // too short for a cubic
+  store::SplineRecord s;
+  s.degree = 3;
+  s.origin = linear.origin;
+  s.origin_height_m = origin_height_m;
+  s.knots_m = fit.knots;
+  for (const cv::Point2d& c : fit.control_px) s.control_en_m.push_back({c.x, c.y});
+  return s;
+}
+
 TileFeatures FeaturesOfTile(const features::RoadNetwork& network,
                             const raster::Tile& tile,
                             const raster::TileGrid& grid,
@@ -196,7 +216,7 @@ TileFeatures FeaturesOfTile(const features::RoadNetwork& network,
       piece.width_m = road.width_m;
       piece.length_m = PolylineLengthM(piece.polyline);
       piece.spline =
-          LinearSplineOf(piece.polyline, geo.GeodeticFromPixel(run.points.front()).height_m);
+          CubicSplineOf(piece.polyline, geo.GeodeticFromPixel(run.points.front()).height_m);
       out.pieces.push_back(std::move(piece));
     }
   }

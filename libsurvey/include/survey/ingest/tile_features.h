@@ -57,6 +57,12 @@ TileFeatures FeaturesOfTile(const features::RoadNetwork& network,
 store::SplineRecord LinearSplineOf(const std::vector<store::LonLat>& polyline,
                                    double origin_height_m);
 
+// The road's cubic B-spline (the extraction core's least-squares fit, knots
+// in arc length metres, control points east/north of the first point); the
+// linear spline when the line is too short for a cubic.
+store::SplineRecord CubicSplineOf(const std::vector<store::LonLat>& polyline,
+                                  double origin_height_m);
+
 // Geodesic length of a lon/lat polyline, metres (WGS84).
 double PolylineLengthM(const std::vector<store::LonLat>& polyline);
 
