@@ -16,19 +16,7 @@
 namespace survey::features {
 namespace {
 
-const classify::Model& SyntheticModel() {
-  static const classify::Model model = [] {
-    std::vector<classify::TrainingImage> training;
-    for (uint64_t seed : {101, 102, 103}) {
-      sim::SceneOptions o;
-      o.seed = seed;
-      o.years = 1;
-      training.push_back(testing::TrainingImageFromEpoch(sim::GenerateScene(o).epochs[0], o.gsd_m));
-    }
-    return classify::Train(training, classify::TrainOptions{});
-  }();
-  return model;
-}
+const classify::Model& SyntheticModel() { return testing::ModelOfSeeds101To103(); }
 
 // Scores the extraction of a held-out scene's first year against its exact
 // truth with the eval library, in the map frame (metres). Everything closer

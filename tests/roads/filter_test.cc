@@ -18,14 +18,7 @@ namespace survey::roads {
 namespace {
 
 TEST(Filter, SyntheticLotsRoofsAndGlareAreNotRoad) {
-  std::vector<classify::TrainingImage> training;
-  for (uint64_t seed : {101, 102, 103}) {
-    sim::SceneOptions o;
-    o.seed = seed;
-    o.years = 1;
-    training.push_back(testing::TrainingImageFromEpoch(sim::GenerateScene(o).epochs[0], o.gsd_m));
-  }
-  const classify::Model model = classify::Train(training, classify::TrainOptions{});
+  const classify::Model& model = testing::ModelOfSeeds101To103();
   int checked[3] = {0, 0, 0}, kept_count[3] = {0, 0, 0};
   for (uint64_t seed : {100, 104, 105}) {
     sim::SceneOptions o;
