@@ -14,6 +14,15 @@ cv::Mat Disc(double radius_px) {
   return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
 }
 
+// Eigenvalues l1 >= l2 > 0 of the covariance [[cxx, cxy], [cxy, cyy]] (l2
+// floored so a one-pixel-wide set keeps a finite aspect ratio).
+void Eigenvalues(double cxx, double cyy, double cxy, double* l1, double* l2) {
+  const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
+  const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
+  *l1 = 0.5 * tr + disc;
+  *l2 = std::max(1e-12, 0.5 * tr - disc);
+}
+
 cv::Rect BoxOf(const cv::Mat& stats, int i) {
   return cv::Rect(stats.at<int>(i, cv::CC_STAT_LEFT),
                   stats.at<int>(i, cv::CC_STAT_TOP),
@@ -119,10 +128,8 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
     for (int i = 1; i < nb; ++i) {
       const cv::Rect box = BoxOf(st, i);
       const cv::Moments mo = cv::moments(cc(box) == i, true);
-      const double cxx = mo.mu20 / mo.m00, cyy = mo.mu02 / mo.m00, cxy = mo.mu11 / mo.m00;
-      const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
-      const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
-      const double l1 = 0.5 * tr + disc, l2 = std::max(1e-12, 0.5 * tr - disc);
+      double l1, l2;
+      Eigenvalues(mo.mu20 / mo.m00, mo.mu02 / mo.m00, mo.mu11 / mo.m00, &l1, &l2);
       keep_blob[i] = std::sqrt(l1 / l2) >= o.min_aspect_ratio;
     }
     for (int y = 0; y < cc.rows; ++y) {
@@ -211,9 +218,8 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
     const double cxx = static_cast<double>(sxx[i]) / m - mx * mx + 1.0 / 12.0;
     const double cyy = static_cast<double>(syy[i]) / m - my * my + 1.0 / 12.0;
     const double cxy = static_cast<double>(sxy[i]) / m - mx * my;
-    const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
-    const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
-    const double l1 = 0.5 * tr + disc, l2 = std::max(1e-12, 0.5 * tr - disc);
+    double l1, l2;
+    Eigenvalues(cxx, cyy, cxy, &l1, &l2);
     rc.semi_major_px = 2.0 * std::sqrt(l1);
     rc.semi_minor_px = 2.0 * std::sqrt(l2);
     rc.angle_rad = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);

@@ -31,13 +31,13 @@ void DropCorners(std::vector<cv::Point>* chain) {
   p.swap(out);
 }
 
+}  // namespace
+
 double PolylineLength(const std::vector<cv::Point>& p) {
   double len = 0.0;
   for (size_t i = 1; i < p.size(); ++i) len += std::hypot(p[i].x - p[i - 1].x, p[i].y - p[i - 1].y);
   return len;
 }
-
-}  // namespace
 
 void FitLine(const std::vector<cv::Point2d>& points, cv::Point2d* mean, cv::Point2d* axis) {
   SURVEY_CHECK(!points.empty());

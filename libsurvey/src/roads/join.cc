@@ -80,16 +80,13 @@ void JoinTees(RoadGraph* graph,
       second.from = node;
       second.to = target.to;
       second.pixels.assign(target.pixels.begin() + static_cast<long>(k), target.pixels.end());
-      second.length_px = 0.0;
-      for (size_t i = 1; i < second.pixels.size(); ++i) {
-        second.length_px += cv::norm(second.pixels[i] - second.pixels[i - 1]);
-      }
+      second.length_px = PolylineLength(second.pixels);
       const int second_id = static_cast<int>(g.branches.size());
       auto& to_list = g.nodes[target.to].branches;
       std::replace(to_list.begin(), to_list.end(), hit_branch, second_id);
       target.to = node;
       target.pixels.resize(k + 1);
-      target.length_px -= second.length_px;
+      target.length_px = PolylineLength(target.pixels);
       for (const cv::Point& p : second.pixels) owner.at<int>(p) = second_id;
       owner.at<int>(hit) = hit_branch;
       g.nodes[node].branches = {hit_branch, second_id};

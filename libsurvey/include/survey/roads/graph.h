@@ -40,6 +40,9 @@ struct RoadGraph {
   int Degree(int node) const { return static_cast<int>(nodes[node].branches.size()); }
 };
 
+// Length of a pixel chain, pixels.
+double PolylineLength(const std::vector<cv::Point>& chain);
+
 // Mean and principal axis (unit vector, sign arbitrary) of a point set of
 // at least two points: the least-squares line through them.
 void FitLine(const std::vector<cv::Point2d>& points, cv::Point2d* mean, cv::Point2d* axis);
