@@ -69,6 +69,11 @@ CLI::App* AddTrainCommand(CLI::App& app, TrainOptions* o) {
   sub->add_flag("--road-uses-frequency",
                 o->train.road_uses_frequency,
                 "Model road on all features (default: intensity only, as the paper)");
+  sub->add_option("--components",
+                  o->train.components,
+                  "Gaussians per class, 1-4: 1 is the paper's model; more fits each class as a "
+                  "mixture by EM (several materials per class), the most likely component decides")
+      ->capture_default_str();
   sub->add_flag("--uniform-priors",
                 o->train.uniform_priors,
                 "Equal class priors (default: training sample proportions)");

@@ -19,9 +19,10 @@ j11="$data/joplin/joplin_2011_utm15n.tif"
 pr="$data/puerto_rico/pr_2017_pre_utm19n.tif"
 vegas="$data/vegas/vegas_img0_rgb.tif"
 
-# Default training options on purpose: --uniform-priors and --road-uses-frequency
-# were tried and did not help on the held-out areas (README in $labels).
-"$survey" train \
+# Three Gaussians per class (road: asphalt, concrete, ...; see the README in
+# $labels for what 1-4 gave); otherwise default options: --uniform-priors and
+# --road-uses-frequency were tried and did not help on the held-out areas.
+"$survey" train --components 3 \
   -i "$j09" --vector-labels "$labels/joplin_2009_west.geojson" \
   -i "$j11" --vector-labels "$labels/joplin_2011_east.geojson" \
   -i "$pr" --vector-labels "$labels/puerto_rico_2017_pre.geojson" \

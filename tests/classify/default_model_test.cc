@@ -27,7 +27,12 @@ TEST(DefaultModel, LoadsAndSuitsRgbOnly) {
   EXPECT_EQ(model.layout, raster::BandLayout::kRgb);
   EXPECT_NO_THROW(model.CheckCompatible(raster::BandLayout::kRgb, "rgb"));
   EXPECT_EQ(model.feature_names, FeatureNames(model.features, raster::BandLayout::kRgb));
-  EXPECT_EQ(model.classes.size(), 4u) << "road, greenery, water, background";
+  // Road, greenery and background are three-Gaussian mixtures; water (learned
+  // from swimming pools only) has too few samples for more than one.
+  for (ClassCode c : kClasses) EXPECT_GE(model.ComponentCount(c), 1) << ClassName(c);
+  EXPECT_EQ(model.ComponentCount(kRoad), 3);
+  EXPECT_EQ(model.ComponentCount(kWater), 1);
+  EXPECT_EQ(model.classes.size(), 10u);
   EXPECT_NE(model.Find(kRoad), nullptr);
   EXPECT_EQ(&model, &DefaultModel(raster::BandLayout::kRgb)) << "parsed once";
   // Its features are in metres; the Gabor bank needs >= 2.5 px per wavelength
@@ -93,11 +98,15 @@ TEST(DefaultModel, HeldOutJoplinRoads) {
     const char* truth;
     double min_iou, min_precision, min_recall;
   };
-  // 2009 measured P 0.434 R 0.741 IoU 0.377 (dark and brown roofs and
-  // driveways are the false roads); 2011 P 0.845 R 0.742 IoU 0.653.
+  // Three-Gaussian mixtures per class: 2009 measured P 0.380 R 0.873 IoU
+  // 0.360 (dark and brown roofs and driveways are the false roads), 2011
+  // P 0.651 R 0.913 IoU 0.613. One Gaussian per class (the paper's model) had
+  // P 0.434 R 0.741 IoU 0.377 and P 0.845 R 0.742 IoU 0.653: the mixture
+  // trades pixel precision for recall on the concrete streets, which the
+  // road filter can afford and the network needs (labels README).
   const Case cases[] = {
-      {"joplin/joplin_2009_utm15n.tif", "holdout_joplin_2009_middle.geojson", 0.34, 0.39, 0.68},
-      {"joplin/joplin_2011_utm15n.tif", "holdout_joplin_2011_middle.geojson", 0.60, 0.78, 0.68},
+      {"joplin/joplin_2009_utm15n.tif", "holdout_joplin_2009_middle.geojson", 0.33, 0.35, 0.83},
+      {"joplin/joplin_2011_utm15n.tif", "holdout_joplin_2011_middle.geojson", 0.58, 0.62, 0.87},
   };
   for (const Case& c : cases) {
     SURVEY_REQUIRE_DATA(image, c.image);
@@ -116,7 +125,8 @@ TEST(DefaultModel, HeldOutVegasEastRoads) {
   SURVEY_REQUIRE_DATA(roads, "vegas/vegas_img0_roads.geojson");
   raster::RasterReader reader(image);
   const int w = reader.info().width, h = reader.info().height;
-  // Measured P 0.911 R 0.945 IoU 0.865.
+  // Measured P 0.907 R 0.920 IoU 0.840 (one Gaussian per class: 0.911, 0.945,
+  // 0.865).
   const ClassScore road = ScoreRoads(image, cv::Rect(w / 2, 0, w - w / 2, h), roads, 6.0, 12.0);
   EXPECT_GT(road.iou, 0.82);
 }

@@ -26,8 +26,10 @@ TEST(CliDefaultModel, ExtractAndClassifyWithoutModel) {
   r = RunSurvey("extract " + image + " -o " + tmp.Path("out.geojson"), tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string json = testing::Slurp(tmp.Path("out.geojson"));
+  // The bundled model is trained on real imagery and is not meant for the
+  // synthetic palette (road recall ~0.06 there): that it finds roads is
+  // checked on real imagery below.
   EXPECT_NE(json.find("\"FeatureCollection\""), std::string::npos) << json.substr(0, 200);
-  EXPECT_NE(json.find("LineString"), std::string::npos) << "the default model finds roads";
 
   r = RunSurvey("classify " + image + " -o " + tmp.Path("labels.tif") + " --truth " +
                     tmp.Path("scene/year1_labels.tif") + " --report " + tmp.Path("report.json"),
@@ -38,6 +40,23 @@ TEST(CliDefaultModel, ExtractAndClassifyWithoutModel) {
   r = RunSurvey("extract --help", tmp);
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("default_rgb.yaml"), std::string::npos) << "help names the default";
+}
+
+TEST(CliDefaultModel, ExtractFindsRoadsOnRealImagery) {
+  SURVEY_REQUIRE_DATA(image, "joplin/joplin_2009_utm15n.tif");
+  testing::TempDir tmp;
+  const Result r = RunSurvey(
+      "extract " + image + " --window 0,0,1000,1028 -o " + tmp.Path("out.geojson"), tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string json = testing::Slurp(tmp.Path("out.geojson"));
+  // The west third of the 2009 mosaic: 5 N-S streets and 2 cross streets.
+  size_t points = 0;
+  for (size_t at = json.find("\"Point\""); at != std::string::npos;
+       at = json.find("\"Point\"", at + 1)) {
+    ++points;
+  }
+  EXPECT_NE(json.find("LineString"), std::string::npos) << "the default model finds roads";
+  EXPECT_GE(points, 8u) << "intersections";
 }
 
 TEST(CliDefaultModel, FourBandImageWithoutModelIsRefused) {

@@ -13,7 +13,7 @@ namespace survey::classify {
 namespace {
 
 constexpr int kMaxDims = 16;
-constexpr int kMaxClasses = 8;
+constexpr int kMaxClasses = 16;  // model entries: classes x mixture components
 
 }  // namespace
 
@@ -30,7 +30,10 @@ Classifier::Classifier(const Model& model, const ClassifierOptions& options)
     : model_(model), options_(options) {
   const int d = model.dims();
   SURVEY_CHECK(d > 0 && d <= kMaxDims) << "feature dimension " << d;
-  SURVEY_CHECK(!model.classes.empty() && model.classes.size() <= kMaxClasses);
+  if (model.classes.empty() || model.classes.size() > kMaxClasses) {
+    throw IncompatibleError(StrCat("a model has 1 to ", kMaxClasses, " class entries, this one ",
+                                   model.classes.size()));
+  }
   for (const auto& c : model.classes) {
     Eigen::LLT<Eigen::MatrixXd> llt(c.covariance);
     if (llt.info() != Eigen::Success) {
@@ -160,6 +163,18 @@ inline __attribute__((always_inline)) void ArgminRowD(
       break;
     case 4:
       ArgminRowT<D, 4>(x, n, t, code, d2);
+      break;
+    case 6:
+      ArgminRowT<D, 6>(x, n, t, code, d2);
+      break;
+    case 8:
+      ArgminRowT<D, 8>(x, n, t, code, d2);
+      break;
+    case 10:
+      ArgminRowT<D, 10>(x, n, t, code, d2);
+      break;
+    case 12:
+      ArgminRowT<D, 12>(x, n, t, code, d2);
       break;
     default:
       ArgminRowGeneric(x, 0, n, t, code, d2);

@@ -63,6 +63,11 @@ const ClassModel* Model::Find(ClassCode code) const {
   return nullptr;
 }
 
+int Model::ComponentCount(ClassCode code) const {
+  return static_cast<int>(
+      std::count_if(classes.begin(), classes.end(), [&](const ClassModel& c) { return c.code == code; }));
+}
+
 void Model::CheckCompatible(raster::BandLayout image_layout, const std::string& what) const {
   if (image_layout != layout) {
     throw IncompatibleError(StrCat(what,
@@ -84,7 +89,10 @@ void Model::Save(const std::string& path) const {
     cv::FileStorage fs(tmp, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) throw OutputError(StrCat(path, ": cannot open for writing"));
     fs << "format" << kFormatName;
-    fs << "format_version" << kFormatVersion;
+    // Version 1 readers take a model without mixtures.
+    bool mixture = false;
+    for (const auto& c : classes) mixture |= ComponentCount(c.code) > 1;
+    fs << "format_version" << (mixture ? 2 : 1);
     fs << "software_version" << software_version;
     fs << "created_utc" << created_utc;
     fs << "band_layout" << raster::BandLayoutName(layout);
@@ -133,6 +141,7 @@ Model Model::Load(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such model file"));
   Model m;
+  int version = 0;
   try {
     cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) throw InputError(StrCat(path, ": not a model file (not YAML)"));
@@ -141,7 +150,6 @@ Model Model::Load(const std::string& path) {
     if (format != kFormatName) {
       throw InputError(StrCat(path, ": not a survey classifier model (format '", format, "')"));
     }
-    int version = 0;
     fs["format_version"] >> version;
     if (version > kFormatVersion) {
       throw IncompatibleError(StrCat(path,
@@ -225,7 +233,7 @@ Model Model::Load(const std::string& path) {
       throw IncompatibleError(
           StrCat(path, ": class ", ClassName(c.code), " has prior ", c.prior, ", outside (0, 1]"));
     }
-    if (std::find(seen.begin(), seen.end(), c.code) != seen.end()) {
+    if (version < 2 && std::find(seen.begin(), seen.end(), c.code) != seen.end()) {
       throw IncompatibleError(StrCat(path, ": class ", ClassName(c.code), " appears twice"));
     }
     seen.push_back(c.code);

@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
+#include <limits>
+#include <random>
 
 #include "survey/util/error.h"
 
@@ -53,6 +56,109 @@ void Regularise(Eigen::MatrixXd* cov, double ridge_relative) {
   *cov += ridge * Eigen::MatrixXd::Identity(d, d);
 }
 
+// One Gaussian of a mixture over the rows of a sample matrix.
+struct Component {
+  double weight = 0.0;
+  Eigen::VectorXd mean;
+  Eigen::MatrixXd covariance;
+};
+
+// Fits a K-component Gaussian mixture to the rows of x (n x m) by EM: a
+// k-means++ start with a fixed seed (deterministic), Lloyd iterations, then
+// EM with full covariances regularised as the single Gaussians are. Stops
+// when the mean log-likelihood gains less than 1e-5 or after 100 iterations.
+// Components whose weight falls below 1% are dropped (the others refitted).
+std::vector<Component> FitMixture(const Eigen::MatrixXd& x, int k, double ridge_relative) {
+  const int64_t n = x.rows();
+  const int m = static_cast<int>(x.cols());
+  // Feature scales for the k-means start (the features have unlike units).
+  const Eigen::RowVectorXd mu = x.colwise().mean();
+  const Eigen::RowVectorXd sd =
+      ((x.rowwise() - mu).array().square().colwise().sum() / std::max<int64_t>(1, n - 1))
+          .sqrt()
+          .max(1e-9);
+  const Eigen::MatrixXd z = (x.rowwise() - mu).array().rowwise() / sd.array();
+  std::mt19937_64 rng(20261214);
+  Eigen::MatrixXd centres(k, m);
+  Eigen::VectorXd d2 = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
+  centres.row(0) = z.row(static_cast<Eigen::Index>(rng() % static_cast<uint64_t>(n)));
+  for (int c = 1; c < k; ++c) {
+    d2 = d2.cwiseMin((z.rowwise() - centres.row(c - 1)).rowwise().squaredNorm());
+    std::uniform_real_distribution<double> pick(0.0, d2.sum());
+    double target = pick(rng);
+    Eigen::Index chosen = n - 1;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      target -= d2[i];
+      if (target <= 0.0) {
+        chosen = i;
+        break;
+      }
+    }
+    centres.row(c) = z.row(chosen);
+  }
+  std::vector<int> assign(static_cast<size_t>(n), 0);
+  for (int it = 0; it < 20; ++it) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Index best = 0;
+      (centres.rowwise() - z.row(i)).rowwise().squaredNorm().minCoeff(&best);
+      assign[i] = static_cast<int>(best);
+    }
+    Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(k, m);
+    Eigen::VectorXd count = Eigen::VectorXd::Zero(k);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      sum.row(assign[i]) += z.row(i);
+      count[assign[i]] += 1.0;
+    }
+    for (int c = 0; c < k; ++c) {
+      if (count[c] > 0) centres.row(c) = sum.row(c) / count[c];
+    }
+  }
+  // Responsibilities from the hard assignment, then EM.
+  Eigen::MatrixXd resp = Eigen::MatrixXd::Zero(n, k);
+  for (Eigen::Index i = 0; i < n; ++i) resp(i, assign[i]) = 1.0;
+  std::vector<Component> comps;
+  double last_ll = -std::numeric_limits<double>::infinity();
+  for (int it = 0; it < 100; ++it) {
+    // M step.
+    comps.clear();
+    for (int c = 0; c < resp.cols(); ++c) {
+      const double nk = resp.col(c).sum();
+      if (nk < std::max(0.01 * static_cast<double>(n), 2.0 * m)) continue;
+      Component comp;
+      comp.weight = nk / static_cast<double>(n);
+      comp.mean = (x.transpose() * resp.col(c)) / nk;
+      const Eigen::MatrixXd centred = x.rowwise() - comp.mean.transpose();
+      comp.covariance =
+          (centred.transpose() * (centred.array().colwise() * resp.col(c).array()).matrix()) / nk;
+      Regularise(&comp.covariance, ridge_relative);
+      comps.push_back(std::move(comp));
+    }
+    // E step: log N(x; mu, Sigma) + log w per component, normalised per row.
+    const int kc = static_cast<int>(comps.size());
+    Eigen::MatrixXd logp(n, kc);
+    for (int c = 0; c < kc; ++c) {
+      const Eigen::LLT<Eigen::MatrixXd> llt(comps[c].covariance);
+      const Eigen::MatrixXd l = llt.matrixL();
+      double log_det = 0.0;
+      for (int i = 0; i < m; ++i) log_det += 2.0 * std::log(l(i, i));
+      const Eigen::MatrixXd centred = (x.rowwise() - comps[c].mean.transpose()).transpose();
+      const Eigen::MatrixXd white = l.triangularView<Eigen::Lower>().solve(centred);
+      logp.col(c) = (-0.5 * (white.colwise().squaredNorm().array() + log_det +
+                             m * std::log(2.0 * M_PI)) +
+                     std::log(comps[c].weight))
+                        .transpose();
+    }
+    const Eigen::VectorXd row_max = logp.rowwise().maxCoeff();
+    const Eigen::MatrixXd e = (logp.colwise() - row_max).array().exp();
+    const Eigen::VectorXd row_sum = e.rowwise().sum();
+    resp = e.array().colwise() / row_sum.array();
+    const double ll = (row_max.array() + row_sum.array().log()).mean();
+    if (kc == 1 || ll - last_ll < 1e-5) break;
+    last_ll = ll;
+  }
+  return comps;
+}
+
 }  // namespace
 
 void TrainOptions::Check() const {
@@ -68,6 +174,9 @@ void TrainOptions::Check() const {
   if (!(rejection_probability > 0.0 && rejection_probability <= 1.0)) {
     throw OptionError(
         StrCat("rejection_probability must be in (0, 1], got ", rejection_probability));
+  }
+  if (components < 1 || components > 4) {
+    throw OptionError(StrCat("components must be in [1, 4], got ", components));
   }
   if (!(ridge_relative >= 0.0 && ridge_relative <= 1.0)) {
     throw OptionError("ridge_relative must be in [0, 1]");
@@ -94,6 +203,8 @@ Model Train(const std::vector<TrainingImage>& images,
   Accumulator pooled;
   for (auto& a : acc) a.Init(d);
   pooled.Init(d);
+  // The samples themselves, for mixtures only (float: 28 bytes per sample).
+  std::vector<float> samples[kNumClasses];
 
   FeatureExtractor extractor(options.features);
   FeatureStack features;
@@ -135,6 +246,9 @@ Model Train(const std::vector<TrainingImage>& images,
       for (size_t i = 0; i < points.size(); i += stride) {
         for (int f = 0; f < d; ++f) x[f] = features.planes[f].at<float>(points[i]);
         local.Add(x);
+        if (options.components > 1) {
+          for (int f = 0; f < d; ++f) samples[k].push_back(static_cast<float>(x[f]));
+        }
       }
       acc[k].Merge(local);
       pooled.Merge(local);
@@ -173,25 +287,53 @@ Model Train(const std::vector<TrainingImage>& images,
   Eigen::MatrixXd pooled_cov = pooled.Covariance();
   for (int k = 0; k < kNumClasses; ++k) {
     if (acc[k].n == 0) continue;
-    ClassModel c;
-    c.code = kClasses[k];
-    c.sample_count = acc[k].n;
-    c.prior = options.uniform_priors ? 1.0 / trained
-                                     : static_cast<double>(acc[k].n) / static_cast<double>(total);
-    c.mean = acc[k].Mean();
-    c.covariance = acc[k].Covariance();
-    if (c.code == kRoad && !options.road_uses_frequency && ni < d) {
-      // Block-diagonal: road intensity block, pooled frequency block.
-      const int nf = d - ni;
-      c.mean.tail(nf) = pooled_mean.tail(nf);
-      c.covariance.topRightCorner(ni, nf).setZero();
-      c.covariance.bottomLeftCorner(nf, ni).setZero();
-      c.covariance.bottomRightCorner(nf, nf) = pooled_cov.bottomRightCorner(nf, nf);
+    const double prior = options.uniform_priors
+                             ? 1.0 / trained
+                             : static_cast<double>(acc[k].n) / static_cast<double>(total);
+    // Road on intensity only (model.h): its frequency block is the pooled one.
+    const bool block_diagonal = kClasses[k] == kRoad && !options.road_uses_frequency && ni < d;
+    const int fitted = block_diagonal ? ni : d;
+    std::vector<Component> comps;
+    // Each component needs five times the samples a class needs (the
+    // swimming-pool water of the default model stays one Gaussian).
+    const int k_max = static_cast<int>(
+        std::min<int64_t>(options.components, acc[k].n / std::max<int64_t>(1, 5 * min_samples)));
+    if (k_max > 1) {
+      const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+          all(samples[k].data(), acc[k].n, d);
+      const Eigen::MatrixXd xs = all.leftCols(fitted).cast<double>();
+      comps = FitMixture(xs, k_max, options.ridge_relative);
+    } else {
+      Component one;  // regularised below, as a whole
+      one.weight = 1.0;
+      one.mean = acc[k].Mean().head(fitted);
+      one.covariance = acc[k].Covariance().topLeftCorner(fitted, fitted);
+      comps.push_back(std::move(one));
     }
-    Regularise(&c.covariance, options.ridge_relative);
-    model.classes.push_back(c);
-    if (report) {
-      report->samples.emplace_back(c.code, c.sample_count);
+    for (const Component& comp : comps) {
+      ClassModel c;
+      c.code = kClasses[k];
+      c.sample_count = std::llround(comp.weight * static_cast<double>(acc[k].n));
+      c.prior = prior * comp.weight;
+      c.mean = Eigen::VectorXd::Zero(d);
+      c.covariance = Eigen::MatrixXd::Zero(d, d);
+      c.mean.head(fitted) = comp.mean;
+      c.covariance.topLeftCorner(fitted, fitted) = comp.covariance;
+      if (fitted < d) {
+        const int nf = d - ni;
+        c.mean.tail(nf) = pooled_mean.tail(nf);
+        c.covariance.bottomRightCorner(nf, nf) = pooled_cov.bottomRightCorner(nf, nf);
+      }
+      // A mixture's components were regularised by EM (their own block).
+      if (comps.size() == 1) {
+        Regularise(&c.covariance, options.ridge_relative);
+      } else if (fitted < d) {
+        Eigen::MatrixXd block = c.covariance.bottomRightCorner(d - ni, d - ni);
+        Regularise(&block, options.ridge_relative);
+        c.covariance.bottomRightCorner(d - ni, d - ni) = block;
+      }
+      model.classes.push_back(c);
+      if (report) report->samples.emplace_back(c.code, c.sample_count);
     }
   }
   if (report) {

@@ -14,8 +14,14 @@
 // water and background use them fully. (`road_uses_frequency` = true trains
 // road like the others.)
 //
+// A class may also be a mixture of K Gaussians (`TrainOptions::components`):
+// then `classes` holds K entries of the same code, each with its own mean,
+// covariance and prior P(c) w_k, and the rule above runs over the entries
+// (the most likely component decides: ML over sub-classes).
+//
 // The model file is YAML (OpenCV FileStorage), human-readable and versioned:
-// `format: survey-ml-classifier`, `format_version: 1`.
+// `format: survey-ml-classifier`, `format_version: 1` (one Gaussian per class)
+// or 2 (a class may have several entries).
 #pragma once
 
 #include <Eigen/Core>
@@ -38,7 +44,7 @@ struct ClassModel {
 };
 
 struct Model {
-  static constexpr int kFormatVersion = 1;
+  static constexpr int kFormatVersion = 2;  // the newest this version reads
 
   raster::BandLayout layout = raster::BandLayout::kRgb;
   FeatureOptions features;
@@ -52,7 +58,10 @@ struct Model {
   std::string created_utc;
 
   int dims() const { return static_cast<int>(feature_names.size()); }
+  // The first entry of a class (its only one without mixtures).
   const ClassModel* Find(ClassCode code) const;
+  // Entries of a class: 1, or K for a mixture.
+  int ComponentCount(ClassCode code) const;
 
   // Throws IncompatibleError if an image's band layout is not the model's.
   void CheckCompatible(raster::BandLayout image_layout, const std::string& what) const;

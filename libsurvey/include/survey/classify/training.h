@@ -35,6 +35,12 @@ struct TrainOptions {
   // loosely. Off by default: with exact labels the mixed pixels belong in the
   // statistics (synthetic road IoU 0.906 with 0, 0.876 with 1). [0, 10]
   int erode_px = 0;
+  // Gaussians per class (model.h): 1 is the paper's model; K > 1 fits each
+  // class as a K-component mixture by EM (deterministic k-means++ start, full
+  // covariances, the same ridge), for classes that are several materials
+  // (asphalt and concrete roads, roofs and soil). A class with fewer than
+  // 5 K x min samples keeps fewer components. [1, 4]
+  int components = 1;
   bool road_uses_frequency = false;      // see model.h
   bool uniform_priors = false;           // else priors = sample proportions
   double rejection_probability = 0.999;  // (0, 1]; 1 disables rejection
