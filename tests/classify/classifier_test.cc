@@ -180,6 +180,91 @@ TEST(Model, SaveLoadRoundTripAndVersionCheck) {
   EXPECT_THROW(Model::Load(tmp.Path("junk.yml")), InputError);
 }
 
+// Grey stripes: road in three materials (dark, mid, light grey) and
+// background in two that lie between them (labels road, background, road,
+// background, road). One Gaussian per class cannot hold this: the quadratic
+// rule gives the middle grey to the narrower background Gaussian. A
+// three-component road mixture separates every stripe.
+TrainingImage Materials(uint64_t seed) {
+  const int w = 250, h = 120;
+  const uint8_t grey[5] = {60, 95, 130, 165, 200};
+  TrainingImage ti;
+  ti.gsd_m = 0.5;
+  ti.image.layout = raster::BandLayout::kRgb;
+  ti.image.colour = cv::Mat(h, w, CV_8UC3);
+  ti.image.valid = cv::Mat(h, w, CV_8UC1, cv::Scalar(255));
+  ti.labels = cv::Mat(h, w, CV_8UC1);
+  cv::RNG rng(seed);
+  for (int k = 0; k < 5; ++k) {
+    const cv::Rect r(k * w / 5, 0, w / 5, h);
+    cv::Mat f(h, w / 5, CV_32FC3, cv::Scalar::all(grey[k]));
+    cv::Mat n(f.size(), CV_32FC3);
+    rng.fill(n, cv::RNG::NORMAL, 0, 3);
+    f += n;
+    f.convertTo(ti.image.colour(r), CV_8UC3);
+    ti.labels(r).setTo(k % 2 == 0 ? kRoad : kBackground);
+  }
+  ti.source = "materials";
+  return ti;
+}
+
+TEST(Training, MixtureHoldsAClassOfSeveralMaterials) {
+  const TrainingImage test = Materials(2);
+  // Scored away from the stripe borders (the variance and Gabor windows mix
+  // neighbouring stripes there).
+  const cv::Rect inner_cols[5] = {{8, 0, 34, 120}, {58, 0, 34, 120}, {108, 0, 34, 120},
+                                  {158, 0, 34, 120}, {208, 0, 34, 120}};
+  auto stripe_accuracy = [&](const Model& model, int k) {
+    cv::Mat labels;
+    ImageClassifier(model).Classify(test.image, test.gsd_m, &labels);
+    const cv::Mat roi = labels(inner_cols[k]);
+    return cv::countNonZero(roi == test.labels.at<uint8_t>(0, k * 50)) /
+           static_cast<double>(roi.total());
+  };
+  TrainOptions one;
+  const Model single = Train({Materials(1)}, one);
+  EXPECT_EQ(single.classes.size(), 2u);
+  EXPECT_LT(stripe_accuracy(single, 2), 0.2) << "the middle road grey goes to background";
+
+  TrainOptions three;
+  three.components = 3;
+  const Model mixture = Train({Materials(1)}, three);
+  EXPECT_EQ(mixture.ComponentCount(kRoad), 3);
+  EXPECT_GE(mixture.ComponentCount(kBackground), 2);
+  double prior_sum = 0.0;
+  for (const ClassModel& c : mixture.classes) prior_sum += c.prior;
+  EXPECT_NEAR(prior_sum, 1.0, 1e-9);
+  for (int k = 0; k < 5; ++k) EXPECT_GT(stripe_accuracy(mixture, k), 0.97) << "stripe " << k;
+
+  // Deterministic, and saved as format version 2 that reloads to the same
+  // labels; a version 1 file may not repeat a class.
+  const Model again = Train({Materials(1)}, three);
+  ASSERT_EQ(again.classes.size(), mixture.classes.size());
+  for (size_t i = 0; i < again.classes.size(); ++i) {
+    EXPECT_EQ((again.classes[i].mean - mixture.classes[i].mean).norm(), 0.0);
+  }
+  testing::TempDir tmp;
+  mixture.Save(tmp.Path("m.yml"));
+  const Model loaded = Model::Load(tmp.Path("m.yml"));
+  EXPECT_EQ(loaded.classes.size(), mixture.classes.size());
+  EXPECT_GT(stripe_accuracy(loaded, 2), 0.97);
+  std::string text;
+  {
+    std::ifstream in(tmp.Path("m.yml"));
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const auto pos = text.find("format_version: 2");
+  ASSERT_NE(pos, std::string::npos);
+  text.replace(pos, 17, "format_version: 1");
+  {
+    std::ofstream out(tmp.Path("v1.yml"));
+    out << text;
+  }
+  EXPECT_THROW(Model::Load(tmp.Path("v1.yml")), IncompatibleError);
+  three.components = 5;
+  EXPECT_THROW(Train({Materials(1)}, three), OptionError);
+}
+
 TEST(Model, ChiSquareQuantile) {
   // Reference values: chi2.ppf(0.999, k) = 16.266 (k=3), 24.322 (k=7).
   EXPECT_NEAR(ChiSquareQuantile(3, 0.999), 16.2662, 1e-3);

@@ -63,15 +63,18 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
               old_ones.size(), new_ones.size(), continuing, 100.0 * share, a.offset_east_m,
               a.offset_north_m, a.pairs);
   EXPECT_EQ(continuing, a.matched);
-  EXPECT_GE(old_ones.size(), 40u);
-  // Measured (default model, 1024 px tiles, 60 m overlap): 70 intersections
-  // in 2009, 29 in 2011; 8 of the 2009 ones (11.4%) continue in 2011 (8 of
-  // 29 = 28% of 2011's), offset (0.49, -0.49) m from 6 pairs. Not a
-  // majority: the default model finds 2011's intersections poorly (29 vs
-  // 70), and of those found only ~22% repeat within 8 m (roads commit
-  // cb98654). Floor one match below.
-  EXPECT_GE(continuing, 7);
-  EXPECT_GE(share, 0.10);
+  EXPECT_GE(old_ones.size(), 35u);
+  // Measured (default model with three Gaussians per class, 1024 px tiles,
+  // 60 m overlap, lineage matching with branch subsets): 45 intersections in
+  // 2009, 41 in 2011; 13 of the 2009 ones (28.9%) continue in 2011, offset
+  // (-0.35, -2.23) m from 10 pairs. Before: 70 and 29, 8 (11.4%) with one
+  // Gaussian per class and equal branch counts only. Not a majority: 22 of
+  // the 45 have a 2011 intersection within 8 m at all (after the offset),
+  // the rest are missed in 2011 or are false (driveway) junctions in 2009;
+  // of the 22, 9 disagree in branch azimuths by more than 20 degrees.
+  // Floor two matches below.
+  EXPECT_GE(continuing, 11);
+  EXPECT_GE(share, 0.24);
 
   if (std::system("which ogrinfo >/dev/null 2>&1") != 0) {
     std::printf("ogrinfo not installed: layer listing not checked\n");

@@ -63,100 +63,117 @@ struct Component {
   Eigen::MatrixXd covariance;
 };
 
-// Fits a K-component Gaussian mixture to the rows of x (n x m) by EM: a
-// k-means++ start with a fixed seed (deterministic), Lloyd iterations, then
-// EM with full covariances regularised as the single Gaussians are. Stops
-// when the mean log-likelihood gains less than 1e-5 or after 100 iterations.
-// Components whose weight falls below 1% are dropped (the others refitted).
-std::vector<Component> FitMixture(const Eigen::MatrixXd& x, int k, double ridge_relative) {
+// Fits a K-component Gaussian mixture to the rows of x (n x m) by EM with
+// full covariances, regularised as the single Gaussians are. Start: k-means
+// (k-means++ seeding, fixed seeds, so deterministic) on the colour columns
+// `init_cols` only, standardised and clipped at 3 sd: materials differ in
+// colour, and the texture features' outliers at class borders would
+// otherwise take the seeds. Three starts; the one of highest likelihood is
+// kept. EM stops when the mean log-likelihood gains less than 1e-6 or after
+// 200 iterations; components under 1% weight are dropped on the way.
+std::vector<Component> FitMixture(const Eigen::MatrixXd& x,
+                                  int k,
+                                  double ridge_relative,
+                                  const std::vector<int>& init_cols) {
   const int64_t n = x.rows();
   const int m = static_cast<int>(x.cols());
-  // Feature scales for the k-means start (the features have unlike units).
-  const Eigen::RowVectorXd mu = x.colwise().mean();
-  const Eigen::RowVectorXd sd =
-      ((x.rowwise() - mu).array().square().colwise().sum() / std::max<int64_t>(1, n - 1))
-          .sqrt()
-          .max(1e-9);
-  const Eigen::MatrixXd z = (x.rowwise() - mu).array().rowwise() / sd.array();
-  std::mt19937_64 rng(20261214);
-  Eigen::MatrixXd centres(k, m);
-  Eigen::VectorXd d2 = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
-  centres.row(0) = z.row(static_cast<Eigen::Index>(rng() % static_cast<uint64_t>(n)));
-  for (int c = 1; c < k; ++c) {
-    d2 = d2.cwiseMin((z.rowwise() - centres.row(c - 1)).rowwise().squaredNorm());
-    std::uniform_real_distribution<double> pick(0.0, d2.sum());
-    double target = pick(rng);
-    Eigen::Index chosen = n - 1;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      target -= d2[i];
-      if (target <= 0.0) {
-        chosen = i;
-        break;
+  Eigen::MatrixXd z(n, static_cast<Eigen::Index>(init_cols.size()));
+  for (size_t j = 0; j < init_cols.size(); ++j) {
+    const Eigen::VectorXd col = x.col(init_cols[j]);
+    const double mu = col.mean();
+    const double sd = std::max(1e-9, std::sqrt((col.array() - mu).square().sum() /
+                                                std::max<int64_t>(1, n - 1)));
+    z.col(static_cast<Eigen::Index>(j)) = ((col.array() - mu) / sd).max(-3.0).min(3.0);
+  }
+  std::vector<Component> best;
+  double best_ll = -std::numeric_limits<double>::infinity();
+  for (uint64_t start = 0; start < 3; ++start) {
+    std::mt19937_64 rng(20261214 + start);
+    Eigen::MatrixXd centres(k, z.cols());
+    Eigen::VectorXd d2 = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
+    centres.row(0) = z.row(static_cast<Eigen::Index>(rng() % static_cast<uint64_t>(n)));
+    for (int c = 1; c < k; ++c) {
+      d2 = d2.cwiseMin((z.rowwise() - centres.row(c - 1)).rowwise().squaredNorm());
+      std::uniform_real_distribution<double> pick(0.0, d2.sum());
+      double target = pick(rng);
+      Eigen::Index chosen = n - 1;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        target -= d2[i];
+        if (target <= 0.0) {
+          chosen = i;
+          break;
+        }
+      }
+      centres.row(c) = z.row(chosen);
+    }
+    std::vector<int> assign(static_cast<size_t>(n), 0);
+    for (int it = 0; it < 30; ++it) {
+      for (Eigen::Index i = 0; i < n; ++i) {
+        Eigen::Index nearest = 0;
+        (centres.rowwise() - z.row(i)).rowwise().squaredNorm().minCoeff(&nearest);
+        assign[i] = static_cast<int>(nearest);
+      }
+      Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(k, z.cols());
+      Eigen::VectorXd count = Eigen::VectorXd::Zero(k);
+      for (Eigen::Index i = 0; i < n; ++i) {
+        sum.row(assign[i]) += z.row(i);
+        count[assign[i]] += 1.0;
+      }
+      for (int c = 0; c < k; ++c) {
+        if (count[c] > 0) centres.row(c) = sum.row(c) / count[c];
       }
     }
-    centres.row(c) = z.row(chosen);
+    // Responsibilities from the hard assignment, then EM.
+    Eigen::MatrixXd resp = Eigen::MatrixXd::Zero(n, k);
+    for (Eigen::Index i = 0; i < n; ++i) resp(i, assign[i]) = 1.0;
+    std::vector<Component> comps;
+    double ll = -std::numeric_limits<double>::infinity();
+    for (int it = 0; it < 200; ++it) {
+      // M step.
+      comps.clear();
+      for (int c = 0; c < resp.cols(); ++c) {
+        const double nk = resp.col(c).sum();
+        if (nk < std::max(0.01 * static_cast<double>(n), 2.0 * m)) continue;
+        Component comp;
+        comp.weight = nk / static_cast<double>(n);
+        comp.mean = (x.transpose() * resp.col(c)) / nk;
+        const Eigen::MatrixXd centred = x.rowwise() - comp.mean.transpose();
+        comp.covariance =
+            (centred.transpose() * (centred.array().colwise() * resp.col(c).array()).matrix()) /
+            nk;
+        Regularise(&comp.covariance, ridge_relative);
+        comps.push_back(std::move(comp));
+      }
+      // E step: log N(x; mu, Sigma) + log w per component, normalised per row.
+      const int kc = static_cast<int>(comps.size());
+      Eigen::MatrixXd logp(n, kc);
+      for (int c = 0; c < kc; ++c) {
+        const Eigen::LLT<Eigen::MatrixXd> llt(comps[c].covariance);
+        const Eigen::MatrixXd l = llt.matrixL();
+        double log_det = 0.0;
+        for (int i = 0; i < m; ++i) log_det += 2.0 * std::log(l(i, i));
+        const Eigen::MatrixXd centred = (x.rowwise() - comps[c].mean.transpose()).transpose();
+        const Eigen::MatrixXd white = l.triangularView<Eigen::Lower>().solve(centred);
+        logp.col(c) = (-0.5 * (white.colwise().squaredNorm().array() + log_det +
+                               m * std::log(2.0 * M_PI)) +
+                       std::log(comps[c].weight))
+                          .transpose();
+      }
+      const Eigen::VectorXd row_max = logp.rowwise().maxCoeff();
+      const Eigen::MatrixXd e = (logp.colwise() - row_max).array().exp();
+      const Eigen::VectorXd row_sum = e.rowwise().sum();
+      resp = e.array().colwise() / row_sum.array();
+      const double next = (row_max.array() + row_sum.array().log()).mean();
+      const bool done = kc == 1 || next - ll < 1e-6;
+      ll = next;
+      if (done) break;
+    }
+    if (ll > best_ll) {
+      best_ll = ll;
+      best = std::move(comps);
+    }
   }
-  std::vector<int> assign(static_cast<size_t>(n), 0);
-  for (int it = 0; it < 20; ++it) {
-    for (Eigen::Index i = 0; i < n; ++i) {
-      Eigen::Index best = 0;
-      (centres.rowwise() - z.row(i)).rowwise().squaredNorm().minCoeff(&best);
-      assign[i] = static_cast<int>(best);
-    }
-    Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(k, m);
-    Eigen::VectorXd count = Eigen::VectorXd::Zero(k);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      sum.row(assign[i]) += z.row(i);
-      count[assign[i]] += 1.0;
-    }
-    for (int c = 0; c < k; ++c) {
-      if (count[c] > 0) centres.row(c) = sum.row(c) / count[c];
-    }
-  }
-  // Responsibilities from the hard assignment, then EM.
-  Eigen::MatrixXd resp = Eigen::MatrixXd::Zero(n, k);
-  for (Eigen::Index i = 0; i < n; ++i) resp(i, assign[i]) = 1.0;
-  std::vector<Component> comps;
-  double last_ll = -std::numeric_limits<double>::infinity();
-  for (int it = 0; it < 100; ++it) {
-    // M step.
-    comps.clear();
-    for (int c = 0; c < resp.cols(); ++c) {
-      const double nk = resp.col(c).sum();
-      if (nk < std::max(0.01 * static_cast<double>(n), 2.0 * m)) continue;
-      Component comp;
-      comp.weight = nk / static_cast<double>(n);
-      comp.mean = (x.transpose() * resp.col(c)) / nk;
-      const Eigen::MatrixXd centred = x.rowwise() - comp.mean.transpose();
-      comp.covariance =
-          (centred.transpose() * (centred.array().colwise() * resp.col(c).array()).matrix()) / nk;
-      Regularise(&comp.covariance, ridge_relative);
-      comps.push_back(std::move(comp));
-    }
-    // E step: log N(x; mu, Sigma) + log w per component, normalised per row.
-    const int kc = static_cast<int>(comps.size());
-    Eigen::MatrixXd logp(n, kc);
-    for (int c = 0; c < kc; ++c) {
-      const Eigen::LLT<Eigen::MatrixXd> llt(comps[c].covariance);
-      const Eigen::MatrixXd l = llt.matrixL();
-      double log_det = 0.0;
-      for (int i = 0; i < m; ++i) log_det += 2.0 * std::log(l(i, i));
-      const Eigen::MatrixXd centred = (x.rowwise() - comps[c].mean.transpose()).transpose();
-      const Eigen::MatrixXd white = l.triangularView<Eigen::Lower>().solve(centred);
-      logp.col(c) = (-0.5 * (white.colwise().squaredNorm().array() + log_det +
-                             m * std::log(2.0 * M_PI)) +
-                     std::log(comps[c].weight))
-                        .transpose();
-    }
-    const Eigen::VectorXd row_max = logp.rowwise().maxCoeff();
-    const Eigen::MatrixXd e = (logp.colwise() - row_max).array().exp();
-    const Eigen::VectorXd row_sum = e.rowwise().sum();
-    resp = e.array().colwise() / row_sum.array();
-    const double ll = (row_max.array() + row_sum.array().log()).mean();
-    if (kc == 1 || ll - last_ll < 1e-5) break;
-    last_ll = ll;
-  }
-  return comps;
+  return best;
 }
 
 }  // namespace
@@ -283,6 +300,11 @@ Model Train(const std::vector<TrainingImage>& images,
                             " class has training pixels; at least two are needed"));
   }
   const int ni = model.intensity_count;
+  // The colour features (not variance or Gabor), where mixtures start.
+  std::vector<int> colour_cols;
+  for (int f = 0; f < ni; ++f) {
+    if (model.feature_names[f].rfind("log_var", 0) != 0) colour_cols.push_back(f);
+  }
   const Eigen::VectorXd pooled_mean = pooled.Mean();
   Eigen::MatrixXd pooled_cov = pooled.Covariance();
   for (int k = 0; k < kNumClasses; ++k) {
@@ -302,7 +324,7 @@ Model Train(const std::vector<TrainingImage>& images,
       const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
           all(samples[k].data(), acc[k].n, d);
       const Eigen::MatrixXd xs = all.leftCols(fitted).cast<double>();
-      comps = FitMixture(xs, k_max, options.ridge_relative);
+      comps = FitMixture(xs, k_max, options.ridge_relative, colour_cols);
     } else {
       Component one;  // regularised below, as a whole
       one.weight = 1.0;

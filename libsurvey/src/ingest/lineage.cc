@@ -70,6 +70,27 @@ double BranchMismatchDeg(const std::vector<double>& a, const std::vector<double>
   return best;
 }
 
+// As above when one list is shorter: its branches are matched to an
+// order-preserving subset of the other's (the azimuths are sorted, so a
+// subset under a cyclic shift), the best such subset taken.
+double BranchSubsetMismatchDeg(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() == b.size()) return BranchMismatchDeg(a, b);
+  const std::vector<double>& small = a.size() < b.size() ? a : b;
+  const std::vector<double>& large = a.size() < b.size() ? b : a;
+  const size_t n = large.size(), k = small.size();
+  if (k == 0 || n > 16) return 360.0;
+  double best = 360.0;
+  for (uint32_t mask = 0; mask < (1u << n); ++mask) {
+    if (static_cast<size_t>(__builtin_popcount(mask)) != k) continue;
+    std::vector<double> subset;
+    for (size_t i = 0; i < n; ++i) {
+      if (mask & (1u << i)) subset.push_back(large[i]);
+    }
+    best = std::min(best, BranchMismatchDeg(small, subset));
+  }
+  return best;
+}
+
 double Median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
@@ -203,22 +224,27 @@ LineageResult MatchLineages(store::Store& store,
   result.offset_north_m = t.y;
 
   // 2. One-to-one matches, closest first.
-  std::vector<std::tuple<double, int, int>> pairs;
+  // (branch counts differ, distance, new, reference): equal counts first.
+  std::vector<std::tuple<int, double, int, int>> pairs;
   for (int k = 0; k < static_cast<int>(news.size()); ++k) {
     const Point& p = news[k];
     for (int i : grid.Near(p.en + t, options.match_radius_m)) {
       const auto& ref = *refs[i].record;
-      if (ref.n_branches() != p.record->n_branches()) continue;
-      if (BranchMismatchDeg(ref.branch_azimuths_deg, p.record->branch_azimuths_deg) >
+      const bool same_count = ref.n_branches() == p.record->n_branches();
+      if (!same_count && (!options.allow_branch_subset ||
+                          std::min(ref.n_branches(), p.record->n_branches()) < 3)) {
+        continue;
+      }
+      if (BranchSubsetMismatchDeg(ref.branch_azimuths_deg, p.record->branch_azimuths_deg) >
           options.max_azimuth_diff_deg)
         continue;
-      pairs.emplace_back(cv::norm(refs[i].en - (p.en + t)), k, i);
+      pairs.emplace_back(same_count ? 0 : 1, cv::norm(refs[i].en - (p.en + t)), k, i);
     }
   }
   std::sort(pairs.begin(), pairs.end());
   std::vector<bool> new_used(news.size()), ref_used(refs.size());
   std::vector<store::LineageUpdate> updates;
-  for (const auto& [dist, k, i] : pairs) {
+  for (const auto& [differ, dist, k, i] : pairs) {
     if (new_used[k] || ref_used[i]) continue;
     new_used[k] = ref_used[i] = true;
     updates.push_back({news[k].record->id, refs[i].record->lineage_id,

@@ -13,7 +13,12 @@
 //  2. Matching: pairs (new + t, reference) within match_radius_m with equal
 //     branch count and branch azimuths agreeing within max_azimuth_diff_deg
 //     (best cyclic alignment of the sorted lists) are taken closest first,
-//     one to one. A matched intersection gets the reference's lineage id and
+//     one to one. With allow_branch_subset, an intersection of 3 or more
+//     branches also matches one with more, when all its branches agree with
+//     some of the other's (a branch not extracted in one year, or a road
+//     built since, does not break the lineage; the changed branch count stays
+//     visible in the two records); equal counts are taken before those.
+//     A matched intersection gets the reference's lineage id and
 //     persistence + 1; the others keep their own lineage (persistence 1).
 // Roads keep their own lineages (not matched yet).
 #pragma once
@@ -31,6 +36,7 @@ struct LineageOptions {
   int min_pairs = 5;
   double match_radius_m = 8.0;
   double max_azimuth_diff_deg = 20.0;
+  bool allow_branch_subset = true;
   void Check() const;  // throws OptionError
 };
 
