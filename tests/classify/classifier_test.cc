@@ -138,6 +138,21 @@ TEST(Training, RefusesEmptyAndTooSmallLabelSets) {
   }
 }
 
+// Copies `from` to `to` with the first `what` replaced by `with`; false if
+// `what` is not there.
+bool RewriteLine(const std::string& from,
+                 const std::string& what,
+                 const std::string& with,
+                 const std::string& to) {
+  std::ifstream in(from);
+  std::string text(std::istreambuf_iterator<char>(in), {});
+  const auto pos = text.find(what);
+  if (pos == std::string::npos) return false;
+  text.replace(pos, what.size(), with);
+  std::ofstream(to) << text;
+  return true;
+}
+
 TEST(Model, SaveLoadRoundTripAndVersionCheck) {
   testing::TempDir tmp;
   Model model = Train({Stripes(1)}, TrainOptions{});
@@ -159,18 +174,7 @@ TEST(Model, SaveLoadRoundTripAndVersionCheck) {
   EXPECT_EQ(cv::countNonZero(a != b), 0);
 
   // A newer format version is refused.
-  std::string text;
-  {
-    std::ifstream in(path);
-    text.assign(std::istreambuf_iterator<char>(in), {});
-  }
-  const auto pos = text.find("format_version: 1");
-  ASSERT_NE(pos, std::string::npos);
-  text.replace(pos, 17, "format_version: 9");
-  {
-    std::ofstream out(tmp.Path("newer.yml"));
-    out << text;
-  }
+  ASSERT_TRUE(RewriteLine(path, "format_version: 1", "format_version: 9", tmp.Path("newer.yml")));
   EXPECT_THROW(Model::Load(tmp.Path("newer.yml")), IncompatibleError);
   EXPECT_THROW(Model::Load(tmp.Path("missing.yml")), InputError);
   {
@@ -248,18 +252,8 @@ TEST(Training, MixtureHoldsAClassOfSeveralMaterials) {
   const Model loaded = Model::Load(tmp.Path("m.yml"));
   EXPECT_EQ(loaded.classes.size(), mixture.classes.size());
   EXPECT_GT(stripe_accuracy(loaded, 2), 0.97);
-  std::string text;
-  {
-    std::ifstream in(tmp.Path("m.yml"));
-    text.assign(std::istreambuf_iterator<char>(in), {});
-  }
-  const auto pos = text.find("format_version: 2");
-  ASSERT_NE(pos, std::string::npos);
-  text.replace(pos, 17, "format_version: 1");
-  {
-    std::ofstream out(tmp.Path("v1.yml"));
-    out << text;
-  }
+  ASSERT_TRUE(
+      RewriteLine(tmp.Path("m.yml"), "format_version: 2", "format_version: 1", tmp.Path("v1.yml")));
   EXPECT_THROW(Model::Load(tmp.Path("v1.yml")), IncompatibleError);
   three.components = 5;
   EXPECT_THROW(Train({Materials(1)}, three), OptionError);
