@@ -65,16 +65,15 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
   EXPECT_EQ(continuing, a.matched);
   EXPECT_GE(old_ones.size(), 35u);
   // Measured (default model with three Gaussians per class, 1024 px tiles,
-  // 60 m overlap, lineage matching with branch subsets): 45 intersections in
-  // 2009, 41 in 2011; 13 of the 2009 ones (28.9%) continue in 2011, offset
-  // (-0.35, -2.23) m from 10 pairs. Before: 70 and 29, 8 (11.4%) with one
-  // Gaussian per class and equal branch counts only. Not a majority: 22 of
-  // the 45 have a 2011 intersection within 8 m at all (after the offset),
-  // the rest are missed in 2011 or are false (driveway) junctions in 2009;
-  // of the 22, 9 disagree in branch azimuths by more than 20 degrees.
-  // Floor two matches below.
-  EXPECT_GE(continuing, 11);
-  EXPECT_GE(share, 0.24);
+  // 60 m overlap, lineage matching with branch subsets and 30 deg azimuth
+  // agreement): 45 intersections in 2009, 41 in 2011; 17 of the 2009 ones
+  // (37.8%) continue in 2011, offset (-0.35, -2.23) m from 10 pairs. Before:
+  // 70 and 29, 8 (11.4%) with one Gaussian per class, equal branch counts
+  // only and 20 deg. Not a majority: 22 of the 45 have a 2011 intersection
+  // within 8 m at all (after the offset); the rest are missed in 2011 or
+  // are false (driveway) junctions in 2009. Floor two matches below.
+  EXPECT_GE(continuing, 15);
+  EXPECT_GE(share, 0.33);
 
   if (std::system("which ogrinfo >/dev/null 2>&1") != 0) {
     std::printf("ogrinfo not installed: layer listing not checked\n");

@@ -35,7 +35,13 @@ struct LineageOptions {
   int iterations = 5;
   int min_pairs = 5;
   double match_radius_m = 8.0;
-  double max_azimuth_diff_deg = 20.0;
+  // Branch azimuths of one road junction extracted from two imagery years
+  // differ more than the synthetic truth suggests (~1 deg there): on Joplin
+  // 2009/2011 the same junctions (within 8 m) differed by a worst branch of
+  // 2-18 deg for 11 pairs and 23-27 deg for 4 more (curved or tree-covered
+  // branches), different roads by 35 deg and more. 30 deg was chosen from
+  // those Joplin figures (20 before: 13 of 45 continued, 30: 17).
+  double max_azimuth_diff_deg = 30.0;
   bool allow_branch_subset = true;
   void Check() const;  // throws OptionError
 };
