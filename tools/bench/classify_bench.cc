@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "survey/classify/classifier.h"
+#include "survey/classify/default_model.h"
 #include "survey/classify/labels.h"
 #include "survey/classify/training.h"
 #include "survey/raster/raster.h"
@@ -143,16 +144,21 @@ BENCHMARK(BM_ClassifyOnly)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
 // The figure: ImageClassifier, features computed row by row and
 // classified at once.
+// Argument 0: the frame's own one-Gaussian-per-class model (4 entries);
+// 1: the bundled default model (three-Gaussian mixtures, 10 entries).
 void BM_FeaturesAndClassify(benchmark::State& state) {
   Fixture& f = Get();
-  classify::ImageClassifier classifier(f.model);
+  const classify::Model& model =
+      state.range(0) == 0 ? f.model : classify::DefaultModel(raster::BandLayout::kRgb);
+  classify::ImageClassifier classifier(model);
   cv::Mat labels;
   for (auto _ : state) {
     classifier.Classify(f.frame, f.gsd_m, &labels);
     benchmark::DoNotOptimize(labels.data);
   }
+  state.counters["model_entries"] = static_cast<double>(model.classes.size());
 }
-BENCHMARK(BM_FeaturesAndClassify)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FeaturesAndClassify)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
