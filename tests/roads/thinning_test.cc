@@ -4,25 +4,14 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ximgproc.hpp>
 
+#include "road_masks.h"
+
 namespace survey::roads {
 namespace {
 
-cv::Mat Scene(uint64_t seed) {
-  cv::Mat m(300, 400, CV_8UC1, cv::Scalar(0));
-  cv::RNG rng(seed);
-  for (int i = 0; i < 12; ++i) {
-    cv::Point a(rng.uniform(0, 400), rng.uniform(0, 300));
-    cv::Point b(rng.uniform(0, 400), rng.uniform(0, 300));
-    cv::line(m, a, b, cv::Scalar(255), rng.uniform(3, 25));
-  }
-  cv::circle(m, {200, 150}, 40, cv::Scalar(255), -1);
-  cv::rectangle(m, {0, 0}, {30, 299}, cv::Scalar(255), -1);  // touches the border
-  return m;
-}
-
 TEST(Thinning, EqualsOpenCvZhangSuen) {
   for (uint64_t seed : {1, 2, 3, 4}) {
-    cv::Mat m = Scene(seed);
+    cv::Mat m = testing::RandomRoadMask(seed);
     cv::Mat ours = Thin(m);
     cv::Mat reference;
     // OpenCV pads nothing: compare away from the image border.

@@ -2,9 +2,11 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "survey/classify/classes.h"
+#include "survey/roads/runs.h"
 
 namespace survey::roads {
 namespace {
@@ -31,15 +33,14 @@ cv::Rect BoxOf(const cv::Mat& stats, int i) {
 }
 
 // Whether at least `fraction` of the ring that `ring_kernel` grows around
-// component `i` of `components` is water.
+// component `i` of `components` (bounding box `box`) is water.
 bool IsGlare(const cv::Mat& components,
              int i,
-             const cv::Mat& stats,
+             cv::Rect box,
              const cv::Mat& water,
              const cv::Mat& ring_kernel,
              double fraction) {
   const int pad = ring_kernel.cols;
-  cv::Rect box = BoxOf(stats, i);
   box = cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
         cv::Rect(0, 0, components.cols, components.rows);
   const cv::Mat comp = components(box) == i;
@@ -49,6 +50,12 @@ bool IsGlare(const cv::Mat& components,
   const int ring_px = cv::countNonZero(ring);
   return ring_px > 0 && cv::countNonZero(ring & water(box)) >= fraction * ring_px;
 }
+
+// Sum of x for x in [0, n], exact.
+inline int64_t SumTo(int64_t n) { return n * (n + 1) / 2; }
+
+// Sum of x^2 for x in [0, n] (0 for n < 0), exact.
+inline int64_t SumOfSquaresTo(int64_t n) { return n < 0 ? 0 : n * (n + 1) * (2 * n + 1) / 6; }
 
 }  // namespace
 
@@ -157,52 +164,57 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   // Holes up to max_hole_m2 (crossings' zebra stripes, cars, the islands of
   // cul-de-sac bulbs) are road: thinning would ring each one. A hole is a
   // 4-connected component of non-road that does not touch the frame.
+  RunComponents runs;
   if (o.max_hole_m2 > 0.0) {
-    cv::Mat holes, hole_stats, hole_centroids;
-    const int nh = cv::connectedComponentsWithStats(
-        ~road, holes, hole_stats, hole_centroids, 4, CV_32S, cv::CCL_GRANA);
+    LabelRuns(road, false, 4, &runs);
     const double max_px = o.max_hole_m2 / (gsd_m * gsd_m);
-    std::vector<uint8_t> fill(nh, 0);
-    for (int i = 1; i < nh; ++i) {
-      const cv::Rect box = BoxOf(hole_stats, i);
-      const bool inner = box.x > 0 && box.y > 0 && box.br().x < road.cols && box.br().y < road.rows;
-      fill[i] = inner && hole_stats.at<int>(i, cv::CC_STAT_AREA) <= max_px;
+    std::vector<int64_t> area(runs.count + 1, 0);
+    std::vector<uint8_t> fill(runs.count + 1, 1);
+    fill[0] = 0;
+    for (size_t k = 0; k < runs.runs.size(); ++k) {
+      const PixelRun& r = runs.runs[k];
+      const int i = runs.label[k];
+      area[i] += r.x_end - r.x_begin;
+      if (r.y == 0 || r.y + 1 == road.rows || r.x_begin == 0 || r.x_end == road.cols) fill[i] = 0;
     }
-    for (int y = 0; y < road.rows; ++y) {
-      const int* h = holes.ptr<int>(y);
-      uint8_t* r = road.ptr<uint8_t>(y);
-      for (int x = 0; x < road.cols; ++x) {
-        if (fill[h[x]]) r[x] = 255;
-      }
-    }
+    for (int i = 1; i <= runs.count; ++i) fill[i] = fill[i] && area[i] <= max_px;
+    PaintRuns(runs, fill, 255, &road);
   }
 
-  cv::Mat stats, centroids;
-  const int n = cv::connectedComponentsWithStats(
-      road, result.components_image, stats, centroids, 8, CV_32S, cv::CCL_GRANA);
-  // Second moments per component in one pass.
+  // 8-connected road components, their bounding boxes and second moments
+  // from their runs in closed form.
+  LabelRuns(road, true, 8, &runs);
+  const int n = runs.count + 1;
   // Glare candidates: components that come within the ring of some water
   // (a square dilation, a superset of the disc's ring, finds them).
   const cv::Mat water = labels == classify::kWater;
   const cv::Mat ring_kernel = Disc(o.glare_ring_m / gsd_m);
   cv::Mat near_water;
-  cv::dilate(water, near_water, cv::Mat::ones(ring_kernel.size(), CV_8UC1));
+  if (cv::countNonZero(water) > 0) {
+    cv::dilate(water, near_water, cv::Mat::ones(ring_kernel.size(), CV_8UC1));
+  }
+  result.components_image = cv::Mat::zeros(road.size(), CV_32SC1);
   std::vector<int64_t> sx(n, 0), sy(n, 0), sxx(n, 0), syy(n, 0), sxy(n, 0);
   std::vector<int64_t> count(n, 0);
   std::vector<uint8_t> near(n, 0);
-  for (int y = 0; y < road.rows; ++y) {
-    const int* c = result.components_image.ptr<int>(y);
-    const uint8_t* w = near_water.ptr<uint8_t>(y);
-    for (int x = 0; x < road.cols; ++x) {
-      const int i = c[x];
-      if (i == 0) continue;
-      near[i] |= w[x];
-      ++count[i];
-      sx[i] += x;
-      sy[i] += y;
-      sxx[i] += static_cast<int64_t>(x) * x;
-      syy[i] += static_cast<int64_t>(y) * y;
-      sxy[i] += static_cast<int64_t>(x) * y;
+  std::vector<cv::Rect> boxes(n);
+  for (size_t k = 0; k < runs.runs.size(); ++k) {
+    const PixelRun& r = runs.runs[k];
+    const int i = runs.label[k];
+    int* c = result.components_image.ptr<int>(r.y);
+    std::fill(c + r.x_begin, c + r.x_end, i);
+    const int64_t m = r.x_end - r.x_begin, y = r.y;
+    const int64_t run_sx = SumTo(r.x_end - 1) - SumTo(r.x_begin - 1);
+    count[i] += m;
+    sx[i] += run_sx;
+    sy[i] += m * y;
+    sxx[i] += SumOfSquaresTo(r.x_end - 1) - SumOfSquaresTo(r.x_begin - 1);
+    syy[i] += m * y * y;
+    sxy[i] += run_sx * y;
+    boxes[i] |= cv::Rect(r.x_begin, r.y, r.x_end - r.x_begin, 1);
+    if (!near_water.empty() && !near[i]) {
+      const uint8_t* w = near_water.ptr<uint8_t>(r.y);
+      near[i] = std::any_of(w + r.x_begin, w + r.x_end, [](uint8_t v) { return v != 0; });
     }
   }
   std::vector<uint8_t> keep(n, 0);
@@ -225,10 +237,10 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
     rc.angle_rad = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);
     rc.aspect_ratio = rc.semi_major_px / rc.semi_minor_px;
     rc.road_ratio = m / (M_PI * rc.semi_major_px * rc.semi_minor_px);
+    const cv::Rect& box = boxes[i];
     if (near[i] && rc.area_m2 <= o.glare_max_area_m2 &&
-        IsGlare(result.components_image, i, stats, water, ring_kernel, o.glare_water_fraction)) {
+        IsGlare(result.components_image, i, box, water, ring_kernel, o.glare_water_fraction)) {
       rc.verdict = ComponentVerdict::kGlare;
-      const cv::Rect box = BoxOf(stats, i);
       result.labels(box).setTo(classify::kWater, result.components_image(box) == i);
     } else if (rc.area_m2 < o.min_area_m2) {
       rc.verdict = ComponentVerdict::kTooSmall;
@@ -241,14 +253,14 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
     result.components.push_back(rc);
   }
   // The kept mask; road-class pixels not kept become background.
-  result.road_mask.create(road.size(), CV_8UC1);
+  result.road_mask = cv::Mat::zeros(road.size(), CV_8UC1);
+  PaintRuns(runs, keep, 255, &result.road_mask);
   for (int y = 0; y < road.rows; ++y) {
-    const int* c = result.components_image.ptr<int>(y);
-    uint8_t* out = result.road_mask.ptr<uint8_t>(y);
+    const uint8_t* out = result.road_mask.ptr<uint8_t>(y);
     uint8_t* l = result.labels.ptr<uint8_t>(y);
     for (int x = 0; x < road.cols; ++x) {
-      out[x] = keep[c[x]] ? 255 : 0;
-      if (l[x] == classify::kRoad && !out[x]) l[x] = classify::kBackground;
+      const bool dropped = l[x] == classify::kRoad && !out[x];
+      l[x] = dropped ? static_cast<uint8_t>(classify::kBackground) : l[x];
     }
   }
   return result;

@@ -1,0 +1,45 @@
+// Connected components of a binary mask as horizontal pixel runs.
+//
+// The road filter labels masks whose rows hold a few dozen runs: one pass
+// over the pixels finds the runs (eight bytes at a time through uniform
+// stretches), then union-find joins runs that touch a run of the row above
+// (4-connectivity: they share a column; 8-connectivity: also diagonally). The
+// per-pixel work is the scan alone, so it is several times faster than
+// cv::connectedComponentsWithStats on such masks, and a component's area,
+// bounding box and second moments come from its runs in closed form.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+namespace survey::roads {
+
+struct PixelRun {
+  int y = 0;
+  int x_begin = 0, x_end = 0;  // columns [x_begin, x_end)
+};
+
+struct RunComponents {
+  std::vector<PixelRun> runs;  // in raster order
+  std::vector<int> label;      // per run, 1..count
+  // Runs of row y: [row_begin[y], row_begin[y + 1]).
+  std::vector<int> row_begin;
+  // Components are numbered in raster order of their first pixel.
+  int count = 0;
+};
+
+// Components of the pixels of `mask` (CV_8UC1) that are non-zero if
+// `foreground` is true, zero otherwise; `connectivity` 4 or 8. `out` is
+// overwritten (its buffers are reused).
+void LabelRuns(const cv::Mat& mask, bool foreground, int connectivity, RunComponents* out);
+
+// Sets the columns [x_begin, x_end) of row y of `image` (CV_8UC1) to `value`
+// for every run whose component `select` (indexed by label, size count + 1)
+// marks.
+void PaintRuns(const RunComponents& components,
+               const std::vector<uint8_t>& select,
+               uint8_t value,
+               cv::Mat* image);
+
+}  // namespace survey::roads
