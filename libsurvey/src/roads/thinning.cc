@@ -41,33 +41,29 @@ cv::Mat Thin(const cv::Mat& mask) {
   std::vector<uint8_t> img(static_cast<size_t>(stride) * (h + 2), 0);
   std::vector<uint8_t> queued(img.size(), 0);
   std::vector<int> candidates, next, erase;
-  const int offsets[8] = {-stride, -stride + 1, 1, stride + 1, stride, stride - 1, -1, -stride - 1};
   for (int y = 0; y < h; ++y) {
     const uint8_t* m = mask.ptr<uint8_t>(y);
     uint8_t* row = img.data() + static_cast<size_t>(y + 1) * stride + 1;
     for (int x = 0; x < w; ++x) row[x] = m[x] != 0;
   }
+  const Tables& tables = GetTables();
+  // The neighbourhood code of pixel i (bit k is P(k + 2), see Tables).
+  auto code_of = [&img, stride](int i) {
+    const uint8_t* p = img.data() + i;
+    return p[-stride] | p[-stride + 1] << 1 | p[1] << 2 | p[stride + 1] << 3 | p[stride] << 4 |
+           p[stride - 1] << 5 | p[-1] << 6 | p[-stride - 1] << 7;
+  };
   // Initial candidates: foreground pixels with a background 4-neighbour or
   // 8-neighbour (interior pixels have B = 8 and can never be erased).
   for (int y = 1; y <= h; ++y) {
     for (int x = 1; x <= w; ++x) {
       const int i = y * stride + x;
-      if (!img[i]) continue;
-      for (int k = 0; k < 8; ++k) {
-        if (!img[i + offsets[k]]) {
-          candidates.push_back(i);
-          queued[i] = 1;
-          break;
-        }
+      if (img[i] && code_of(i) != 0xff) {
+        candidates.push_back(i);
+        queued[i] = 1;
       }
     }
   }
-  const Tables& tables = GetTables();
-  auto code_of = [&](int i) {
-    int c = 0;
-    for (int k = 0; k < 8; ++k) c |= img[i + offsets[k]] << k;
-    return c;
-  };
   bool changed = true;
   while (changed) {
     changed = false;
@@ -90,8 +86,14 @@ cv::Mat Thin(const cv::Mat& mask) {
         }
       }
       for (int i : erase) {
-        for (int k = 0; k < 8; ++k) {
-          const int j = i + offsets[k];
+        for (int j : {i - stride - 1,
+                      i - stride,
+                      i - stride + 1,
+                      i - 1,
+                      i + 1,
+                      i + stride - 1,
+                      i + stride,
+                      i + stride + 1}) {
           if (img[j] && !queued[j]) {
             queued[j] = 1;
             next.push_back(j);
