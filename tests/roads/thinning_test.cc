@@ -10,14 +10,18 @@ namespace survey::roads {
 namespace {
 
 TEST(Thinning, EqualsOpenCvZhangSuen) {
-  for (uint64_t seed : {1, 2, 3, 4}) {
+  for (uint64_t seed : {1, 2, 3, 4, 5, 6}) {
     cv::Mat m = testing::RandomRoadMask(seed);
+    if (seed > 4) {
+      // A width that is no multiple of 8 (nor 64), any non-zero value set.
+      m = m(cv::Rect(seed, 3, 203 + 64 * (seed - 5), 281)) / 37;
+    }
     cv::Mat ours = Thin(m);
     cv::Mat reference;
     // OpenCV pads nothing: compare away from the image border.
     cv::Mat padded;
     cv::copyMakeBorder(m, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
-    cv::ximgproc::thinning(padded, reference, cv::ximgproc::THINNING_ZHANGSUEN);
+    cv::ximgproc::thinning(padded != 0, reference, cv::ximgproc::THINNING_ZHANGSUEN);
     reference = reference(cv::Rect(1, 1, m.cols, m.rows));
     EXPECT_EQ(cv::countNonZero(ours != reference), 0) << "seed " << seed;
     EXPECT_GT(cv::countNonZero(ours), 100);

@@ -1,6 +1,7 @@
 #include "survey/roads/thinning.h"
 
-#include <array>
+#include <cstring>
+#include <utility>
 #include <vector>
 
 #include "survey/util/error.h"
@@ -8,27 +9,35 @@
 namespace survey::roads {
 namespace {
 
-// Bit i of the neighbourhood code is P(i + 2): P2 (N) = bit 0, ..., P9 (NW) = bit 7.
-struct Tables {
-  std::array<uint8_t, 256> erase[2];
-  Tables() {
-    for (int code = 0; code < 256; ++code) {
-      int p[10];
-      for (int i = 0; i < 8; ++i) p[i + 2] = (code >> i) & 1;
-      int b = 0;
-      for (int i = 2; i <= 9; ++i) b += p[i];
-      int a = 0;
-      for (int i = 2; i <= 9; ++i) a += (p[i] == 0 && p[i == 9 ? 2 : i + 1] == 1);
-      const bool common = b >= 2 && b <= 6 && a == 1;
-      erase[0][code] = common && p[2] * p[4] * p[6] == 0 && p[4] * p[6] * p[8] == 0;
-      erase[1][code] = common && p[2] * p[4] * p[8] == 0 && p[2] * p[6] * p[8] == 0;
-    }
-  }
-};
+// Pixels x..x+7 of `row` (non-zero = set) as bits 0..7.
+inline uint64_t PackByte8(const uint8_t* row) {
+  uint64_t v;
+  std::memcpy(&v, row, sizeof(v));
+  // Fold each byte's bits into its bit 0, then gather bit 0 of the bytes.
+  v |= (v >> 4) & 0x0f0f0f0f0f0f0f0full;
+  v |= (v >> 2) & 0x0303030303030303ull;
+  v |= (v >> 1) & 0x0101010101010101ull;
+  v &= 0x0101010101010101ull;
+  return (v * 0x0102040810204080ull) >> 56;
+}
 
-const Tables& GetTables() {
-  static const Tables tables;
-  return tables;
+// Bits 0..7 of b as the bytes 0 / 255 of a little-endian word.
+inline uint64_t UnpackByte8(uint64_t b) {
+  uint64_t v = b & 0xff;
+  v = (v | v << 28) & 0x0000000f0000000full;
+  v = (v | v << 14) & 0x0003000300030003ull;
+  v = (v | v << 7) & 0x0101010101010101ull;
+  return v * 0xff;
+}
+
+// Of eight bit-planes: the bits set in at least two.
+inline uint64_t AtLeastTwo(const uint64_t* v) {
+  uint64_t one = 0, two = 0;
+  for (int i = 0; i < 8; ++i) {
+    two |= one & v[i];
+    one |= v[i];
+  }
+  return two;
 }
 
 }  // namespace
@@ -36,78 +45,89 @@ const Tables& GetTables() {
 cv::Mat Thin(const cv::Mat& mask) {
   SURVEY_CHECK(mask.type() == CV_8UC1);
   const int w = mask.cols, h = mask.rows;
-  const int stride = w + 2;
-  // Padded 0/1 image.
-  std::vector<uint8_t> img(static_cast<size_t>(stride) * (h + 2), 0);
-  std::vector<uint8_t> queued(img.size(), 0);
-  std::vector<int> candidates, next, erase;
+  // 64 pixels per word, a zero word either side of each row and a zero row
+  // above and below.
+  const int words = (w + 63) / 64 + 2;
+  const int rows = h + 2;
+  std::vector<uint64_t> img(static_cast<size_t>(words) * rows, 0);
   for (int y = 0; y < h; ++y) {
     const uint8_t* m = mask.ptr<uint8_t>(y);
-    uint8_t* row = img.data() + static_cast<size_t>(y + 1) * stride + 1;
-    for (int x = 0; x < w; ++x) row[x] = m[x] != 0;
+    uint64_t* row = img.data() + static_cast<size_t>(y + 1) * words + 1;
+    int x = 0;
+    for (; x + 8 <= w; x += 8) row[x >> 6] |= PackByte8(m + x) << (x & 63);
+    for (; x < w; ++x) row[x >> 6] |= static_cast<uint64_t>(m[x] != 0) << (x & 63);
   }
-  const Tables& tables = GetTables();
-  // The neighbourhood code of pixel i (bit k is P(k + 2), see Tables).
-  auto code_of = [&img, stride](int i) {
-    const uint8_t* p = img.data() + i;
-    return p[-stride] | p[-stride + 1] << 1 | p[1] << 2 | p[stride + 1] << 3 | p[stride] << 4 |
-           p[stride - 1] << 5 | p[-1] << 6 | p[-stride - 1] << 7;
-  };
-  // Initial candidates: foreground pixels with a background 4-neighbour or
-  // 8-neighbour (interior pixels have B = 8 and can never be erased).
-  for (int y = 1; y <= h; ++y) {
-    for (int x = 1; x <= w; ++x) {
-      const int i = y * stride + x;
-      if (img[i] && code_of(i) != 0xff) {
-        candidates.push_back(i);
-        queued[i] = 1;
-      }
+  // Words whose pixels may change at the next sub-iteration of each kind.
+  std::vector<uint8_t> pending_flag(img.size(), 0);
+  std::vector<int> pending[2], current;
+  for (size_t i = 0; i < img.size(); ++i) {
+    if (img[i]) {
+      pending_flag[i] = 3;
+      pending[0].push_back(static_cast<int>(i));
+      pending[1].push_back(static_cast<int>(i));
     }
   }
-  bool changed = true;
-  while (changed) {
-    changed = false;
-    for (int sub = 0; sub < 2; ++sub) {
-      erase.clear();
-      for (int i : candidates) {
-        if (img[i] && tables.erase[sub][code_of(i)]) erase.push_back(i);
+  std::vector<std::pair<int, uint64_t>> erase;
+  auto mark = [&](int i) {
+    if (pending_flag[i] == 3) return;
+    for (int s = 0; s < 2; ++s) {
+      if (!(pending_flag[i] & (1 << s))) pending[s].push_back(i);
+    }
+    pending_flag[i] = 3;
+  };
+  for (int sub = 0; !pending[0].empty() || !pending[1].empty(); sub ^= 1) {
+    current.swap(pending[sub]);
+    pending[sub].clear();
+    erase.clear();
+    for (int i : current) {
+      pending_flag[i] &= ~(1 << sub);
+      const uint64_t c = img[i];
+      if (!c) continue;
+      const uint64_t* u = &img[i - words];
+      const uint64_t* d = &img[i + words];
+      uint64_t p[8];
+      p[0] = u[0];                           // P2 N
+      p[1] = (u[0] >> 1) | (u[1] << 63);     // P3 NE
+      p[2] = (c >> 1) | (img[i + 1] << 63);  // P4 E
+      p[3] = (d[0] >> 1) | (d[1] << 63);     // P5 SE
+      p[4] = d[0];                           // P6 S
+      p[5] = (d[0] << 1) | (d[-1] >> 63);    // P7 SW
+      p[6] = (c << 1) | (img[i - 1] >> 63);  // P8 W
+      p[7] = (u[0] << 1) | (u[-1] >> 63);    // P9 NW
+      uint64_t z[8], t[8];
+      for (int k = 0; k < 8; ++k) {
+        z[k] = ~p[k];
+        t[k] = ~p[k] & p[(k + 1) & 7];
       }
-      if (erase.empty()) continue;
-      changed = true;
-      for (int i : erase) img[i] = 0;
-      // Next candidates: surviving candidates plus foreground neighbours of
-      // erased pixels.
-      next.clear();
-      for (int i : candidates) {
-        if (img[i]) {
-          next.push_back(i);
-        } else {
-          queued[i] = 0;
-        }
+      // 2 <= B <= 6: at least two set and at least two clear; A == 1.
+      const uint64_t b = AtLeastTwo(p) & AtLeastTwo(z);
+      uint64_t any = 0;
+      for (int k = 0; k < 8; ++k) any |= t[k];
+      const uint64_t a = any & ~AtLeastTwo(t);
+      const uint64_t side = sub == 0 ? ~(p[0] & p[2] & p[4]) & ~(p[2] & p[4] & p[6])
+                                     : ~(p[0] & p[2] & p[6]) & ~(p[0] & p[4] & p[6]);
+      const uint64_t e = c & b & a & side;
+      if (e) erase.emplace_back(i, e);
+    }
+    for (const auto& [i, e] : erase) img[i] &= ~e;
+    for (const auto& [i, e] : erase) {
+      for (int j : {i - words, i, i + words}) {
+        mark(j);
+        if (e & 1) mark(j - 1);
+        if (e >> 63) mark(j + 1);
       }
-      for (int i : erase) {
-        for (int j : {i - stride - 1,
-                      i - stride,
-                      i - stride + 1,
-                      i - 1,
-                      i + 1,
-                      i + stride - 1,
-                      i + stride,
-                      i + stride + 1}) {
-          if (img[j] && !queued[j]) {
-            queued[j] = 1;
-            next.push_back(j);
-          }
-        }
-      }
-      candidates.swap(next);
     }
   }
   cv::Mat out(h, w, CV_8UC1);
   for (int y = 0; y < h; ++y) {
-    const uint8_t* row = img.data() + static_cast<size_t>(y + 1) * stride + 1;
+    const uint64_t* row = img.data() + static_cast<size_t>(y + 1) * words + 1;
     uint8_t* o = out.ptr<uint8_t>(y);
-    for (int x = 0; x < w; ++x) o[x] = row[x] ? 255 : 0;
+    int x = 0;
+    for (; x + 8 <= w; x += 8) {
+      const uint64_t v = UnpackByte8(row[x >> 6] >> (x & 63));
+      std::memcpy(o + x, &v, sizeof(v));
+    }
+    for (; x < w; ++x) o[x] = (row[x >> 6] >> (x & 63)) & 1 ? 255 : 0;
   }
   return out;
 }

@@ -8,9 +8,10 @@
 //   A(P1) = 1                  A = 0->1 transitions in P2, P3, ..., P9, P2
 //   sub-iteration 1: P2 P4 P6 = 0 and P4 P6 P8 = 0
 //   sub-iteration 2: P2 P4 P8 = 0 and P2 P6 P8 = 0
-// until nothing changes. The decision is one lookup in a 256-entry table of
-// the neighbourhood code, and only border pixels (and the neighbours of
-// deleted ones) are ever visited, so the cost follows the road area rather
+// until nothing changes. The image is held as bits, 64 pixels to a word, and
+// the conditions are evaluated for a whole word at once with bitwise logic
+// (B and A as bit-sliced counts); a word is revisited only after a pixel in
+// it or next to it was deleted, so the cost follows the road area rather
 // than the image area. The result equals OpenCV ximgproc's THINNING_ZHANGSUEN.
 #pragma once
 
