@@ -245,15 +245,57 @@ LocalVarianceRow(const uint32_t* __restrict s,
   }
 }
 
+// WidenRow for an integer widening factor F, where destination column F j + k
+// (away from the ends) reads columns j + offset[k] and the next with the
+// weights of column F + k: the same arithmetic without the gather, so it
+// vectorises.
+template <int F>
+inline __attribute__((always_inline)) void WidenRowByT(const float* __restrict src,
+                                                       int ws,
+                                                       const int* __restrict x0,
+                                                       const float* __restrict fx,
+                                                       int w,
+                                                       float* __restrict dst) {
+  int offset[F];
+  float fa[F], fb[F];
+  for (int k = 0; k < F; ++k) {
+    offset[k] = x0[F + k] - 1;
+    fb[k] = fx[F + k];
+    fa[k] = 1.0f - fb[k];
+  }
+  auto generic = [&](int x) {
+    const int sx = x0[x];
+    const int sx1 = std::min(sx + 1, ws - 1);
+    dst[x] = src[sx] * (1.0f - fx[x]) + src[sx1] * fx[x];
+  };
+  for (int x = 0; x < F; ++x) generic(x);
+  for (int j = 1; j + 1 < ws; ++j) {
+    for (int k = 0; k < F; ++k) {
+      dst[F * j + k] = src[j + offset[k]] * fa[k] + src[j + offset[k] + 1] * fb[k];
+    }
+  }
+  for (int x = F * std::max(1, ws - 1); x < w; ++x) generic(x);
+}
+
 // dst[x] = (1 - fx[x]) src[x0[x]] + fx[x] src[x0[x] + 1] (the last column
-// clamped).
+// clamped). `factor` 2 or 4: the sources repeat with that period away from
+// the ends (WidenRowByT); 0: any sources.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void WidenRow(
+    int factor,
     const float* __restrict src,
     int ws,
     const int* __restrict x0,
     const float* __restrict fx,
     int w,
     float* __restrict dst) {
+  if (factor == 2) {
+    WidenRowByT<2>(src, ws, x0, fx, w, dst);
+    return;
+  }
+  if (factor == 4) {
+    WidenRowByT<4>(src, ws, x0, fx, w, dst);
+    return;
+  }
   for (int x = 0; x < w; ++x) {
     const int sx = x0[x];
     const int sx1 = std::min(sx + 1, ws - 1);
@@ -535,9 +577,27 @@ void FeatureExtractor::Widen(LowResPlane* p) {
   wide_x0_.resize(w);
   wide_fx_.resize(w);
   for (int x = 0; x < w; ++x) LinearSource(x, ws, w, &wide_x0_[x], &wide_fx_[x]);
+  // Pyramid levels are 2 or 4 times narrower: then, if the sources repeat
+  // with that period away from the ends, the gather-free row kernel.
+  const int factor = w % ws == 0 ? w / ws : 0;
+  bool periodic = false;
+  if ((factor == 2 || factor == 4) && ws >= 3) {
+    // (The right source stays inside the row without clamping.)
+    periodic = wide_x0_[factor * (ws - 1) - 1] <= ws - 2;
+    for (int x = 2 * factor; x < factor * (ws - 1); ++x) {
+      periodic = periodic && wide_x0_[x] == wide_x0_[x - factor] + 1 &&
+                 wide_fx_[x] == wide_fx_[x - factor];
+    }
+  }
   p->wide.create(p->low.rows, w, CV_32F);
   for (int y = 0; y < p->low.rows; ++y) {
-    WidenRow(p->low.ptr<float>(y), ws, wide_x0_.data(), wide_fx_.data(), w, p->wide.ptr<float>(y));
+    WidenRow(periodic ? factor : 0,
+             p->low.ptr<float>(y),
+             ws,
+             wide_x0_.data(),
+             wide_fx_.data(),
+             w,
+             p->wide.ptr<float>(y));
   }
 }
 
