@@ -5,7 +5,9 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <signal.h>
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -135,6 +137,22 @@ CLI::App* AddMergeCommand(CLI::App& app, MergeOptions* options);
 int RunMerge(const MergeOptions& options);
 
 // Shared helpers of the verbs.
+
+// While alive, SIGINT and SIGTERM set flag() (for IngestOptions::stop and
+// MergeOptions::stop) instead of killing the process; each handler is reset
+// by the first signal, so a second one kills at once. One at a time.
+class StopSignals {
+ public:
+  StopSignals();
+  ~StopSignals();
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+  const std::atomic<bool>* flag() const;
+  int signal() const;  // the first signal caught (SIGINT if none)
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
 
 // The survey id of `name` in `store` (kAllSurveys for ""); throws InputError
 // naming the store when there is no such survey.

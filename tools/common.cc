@@ -7,6 +7,37 @@
 #include "commands.h"
 
 namespace survey::tools {
+namespace {
+
+std::atomic<bool> g_stop{false};
+volatile sig_atomic_t g_signal = 0;
+
+void OnStopSignal(int sig) {
+  g_signal = sig;
+  g_stop.store(true);
+}
+
+}  // namespace
+
+StopSignals::StopSignals() {
+  g_stop.store(false);
+  g_signal = 0;
+  struct sigaction sa {};
+  sa.sa_handler = OnStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART | SA_RESETHAND;
+  sigaction(SIGINT, &sa, &old_int_);
+  sigaction(SIGTERM, &sa, &old_term_);
+}
+
+StopSignals::~StopSignals() {
+  sigaction(SIGINT, &old_int_, nullptr);
+  sigaction(SIGTERM, &old_term_, nullptr);
+}
+
+const std::atomic<bool>* StopSignals::flag() const { return &g_stop; }
+
+int StopSignals::signal() const { return g_signal ? static_cast<int>(g_signal) : SIGINT; }
 
 raster::Image ReadInputImage(const std::string& path,
                              const std::vector<int>& window,

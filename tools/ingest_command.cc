@@ -1,7 +1,6 @@
 // survey ingest: imagery of one survey into the feature store (ingest/ingest.h).
 #include <signal.h>
 
-#include <atomic>
 #include <cstdio>
 
 #include "survey/classify/default_model.h"
@@ -11,33 +10,6 @@
 
 namespace survey::tools {
 namespace {
-
-// SIGINT / SIGTERM ask the ingest to stop between tiles (ingest.h); the
-// handler is reset by the first signal, so a second one kills the process at
-// once (the store still holds whole tiles: one transaction each).
-std::atomic<bool> g_stop{false};
-volatile sig_atomic_t g_signal = 0;
-
-void OnStopSignal(int sig) {
-  g_signal = sig;
-  g_stop.store(true);
-}
-
-struct StopSignals {
-  struct sigaction old_int {}, old_term {};
-  StopSignals() {
-    struct sigaction sa {};
-    sa.sa_handler = OnStopSignal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESTART | SA_RESETHAND;
-    sigaction(SIGINT, &sa, &old_int);
-    sigaction(SIGTERM, &sa, &old_term);
-  }
-  ~StopSignals() {
-    sigaction(SIGINT, &old_int, nullptr);
-    sigaction(SIGTERM, &old_term, nullptr);
-  }
-};
 
 bool g_progress_open = false;  // a progress line without its newline
 
@@ -108,14 +80,14 @@ int RunIngest(const IngestOptions& o) {
     }
     in.window = cv::Rect(o.window[0], o.window[1], o.window[2], o.window[3]);
   }
-  StopSignals signals;
-  g_stop.store(false);
-  in.stop = &g_stop;
+  // SIGINT / SIGTERM stop the ingest between tiles (ingest.h).
+  const StopSignals signals;
+  in.stop = signals.flag();
   const ingest::IngestSummary s =
       ingest::Ingest(in, o.quiet ? ingest::ProgressCallback() : PrintProgress);
   if (s.interrupted) {
     if (g_progress_open) std::fputc('\n', stderr);
-    const int sig = g_signal ? static_cast<int>(g_signal) : SIGINT;
+    const int sig = signals.signal();
     std::fprintf(stderr,
                  "survey: error: interrupted by %s after %d of %d tiles written by this run; "
                  "the store holds whole tiles only: run the same command with --resume to "

@@ -1,4 +1,6 @@
 // survey merge: shard stores of one survey into one store (ingest/merge.h).
+#include <signal.h>
+
 #include <cstdio>
 
 #include "commands.h"
@@ -10,7 +12,9 @@ CLI::App* AddMergeCommand(CLI::App& app, MergeOptions* o) {
       "merge",
       "Combine the shard stores of one survey (survey ingest --shard K/N) into one store\n"
       "whose content equals a single-machine ingest: roads are stitched across the shards'\n"
-      "tiles, then the survey is matched to the output's earlier surveys (lineage ids).");
+      "tiles, then the survey is matched to the output's earlier surveys (lineage ids).\n"
+      "All or nothing: OUTPUT.partial is renamed over the output once complete, so an\n"
+      "interrupted merge leaves the output as it was.");
   sub->add_option("shards", o->merge.shards, "Shard stores")->required();
   sub->add_option("--output,-o", o->merge.output, "Store to create or add the survey to")
       ->required();
@@ -19,7 +23,21 @@ CLI::App* AddMergeCommand(CLI::App& app, MergeOptions* o) {
 }
 
 int RunMerge(const MergeOptions& o) {
-  const ingest::MergeSummary s = ingest::MergeShards(o.merge);
+  // SIGINT / SIGTERM stop the merge between tiles, leaving the output as it
+  // was (merge.h); a second signal kills at once, which is as safe.
+  const StopSignals signals;
+  ingest::MergeOptions merge = o.merge;
+  merge.stop = signals.flag();
+  const ingest::MergeSummary s = ingest::MergeShards(merge);
+  if (s.interrupted) {
+    const int sig = signals.signal();
+    std::fprintf(stderr,
+                 "survey: error: merge interrupted by %s; %s was left as it was: run the same "
+                 "command again\n",
+                 sig == SIGTERM ? "SIGTERM" : "SIGINT",
+                 o.merge.output.c_str());
+    return 128 + sig;  // the shell's convention: 130 for SIGINT, 143 for SIGTERM
+  }
   if (!o.quiet) {
     std::fprintf(stderr,
                  "merge: %zu shards, %d tiles, %lld intersections, %lld roads; lineage: %d "

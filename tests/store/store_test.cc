@@ -4,6 +4,8 @@
 #include <GeographicLib/Geocentric.hpp>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "survey/util/error.h"
 
 #include "store/store_support.h"
@@ -267,6 +269,29 @@ TEST(Store, Info) {
   EXPECT_EQ(info.extent->lat_min_deg, 49.9);
   EXPECT_EQ(info.extent->lon_max_deg, 10.2);
   EXPECT_EQ(info.extent->lat_max_deg, 50.1);
+}
+
+// A copy holds the committed content (also what is still in the WAL), opens
+// for writing and refuses an existing target.
+TEST(Store, CopyTo) {
+  testing::TempDir tmp;
+  Store store(tmp.Path("s.gpkg"), OpenMode::kCreate);
+  const SurveyId a = store.CreateSurvey(SampleSurvey("2009"));
+  store.WriteTile(a,
+                  "t0",
+                  {SampleIntersection(10.0, 50.0), SampleIntersection(10.2, 50.1)},
+                  {SampleRoad({9.9, 49.9}, {10.0, 50.0})});
+  ASSERT_GT(std::filesystem::file_size(tmp.Path("s.gpkg-wal")), 0u);
+  store.CopyTo(tmp.Path("copy.gpkg"));
+  EXPECT_THROW(store.CopyTo(tmp.Path("copy.gpkg")), OutputError);
+  Store copy(tmp.Path("copy.gpkg"), OpenMode::kReadWrite);
+  EXPECT_TRUE(copy.CheckIntegrity().empty());
+  EXPECT_EQ(copy.Intersections(a).size(), 2u);
+  EXPECT_EQ(copy.Roads(a).size(), 1u);
+  EXPECT_EQ(copy.CompletedTiles(a), std::set<std::string>{"t0"});
+  copy.WriteTile(a, "t1", {SampleIntersection(10.1, 50.0)}, {});
+  EXPECT_EQ(copy.Intersections(a).size(), 3u);
+  EXPECT_EQ(store.Intersections(a).size(), 2u);
 }
 
 }  // namespace

@@ -1,5 +1,9 @@
 #include "survey/ingest/merge.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <filesystem>
 #include <map>
 
 #include "survey/ingest/tile_features.h"
@@ -12,6 +16,67 @@ struct ShardTile {
   int shard = -1;
   store::TileLogEntry entry;
 };
+
+// Removes a store file and SQLite's companions (a killed merge's leftover).
+void RemoveStoreFiles(const std::string& path) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) {
+    std::filesystem::remove(path + suffix, ec);
+  }
+}
+
+// fsync of a file or a directory; throws OutputError naming `what`.
+void Sync(const std::string& path, const std::string& what) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  const bool ok = fd >= 0 && ::fsync(fd) == 0;
+  if (fd >= 0) ::close(fd);
+  if (!ok) throw OutputError(StrCat(what, ": cannot sync ", path, " to disk"));
+}
+
+// The partial output, removed when the merge does not get to rename it.
+class PartialOutput {
+ public:
+  explicit PartialOutput(std::string path) : path_(std::move(path)) { RemoveStoreFiles(path_); }
+  ~PartialOutput() {
+    if (!renamed_) RemoveStoreFiles(path_);
+  }
+  PartialOutput(const PartialOutput&) = delete;
+  PartialOutput& operator=(const PartialOutput&) = delete;
+  const std::string& path() const { return path_; }
+
+  // Syncs the closed partial store and renames it to `output` atomically.
+  void RenameTo(const std::string& output) {
+    // A -wal with frames holds commits not yet in the file (the partial
+    // store), or would be replayed onto the new file (OUTPUT's); either stays
+    // only while another process has the store open. Read-only connections
+    // leave an empty one.
+    if (HasWalFrames(path_)) throw OutputError(InUse(path_));
+    if (HasWalFrames(output)) throw OutputError(InUse(output));
+    Sync(path_, output);
+    std::error_code ec;
+    std::filesystem::rename(path_, output, ec);
+    if (ec) throw OutputError(StrCat(output, ": cannot rename ", path_, " to it: ", ec.message()));
+    renamed_ = true;
+    const std::string dir = std::filesystem::absolute(output).parent_path().string();
+    Sync(dir, output);
+  }
+
+  static bool HasWalFrames(const std::string& path) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path + "-wal", ec);
+    return !ec && size > 0;
+  }
+  static std::string InUse(const std::string& path) {
+    return StrCat(path, ": open in another process (", path,
+                  "-wal holds commits); close it before merging into it");
+  }
+
+ private:
+  std::string path_;
+  bool renamed_ = false;
+};
+
+bool Stopped(const MergeOptions& o) { return o.stop && o.stop->load(); }
 
 }  // namespace
 
@@ -72,59 +137,79 @@ MergeSummary MergeShards(const MergeOptions& o) {
     for (auto& r : shards[s].Roads(surveys[s].id)) roads[s][r.tile_id].push_back(r);
   }
 
-  store::Store out(o.output, store::OpenMode::kCreate);
+  PartialOutput partial(o.output + ".partial");
+  if (std::filesystem::exists(o.output)) {
+    // Through a writable connection: closing it checkpoints and removes the
+    // -wal (also one a crashed writer left), unless another process has the
+    // store open (PartialOutput::RenameTo checks).
+    const store::Store existing(o.output, store::OpenMode::kReadWrite);
+    if (existing.FindSurvey(surveys[0].name)) {
+      throw InputError(StrCat(o.output, ": a survey named '", surveys[0].name,
+                              "' already exists; merge into another store"));
+    }
+    existing.CopyTo(partial.path());
+  }
   MergeSummary summary;
-  store::SurveyRecord record = surveys[0];
-  record.status = store::SurveyStatus::kIngesting;
-  summary.survey = out.CreateSurvey(record);
-  SeamStitcher stitcher(rows, cols, o.stitch);
-  for (const auto& [index, shard_tile] : tiles) {
-    const int s = shard_tile.shard;
-    const store::TileLogEntry& e = shard_tile.entry;
-    TileFeatures tf;
-    tf.index = index;
-    if (e.status == store::TileStatus::kDone) {
-      tf.intersections = ints[s][e.id];
-      // A shard's features started their own lineages; the merged survey
-      // starts fresh ones and is matched below.
-      for (auto& r : tf.intersections) r.lineage_id = store::kInvalidLineageId, r.persistence = 1;
-      std::map<store::IntersectionId, int> local;
-      for (size_t i = 0; i < tf.intersections.size(); ++i) local[tf.intersections[i].id] = i;
-      tf.pieces = roads[s][e.id];
-      for (store::RoadRecord& r : tf.pieces) {
-        r.lineage_id = store::kInvalidLineageId;
-        r.persistence = 1;
-        for (store::IntersectionRef& ref : r.ends) {
-          if (ref.stored_id == store::kInvalidIntersectionId) continue;
-          auto it = local.find(ref.stored_id);
-          if (it == local.end()) {
-            throw InputError(StrCat(o.shards[s], ": road ", r.id, " of tile ", e.tile_key,
-                                    " ends at an intersection of another tile (not a shard store)"));
+  {
+    store::Store out(partial.path(), store::OpenMode::kCreate);
+    store::SurveyRecord record = surveys[0];
+    record.status = store::SurveyStatus::kIngesting;
+    summary.survey = out.CreateSurvey(record);
+    SeamStitcher stitcher(rows, cols, o.stitch);
+    for (const auto& [index, shard_tile] : tiles) {
+      if (Stopped(o)) {
+        summary.interrupted = true;
+        return summary;  // the partial output is removed
+      }
+      const int s = shard_tile.shard;
+      const store::TileLogEntry& e = shard_tile.entry;
+      TileFeatures tf;
+      tf.index = index;
+      if (e.status == store::TileStatus::kDone) {
+        tf.intersections = ints[s][e.id];
+        // A shard's features started their own lineages; the merged survey
+        // starts fresh ones and is matched below.
+        for (auto& r : tf.intersections) r.lineage_id = store::kInvalidLineageId, r.persistence = 1;
+        std::map<store::IntersectionId, int> local;
+        for (size_t i = 0; i < tf.intersections.size(); ++i) local[tf.intersections[i].id] = i;
+        tf.pieces = roads[s][e.id];
+        for (store::RoadRecord& r : tf.pieces) {
+          r.lineage_id = store::kInvalidLineageId;
+          r.persistence = 1;
+          for (store::IntersectionRef& ref : r.ends) {
+            if (ref.stored_id == store::kInvalidIntersectionId) continue;
+            auto it = local.find(ref.stored_id);
+            if (it == local.end()) {
+              throw InputError(StrCat(o.shards[s], ": road ", r.id, " of tile ", e.tile_key,
+                                      " ends at an intersection of another tile",
+                                      " (not a shard store)"));
+            }
+            ref = store::IntersectionRef();
+            ref.tile_index = it->second;
           }
-          ref = store::IntersectionRef();
-          ref.tile_index = it->second;
         }
       }
+      std::vector<store::RoadRecord> ready = stitcher.Add(tf);
+      std::vector<store::IntersectionId> ids;
+      if (e.status == store::TileStatus::kDone) {
+        const auto written = out.WriteTile(summary.survey, e.tile_key, tf.intersections, ready);
+        ids = written.intersection_ids;
+        summary.intersections += static_cast<int64_t>(written.intersection_ids.size());
+        summary.roads += static_cast<int64_t>(written.road_ids.size());
+      } else {
+        out.RecordFailedTile(summary.survey, e.tile_key, e.error_message);
+        ++summary.tiles_failed;
+      }
+      stitcher.SetStoredIds(index, ids);
+      ++summary.tiles;
     }
-    std::vector<store::RoadRecord> ready = stitcher.Add(tf);
-    std::vector<store::IntersectionId> ids;
-    if (e.status == store::TileStatus::kDone) {
-      const auto written = out.WriteTile(summary.survey, e.tile_key, tf.intersections, ready);
-      ids = written.intersection_ids;
-      summary.intersections += static_cast<int64_t>(written.intersection_ids.size());
-      summary.roads += static_cast<int64_t>(written.road_ids.size());
-    } else {
-      out.RecordFailedTile(summary.survey, e.tile_key, e.error_message);
-      ++summary.tiles_failed;
+    if (summary.tiles_failed == 0) {
+      summary.lineage = MatchLineages(out, summary.survey, o.lineage);
+      out.FinishSurvey(summary.survey);
+      summary.complete = true;
     }
-    stitcher.SetStoredIds(index, ids);
-    ++summary.tiles;
   }
-  if (summary.tiles_failed == 0) {
-    summary.lineage = MatchLineages(out, summary.survey, o.lineage);
-    out.FinishSurvey(summary.survey);
-    summary.complete = true;
-  }
+  partial.RenameTo(o.output);
   return summary;
 }
 

@@ -1,7 +1,9 @@
-// The store summary and its consistency check.
+// The store summary, its consistency check and copies.
+#include <filesystem>
 #include <map>
 
 #include "survey/store/store.h"
+#include "survey/util/error.h"
 
 #include "store_impl.h"
 
@@ -65,6 +67,21 @@ StoreInfo Store::Info() const {
     info.extent = LonLatBox{c.Double(0), c.Double(1), c.Double(2), c.Double(3)};
   }
   return info;
+}
+
+void Store::CopyTo(const std::string& path) const {
+  if (std::filesystem::exists(path)) {
+    throw OutputError(StrCat(path, ": exists; a copy of ", impl_->db.path(), " needs a new file"));
+  }
+  Statement s(impl_->db, "VACUUM INTO ?1");
+  Cursor c(s);
+  c.Bind(1, path);
+  try {
+    c.Run();
+  } catch (const InputError& e) {
+    // A read-only source reports the target's open failures as input errors.
+    throw OutputError(e.what());
+  }
 }
 
 std::vector<std::string> Store::CheckIntegrity() const {

@@ -8,6 +8,13 @@
 // then it matches the survey to the output store's earlier surveys
 // (lineage.h) and marks it complete. The output may already hold other
 // surveys (earlier years); the survey's name must be new there.
+//
+// All or nothing: the merge writes OUTPUT.partial (a copy of OUTPUT when it
+// exists, Store::CopyTo) and renames it over OUTPUT only once the survey is
+// complete and synced, so an interrupted, killed or failed merge leaves
+// OUTPUT as it was (or absent) and the shards untouched; a rerun replaces
+// the leftover OUTPUT.partial. Nothing may write OUTPUT during a merge, and
+// only one merge may run per output at a time.
 #pragma once
 
 #include <string>
@@ -22,6 +29,10 @@ struct MergeOptions {
   std::vector<std::string> shards;  // shard stores (read only)
   StitchOptions stitch;
   LineageOptions lineage;
+  // Set (e.g. by a SIGINT handler) to stop between tiles: the partial output
+  // is removed and MergeShards returns with `interrupted` set, OUTPUT as it
+  // was.
+  const std::atomic<bool>* stop = nullptr;
   void Check() const;  // throws OptionError
 };
 
@@ -30,13 +41,15 @@ struct MergeSummary {
   int tiles = 0, tiles_failed = 0;
   int64_t intersections = 0, roads = 0;
   LineageResult lineage;
-  bool complete = false;  // false when a shard logged failed tiles
+  bool complete = false;     // false when a shard logged failed tiles
+  bool interrupted = false;  // options.stop was set; OUTPUT unchanged
 };
 
 // Throws InputError when the shards disagree (survey name, tile grid), a
 // shard is incomplete or not a shard store, a tile is missing or appears in
-// two shards, or the survey already exists in the output; store errors as
-// Store documents.
+// two shards, or the survey already exists in the output; OutputError when
+// OUTPUT is open in another process (its -wal file stays after closing it);
+// store errors as Store documents. OUTPUT is unchanged after any of them.
 MergeSummary MergeShards(const MergeOptions& options);
 
 }  // namespace survey::ingest

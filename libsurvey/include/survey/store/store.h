@@ -133,6 +133,12 @@ class Store {
   std::vector<RoadRecord> QueryRoadsBox(const LonLatBox& box, SurveyId survey = kAllSurveys) const;
 
   StoreInfo Info() const;
+  // Writes a consistent snapshot of the store (committed transactions only)
+  // to `path`, which must not exist: SQLite's VACUUM INTO, so the copy is
+  // compacted and in rollback-journal mode until it is opened for writing,
+  // and not yet synced to disk. Throws OutputError if `path` exists or
+  // cannot be written.
+  void CopyTo(const std::string& path) const;
   // PRAGMA integrity_check, foreign_key_check and rtreecheck() of both
   // R-trees; returns the problems found (empty when the store is sound).
   std::vector<std::string> CheckIntegrity() const;
