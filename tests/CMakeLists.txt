@@ -16,8 +16,10 @@ foreach(dir ${SURVEY_TEST_DIRS})
         SURVEY_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
         SURVEY_BINARY="$<TARGET_FILE:survey_tool>")
       add_dependencies(${module}_test survey_tool)
+      # A GTEST_SKIP (it prints why) counts as skipped, not as passed.
       gtest_discover_tests(${module}_test DISCOVERY_TIMEOUT 60
-                           PROPERTIES LABELS ${module})
+                           PROPERTIES LABELS ${module}
+                           SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
     endif()
   endif()
 endforeach()

@@ -83,8 +83,14 @@ int RunIngest(const IngestOptions& o) {
   // SIGINT / SIGTERM stop the ingest between tiles (ingest.h).
   const StopSignals signals;
   in.stop = signals.flag();
-  const ingest::IngestSummary s =
-      ingest::Ingest(in, o.quiet ? ingest::ProgressCallback() : PrintProgress);
+  ingest::IngestSummary s;
+  try {
+    s = ingest::Ingest(in, o.quiet ? ingest::ProgressCallback() : PrintProgress);
+  } catch (...) {
+    // main's error line goes on a line of its own.
+    if (g_progress_open) std::fputc('\n', stderr);
+    throw;
+  }
   if (s.interrupted) {
     if (g_progress_open) std::fputc('\n', stderr);
     const int sig = signals.signal();

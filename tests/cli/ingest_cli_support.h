@@ -15,8 +15,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <string>
 #include <vector>
+
+#include "survey/store/store.h"
 
 #include "cli_support.h"
 #include "test_support.h"
@@ -94,6 +97,35 @@ inline std::vector<std::string> SplitArgs(const std::string& args) {
   }
   if (!cur.empty()) out.push_back(cur);
   return out;
+}
+
+// A store an interrupted ingest left: CheckIntegrity is clean, `survey` is
+// still ingesting, and every intersection and road belongs to a tile logged
+// done, with the tile's logged counts: whole tiles only. Returns the number
+// of done tiles.
+inline int ExpectWholeTiles(const std::string& db, const std::string& survey) {
+  store::Store st(db, store::OpenMode::kReadOnly);
+  const auto problems = st.CheckIntegrity();
+  EXPECT_TRUE(problems.empty()) << problems.front();
+  const auto s = st.FindSurvey(survey);
+  EXPECT_TRUE(s.has_value());
+  if (!s) return 0;
+  EXPECT_EQ(s->status, store::SurveyStatus::kIngesting);
+  std::map<store::TileId, int64_t> n_intersections, n_roads;
+  for (const auto& r : st.Intersections(s->id)) ++n_intersections[r.tile_id];
+  for (const auto& r : st.Roads(s->id)) ++n_roads[r.tile_id];
+  int done = 0;
+  for (const auto& e : st.TileLog(s->id)) {
+    EXPECT_EQ(e.status, store::TileStatus::kDone) << e.tile_key;
+    EXPECT_EQ(n_intersections[e.id], e.n_intersections) << e.tile_key;
+    EXPECT_EQ(n_roads[e.id], e.n_roads) << e.tile_key;
+    n_intersections.erase(e.id);
+    n_roads.erase(e.id);
+    ++done;
+  }
+  EXPECT_TRUE(n_intersections.empty()) << "intersections of tiles not in the log";
+  EXPECT_TRUE(n_roads.empty()) << "roads of tiles not in the log";
+  return done;
 }
 
 // `survey ARGS` as a child process, stdout and stderr to files in `tmp`.

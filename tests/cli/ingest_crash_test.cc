@@ -5,7 +5,6 @@
 #include <signal.h>
 
 #include <chrono>
-#include <map>
 #include <thread>
 
 #include "survey/store/store.h"
@@ -71,34 +70,6 @@ class IngestCrash : public ::testing::Test {
     err_ = child.err();
     return status;
   }
-  // CheckIntegrity is clean and every intersection and road belongs to a
-  // tile logged done, with the tile's logged counts: whole tiles only.
-  // Returns the number of done tiles.
-  static int ExpectWholeTiles(const std::string& db) {
-    store::Store st(db, store::OpenMode::kReadOnly);
-    const auto problems = st.CheckIntegrity();
-    EXPECT_TRUE(problems.empty()) << problems.front();
-    const auto s = st.FindSurvey("s");
-    EXPECT_TRUE(s.has_value());
-    if (!s) return 0;
-    EXPECT_EQ(s->status, store::SurveyStatus::kIngesting);
-    std::map<store::TileId, int64_t> n_intersections, n_roads;
-    for (const auto& r : st.Intersections(s->id)) ++n_intersections[r.tile_id];
-    for (const auto& r : st.Roads(s->id)) ++n_roads[r.tile_id];
-    int done = 0;
-    for (const auto& e : st.TileLog(s->id)) {
-      EXPECT_EQ(e.status, store::TileStatus::kDone) << e.tile_key;
-      EXPECT_EQ(n_intersections[e.id], e.n_intersections) << e.tile_key;
-      EXPECT_EQ(n_roads[e.id], e.n_roads) << e.tile_key;
-      n_intersections.erase(e.id);
-      n_roads.erase(e.id);
-      ++done;
-    }
-    EXPECT_TRUE(n_intersections.empty()) << "intersections of tiles not in the log";
-    EXPECT_TRUE(n_roads.empty()) << "roads of tiles not in the log";
-    return done;
-  }
-
   static constexpr int kSignalAfter = 6;
   testing::TempDir tmp_;
   std::string image_, model_, reference_, err_;
@@ -109,7 +80,7 @@ TEST_F(IngestCrash, KillNineThenResumeEqualsUninterruptedRun) {
   int seen = 0;
   const int status = InterruptAfterFirstTile(db, SIGKILL, &seen);
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "status " << status << err_;
-  const int done = ExpectWholeTiles(db);
+  const int done = testing::ExpectWholeTiles(db, "s");
   std::printf("SIGKILL with %d tiles seen done; store holds %d of 56 whole tiles\n", seen, done);
   EXPECT_GE(done, seen);
   EXPECT_LT(done, 56);
@@ -132,7 +103,7 @@ TEST_F(IngestCrash, SigintStopsCleanlyWithExit130ThenResumes) {
   testing::ExpectOneErrorLine(r, "interrupted by SIGINT");
   testing::ExpectOneErrorLine(r, "--resume");
   EXPECT_FALSE(std::filesystem::exists(db + "-wal")) << "the store was not closed cleanly";
-  const int done = ExpectWholeTiles(db);
+  const int done = testing::ExpectWholeTiles(db, "s");
   std::printf("SIGINT with %d tiles seen done; store holds %d of 56 whole tiles\n", seen, done);
   EXPECT_GE(done, seen);
   EXPECT_LT(done, 56);

@@ -326,58 +326,68 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
                                     : std::max(1u, std::thread::hardware_concurrency());
   std::optional<SeamStitcher> stitcher;
   if (!o.sharded()) stitcher.emplace(grid.rows(), grid.cols(), o.stitch);
-  {
-    TilePipeline pipeline(source, grid, window.tl(), geo, model, o, order,
-                          std::min<int>(threads, std::max<size_t>(1, order.size())));
-    for (int k = 0; k < static_cast<int>(order.size()); ++k) {
-      if (o.stop && o.stop->load()) {
-        summary.interrupted = true;
-        break;
-      }
-      summary.phases.setup_s += k == 0 ? Lap() : 0.0;
-      summary.phases.write_s += k > 0 ? Lap() : 0.0;
-      Outcome out = pipeline.Take(k);
-      summary.phases.extract_wait_s += Lap();
-      if (out.error) std::rethrow_exception(out.error);
-      const raster::Tile tile = grid.At(order[k]);
-      const std::string key = TileKey(tile, grid);
-      const bool done_before = completed.count(key) > 0;
-      std::vector<store::RoadRecord> roads =
-          stitcher ? stitcher->Add(out.features) : out.features.pieces;
-      std::vector<store::IntersectionId> ids;
-      if (done_before) {
-        ids = completed_ids[key];
-        SURVEY_CHECK(ids.size() == out.features.intersections.size())
-            << key << ": resumed tile disagrees with the stored one (" << ids.size() << " vs "
-            << out.features.intersections.size() << " intersections)";
-        ++summary.tiles_skipped;
-      } else if (out.failure) {
-        st.RecordFailedTile(summary.survey, key, *out.failure);
-        summary.failures.push_back({key, *out.failure});
-      } else {
-        const store::WriteTileResult written =
-            st.WriteTile(summary.survey, key, out.features.intersections, roads);
-        ids = written.intersection_ids;
-        ++summary.tiles_written;
-        summary.intersections += static_cast<int64_t>(written.intersection_ids.size());
-        summary.roads += static_cast<int64_t>(written.road_ids.size());
-      }
-      if (!done_before && !out.failure) summary.megapixels += tile.core.area() * 1e-6;
-      if (stitcher) stitcher->SetStoredIds(tile.index, ids);
-      if (progress) {
-        progress({k + 1, static_cast<int>(order.size()),
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
+  // From here the survey exists: a write that fails (a full disk, an I/O
+  // error) leaves the tiles committed so far, which --resume keeps.
+  try {
+    {
+      TilePipeline pipeline(source, grid, window.tl(), geo, model, o, order,
+                            std::min<int>(threads, std::max<size_t>(1, order.size())));
+      for (int k = 0; k < static_cast<int>(order.size()); ++k) {
+        if (o.stop && o.stop->load()) {
+          summary.interrupted = true;
+          break;
+        }
+        summary.phases.setup_s += k == 0 ? Lap() : 0.0;
+        summary.phases.write_s += k > 0 ? Lap() : 0.0;
+        Outcome out = pipeline.Take(k);
+        summary.phases.extract_wait_s += Lap();
+        if (out.error) std::rethrow_exception(out.error);
+        const raster::Tile tile = grid.At(order[k]);
+        const std::string key = TileKey(tile, grid);
+        const bool done_before = completed.count(key) > 0;
+        std::vector<store::RoadRecord> roads =
+            stitcher ? stitcher->Add(out.features) : out.features.pieces;
+        std::vector<store::IntersectionId> ids;
+        if (done_before) {
+          ids = completed_ids[key];
+          SURVEY_CHECK(ids.size() == out.features.intersections.size())
+              << key << ": resumed tile disagrees with the stored one (" << ids.size() << " vs "
+              << out.features.intersections.size() << " intersections)";
+          ++summary.tiles_skipped;
+        } else if (out.failure) {
+          st.RecordFailedTile(summary.survey, key, *out.failure);
+          summary.failures.push_back({key, *out.failure});
+        } else {
+          const store::WriteTileResult written =
+              st.WriteTile(summary.survey, key, out.features.intersections, roads);
+          ids = written.intersection_ids;
+          ++summary.tiles_written;
+          summary.intersections += static_cast<int64_t>(written.intersection_ids.size());
+          summary.roads += static_cast<int64_t>(written.road_ids.size());
+        }
+        if (!done_before && !out.failure) summary.megapixels += tile.core.area() * 1e-6;
+        if (stitcher) stitcher->SetStoredIds(tile.index, ids);
+        if (progress) {
+          const auto elapsed = std::chrono::steady_clock::now() - start;
+          progress({k + 1,
+                    static_cast<int>(order.size()),
+                    std::chrono::duration<double>(elapsed).count()});
+        }
       }
     }
-  }
-  summary.phases.write_s += Lap();
-  if (summary.failures.empty() && !summary.interrupted) {
-    if (!o.sharded()) {
-      summary.lineage = MatchLineages(st, summary.survey, o.lineage);
-      summary.lineage_matched = true;
+    summary.phases.write_s += Lap();
+    if (summary.failures.empty() && !summary.interrupted) {
+      if (!o.sharded()) {
+        summary.lineage = MatchLineages(st, summary.survey, o.lineage);
+        summary.lineage_matched = true;
+      }
+      st.FinishSurvey(summary.survey);
+      summary.complete = true;
     }
-    st.FinishSurvey(summary.survey);
-    summary.complete = true;
+  } catch (const OutputError& e) {
+    throw OutputError(StrCat(e.what(), "; the store keeps the ", summary.tiles_written,
+                             " tiles written by this run: fix the cause (free space) and run",
+                             " the same command with --resume"));
   }
   summary.phases.lineage_s += Lap();
   summary.seconds =

@@ -24,8 +24,11 @@ bool Database::read_only() const { return sqlite3_db_readonly(db_, "main") == 1;
 
 void Database::Check(int rc, const std::string& what) const {
   if (rc == SQLITE_OK || rc == SQLITE_ROW || rc == SQLITE_DONE) return;
+  // The code's own text only when it adds to the message ("database or
+  // disk is full" is both).
+  const std::string detail = sqlite3_errmsg(db_), code = sqlite3_errstr(rc);
   const std::string message =
-      StrCat(path_, ": ", what, ": ", sqlite3_errmsg(db_), " (", sqlite3_errstr(rc), ")");
+      StrCat(path_, ": ", what, ": ", detail, detail == code ? "" : StrCat(" (", code, ")"));
   switch (rc & 0xff) {
     case SQLITE_NOTADB:
     case SQLITE_CORRUPT:
