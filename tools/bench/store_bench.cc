@@ -134,6 +134,18 @@ std::vector<LonLat> Track() {
   return centres;
 }
 
+// One untimed query per centre: the benchmarks time a long-lived
+// connection (the matcher's), not the first touch of each page of the
+// store's memory map, a minor page fault of several microseconds on this VM
+// (a fresh connection's first pass over the 4096 centres was 1.7-2x
+// slower).
+void WarmUp(const Store& store, UncertaintyEllipse e, const std::vector<LonLat>& centres) {
+  for (const LonLat& c : centres) {
+    e.centre = c;
+    benchmark::DoNotOptimize(store.QueryEllipse(e).data());
+  }
+}
+
 void RunEllipses(benchmark::State& state,
                  const Eigen::Matrix2d& covariance_m2,
                  const std::vector<LonLat>& centres) {
@@ -141,6 +153,7 @@ void RunEllipses(benchmark::State& state,
   UncertaintyEllipse e;
   e.covariance_en_m2 = covariance_m2;
   e.sigma = 3.0;
+  WarmUp(store, e, centres);
   size_t k = 0, found = 0;
   for (auto _ : state) {
     e.centre = centres[k++ % centres.size()];
@@ -168,6 +181,7 @@ void BM_QueryEllipseCircle100mReadOnly(benchmark::State& state) {
   const std::vector<LonLat> centres = Centres();
   UncertaintyEllipse e;
   e.covariance_en_m2 = kCircle100m;
+  WarmUp(store, e, centres);
   size_t k = 0;
   for (auto _ : state) {
     e.centre = centres[k++ % centres.size()];
