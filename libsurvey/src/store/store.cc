@@ -1,7 +1,9 @@
 // Opening a store (checks, WAL, migrations) and the surveys table.
 #include "survey/store/store.h"
 
+#include <chrono>
 #include <filesystem>
+#include <thread>
 
 #include "survey/store/schema.h"
 #include "survey/util/error.h"
@@ -265,7 +267,19 @@ Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& op
     // committed tile. synchronous=NORMAL keeps that after a process crash
     // (kill -9); only an OS crash may lose the last commits, never
     // consistency.
-    db.Exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL", "switching to WAL");
+    // The switch needs the file to itself for a moment, and SQLite does not
+    // wait on its busy handler for it: a reader opening the store just then
+    // (a fresh store is still in rollback mode) would fail the open. Retry
+    // for up to 10 s.
+    for (int attempt = 0;; ++attempt) {
+      const int rc = sqlite3_exec(db.get(), "PRAGMA journal_mode = WAL", nullptr, nullptr, nullptr);
+      if ((rc != SQLITE_BUSY && rc != SQLITE_LOCKED) || attempt == 1000) {
+        db.Check(rc, "switching to WAL");
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    db.Exec("PRAGMA synchronous = NORMAL", "configuring the connection");
     if (options.max_size_bytes > 0) {
       const int64_t page = PragmaInt(db, "page_size");
       PragmaInt(db, StrCat("max_page_count = ", (options.max_size_bytes + page - 1) / page));
