@@ -12,23 +12,16 @@
 #include <cstdio>
 #include <tuple>
 
-#include "survey/classify/default_model.h"
 #include "survey/features/extract.h"
-#include "survey/raster/raster.h"
 
+#include "extract_support.h"
 #include "test_support.h"
 
 namespace survey::features {
 namespace {
 
 std::vector<Intersection> ExtractYear(const std::string& path) {
-  raster::RasterReader reader(path);
-  const raster::Image image = reader.ReadAll();
-  const double gsd = image.georef.GsdMetres(image.colour.cols, image.colour.rows);
-  NetworkExtractor extractor(classify::DefaultModel(image.layout, path), ExtractOptions{});
-  ExtractResult r;
-  extractor.Extract(image, gsd, &r);
-  return r.network.intersections;
+  return testing::ExtractWithDefaultModel(path).network.intersections;
 }
 
 double Median(std::vector<double> v) {
@@ -90,9 +83,13 @@ TEST(Joplin, IntersectionsRepeatAcrossYears) {
       found,
       same_branches,
       repeat);
-  // Measured 2026-12-14: 69 and 31 intersections, 14 repeated (0.203). The
-  // 2011 classification loses the streets in the debris field (see the note
-  // of the road-network issue); the floor guards against regressions.
+  // Measured 2026-12-14: 69 and 31 intersections, 14 repeated (0.203);
+  // 2026-12-15, with road strips kept out of blobs (roads/blob_split.h): 67
+  // and 31, 13 repeated (0.194): the 2009 arterial on the east side, cut into
+  // pieces at its junction areas before, is whole and its junctions count,
+  // but 2011 does not find them. The 2011 classification loses the streets
+  // in the debris field (see the note of the road-network issue); the floor
+  // guards against regressions.
   EXPECT_GE(repeat, 0.18);
   // The offset is the mosaics' misregistration, 1-2 m per the data README.
   EXPECT_LT(cv::norm(offset), 3.0);

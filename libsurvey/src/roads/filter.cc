@@ -79,6 +79,7 @@ void FilterOptions::Check() const {
   if (!(glare_water_fraction > 0.0 && glare_water_fraction <= 1.0)) {
     throw OptionError("glare_water_fraction must be in (0, 1]");
   }
+  strips.Check();
 }
 
 FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOptions& o) {
@@ -117,6 +118,9 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   } else {
     small = road.clone();
   }
+  // Strips are found on the mask as classified: the closing fills the
+  // landscaped strip between an arterial and the lot beside it.
+  const cv::Mat unclosed = small.clone();
   cv::morphologyEx(small, small, cv::MORPH_CLOSE, Disc(o.blob_close_m / coarse_m));
   cv::morphologyEx(small, small, cv::MORPH_OPEN, Disc(0.5 * o.max_road_width_m / coarse_m));
   // A wide region that is itself elongated is a wide road (an arterial with
@@ -140,11 +144,13 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
       }
     }
   }
+  const cv::Mat strips = FindRoadStrips(unclosed, small, coarse_m, o.strips);
   // The opening stops just short of the far kerb of a road running along a
   // lot; the sliver it leaves would pull that road's centreline off. Cut a
   // little wider, so the road ends cleanly either side of the lot and the
   // joining step bridges it along its own centreline.
   if (o.blob_margin_m > 0.0) cv::dilate(small, small, Disc(o.blob_margin_m / coarse_m));
+  small.setTo(0, strips);
   if (f > 1) {
     cv::resize(
         small, result.blob_mask, cv::Size(small.cols * f, small.rows * f), 0, 0, cv::INTER_NEAREST);
@@ -168,11 +174,13 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
       const bool inner = box.x > 0 && box.y > 0 && box.br().x < road.cols && box.br().y < road.rows;
       fill[i] = inner && hole_stats.at<int>(i, cv::CC_STAT_AREA) <= max_px;
     }
+    // What was cut stays cut (a divided road's median, blob_split.h).
     for (int y = 0; y < road.rows; ++y) {
       const int* h = holes.ptr<int>(y);
+      const uint8_t* cut = result.blob_mask.ptr<uint8_t>(y);
       uint8_t* r = road.ptr<uint8_t>(y);
       for (int x = 0; x < road.cols; ++x) {
-        if (fill[h[x]]) r[x] = 255;
+        if (fill[h[x]] && !cut[x]) r[x] = 255;
       }
     }
   }

@@ -20,11 +20,14 @@
 //     blob_close_m that fills parked cars) are parking lots or plazas fused
 //     to a road; they are cut off, blob_margin_m wider so no sliver of a
 //     road running along them is left, unless the wide region is itself
-//     elongated (aspect ratio >= min_aspect_ratio: a wide arterial);
+//     elongated (aspect ratio >= min_aspect_ratio: a wide arterial), and
+//     except its straight road strips (blob_split.h: a wide arterial fused
+//     along its side to a lot), found on the mask before that closing;
 //   - clean-up: a closing of close_m fills lane markings and small holes;
 //     before the component tests, holes in the road up to max_hole_m2
 //     (zebra crossings, cars, cul-de-sac islands) are filled, since thinning
-//     would turn each into a ring and two false junctions.
+//     would turn each into a ring and two false junctions; what the blob
+//     test cut is not filled back (a divided road's median stays cut).
 // All thresholds are in metres or square metres, converted with the GSD.
 #pragma once
 
@@ -32,6 +35,7 @@
 
 #include <vector>
 
+#include "survey/roads/blob_split.h"
 #include "survey/util/error.h"
 
 namespace survey::roads {
@@ -48,6 +52,7 @@ struct FilterOptions {
   double max_hole_m2 = 60.0;  // 0 = keep all holes
   double glare_water_fraction = 0.6;
   double glare_max_area_m2 = 2500.0;
+  StripOptions strips;  // road strips kept out of a blob
 
   void Check() const;  // throws OptionError naming the option
 };
