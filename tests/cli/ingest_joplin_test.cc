@@ -66,14 +66,15 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
   EXPECT_GE(old_ones.size(), 35u);
   // Measured (default model with three Gaussians per class, 1024 px tiles,
   // 60 m overlap, lineage matching with branch subsets and 30 deg azimuth
-  // agreement): 45 intersections in 2009, 41 in 2011; 17 of the 2009 ones
-  // (37.8%) continue in 2011, offset (-0.35, -2.23) m from 10 pairs. Before:
+  // agreement, road strips kept out of blobs): 44 intersections in 2009, 42
+  // in 2011; 19 of the 2009 ones (43.2%) continue in 2011, offset (-0.35,
+  // -2.23) m from 10 pairs (without the strips: 45 and 41, 17). Before:
   // 70 and 29, 8 (11.4%) with one Gaussian per class, equal branch counts
-  // only and 20 deg. Not a majority: 22 of the 45 have a 2011 intersection
+  // only and 20 deg. Not a majority: 22 of 45 had a 2011 intersection
   // within 8 m at all (after the offset); the rest are missed in 2011 or
   // are false (driveway) junctions in 2009. Floor two matches below.
-  EXPECT_GE(continuing, 15);
-  EXPECT_GE(share, 0.33);
+  EXPECT_GE(continuing, 17);
+  EXPECT_GE(share, 0.38);
 
   if (std::system("which ogrinfo >/dev/null 2>&1") != 0) {
     std::printf("ogrinfo not installed: layer listing not checked\n");

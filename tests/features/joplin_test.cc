@@ -83,14 +83,15 @@ TEST(Joplin, IntersectionsRepeatAcrossYears) {
       found,
       same_branches,
       repeat);
-  // Measured 2026-12-14: 69 and 31 intersections, 14 repeated (0.203);
-  // 2026-12-15, with road strips kept out of blobs (roads/blob_split.h): 67
-  // and 31, 13 repeated (0.194): the 2009 arterial on the east side, cut into
-  // pieces at its junction areas before, is whole and its junctions count,
-  // but 2011 does not find them. The 2011 classification loses the streets
-  // in the debris field (see the note of the road-network issue); the floor
-  // guards against regressions.
-  EXPECT_GE(repeat, 0.18);
+  // Measured 2026-12-14: 69 and 31 intersections, 14 repeated (0.203) with
+  // one Gaussian per class; 2026-12-15 with the bundled three-Gaussian
+  // mixtures and road strips kept out of blobs (roads/blob_split.h): 44 and
+  // 42, 25 found within 8 m, 17 with the same branch count (0.386). The
+  // concrete streets that one Gaussian gave to background are road now, so
+  // the grid is traced in both years; what is left: driveway junctions in
+  // 2009, streets in the 2011 debris field broken at their cross streets.
+  // The floor guards against regressions.
+  EXPECT_GE(repeat, 0.34);
   // The offset is the mosaics' misregistration, 1-2 m per the data README.
   EXPECT_LT(cv::norm(offset), 3.0);
 }

@@ -87,27 +87,30 @@ TEST(Vegas, ExtractedNetworkAgainstSpaceNetCentrelines) {
   ASSERT_EQ(all.truth_lines, 38);
   ASSERT_EQ(art.truth_lines, 2);
 
-  // Measured 2026-12-15 (see the road-network issue's note): all lines: 22
-  // junctions extracted, 5 of 53 matched (P 0.227 R 0.094 F1 0.133),
-  // completeness 0.165 correctness 0.609 quality 0.163, APLS 0.054;
-  // arterial: completeness 0.407 correctness 0.246 quality 0.193, APLS
-  // 0.042. Before the strip rule the frame gave nothing (the whole asphalt
-  // region was cut as a lot). Floors a little under the measurement. Low, and
-  // for known reasons: the lot's aisles are rejected on purpose (the
-  // classifier does not see the stall lines, and the bays between planted
-  // islands are 36 m wide and under 4 times as long); the arterial's
-  // carriageways are split only where its raised median shows, so along the
-  // painted turn lane in the west one centreline runs 5-8 m from both
-  // SpaceNet lines, and the median's openings add rungs and false junctions.
-  EXPECT_GE(all.junctions.matched, 4);
+  // Measured 2026-12-15 with the bundled three-Gaussian model (see the
+  // road-network issue's note): all lines: 18 junctions extracted, 4 of 53
+  // matched (P 0.222 R 0.075 F1 0.113), completeness 0.133 correctness 0.488
+  // quality 0.115, APLS 0.028; arterial: completeness 0.450 correctness 0.249
+  // quality 0.193, APLS 0.184. (With the one-Gaussian model the strip rule
+  // was written against: all 0.165 / 0.609 / 0.163, APLS 0.054; arterial
+  // 0.407 / 0.246 / 0.193, APLS 0.042.) Before the strip rule the frame gave
+  // nothing (the whole asphalt region was cut as a lot). Floors a little
+  // under the measurement. Low, and for known reasons: the lot's aisles are
+  // rejected on purpose (the classifier does not see the stall lines, and the
+  // bays between planted islands are 36 m wide and under 4 times as long);
+  // the arterial's carriageways are split only where its raised median
+  // shows, so along the painted turn lane in the west one centreline runs
+  // 5-8 m from both SpaceNet lines, and the median's openings add rungs and
+  // false junctions.
+  EXPECT_GE(all.junctions.matched, 3);
   EXPECT_GE(all.junctions.precision, 0.15);
-  EXPECT_GE(all.centrelines.completeness, 0.14);
-  EXPECT_GE(all.centrelines.correctness, 0.50);
-  EXPECT_GE(all.centrelines.quality, 0.13);
-  EXPECT_GE(all.apls.apls, 0.035);
-  EXPECT_GE(art.centrelines.completeness, 0.33);
-  EXPECT_GE(art.centrelines.quality, 0.15);
-  EXPECT_GE(art.apls.apls, 0.025);
+  EXPECT_GE(all.centrelines.completeness, 0.11);
+  EXPECT_GE(all.centrelines.correctness, 0.42);
+  EXPECT_GE(all.centrelines.quality, 0.10);
+  EXPECT_GE(all.apls.apls, 0.02);
+  EXPECT_GE(art.centrelines.completeness, 0.38);
+  EXPECT_GE(art.centrelines.quality, 0.16);
+  EXPECT_GE(art.apls.apls, 0.14);
 }
 
 }  // namespace
