@@ -115,6 +115,12 @@ TEST(Schema, VersionOneStoreMigrated) {
                               "('intersections_lineage', 'roads_lineage')"),
             "2");
   EXPECT_EQ(Store(path, OpenMode::kReadOnly).Intersections(1).size(), 1u);
+  // 0004: the intersections' labels are placed around the point, all shown.
+  const std::string qml = testing::QuerySql(
+      path, "SELECT styleQML FROM layer_styles WHERE f_table_name = 'intersections'");
+  EXPECT_NE(qml.find("<placement placement=\"0\" dist=\"1\"/>"), std::string::npos) << qml;
+  EXPECT_NE(qml.find("displayAll=\"1\""), std::string::npos) << qml;
+  EXPECT_EQ(qml.find("placement=\"1\""), std::string::npos) << qml;
 }
 
 TEST(Open, ImmutableReadsACleanlyClosedStore) {
