@@ -318,8 +318,9 @@ Model Train(const std::vector<TrainingImage>& images,
     std::vector<Component> comps;
     // Each component needs five times the samples a class needs (the
     // swimming-pool water of the default model stays one Gaussian).
-    const int k_max = static_cast<int>(
-        std::min<int64_t>(options.components, acc[k].n / std::max<int64_t>(1, 5 * min_samples)));
+    const int k_max = static_cast<int>(std::max<int64_t>(
+        1,
+        std::min<int64_t>(options.components, acc[k].n / std::max<int64_t>(1, 5 * min_samples))));
     if (k_max > 1) {
       const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
           all(samples[k].data(), acc[k].n, d);
@@ -346,8 +347,9 @@ Model Train(const std::vector<TrainingImage>& images,
         c.mean.tail(nf) = pooled_mean.tail(nf);
         c.covariance.bottomRightCorner(nf, nf) = pooled_cov.bottomRightCorner(nf, nf);
       }
-      // A mixture's components were regularised by EM (their own block).
-      if (comps.size() == 1) {
+      // A mixture's components were regularised by EM (their own block),
+      // also when EM kept only one of them.
+      if (k_max == 1) {
         Regularise(&c.covariance, options.ridge_relative);
       } else if (fitted < d) {
         Eigen::MatrixXd block = c.covariance.bottomRightCorner(d - ni, d - ni);

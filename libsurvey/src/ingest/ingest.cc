@@ -11,6 +11,7 @@
 #include <optional>
 #include <set>
 #include <thread>
+#include <utility>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -346,10 +347,10 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
         const std::string key = TileKey(tile, grid);
         const bool done_before = completed.count(key) > 0;
         std::vector<store::RoadRecord> roads =
-            stitcher ? stitcher->Add(out.features) : out.features.pieces;
+            stitcher ? stitcher->Add(out.features) : std::move(out.features.pieces);
         std::vector<store::IntersectionId> ids;
         if (done_before) {
-          ids = completed_ids[key];
+          ids = std::move(completed_ids[key]);  // each tile comes once
           SURVEY_CHECK(ids.size() == out.features.intersections.size())
               << key << ": resumed tile disagrees with the stored one (" << ids.size() << " vs "
               << out.features.intersections.size() << " intersections)";

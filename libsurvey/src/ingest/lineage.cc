@@ -80,9 +80,11 @@ double BranchSubsetMismatchDeg(const std::vector<double>& a, const std::vector<d
   const size_t n = large.size(), k = small.size();
   if (k == 0 || n > 16) return 360.0;
   double best = 360.0;
+  std::vector<double> subset;
+  subset.reserve(k);
   for (uint32_t mask = 0; mask < (1u << n); ++mask) {
     if (static_cast<size_t>(__builtin_popcount(mask)) != k) continue;
-    std::vector<double> subset;
+    subset.clear();
     for (size_t i = 0; i < n; ++i) {
       if (mask & (1u << i)) subset.push_back(large[i]);
     }

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <map>
+#include <utility>
 
 #include "survey/ingest/tile_features.h"
 #include "survey/util/error.h"
@@ -166,13 +167,13 @@ MergeSummary MergeShards(const MergeOptions& o) {
       TileFeatures tf;
       tf.index = index;
       if (e.status == store::TileStatus::kDone) {
-        tf.intersections = ints[s][e.id];
+        tf.intersections = std::move(ints[s][e.id]);  // each tile is replayed once
         // A shard's features started their own lineages; the merged survey
         // starts fresh ones and is matched below.
         for (auto& r : tf.intersections) r.lineage_id = store::kInvalidLineageId, r.persistence = 1;
         std::map<store::IntersectionId, int> local;
         for (size_t i = 0; i < tf.intersections.size(); ++i) local[tf.intersections[i].id] = i;
-        tf.pieces = roads[s][e.id];
+        tf.pieces = std::move(roads[s][e.id]);
         for (store::RoadRecord& r : tf.pieces) {
           r.lineage_id = store::kInvalidLineageId;
           r.persistence = 1;

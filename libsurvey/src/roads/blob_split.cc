@@ -267,7 +267,8 @@ cv::Mat FindRoadStrips(const cv::Mat& road,
       float* a = mean.ptr<float>(y);
       for (int x = 0; x < d; ++x) a[x] = in[x] > 0.5f && n[x] > 0.5f ? s[x] / n[x] : -1.0f;
     }
-    painted = cv::Mat::zeros(rm.size(), CV_32F);
+    painted.create(rm.size(), CV_32F);  // the same size every direction: reused
+    painted.setTo(0.0f);
     for (double edge : o.edge_fractions) {
       PaintStrips(Profiles(mean, painted, edge, o, px_m), o, px_m, &painted);
     }

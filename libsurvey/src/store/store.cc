@@ -273,7 +273,8 @@ Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& op
     // for up to 10 s.
     for (int attempt = 0;; ++attempt) {
       const int rc = sqlite3_exec(db.get(), "PRAGMA journal_mode = WAL", nullptr, nullptr, nullptr);
-      if ((rc != SQLITE_BUSY && rc != SQLITE_LOCKED) || attempt == 1000) {
+      const int primary = rc & 0xff;  // extended result codes are on (SQLITE_BUSY_RECOVERY, ...)
+      if ((primary != SQLITE_BUSY && primary != SQLITE_LOCKED) || attempt == 1000) {
         db.Check(rc, "switching to WAL");
         break;
       }
