@@ -174,6 +174,10 @@ struct ReadWindow {
   cv::Size raster;
 };
 
+// The extraction core's thresholds as flags (survey extract and ingest):
+// filter, spur pruning and working resolution, defaults shown in --help.
+void AddExtractionOptions(CLI::App* sub, features::ExtractOptions* options);
+
 // Reads an image (optionally a window) and its GSD (override > georef);
 // throws InputError if no GSD is known.
 raster::Image ReadInputImage(const std::string& path,

@@ -112,4 +112,54 @@ cv::Mat RasterizeLabelsFor(const std::string& vector_path,
   return labels;
 }
 
+void AddExtractionOptions(CLI::App* sub, features::ExtractOptions* o) {
+  sub->add_option(
+         "--min-area-m2", o->filter.min_area_m2, "A_thresh: smallest road component")
+      ->capture_default_str();
+  sub->add_option("--min-aspect-ratio",
+                  o->filter.min_aspect_ratio,
+                  "t_AR (eq. 1): elongated components are roads")
+      ->capture_default_str();
+  sub->add_option("--max-road-ratio",
+                  o->filter.max_road_ratio,
+                  "t_RR (eq. 2): components filling less of their ellipse are roads")
+      ->capture_default_str();
+  sub->add_option("--max-road-width-m",
+                  o->filter.max_road_width_m,
+                  "Regions wider than this are cut as parking lots or plazas")
+      ->capture_default_str();
+  sub->add_option("--spur-length-m",
+                  o->spur_length_m,
+                  "Prune end branches reaching less than this beyond the road they leave")
+      ->capture_default_str();
+  sub->add_option("--min-road-width-m",
+                  o->min_road_width_m,
+                  "End branches narrower than this reaching less than --narrow-spur-length-m are "
+                  "driveways or footpaths, pruned")
+      ->capture_default_str();
+  sub->add_option("--min-relative-spur-width",
+                  o->min_relative_spur_width,
+                  "End branches narrower than this fraction of the road they leave, reaching less "
+                  "than --narrow-spur-length-m, are pruned too")
+      ->capture_default_str();
+  sub->add_option("--narrow-spur-length-m",
+                  o->narrow_spur_length_m,
+                  "Reach under which a narrow end branch is pruned")
+      ->capture_default_str();
+  sub->add_option("--junction-merge-widths",
+                  o->junction_merge_widths,
+                  "Junctions joined by a branch shorter than this many road widths merge into one")
+      ->capture_default_str();
+  sub->add_option("--crossing-merge-widths",
+                  o->crossing_merge_widths,
+                  "Two junctions up to this many road widths apart merge when they are one "
+                  "crossing split in two by thinning (their other branches continue each other)")
+      ->capture_default_str();
+  sub->add_option("--work-gsd-m",
+                  o->work_gsd_m,
+                  "Working resolution: finer imagery is block-reduced by floor(this / GSD) "
+                  "before extraction (faster, less precise); 0 = the input's resolution")
+      ->capture_default_str();
+}
+
 }  // namespace survey::tools

@@ -145,39 +145,7 @@ CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* o) {
       ->delimiter(',')
       ->expected(4);
   sub->add_option("--gsd", o->gsd_m, "Metres per pixel (overrides the georeferencing)");
-  sub->add_option(
-         "--min-area-m2", o->extract.filter.min_area_m2, "A_thresh: smallest road component")
-      ->capture_default_str();
-  sub->add_option("--min-aspect-ratio",
-                  o->extract.filter.min_aspect_ratio,
-                  "t_AR (eq. 1): elongated components are roads")
-      ->capture_default_str();
-  sub->add_option("--max-road-ratio",
-                  o->extract.filter.max_road_ratio,
-                  "t_RR (eq. 2): components filling less of their ellipse are roads")
-      ->capture_default_str();
-  sub->add_option("--max-road-width-m",
-                  o->extract.filter.max_road_width_m,
-                  "Regions wider than this are cut as parking lots or plazas")
-      ->capture_default_str();
-  sub->add_option("--spur-length-m",
-                  o->extract.spur_length_m,
-                  "Prune end branches reaching less than this beyond the road they leave")
-      ->capture_default_str();
-  sub->add_option("--min-road-width-m",
-                  o->extract.min_road_width_m,
-                  "End branches narrower than this reaching less than --narrow-spur-length-m are "
-                  "driveways or footpaths, pruned")
-      ->capture_default_str();
-  sub->add_option("--narrow-spur-length-m",
-                  o->extract.narrow_spur_length_m,
-                  "Reach under which a narrow end branch is pruned")
-      ->capture_default_str();
-  sub->add_option("--work-gsd-m",
-                  o->extract.work_gsd_m,
-                  "Working resolution: finer imagery is block-reduced by floor(this / GSD) "
-                  "before extraction (faster, less precise); 0 = the input's resolution")
-      ->capture_default_str();
+  AddExtractionOptions(sub, &o->extract);
   sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
   return sub;
 }

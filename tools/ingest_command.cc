@@ -67,6 +67,7 @@ CLI::App* AddIngestCommand(CLI::App& app, IngestOptions* o) {
   sub->add_option("--window", o->window, "Only this pixel window: COL,ROW,WIDTH,HEIGHT")
       ->delimiter(',')
       ->expected(4);
+  AddExtractionOptions(sub, &in.extract);
   sub->add_flag("--quiet,-q", o->quiet, "No progress or summary on stderr");
   return sub;
 }

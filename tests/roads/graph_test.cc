@@ -278,3 +278,88 @@ TEST(Join, OccludedRoadIsRejoinedOnMutualConfirmation) {
 
 }  // namespace
 }  // namespace survey::roads
+
+namespace survey::roads {
+namespace {
+
+// A hand-made graph: nodes at `positions`, branches as polylines through
+// waypoints (first and last at their nodes), pixels 8-connected.
+struct GraphBuilder {
+  RoadGraph g;
+  int Node(cv::Point p, NodeKind kind) {
+    g.nodes.push_back({kind, cv::Point2d(p.x, p.y), {}});
+    return static_cast<int>(g.nodes.size()) - 1;
+  }
+  void Branch(int from, int to, const std::vector<cv::Point>& waypoints) {
+    GraphBranch b;
+    b.from = from;
+    b.to = to;
+    for (size_t i = 0; i + 1 < waypoints.size(); ++i) {
+      cv::LineIterator it(waypoints[i], waypoints[i + 1], 8);
+      for (int k = 0; k < it.count; ++k, ++it) {
+        if (k == 0 && !b.pixels.empty()) continue;
+        b.pixels.push_back(it.pos());
+      }
+    }
+    b.length_px = PolylineLength(b.pixels);
+    const int id = static_cast<int>(g.branches.size());
+    g.branches.push_back(b);
+    g.nodes[from].branches.push_back(id);
+    g.nodes[to].branches.push_back(id);
+  }
+};
+
+TEST(RoadGraph, SplitCrossingMergesStaggeredTeesDoNot) {
+  // Two 16 px roads crossing at (150, 150); thinning split the crossing into
+  // two T's 28 px apart on the diagonal (longer than the road width at the
+  // link's middle, 2 x 11.3 px): north+west at one, south+east at the other.
+  cv::Mat mask(300, 300, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(mask, {0, 142}, {299, 157}, cv::Scalar(255), -1);
+  cv::rectangle(mask, {142, 0}, {157, 299}, cv::Scalar(255), -1);
+  cv::Mat dist;
+  cv::distanceTransform(mask, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  auto crossing = [] {
+    GraphBuilder b;
+    const int j1 = b.Node({140, 140}, NodeKind::kJunction);
+    const int j2 = b.Node({160, 160}, NodeKind::kJunction);
+    b.Branch(j1, j2, {{140, 140}, {160, 160}});
+    b.Branch(j1, b.Node({150, 0}, NodeKind::kEnd), {{140, 140}, {150, 128}, {150, 0}});
+    b.Branch(j1, b.Node({0, 150}, NodeKind::kEnd), {{140, 140}, {128, 150}, {0, 150}});
+    b.Branch(j2, b.Node({150, 299}, NodeKind::kEnd), {{160, 160}, {150, 172}, {150, 299}});
+    b.Branch(j2, b.Node({299, 150}, NodeKind::kEnd), {{160, 160}, {172, 150}, {299, 150}});
+    return b.g;
+  };
+  RoadGraph g = crossing();
+  EXPECT_EQ(MergeCloseJunctions(&g, dist, 1.0, 0.0), 0);  // off: the link is too long
+  g = crossing();
+  ASSERT_EQ(MergeCloseJunctions(&g, dist, 1.0, 2.0), 1);
+  ASSERT_EQ(CountKind(g, NodeKind::kJunction), 1);
+  for (const auto& n : g.nodes) {
+    if (n.kind != NodeKind::kJunction) continue;
+    EXPECT_EQ(n.branches.size(), 4u);
+    EXPECT_NEAR(n.position_px.x, 150, 1.0);
+    EXPECT_NEAR(n.position_px.y, 150, 1.0);
+  }
+
+  // Staggered T's on a 16 px road: a stem north at x = 120 and one south at
+  // x = 150, the 30 px link shorter than 2 widths; the through road lines up
+  // but the stems are 15 px from the link's middle: two junctions stay.
+  cv::Mat road(300, 300, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(road, {0, 142}, {299, 157}, cv::Scalar(255), -1);
+  cv::rectangle(road, {112, 0}, {127, 150}, cv::Scalar(255), -1);
+  cv::rectangle(road, {142, 150}, {157, 299}, cv::Scalar(255), -1);
+  cv::distanceTransform(road, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  GraphBuilder s;
+  const int j1 = s.Node({120, 150}, NodeKind::kJunction);
+  const int j2 = s.Node({150, 150}, NodeKind::kJunction);
+  s.Branch(j1, j2, {{120, 150}, {150, 150}});
+  s.Branch(j1, s.Node({120, 0}, NodeKind::kEnd), {{120, 150}, {120, 0}});
+  s.Branch(j1, s.Node({0, 150}, NodeKind::kEnd), {{120, 150}, {0, 150}});
+  s.Branch(j2, s.Node({150, 299}, NodeKind::kEnd), {{150, 150}, {150, 299}});
+  s.Branch(j2, s.Node({299, 150}, NodeKind::kEnd), {{150, 150}, {299, 150}});
+  EXPECT_EQ(MergeCloseJunctions(&s.g, dist, 1.0, 2.0), 0);
+  EXPECT_EQ(CountKind(s.g, NodeKind::kJunction), 2);
+}
+
+}  // namespace
+}  // namespace survey::roads

@@ -36,6 +36,57 @@ void ToInputPixels(int scale, RoadNetwork* network) {
 
 }  // namespace
 
+void WriteOptionsJson(const ExtractOptions& o, JsonWriter* json) {
+  JsonWriter& w = *json;
+  w.BeginObject();
+  w.Key("work_gsd_m").Double(o.work_gsd_m);
+  const roads::FilterOptions& f = o.filter;
+  w.Key("filter").BeginObject();
+  w.Key("min_area_m2").Double(f.min_area_m2).Key("min_aspect_ratio").Double(f.min_aspect_ratio);
+  w.Key("max_road_ratio").Double(f.max_road_ratio).Key("max_road_width_m").Double(f.max_road_width_m);
+  w.Key("close_m").Double(f.close_m).Key("blob_close_m").Double(f.blob_close_m);
+  w.Key("blob_margin_m").Double(f.blob_margin_m).Key("glare_ring_m").Double(f.glare_ring_m);
+  w.Key("max_hole_m2").Double(f.max_hole_m2);
+  w.Key("glare_water_fraction").Double(f.glare_water_fraction);
+  w.Key("glare_max_area_m2").Double(f.glare_max_area_m2);
+  const roads::StripOptions& s = f.strips;
+  w.Key("strips").BeginObject();
+  w.Key("orientations").Int(s.orientations).Key("line_m").Double(s.line_m);
+  w.Key("edge_fractions").DoubleArray(s.edge_fractions);
+  w.Key("clean_fraction").Double(s.clean_fraction);
+  w.Key("min_width_m").Double(s.min_width_m).Key("max_width_m").Double(s.max_width_m);
+  w.Key("min_length_m").Double(s.min_length_m).Key("min_elongation").Double(s.min_elongation);
+  w.EndObject().EndObject();
+  w.Key("spur_length_m").Double(o.spur_length_m);
+  w.Key("min_road_width_m").Double(o.min_road_width_m);
+  w.Key("narrow_spur_length_m").Double(o.narrow_spur_length_m);
+  w.Key("min_relative_spur_width").Double(o.min_relative_spur_width);
+  w.Key("min_isolated_length_m").Double(o.min_isolated_length_m);
+  w.Key("join_branches").Bool(o.join_branches);
+  const roads::JoinOptions& j = o.join;
+  w.Key("join").BeginObject();
+  w.Key("fit_length_m").Double(j.fit_length_m).Key("search_length_m").Double(j.search_length_m);
+  w.Key("search_half_width_m").Double(j.search_half_width_m);
+  w.Key("tee_length_m").Double(j.tee_length_m).Key("tee_half_width_m").Double(j.tee_half_width_m);
+  w.Key("tee_min_angle_deg").Double(j.tee_min_angle_deg);
+  w.EndObject();
+  w.Key("junction_merge_widths").Double(o.junction_merge_widths);
+  w.Key("crossing_merge_widths").Double(o.crossing_merge_widths);
+  const DescribeOptions& d = o.describe;
+  w.Key("describe").BeginObject();
+  w.Key("azimuth_from_m").Double(d.azimuth_from_m).Key("azimuth_to_m").Double(d.azimuth_to_m);
+  w.Key("correct_junctions").Bool(d.correct_junctions);
+  w.Key("max_correction_m").Double(d.max_correction_m);
+  const roads::SplineOptions& sp = d.spline;
+  w.Key("spline").BeginObject();
+  w.Key("knot_spacing_m").Double(sp.knot_spacing_m).Key("smoothing").Double(sp.smoothing);
+  w.Key("sample_spacing_m").Double(sp.sample_spacing_m);
+  w.Key("node_turn_deg").Double(sp.node_turn_deg);
+  w.Key("max_node_spacing_m").Double(sp.max_node_spacing_m);
+  w.EndObject().EndObject();
+  w.EndObject();
+}
+
 void ExtractOptions::Check() const {
   if (!(work_gsd_m >= 0.0 && work_gsd_m <= 10.0)) {
     throw OptionError(StrCat("work_gsd_m must be in [0, 10], got ", work_gsd_m));
@@ -58,6 +109,9 @@ void ExtractOptions::Check() const {
   }
   if (!(junction_merge_widths >= 0.0 && junction_merge_widths <= 10.0)) {
     throw OptionError("junction_merge_widths must be in [0, 10]");
+  }
+  if (!(crossing_merge_widths >= 0.0 && crossing_merge_widths <= 10.0)) {
+    throw OptionError("crossing_merge_widths must be in [0, 10]");
   }
 }
 
@@ -88,12 +142,16 @@ void NetworkExtractor::Extract(const raster::Image& input, double input_gsd_m, E
   spurs.min_length_px = options_.spur_length_m / gsd_m;
   spurs.min_width_px = options_.min_road_width_m / gsd_m;
   spurs.max_narrow_length_px = options_.narrow_spur_length_m / gsd_m;
+  spurs.min_relative_width = options_.min_relative_spur_width;
   const double min_isolated_px = options_.min_isolated_length_m / gsd_m;
   roads::PruneSpurs(&r->graph, distance, spurs, min_isolated_px);
   r->join = roads::JoinReport();
   if (options_.join_branches) r->join = roads::JoinBranches(&r->graph, gsd_m, options_.join);
   if (options_.junction_merge_widths > 0.0 &&
-      roads::MergeCloseJunctions(&r->graph, distance, options_.junction_merge_widths) > 0) {
+      roads::MergeCloseJunctions(&r->graph,
+                                 distance,
+                                 options_.junction_merge_widths,
+                                 options_.crossing_merge_widths) > 0) {
     // Merging can leave spurs and degree-2 nodes: prune again.
     roads::PruneSpurs(&r->graph, distance, spurs, min_isolated_px);
   }

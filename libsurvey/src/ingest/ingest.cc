@@ -151,10 +151,8 @@ std::string ParametersJson(const IngestOptions& o, int overlap_px, const cv::Rec
   w.Key("shard").String(StrCat(o.shard.index, "/", o.shard.count));
   w.Key("terrain_height_m").Double(o.terrain.height_m).Key("dem").String(o.terrain.dem_path);
   w.Key("model").String(o.model_path.empty() ? "default" : o.model_path);
-  const auto& f = o.extract.filter;
-  w.Key("min_area_m2").Double(f.min_area_m2).Key("min_aspect_ratio").Double(f.min_aspect_ratio);
-  w.Key("max_road_ratio").Double(f.max_road_ratio).Key("max_road_width_m").Double(f.max_road_width_m);
-  w.Key("spur_length_m").Double(o.extract.spur_length_m);
+  w.Key("extract");
+  features::WriteOptionsJson(o.extract, &w);
   w.Key("stitch_max_gap_m").Double(o.stitch.max_gap_m);
   w.Key("stitch_max_turn_deg").Double(o.stitch.max_turn_deg);
   w.EndObject();

@@ -93,6 +93,33 @@ double BranchSubsetMismatchDeg(const std::vector<double>& a, const std::vector<d
   return best;
 }
 
+// The best order-preserving matching of `k` branches of `a` to `k` of `b`
+// (k <= both sizes): the largest azimuth difference of the best choice.
+// Lists longer than 8 are not searched (360 returned).
+double CommonBranchesMismatchDeg(const std::vector<double>& a,
+                                 const std::vector<double>& b,
+                                 size_t k) {
+  if (k == 0 || k > a.size() || k > b.size() || a.size() > 8 || b.size() > 8) return 360.0;
+  std::vector<std::vector<double>> subsets_a, subsets_b;
+  auto subsets = [k](const std::vector<double>& v, std::vector<std::vector<double>>* out) {
+    for (uint32_t mask = 0; mask < (1u << v.size()); ++mask) {
+      if (static_cast<size_t>(__builtin_popcount(mask)) != k) continue;
+      std::vector<double> s;
+      for (size_t i = 0; i < v.size(); ++i) {
+        if (mask & (1u << i)) s.push_back(v[i]);
+      }
+      out->push_back(std::move(s));
+    }
+  };
+  subsets(a, &subsets_a);
+  subsets(b, &subsets_b);
+  double best = 360.0;
+  for (const auto& x : subsets_a) {
+    for (const auto& y : subsets_b) best = std::min(best, BranchMismatchDeg(x, y));
+  }
+  return best;
+}
+
 double Median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
@@ -136,6 +163,8 @@ void LineageOptions::Check() const {
   if (iterations < 1 || min_pairs < 1) throw OptionError("lineage iterations, min_pairs >= 1");
   if (!(max_azimuth_diff_deg > 0 && max_azimuth_diff_deg <= 180))
     throw OptionError("lineage max_azimuth_diff_deg must be in (0, 180]");
+  if (!(partial_radius_m >= 0 && partial_radius_m <= match_radius_m))
+    throw OptionError("lineage partial_radius_m must be in [0, match_radius_m]");
 }
 
 LineageResult MatchLineages(store::Store& store,
@@ -232,21 +261,31 @@ LineageResult MatchLineages(store::Store& store,
     const Point& p = news[k];
     for (int i : grid.Near(p.en + t, options.match_radius_m)) {
       const auto& ref = *refs[i].record;
-      const bool same_count = ref.n_branches() == p.record->n_branches();
-      if (!same_count && (!options.allow_branch_subset ||
-                          std::min(ref.n_branches(), p.record->n_branches()) < 3)) {
-        continue;
+      const auto& a = ref.branch_azimuths_deg;
+      const auto& b = p.record->branch_azimuths_deg;
+      const double dist = cv::norm(refs[i].en - (p.en + t));
+      const size_t fewer = std::min(a.size(), b.size());
+      // Tiers, taken in order: 0 equal counts, 1 branch subset, 2 all but
+      // one branch in common, close by.
+      int tier = -1;
+      if (a.size() == b.size() && BranchMismatchDeg(a, b) <= options.max_azimuth_diff_deg) {
+        tier = 0;
+      } else if (options.allow_branch_subset && fewer >= 3 &&
+                 BranchSubsetMismatchDeg(a, b) <= options.max_azimuth_diff_deg) {
+        tier = 1;
+      } else if (options.partial_radius_m > 0 && dist <= options.partial_radius_m &&
+                 fewer >= 3 &&
+                 CommonBranchesMismatchDeg(a, b, fewer - 1) <= options.max_azimuth_diff_deg) {
+        tier = 2;
       }
-      if (BranchSubsetMismatchDeg(ref.branch_azimuths_deg, p.record->branch_azimuths_deg) >
-          options.max_azimuth_diff_deg)
-        continue;
-      pairs.emplace_back(same_count ? 0 : 1, cv::norm(refs[i].en - (p.en + t)), k, i);
+      if (tier < 0) continue;
+      pairs.emplace_back(tier, dist, k, i);
     }
   }
   std::sort(pairs.begin(), pairs.end());
   std::vector<bool> new_used(news.size()), ref_used(refs.size());
   std::vector<store::LineageUpdate> updates;
-  for (const auto& [differ, dist, k, i] : pairs) {
+  for (const auto& [tier, dist, k, i] : pairs) {
     if (new_used[k] || ref_used[i]) continue;
     new_used[k] = ref_used[i] = true;
     updates.push_back({news[k].record->id, refs[i].record->lineage_id,

@@ -273,7 +273,83 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
   return g;
 }
 
-int MergeCloseJunctions(RoadGraph* graph, const cv::Mat& distance_px, double width_factor) {
+namespace {
+
+// The line of branch `b` leaving node `n`: fitted to its pixels from
+// skip_px to skip_px + reach_px of arc (all past skip_px when shorter), axis
+// pointing away from the node. False when fewer than 3 pixels are left.
+bool BranchLine(const RoadGraph& g,
+                int b,
+                int n,
+                double skip_px,
+                double reach_px,
+                cv::Point2d* mean,
+                cv::Point2d* axis) {
+  const GraphBranch& br = g.branches[b];
+  const bool forward = br.from == n;
+  const size_t count = br.pixels.size();
+  std::vector<cv::Point2d> points;
+  double arc = 0.0;
+  for (size_t k = 1; k < count; ++k) {
+    const cv::Point& p = br.pixels[forward ? k : count - 1 - k];
+    const cv::Point& q = br.pixels[forward ? k - 1 : count - k];
+    arc += std::hypot(p.x - q.x, p.y - q.y);
+    if (arc > skip_px + reach_px) break;
+    if (arc >= skip_px) points.emplace_back(p.x, p.y);
+  }
+  if (points.size() < 3) return false;
+  FitLine(points, mean, axis);
+  if (axis->dot(*mean - g.nodes[n].position_px) < 0) *axis = -*axis;
+  return true;
+}
+
+// Whether junctions j1 and j2 (three branches each, one of them `link`
+// between them) are one crossing that thinning split in two: their other
+// branches pair up (one of j1's with one of j2's) as two straight roads
+// through, each pair opposite within 30 deg and each line passing within
+// max_offset_px of the other's points.
+bool IsSplitCrossing(const RoadGraph& g, int j1, int j2, int link, double width_px) {
+  if (g.Degree(j1) != 3 || g.Degree(j2) != 3) return false;
+  std::vector<int> a, b;
+  for (int x : g.nodes[j1].branches) {
+    if (x != link) a.push_back(x);
+  }
+  for (int x : g.nodes[j2].branches) {
+    if (x != link) b.push_back(x);
+  }
+  if (a.size() != 2 || b.size() != 2) return false;
+  cv::Point2d am[2], aa[2], bm[2], ba[2];
+  for (int i = 0; i < 2; ++i) {
+    // Past the junction blob (half a width), over three widths of road.
+    if (a[i] == b[0] || a[i] == b[1]) return false;  // a second link
+    if (!BranchLine(g, a[i], j1, 0.5 * width_px, 3.0 * width_px, &am[i], &aa[i]) ||
+        !BranchLine(g, b[i], j2, 0.5 * width_px, 3.0 * width_px, &bm[i], &ba[i])) {
+      return false;
+    }
+  }
+  const double max_offset_px = 0.4 * width_px;
+  const GraphBranch& l = g.branches[link];
+  const cv::Point2d centre(l.pixels[l.pixels.size() / 2].x, l.pixels[l.pixels.size() / 2].y);
+  const double opposite = -std::cos(30.0 * CV_PI / 180.0);
+  auto through = [&](int i, int k) {
+    if (aa[i].dot(ba[k]) > opposite) return false;
+    auto offset = [](const cv::Point2d& m, const cv::Point2d& axis, const cv::Point2d& p) {
+      const cv::Point2d d = p - m;
+      return std::abs(d.x * axis.y - d.y * axis.x);
+    };
+    return offset(am[i], aa[i], centre) <= max_offset_px &&
+           offset(bm[k], ba[k], centre) <= max_offset_px;
+  };
+  const bool r = (through(0, 0) && through(1, 1)) || (through(0, 1) && through(1, 0));
+  return r;
+}
+
+}  // namespace
+
+int MergeCloseJunctions(RoadGraph* graph,
+                        const cv::Mat& distance_px,
+                        double width_factor,
+                        double crossing_width_factor) {
   SURVEY_CHECK(distance_px.type() == CV_32FC1);
   RoadGraph& g = *graph;
   int merges = 0;
@@ -289,7 +365,11 @@ int MergeCloseJunctions(RoadGraph* graph, const cv::Mat& distance_px, double wid
       }
       const cv::Point mid = br.pixels[br.pixels.size() / 2];
       const double width_px = 2.0 * distance_px.at<float>(mid);
-      if (br.length_px >= width_factor * width_px) continue;
+      if (br.length_px >= width_factor * width_px &&
+          (br.length_px >= crossing_width_factor * width_px ||
+           !IsSplitCrossing(g, br.from, br.to, static_cast<int>(b), width_px))) {
+        continue;
+      }
       // Contract: keep `from`, move `to`'s branches onto it.
       const int keep = br.from, gone = br.to;
       GraphNode& k = g.nodes[keep];
@@ -504,7 +584,8 @@ void PruneSpurs(RoadGraph* graph,
     // The lower quartile, not the median: a driveway's neck still counts
     // when it opens onto a road-coloured roof or yard.
     std::nth_element(widths.begin(), widths.begin() + widths.size() / 4, widths.end());
-    return widths[widths.size() / 4] < rule.min_width_px;
+    const double low = widths[widths.size() / 4];
+    return low < rule.min_width_px || low < rule.min_relative_width * 2.0 * inside;
   };
   PruneSpursIf(graph, is_spur, min_isolated_length_px, 2.0 * rule.min_length_px);
 }

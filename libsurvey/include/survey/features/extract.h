@@ -14,6 +14,7 @@
 #include "survey/roads/filter.h"
 #include "survey/roads/graph.h"
 #include "survey/roads/join.h"
+#include "survey/util/json_writer.h"
 
 namespace survey::features {
 
@@ -35,15 +36,22 @@ struct ExtractOptions {
   double spur_length_m = 10.0;
   double min_road_width_m = 4.0;
   double narrow_spur_length_m = 30.0;
+  double min_relative_spur_width = 0.0;
   double min_isolated_length_m = 25.0;  // isolated pieces shorter than this too
   roads::JoinOptions join;
   bool join_branches = true;
   // Junctions joined by a branch shorter than this many road widths merge.
   double junction_merge_widths = 1.0;
+  // Split crossings (roads::MergeCloseJunctions) merge up to this many; 0 = off.
+  double crossing_merge_widths = 2.0;
   DescribeOptions describe;
 
   void Check() const;  // throws OptionError
 };
+
+// Every option above as one JSON object (nested as the structs are), e.g.
+// for a survey's recorded extraction parameters.
+void WriteOptionsJson(const ExtractOptions& options, JsonWriter* json);
 
 // Wall time of each stage of one Extract call, milliseconds.
 struct StageTimes {

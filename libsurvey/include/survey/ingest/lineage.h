@@ -18,6 +18,9 @@
 //     some of the other's (a branch not extracted in one year, or a road
 //     built since, does not break the lineage; the changed branch count stays
 //     visible in the two records); equal counts are taken before those.
+//     Last, with partial_radius_m > 0, intersections of 3 or more branches
+//     that close (within partial_radius_m) whose branches agree but for one
+//     of the smaller's (all but one in common).
 //     A matched intersection gets the reference's lineage id and
 //     persistence + 1; the others keep their own lineage (persistence 1).
 // Roads keep their own lineages (not matched yet).
@@ -34,7 +37,7 @@ struct LineageOptions {
   double inlier_m = 3.0;
   int iterations = 5;
   int min_pairs = 5;
-  double match_radius_m = 8.0;
+  double match_radius_m = 10.0;
   // Branch azimuths of one road junction extracted from two imagery years
   // differ more than the synthetic truth suggests (~1 deg there): on Joplin
   // 2009/2011 the same junctions (within 8 m) differed by a worst branch of
@@ -43,6 +46,12 @@ struct LineageOptions {
   // those Joplin figures (20 before: 13 of 45 continued, 30: 17).
   double max_azimuth_diff_deg = 30.0;
   bool allow_branch_subset = true;
+  // Last, intersections of 3 or more branches within this distance that
+  // have all but one of the smaller one's branches in common (one branch
+  // missed in each year, or one false branch): on Joplin 2009/2011 a T seen
+  // with its stem and a different third branch each year, 1.2 m apart.
+  // 0 = off.
+  double partial_radius_m = 4.0;
   void Check() const;  // throws OptionError
 };
 

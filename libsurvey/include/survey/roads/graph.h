@@ -69,6 +69,9 @@ struct SpurRule {
   double min_length_px = 0.0;
   double min_width_px = 0.0;
   double max_narrow_length_px = 0.0;
+  // Also narrow: a lower-quartile width under this fraction of the width of
+  // the road it leaves (twice the distance transform at the junction); 0 = off.
+  double min_relative_width = 0.0;
 };
 
 // As above with the spur rule; loops on one node shorter than twice
@@ -83,7 +86,17 @@ void PruneSpurs(RoadGraph* graph,
 // distance transform at the branch's middle pixel) become one node at their
 // mean position carrying the union of their other branches; repeated until
 // none is left. `distance_px` is the road mask's CV_32FC1 distance transform.
+// Pairs joined by a longer branch, up to `crossing_width_factor` widths,
+// merge too when they are one crossing that thinning split in two (an X of
+// wide roads or with rounded corners becomes two T's): both have three
+// branches and their other branches pair up as two straight roads through,
+// each pair opposite within 30 deg and each line (fitted from half a width to
+// 3.5 widths out) passing within half a width of the other's points;
+// staggered T's (stems offset along the road by the link) stay apart.
 // Returns the number of merges.
-int MergeCloseJunctions(RoadGraph* graph, const cv::Mat& distance_px, double width_factor);
+int MergeCloseJunctions(RoadGraph* graph,
+                        const cv::Mat& distance_px,
+                        double width_factor,
+                        double crossing_width_factor = 0.0);
 
 }  // namespace survey::roads
