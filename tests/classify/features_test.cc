@@ -182,3 +182,40 @@ TEST(Features, LocalVarianceAndLabAgreeWithReferences) {
 
 }  // namespace
 }  // namespace survey::classify
+
+namespace survey::classify {
+namespace {
+
+// A tile's features must not depend on how large the tile is: a window that
+// starts on a multiple of 16 pixels (raster::TileGrid's alignment) gets the
+// whole image's features away from its borders, whatever its width and
+// height (odd sizes included: the pyramid levels' widths are then not the
+// image's over 2^level, which cv::resize's mapping depended on).
+TEST(Features, WindowOnTheAlignmentGridHasTheWholeImagesFeatures) {
+  cv::Mat gray(517, 611, CV_8UC1);
+  cv::RNG rng(11);
+  rng.fill(gray, cv::RNG::NORMAL, 128, 40);
+  cv::GaussianBlur(gray, gray, cv::Size(0, 0), 2.0);
+  raster::Image whole;
+  cv::cvtColor(gray, whole.colour, cv::COLOR_GRAY2BGR);
+  whole.valid = cv::Mat(gray.size(), CV_8UC1, cv::Scalar(255));
+  // 0.3 m: the 4 m and 8 m wavelengths (13 and 27 px) run at 1/4 and 1/8.
+  FeatureExtractor fx(FeatureOptions{});
+  FeatureStack all, part;
+  fx.Compute(whole, 0.3, &all);
+  const cv::Rect window(96, 48, 333, 301);  // odd sizes, origin on the 16 px grid
+  raster::Image crop;
+  crop.colour = whole.colour(window).clone();
+  crop.valid = whole.valid(window).clone();
+  fx.Compute(crop, 0.3, &part);
+  ASSERT_EQ(all.size(), part.size());
+  const int margin = 80;  // past every filter's reach from the window's borders
+  const cv::Rect inner(margin, margin, window.width - 2 * margin, window.height - 2 * margin);
+  for (int k = 0; k < all.size(); ++k) {
+    const cv::Mat a = all.planes[k](window)(inner), b = part.planes[k](inner);
+    EXPECT_LE(cv::norm(a, b, cv::NORM_INF), 1e-5) << all.names[k];
+  }
+}
+
+}  // namespace
+}  // namespace survey::classify

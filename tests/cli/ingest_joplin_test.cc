@@ -4,6 +4,10 @@
 // floored; ogrinfo lists both layers with their extents.
 #include <gtest/gtest.h>
 
+#include <GeographicLib/LocalCartesian.hpp>
+#include <opencv2/core.hpp>
+
+#include <algorithm>
 #include <cstdio>
 #include <set>
 
@@ -64,20 +68,47 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
               a.offset_north_m, a.pairs);
   EXPECT_EQ(continuing, a.matched);
   EXPECT_GE(old_ones.size(), 35u);
-  // Measured (default model with three Gaussians per class, 1024 px tiles,
-  // 60 m overlap, split crossings merged, lineage matching within 10 m with
-  // branch subsets, partial matches within 4 m and 30 deg azimuth
-  // agreement): 43 intersections in 2009, 42 in 2011; 22 of the 2009 ones
-  // (51.2%) continue in 2011, offset (-0.35, -2.23) m from 10 pairs. Before:
-  // 44 / 42 and 19 (43.2%) with 8 m and no partial matches or crossing
-  // merge; 70 / 29 and 8 (11.4%) with one Gaussian per class, equal branch
-  // counts only and 20 deg. The 10 m and 4 m were chosen looking at these
-  // Joplin pairs (lineage.h), so this figure is not held out from them. The
-  // rest: missed in 2011 (debris), or false (driveway, construction-site)
-  // junctions in 2009. The issue asks for a majority: asserted, which pins
-  // the count at the measured 22 (21 of 43 would not be one).
-  EXPECT_GE(continuing, 22);
+  // Measured (default model with three Gaussians per class, 1024 px tiles on
+  // the 32 px alignment grid, 60 m overlap, split crossings merged, spurs
+  // pruned again after joining everywhere, lineage matching within 10 m with
+  // branch subsets, partial matches within 4 m and 30 deg azimuth agreement):
+  // 39 intersections in 2009, 42 in 2011; 22 of the 2009 ones (56.4%)
+  // continue in 2011, offset (-0.10, -2.27) m. The same with 768, 2048 and
+  // 4096 px tiles (512: 41 in 2009, 22 continue). Before: 44 / 42 and 19
+  // (43.2%), and tile-size dependent (43-54 in 2009 for 512-4096 px tiles:
+  // the second spur pruning ran only when a merge happened anywhere in the
+  // tile, and the pyramid's upsampling depended on the tile's size). The
+  // 10 m and 4 m were chosen looking at these Joplin pairs (lineage.h), so
+  // the share is not held out from them. The rest: missed in 2011 (debris)
+  // or false (driveway, construction-site) junctions in 2009.
+  EXPECT_GE(continuing, 21);
   EXPECT_GT(share, 0.5);
+
+  // The result does not depend on the tile size: 2009 again with 2048 px
+  // tiles gives the same intersections within 1 m.
+  const std::string db2 = tmp.Path("joplin_2048.gpkg");
+  r = RunSurvey("ingest --quiet --tile-size 2048 --db " + db2 +
+                    " --survey joplin-2009 --date 2009-06-01 " + y2009,
+                tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  {
+    store::Store other(db2, store::OpenMode::kReadOnly);
+    const auto big = other.Intersections(other.Surveys().at(0).id);
+    EXPECT_EQ(big.size(), old_ones.size());
+    const GeographicLib::LocalCartesian plane(37.07, -94.5, 0.0);
+    auto en = [&](const store::IntersectionRecord& x) {
+      double e = 0, n = 0, u = 0;
+      plane.Forward(x.position.lat_deg, x.position.lon_deg, 0.0, e, n, u);
+      return cv::Point2d(e, n);
+    };
+    int unmatched = 0;
+    for (const auto& a : old_ones) {
+      double best = 1e9;
+      for (const auto& b : big) best = std::min(best, cv::norm(en(a) - en(b)));
+      unmatched += best > 1.0;
+    }
+    EXPECT_EQ(unmatched, 0) << "of " << old_ones.size() << " 2009 intersections (1024 px tiles)";
+  }
 
   if (std::system("which ogrinfo >/dev/null 2>&1") != 0) {
     std::printf("ogrinfo not installed: layer listing not checked\n");

@@ -56,6 +56,25 @@ INSTANTIATE_TEST_SUITE_P(Sizes,
                                            Case{300, 50, 512, 13},
                                            Case{17, 33, 5, 40}));
 
+TEST(TileGrid, AlignedWindowsStartOnTheGridAndHoldTheOverlap) {
+  const int align = 16;
+  const TileGrid grid(3082, 1028, 1000, 133, align);
+  for (int i = 0; i < grid.size(); ++i) {
+    const Tile t = grid.At(i);
+    EXPECT_EQ(t.window.x % align, 0) << i;
+    EXPECT_EQ(t.window.y % align, 0) << i;
+    // Grown at the top left by less than the alignment, never shrunk.
+    const cv::Rect grown(t.core.x - 133, t.core.y - 133, t.core.width + 266, t.core.height + 266);
+    const cv::Rect wanted = grown & cv::Rect(0, 0, 3082, 1028);
+    EXPECT_EQ(t.window & wanted, wanted) << i;
+    EXPECT_LT(wanted.x - t.window.x, align) << i;
+    EXPECT_LT(wanted.y - t.window.y, align) << i;
+    EXPECT_EQ(t.window.br(), wanted.br()) << i;
+  }
+  EXPECT_EQ(grid.At(1).window.x, 864);  // 1000 - 133 = 867, down to 864
+  EXPECT_THROW(TileGrid(10, 10, 8, 0, 0), OptionError);
+}
+
 TEST(TileGrid, RefusesBadOptions) {
   EXPECT_THROW(TileGrid(0, 10, 8, 0), OptionError);
   EXPECT_THROW(TileGrid(10, 10, 0, 0), OptionError);

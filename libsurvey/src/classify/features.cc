@@ -303,11 +303,15 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
   }
 }
 
-// cv::resize(INTER_LINEAR)'s source of destination index i (of n, from m
-// source samples): left sample *i0 and the weight *f of the next, with
-// x_src = (i + 0.5) m / n - 0.5 clamped to the first and last sample.
-void LinearSource(int i, int m, int n, int* i0, float* f) {
-  float t = static_cast<float>((i + 0.5) * m / n - 0.5);
+// The source of full-resolution index i on a pyramid level `factor` times
+// coarser (m samples), as cv::resize(INTER_LINEAR) maps an exact factor:
+// x_src = (i + 0.5) / factor - 0.5 clamped to the first and last sample;
+// left sample *i0 and the weight *f of the next. It depends on i and the
+// factor only, not on the image size (resize's m / n does, when the size is
+// not a multiple of the factor): a pixel gets the same features in any window
+// that starts on a multiple of the factor (raster::TileGrid's alignment).
+void PyramidSource(int i, int m, int factor, int* i0, float* f) {
+  float t = (static_cast<float>(i) + 0.5f) / static_cast<float>(factor) - 0.5f;
   int s = static_cast<int>(std::floor(t));
   t -= static_cast<float>(s);
   if (s < 0) {
@@ -576,12 +580,12 @@ void FeatureExtractor::Widen(LowResPlane* p) {
   const int ws = p->low.cols, w = size_.width;
   wide_x0_.resize(w);
   wide_fx_.resize(w);
-  for (int x = 0; x < w; ++x) LinearSource(x, ws, w, &wide_x0_[x], &wide_fx_[x]);
-  // Pyramid levels are 2 or 4 times narrower: then, if the sources repeat
-  // with that period away from the ends, the gather-free row kernel.
-  const int factor = w % ws == 0 ? w / ws : 0;
+  for (int x = 0; x < w; ++x) PyramidSource(x, ws, p->factor, &wide_x0_[x], &wide_fx_[x]);
+  // Pyramid levels 2 or 4 times narrower: the sources repeat with that
+  // period away from the ends, so the gather-free row kernel.
+  const int factor = p->factor;
   bool periodic = false;
-  if ((factor == 2 || factor == 4) && ws >= 3) {
+  if ((factor == 2 || factor == 4) && ws >= 3 && factor * (ws - 1) <= w) {
     // (The right source stays inside the row without clamping.)
     periodic = wide_x0_[factor * (ws - 1) - 1] <= ws - 2;
     for (int x = 2 * factor; x < factor * (ws - 1); ++x) {
@@ -700,6 +704,7 @@ void FeatureExtractor::Prepare(const raster::Image& image, double gsd_m) {
       cv::boxFilter(
           e, e, CV_32F, cv::Size(smooth, smooth), cv::Point(-1, -1), true, cv::BORDER_REFLECT);
     }
+    frequency_[wi].factor = 1 << level;
     cv::Mat& mean_energy = frequency_[wi].low;
     energies[0].copyTo(mean_energy);
     for (size_t o = 1; o < energies.size(); ++o) mean_energy += energies[o];
@@ -718,6 +723,7 @@ void FeatureExtractor::Prepare(const raster::Image& image, double gsd_m) {
       emax += 1.0f;
       emin += 1.0f;
       cv::divide(emax, emin, frequency_[nw].low);
+      frequency_[nw].factor = 1 << level;
       cv::log(frequency_[nw].low, frequency_[nw].low);
       Widen(&frequency_[nw]);
     }
@@ -794,7 +800,7 @@ void FeatureExtractor::ComputeRow(int r, float* const* dst) {
     const int hs = p.low.rows;
     int sy;
     float fy;
-    LinearSource(r, hs, h, &sy, &fy);
+    PyramidSource(r, hs, p.factor, &sy, &fy);
     BlendRows(p.wide.ptr<float>(sy),
               p.wide.ptr<float>(std::min(sy + 1, hs - 1)),
               1.0f - fy,

@@ -87,6 +87,16 @@ void WriteOptionsJson(const ExtractOptions& o, JsonWriter* json) {
   w.EndObject();
 }
 
+int WorkingScale(const ExtractOptions& options, double input_gsd_m) {
+  return options.work_gsd_m > 0.0 && input_gsd_m > 0.0
+             ? std::max(1, static_cast<int>(std::floor(options.work_gsd_m / input_gsd_m + 0.05)))
+             : 1;
+}
+
+int TileAlignment(const ExtractOptions& options, double input_gsd_m) {
+  return 32 * WorkingScale(options, input_gsd_m);
+}
+
 void ExtractOptions::Check() const {
   if (!(work_gsd_m >= 0.0 && work_gsd_m <= 10.0)) {
     throw OptionError(StrCat("work_gsd_m must be in [0, 10], got ", work_gsd_m));
@@ -123,10 +133,7 @@ NetworkExtractor::NetworkExtractor(const classify::Model& model, const ExtractOp
 void NetworkExtractor::Extract(const raster::Image& input, double input_gsd_m, ExtractResult* r) {
   SURVEY_CHECK(r != nullptr);
   auto t = std::chrono::steady_clock::now();
-  r->scale =
-      options_.work_gsd_m > 0.0 && input_gsd_m > 0.0
-          ? std::max(1, static_cast<int>(std::floor(options_.work_gsd_m / input_gsd_m + 0.05)))
-          : 1;
+  r->scale = WorkingScale(options_, input_gsd_m);
   const raster::Image image = raster::ReduceImage(input, r->scale);
   const double gsd_m = input_gsd_m * r->scale;
   classifier_.Classify(image, gsd_m, &r->labels);
@@ -147,14 +154,14 @@ void NetworkExtractor::Extract(const raster::Image& input, double input_gsd_m, E
   roads::PruneSpurs(&r->graph, distance, spurs, min_isolated_px);
   r->join = roads::JoinReport();
   if (options_.join_branches) r->join = roads::JoinBranches(&r->graph, gsd_m, options_.join);
-  if (options_.junction_merge_widths > 0.0 &&
-      roads::MergeCloseJunctions(&r->graph,
-                                 distance,
-                                 options_.junction_merge_widths,
-                                 options_.crossing_merge_widths) > 0) {
-    // Merging can leave spurs and degree-2 nodes: prune again.
-    roads::PruneSpurs(&r->graph, distance, spurs, min_isolated_px);
+  if (options_.junction_merge_widths > 0.0) {
+    roads::MergeCloseJunctions(
+        &r->graph, distance, options_.junction_merge_widths, options_.crossing_merge_widths);
   }
+  // Joining and merging can leave spurs and degree-2 nodes: prune again,
+  // always (pruning only when something merged somewhere made every
+  // junction depend on the whole image, and a tile's result on the tiling).
+  roads::PruneSpurs(&r->graph, distance, spurs, min_isolated_px);
   r->times.graph_ms = MsSince(&t);
   // Without georeferencing, a metric frame with north up the image
   // (in working pixels; the input's are scale times smaller).

@@ -228,7 +228,11 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
       classify::LoadModelOrDefault(o.model_path, source.info().layout, source.files().front());
   model.CheckCompatible(source.info().layout, source.files().front());
   const int overlap_px = static_cast<int>(std::ceil(o.overlap_m / gsd_m));
-  const raster::TileGrid grid(window.width, window.height, o.tile_size_px, overlap_px);
+  const raster::TileGrid grid(window.width,
+                              window.height,
+                              o.tile_size_px,
+                              overlap_px,
+                              features::TileAlignment(o.extract, gsd_m));
   // Pixels are relative to the window from here on: its georef is shifted.
   raster::GeoRef georef = source.georef();
   {

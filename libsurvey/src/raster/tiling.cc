@@ -7,8 +7,12 @@
 
 namespace survey::raster {
 
-TileGrid::TileGrid(int width_px, int height_px, int tile_size_px, int overlap_px)
-    : width_(width_px), height_(height_px), tile_size_px_(tile_size_px), overlap_px_(overlap_px) {
+TileGrid::TileGrid(int width_px, int height_px, int tile_size_px, int overlap_px, int align_px)
+    : width_(width_px),
+      height_(height_px),
+      tile_size_px_(tile_size_px),
+      overlap_px_(overlap_px),
+      align_px_(align_px) {
   if (width_px <= 0 || height_px <= 0) {
     throw OptionError(StrCat("cannot tile an empty raster (", width_px, "x", height_px, ")"));
   }
@@ -16,6 +20,8 @@ TileGrid::TileGrid(int width_px, int height_px, int tile_size_px, int overlap_px
     throw OptionError(StrCat("tile size must be >= 1 pixel, not ", tile_size_px));
   if (overlap_px < 0)
     throw OptionError(StrCat("tile overlap must be >= 0 pixels, not ", overlap_px));
+  if (align_px < 1)
+    throw OptionError(StrCat("tile window alignment must be >= 1 pixel, not ", align_px));
   cols_ = (width_px + tile_size_px - 1) / tile_size_px;
   rows_ = (height_px + tile_size_px - 1) / tile_size_px;
 }
@@ -29,10 +35,13 @@ Tile TileGrid::At(int index) const {
   const cv::Rect raster(0, 0, width_, height_);
   t.core =
       cv::Rect(t.col * tile_size_px_, t.row * tile_size_px_, tile_size_px_, tile_size_px_) & raster;
-  t.window = cv::Rect(t.core.x - overlap_px_,
-                      t.core.y - overlap_px_,
-                      t.core.width + 2 * overlap_px_,
-                      t.core.height + 2 * overlap_px_) &
+  // The window's top-left corner on the alignment grid (floor division).
+  auto down = [this](int v) { return v >= 0 ? v / align_px_ * align_px_ : -((-v + align_px_ - 1) / align_px_) * align_px_; };
+  const int x0 = down(t.core.x - overlap_px_), y0 = down(t.core.y - overlap_px_);
+  t.window = cv::Rect(x0,
+                      y0,
+                      t.core.br().x + overlap_px_ - x0,
+                      t.core.br().y + overlap_px_ - y0) &
              raster;
   return t;
 }

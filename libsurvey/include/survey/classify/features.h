@@ -111,6 +111,7 @@ class FeatureExtractor {
   struct LowResPlane {
     cv::Mat low;   // CV_32F at the decimated size
     cv::Mat wide;  // CV_32F, low.rows x image width
+    int factor = 1;  // image pixels per low sample (2^pyramid level)
   };
   void Widen(LowResPlane* p);
 

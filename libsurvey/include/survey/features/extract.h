@@ -49,6 +49,16 @@ struct ExtractOptions {
   void Check() const;  // throws OptionError
 };
 
+// The working resolution's reduction factor for imagery of `input_gsd_m`
+// (ExtractOptions::work_gsd_m; 1 when off).
+int WorkingScale(const ExtractOptions& options, double input_gsd_m);
+
+// Tiles whose windows start on multiples of this many input pixels get, away
+// from their borders, the features (so the classes) of the whole image: the
+// classifier's pyramid decimates by up to 16 (a 16 m wavelength at 0.3 m),
+// 32 leaves one level spare, times the working resolution's factor.
+int TileAlignment(const ExtractOptions& options, double input_gsd_m);
+
 // Every option above as one JSON object (nested as the structs are), e.g.
 // for a survey's recorded extraction parameters.
 void WriteOptionsJson(const ExtractOptions& options, JsonWriter* json);

@@ -28,9 +28,13 @@ struct Tile {
 
 class TileGrid {
  public:
-  // Throws OptionError unless the raster is non-empty, tile_size_px >= 1 and
-  // 0 <= overlap_px.
-  TileGrid(int width_px, int height_px, int tile_size_px, int overlap_px);
+  // Throws OptionError unless the raster is non-empty, tile_size_px >= 1,
+  // 0 <= overlap_px and align_px >= 1. Windows start on multiples of
+  // align_px (grown up to align_px - 1 pixels at the top and left), so that
+  // what the extraction computes on a decimated grid (the classifier's
+  // pyramid, the working resolution's blocks) samples the same source pixels
+  // in every tile whatever the tile size.
+  TileGrid(int width_px, int height_px, int tile_size_px, int overlap_px, int align_px = 1);
 
   int rows() const { return rows_; }
   int cols() const { return cols_; }
@@ -47,7 +51,7 @@ class TileGrid {
 
  private:
   int width_ = 0, height_ = 0;
-  int tile_size_px_ = 0, overlap_px_ = 0;
+  int tile_size_px_ = 0, overlap_px_ = 0, align_px_ = 1;
   int rows_ = 0, cols_ = 0;
 };
 
