@@ -30,10 +30,19 @@ int Find(std::vector<int>& parent, int i) {
 // Widths of one road agree: within 25 % plus 2 px (the rotation's rounding).
 bool SameWidth(int a, int b) { return std::abs(a - b) <= 0.25 * std::max(a, b) + 2.0; }
 
+// Columns [begin, end) of each row of the rotated frame that lie inside the
+// image (an interval: the frame is a rotated rectangle); empty rows have
+// begin >= end.
+struct Spans {
+  std::vector<int> begin, end;
+};
+
 // Bounded, clean, road-wide profiles of each row of `mean` (the road fraction
-// averaged along the strip direction, +y here; negative outside the image)
-// that do not overlap a strip painted on `score` (of a higher edge level).
+// averaged along the strip direction, +y here; set on `spans` only, outside
+// the image elsewhere) that do not overlap a strip painted on `score` (of a
+// higher edge level).
 std::vector<Run> Profiles(const cv::Mat& mean,
+                          const Spans& spans,
                           const cv::Mat& score,
                           double edge_fraction,
                           const StripOptions& o,
@@ -44,18 +53,19 @@ std::vector<Run> Profiles(const cv::Mat& mean,
   const double top_edge = *std::max_element(o.edge_fractions.begin(), o.edge_fractions.end());
   for (int y = 0; y < mean.rows; ++y) {
     const float* a = mean.ptr<float>(y);
-    int x = 0;
-    while (x < mean.cols) {
+    const int begin = spans.begin[y], end = spans.end[y];
+    int x = begin;
+    while (x < end) {
       if (a[x] < edge_fraction) {
         ++x;
         continue;
       }
       const int x0 = x;
       double sum = 0.0;
-      while (x < mean.cols && a[x] >= edge_fraction) sum += a[x++];
+      while (x < end && a[x] >= edge_fraction) sum += a[x++];
       // An edge is a pixel inside the image below edge_fraction; a run that
       // ends at the image or the frame's border is not bounded.
-      const bool bounded = x0 > 0 && a[x0 - 1] >= 0.0f && x < mean.cols && a[x] >= 0.0f;
+      const bool bounded = x0 > begin && x < end;
       Run run{y, x0, x - 1, sum / (x - x0), {}};
       if (bounded && run.width() >= min_w && run.width() <= max_w &&
           sum / run.width() >= o.clean_fraction &&
@@ -84,10 +94,12 @@ std::vector<Run> Profiles(const cv::Mat& mean,
 // Groups runs of adjacent rows that overlap and agree in width; paints the
 // groups long enough for a road of their width onto `score` (CV_32FC1,
 // rotated frame): their mean averaged road fraction, negated on medians.
+// `painted` grows to hold every pixel painted.
 void PaintStrips(const std::vector<Run>& runs,
                  const StripOptions& o,
                  double px_m,
-                 cv::Mat* score) {
+                 cv::Mat* score,
+                 cv::Rect* painted) {
   std::vector<int> parent(runs.size());
   std::iota(parent.begin(), parent.end(), 0);
   // Runs are in row order, then column order: compare each row with the next.
@@ -135,25 +147,51 @@ void PaintStrips(const std::vector<Run>& runs,
     if (l == 0.0f) continue;
     float* row = score->ptr<float>(runs[i].row);
     std::fill(row + runs[i].x0, row + runs[i].x1 + 1, l);
+    *painted |= cv::Rect(runs[i].x0, runs[i].row, runs[i].width(), 1);
     for (const auto& [m0, m1] : runs[i].medians) std::fill(row + m0, row + m1 + 1, -l);
   }
 }
 
-// dst(q) = src(round(src_from_dst q)), 0 outside src; CV_32FC1. (cv::
-// warpAffine's nearest neighbour is fixed-point, so a map and its inverse
-// need not round to inverse pixel maps even at 0 and 90 deg.)
-void WarpNearest(const cv::Mat& src, const cv::Mat& src_from_dst, cv::Size size, cv::Mat* dst) {
-  dst->create(size, CV_32F);
+// Columns [*begin, *end) of a row of n pixels outside which v = c + x * slope
+// is surely not in [lo, hi): the interval solved in real arithmetic, widened
+// by two pixels for rounding (callers test each pixel in it).
+void Candidates(double c, double slope, double lo, double hi, int n, int* begin, int* end) {
+  double b = 0.0, e = n;
+  if (std::abs(slope) > 1e-9) {
+    double t0 = (lo - c) / slope, t1 = (hi - c) / slope;
+    if (t0 > t1) std::swap(t0, t1);
+    b = std::max(b, std::floor(t0) - 2.0);
+    e = std::min(e, std::ceil(t1) + 2.0);
+  } else if (!(c >= lo - 1.0 && c < hi + 1.0)) {
+    e = b;
+  }
+  *begin = static_cast<int>(b);
+  *end = std::max(*begin, static_cast<int>(e));
+}
+
+// Calls f(x, sx, sy) for the pixels x of row y of a destination `width`
+// pixels wide whose nearest source pixel (sx, sy) = round(src_from_dst (x,
+// y)) lies in `src` (a rectangle of source pixels), in increasing x; they are
+// an interval of the row. Rounded as floor(v + 0.5), the same on a map and
+// its inverse, with v evaluated afresh per pixel (not accumulated along the
+// row), so the rounding of a pixel does not depend on where a row starts.
+// (cv::warpAffine's nearest neighbour is fixed-point, so a map and its
+// inverse need not round to inverse pixel maps even at 0 and 90 deg.)
+template <typename F>
+void ForEachNearest(const cv::Mat& src_from_dst, int y, int width, cv::Rect src, F&& f) {
   const double* a = src_from_dst.ptr<double>(0);
   const double* b = src_from_dst.ptr<double>(1);
-  for (int y = 0; y < size.height; ++y) {
-    float* out = dst->ptr<float>(y);
-    // Rounded as floor(v + 0.5): the same on both maps, and cheaper than
-    // lround per pixel.
-    double sx = a[1] * y + a[2] + 0.5, sy = b[1] * y + b[2] + 0.5;
-    for (int x = 0; x < size.width; ++x, sx += a[0], sy += b[0]) {
-      const int ix = static_cast<int>(std::floor(sx)), iy = static_cast<int>(std::floor(sy));
-      out[x] = ix >= 0 && iy >= 0 && ix < src.cols && iy < src.rows ? src.at<float>(iy, ix) : 0.0f;
+  const double cx = a[1] * y + a[2] + 0.5, cy = b[1] * y + b[2] + 0.5;
+  int x0, x1, y0, y1;
+  Candidates(cx, a[0], src.x, src.x + src.width, width, &x0, &x1);
+  Candidates(cy, b[0], src.y, src.y + src.height, width, &y0, &y1);
+  const double left = src.x, right = src.x + src.width;
+  const double top = src.y, bottom = src.y + src.height;
+  for (int x = std::max(x0, y0), end = std::min(x1, y1); x < end; ++x) {
+    const double sx = cx + x * a[0], sy = cy + x * b[0];
+    // Truncation is floor here: both are at least 0.
+    if (sx >= left && sx < right && sy >= top && sy < bottom) {
+      f(x, static_cast<int>(sx), static_cast<int>(sy));
     }
   }
 }
@@ -161,11 +199,11 @@ void WarpNearest(const cv::Mat& src, const cv::Mat& src_from_dst, cv::Size size,
 // A gap narrower than `max_gap_px` between two strips of one row is a median
 // (below every edge level, it bounds both): painted as one, with the
 // stronger score, so no askew strip claims it.
-void MarkMedians(int max_gap_px, cv::Mat* score) {
-  for (int y = 0; y < score->rows; ++y) {
+void MarkMedians(int max_gap_px, const cv::Rect& painted, cv::Mat* score) {
+  for (int y = painted.y; y < painted.y + painted.height; ++y) {
     float* row = score->ptr<float>(y);
     int last = -1;  // last column of the previous strip
-    for (int x = 0; x < score->cols; ++x) {
+    for (int x = painted.x; x < painted.x + painted.width; ++x) {
       if (row[x] <= 0.0f) continue;
       if (last >= 0 && x - last - 1 > 0 && x - last - 1 < max_gap_px) {
         const float s = -std::max(row[last], row[x]);
@@ -223,15 +261,11 @@ cv::Mat FindRoadStrips(const cv::Mat& road,
   // through it runs on: search the roi's box grown by line_m.
   const int line_px = std::max(3, static_cast<int>(std::lround(o.line_m / px_m)) | 1);
   const cv::Rect box = cv::boundingRect(roi);
-  const cv::Rect area = cv::Rect(box.x - line_px,
-                                 box.y - line_px,
-                                 box.width + 2 * line_px,
-                                 box.height + 2 * line_px) &
-                        cv::Rect(0, 0, road.cols, road.rows);
-  cv::Mat m;
+  const cv::Rect area =
+      cv::Rect(
+          box.x - line_px, box.y - line_px, box.width + 2 * line_px, box.height + 2 * line_px) &
+      cv::Rect(0, 0, road.cols, road.rows);
   const cv::Mat road_area = road(area) != 0;
-  road_area.convertTo(m, CV_32F, 1.0 / 255.0);
-  const cv::Mat inside = cv::Mat::ones(area.size(), CV_32F);
   // The rotated frame: a square canvas holding the area at any angle, with
   // the strip direction theta along +y, so each profile across is a row.
   const int d = static_cast<int>(std::ceil(std::hypot(area.width, area.height))) + 2;
@@ -243,7 +277,27 @@ cv::Mat FindRoadStrips(const cv::Mat& road,
   // (askew, they blur into a wider, less clean strip), so the medians of a
   // divided road stay cut.
   cv::Mat best = cv::Mat::zeros(area.size(), CV_32F);
-  cv::Mat rm, rin, sum_m, sum_in, mean, painted, back;
+  // Per direction, on the canvas: the road mask rotated (0/1, set on the
+  // spans only), the averaged road fraction (likewise) and the strips
+  // painted (0 outside `painted_box`, cleared after each direction).
+  cv::Mat rotated(d, d, CV_8UC1), mean(d, d, CV_32F);
+  cv::Mat painted = cv::Mat::zeros(d, d, CV_32F);
+  Spans spans;
+  spans.begin.resize(d);
+  spans.end.resize(d);
+  // Running sums down each column of the segment's road pixels and image
+  // pixels: a box filter of line_px rows with OpenCV's default border
+  // (reflected about the edge row), exact in integers.
+  std::vector<int> sum_road(d), sum_inside(d);
+  const int half = line_px / 2;
+  auto add_row = [&](int row, int sign) {
+    row = cv::borderInterpolate(row, d, cv::BORDER_REFLECT_101);
+    const uint8_t* r = rotated.ptr<uint8_t>(row);
+    for (int x = spans.begin[row]; x < spans.end[row]; ++x) {
+      sum_road[x] += sign * r[x];
+      sum_inside[x] += sign;
+    }
+  };
   for (int k = 0; k < o.orientations; ++k) {
     const double angle_deg = 180.0 * k / o.orientations;
     cv::Mat rotation = cv::getRotationMatrix2D(centre, angle_deg, 1.0);
@@ -253,34 +307,49 @@ cv::Mat FindRoadStrips(const cv::Mat& road,
     rotation.at<double>(1, 2) += (d - area.height) / 2;
     cv::Mat inverse;
     cv::invertAffineTransform(rotation, inverse);
-    WarpNearest(m, inverse, cv::Size(d, d), &rm);
-    WarpNearest(inside, inverse, cv::Size(d, d), &rin);
-    // Road fraction along the segment, counting only pixels of the image;
-    // -1 outside it, so no profile is bounded by the image's edge.
-    cv::boxFilter(rm, sum_m, CV_32F, cv::Size(1, line_px), cv::Point(-1, -1), false);
-    cv::boxFilter(rin, sum_in, CV_32F, cv::Size(1, line_px), cv::Point(-1, -1), false);
-    mean.create(rm.size(), CV_32F);
     for (int y = 0; y < d; ++y) {
-      const float* s = sum_m.ptr<float>(y);
-      const float* n = sum_in.ptr<float>(y);
-      const float* in = rin.ptr<float>(y);
+      uint8_t* r = rotated.ptr<uint8_t>(y);
+      int begin = d, end = 0;
+      ForEachNearest(
+          inverse, y, d, cv::Rect(cv::Point(0, 0), area.size()), [&](int x, int sx, int sy) {
+            r[x] = road_area.at<uint8_t>(sy, sx) & 1;
+            begin = std::min(begin, x);
+            end = x + 1;
+          });
+      spans.begin[y] = begin;
+      spans.end[y] = end;
+    }
+    // Road fraction along the segment, counting only pixels of the image
+    // (outside it no profile is bounded by the image's edge).
+    std::fill(sum_road.begin(), sum_road.end(), 0);
+    std::fill(sum_inside.begin(), sum_inside.end(), 0);
+    for (int y = -half; y <= half; ++y) add_row(y, 1);
+    for (int y = 0; y < d; ++y) {
+      if (y > 0) {
+        add_row(y + half, 1);
+        add_row(y - half - 1, -1);
+      }
       float* a = mean.ptr<float>(y);
-      for (int x = 0; x < d; ++x) a[x] = in[x] > 0.5f && n[x] > 0.5f ? s[x] / n[x] : -1.0f;
-    }
-    painted.create(rm.size(), CV_32F);  // the same size every direction: reused
-    painted.setTo(0.0f);
-    for (double edge : o.edge_fractions) {
-      PaintStrips(Profiles(mean, painted, edge, o, px_m), o, px_m, &painted);
-    }
-    MarkMedians(static_cast<int>(std::ceil(o.min_width_m / px_m)), &painted);
-    WarpNearest(painted, rotation, area.size(), &back);
-    for (int y = 0; y < area.height; ++y) {
-      const float* l = back.ptr<float>(y);
-      float* b = best.ptr<float>(y);
-      for (int x = 0; x < area.width; ++x) {
-        if (std::abs(l[x]) > std::abs(b[x])) b[x] = l[x];
+      for (int x = spans.begin[y]; x < spans.end[y]; ++x) {
+        a[x] = static_cast<float>(sum_road[x]) / static_cast<float>(sum_inside[x]);
       }
     }
+    cv::Rect painted_box;
+    for (double edge : o.edge_fractions) {
+      PaintStrips(Profiles(mean, spans, painted, edge, o, px_m), o, px_m, &painted, &painted_box);
+    }
+    if (painted_box.empty()) continue;
+    MarkMedians(static_cast<int>(std::ceil(o.min_width_m / px_m)), painted_box, &painted);
+    // Back onto the area: only its pixels whose nearest canvas pixel is in
+    // the painted box can take a strip.
+    for (int y = 0; y < area.height; ++y) {
+      float* b = best.ptr<float>(y);
+      ForEachNearest(rotation, y, area.width, painted_box, [&](int x, int sx, int sy) {
+        const float l = painted.at<float>(sy, sx);
+        if (std::abs(l) > std::abs(b[x])) b[x] = l;
+      });
+    }
+    painted(painted_box).setTo(0.0f);
   }
   strips(area).setTo(255, best > 0.0f);
   strips &= road != 0;

@@ -31,12 +31,13 @@
 // along a street (the usual lot) lowers A_theta on its rows to about its
 // length over line_m, so it bounds the street's strip instead of joining it.
 //
-// Cost: per orientation, three nearest-neighbour rotations and two box
-// filters of the roi's box grown by line_m (a square canvas of its
-// diagonal), then scans of its rows. Measured 90-130 ms for the Vegas frame
-// (1300 x 1300 px at 0.27 m, reduced to 325 x 325 at 1.08 m, the roi all of
-// it) on a loaded 2-core machine; nothing when there is no roi (the filter
-// calls it only for blobs that are not elongated).
+// Cost: per orientation, one nearest-neighbour rotation of the roi's box
+// grown by line_m into a square canvas of its diagonal (only the canvas
+// pixels inside the box are visited), running column sums over them, scans
+// of their rows, and a rotation back of the pixels that can take a painted
+// strip. About 5 ms for a 1024x768 frame at 0.5 m (reduced to 512 x 384 at
+// 1 m, the roi's grown box all of it) on one core; nothing when there is no
+// roi (the filter calls it only for blobs that are not elongated).
 #pragma once
 
 #include <opencv2/core.hpp>
