@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <numeric>
 #include <utility>
 #include <vector>
@@ -22,6 +24,14 @@ struct Run {
   int width() const { return x1 - x0 + 1; }
 };
 
+// The least float at least e: for a float a, a >= e exactly when a >= it
+// (comparing floats, without widening each to double).
+float FloatAtLeast(double e) {
+  float f = static_cast<float>(e);
+  if (f < e) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
 int Find(std::vector<int>& parent, int i) {
   while (parent[i] != i) i = parent[i] = parent[parent[i]];
   return i;
@@ -29,6 +39,33 @@ int Find(std::vector<int>& parent, int i) {
 
 // Widths of one road agree: within 25 % plus 2 px (the rotation's rounding).
 bool SameWidth(int a, int b) { return std::abs(a - b) <= 0.25 * std::max(a, b) + 2.0; }
+
+// Four lanes (GCC/Clang vector extensions, as classify/features.cc uses).
+typedef float V4f __attribute__((vector_size(16)));
+typedef int V4i __attribute__((vector_size(16)));
+typedef uint8_t V4u8 __attribute__((vector_size(4)));
+
+inline void Add4(V4i v, int* sum) {
+  V4i s;
+  std::memcpy(&s, sum, sizeof(s));
+  s += v;
+  std::memcpy(sum, &s, sizeof(s));
+}
+
+// The first x in [x, end) with a[x] >= e, or end.
+inline int FirstAtLeast(const float* a, int x, int end, float e) {
+  const V4f e4 = {e, e, e, e};
+  for (; x + 4 <= end; x += 4) {
+    V4f v;
+    std::memcpy(&v, a + x, sizeof(v));
+    const V4i ge = v >= e4;
+    uint64_t half[2];
+    std::memcpy(half, &ge, sizeof(half));
+    if (half[0] | half[1]) break;
+  }
+  while (x < end && a[x] < e) ++x;
+  return x;
+}
 
 // Columns [begin, end) of each row of the rotated frame that lie inside the
 // image (an interval: the frame is a rotated rectangle); empty rows have
@@ -50,19 +87,17 @@ std::vector<Run> Profiles(const cv::Mat& mean,
   std::vector<Run> runs;
   const int min_w = static_cast<int>(std::ceil(o.min_width_m / px_m));
   const int max_w = static_cast<int>(std::floor(o.max_width_m / px_m));
-  const double top_edge = *std::max_element(o.edge_fractions.begin(), o.edge_fractions.end());
+  const float edge = FloatAtLeast(edge_fraction);
+  const float top_edge =
+      FloatAtLeast(*std::max_element(o.edge_fractions.begin(), o.edge_fractions.end()));
   for (int y = 0; y < mean.rows; ++y) {
     const float* a = mean.ptr<float>(y);
     const int begin = spans.begin[y], end = spans.end[y];
     int x = begin;
-    while (x < end) {
-      if (a[x] < edge_fraction) {
-        ++x;
-        continue;
-      }
+    while ((x = FirstAtLeast(a, x, end, edge)) < end) {
       const int x0 = x;
       double sum = 0.0;
-      while (x < end && a[x] >= edge_fraction) sum += a[x++];
+      while (x < end && a[x] >= edge) sum += a[x++];
       // An edge is a pixel inside the image below edge_fraction; a run that
       // ends at the image or the frame's border is not bounded.
       const bool bounded = x0 > begin && x < end;
@@ -171,14 +206,16 @@ void Candidates(double c, double slope, double lo, double hi, int n, int* begin,
 
 // Calls f(x, sx, sy) for the pixels x of row y of a destination `width`
 // pixels wide whose nearest source pixel (sx, sy) = round(src_from_dst (x,
-// y)) lies in `src` (a rectangle of source pixels), in increasing x; they are
-// an interval of the row. Rounded as floor(v + 0.5), the same on a map and
-// its inverse, with v evaluated afresh per pixel (not accumulated along the
-// row), so the rounding of a pixel does not depend on where a row starts.
-// (cv::warpAffine's nearest neighbour is fixed-point, so a map and its
-// inverse need not round to inverse pixel maps even at 0 and 90 deg.)
+// y)) lies in `src` (a rectangle of source pixels), in increasing x; returns
+// them as [*begin, *end), an interval of the row (both coordinates are
+// monotonic in x). Rounded as floor(v + 0.5), the same on a map and its
+// inverse, with v evaluated afresh per pixel (not accumulated along the row),
+// so the rounding of a pixel does not depend on where a row starts. (cv::
+// warpAffine's nearest neighbour is fixed-point, so a map and its inverse
+// need not round to inverse pixel maps even at 0 and 90 deg.)
 template <typename F>
-void ForEachNearest(const cv::Mat& src_from_dst, int y, int width, cv::Rect src, F&& f) {
+void ForEachNearest(
+    const cv::Mat& src_from_dst, int y, int width, cv::Rect src, int* begin, int* end, F&& f) {
   const double* a = src_from_dst.ptr<double>(0);
   const double* b = src_from_dst.ptr<double>(1);
   const double cx = a[1] * y + a[2] + 0.5, cy = b[1] * y + b[2] + 0.5;
@@ -187,12 +224,18 @@ void ForEachNearest(const cv::Mat& src_from_dst, int y, int width, cv::Rect src,
   Candidates(cy, b[0], src.y, src.y + src.height, width, &y0, &y1);
   const double left = src.x, right = src.x + src.width;
   const double top = src.y, bottom = src.y + src.height;
-  for (int x = std::max(x0, y0), end = std::min(x1, y1); x < end; ++x) {
+  auto inside = [&](int x) {
     const double sx = cx + x * a[0], sy = cy + x * b[0];
+    return sx >= left && sx < right && sy >= top && sy < bottom;
+  };
+  int x = std::max(x0, y0), last = std::min(x1, y1);
+  while (x < last && !inside(x)) ++x;
+  while (last > x && !inside(last - 1)) --last;
+  *begin = x;
+  *end = last;
+  for (; x < last; ++x) {
     // Truncation is floor here: both are at least 0.
-    if (sx >= left && sx < right && sy >= top && sy < bottom) {
-      f(x, static_cast<int>(sx), static_cast<int>(sy));
-    }
+    f(x, static_cast<int>(cx + x * a[0]), static_cast<int>(cy + x * b[0]));
   }
 }
 
@@ -265,7 +308,10 @@ cv::Mat FindRoadStrips(const cv::Mat& road,
       cv::Rect(
           box.x - line_px, box.y - line_px, box.width + 2 * line_px, box.height + 2 * line_px) &
       cv::Rect(0, 0, road.cols, road.rows);
-  const cv::Mat road_area = road(area) != 0;
+  cv::Mat road01;  // 0/1
+  cv::min(road(area), 1, road01);
+  const uint8_t* road01_px = road01.ptr<uint8_t>(0);
+  const size_t road_step = road01.step;
   // The rotated frame: a square canvas holding the area at any angle, with
   // the strip direction theta along +y, so each profile across is a row.
   const int d = static_cast<int>(std::ceil(std::hypot(area.width, area.height))) + 2;
@@ -293,7 +339,15 @@ cv::Mat FindRoadStrips(const cv::Mat& road,
   auto add_row = [&](int row, int sign) {
     row = cv::borderInterpolate(row, d, cv::BORDER_REFLECT_101);
     const uint8_t* r = rotated.ptr<uint8_t>(row);
-    for (int x = spans.begin[row]; x < spans.end[row]; ++x) {
+    int x = spans.begin[row];
+    const int end = spans.end[row];
+    for (; x + 4 <= end; x += 4) {
+      V4u8 v;
+      std::memcpy(&v, r + x, sizeof(v));
+      Add4(__builtin_convertvector(v, V4i) * sign, &sum_road[x]);
+      Add4(V4i{sign, sign, sign, sign}, &sum_inside[x]);
+    }
+    for (; x < end; ++x) {
       sum_road[x] += sign * r[x];
       sum_inside[x] += sign;
     }
@@ -309,15 +363,13 @@ cv::Mat FindRoadStrips(const cv::Mat& road,
     cv::invertAffineTransform(rotation, inverse);
     for (int y = 0; y < d; ++y) {
       uint8_t* r = rotated.ptr<uint8_t>(y);
-      int begin = d, end = 0;
-      ForEachNearest(
-          inverse, y, d, cv::Rect(cv::Point(0, 0), area.size()), [&](int x, int sx, int sy) {
-            r[x] = road_area.at<uint8_t>(sy, sx) & 1;
-            begin = std::min(begin, x);
-            end = x + 1;
-          });
-      spans.begin[y] = begin;
-      spans.end[y] = end;
+      ForEachNearest(inverse,
+                     y,
+                     d,
+                     cv::Rect(cv::Point(0, 0), area.size()),
+                     &spans.begin[y],
+                     &spans.end[y],
+                     [&](int x, int sx, int sy) { r[x] = road01_px[sy * road_step + sx]; });
     }
     // Road fraction along the segment, counting only pixels of the image
     // (outside it no profile is bounded by the image's edge).
@@ -330,7 +382,16 @@ cv::Mat FindRoadStrips(const cv::Mat& road,
         add_row(y - half - 1, -1);
       }
       float* a = mean.ptr<float>(y);
-      for (int x = spans.begin[y]; x < spans.end[y]; ++x) {
+      int x = spans.begin[y];
+      for (; x + 4 <= spans.end[y]; x += 4) {
+        V4i s, n;
+        std::memcpy(&s, &sum_road[x], sizeof(s));
+        std::memcpy(&n, &sum_inside[x], sizeof(n));
+        // Four IEEE divisions at once: the same quotients as one by one.
+        const V4f q = __builtin_convertvector(s, V4f) / __builtin_convertvector(n, V4f);
+        std::memcpy(a + x, &q, sizeof(q));
+      }
+      for (; x < spans.end[y]; ++x) {
         a[x] = static_cast<float>(sum_road[x]) / static_cast<float>(sum_inside[x]);
       }
     }
@@ -344,10 +405,12 @@ cv::Mat FindRoadStrips(const cv::Mat& road,
     // the painted box can take a strip.
     for (int y = 0; y < area.height; ++y) {
       float* b = best.ptr<float>(y);
-      ForEachNearest(rotation, y, area.width, painted_box, [&](int x, int sx, int sy) {
-        const float l = painted.at<float>(sy, sx);
-        if (std::abs(l) > std::abs(b[x])) b[x] = l;
-      });
+      int begin, end;
+      ForEachNearest(
+          rotation, y, area.width, painted_box, &begin, &end, [&](int x, int sx, int sy) {
+            const float l = painted.at<float>(sy, sx);
+            if (std::abs(l) > std::abs(b[x])) b[x] = l;
+          });
     }
     painted(painted_box).setTo(0.0f);
   }
