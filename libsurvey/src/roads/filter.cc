@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "survey/classify/classes.h"
+#include "survey/roads/morphology.h"
 #include "survey/roads/runs.h"
 
 namespace survey::roads {
@@ -45,7 +46,7 @@ bool IsGlare(const cv::Mat& components,
         cv::Rect(0, 0, components.cols, components.rows);
   const cv::Mat comp = components(box) == i;
   cv::Mat grown;
-  cv::dilate(comp, grown, ring_kernel);
+  MorphologyBinary(comp, cv::MORPH_DILATE, ring_kernel, &grown);
   const cv::Mat ring = grown & ~comp;
   const int ring_px = cv::countNonZero(ring);
   return ring_px > 0 && cv::countNonZero(ring & water(box)) >= fraction * ring_px;
@@ -98,7 +99,7 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   cv::Mat road = labels == classify::kRoad;
 
   // Clean-up closing, then cut blobs wider than a road.
-  if (o.close_m > 0.0) cv::morphologyEx(road, road, cv::MORPH_CLOSE, Disc(o.close_m / gsd_m));
+  if (o.close_m > 0.0) MorphologyBinary(road, cv::MORPH_CLOSE, Disc(o.close_m / gsd_m), &road);
   // Blobs are found on a mask closed over car-sized holes (parked cars break
   // a lot's asphalt into aisles), but cut from the real mask.
   // Blobs are tens of metres across, so the test runs on the mask reduced to
@@ -128,8 +129,8 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   // Strips are found on the mask as classified: the closing fills the
   // landscaped strip between an arterial and the lot beside it.
   const cv::Mat unclosed = small.clone();
-  cv::morphologyEx(small, small, cv::MORPH_CLOSE, Disc(o.blob_close_m / coarse_m));
-  cv::morphologyEx(small, small, cv::MORPH_OPEN, Disc(0.5 * o.max_road_width_m / coarse_m));
+  MorphologyBinary(small, cv::MORPH_CLOSE, Disc(o.blob_close_m / coarse_m), &small);
+  MorphologyBinary(small, cv::MORPH_OPEN, Disc(0.5 * o.max_road_width_m / coarse_m), &small);
   // A wide region that is itself elongated is a wide road (an arterial with
   // its median), not a lot: keep it.
   {
@@ -156,7 +157,9 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   // lot; the sliver it leaves would pull that road's centreline off. Cut a
   // little wider, so the road ends cleanly either side of the lot and the
   // joining step bridges it along its own centreline.
-  if (o.blob_margin_m > 0.0) cv::dilate(small, small, Disc(o.blob_margin_m / coarse_m));
+  if (o.blob_margin_m > 0.0) {
+    MorphologyBinary(small, cv::MORPH_DILATE, Disc(o.blob_margin_m / coarse_m), &small);
+  }
   small.setTo(0, strips);
   if (f > 1) {
     cv::resize(
@@ -199,7 +202,8 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   const cv::Mat ring_kernel = Disc(o.glare_ring_m / gsd_m);
   cv::Mat near_water;
   if (cv::countNonZero(water) > 0) {
-    cv::dilate(water, near_water, cv::Mat::ones(ring_kernel.size(), CV_8UC1));
+    MorphologyBinary(
+        water, cv::MORPH_DILATE, cv::Mat::ones(ring_kernel.size(), CV_8UC1), &near_water);
   }
   result.components_image = cv::Mat::zeros(road.size(), CV_32SC1);
   std::vector<int64_t> sx(n, 0), sy(n, 0), sxx(n, 0), syy(n, 0), sxy(n, 0);
