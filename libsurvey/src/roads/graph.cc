@@ -6,6 +6,8 @@
 
 #include "survey/util/error.h"
 
+#include "scan.h"
+
 namespace survey::roads {
 namespace {
 
@@ -30,6 +32,33 @@ void DropCorners(std::vector<cv::Point>* chain) {
   out.push_back(p.back());
   p.swap(out);
 }
+
+// Frame-sized state of BuildRoadGraph, clean between calls: on, is_junction
+// and visited 0, node_of -1 everywhere.
+struct Scratch {
+  int stride = 0, rows = 0;
+  std::vector<uint8_t> on, is_junction, visited;
+  std::vector<int> node_of, lit;
+  void Reset(int new_stride, int new_rows) {
+    if (new_stride == stride && new_rows == rows) return;
+    stride = new_stride;
+    rows = new_rows;
+    const size_t n = static_cast<size_t>(stride) * rows;
+    on.assign(n, 0);
+    is_junction.assign(n, 0);
+    visited.assign(n, 0);
+    node_of.assign(n, -1);
+    lit.clear();
+  }
+  // Every pixel the graph touches is a skeleton pixel, in `lit`.
+  void Clean() {
+    for (int i : lit) {
+      on[i] = is_junction[i] = visited[i] = 0;
+      node_of[i] = -1;
+    }
+    lit.clear();
+  }
+};
 
 }  // namespace
 
@@ -59,10 +88,27 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
   SURVEY_CHECK(skeleton.type() == CV_8UC1);
   const int w = skeleton.cols, h = skeleton.rows;
   const int stride = w + 2;
-  std::vector<uint8_t> on(static_cast<size_t>(stride) * (h + 2), 0);
+  // Per-pixel state over the skeleton with a one-pixel border. Kept per
+  // thread and cleaned after each call on the pixels it touched (the
+  // skeleton's): filling frame-sized arrays afresh cost more than the rest.
+  thread_local Scratch scratch;
+  scratch.Reset(stride, h + 2);
+  struct Clean {
+    Scratch& s;
+    ~Clean() { s.Clean(); }
+  } clean{scratch};
+  std::vector<uint8_t>& on = scratch.on;
+  std::vector<int>& node_of = scratch.node_of;
+  std::vector<uint8_t>& is_junction = scratch.is_junction;
+  std::vector<uint8_t>& visited = scratch.visited;
+  std::vector<int>& lit = scratch.lit;  // skeleton pixels in raster order
   for (int y = 0; y < h; ++y) {
     const uint8_t* s = skeleton.ptr<uint8_t>(y);
-    for (int x = 0; x < w; ++x) on[(y + 1) * stride + x + 1] = s[x] != 0;
+    for (int x = 0; (x = FirstNonZero(s, x, w)) < w; ++x) {
+      const int i = (y + 1) * stride + x + 1;
+      on[i] = 1;
+      lit.push_back(i);
+    }
   }
   int off[8];
   for (int k = 0; k < 8; ++k) off[k] = kDy[k] * stride + kDx[k];
@@ -70,25 +116,19 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
 
   // Remove redundant staircase pixels: a pixel whose neighbours form a single
   // run (A == 1) but are more than one (B >= 2) keeps connectivity without
-  // it. Sequential, so each removal sees the previous ones.
-  for (int y = 1; y <= h; ++y) {
-    for (int x = 1; x <= w; ++x) {
-      const int i = y * stride + x;
-      if (!on[i]) continue;
-      int b = 0, a = 0;
-      for (int k = 0; k < 8; ++k) {
-        b += on[i + off[k]];
-        a += !on[i + off[k]] && on[i + off[(k + 1) % 8]];
-      }
-      if (a == 1 && b >= 2 && b <= 6) on[i] = 0;
+  // it. Sequential (in raster order), so each removal sees the previous ones.
+  for (int i : lit) {
+    int b = 0, a = 0;
+    for (int k = 0; k < 8; ++k) {
+      b += on[i + off[k]];
+      a += !on[i + off[k]] && on[i + off[(k + 1) % 8]];
     }
+    if (a == 1 && b >= 2 && b <= 6) on[i] = 0;
   }
 
   // Pixel kinds.
-  std::vector<int> node_of(on.size(), -1);
-  std::vector<uint8_t> is_junction(on.size(), 0);
   std::vector<int> pixels;
-  for (int i = stride; i < static_cast<int>(on.size()) - stride; ++i) {
+  for (int i : lit) {
     if (on[i]) pixels.push_back(i);
   }
   RoadGraph g;
@@ -162,7 +202,6 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
   }
 
   // Trace branches from every node pixel.
-  std::vector<uint8_t> visited(on.size(), 0);
   std::map<std::pair<int, int>, int> direct;  // node-node adjacency already linked
   auto trace = [&](int start, int first) {
     GraphBranch br;
