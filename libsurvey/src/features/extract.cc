@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "survey/raster/reduce.h"
+#include "survey/roads/distance.h"
 #include "survey/roads/thinning.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
@@ -81,8 +82,8 @@ void NetworkExtractor::Extract(const raster::Image& input, double input_gsd_m, E
   r->times.filter_ms = MsSince(&t);
   r->skeleton = roads::Thin(r->filter.road_mask);
   r->times.thin_ms = MsSince(&t);
-  cv::Mat distance;
-  cv::distanceTransform(r->filter.road_mask, distance, cv::DIST_L2, cv::DIST_MASK_3);
+  cv::Mat& distance = distance_;  // kept: a fresh frame-sized buffer is page faults
+  roads::ChamferDistance(r->filter.road_mask, &distance);
   r->graph = roads::BuildRoadGraph(r->skeleton);
   roads::SpurRule spurs;
   spurs.min_length_px = options_.spur_length_m / gsd_m;

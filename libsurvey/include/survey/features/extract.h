@@ -77,6 +77,7 @@ class NetworkExtractor {
  private:
   ExtractOptions options_;
   classify::ImageClassifier classifier_;
+  cv::Mat distance_;  // per frame: distance of road pixels to the background
 };
 
 // RFC 7946 GeoJSON of a network: Point features for intersections

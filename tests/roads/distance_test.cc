@@ -1,0 +1,77 @@
+// The chamfer distance (distance.h) against cv::distanceTransform (DIST_L2,
+// DIST_MASK_3) bit for bit: random masks of several densities and sizes,
+// drawn roads, no background at all, no foreground at all, one pixel.
+#include "survey/roads/distance.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <cstring>
+
+namespace survey::roads {
+namespace {
+
+// Whether the two are the same floats, bit for bit.
+bool Identical(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  for (int y = 0; y < a.rows; ++y) {
+    if (std::memcmp(a.ptr(y), b.ptr(y), a.cols * a.elemSize()) != 0) return false;
+  }
+  return true;
+}
+
+void ExpectSame(const cv::Mat& mask) {
+  cv::Mat expected, got;
+  cv::distanceTransform(mask, expected, cv::DIST_L2, cv::DIST_MASK_3);
+  ChamferDistance(mask, &got);
+  EXPECT_TRUE(Identical(got, expected)) << mask.cols << "x" << mask.rows;
+}
+
+TEST(ChamferDistance, EqualsOpenCv) {
+  cv::RNG rng(42);
+  double largest = 0.0;
+  for (const cv::Size size : {cv::Size(1, 1),
+                              cv::Size(9, 1),
+                              cv::Size(1, 9),
+                              cv::Size(17, 33),
+                              cv::Size(130, 70),
+                              cv::Size(1024, 768)}) {
+    for (double density : {0.1, 0.6, 0.97}) {
+      cv::Mat noise(size, CV_32F);
+      rng.fill(noise, cv::RNG::UNIFORM, 0.0, 1.0);
+      cv::Mat mask = noise < density;
+      for (int k = 0; k < 6; ++k) {
+        cv::line(mask,
+                 cv::Point(rng.uniform(0, size.width), rng.uniform(0, size.height)),
+                 cv::Point(rng.uniform(0, size.width), rng.uniform(0, size.height)),
+                 cv::Scalar(255),
+                 rng.uniform(1, 40));
+      }
+      ExpectSame(mask);
+      cv::Mat d;
+      ChamferDistance(mask, &d);
+      double lo, hi;
+      cv::minMaxLoc(d, &lo, &hi);
+      largest = std::max(largest, hi);
+    }
+    ExpectSame(cv::Mat::zeros(size, CV_8UC1));
+    ExpectSame(cv::Mat(size, CV_8UC1, cv::Scalar(255)));
+  }
+  // Not all trivially small distances.
+  EXPECT_GT(largest, 10.0);
+}
+
+TEST(ChamferDistance, ReusesTheOutput) {
+  cv::Mat mask = cv::Mat::zeros(50, 60, CV_8UC1);
+  cv::rectangle(mask, cv::Rect(10, 10, 30, 20), cv::Scalar(255), cv::FILLED);
+  cv::Mat d(50, 60, CV_32FC1, cv::Scalar(-1.0f));
+  const void* data = d.data;
+  ChamferDistance(mask, &d);
+  EXPECT_EQ(d.data, data);
+  cv::Mat expected;
+  cv::distanceTransform(mask, expected, cv::DIST_L2, cv::DIST_MASK_3);
+  EXPECT_TRUE(Identical(d, expected));
+}
+
+}  // namespace
+}  // namespace survey::roads
