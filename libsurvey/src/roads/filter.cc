@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "survey/classify/classes.h"
 #include "survey/roads/morphology.h"
@@ -267,10 +268,24 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   // The kept mask; road-class pixels not kept become background.
   result.road_mask = cv::Mat::zeros(road.size(), CV_8UC1);
   PaintRuns(runs, keep, 255, &result.road_mask);
+  // Sixteen pixels at a time (GCC/Clang vector extensions).
+  typedef uint8_t V16u8 __attribute__((vector_size(16)));
+  const V16u8 road_code = V16u8{} + static_cast<uint8_t>(classify::kRoad);
+  const V16u8 background = V16u8{} + static_cast<uint8_t>(classify::kBackground);
   for (int y = 0; y < road.rows; ++y) {
     const uint8_t* out = result.road_mask.ptr<uint8_t>(y);
     uint8_t* l = result.labels.ptr<uint8_t>(y);
-    for (int x = 0; x < road.cols; ++x) {
+    int x = 0;
+    for (; x + 16 <= road.cols; x += 16) {
+      V16u8 lv, ov;
+      std::memcpy(&lv, l + x, sizeof(lv));
+      std::memcpy(&ov, out + x, sizeof(ov));
+      const V16u8 dropped =
+          reinterpret_cast<V16u8>(lv == road_code) & reinterpret_cast<V16u8>(ov == V16u8{});
+      lv = (lv & ~dropped) | (background & dropped);
+      std::memcpy(l + x, &lv, sizeof(lv));
+    }
+    for (; x < road.cols; ++x) {
       const bool dropped = l[x] == classify::kRoad && !out[x];
       l[x] = dropped ? static_cast<uint8_t>(classify::kBackground) : l[x];
     }
