@@ -74,12 +74,21 @@ struct Spans {
   std::vector<int> begin, end;
 };
 
+// The maximal stretches [begin[k], end[k]) of each row's span where the
+// averaged road fraction is at least the lowest edge level (every profile
+// of every level lies in one); row y's are k in [row_begin[y],
+// row_begin[y + 1]).
+struct Stretches {
+  std::vector<int> row_begin, begin, end;
+};
+
 // Bounded, clean, road-wide profiles of each row of `mean` (the road fraction
 // averaged along the strip direction, +y here; set on `spans` only, outside
 // the image elsewhere) that do not overlap a strip painted on `score` (of a
 // higher edge level).
 std::vector<Run> Profiles(const cv::Mat& mean,
                           const Spans& spans,
+                          const Stretches& stretches,
                           const cv::Mat& score,
                           double edge_fraction,
                           const StripOptions& o,
@@ -93,33 +102,36 @@ std::vector<Run> Profiles(const cv::Mat& mean,
   for (int y = 0; y < mean.rows; ++y) {
     const float* a = mean.ptr<float>(y);
     const int begin = spans.begin[y], end = spans.end[y];
-    int x = begin;
-    while ((x = FirstAtLeast(a, x, end, edge)) < end) {
-      const int x0 = x;
-      double sum = 0.0;
-      while (x < end && a[x] >= edge) sum += a[x++];
-      // An edge is a pixel inside the image below edge_fraction; a run that
-      // ends at the image or the frame's border is not bounded.
-      const bool bounded = x0 > begin && x < end;
-      Run run{y, x0, x - 1, sum / (x - x0), {}};
-      if (bounded && run.width() >= min_w && run.width() <= max_w &&
-          sum / run.width() >= o.clean_fraction &&
-          cv::countNonZero(score.row(y).colRange(x0, x)) == 0) {
-        // Medians: dips below the highest edge level between two parts of
-        // the profile at least min_width_m wide that stay above it.
-        int last_end = -1;
-        for (int u = x0; u <= run.x1;) {
-          if (a[u] < top_edge) {
-            ++u;
-            continue;
+    for (int k = stretches.row_begin[y]; k < stretches.row_begin[y + 1]; ++k) {
+      const int stretch_end = stretches.end[k];
+      int x = stretches.begin[k];
+      while ((x = FirstAtLeast(a, x, stretch_end, edge)) < stretch_end) {
+        const int x0 = x;
+        double sum = 0.0;
+        while (x < stretch_end && a[x] >= edge) sum += a[x++];
+        // An edge is a pixel inside the image below edge_fraction; a run that
+        // ends at the image or the frame's border is not bounded.
+        const bool bounded = x0 > begin && x < end;
+        Run run{y, x0, x - 1, sum / (x - x0), {}};
+        if (bounded && run.width() >= min_w && run.width() <= max_w &&
+            sum / run.width() >= o.clean_fraction &&
+            cv::countNonZero(score.row(y).colRange(x0, x)) == 0) {
+          // Medians: dips below the highest edge level between two parts of
+          // the profile at least min_width_m wide that stay above it.
+          int last_end = -1;
+          for (int u = x0; u <= run.x1;) {
+            if (a[u] < top_edge) {
+              ++u;
+              continue;
+            }
+            const int u0 = u;
+            while (u <= run.x1 && a[u] >= top_edge) ++u;
+            if (u - u0 < min_w) continue;
+            if (last_end >= 0 && u0 > last_end + 1) run.medians.emplace_back(last_end + 1, u0 - 1);
+            last_end = u - 1;
           }
-          const int u0 = u;
-          while (u <= run.x1 && a[u] >= top_edge) ++u;
-          if (u - u0 < min_w) continue;
-          if (last_end >= 0 && u0 > last_end + 1) run.medians.emplace_back(last_end + 1, u0 - 1);
-          last_end = u - 1;
+          runs.push_back(std::move(run));
         }
-        runs.push_back(std::move(run));
       }
     }
   }
@@ -331,6 +343,9 @@ cv::Mat FindRoadStrips(const cv::Mat& road,
   Spans spans;
   spans.begin.resize(d);
   spans.end.resize(d);
+  Stretches stretches;
+  const float lowest_edge =
+      FloatAtLeast(*std::min_element(o.edge_fractions.begin(), o.edge_fractions.end()));
   // Running sums down each column of the segment's road pixels and image
   // pixels: a box filter of line_px rows with OpenCV's default border
   // (reflected about the edge row), exact in integers.
@@ -395,9 +410,27 @@ cv::Mat FindRoadStrips(const cv::Mat& road,
         a[x] = static_cast<float>(sum_road[x]) / static_cast<float>(sum_inside[x]);
       }
     }
+    // One scan for the lowest level; the levels then scan its stretches.
+    stretches.row_begin.assign(1, 0);
+    stretches.begin.clear();
+    stretches.end.clear();
+    for (int y = 0; y < d; ++y) {
+      const float* a = mean.ptr<float>(y);
+      for (int x = spans.begin[y];
+           (x = FirstAtLeast(a, x, spans.end[y], lowest_edge)) < spans.end[y];) {
+        stretches.begin.push_back(x);
+        while (x < spans.end[y] && a[x] >= lowest_edge) ++x;
+        stretches.end.push_back(x);
+      }
+      stretches.row_begin.push_back(static_cast<int>(stretches.begin.size()));
+    }
     cv::Rect painted_box;
     for (double edge : o.edge_fractions) {
-      PaintStrips(Profiles(mean, spans, painted, edge, o, px_m), o, px_m, &painted, &painted_box);
+      PaintStrips(Profiles(mean, spans, stretches, painted, edge, o, px_m),
+                  o,
+                  px_m,
+                  &painted,
+                  &painted_box);
     }
     if (painted_box.empty()) continue;
     MarkMedians(static_cast<int>(std::ceil(o.min_width_m / px_m)), painted_box, &painted);
