@@ -6,36 +6,24 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include <cstring>
+#include "mat_support.h"
 
 namespace survey::roads {
 namespace {
-
-// Whether the two are the same floats, bit for bit.
-bool Identical(const cv::Mat& a, const cv::Mat& b) {
-  if (a.size() != b.size() || a.type() != b.type()) return false;
-  for (int y = 0; y < a.rows; ++y) {
-    if (std::memcmp(a.ptr(y), b.ptr(y), a.cols * a.elemSize()) != 0) return false;
-  }
-  return true;
-}
 
 void ExpectSame(const cv::Mat& mask) {
   cv::Mat expected, got;
   cv::distanceTransform(mask, expected, cv::DIST_L2, cv::DIST_MASK_3);
   ChamferDistance(mask, &got);
-  EXPECT_TRUE(Identical(got, expected)) << mask.cols << "x" << mask.rows;
+  EXPECT_TRUE(testing::BitIdentical(got, expected)) << mask.cols << "x" << mask.rows;
 }
 
 TEST(ChamferDistance, EqualsOpenCv) {
   cv::RNG rng(42);
   double largest = 0.0;
-  for (const cv::Size size : {cv::Size(1, 1),
-                              cv::Size(9, 1),
-                              cv::Size(1, 9),
-                              cv::Size(17, 33),
-                              cv::Size(130, 70),
-                              cv::Size(1024, 768)}) {
+  // One pixel, a row, a column, off and on the eight-byte stride, a frame.
+  const cv::Size sizes[] = {{1, 1}, {9, 1}, {1, 9}, {17, 33}, {130, 70}, {1024, 768}};
+  for (const cv::Size size : sizes) {
     for (double density : {0.1, 0.6, 0.97}) {
       cv::Mat noise(size, CV_32F);
       rng.fill(noise, cv::RNG::UNIFORM, 0.0, 1.0);
@@ -70,7 +58,7 @@ TEST(ChamferDistance, ReusesTheOutput) {
   EXPECT_EQ(d.data, data);
   cv::Mat expected;
   cv::distanceTransform(mask, expected, cv::DIST_L2, cv::DIST_MASK_3);
-  EXPECT_TRUE(Identical(d, expected));
+  EXPECT_TRUE(testing::BitIdentical(d, expected));
 }
 
 }  // namespace

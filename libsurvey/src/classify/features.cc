@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <utility>
 
+#include "survey/classify/box_filter.h"
 #include "survey/util/error.h"
 
 namespace survey::classify {
@@ -697,8 +699,8 @@ void FeatureExtractor::Prepare(const raster::Image& image, double gsd_m) {
     GaborEnergies(gabor_level_[level], lambda, options_.gabor_orientations, &scratch_, &energies);
     const int smooth = std::max(3, static_cast<int>(std::lround(lambda)) | 1);
     for (auto& e : energies) {
-      cv::boxFilter(
-          e, e, CV_32F, cv::Size(smooth, smooth), cv::Point(-1, -1), true, cv::BORDER_REFLECT);
+      BoxFilterReflect(e, smooth, &scratch_.box);
+      std::swap(e, scratch_.box);
     }
     cv::Mat& mean_energy = frequency_[wi].low;
     energies[0].copyTo(mean_energy);
