@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "survey/classify/classes.h"
+#include "survey/roads/morphology.h"
 #include "survey/roads/runs.h"
 
 namespace survey::roads {
@@ -45,7 +47,7 @@ bool IsGlare(const cv::Mat& components,
         cv::Rect(0, 0, components.cols, components.rows);
   const cv::Mat comp = components(box) == i;
   cv::Mat grown;
-  cv::dilate(comp, grown, ring_kernel);
+  MorphologyBinary(comp, cv::MORPH_DILATE, ring_kernel, &grown);
   const cv::Mat ring = grown & ~comp;
   const int ring_px = cv::countNonZero(ring);
   return ring_px > 0 && cv::countNonZero(ring & water(box)) >= fraction * ring_px;
@@ -98,7 +100,7 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   cv::Mat road = labels == classify::kRoad;
 
   // Clean-up closing, then cut blobs wider than a road.
-  if (o.close_m > 0.0) cv::morphologyEx(road, road, cv::MORPH_CLOSE, Disc(o.close_m / gsd_m));
+  if (o.close_m > 0.0) MorphologyBinary(road, cv::MORPH_CLOSE, Disc(o.close_m / gsd_m), &road);
   // Blobs are found on a mask closed over car-sized holes (parked cars break
   // a lot's asphalt into aisles), but cut from the real mask.
   // Blobs are tens of metres across, so the test runs on the mask reduced to
@@ -128,8 +130,8 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   // Strips are found on the mask as classified: the closing fills the
   // landscaped strip between an arterial and the lot beside it.
   const cv::Mat unclosed = small.clone();
-  cv::morphologyEx(small, small, cv::MORPH_CLOSE, Disc(o.blob_close_m / coarse_m));
-  cv::morphologyEx(small, small, cv::MORPH_OPEN, Disc(0.5 * o.max_road_width_m / coarse_m));
+  MorphologyBinary(small, cv::MORPH_CLOSE, Disc(o.blob_close_m / coarse_m), &small);
+  MorphologyBinary(small, cv::MORPH_OPEN, Disc(0.5 * o.max_road_width_m / coarse_m), &small);
   // A wide region that is itself elongated is a wide road (an arterial with
   // its median), not a lot: keep it.
   {
@@ -156,7 +158,9 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   // lot; the sliver it leaves would pull that road's centreline off. Cut a
   // little wider, so the road ends cleanly either side of the lot and the
   // joining step bridges it along its own centreline.
-  if (o.blob_margin_m > 0.0) cv::dilate(small, small, Disc(o.blob_margin_m / coarse_m));
+  if (o.blob_margin_m > 0.0) {
+    MorphologyBinary(small, cv::MORPH_DILATE, Disc(o.blob_margin_m / coarse_m), &small);
+  }
   small.setTo(0, strips);
   if (f > 1) {
     cv::resize(
@@ -199,7 +203,8 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   const cv::Mat ring_kernel = Disc(o.glare_ring_m / gsd_m);
   cv::Mat near_water;
   if (cv::countNonZero(water) > 0) {
-    cv::dilate(water, near_water, cv::Mat::ones(ring_kernel.size(), CV_8UC1));
+    MorphologyBinary(
+        water, cv::MORPH_DILATE, cv::Mat::ones(ring_kernel.size(), CV_8UC1), &near_water);
   }
   result.components_image = cv::Mat::zeros(road.size(), CV_32SC1);
   std::vector<int64_t> sx(n, 0), sy(n, 0), sxx(n, 0), syy(n, 0), sxy(n, 0);
@@ -263,10 +268,24 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   // The kept mask; road-class pixels not kept become background.
   result.road_mask = cv::Mat::zeros(road.size(), CV_8UC1);
   PaintRuns(runs, keep, 255, &result.road_mask);
+  // Sixteen pixels at a time (GCC/Clang vector extensions).
+  typedef uint8_t V16u8 __attribute__((vector_size(16)));
+  const V16u8 road_code = V16u8{} + static_cast<uint8_t>(classify::kRoad);
+  const V16u8 background = V16u8{} + static_cast<uint8_t>(classify::kBackground);
   for (int y = 0; y < road.rows; ++y) {
     const uint8_t* out = result.road_mask.ptr<uint8_t>(y);
     uint8_t* l = result.labels.ptr<uint8_t>(y);
-    for (int x = 0; x < road.cols; ++x) {
+    int x = 0;
+    for (; x + 16 <= road.cols; x += 16) {
+      V16u8 lv, ov;
+      std::memcpy(&lv, l + x, sizeof(lv));
+      std::memcpy(&ov, out + x, sizeof(ov));
+      const V16u8 dropped =
+          reinterpret_cast<V16u8>(lv == road_code) & reinterpret_cast<V16u8>(ov == V16u8{});
+      lv = (lv & ~dropped) | (background & dropped);
+      std::memcpy(l + x, &lv, sizeof(lv));
+    }
+    for (; x < road.cols; ++x) {
       const bool dropped = l[x] == classify::kRoad && !out[x];
       l[x] = dropped ? static_cast<uint8_t>(classify::kBackground) : l[x];
     }
