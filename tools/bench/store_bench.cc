@@ -4,10 +4,11 @@
 //   build/tools/store_bench --benchmark_repetitions=10
 //       --benchmark_report_aggregates_only=true
 // The 1M stores are generated on first use into $TMPDIR/survey_store_bench*.gpkg
-// (1024 tiles of 977 uniformly random intersections over 40 x 40 km around
+// (87 x 87 tiles of 132 uniformly random intersections over 40 x 40 km around
 // Joplin, MO: 625 per km^2, a dense city) and reused while they hold them;
-// generating one prints its insert rate on stderr. The tiled store writes each
-// tile's points in its own 1.25 km grid cell, as an ingest does; the
+// generating one prints its insert rate on stderr. The tiled store writes the
+// tiles as `survey ingest` does with its defaults on 0.45 m imagery (Joplin's):
+// 1024 px cores, 461 m on the ground, one WriteTile each, row by row; the
 // scattered one spreads every tile over the whole area, the worst case for
 // page locality.
 #include <benchmark/benchmark.h>
@@ -32,8 +33,8 @@ constexpr double kHalfSideM = 20000.0;
 // Tile t of a kGrid x kGrid grid over the 40 x 40 km square (as an ingest
 // writes them: spatially grouped), or with `scattered` points over the whole
 // square (the worst case for page locality). 3-5 branches each.
-constexpr int kGrid = 32;
-constexpr int kTiles = kGrid * kGrid, kPerTile = 977;  // 1.0004M intersections
+constexpr int kGrid = 87;                              // 460 m tiles
+constexpr int kTiles = kGrid * kGrid, kPerTile = 132;  // 0.9991M intersections
 std::vector<IntersectionRecord> RandomTile(std::mt19937& rng, int t, int n, bool scattered) {
   const double dlat = kHalfSideM / 111000.0;
   const double dlon = dlat / std::cos(kLat0 * M_PI / 180.0);
