@@ -4,7 +4,10 @@
 #include <GeographicLib/Geocentric.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <map>
+#include <random>
 
 #include "survey/util/error.h"
 
@@ -133,6 +136,49 @@ TEST(Store, FeatureRoundTrip) {
   EXPECT_TRUE(got_roads[1].spline.control_en_m.empty());
   EXPECT_EQ(got_roads[1].ends[0].stored_id, written.intersection_ids[1]);
   EXPECT_TRUE(got_roads[1].ends[1].empty());
+}
+
+// A tile's intersections get their ids along a Hilbert curve over the tile,
+// whatever the input order: consecutive ids are grid neighbours, and every
+// input still maps to its own id (and road end).
+TEST(Store, IntersectionIdsFollowTheGround) {
+  testing::TempDir tmp;
+  Store store(tmp.Path("s.gpkg"), OpenMode::kCreate);
+  const SurveyId survey = store.CreateSurvey(SampleSurvey("a"));
+  constexpr int kSide = 8;  // 8 x 8 grid, 1e-4 deg apart (9-11 m)
+  std::vector<IntersectionRecord> xs;
+  for (int row = 0; row < kSide; ++row) {
+    for (int col = 0; col < kSide; ++col) {
+      xs.push_back(SampleIntersection(-94.5 + col * 1e-4, 37.08 + row * 1e-4));
+    }
+  }
+  std::shuffle(xs.begin(), xs.end(), std::mt19937(5));
+  std::vector<RoadRecord> roads = {SampleRoad(xs[3].position, xs[40].position)};
+  roads[0].ends[0].tile_index = 3;
+  roads[0].ends[1].tile_index = 40;
+  const WriteTileResult written = store.WriteTile(survey, "t0", xs, roads);
+  ASSERT_EQ(written.intersection_ids.size(), xs.size());
+  std::map<IntersectionId, LonLat> by_id;
+  for (const IntersectionRecord& x : store.Intersections(survey)) by_id[x.id] = x.position;
+  for (size_t k = 0; k < xs.size(); ++k) {
+    EXPECT_EQ(by_id.at(written.intersection_ids[k]), xs[k].position) << k;
+  }
+  const RoadRecord road = store.Roads(survey).at(0);
+  EXPECT_EQ(road.ends[0].stored_id, written.intersection_ids[3]);
+  EXPECT_EQ(road.ends[1].stored_id, written.intersection_ids[40]);
+  // Grid cell of each position, in id order.
+  std::vector<std::pair<int, int>> cells;
+  for (const auto& [id, p] : by_id) {
+    cells.emplace_back(static_cast<int>(std::lround((p.lon_deg + 94.5) / 1e-4)),
+                       static_cast<int>(std::lround((p.lat_deg - 37.08) / 1e-4)));
+  }
+  ASSERT_EQ(cells.size(), static_cast<size_t>(kSide * kSide));
+  EXPECT_EQ(by_id.rbegin()->first - by_id.begin()->first, kSide * kSide - 1);  // dense ids
+  for (size_t k = 1; k < cells.size(); ++k) {
+    const int step = std::abs(cells[k].first - cells[k - 1].first) +
+                     std::abs(cells[k].second - cells[k - 1].second);
+    EXPECT_EQ(step, 1) << "ids " << k - 1 << " and " << k << " are not neighbours";
+  }
 }
 
 TEST(Store, RoadEndsMayReferToStoredIntersections) {

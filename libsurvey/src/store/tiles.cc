@@ -6,6 +6,7 @@
 
 #include "coding.h"
 #include "geometry_blob.h"
+#include "hilbert.h"
 #include "spline_blob.h"
 #include "store_impl.h"
 #include "validate.h"
@@ -119,10 +120,15 @@ WriteTileResult Store::WriteTile(SurveyId survey,
                               "");
 
   // Explicit fids, so a new lineage can take its feature's id in the same
-  // INSERT.
+  // INSERT. They follow a Hilbert curve over the tile (hilbert.h): rows near
+  // on the ground share table pages, which is what a region query reads.
+  std::vector<LonLat> positions(intersections.size());
+  for (size_t k = 0; k < intersections.size(); ++k) positions[k] = intersections[k].position;
+  result.intersection_ids.resize(intersections.size());
   int64_t fid = NextFid(st.next_intersection_fid);
   Envelope extent;
-  for (const IntersectionRecord& x : intersections) {
+  for (const size_t k : internal::HilbertOrder(positions)) {
+    const IntersectionRecord& x = intersections[k];
     double ecef[3];
     earth.Forward(x.position.lat_deg, x.position.lon_deg, x.height_m, ecef[0], ecef[1], ecef[2]);
     internal::WritePointBlob(x.position, &impl.geometry_buffer);
@@ -136,7 +142,7 @@ WriteTileResult Store::WriteTile(SurveyId survey,
     c.Bind(12, internal::FormatJsonNumbers(x.branch_azimuths_deg));
     c.Bind(13, internal::FormatJsonNumbers(x.angle_gaps_deg));
     c.Bind(14, internal::FormatJsonNumbers(x.branch_widths_m)).Run();
-    result.intersection_ids.push_back(fid++);
+    result.intersection_ids[k] = fid++;
   }
   ExtendExtent(st.extend_extent, "intersections", extent);
 

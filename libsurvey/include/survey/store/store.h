@@ -98,6 +98,9 @@ class Store {
   // Writes one tile's features and its log entry (status done) in one
   // transaction. Ids, survey_id, tile_id and ECEF of the inputs are ignored
   // and assigned; road ends may refer to this call's intersections by index.
+  // Intersection ids are assigned along a Hilbert curve over the tile, not in
+  // input order (so rows near on the ground share pages); the result gives
+  // each input's id.
   // Throws CheckError for invalid records, a tile already done, or an
   // unknown survey; on any failure nothing of the tile is written.
   WriteTileResult WriteTile(SurveyId survey,
