@@ -95,6 +95,7 @@ TEST_F(QueryTest, EllipseMatchesBruteForce) {
       {-94.5, 37.08, 33.3, 33.3, 0.0, 3.0},    // the matcher's +-100 m 3-sigma circle
       {-94.5, 37.08, 200.0, 15.0, 30.0, 3.0},  // elongated and rotated
       {-94.49, 37.081, 80.0, 5.0, -75.0, 2.0},
+      {-94.48, 37.07, 150.0, 0.2, 60.0, 3.0},    // narrower than an R-tree box (about 0.7 m)
       {12.0, 69.5, 300.0, 40.0, 120.0, 3.0},     // high latitude: strong convergence
       {179.9995, -10.0, 60.0, 20.0, 45.0, 3.0},  // across the antimeridian
   };

@@ -24,8 +24,13 @@ const UncertaintyEllipse& Checked(const UncertaintyEllipse& ellipse) {
 EllipseRegion::EllipseRegion(const UncertaintyEllipse& ellipse)
     : enu_(Checked(ellipse).centre.lat_deg, ellipse.centre.lon_deg, 0.0),
       information_(ellipse.covariance_en_m2.inverse()),
-      sigma2_(ellipse.sigma * ellipse.sigma) {
+      sigma2_(ellipse.sigma * ellipse.sigma),
+      sigma_(ellipse.sigma) {
   const Eigen::Matrix2d& c = ellipse.covariance_en_m2;
+  const double half_trace = 0.5 * (c(0, 0) + c(1, 1));
+  const double lambda_min =
+      half_trace - std::hypot(0.5 * (c(0, 0) - c(1, 1)), 0.5 * (c(0, 1) + c(1, 0)));
+  inv_sqrt_lambda_min_ = 1.0 / std::sqrt(lambda_min);
   // The ellipse's extent along east and north: sigma * sqrt(C_ee), sigma *
   // sqrt(C_nn). Points of the plane rectangle it spans, mapped to the
   // ellipsoid: the corners and edge midpoints, each lowered by the tangent
@@ -73,6 +78,24 @@ bool EllipseRegion::Contains(const LonLat& p) const {
   enu_.Forward(p.lat_deg, p.lon_deg, 0.0, e, n, u);
   const Eigen::Vector2d d(e, n);
   return d.dot(information_ * d) <= sigma2_;
+}
+
+bool EllipseRegion::MayTouch(double lon_min, double lon_max, double lat_min, double lat_max) const {
+  const LonLat centre{0.5 * (lon_min + lon_max), 0.5 * (lat_min + lat_max)};
+  double e = 0.0, n = 0.0, u = 0.0;
+  enu_.Forward(centre.lat_deg, centre.lon_deg, 0.0, e, n, u);
+  const Eigen::Vector2d d(e, n);
+  // Every point of the box is within `reach_m` of its centre along the
+  // ground (the L1 half-extent at a radius above every radius of curvature of
+  // the ellipsoid, 6.4e6 m), so in the tangent plane too (a chord is shorter
+  // than its arc); the Mahalanobis norm changes by at most reach /
+  // sqrt(lambda_min) over that distance. The factor and the micrometre
+  // absorb rounding.
+  constexpr double kMaxRadiusM = 6.4e6;
+  const double reach_m =
+      (0.5 * (lon_max - lon_min) + 0.5 * (lat_max - lat_min)) / kDegPerRad * kMaxRadiusM;
+  const double limit = sigma_ + (reach_m * (1.0 + 1e-9) + 1e-6) * inv_sqrt_lambda_min_;
+  return d.dot(information_ * d) <= limit * limit;
 }
 
 }  // namespace survey::store::internal

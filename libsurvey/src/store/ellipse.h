@@ -8,9 +8,11 @@
 
 #include "survey/store/query.h"
 
+#include "sql_functions.h"
+
 namespace survey::store::internal {
 
-class EllipseRegion {
+class EllipseRegion : public BoxFilter {
  public:
   // Throws OptionError via UncertaintyEllipse::Check.
   explicit EllipseRegion(const UncertaintyEllipse& ellipse);
@@ -19,11 +21,16 @@ class EllipseRegion {
   // (all longitudes when the region reaches the antimeridian or a pole).
   const LonLatBox& bounding_box() const { return box_; }
   bool Contains(const LonLat& p) const;
+  // Conservative: false only if no point of the lon/lat box is in the region
+  // (the Mahalanobis distance of the box centre, less the box's reach).
+  bool MayTouch(double lon_min, double lon_max, double lat_min, double lat_max) const override;
 
  private:
   GeographicLib::LocalCartesian enu_;
   Eigen::Matrix2d information_;  // covariance inverse
   double sigma2_ = 0.0;
+  double sigma_ = 0.0;
+  double inv_sqrt_lambda_min_ = 0.0;  // 1 / sqrt(smallest eigenvalue of C)
   LonLatBox box_;
 };
 

@@ -59,15 +59,19 @@ void SortById(std::vector<Record>* records) {
   });
 }
 
-// Runs the R-tree box statement and keeps the rows whose position passes
-// `keep`; the rest of a row is decoded only for those.
+// Runs an R-tree box statement (box_intersections, or region_intersections
+// with `filter` bound) and keeps the rows whose position passes `keep`; the
+// rest of a row is decoded only for those.
 template <typename Keep>
 std::vector<IntersectionRecord> IntersectionsIn(Store::Impl& impl,
                                                 const LonLatBox& box,
+                                                const internal::BoxFilter* filter,
                                                 SurveyId survey,
                                                 const Keep& keep) {
-  Cursor c(impl.statements->box_intersections);
+  Cursor c(filter != nullptr ? impl.statements->region_intersections
+                             : impl.statements->box_intersections);
   BindBox(c, box, survey);
+  if (filter != nullptr) c.BindPointer(6, filter, internal::kBoxFilterPointerType);
   std::vector<IntersectionRecord> out;
   while (c.Step()) {
     const LonLat p = internal::ReadIntersectionPosition(c, impl.db);
@@ -106,14 +110,16 @@ std::vector<RoadRecord> Store::Roads(SurveyId survey) const {
 
 std::vector<IntersectionRecord> Store::QueryBox(const LonLatBox& box, SurveyId survey) const {
   box.Check();
-  return IntersectionsIn(*impl_, box, survey, [&](const LonLat& p) { return box.Contains(p); });
+  return IntersectionsIn(
+      *impl_, box, nullptr, survey, [&](const LonLat& p) { return box.Contains(p); });
 }
 
 std::vector<IntersectionRecord> Store::QueryEllipse(const UncertaintyEllipse& ellipse,
                                                     SurveyId survey) const {
   const internal::EllipseRegion region(ellipse);
-  return IntersectionsIn(
-      *impl_, region.bounding_box(), survey, [&](const LonLat& p) { return region.Contains(p); });
+  return IntersectionsIn(*impl_, region.bounding_box(), &region, survey, [&](const LonLat& p) {
+    return region.Contains(p);
+  });
 }
 
 std::vector<RoadRecord> Store::QueryRoadsBox(const LonLatBox& box, SurveyId survey) const {

@@ -46,7 +46,33 @@ void EnvelopeFunction(sqlite3_context* context, int /*argc*/, sqlite3_value** ar
   }
 }
 
+void BoxMayTouchFunction(sqlite3_context* context, int /*argc*/, sqlite3_value** argv) {
+  const auto* filter =
+      static_cast<const BoxFilter*>(sqlite3_value_pointer(argv[0], kBoxFilterPointerType));
+  if (filter == nullptr) {
+    sqlite3_result_error(context, "survey_box_may_touch: no region bound", -1);
+    return;
+  }
+  const bool touch = filter->MayTouch(sqlite3_value_double(argv[1]),
+                                      sqlite3_value_double(argv[2]),
+                                      sqlite3_value_double(argv[3]),
+                                      sqlite3_value_double(argv[4]));
+  sqlite3_result_int(context, touch ? 1 : 0);
+}
+
 }  // namespace
+
+int RegisterQueryFunctions(sqlite3* db) {
+  return sqlite3_create_function_v2(db,
+                                    "survey_box_may_touch",
+                                    5,
+                                    SQLITE_UTF8 | SQLITE_DIRECTONLY,
+                                    nullptr,
+                                    BoxMayTouchFunction,
+                                    nullptr,
+                                    nullptr,
+                                    nullptr);
+}
 
 int RegisterGeoPackageFunctions(sqlite3* db) {
   struct Function {

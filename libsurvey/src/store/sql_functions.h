@@ -13,4 +13,20 @@ namespace survey::store::internal {
 // Returns an SQLite result code.
 int RegisterGeoPackageFunctions(sqlite3* db);
 
+// A query region's conservative test of an R-tree box, for the SQL function
+// survey_box_may_touch(region, minx, maxx, miny, maxy): `region` is bound
+// with sqlite3_bind_pointer(..., kBoxFilterPointerType) and outlives the
+// statement's run. False only if no point of the box is in the region; the
+// query then skips the candidate without reading its row.
+class BoxFilter {
+ public:
+  virtual ~BoxFilter() = default;
+  virtual bool MayTouch(double lon_min, double lon_max, double lat_min, double lat_max) const = 0;
+};
+inline constexpr const char* kBoxFilterPointerType = "survey_box_filter";
+
+// Registers survey_box_may_touch (direct only: not for triggers or views).
+// Returns an SQLite result code.
+int RegisterQueryFunctions(sqlite3* db);
+
 }  // namespace survey::store::internal

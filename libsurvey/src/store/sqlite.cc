@@ -99,6 +99,12 @@ Cursor& Cursor::Bind(int param, const std::vector<uint8_t>& blob) {
   return *this;
 }
 
+Cursor& Cursor::BindPointer(int param, const void* pointer, const char* type) {
+  statement_.db().Check(
+      sqlite3_bind_pointer(stmt_, param, const_cast<void*>(pointer), type, nullptr), "binding");
+  return *this;
+}
+
 Cursor& Cursor::BindNull(int param) {
   statement_.db().Check(sqlite3_bind_null(stmt_, param), "binding");
   return *this;

@@ -71,6 +71,8 @@ class Cursor {
   Cursor& Bind(int param, const std::string& value);
   Cursor& Bind(int param, const std::vector<uint8_t>& blob);  // empty: NULL
   Cursor& BindNull(int param);
+  // sqlite3_bind_pointer: `pointer` must outlive the run (the cursor).
+  Cursor& BindPointer(int param, const void* pointer, const char* type);
 
   // True with a row to read, false when done.
   bool Step();

@@ -223,6 +223,17 @@ Statements::Statements(Database& db)
                                " FROM rtree_intersections_geom AS t CROSS JOIN intersections "
                                "AS i ON i.fid = t.id WHERE t.minx <= ?3 AND t.maxx >= ?1 AND "
                                "t.miny <= ?4 AND t.maxy >= ?2 AND (?5 = 0 OR i.survey_id = ?5)")),
+      // The same with a region's own test of each candidate's R-tree box
+      // (sql_functions.h), which needs only the R-tree's columns, so SQLite
+      // runs it before it reads the row.
+      region_intersections(db,
+                           StrCat("SELECT ",
+                                  internal::kIntersectionColumns,
+                                  " FROM rtree_intersections_geom AS t CROSS JOIN intersections "
+                                  "AS i ON i.fid = t.id WHERE t.minx <= ?3 AND t.maxx >= ?1 AND "
+                                  "t.miny <= ?4 AND t.maxy >= ?2 AND survey_box_may_touch(?6, "
+                                  "t.minx, t.maxx, t.miny, t.maxy) AND (?5 = 0 OR i.survey_id = "
+                                  "?5)")),
       box_roads(db,
                 StrCat("SELECT ",
                        internal::kRoadColumns,
@@ -248,6 +259,7 @@ Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& op
                              "cannot open it for writing"));
   }
   db.Check(internal::RegisterGeoPackageFunctions(db.get()), "registering ST_* functions");
+  db.Check(internal::RegisterQueryFunctions(db.get()), "registering the query functions");
   // trusted_schema stays on: SQLite 3.40 counts the R-tree the GeoPackage
   // triggers write to as unsafe in a trigger without it.
   db.Exec("PRAGMA foreign_keys = ON", "configuring the connection");

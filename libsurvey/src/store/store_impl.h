@@ -30,6 +30,7 @@ struct Statements {
   internal::Statement update_intersection_lineage;
   internal::Statement update_road_lineage;
   internal::Statement box_intersections;
+  internal::Statement region_intersections;
   internal::Statement box_roads;
   internal::Statement survey_intersections;
   internal::Statement survey_roads;
