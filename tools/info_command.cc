@@ -23,7 +23,9 @@ int RunInfo(const InfoOptions& o) {
   w.Key("intersections").Int(info.intersections).Key("roads").Int(info.roads);
   w.Key("extent");
   if (info.extent) {
-    w.DoubleArray({info.extent->lon_min_deg, info.extent->lat_min_deg, info.extent->lon_max_deg,
+    w.DoubleArray({info.extent->lon_min_deg,
+                   info.extent->lat_min_deg,
+                   info.extent->lon_max_deg,
                    info.extent->lat_max_deg},
                   12);
   } else {
@@ -33,8 +35,6 @@ int RunInfo(const InfoOptions& o) {
   for (size_t i = 0; i < info.surveys.size(); ++i) {
     const store::SurveyRecord& s = info.surveys[i];
     const store::SurveyCounts& c = info.counts[i];
-    int continuing = 0;
-    for (const auto& r : store.Intersections(s.id)) continuing += r.persistence > 1;
     w.BeginObject().Key("id").Int(s.id).Key("name").String(s.name);
     w.Key("acquisition_date").String(s.acquisition_date).Key("sensor").String(s.sensor);
     w.Key("status").String(s.status == store::SurveyStatus::kComplete ? "complete" : "ingesting");
@@ -49,14 +49,13 @@ int RunInfo(const InfoOptions& o) {
     w.EndArray();
     w.Key("intersections").Int(c.intersections).Key("roads").Int(c.roads);
     w.Key("tiles_done").Int(c.tiles_done).Key("tiles_failed").Int(c.tiles_failed);
-    w.Key("intersections_continuing_a_lineage").Int(continuing);
-    ingest::LineageResult a;
+    w.Key("intersections_continuing_a_lineage").Int(c.intersections_continuing);
     w.Key("alignment");
-    if (ingest::ReadAlignment(o.db, s.id, &a)) {
-      w.BeginObject().Key("offset_east_m").Double(a.offset_east_m, 6);
-      w.Key("offset_north_m").Double(a.offset_north_m, 6).Key("pairs").Int(a.pairs);
-      w.Key("matched").Int(a.matched);
-      w.Key("reference_intersections").Int(a.reference_intersections).EndObject();
+    if (const std::optional<store::AlignmentRecord> a = store.Alignment(s.id)) {
+      w.BeginObject().Key("offset_east_m").Double(a->offset_east_m, 6);
+      w.Key("offset_north_m").Double(a->offset_north_m, 6).Key("pairs").Int(a->pairs);
+      w.Key("matched").Int(a->matched);
+      w.Key("reference_intersections").Int(a->reference_intersections).EndObject();
     } else {
       w.Null();
     }

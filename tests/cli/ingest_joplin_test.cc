@@ -55,8 +55,9 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
   }
   int continuing = 0;
   for (const auto& o : old_ones) continuing += continued.count(o.lineage_id) > 0;
-  ingest::LineageResult a;
-  ASSERT_TRUE(ingest::ReadAlignment(db, surveys[1].id, &a));
+  const std::optional<store::AlignmentRecord> alignment = st.Alignment(surveys[1].id);
+  ASSERT_TRUE(alignment.has_value());
+  const store::AlignmentRecord& a = *alignment;
   const double share = old_ones.empty() ? 0.0 : double(continuing) / old_ones.size();
   std::printf("Joplin: %zu intersections in 2009, %zu in 2011; %d of the 2009 ones (%.1f%%) "
               "continue their lineage in 2011; offset (%.2f, %.2f) m from %d pairs\n",

@@ -145,10 +145,11 @@ TEST(IngestTest, LineageAcrossYearsRemovesTheMisregistration) {
   EXPECT_NEAR(s.lineage.offset_north_m, -e.shift_y_m, 0.35);
   // Measured 27 of 30 (the new and removed streets change the others).
   EXPECT_GE(s.lineage.matched, 0.8 * s.lineage.survey_intersections);
-  LineageResult stored;
-  ASSERT_TRUE(ReadAlignment(o.db_path, s.survey, &stored));
-  EXPECT_EQ(stored.matched, s.lineage.matched);
   store::Store st(o.db_path, store::OpenMode::kReadOnly);
+  const std::optional<store::AlignmentRecord> stored = st.Alignment(s.survey);
+  ASSERT_TRUE(stored.has_value());
+  EXPECT_EQ(stored->matched, s.lineage.matched);
+  EXPECT_EQ(stored->offset_east_m, s.lineage.offset_east_m);
   int continuing = 0;
   for (const auto& r : st.Intersections(s.survey)) {
     if (r.persistence == 2) {

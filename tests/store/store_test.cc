@@ -286,6 +286,55 @@ TEST(Store, LineageUpdates) {
   EXPECT_EQ(store.Intersections(a).at(0).lineage_id, old_id);
 }
 
+// The lineage updates of a match and its alignment row are one transaction:
+// a failure in either leaves neither.
+TEST(Store, RecordAlignmentIsOneTransaction) {
+  testing::TempDir tmp;
+  Store store(tmp.Path("s.gpkg"), OpenMode::kCreate);
+  const SurveyId a = store.CreateSurvey(SampleSurvey("2009"));
+  const IntersectionId old_id =
+      store.WriteTile(a, "t0", {SampleIntersection(10.0, 50.0)}, {}).intersection_ids[0];
+  const SurveyId b = store.CreateSurvey(SampleSurvey("2011"));
+  const IntersectionId new_id =
+      store.WriteTile(b, "t0", {SampleIntersection(10.0, 50.0)}, {}).intersection_ids[0];
+  EXPECT_FALSE(store.Alignment(b));
+
+  AlignmentRecord alignment;
+  alignment.survey_id = b;
+  alignment.offset_east_m = 1.25;
+  alignment.offset_north_m = -0.5;
+  alignment.pairs = 1;
+  alignment.matched = 1;
+  alignment.reference_intersections = 1;
+  // An unknown feature in the updates: the alignment is not written either.
+  EXPECT_THROW(store.RecordAlignment(alignment, {{new_id, old_id, 2}, {9999, old_id, 2}}),
+               CheckError);
+  EXPECT_FALSE(store.Alignment(b));
+  EXPECT_EQ(store.Intersections(b)[0].persistence, 1);
+  // An unknown survey: the updates are not applied.
+  AlignmentRecord unknown = alignment;
+  unknown.survey_id = 77;
+  EXPECT_THROW(store.RecordAlignment(unknown, {{new_id, old_id, 2}}), CheckError);
+  EXPECT_EQ(store.Intersections(b)[0].persistence, 1);
+
+  store.RecordAlignment(alignment, {{new_id, old_id, 2}});
+  const std::optional<AlignmentRecord> got = store.Alignment(b);
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->survey_id, b);
+  EXPECT_EQ(got->offset_east_m, 1.25);
+  EXPECT_EQ(got->offset_north_m, -0.5);
+  EXPECT_EQ(got->pairs, 1);
+  EXPECT_EQ(got->matched, 1);
+  EXPECT_EQ(got->reference_intersections, 1);
+  EXPECT_EQ(store.Intersections(b)[0].lineage_id, old_id);
+  EXPECT_EQ(store.Intersections(b)[0].persistence, 2);
+  // A second record replaces the first.
+  alignment.pairs = 0;
+  store.RecordAlignment(alignment);
+  EXPECT_EQ(store.Alignment(b)->pairs, 0);
+  EXPECT_FALSE(store.Alignment(a));
+}
+
 TEST(Store, Info) {
   testing::TempDir tmp;
   Store store(tmp.Path("s.gpkg"), OpenMode::kCreate);
@@ -297,7 +346,10 @@ TEST(Store, Info) {
                   {SampleRoad({9.9, 49.9}, {10.0, 50.0})});
   store.RecordFailedTile(a, "t1", "bad");
   const SurveyId b = store.CreateSurvey(SampleSurvey("2011"));
-  store.WriteTile(b, "t0", {SampleIntersection(10.1, 50.05)}, {});
+  IntersectionRecord continuing = SampleIntersection(10.1, 50.05);
+  continuing.lineage_id = 1;
+  continuing.persistence = 2;
+  store.WriteTile(b, "t0", {continuing, SampleIntersection(10.15, 50.05)}, {});
   const StoreInfo info = store.Info();
   EXPECT_EQ(info.schema_version, store.schema_version());
   ASSERT_EQ(info.surveys.size(), 2u);
@@ -306,9 +358,11 @@ TEST(Store, Info) {
   EXPECT_EQ(info.counts[0].roads, 1);
   EXPECT_EQ(info.counts[0].tiles_done, 1);
   EXPECT_EQ(info.counts[0].tiles_failed, 1);
-  EXPECT_EQ(info.counts[1].intersections, 1);
+  EXPECT_EQ(info.counts[0].intersections_continuing, 0);
+  EXPECT_EQ(info.counts[1].intersections, 2);
+  EXPECT_EQ(info.counts[1].intersections_continuing, 1);
   EXPECT_EQ(info.counts[1].roads, 0);
-  EXPECT_EQ(info.intersections, 3);
+  EXPECT_EQ(info.intersections, 4);
   EXPECT_EQ(info.roads, 1);
   ASSERT_TRUE(info.extent);
   EXPECT_EQ(info.extent->lon_min_deg, 9.9);

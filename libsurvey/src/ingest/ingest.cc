@@ -350,10 +350,16 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
             stitcher ? stitcher->Add(out.features) : std::move(out.features.pieces);
         std::vector<store::IntersectionId> ids;
         if (done_before) {
-          ids = std::move(completed_ids[key]);  // each tile comes once
-          SURVEY_CHECK(ids.size() == out.features.intersections.size())
-              << key << ": resumed tile disagrees with the stored one (" << ids.size() << " vs "
-              << out.features.intersections.size() << " intersections)";
+          // The stored ids in id order, given back to the tile's intersections
+          // in the order WriteTile assigned them.
+          const std::vector<store::IntersectionId>& stored = completed_ids[key];
+          SURVEY_CHECK(stored.size() == out.features.intersections.size())
+              << key << ": resumed tile disagrees with the stored one (" << stored.size()
+              << " vs " << out.features.intersections.size() << " intersections)";
+          const std::vector<size_t> write_order =
+              store::IntersectionWriteOrder(out.features.intersections);
+          ids.resize(stored.size());
+          for (size_t i = 0; i < stored.size(); ++i) ids[write_order[i]] = stored[i];
           ++summary.tiles_skipped;
         } else if (out.failure) {
           st.RecordFailedTile(summary.survey, key, *out.failure);

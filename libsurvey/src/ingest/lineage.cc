@@ -2,7 +2,6 @@
 
 #include <GeographicLib/LocalCartesian.hpp>
 #include <opencv2/core.hpp>
-#include <sqlite3.h>
 
 #include <algorithm>
 #include <cmath>
@@ -23,7 +22,8 @@ struct Point {
 class Grid {
  public:
   Grid(const std::vector<Point>& points, double cell_m) : points_(points), cell_m_(cell_m) {
-    for (int i = 0; i < static_cast<int>(points.size()); ++i) cells_[Key(points[i].en)].push_back(i);
+    for (int i = 0; i < static_cast<int>(points.size()); ++i)
+      cells_[Key(points[i].en)].push_back(i);
   }
   // Indices within radius_m of p, in index order.
   std::vector<int> Near(const cv::Point2d& p, double radius_m) const {
@@ -98,34 +98,19 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-void WriteAlignment(const std::string& path, store::SurveyId survey, const LineageResult& r) {
-  sqlite3* db = nullptr;
-  int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr);
-  if (rc == SQLITE_OK) {
-    sqlite3_busy_timeout(db, 10000);
-    sqlite3_stmt* st = nullptr;
-    rc = sqlite3_prepare_v2(db,
-                            "INSERT OR REPLACE INTO survey_alignments (survey_id, offset_east_m, "
-                            "offset_north_m, pairs, matched, reference_intersections) VALUES "
-                            "(?1, ?2, ?3, ?4, ?5, ?6)",
-                            -1,
-                            &st,
-                            nullptr);
-    if (rc == SQLITE_OK) {
-      sqlite3_bind_int64(st, 1, survey);
-      sqlite3_bind_double(st, 2, r.offset_east_m);
-      sqlite3_bind_double(st, 3, r.offset_north_m);
-      sqlite3_bind_int(st, 4, r.pairs);
-      sqlite3_bind_int(st, 5, r.matched);
-      sqlite3_bind_int(st, 6, r.reference_intersections);
-      rc = sqlite3_step(st) == SQLITE_DONE ? SQLITE_OK : sqlite3_errcode(db);
-    }
-    sqlite3_finalize(st);
-  }
-  const std::string message = db ? sqlite3_errmsg(db) : "out of memory";
-  sqlite3_close(db);
-  if (rc != SQLITE_OK)
-    throw OutputError(StrCat(path, ": cannot record the survey alignment: ", message));
+// Records the result and applies `updates` in one store transaction.
+void RecordAlignment(store::Store& store,
+                     store::SurveyId survey,
+                     const LineageResult& r,
+                     const std::vector<store::LineageUpdate>& updates = {}) {
+  store::AlignmentRecord a;
+  a.survey_id = survey;
+  a.offset_east_m = r.offset_east_m;
+  a.offset_north_m = r.offset_north_m;
+  a.pairs = r.pairs;
+  a.matched = r.matched;
+  a.reference_intersections = r.reference_intersections;
+  store.RecordAlignment(a, updates);
 }
 
 }  // namespace
@@ -146,7 +131,7 @@ LineageResult MatchLineages(store::Store& store,
   const std::vector<store::IntersectionRecord> fresh = store.Intersections(survey);
   result.survey_intersections = static_cast<int>(fresh.size());
   if (fresh.empty()) {
-    WriteAlignment(store.path(), survey, result);
+    RecordAlignment(store, survey, result);
     return result;
   }
   store::LonLatBox box{fresh[0].position.lon_deg,
@@ -178,7 +163,7 @@ LineageResult MatchLineages(store::Store& store,
   }
   result.reference_intersections = static_cast<int>(heads.size());
   if (heads.empty()) {
-    WriteAlignment(store.path(), survey, result);
+    RecordAlignment(store, survey, result);
     return result;
   }
   const GeographicLib::LocalCartesian plane(centre_lat, centre_lon, 0.0);
@@ -249,43 +234,15 @@ LineageResult MatchLineages(store::Store& store,
   for (const auto& [differ, dist, k, i] : pairs) {
     if (new_used[k] || ref_used[i]) continue;
     new_used[k] = ref_used[i] = true;
-    updates.push_back({news[k].record->id, refs[i].record->lineage_id,
-                       refs[i].record->persistence + 1});
+    updates.push_back(
+        {news[k].record->id, refs[i].record->lineage_id, refs[i].record->persistence + 1});
   }
   std::sort(updates.begin(), updates.end(), [](const auto& a, const auto& b) {
     return a.feature_id < b.feature_id;
   });
   result.matched = static_cast<int>(updates.size());
-  store.UpdateIntersectionLineages(updates);
-  WriteAlignment(store.path(), survey, result);
+  RecordAlignment(store, survey, result, updates);
   return result;
-}
-
-bool ReadAlignment(const std::string& path, store::SurveyId survey, LineageResult* result) {
-  sqlite3* db = nullptr;
-  bool found = false;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
-    sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db,
-                           "SELECT offset_east_m, offset_north_m, pairs, matched, "
-                           "reference_intersections FROM survey_alignments WHERE survey_id = ?1",
-                           -1,
-                           &st,
-                           nullptr) == SQLITE_OK) {
-      sqlite3_bind_int64(st, 1, survey);
-      if (sqlite3_step(st) == SQLITE_ROW) {
-        found = true;
-        result->offset_east_m = sqlite3_column_double(st, 0);
-        result->offset_north_m = sqlite3_column_double(st, 1);
-        result->pairs = sqlite3_column_int(st, 2);
-        result->matched = sqlite3_column_int(st, 3);
-        result->reference_intersections = sqlite3_column_int(st, 4);
-      }
-    }
-    sqlite3_finalize(st);
-  }
-  sqlite3_close(db);
-  return found;
 }
 
 }  // namespace survey::ingest

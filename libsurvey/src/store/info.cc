@@ -41,6 +41,10 @@ StoreInfo Store::Info() const {
           &counts,
           [](SurveyCounts& e, const Cursor&) -> int64_t& { return e.intersections; });
   CountBy(db,
+          "SELECT survey_id, COUNT(*) FROM intersections WHERE persistence > 1 GROUP BY survey_id",
+          &counts,
+          [](SurveyCounts& e, const Cursor&) -> int64_t& { return e.intersections_continuing; });
+  CountBy(db,
           "SELECT survey_id, COUNT(*) FROM roads GROUP BY survey_id",
           &counts,
           [](SurveyCounts& e, const Cursor&) -> int64_t& { return e.roads; });

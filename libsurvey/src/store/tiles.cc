@@ -73,11 +73,11 @@ TileId InsertTile(Statements& st,
   return sqlite3_last_insert_rowid(db);
 }
 
-void UpdateLineages(internal::Database& db,
-                    internal::Statement& statement,
-                    const char* layer,
-                    const std::vector<LineageUpdate>& updates) {
-  internal::Transaction transaction(db);
+// Inside the caller's transaction.
+void ApplyLineages(internal::Database& db,
+                   internal::Statement& statement,
+                   const char* layer,
+                   const std::vector<LineageUpdate>& updates) {
   for (const LineageUpdate& u : updates) {
     SURVEY_CHECK(u.persistence >= 1 && u.lineage_id > 0)
         << layer << " " << u.feature_id << ": lineage " << u.lineage_id << ", persistence "
@@ -88,10 +88,24 @@ void UpdateLineages(internal::Database& db,
     SURVEY_CHECK(sqlite3_changes(db.get()) == 1)
         << db.path() << ": no " << layer << " with id " << u.feature_id;
   }
+}
+
+void UpdateLineages(internal::Database& db,
+                    internal::Statement& statement,
+                    const char* layer,
+                    const std::vector<LineageUpdate>& updates) {
+  internal::Transaction transaction(db);
+  ApplyLineages(db, statement, layer, updates);
   transaction.Commit();
 }
 
 }  // namespace
+
+std::vector<size_t> IntersectionWriteOrder(const std::vector<IntersectionRecord>& intersections) {
+  std::vector<LonLat> positions(intersections.size());
+  for (size_t k = 0; k < intersections.size(); ++k) positions[k] = intersections[k].position;
+  return internal::HilbertOrder(positions);
+}
 
 WriteTileResult Store::WriteTile(SurveyId survey,
                                  const std::string& tile_key,
@@ -122,12 +136,10 @@ WriteTileResult Store::WriteTile(SurveyId survey,
   // Explicit fids, so a new lineage can take its feature's id in the same
   // INSERT. They follow a Hilbert curve over the tile (hilbert.h): rows near
   // on the ground share table pages, which is what a region query reads.
-  std::vector<LonLat> positions(intersections.size());
-  for (size_t k = 0; k < intersections.size(); ++k) positions[k] = intersections[k].position;
   result.intersection_ids.resize(intersections.size());
   int64_t fid = NextFid(st.next_intersection_fid);
   Envelope extent;
-  for (const size_t k : internal::HilbertOrder(positions)) {
+  for (const size_t k : IntersectionWriteOrder(intersections)) {
     const IntersectionRecord& x = intersections[k];
     double ecef[3];
     earth.Forward(x.position.lat_deg, x.position.lon_deg, x.height_m, ecef[0], ecef[1], ecef[2]);
@@ -221,6 +233,45 @@ void Store::UpdateIntersectionLineages(const std::vector<LineageUpdate>& updates
 
 void Store::UpdateRoadLineages(const std::vector<LineageUpdate>& updates) {
   UpdateLineages(impl_->db, impl_->statements->update_road_lineage, "road", updates);
+}
+
+void Store::RecordAlignment(const AlignmentRecord& alignment,
+                            const std::vector<LineageUpdate>& intersection_updates) {
+  SURVEY_CHECK(alignment.pairs >= 0 && alignment.matched >= 0 &&
+               alignment.reference_intersections >= 0)
+      << "alignment of survey " << alignment.survey_id << ": negative counts";
+  Impl& impl = *impl_;
+  internal::Transaction transaction(impl.db);
+  impl.RequireSurvey(alignment.survey_id);
+  ApplyLineages(
+      impl.db, impl.statements->update_intersection_lineage, "intersection", intersection_updates);
+  internal::Statement s(impl.db,
+                        "INSERT OR REPLACE INTO survey_alignments (survey_id, offset_east_m, "
+                        "offset_north_m, pairs, matched, reference_intersections) VALUES "
+                        "(?1, ?2, ?3, ?4, ?5, ?6)");
+  Cursor c(s);
+  c.Bind(1, alignment.survey_id).Bind(2, alignment.offset_east_m);
+  c.Bind(3, alignment.offset_north_m).Bind(4, static_cast<int64_t>(alignment.pairs));
+  c.Bind(5, static_cast<int64_t>(alignment.matched));
+  c.Bind(6, static_cast<int64_t>(alignment.reference_intersections)).Run();
+  transaction.Commit();
+}
+
+std::optional<AlignmentRecord> Store::Alignment(SurveyId survey) const {
+  internal::Statement s(impl_->db,
+                        "SELECT offset_east_m, offset_north_m, pairs, matched, "
+                        "reference_intersections FROM survey_alignments WHERE survey_id = ?1");
+  Cursor c(s);
+  c.Bind(1, survey);
+  if (!c.Step()) return std::nullopt;
+  AlignmentRecord a;
+  a.survey_id = survey;
+  a.offset_east_m = c.Double(0);
+  a.offset_north_m = c.Double(1);
+  a.pairs = static_cast<int>(c.Int(2));
+  a.matched = static_cast<int>(c.Int(3));
+  a.reference_intersections = static_cast<int>(c.Int(4));
+  return a;
 }
 
 }  // namespace survey::store

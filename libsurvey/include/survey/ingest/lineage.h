@@ -55,15 +55,13 @@ struct LineageResult {
   int survey_intersections = 0;
 };
 
-// Matches `survey` (already written) to the earlier surveys and updates its
-// intersections' lineages in one transaction, then records the result in
-// the survey_alignments table. No earlier survey: nothing changes and a
+// Matches `survey` (already written) to the earlier surveys, updates its
+// intersections' lineages and records the result in the survey_alignments
+// table, all in one transaction (Store::RecordAlignment; read it back with
+// Store::Alignment). No earlier survey: nothing changes and a
 // zero result is returned (and recorded). Throws as Store does.
 LineageResult MatchLineages(store::Store& store,
                             store::SurveyId survey,
                             const LineageOptions& options = {});
-
-// The survey_alignments row of a survey, if any (reads the file at `path`).
-bool ReadAlignment(const std::string& path, store::SurveyId survey, LineageResult* result);
 
 }  // namespace survey::ingest

@@ -141,4 +141,17 @@ struct LineageUpdate {
   int persistence = 1;
 };
 
+// A survey's alignment to the earlier surveys, estimated when its
+// intersections were matched to theirs (ingest/lineage.h; survey_alignments).
+struct AlignmentRecord {
+  SurveyId survey_id = kInvalidSurveyId;
+  // The global offset t, metres east and north in the tangent plane at the
+  // survey's centre: earlier position = this survey's position + t.
+  double offset_east_m = 0.0;
+  double offset_north_m = 0.0;
+  int pairs = 0;                    // inlier pairs behind t, >= 0
+  int matched = 0;                  // intersections that joined a lineage, >= 0
+  int reference_intersections = 0;  // lineage heads considered, >= 0
+};
+
 }  // namespace survey::store

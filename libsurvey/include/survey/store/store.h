@@ -52,6 +52,8 @@ struct StoreOptions {
 struct SurveyCounts {
   SurveyId survey_id = kInvalidSurveyId;
   int64_t intersections = 0;
+  // Intersections that continue a lineage of an earlier survey (persistence > 1).
+  int64_t intersections_continuing = 0;
   int64_t roads = 0;
   int64_t tiles_done = 0;
   int64_t tiles_failed = 0;
@@ -72,6 +74,11 @@ struct WriteTileResult {
   std::vector<IntersectionId> intersection_ids;  // same order as the input
   std::vector<RoadId> road_ids;
 };
+
+// The order in which WriteTile assigns ids to a tile's intersections
+// (indices into `intersections`; it depends on their positions only): the
+// i-th smallest id of a written tile belongs to intersections[order[i]].
+std::vector<size_t> IntersectionWriteOrder(const std::vector<IntersectionRecord>& intersections);
 
 class Store {
  public:
@@ -99,8 +106,8 @@ class Store {
   // transaction. Ids, survey_id, tile_id and ECEF of the inputs are ignored
   // and assigned; road ends may refer to this call's intersections by index.
   // Intersection ids are assigned along a Hilbert curve over the tile, not in
-  // input order (so rows near on the ground share pages); the result gives
-  // each input's id.
+  // input order (so rows near on the ground share pages): in the order
+  // IntersectionWriteOrder gives. The result gives each input's id.
   // Throws CheckError for invalid records, a tile already done, or an
   // unknown survey; on any failure nothing of the tile is written.
   WriteTileResult WriteTile(SurveyId survey,
@@ -119,6 +126,15 @@ class Store {
   // transaction. Throws CheckError for an unknown id or persistence < 1.
   void UpdateIntersectionLineages(const std::vector<LineageUpdate>& updates);
   void UpdateRoadLineages(const std::vector<LineageUpdate>& updates);
+  // Applies `intersection_updates` (as UpdateIntersectionLineages) and
+  // records the survey's alignment, replacing an earlier one, in one
+  // transaction: the store never holds a match's lineages without its
+  // alignment or the reverse. Throws CheckError for an unknown survey, an
+  // invalid update or negative counts; then nothing changes.
+  void RecordAlignment(const AlignmentRecord& alignment,
+                       const std::vector<LineageUpdate>& intersection_updates = {});
+  // The survey's alignment, if one was recorded.
+  std::optional<AlignmentRecord> Alignment(SurveyId survey) const;
 
   // --- Reading ---------------------------------------------------------------
   std::vector<IntersectionRecord> Intersections(SurveyId survey) const;  // by id
