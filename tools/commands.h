@@ -158,11 +158,12 @@ class StopSignals {
 // naming the store when there is no such survey.
 store::SurveyId SurveyIdOf(const store::Store& store, const std::string& name);
 
-// RFC 7946 FeatureCollection of store records (properties as the layers'
-// columns; survey names looked up in `store`).
-std::string IntersectionsGeoJson(const store::Store& store,
-                                 const std::vector<store::IntersectionRecord>& records);
-std::string RoadsGeoJson(const store::Store& store, const std::vector<store::RoadRecord>& records);
+// One RFC 7946 FeatureCollection of store records, intersections first, then
+// roads (properties as the layers' columns; survey names looked up in
+// `store`), written with JsonWriter.
+std::string FeaturesGeoJson(const store::Store& store,
+                            const std::vector<store::IntersectionRecord>& intersections,
+                            const std::vector<store::RoadRecord>& roads);
 
 // Writes `text` to `path` through a temporary name and a rename ("" or "-":
 // stdout). Throws OutputError.

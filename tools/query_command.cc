@@ -47,16 +47,7 @@ int RunQuery(const QueryOptions& o) {
     found = store.QueryEllipse(e, survey);
   }
   if (o.format == "geojson") {
-    if (roads.empty()) {
-      WriteTextOutput(o.output, IntersectionsGeoJson(store, found));
-    } else {
-      // One collection: intersections first, then roads.
-      std::string a = IntersectionsGeoJson(store, found), b = RoadsGeoJson(store, roads);
-      const size_t a_end = a.rfind("]}");
-      const size_t b_start = b.find('[') + 1;
-      const bool a_empty = a.find("\"features\":[]") != std::string::npos;
-      WriteTextOutput(o.output, a.substr(0, a_end) + (a_empty ? "" : ",") + b.substr(b_start));
-    }
+    WriteTextOutput(o.output, FeaturesGeoJson(store, found, roads));
     return 0;
   }
   JsonWriter w(2);

@@ -11,8 +11,10 @@
 
 #include "survey/classify/classes.h"
 #include "survey/raster/raster.h"
+#include "survey/store/store.h"
 
 #include "cli_support.h"
+#include "store/store_support.h"
 #include "test_support.h"
 
 namespace survey {
@@ -197,6 +199,45 @@ TEST(Cli, ExtractDegenerateImagesAndImplausibleGsd) {
   EXPECT_EQ(r.exit_code, 4);
   ExpectOneErrorLine(r, "Gabor wavelength");
   EXPECT_FALSE(std::ifstream(tmp.Path("coarse.geojson")).good());
+}
+
+// `survey query --format geojson` writes one FeatureCollection:
+// intersections, then the roads touching the box, with or without either.
+TEST(Cli, QueryGeoJsonIsOneCollection) {
+  testing::TempDir tmp;
+  const std::string db = tmp.Path("q.gpkg");
+  {
+    store::Store st(db, store::OpenMode::kCreate);
+    const store::SurveyId s = st.CreateSurvey(testing::SampleSurvey("a"));
+    st.WriteTile(s,
+                 "t0",
+                 {testing::SampleIntersection(10.0, 50.0), testing::SampleIntersection(10.001, 50.0)},
+                 {testing::SampleRoad({9.999, 50.0}, {10.01, 50.0})});
+  }
+  auto count = [](const std::string& text, const std::string& what) {
+    size_t n = 0;
+    for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+  const std::string kHead = "{\"type\":\"FeatureCollection\",\"features\":[";
+  // Both intersections and the road.
+  Result r = RunSurvey("query --db " + db + " --bbox 9.9995 49.9995 10.0015 50.0005", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind(kHead + "{", 0), 0u) << r.out;
+  EXPECT_EQ(count(r.out, "\"type\":\"Feature\""), 3u) << r.out;
+  EXPECT_EQ(count(r.out, "\"Point\""), 2u);
+  EXPECT_LT(r.out.rfind("\"Point\""), r.out.find("\"LineString\"")) << "intersections first";
+  EXPECT_EQ(r.out.substr(r.out.size() - 3), "]}\n");
+  // Only the road (no intersection in the box): no stray comma.
+  r = RunSurvey("query --db " + db + " --bbox 10.004 49.9995 10.005 50.0005", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind(kHead + "{", 0), 0u) << r.out;
+  EXPECT_EQ(count(r.out, "\"type\":\"Feature\""), 1u) << r.out;
+  EXPECT_EQ(count(r.out, "\"LineString\""), 1u) << r.out;
+  // Nothing.
+  r = RunSurvey("query --db " + db + " --bbox 11 51 11.001 51.001", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, kHead + "]}\n");
 }
 
 }  // namespace survey
