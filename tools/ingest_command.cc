@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "survey/classify/default_model.h"
+#include "survey/raster/window.h"
 #include "survey/util/error.h"
 
 #include "commands.h"
@@ -74,12 +75,7 @@ CLI::App* AddIngestCommand(CLI::App& app, IngestOptions* o) {
 int RunIngest(const IngestOptions& o) {
   ingest::IngestOptions in = o.ingest;
   if (!o.shard.empty()) in.shard = raster::Shard::Parse(o.shard);
-  if (!o.window.empty()) {
-    if (o.window.size() != 4 || o.window[2] <= 0 || o.window[3] <= 0) {
-      throw OptionError("--window takes COL,ROW,WIDTH,HEIGHT with positive WIDTH, HEIGHT");
-    }
-    in.window = cv::Rect(o.window[0], o.window[1], o.window[2], o.window[3]);
-  }
+  in.window = raster::WindowFromValues(o.window);
   // SIGINT / SIGTERM stop the ingest between tiles (ingest.h).
   const StopSignals signals;
   in.stop = signals.flag();

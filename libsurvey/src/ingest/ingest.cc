@@ -21,6 +21,7 @@
 #include "survey/ingest/sha256.h"
 #include "survey/ingest/tile_features.h"
 #include "survey/raster/survey_source.h"
+#include "survey/raster/window.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
 
@@ -216,29 +217,16 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
   };
   raster::SurveySource source(o.inputs);
   const double gsd_m = source.info().gsd_m;
-  if (!(gsd_m >= 0.05 && gsd_m <= 100.0)) {
-    throw InputError(StrCat(source.files().front(), ": implausible ground sampling distance ",
-                            gsd_m, " m per pixel (survey handles 0.05-100 m)"));
-  }
-  const cv::Rect raster_rect(0, 0, source.width(), source.height());
-  const cv::Rect window = o.window.area() > 0 ? (o.window & raster_rect) : raster_rect;
-  if (window.area() == 0) {
-    throw OptionError(StrCat("--window lies outside the ", source.width(), "x", source.height(),
-                             " source"));
-  }
+  raster::CheckPlausibleGsd(gsd_m, source.files().front());
+  const cv::Rect window = raster::ClipWindow(
+      o.window, cv::Size(source.width(), source.height()), source.files().front());
   const classify::Model model =
       classify::LoadModelOrDefault(o.model_path, source.info().layout, source.files().front());
   model.CheckCompatible(source.info().layout, source.files().front());
   const int overlap_px = static_cast<int>(std::ceil(o.overlap_m / gsd_m));
   const raster::TileGrid grid(window.width, window.height, o.tile_size_px, overlap_px);
-  // Pixels are relative to the window from here on: its georef is shifted.
-  raster::GeoRef georef = source.georef();
-  {
-    auto& gt = georef.map_from_pixel.gt;
-    gt[0] += window.x * gt[1] + window.y * gt[2];
-    gt[3] += window.x * gt[4] + window.y * gt[5];
-  }
-  const geo::Georegistration geo(georef, o.terrain);
+  // Pixels are relative to the window from here on.
+  const geo::Georegistration geo(source.georef().OfWindow(window.x, window.y), o.terrain);
   const std::string parameters = ParametersJson(o, overlap_px, window);
 
   store::Store st(o.db_path, store::OpenMode::kCreate, o.store);
@@ -290,7 +278,7 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
       record.source_files.push_back(f);
     }
     record.gsd_m = gsd_m;
-    record.crs_wkt = georef.crs_wkt;
+    record.crs_wkt = source.georef().crs_wkt;
     record.extraction_parameters_json = parameters;
     if (o.model_path.empty()) {
       const char* yaml = classify::internal::kDefaultRgbModelYaml;

@@ -117,4 +117,11 @@ double GeoRef::GsdMetres(int width_px, int height_px) const {
   return std::sqrt((sx / kStep) * (sy / kStep) * sin_angle);
 }
 
+GeoRef GeoRef::OfWindow(int col, int row) const {
+  GeoRef shifted = *this;
+  auto& gt = shifted.map_from_pixel.gt;
+  map_from_pixel.MapFromPixel(col, row, &gt[0], &gt[3]);
+  return shifted;
+}
+
 }  // namespace survey::raster

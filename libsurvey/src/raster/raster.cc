@@ -250,13 +250,7 @@ Image RasterReader::Read(const cv::Rect& requested) const {
     cv::merge(std::vector<cv::Mat>{planes[2], planes[1], planes[0]}, image.colour);
     if (info_.layout == BandLayout::kRgbNir) image.nir = planes[3];
   }
-  image.georef = info_.georef;
-  if (info_.georef.valid) {
-    double ox = 0.0, oy = 0.0;
-    info_.georef.map_from_pixel.MapFromPixel(window.x, window.y, &ox, &oy);
-    image.georef.map_from_pixel.gt[0] = ox;
-    image.georef.map_from_pixel.gt[3] = oy;
-  }
+  image.georef = info_.georef.valid ? info_.georef.OfWindow(window.x, window.y) : info_.georef;
   image.gsd_m = info_.gsd_m;
   return image;
 }

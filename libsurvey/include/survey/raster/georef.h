@@ -33,6 +33,10 @@ struct GeoRef {
   // True when the CRS is geographic (degrees of longitude and latitude).
   bool IsGeographic() const;
 
+  // The georeference of the window of this raster that starts at pixel
+  // (col, row): the same transform with its origin moved there.
+  GeoRef OfWindow(int col, int row) const;
+
   // A georeference for a projected EPSG code with a north-up transform.
   static GeoRef FromEpsg(int epsg, double origin_x, double origin_y, double pixel_size);
 };
