@@ -19,8 +19,9 @@ struct CliResult {
   std::string out, err;
 };
 
+// The bytes of a file, text or binary ("" if it cannot be read).
 inline std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();

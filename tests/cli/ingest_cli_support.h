@@ -12,14 +12,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "survey/store/store.h"
+#include "survey/util/error.h"
 
 #include "cli_support.h"
 #include "test_support.h"
@@ -53,12 +56,6 @@ inline std::string TrainSynthModel(const TempDir& tmp, const std::string& dir) {
                                 tmp);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return model;
-}
-
-// The bytes of a file ("" if it cannot be read).
-inline std::string FileBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 // A w x h 3-band GeoTIFF at 0.5 m in EPSG `epsg` (a projected CRS in metres),
@@ -185,5 +182,50 @@ class SurveyChild {
   bool waited_ = false;
   int status_ = 0;
 };
+
+// Done tiles of `survey` in the store at `db` as a reader sees them while a
+// writer runs (-1 while the file or the survey does not exist yet or cannot
+// be read).
+inline int DoneTilesSeen(const std::string& db, const std::string& survey) {
+  if (!std::filesystem::exists(db)) return -1;
+  try {
+    store::Store st(db, store::OpenMode::kReadOnly);
+    const auto s = st.FindSurvey(survey);
+    return s ? static_cast<int>(st.CompletedTiles(s->id).size()) : -1;
+  } catch (const Error&) {
+    return -1;
+  }
+}
+
+// Runs `survey ARGS` as a child (tag `tag` for its output files) and sends
+// it `sig` once DoneTilesSeen(db, survey) reaches `tiles`; returns the wait
+// status, with the count seen at the signal in *seen and the child's stderr
+// in *err. Fails the test if the child ends first (or within 120 s).
+inline int SignalAfterTiles(const std::string& args,
+                            const TempDir& tmp,
+                            const std::string& tag,
+                            const std::string& db,
+                            const std::string& survey,
+                            int tiles,
+                            int sig,
+                            int* seen,
+                            std::string* err) {
+  SurveyChild child(args, tmp, tag);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  *seen = -1;
+  while (child.Running() && std::chrono::steady_clock::now() < deadline) {
+    const int done = DoneTilesSeen(db, survey);
+    if (done >= tiles) {
+      child.Signal(sig);
+      *seen = done;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  EXPECT_GE(*seen, tiles) << "`survey " << args << "` ended before the signal: " << child.err();
+  const int status = child.Wait();
+  *err = child.err();
+  return status;
+}
 
 }  // namespace survey::testing

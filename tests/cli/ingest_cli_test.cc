@@ -17,7 +17,7 @@ namespace survey {
 namespace {
 
 using testing::ExpectOneErrorLine;
-using testing::FileBytes;
+using testing::Slurp;
 using testing::RunSurvey;
 using Result = testing::CliResult;
 
@@ -39,12 +39,12 @@ class IngestCliBadInput : public ::testing::Test {
   // the store file byte-identical, with no WAL left beside it.
   void ExpectRefused(const std::string& args, int code, const std::string& fragment,
                      const std::string& db) {
-    const std::string before = FileBytes(db);
+    const std::string before = Slurp(db);
     ASSERT_FALSE(before.empty()) << db;
     const Result r = RunSurvey(args, tmp_);
     EXPECT_EQ(r.exit_code, code) << r.err;
     ExpectOneErrorLine(r, fragment);
-    EXPECT_TRUE(FileBytes(db) == before) << db << " changed";
+    EXPECT_TRUE(Slurp(db) == before) << db << " changed";
     EXPECT_FALSE(std::filesystem::exists(db + "-wal")) << db << "-wal left behind";
   }
 
@@ -108,7 +108,7 @@ TEST_F(IngestCliBadInput, ReadOnlyStoreExitsFive) {
     }
     prefix = "--reuid=65534 --regid=65534 --clear-groups " + std::string(SURVEY_BINARY) + " ";
   }
-  const std::string before = FileBytes(store_);
+  const std::string before = Slurp(store_);
   Result r;
   if (prefix.empty()) {
     r = RunSurvey(Ingest("b") + image_, tmp_);
@@ -117,11 +117,11 @@ TEST_F(IngestCliBadInput, ReadOnlyStoreExitsFive) {
                             tmp_.Path("o.txt") + " 2>" + tmp_.Path("e.txt");
     const int status = std::system(cmd.c_str());
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.err = testing::Slurp(tmp_.Path("e.txt"));
+    r.err = Slurp(tmp_.Path("e.txt"));
   }
   EXPECT_EQ(r.exit_code, 5) << r.err;
   ExpectOneErrorLine(r, "read-only");
-  EXPECT_TRUE(FileBytes(store_) == before);
+  EXPECT_TRUE(Slurp(store_) == before);
   store::Store st(store_, store::OpenMode::kReadOnly);
   EXPECT_EQ(st.Surveys().size(), 1u);
 }

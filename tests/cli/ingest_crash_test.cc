@@ -38,37 +38,12 @@ class IngestCrash : public ::testing::Test {
     return "ingest --quiet --threads 1 --tile-size 256 --db " + db +
            " --survey s --date 2011-06-01 --model " + model_ + " " + (resume ? "--resume " : "") + image_;
   }
-  // Done tiles of survey "s" as a reader sees them while the ingest runs
-  // (-1 while the store or the survey does not exist yet).
-  static int DoneTiles(const std::string& db) {
-    try {
-      store::Store st(db, store::OpenMode::kReadOnly);
-      const auto s = st.FindSurvey("s");
-      return s ? static_cast<int>(st.CompletedTiles(s->id).size()) : -1;
-    } catch (const Error&) {
-      return -1;
-    }
-  }
   // Starts the ingest into `db` and sends `sig` once kSignalAfter tiles are
   // committed (some roads are then written, others wait on later tiles);
   // returns the wait status. Fails if the ingest ended first.
   int InterruptAfterFirstTile(const std::string& db, int sig, int* done_at_signal) {
-    testing::SurveyChild child(Args(db), tmp_, "child");
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-    *done_at_signal = -1;
-    while (child.Running() && std::chrono::steady_clock::now() < deadline) {
-      const int done = DoneTiles(db);
-      if (done >= kSignalAfter) {
-        child.Signal(sig);
-        *done_at_signal = done;
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    EXPECT_GE(*done_at_signal, kSignalAfter) << "the ingest ended before the signal: " << child.err();
-    const int status = child.Wait();
-    err_ = child.err();
-    return status;
+    return testing::SignalAfterTiles(
+        Args(db), tmp_, "child", db, "s", kSignalAfter, sig, done_at_signal, &err_);
   }
   static constexpr int kSignalAfter = 6;
   testing::TempDir tmp_;

@@ -21,7 +21,7 @@
 namespace survey {
 namespace {
 
-using testing::FileBytes;
+using testing::Slurp;
 using testing::RunSurvey;
 using testing::StoreContent;
 using Result = testing::CliResult;
@@ -51,38 +51,14 @@ class MergeCrash : public ::testing::Test {
     return "merge --quiet -o " + output + shards_;
   }
   std::string ShardBytes() const {
-    return FileBytes(tmp_.Path("shard1.gpkg")) + FileBytes(tmp_.Path("shard2.gpkg"));
-  }
-  // Done tiles of survey "s" in the merge's partial output as a reader sees
-  // them (-1 while it does not exist or holds no survey yet).
-  static int PartialTiles(const std::string& output) {
-    const std::string partial = output + ".partial";
-    if (!std::filesystem::exists(partial)) return -1;
-    try {
-      store::Store st(partial, store::OpenMode::kReadOnly);
-      const auto s = st.FindSurvey("s");
-      return s ? static_cast<int>(st.CompletedTiles(s->id).size()) : -1;
-    } catch (const Error&) {
-      return -1;
-    }
+    return Slurp(tmp_.Path("shard1.gpkg")) + Slurp(tmp_.Path("shard2.gpkg"));
   }
   // Starts the merge into `output` and sends `sig` once kSignalAfter tiles
   // are in the partial output; returns the wait status.
   int InterruptMerge(const std::string& output, int sig) {
-    testing::SurveyChild child(MergeArgs(output), tmp_, "merge");
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
     int seen = -1;
-    while (child.Running() && std::chrono::steady_clock::now() < deadline) {
-      seen = PartialTiles(output);
-      if (seen >= kSignalAfter) {
-        child.Signal(sig);
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    EXPECT_GE(seen, kSignalAfter) << "the merge ended before the signal: " << child.err();
-    const int status = child.Wait();
-    err_ = child.err();
+    const int status = testing::SignalAfterTiles(
+        MergeArgs(output), tmp_, "merge", output + ".partial", "s", kSignalAfter, sig, &seen, &err_);
     std::printf("signal %d with %d of 208 tiles in the partial output\n", sig, seen);
     return status;
   }
@@ -139,11 +115,11 @@ TEST_F(MergeCrash, KillNineLeavesTheExistingOutputAsItWasThenRerunCompletes) {
   const std::string reference = StoreContent(copy, "s");
   ASSERT_GT(reference.size(), 1000u) << reference;
   ASSERT_NE(reference.find(" P2|"), std::string::npos) << "no lineage matched to 'earlier'";
-  const std::string before = FileBytes(output);
+  const std::string before = Slurp(output);
 
   const int status = InterruptMerge(output, SIGKILL);
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "status " << status << err_;
-  EXPECT_EQ(FileBytes(output), before) << "the killed merge changed the output";
+  EXPECT_EQ(Slurp(output), before) << "the killed merge changed the output";
   EXPECT_FALSE(std::filesystem::exists(output + "-wal"));
   EXPECT_EQ(ShardBytes(), shard_bytes_) << "the merge changed a shard";
   r = RunSurvey("info --db " + output, tmp_);
