@@ -37,6 +37,11 @@ struct LineageOptions {
   double inlier_m = 3.0;
   int iterations = 5;
   int min_pairs = 5;
+  // The same junction extracted from two years moved by up to 9.7-11 m on
+  // Joplin 2009/2011 (a road mask shifted onto the verge, a junction pulled
+  // by a driveway); distinct junctions with the same branch structure are
+  // farther apart (staggered T's, 15 m and more, have opposite stems). 10 m
+  // was chosen from those pairs (8 m: 21 of 39 continued, 10 m: 22).
   double match_radius_m = 10.0;
   // Branch azimuths of one road junction extracted from two imagery years
   // differ more than the synthetic truth suggests (~1 deg there): on Joplin
@@ -49,8 +54,8 @@ struct LineageOptions {
   // Last, intersections of 3 or more branches within this distance that
   // have all but one of the smaller one's branches in common (one branch
   // missed in each year, or one false branch): on Joplin 2009/2011 a T seen
-  // with its stem and a different third branch each year, 1.2 m apart.
-  // 0 = off.
+  // with its stem and a different third branch each year, 1.2 m apart
+  // (without this tier 18 of 39 continued, with it 22). 0 = off.
   double partial_radius_m = 4.0;
   void Check() const;  // throws OptionError
 };
