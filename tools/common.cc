@@ -115,11 +115,6 @@ void AddExtractionOptions(CLI::App* sub, features::ExtractOptions* o) {
                   "End branches narrower than this reaching less than --narrow-spur-length-m are "
                   "driveways or footpaths, pruned")
       ->capture_default_str();
-  sub->add_option("--min-relative-spur-width",
-                  o->min_relative_spur_width,
-                  "End branches narrower than this fraction of the road they leave, reaching less "
-                  "than --narrow-spur-length-m, are pruned too")
-      ->capture_default_str();
   sub->add_option("--narrow-spur-length-m",
                   o->narrow_spur_length_m,
                   "Reach under which a narrow end branch is pruned")

@@ -14,15 +14,21 @@
 namespace survey::classify {
 namespace {
 
-// Four vertical stripes of class-like colour and texture, with per-pixel noise.
-TrainingImage Stripes(uint64_t seed, bool noise = true) {
-  const int w = 256, h = 160;
+// An RGB training image of w x h at 0.5 m, all valid; colours and labels to fill.
+TrainingImage BlankTrainingImage(int w, int h) {
   TrainingImage ti;
   ti.gsd_m = 0.5;
   ti.image.layout = raster::BandLayout::kRgb;
   ti.image.colour = cv::Mat(h, w, CV_8UC3);
   ti.image.valid = cv::Mat(h, w, CV_8UC1, cv::Scalar(255));
   ti.labels = cv::Mat(h, w, CV_8UC1);
+  return ti;
+}
+
+// Four vertical stripes of class-like colour and texture, with per-pixel noise.
+TrainingImage Stripes(uint64_t seed, bool noise = true) {
+  const int w = 256, h = 160;
+  TrainingImage ti = BlankTrainingImage(w, h);
   const cv::Scalar colours[4] = {{105, 108, 110}, {50, 120, 60}, {90, 60, 30}, {140, 170, 200}};
   const double texture[4] = {4, 25, 2, 8};
   cv::RNG rng(seed);
@@ -192,12 +198,7 @@ TEST(Model, SaveLoadRoundTripAndVersionCheck) {
 TrainingImage Materials(uint64_t seed) {
   const int w = 250, h = 120;
   const uint8_t grey[5] = {60, 95, 130, 165, 200};
-  TrainingImage ti;
-  ti.gsd_m = 0.5;
-  ti.image.layout = raster::BandLayout::kRgb;
-  ti.image.colour = cv::Mat(h, w, CV_8UC3);
-  ti.image.valid = cv::Mat(h, w, CV_8UC1, cv::Scalar(255));
-  ti.labels = cv::Mat(h, w, CV_8UC1);
+  TrainingImage ti = BlankTrainingImage(w, h);
   cv::RNG rng(seed);
   for (int k = 0; k < 5; ++k) {
     const cv::Rect r(k * w / 5, 0, w / 5, h);

@@ -61,7 +61,6 @@ void WriteOptionsJson(const ExtractOptions& o, JsonWriter* json) {
   w.Key("spur_length_m").Double(o.spur_length_m);
   w.Key("min_road_width_m").Double(o.min_road_width_m);
   w.Key("narrow_spur_length_m").Double(o.narrow_spur_length_m);
-  w.Key("min_relative_spur_width").Double(o.min_relative_spur_width);
   w.Key("min_isolated_length_m").Double(o.min_isolated_length_m);
   w.Key("join_branches").Bool(o.join_branches);
   const roads::JoinOptions& j = o.join;
@@ -150,7 +149,6 @@ void NetworkExtractor::Extract(const raster::Image& input, double input_gsd_m, E
   spurs.min_length_px = options_.spur_length_m / gsd_m;
   spurs.min_width_px = options_.min_road_width_m / gsd_m;
   spurs.max_narrow_length_px = options_.narrow_spur_length_m / gsd_m;
-  spurs.min_relative_width = options_.min_relative_spur_width;
   const double min_isolated_px = options_.min_isolated_length_m / gsd_m;
   roads::PruneSpurs(&r->graph, distance, spurs, min_isolated_px);
   r->join = roads::JoinReport();

@@ -70,6 +70,20 @@ double BranchMismatchDeg(const std::vector<double>& a, const std::vector<double>
   return best;
 }
 
+// Calls fn(subset) for every k-element subset of v (at most 32 long), order
+// kept, in one reused buffer.
+template <typename Fn>
+void ForEachSubset(const std::vector<double>& v, size_t k, std::vector<double>* subset, Fn fn) {
+  for (uint32_t mask = 0; mask < (1u << v.size()); ++mask) {
+    if (static_cast<size_t>(__builtin_popcount(mask)) != k) continue;
+    subset->clear();
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (mask & (1u << i)) subset->push_back(v[i]);
+    }
+    fn(*subset);
+  }
+}
+
 // As above when one list is shorter: its branches are matched to an
 // order-preserving subset of the other's (the azimuths are sorted, so a
 // subset under a cyclic shift), the best such subset taken.
@@ -77,19 +91,12 @@ double BranchSubsetMismatchDeg(const std::vector<double>& a, const std::vector<d
   if (a.size() == b.size()) return BranchMismatchDeg(a, b);
   const std::vector<double>& small = a.size() < b.size() ? a : b;
   const std::vector<double>& large = a.size() < b.size() ? b : a;
-  const size_t n = large.size(), k = small.size();
-  if (k == 0 || n > 16) return 360.0;
+  if (small.empty() || large.size() > 16) return 360.0;
   double best = 360.0;
   std::vector<double> subset;
-  subset.reserve(k);
-  for (uint32_t mask = 0; mask < (1u << n); ++mask) {
-    if (static_cast<size_t>(__builtin_popcount(mask)) != k) continue;
-    subset.clear();
-    for (size_t i = 0; i < n; ++i) {
-      if (mask & (1u << i)) subset.push_back(large[i]);
-    }
-    best = std::min(best, BranchMismatchDeg(small, subset));
-  }
+  ForEachSubset(large, small.size(), &subset, [&](const std::vector<double>& s) {
+    best = std::min(best, BranchMismatchDeg(small, s));
+  });
   return best;
 }
 
@@ -100,23 +107,13 @@ double CommonBranchesMismatchDeg(const std::vector<double>& a,
                                  const std::vector<double>& b,
                                  size_t k) {
   if (k == 0 || k > a.size() || k > b.size() || a.size() > 8 || b.size() > 8) return 360.0;
-  std::vector<std::vector<double>> subsets_a, subsets_b;
-  auto subsets = [k](const std::vector<double>& v, std::vector<std::vector<double>>* out) {
-    for (uint32_t mask = 0; mask < (1u << v.size()); ++mask) {
-      if (static_cast<size_t>(__builtin_popcount(mask)) != k) continue;
-      std::vector<double> s;
-      for (size_t i = 0; i < v.size(); ++i) {
-        if (mask & (1u << i)) s.push_back(v[i]);
-      }
-      out->push_back(std::move(s));
-    }
-  };
-  subsets(a, &subsets_a);
-  subsets(b, &subsets_b);
   double best = 360.0;
-  for (const auto& x : subsets_a) {
-    for (const auto& y : subsets_b) best = std::min(best, BranchMismatchDeg(x, y));
-  }
+  std::vector<double> from_a, from_b;
+  ForEachSubset(a, k, &from_a, [&](const std::vector<double>& x) {
+    ForEachSubset(b, k, &from_b, [&](const std::vector<double>& y) {
+      best = std::min(best, BranchMismatchDeg(x, y));
+    });
+  });
   return best;
 }
 

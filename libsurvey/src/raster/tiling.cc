@@ -1,5 +1,6 @@
 #include "survey/raster/tiling.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -35,8 +36,9 @@ Tile TileGrid::At(int index) const {
   const cv::Rect raster(0, 0, width_, height_);
   t.core =
       cv::Rect(t.col * tile_size_px_, t.row * tile_size_px_, tile_size_px_, tile_size_px_) & raster;
-  // The window's top-left corner on the alignment grid (floor division).
-  auto down = [this](int v) { return v >= 0 ? v / align_px_ * align_px_ : -((-v + align_px_ - 1) / align_px_) * align_px_; };
+  // The window's top-left corner on the alignment grid (inside the raster:
+  // 0 is on it).
+  auto down = [this](int v) { return std::max(0, v) / align_px_ * align_px_; };
   const int x0 = down(t.core.x - overlap_px_), y0 = down(t.core.y - overlap_px_);
   t.window = cv::Rect(x0,
                       y0,

@@ -623,8 +623,7 @@ void PruneSpurs(RoadGraph* graph,
     // The lower quartile, not the median: a driveway's neck still counts
     // when it opens onto a road-coloured roof or yard.
     std::nth_element(widths.begin(), widths.begin() + widths.size() / 4, widths.end());
-    const double low = widths[widths.size() / 4];
-    return low < rule.min_width_px || low < rule.min_relative_width * 2.0 * inside;
+    return widths[widths.size() / 4] < rule.min_width_px;
   };
   PruneSpursIf(graph, is_spur, min_isolated_length_px, 2.0 * rule.min_length_px);
 }

@@ -36,7 +36,6 @@ struct ExtractOptions {
   double spur_length_m = 10.0;
   double min_road_width_m = 4.0;
   double narrow_spur_length_m = 30.0;
-  double min_relative_spur_width = 0.0;
   double min_isolated_length_m = 25.0;  // isolated pieces shorter than this too
   roads::JoinOptions join;
   bool join_branches = true;

@@ -69,9 +69,6 @@ struct SpurRule {
   double min_length_px = 0.0;
   double min_width_px = 0.0;
   double max_narrow_length_px = 0.0;
-  // Also narrow: a lower-quartile width under this fraction of the width of
-  // the road it leaves (twice the distance transform at the junction); 0 = off.
-  double min_relative_width = 0.0;
 };
 
 // As above with the spur rule; loops on one node shorter than twice
