@@ -5,13 +5,21 @@
 // displacement of nearest same-branch-count neighbours within 15 m), count
 // the 2009 intersections found again in 2011 within 8 m with the same branch
 // count (one-to-one, closest pairs first).
+//
+// Both years are also scored against the streets drawn by hand over the 2009
+// mosaic (tests/data/joplin_roads.geojson, see tests/data/README.md): which
+// extracted intersections are physical ones, and which physical ones are found
+// in both years.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <map>
 #include <tuple>
 
+#include "survey/eval/evaluate.h"
 #include "survey/features/extract.h"
 
 #include "extract_support.h"
@@ -20,8 +28,25 @@
 namespace survey::features {
 namespace {
 
+// One extraction per mosaic for all the tests of this file.
+struct Year {
+  ExtractResult result;
+  raster::Image image;
+};
+
+const Year& ExtractYearOnce(const std::string& path) {
+  static std::map<std::string, Year> years;
+  auto it = years.find(path);
+  if (it == years.end()) {
+    Year y;
+    y.result = testing::ExtractWithDefaultModel(path, &y.image);
+    it = years.emplace(path, std::move(y)).first;
+  }
+  return it->second;
+}
+
 std::vector<Intersection> ExtractYear(const std::string& path) {
-  return testing::ExtractWithDefaultModel(path).network.intersections;
+  return ExtractYearOnce(path).result.network.intersections;
 }
 
 double Median(std::vector<double> v) {
@@ -94,6 +119,71 @@ TEST(Joplin, IntersectionsRepeatAcrossYears) {
   EXPECT_GE(repeat, 0.34);
   // The offset is the mosaics' misregistration, 1-2 m per the data README.
   EXPECT_LT(cv::norm(offset), 3.0);
+}
+
+const std::string kTruth = std::string(SURVEY_SOURCE_DIR) + "/tests/data/joplin_roads.geojson";
+
+eval::EvaluationReport ScoreYear(const std::string& path, const testing::TempDir& dir) {
+  const Year& y = ExtractYearOnce(path);
+  const std::string pred = dir.Path(std::filesystem::path(path).stem().string() + ".geojson");
+  std::ofstream(pred) << NetworkToGeoJson(y.result.network, y.image.georef);
+  const eval::EvaluationOptions options;  // 8 m, 3 m, APLS 50 m / 4 m
+  eval::EvaluationReport r = eval::EvaluateFiles({pred, kTruth, ""}, options);
+  // The junction points are written in the network's order: match indices
+  // refer to its intersections.
+  EXPECT_EQ(r.junctions.pred_count, static_cast<int>(y.result.network.intersections.size()));
+  return r;
+}
+
+TEST(Joplin, ExtractedNetworksAgainstHandDrawnStreets) {
+  SURVEY_REQUIRE_DATA(path2009, "joplin/joplin_2009_utm15n.tif");
+  SURVEY_REQUIRE_DATA(path2011, "joplin/joplin_2011_utm15n.tif");
+  testing::TempDir dir;
+  const eval::EvaluationReport a = ScoreYear(path2009, dir), b = ScoreYear(path2011, dir);
+  testing::PrintEvaluation("Joplin 2009", a);
+  testing::PrintEvaluation("Joplin 2011", b);
+  ASSERT_EQ(a.truth_lines, 20);
+  ASSERT_EQ(a.junctions.truth_count, 27);
+  ASSERT_EQ(b.junctions.truth_count, 27);
+
+  // Physical intersections found in both years (each within 8 m of the
+  // drawn one), and of those, with the same branch count in both.
+  const auto& ia = ExtractYearOnce(path2009).result.network.intersections;
+  const auto& ib = ExtractYearOnce(path2011).result.network.intersections;
+  std::map<int, int> in_a;
+  for (const eval::JunctionMatch& m : a.junctions.matches) in_a[m.truth] = m.pred;
+  int both = 0, both_same = 0;
+  for (const eval::JunctionMatch& m : b.junctions.matches) {
+    auto it = in_a.find(m.truth);
+    if (it == in_a.end()) continue;
+    ++both;
+    both_same += ia[it->second].n_branches == ib[m.pred].n_branches;
+  }
+  std::printf(
+      "Joplin: of %d drawn intersections, %d found in both years, %d of them with the same "
+      "branch count\n",
+      a.junctions.truth_count,
+      both,
+      both_same);
+
+  // Measured 2026-12-15 (bundled model, default options): 2009: 13 of 27
+  // matched (P 0.333 R 0.481), completeness 0.636 correctness 0.522, APLS
+  // 0.282; 2011: 20 of 27 (P 0.476 R 0.741), 0.723 / 0.621, APLS 0.424.
+  // 2009 is the harder year: its streets run under full tree canopy (one of
+  // them, column 630-655, is not traced at all) and driveways add junctions;
+  // the tornado stripped the trees by 2011. Floors a little under the
+  // measurement guard against regressions.
+  EXPECT_GE(a.junctions.matched, 11);
+  EXPECT_GE(a.junctions.precision, 0.28);
+  EXPECT_GE(a.centrelines.completeness, 0.58);
+  EXPECT_GE(a.centrelines.correctness, 0.47);
+  EXPECT_GE(a.apls.apls, 0.22);
+  EXPECT_GE(b.junctions.matched, 17);
+  EXPECT_GE(b.junctions.precision, 0.40);
+  EXPECT_GE(b.centrelines.completeness, 0.66);
+  EXPECT_GE(b.centrelines.correctness, 0.56);
+  EXPECT_GE(b.apls.apls, 0.36);
+  EXPECT_GE(both, 10);
 }
 
 }  // namespace

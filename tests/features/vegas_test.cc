@@ -45,28 +45,6 @@ void WriteArterialTruth(const std::string& truth, const std::string& out) {
   GDALClose(in);
 }
 
-void Print(const char* what, const eval::EvaluationReport& r) {
-  std::printf(
-      "vegas, %s: junctions %d truth, %d extracted, %d matched (P %.3f R %.3f F1 %.3f) at 8 m; "
-      "centrelines %.0f m truth, %.0f m extracted: completeness %.3f correctness %.3f quality "
-      "%.3f at 3 m; APLS %.3f (gt->prop %.3f, prop->gt %.3f)\n",
-      what,
-      r.junctions.truth_count,
-      r.junctions.pred_count,
-      r.junctions.matched,
-      r.junctions.precision,
-      r.junctions.recall,
-      r.junctions.f1,
-      r.centrelines.truth_length_m,
-      r.centrelines.pred_length_m,
-      r.centrelines.completeness,
-      r.centrelines.correctness,
-      r.centrelines.quality,
-      r.apls.apls,
-      r.apls.gt_to_prop.score,
-      r.apls.prop_to_gt.score);
-}
-
 TEST(Vegas, ExtractedNetworkAgainstSpaceNetCentrelines) {
   SURVEY_REQUIRE_DATA(image_path, "vegas/vegas_img0_rgb.tif");
   SURVEY_REQUIRE_DATA(truth_path, "vegas/vegas_img0_roads.geojson");
@@ -82,8 +60,8 @@ TEST(Vegas, ExtractedNetworkAgainstSpaceNetCentrelines) {
   const eval::EvaluationOptions options;  // 8 m, 3 m, APLS 50 m / 4 m
   const eval::EvaluationReport all = eval::EvaluateFiles({pred, truth_path, ""}, options);
   const eval::EvaluationReport art = eval::EvaluateFiles({pred, arterial, ""}, options);
-  Print("all 38 SpaceNet lines", all);
-  Print("arterial only", art);
+  testing::PrintEvaluation("vegas, all 38 SpaceNet lines", all);
+  testing::PrintEvaluation("vegas, arterial only", art);
   ASSERT_EQ(all.truth_lines, 38);
   ASSERT_EQ(art.truth_lines, 2);
 

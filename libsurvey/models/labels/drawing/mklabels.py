@@ -2,20 +2,13 @@
 """mklabels.py SPEC.py IMAGE OUT.geojson: label spec in image pixel coords -> WGS84 GeoJSON.
 SPEC defines FEATURES = [(class, kind, coords, width_m or None)], kind 'line' or 'poly';
 'rect' = (c0, r0, c1, r1)."""
-import sys, json
-from osgeo import gdal, osr
+import os, sys, json
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from georef import pixel_to_wgs84
 spec, image, out = sys.argv[1:4]
 ns = {}
 exec(open(spec).read(), ns)
-ds = gdal.Open(image)
-gt = ds.GetGeoTransform()
-src = osr.SpatialReference(wkt=ds.GetProjection()); src.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
-dst = osr.SpatialReference(); dst.ImportFromEPSG(4326); dst.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
-tr = osr.CoordinateTransformation(src, dst)
-def geo(c, r):
-    x = gt[0] + c*gt[1] + r*gt[2]; y = gt[3] + c*gt[4] + r*gt[5]
-    lon, lat, _ = tr.TransformPoint(x, y)
-    return [round(lon, 8), round(lat, 8)]
+geo = pixel_to_wgs84(image)
 feats = []
 for f in ns['FEATURES']:
     cls, kind, coords = f[0], f[1], f[2]
