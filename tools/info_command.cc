@@ -9,8 +9,9 @@ CLI::App* AddInfoCommand(CLI::App& app, InfoOptions* o) {
   CLI::App* sub = app.add_subcommand(
       "info",
       "Print a JSON summary of a feature store: schema version, feature counts and extent,\n"
-      "and per survey its record, counts, tiles, alignment to the earlier surveys and how\n"
-      "many of its intersections continue a lineage.");
+      "and per survey its record (with every extraction parameter it was ingested with),\n"
+      "counts, tiles, alignment to the earlier surveys and how many of its intersections\n"
+      "continue a lineage.");
   sub->add_option("--db", o->db, "Feature store")->required();
   return sub;
 }
@@ -41,6 +42,7 @@ int RunInfo(const InfoOptions& o) {
     w.Key("gsd_m").Double(s.gsd_m).Key("created_utc").String(s.created_utc);
     w.Key("completed_utc").String(s.completed_utc);
     w.Key("software_version").String(s.software_version).Key("model_hash").String(s.model_hash);
+    w.Key("extraction_parameters").RawValue(s.extraction_parameters_json);
     w.Key("source_files").BeginArray();
     for (const auto& f : s.source_files) {
       w.BeginObject().Key("path").String(f.path).Key("sha256").String(f.sha256);

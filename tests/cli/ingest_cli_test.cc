@@ -52,6 +52,19 @@ class IngestCliBadInput : public ::testing::Test {
   std::string image_, store_;
 };
 
+TEST_F(IngestCliBadInput, InfoPrintsTheExtractionParametersOfEachSurvey) {
+  ASSERT_EQ(RunSurvey(Ingest("b") + "--spur-length-m 12.5 " + image_, tmp_).exit_code, 0);
+  const Result r = RunSurvey("info --db " + store_, tmp_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"extraction_parameters\": {"), r.out.rfind("\"extraction_parameters\": {"))
+      << "one per survey, so two different finds";
+  const size_t b = r.out.find("\"name\": \"b\"");
+  ASSERT_NE(b, std::string::npos) << r.out;
+  // Survey a has the default 10 m, b the 12.5 m it was ingested with.
+  EXPECT_LT(r.out.find("\"spur_length_m\":10"), b) << r.out;
+  EXPECT_GT(r.out.find("\"spur_length_m\":12.5"), b) << r.out;
+}
+
 TEST_F(IngestCliBadInput, ExistingSurveyNameExitsThree) {
   ExpectRefused(Ingest("a") + image_, 3, "a survey named 'a' already exists", store_);
   // Still one survey, still complete.

@@ -133,6 +133,12 @@ JsonWriter& JsonWriter::Null() {
   return *this;
 }
 
+JsonWriter& JsonWriter::RawValue(const std::string& json) {
+  BeforeValue();
+  out_ << (json.empty() ? std::string("null") : json);
+  return *this;
+}
+
 JsonWriter& JsonWriter::DoubleArray(const std::vector<double>& values, int significant_digits) {
   BeginArray();
   int saved = indent_;

@@ -31,6 +31,9 @@ class JsonWriter {
   JsonWriter& Bool(bool value);
   JsonWriter& Null();
   JsonWriter& DoubleArray(const std::vector<double>& values, int significant_digits = 10);
+  // A value that is already JSON text (e.g. read from a store), written as
+  // is: the caller vouches for its validity; "" writes null.
+  JsonWriter& RawValue(const std::string& json);
 
   std::string str() const { return out_.str(); }
 
