@@ -96,6 +96,12 @@ for a in range(len(roads)):
                 if changed:
                     break
 
+# Vertices drawn shared by two roads (a crossing placed by hand).
+for a in range(len(roads)):
+    for b in range(a + 1, len(roads)):
+        for c in set(roads[a][2]) & set(roads[b][2]):
+            junctions.setdefault(c, set()).update({roads[a][0], roads[b][0]})
+
 geo = pixel_to_wgs84(image)
 
 feats = [{'type': 'Feature', 'properties': {'class': 'road', 'name': n, 'width_m': width_override or w},
