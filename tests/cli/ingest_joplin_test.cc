@@ -68,7 +68,7 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
               old_ones.size(), new_ones.size(), continuing, 100.0 * share, a.offset_east_m,
               a.offset_north_m, a.pairs);
   EXPECT_EQ(continuing, a.matched);
-  EXPECT_GE(old_ones.size(), 35u);
+  EXPECT_GE(old_ones.size(), 25u);
   // Measured (default model with three Gaussians per class, 1024 px tiles on
   // the 32 px alignment grid, 60 m overlap, split crossings merged, spurs
   // pruned again after joining everywhere, lineage matching within 10 m with
@@ -81,9 +81,13 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
   // tile, and the pyramid's upsampling depended on the tile's size). The
   // 10 m and 4 m were chosen looking at these Joplin pairs (lineage.h), so
   // the share is not held out from them. The rest: missed in 2011 (debris)
-  // or false (driveway, construction-site) junctions in 2009.
-  EXPECT_GE(continuing, 21);
-  EXPECT_GT(share, 0.5);
+  // or false (driveway, construction-site) junctions in 2009. Then narrow
+  // dead ends (driveways, under 4 m wide) pruned up to 60 m instead of 30 m
+  // (features::ExtractOptions::narrow_spur_length_m, chosen on the Joplin
+  // street truth): 28 in 2009, 33 in 2011, 19 of the 2009 ones (67.9%)
+  // continue; the 3 fewer continuing were driveway junctions seen twice.
+  EXPECT_GE(continuing, 18);
+  EXPECT_GT(share, 0.6);
 
   // The result does not depend on the tile size: 2009 again with 2048 px
   // tiles gives the same intersections within 1 m.
@@ -103,9 +107,9 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
       return cv::Point2d(e, n);
     };
     int unmatched = 0;
-    for (const auto& a : old_ones) {
+    for (const auto& o : old_ones) {
       double best = 1e9;
-      for (const auto& b : big) best = std::min(best, cv::norm(en(a) - en(b)));
+      for (const auto& b : big) best = std::min(best, cv::norm(en(o) - en(b)));
       unmatched += best > 1.0;
     }
     EXPECT_EQ(unmatched, 0) << "of " << old_ones.size() << " 2009 intersections (1024 px tiles)";

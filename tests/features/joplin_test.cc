@@ -166,26 +166,27 @@ TEST(Joplin, ExtractedNetworksAgainstHandDrawnStreets) {
       both,
       both_same);
 
-  // Measured 2026-12-15 (bundled model, default options): 2009: 18 of 27
-  // matched (P 0.462 R 0.667), completeness 0.698 correctness 0.575, APLS
-  // 0.320; 2011: 23 of 27 (P 0.548 R 0.852), 0.765 / 0.655, APLS 0.477; 17 of
-  // the 27 found in both years, 12 of them with the same branch count. 2009
-  // is the harder year: its streets run under tree canopy (the street at
-  // column 630-655 is traced with a gap at its north end) and driveways add
-  // junctions; the tornado stripped the trees by 2011. Floors a little under
-  // the measurement guard against regressions.
-  EXPECT_GE(a.junctions.matched, 16);
-  EXPECT_GE(a.junctions.precision, 0.40);
+  // Measured 2026-12-15 (bundled model, default options): 2009: 17 of 27
+  // matched (P 0.607 R 0.630), completeness 0.692 correctness 0.609, APLS
+  // 0.332; 2011: 23 of 27 (P 0.697 R 0.852), 0.758 / 0.679, APLS 0.502; 17 of
+  // the 27 found in both years, 11 of them with the same branch count. (With
+  // narrow dead ends pruned only to 30 m: P 0.462 / 0.548, R 0.667 / 0.852.)
+  // 2009 is the harder year: its streets run under tree canopy (the street
+  // at column 630-655 is traced with a gap at its north end) and driveways
+  // add junctions; the tornado stripped the trees by 2011. Floors a little
+  // under the measurement guard against regressions.
+  EXPECT_GE(a.junctions.matched, 15);
+  EXPECT_GE(a.junctions.precision, 0.54);
   EXPECT_GE(a.centrelines.completeness, 0.65);
-  EXPECT_GE(a.centrelines.correctness, 0.53);
-  EXPECT_GE(a.apls.apls, 0.27);
+  EXPECT_GE(a.centrelines.correctness, 0.56);
+  EXPECT_GE(a.apls.apls, 0.28);
   EXPECT_GE(b.junctions.matched, 21);
-  EXPECT_GE(b.junctions.precision, 0.48);
+  EXPECT_GE(b.junctions.precision, 0.62);
   EXPECT_GE(b.centrelines.completeness, 0.71);
-  EXPECT_GE(b.centrelines.correctness, 0.60);
-  EXPECT_GE(b.apls.apls, 0.42);
+  EXPECT_GE(b.centrelines.correctness, 0.62);
+  EXPECT_GE(b.apls.apls, 0.44);
   EXPECT_GE(both, 15);
-  EXPECT_GE(both_same, 10);
+  EXPECT_GE(both_same, 9);
 }
 
 }  // namespace

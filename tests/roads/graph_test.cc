@@ -208,6 +208,34 @@ TEST(RoadGraph, SpurRulePrunesDrivewaysAndKeepsSideStreets) {
   EXPECT_LT(west, 30.0);  // the street's western end, not peeled
 }
 
+// A street running along the frame's border shows only part of its width:
+// where the border is within a road width of a branch, its width is unknown,
+// so the narrow-spur rule leaves it alone. The same 3 m wide stems away from
+// the border are driveways and go.
+TEST(RoadGraph, SpurRuleReadsNoWidthAlongTheFramesBorder) {
+  const double gsd = 0.5;
+  SpurRule rule;
+  rule.min_length_px = 10.0 / gsd;
+  rule.min_width_px = 4.0 / gsd;
+  rule.max_narrow_length_px = 60.0 / gsd;
+  // An 8 m street from the west and a north-south road 6 px (3 m) wide that
+  // it meets, from 40 m north of it to the frame's south edge: at the east
+  // border (a street half outside the frame: a T), or in the middle (two
+  // driveways across the street).
+  auto junctions_left = [&](int x) {
+    cv::Mat mask = cv::Mat::zeros(200, 300, CV_8UC1);
+    cv::rectangle(mask, cv::Rect(0, 140, 300, 16), cv::Scalar(255), cv::FILLED);
+    cv::rectangle(mask, cv::Rect(x, 60, 6, 140), cv::Scalar(255), cv::FILLED);
+    cv::Mat distance;
+    cv::distanceTransform(mask, distance, cv::DIST_L2, cv::DIST_MASK_3);
+    RoadGraph g = BuildRoadGraph(Thin(mask));
+    PruneSpurs(&g, distance, rule, 25.0 / gsd);
+    return CountKind(g, NodeKind::kJunction);
+  };
+  EXPECT_EQ(junctions_left(294), 1);  // along the border: a T, kept
+  EXPECT_EQ(junctions_left(150), 0);  // driveways: pruned
+}
+
 // T revision: a street that stops 6 m short of its cross street (the
 // corner's kerb radius, a shadow) ends on it at a new junction; one that
 // stops 6 m short of a parallel road does not.

@@ -611,15 +611,29 @@ void PruneSpurs(RoadGraph* graph,
     if (reach < rule.min_length_px) return true;
     if (reach >= rule.max_narrow_length_px) return false;
     widths.clear();
+    int censored = 0;
     const bool forward = br.from == junction;
     double arc = 0.0;
     for (size_t k = 1; k < br.pixels.size(); ++k) {
       const cv::Point& p = br.pixels[forward ? k : br.pixels.size() - 1 - k];
       const cv::Point& q = br.pixels[forward ? k - 1 : br.pixels.size() - k];
       arc += std::hypot(p.x - q.x, p.y - q.y);
-      if (arc > inside + 1.0) widths.push_back(2.0f * distance_px.at<float>(p));
+      if (arc <= inside + 1.0) continue;
+      // Where the frame's border is within a road width, the road may go on
+      // beyond it (a street along the border shows only part of its width,
+      // and thinning centres the branch on the part inside): no width
+      // reading there.
+      const float d = distance_px.at<float>(p);
+      const int border = std::min(std::min(p.x, distance_px.cols - 1 - p.x),
+                                  std::min(p.y, distance_px.rows - 1 - p.y));
+      if (border > 2.0f * d + 1.0f) {
+        widths.push_back(2.0f * d);
+      } else {
+        ++censored;
+      }
     }
-    if (widths.empty()) return true;
+    // A branch seen only along the frame's border has no width: not narrow.
+    if (widths.empty()) return censored == 0;
     // The lower quartile, not the median: a driveway's neck still counts
     // when it opens onto a road-coloured roof or yard.
     std::nth_element(widths.begin(), widths.begin() + widths.size() / 4, widths.end());
