@@ -16,8 +16,10 @@ typedef double V4d __attribute__((vector_size(32)));
 typedef float V4f __attribute__((vector_size(16)));
 
 // Sums of k consecutive pixels of the padded row `s` (w + k - 1 values), in
-// OpenCV's order of additions.
-void RowSums(const float* s, int w, int k, double* d) {
+// OpenCV's order of additions. (Clones: additions and conversions only, so
+// every clone rounds alike; the baseline one splits V4d in two.)
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void RowSums(
+    const float* s, int w, int k, double* d) {
   if (k == 3 || k == 5) {
     // Written out, left to right: ((s0 + s1) + s2) + ...
     int i = 0;
@@ -44,6 +46,29 @@ void RowSums(const float* s, int w, int k, double* d) {
       t += static_cast<double>(s[j + k]) - static_cast<double>(s[j]);
       d[j + 1] = t;
     }
+  }
+}
+
+// One output row: out = (sum + plus) * scale, then sum -= minus (OpenCV's
+// order).
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void SlideColumnSums(
+    const double* plus, const double* minus, double scale, int w, double* sum, float* out) {
+  int i = 0;
+  for (; i + 4 <= w; i += 4) {
+    V4d s0, p, m;
+    std::memcpy(&s0, sum + i, sizeof(s0));
+    std::memcpy(&p, plus + i, sizeof(p));
+    std::memcpy(&m, minus + i, sizeof(m));
+    s0 += p;
+    const V4f o = __builtin_convertvector(s0 * scale, V4f);
+    std::memcpy(out + i, &o, sizeof(o));
+    s0 -= m;
+    std::memcpy(sum + i, &s0, sizeof(s0));
+  }
+  for (; i < w; ++i) {
+    const double s0 = sum[i] + plus[i];
+    out[i] = static_cast<float>(s0 * scale);
+    sum[i] = s0 - minus[i];
   }
 }
 
@@ -90,24 +115,7 @@ void BoxFilterReflect(const cv::Mat& src, int ksize, cv::Mat* dst) {
     double* plus = slot(y + r);
     row_sums(y + r, plus);
     const double* minus = slot(y - r);
-    float* out = dst->ptr<float>(y);
-    int i = 0;
-    for (; i + 4 <= w; i += 4) {
-      V4d s0, p, m;
-      std::memcpy(&s0, &sum[i], sizeof(s0));
-      std::memcpy(&p, plus + i, sizeof(p));
-      std::memcpy(&m, minus + i, sizeof(m));
-      s0 += p;
-      const V4f o = __builtin_convertvector(s0 * scale, V4f);
-      std::memcpy(out + i, &o, sizeof(o));
-      s0 -= m;
-      std::memcpy(&sum[i], &s0, sizeof(s0));
-    }
-    for (; i < w; ++i) {
-      const double s0 = sum[i] + plus[i];
-      out[i] = static_cast<float>(s0 * scale);
-      sum[i] = s0 - minus[i];
-    }
+    SlideColumnSums(plus, minus, scale, w, sum.data(), dst->ptr<float>(y));
   }
 }
 
