@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -235,15 +236,55 @@ inline uint8_t MajorityVote(const uint8_t* a, const uint8_t* b, const uint8_t* c
   return b[x];
 }
 
+typedef uint8_t V32u __attribute__((vector_size(32)));
+typedef int8_t V32s __attribute__((vector_size(32)));
+
+inline __attribute__((always_inline)) void Sort2(V32u& p, V32u& q) {
+  const V32u lo = p < q ? p : q;
+  q = p < q ? q : p;
+  p = lo;
+}
+
+// MajorityVote of 32 consecutive pixels from x. A code held by 5 of the 9 is
+// their median, so the median (Devillard's 19-exchange network) and the
+// count of its copies give the vote without looking for candidates.
+inline __attribute__((always_inline)) V32u MajorityVote32(const uint8_t* a,
+                                                          const uint8_t* b,
+                                                          const uint8_t* c,
+                                                          int x) {
+  V32u p[9];
+  const uint8_t* rows[3] = {a, b, c};
+  for (int i = 0; i < 9; ++i) std::memcpy(&p[i], rows[i / 3] + x + i % 3 - 1, 32);
+  const V32u centre = p[4];
+  V32u s[9];
+  for (int i = 0; i < 9; ++i) s[i] = p[i];
+  // clang-format off
+  constexpr int kNet[19][2] = {{1, 2}, {4, 5}, {7, 8},  {0, 1}, {3, 4}, {6, 7},
+                               {1, 2}, {4, 5}, {7, 8},  {0, 3}, {5, 8}, {4, 7},
+                               {3, 6}, {1, 4}, {2, 5},  {4, 7}, {4, 2}, {6, 4},
+                               {4, 2}};
+  // clang-format on
+  for (const auto& e : kNet) Sort2(s[e[0]], s[e[1]]);
+  const V32u median = s[4];
+  V32s count = V32s{};
+  for (int i = 0; i < 9; ++i) count -= (V32s)(p[i] == median);  // true is -1
+  return count >= 5 ? median : centre;
+}
+
 // Columns [1, w - 1) of one majority-filter row into out. Pixels agreeing
 // with their 4-neighbours keep their code (a majority of 5 needs them); 32
-// of them are checked at a time.
+// of them are checked at a time, and blocks with others are voted at once
+// (MajorityVote32). The last block overlaps the one before (the rows are
+// read only); rows under 34 pixels go one pixel at a time.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void MajorityRow(
     const uint8_t* a, const uint8_t* b, const uint8_t* c, int w, uint8_t* out) {
-  typedef uint8_t V32u __attribute__((vector_size(32)));
   typedef uint64_t V4u __attribute__((vector_size(32)));
-  int x = 1;
-  for (; x + 32 + 1 <= w; x += 32) {
+  if (w < 34) {
+    for (int x = 1; x + 1 < w; ++x) out[x] = MajorityVote(a, b, c, x);
+    return;
+  }
+  for (int x = 1; x + 1 < w; x += 32) {
+    x = std::min(x, w - 33);
     V32u up, mid, down, left, right;
     std::memcpy(&up, a + x, 32);
     std::memcpy(&mid, b + x, 32);
@@ -254,14 +295,8 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
     V4u words;
     std::memcpy(&words, &same, 32);
     if ((words[0] & words[1] & words[2] & words[3]) == ~uint64_t{0}) continue;
-    for (int k = 0; k < 32; ++k) {
-      if (!same[k]) out[x + k] = MajorityVote(a, b, c, x + k);
-    }
-  }
-  for (; x + 1 < w; ++x) {
-    const uint8_t m = b[x];
-    if (a[x] == m && c[x] == m && b[x - 1] == m && b[x + 1] == m) continue;
-    out[x] = MajorityVote(a, b, c, x);
+    const V32u vote = MajorityVote32(a, b, c, x);
+    std::memcpy(out + x, &vote, 32);
   }
 }
 
