@@ -144,7 +144,8 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
 
 // Natural log of x >= 1 (finite), in place: Cephes' logf (relative error
 // about 1e-7), which vectorises, unlike std::log.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void LogRow(float* v, int n) {
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void LogRow(float* v,
+                                                                                          int n) {
   int x = 0;
   const auto log8 = [](V8f t) {
     V8i bits;
@@ -221,14 +222,14 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
 // One row of the local variance from column sums s, s2 of w + win - 1 entries
 // (columns reflected at both ends): window sums go to a, b (w entries) and
 // var = max(E[L^2] - E[L]^2, 0) + 1.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void
-LocalVarianceRow(const uint32_t* __restrict s,
-                 const uint32_t* __restrict s2,
-                 int win,
-                 int w,
-                 uint32_t* __restrict a,
-                 uint32_t* __restrict b,
-                 float* __restrict var) {
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void LocalVarianceRow(
+    const uint32_t* __restrict s,
+    const uint32_t* __restrict s2,
+    int win,
+    int w,
+    uint32_t* __restrict a,
+    uint32_t* __restrict b,
+    float* __restrict var) {
   for (int x = 0; x < w; ++x) {
     a[x] = s[x];
     b[x] = s2[x];
@@ -330,7 +331,11 @@ void PyramidSource(int i, int m, int factor, int* i0, float* f) {
 
 // out = wa * a + wb * b.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void BlendRows(
-    const float* __restrict a, const float* __restrict b, float wa, float wb, int w,
+    const float* __restrict a,
+    const float* __restrict b,
+    float wa,
+    float wb,
+    int w,
     float* __restrict out) {
   for (int x = 0; x < w; ++x) out[x] = a[x] * wa + b[x] * wb;
 }
@@ -382,8 +387,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
 // cv::pyrDown's vertical pass over five horizontal-pass rows, scaled to float.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void PyrDownColumns(
     const uint16_t* const* r, int wd, float* __restrict out) {
-  const uint16_t *__restrict a = r[0], *__restrict b = r[1], *__restrict c = r[2],
-                 *__restrict d = r[3], *__restrict e = r[4];
+  const uint16_t* __restrict a = r[0], * __restrict b = r[1], * __restrict c = r[2], * __restrict d = r[3], * __restrict e = r[4];
   for (int x = 0; x < wd; ++x) {
     const uint32_t sum = a[x] + 4u * b[x] + 6u * c[x] + 4u * d[x] + e[x];
     out[x] = static_cast<float>(sum) * (1.0f / 256.0f);
@@ -405,21 +409,151 @@ void PyrDownU8(const cv::Mat& src, cv::Mat* dst, cv::Mat* rows) {
   }
 }
 
-// Pads a CV_32F image by `r` pixels on every side, reflecting (101).
-void PadReflect(const cv::Mat& src, int r, cv::Mat* dst) {
-  cv::copyMakeBorder(src, *dst, r, r, r, r, cv::BORDER_REFLECT_101);
+// Register blocks of the Gabor passes: B vectors of 8 columns per output,
+// chosen so that J outputs keep about 8 independent sums in flight.
+constexpr int kGaborMaxCols = 64;  // 8 columns x the largest B
+
+// Tap sums of one block of 8 B columns from x, for J outputs: acc[j] =
+// sum_t k[j][t] src_j[t][x..], t in order, where src_j is `a`, or `b` for the
+// bits j set in kFromB (n row pointers each).
+template <int J, int B, unsigned kFromB>
+inline __attribute__((always_inline)) void TapBlock(const float* const* a,
+                                                    const float* const* b,
+                                                    const float* const (&k)[J],
+                                                    int n,
+                                                    int x,
+                                                    V8f (&acc)[J][B]) {
+  for (int j = 0; j < J; ++j) {
+    for (int v = 0; v < B; ++v) acc[j][v] = V8f{};
+  }
+  for (int t = 0; t < n; ++t) {
+    V8f va[B], vb[B] = {};
+    for (int v = 0; v < B; ++v) {
+      std::memcpy(&va[v], a[t] + x + 8 * v, sizeof(V8f));
+      if constexpr (kFromB != 0) std::memcpy(&vb[v], b[t] + x + 8 * v, sizeof(V8f));
+    }
+    for (int j = 0; j < J; ++j) {
+      const float kt = k[j][t];
+      for (int v = 0; v < B; ++v) acc[j][v] += kt * (((kFromB >> j) & 1u) ? vb[v] : va[v]);
+    }
+  }
+}
+
+// Stores the first min(8 B, w - x) columns of v (if any) at out + x.
+template <int B>
+inline __attribute__((always_inline)) void StoreBlock(const V8f (&v)[B], int x, int w, float* out) {
+  if (x + 8 * B <= w) {
+    std::memcpy(out + x, v, sizeof(v));
+  } else if (x < w) {
+    std::memcpy(out + x, v, (w - x) * sizeof(float));
+  }
+}
+
+// Row pass of J kernels over one padded row `in` (wp + n - 1 values): out[j]
+// = in * k[j] on wp columns (a multiple of kGaborMaxCols).
+template <int J, int B>
+inline __attribute__((always_inline)) void GaborRows(const float* in,
+                                                     const float* const (&k)[J],
+                                                     int n,
+                                                     int wp,
+                                                     const float** taps,
+                                                     float* const (&out)[J]) {
+  for (int t = 0; t < n; ++t) taps[t] = in + t;
+  for (int x = 0; x < wp; x += 8 * B) {
+    V8f acc[J][B];
+    TapBlock<J, B, 0>(taps, nullptr, k, n, x, acc);
+    for (int j = 0; j < J; ++j) StoreBlock<B>(acc[j], x, wp, out[j]);
+  }
+}
+
+// The energy |re|^2 + |im|^2 of one block, with the DC correction:
+// re = sum_re - k_re bl, im = sum_im - k_im bl.
+template <int B>
+inline __attribute__((always_inline)) void BlockEnergy(const V8f (&sum_re)[B],
+                                                       const V8f (&sum_im)[B],
+                                                       float k_re,
+                                                       float k_im,
+                                                       const float* bl,
+                                                       V8f (&e)[B]) {
+  for (int v = 0; v < B; ++v) {
+    V8f blur;
+    std::memcpy(&blur, bl + 8 * v, sizeof(blur));
+    const V8f re = sum_re[v] - k_re * blur, im = sum_im[v] - k_im * blur;
+    e[v] = re * re + im * im;
+  }
+}
+
+// The kernels and DC terms of one orientation (u, v) of the bank (header):
+// cx + i sx = G(x) e^{iux} along rows, cy + i sy = G(y) e^{ivy} along columns,
+// and the DC of the product, k_re + i k_im, which the zero-mean filter takes
+// off times the blur.
+struct GaborOrientation {
+  std::vector<float> cx, sx, cy, sy;
+  float k_re = 0.0f, k_im = 0.0f;      // orientation (u, v)
+  float k_re_m = 0.0f, k_im_m = 0.0f;  // its mirror (-u, v)
+
+  GaborOrientation(const std::vector<float>& gauss, double u, double v) {
+    const int n = static_cast<int>(gauss.size()), radius = n / 2;
+    cx.resize(n);
+    sx.resize(n);
+    cy.resize(n);
+    sy.resize(n);
+    double dc_cx = 0, dc_sx = 0, dc_cy = 0, dc_sy = 0;
+    for (int i = 0; i < n; ++i) {
+      const double x = i - radius;
+      cx[i] = gauss[i] * static_cast<float>(std::cos(u * x));
+      sx[i] = gauss[i] * static_cast<float>(std::sin(u * x));
+      cy[i] = gauss[i] * static_cast<float>(std::cos(v * x));
+      sy[i] = gauss[i] * static_cast<float>(std::sin(v * x));
+      dc_cx += cx[i];
+      dc_sx += sx[i];
+      dc_cy += cy[i];
+      dc_sy += sy[i];
+    }
+    k_re = static_cast<float>(dc_cx * dc_cy - dc_sx * dc_sy);
+    k_im = static_cast<float>(dc_cx * dc_sy + dc_sx * dc_cy);
+    // (-u, v): cx even, sx odd in u.
+    k_re_m = static_cast<float>(dc_cx * dc_cy + dc_sx * dc_sy);
+    k_im_m = static_cast<float>(dc_cx * dc_sy - dc_sx * dc_cy);
+  }
+};
+
+// Pads a CV_32F image by r pixels on every side, reflecting (101), to
+// (rows + 2 r) x (wp + 2 r) with zeros right of column cols + 2 r.
+void PadReflect(const cv::Mat& src, int r, int wp, cv::Mat* dst) {
+  const int w = src.cols, h = src.rows;
+  dst->create(h + 2 * r, wp + 2 * r, CV_32F);
+  for (int y = 0; y < h + 2 * r; ++y) {
+    const float* in = src.ptr<float>(cv::borderInterpolate(y - r, h, cv::BORDER_REFLECT_101));
+    float* out = dst->ptr<float>(y);
+    for (int i = 0; i < r; ++i) {
+      out[i] = in[cv::borderInterpolate(i - r, w, cv::BORDER_REFLECT_101)];
+      out[r + w + i] = in[cv::borderInterpolate(w + i, w, cv::BORDER_REFLECT_101)];
+    }
+    std::memcpy(out + r, in, w * sizeof(float));
+    std::fill(out + w + 2 * r, out + wp + 2 * r, 0.0f);
+  }
 }
 
 // Separable complex Gabor filter bank at one decimation level (see header for
 // the factorisation): energy |g_o * L|^2 per orientation o, every filter made
 // zero-mean. Row pass: Rc = L * (G cos ux), Rs = L * (G sin ux); column pass:
-// Re = Rc*Cy - Rs*Sy, Im = Rc*Sy + Rs*Cy, both fused into one loop each.
+// Re = Rc*Cy - Rs*Sy, Im = Rc*Sy + Rs*Cy. The orientations share work:
+//   theta = 0 (v = 0): Sy = 0, Cy = G, so Re = Rc*G, Im = Rs*G;
+//   theta = pi/2 (u = 0): Rc = the row pass of the blur, Rs = 0, so
+//     Re = Rb*Cy, Im = Rb*Sy, read with the blur's own column pass;
+//   theta and pi - theta ((u, v) and (-u, v)): the same Rc and -Rs, so with
+//     A = Rc*Cy, B = Rs*Sy, C = Rc*Sy, D = Rs*Cy one column pass gives both,
+//     Re = A -+ B, Im = C +- D.
+// (The exact symmetries replace cos and sin of pi/2 and pi - theta, which
+// are not exactly 0 and mirrored in floating point: energies change at the
+// level of float rounding.)
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void GaborEnergies(
     const cv::Mat& level,
-                   double wavelength_px,
-                   int orientations,
-                   GaborScratch* s,
-                   std::vector<cv::Mat>* energies) {
+    double wavelength_px,
+    int orientations,
+    GaborScratch* s,
+    std::vector<cv::Mat>* energies) {
   const double sigma = 0.5 * wavelength_px;
   const int radius = static_cast<int>(std::ceil(2.5 * sigma));
   const int n = 2 * radius + 1;
@@ -433,87 +567,90 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
   }
   for (float& g : gauss) g = static_cast<float>(g / sum);
 
-  const int w = level.cols, h = level.rows;
-  PadReflect(level, radius, &s->padded);
-  // Gaussian blur of the level, for the DC correction (separable, in place
-  // through the same row/column machinery).
-  s->rc.create(h + 2 * radius, w, CV_32F);
-  s->rs.create(h + 2 * radius, w, CV_32F);
-  s->blur.create(h, w, CV_32F);
+  const int w = level.cols, h = level.rows, hp = h + 2 * radius;
+  const int wp = (w + kGaborMaxCols - 1) / kGaborMaxCols * kGaborMaxCols;
+  PadReflect(level, radius, wp, &s->padded);
+  s->rb.create(hp, wp, CV_32F);
+  s->rc.create(hp, wp, CV_32F);
+  s->rs.create(hp, wp, CV_32F);
+  s->blur.create(h, wp, CV_32F);
   energies->resize(orientations);
-  std::vector<float> cx(n), sx(n), cy(n), sy(n);
-  for (int o = -1; o < orientations; ++o) {
-    // o == -1: the plain Gaussian (blur for DC correction).
-    const double theta = kPi * std::max(o, 0) / orientations;
-    const double u = o < 0 ? 0.0 : k * std::cos(theta);
-    const double v = o < 0 ? 0.0 : k * std::sin(theta);
-    double dc_cx = 0, dc_sx = 0, dc_cy = 0, dc_sy = 0;
-    for (int i = 0; i < n; ++i) {
-      const double x = i - radius;
-      cx[i] = gauss[i] * static_cast<float>(std::cos(u * x));
-      sx[i] = gauss[i] * static_cast<float>(std::sin(u * x));
-      cy[i] = gauss[i] * static_cast<float>(std::cos(v * x));
-      sy[i] = gauss[i] * static_cast<float>(std::sin(v * x));
-      dc_cx += cx[i];
-      dc_sx += sx[i];
-      dc_cy += cy[i];
-      dc_sy += sy[i];
-    }
-    // Row pass over all padded rows.
-    for (int y = 0; y < h + 2 * radius; ++y) {
-      const float* __restrict in = s->padded.ptr<float>(y);
-      float* __restrict oc = s->rc.ptr<float>(y);
-      float* __restrict os = s->rs.ptr<float>(y);
-      for (int x = 0; x < w; ++x) {
-        oc[x] = 0.0f;
-        os[x] = 0.0f;
+  for (cv::Mat& e : *energies) e.create(h, w, CV_32F);
+  std::vector<const float*> ta(n), tb(n);
+  // Column pass of output row y reads rows y .. y + n - 1 of m (and of m2).
+  auto rows_of = [&](const cv::Mat& m, int y, std::vector<const float*>* t) {
+    for (int i = 0; i < n; ++i) (*t)[i] = m.ptr<float>(y + i);
+  };
+  const GaborOrientation o0(gauss, k, 0.0), o90(gauss, 0.0, k);
+  const float* g = gauss.data();
+
+  // Row pass of the blur and of theta = 0.
+  for (int y = 0; y < hp; ++y) {
+    const float* const kr[3] = {g, o0.cx.data(), o0.sx.data()};
+    float* const out[3] = {s->rb.ptr<float>(y), s->rc.ptr<float>(y), s->rs.ptr<float>(y)};
+    GaborRows<3, 2>(s->padded.ptr<float>(y), kr, n, wp, ta.data(), out);
+  }
+  // Column passes: the blur (with theta = pi/2 for an even count), theta = 0.
+  const bool has_90 = orientations % 2 == 0;
+  for (int y = 0; y < h; ++y) {
+    rows_of(s->rb, y, &ta);
+    float* bl = s->blur.ptr<float>(y);
+    for (int x = 0; x < wp; x += 16) {
+      if (has_90) {
+        const float* const kc[3] = {g, o90.cy.data(), o90.sy.data()};
+        V8f acc[3][2], e[2];
+        TapBlock<3, 2, 0>(ta.data(), nullptr, kc, n, x, acc);
+        StoreBlock<2>(acc[0], x, wp, bl);
+        BlockEnergy<2>(acc[1], acc[2], o90.k_re, o90.k_im, bl + x, e);
+        StoreBlock<2>(e, x, w, (*energies)[orientations / 2].ptr<float>(y));
+      } else {
+        const float* const kc[1] = {g};
+        V8f acc[1][2];
+        TapBlock<1, 2, 0>(ta.data(), nullptr, kc, n, x, acc);
+        StoreBlock<2>(acc[0], x, wp, bl);
       }
-      for (int t = 0; t < n; ++t) {
-        const float kc = cx[t], ks = sx[t];
-        const float* __restrict src = in + t;
-        for (int x = 0; x < w; ++x) {
-          oc[x] += kc * src[x];
-          os[x] += ks * src[x];
-        }
-      }
     }
-    if (o < 0) {
-      for (int y = 0; y < h; ++y) {
-        float* __restrict out = s->blur.ptr<float>(y);
-        for (int x = 0; x < w; ++x) out[x] = 0.0f;
-        for (int t = 0; t < n; ++t) {
-          const float kc = cy[t];
-          const float* __restrict a = s->rc.ptr<float>(y + t);
-          for (int x = 0; x < w; ++x) out[x] += kc * a[x];
-        }
-      }
-      continue;
+    rows_of(s->rc, y, &ta);
+    rows_of(s->rs, y, &tb);
+    const float* const kc[2] = {g, g};
+    for (int x = 0; x < wp; x += 32) {
+      V8f acc[2][4], e[4];
+      TapBlock<2, 4, 2u>(ta.data(), tb.data(), kc, n, x, acc);
+      BlockEnergy<4>(acc[0], acc[1], o0.k_re, o0.k_im, bl + x, e);
+      StoreBlock<4>(e, x, w, (*energies)[0].ptr<float>(y));
     }
-    const float k_re = static_cast<float>(dc_cx * dc_cy - dc_sx * dc_sy);
-    const float k_im = static_cast<float>(dc_cx * dc_sy + dc_sx * dc_cy);
-    cv::Mat& e = (*energies)[o];
-    e.create(h, w, CV_32F);
-    s->re.resize(w);
-    s->im.resize(w);
+  }
+  // The pairs theta, pi - theta.
+  for (int o = 1; 2 * o < orientations; ++o) {
+    const double theta = kPi * o / orientations;
+    const GaborOrientation d(gauss, k * std::cos(theta), k * std::sin(theta));
+    for (int y = 0; y < hp; ++y) {
+      const float* const kr[2] = {d.cx.data(), d.sx.data()};
+      float* const out[2] = {s->rc.ptr<float>(y), s->rs.ptr<float>(y)};
+      GaborRows<2, 4>(s->padded.ptr<float>(y), kr, n, wp, ta.data(), out);
+    }
+    const float* const kc[4] = {d.cy.data(), d.sy.data(), d.sy.data(), d.cy.data()};
     for (int y = 0; y < h; ++y) {
-      float* __restrict re = s->re.data();
-      float* __restrict im = s->im.data();
-      const float* __restrict bl = s->blur.ptr<float>(y);
-      for (int x = 0; x < w; ++x) {
-        re[x] = -k_re * bl[x];
-        im[x] = -k_im * bl[x];
-      }
-      for (int t = 0; t < n; ++t) {
-        const float kc = cy[t], ks = sy[t];
-        const float* __restrict a = s->rc.ptr<float>(y + t);
-        const float* __restrict b = s->rs.ptr<float>(y + t);
-        for (int x = 0; x < w; ++x) {
-          re[x] += kc * a[x] - ks * b[x];
-          im[x] += ks * a[x] + kc * b[x];
+      rows_of(s->rc, y, &ta);
+      rows_of(s->rs, y, &tb);
+      const float* bl = s->blur.ptr<float>(y);
+      for (int x = 0; x < wp; x += 16) {
+        V8f acc[4][2], re[2], im[2], e[2];
+        // A = Rc*Cy, B = Rs*Sy, C = Rc*Sy, D = Rs*Cy.
+        TapBlock<4, 2, 0b1010u>(ta.data(), tb.data(), kc, n, x, acc);
+        for (int v = 0; v < 2; ++v) {
+          re[v] = acc[0][v] - acc[1][v];
+          im[v] = acc[2][v] + acc[3][v];
         }
+        BlockEnergy<2>(re, im, d.k_re, d.k_im, bl + x, e);
+        StoreBlock<2>(e, x, w, (*energies)[o].ptr<float>(y));
+        for (int v = 0; v < 2; ++v) {
+          re[v] = acc[0][v] + acc[1][v];
+          im[v] = acc[2][v] - acc[3][v];
+        }
+        BlockEnergy<2>(re, im, d.k_re_m, d.k_im_m, bl + x, e);
+        StoreBlock<2>(e, x, w, (*energies)[orientations - o].ptr<float>(y));
       }
-      float* __restrict out = e.ptr<float>(y);
-      for (int x = 0; x < w; ++x) out[x] = re[x] * re[x] + im[x] * im[x];
     }
   }
 }
@@ -777,13 +914,8 @@ void FeatureExtractor::ComputeRow(int r, float* const* dst) {
     win_sum_.resize(w);
     win_sum2_.resize(w);
     float* var = dst[next++];
-    LocalVarianceRow(col_sum_.data(),
-                     col_sum2_.data(),
-                     win,
-                     w,
-                     win_sum_.data(),
-                     win_sum2_.data(),
-                     var);
+    LocalVarianceRow(
+        col_sum_.data(), col_sum2_.data(), win, w, win_sum_.data(), win_sum2_.data(), var);
     LogRow(var, w);
   }
 

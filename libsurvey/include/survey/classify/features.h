@@ -99,8 +99,7 @@ class FeatureExtractor {
 
   // Buffers of the Gabor filter bank (kept between calls).
   struct GaborScratch {
-    cv::Mat padded, rc, rs, blur, mean, emax, emin, box;
-    std::vector<float> re, im;
+    cv::Mat padded, rb, rc, rs, blur, mean, emax, emin, box;
   };
 
  private:
