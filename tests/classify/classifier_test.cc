@@ -397,3 +397,92 @@ TEST(Model, NonFiniteAndCorruptModelsAreRefused) {
 
 }  // namespace
 }  // namespace survey::classify
+
+#include <Eigen/Cholesky>
+
+namespace survey::classify {
+namespace {
+
+// ClassifyRow against the rule in double (Mahalanobis d2 + log det - 2 log
+// prior, least wins), on the features of a held-out image, whole rows and
+// windows of 1-40 pixels at offsets 0-16: the 16- and 8-pixel blocks and the
+// scalar tail at every alignment. Labels may differ only at near ties (the
+// float kernels round differently from double).
+TEST(Classifier, RowKernelsEqualTheRuleInDouble) {
+  int compared = 0, near_ties = 0, wrong = 0;
+  const Model trained = Train({Stripes(1)}, TrainOptions{});
+  ASSERT_EQ(trained.classes.size(), 4u);
+  // 4 entries, 5 (no instantiation: the generic loop) and 8 (mixture-like:
+  // each class twice, the copy's mean shifted).
+  for (int entries_count : {4, 5, 8}) {
+    Model model = trained;
+    model.rejection_probability = 1.0;  // argmin only
+    for (int c = 0; model.classes.size() < static_cast<size_t>(entries_count); ++c) {
+      ClassModel copy = trained.classes[c];
+      copy.mean += 0.7 * copy.covariance.diagonal().cwiseSqrt();
+      copy.prior *= 0.5;
+      model.classes.push_back(copy);
+    }
+    Classifier classifier(model);
+    const TrainingImage test = Stripes(7);
+    FeatureExtractor extractor(model.features);
+    FeatureStack planes;
+    extractor.Compute(test.image, test.gsd_m, &planes);
+    const int d = planes.size(), w = test.image.colour.cols;
+    struct Entry {
+      Eigen::VectorXd mean;
+      Eigen::MatrixXd inverse;
+      double offset;
+      ClassCode code;
+    };
+    std::vector<Entry> entries;
+    for (const ClassModel& c : model.classes) {
+      Eigen::LLT<Eigen::MatrixXd> llt(c.covariance);
+      const Eigen::MatrixXd l = llt.matrixL();
+      double log_det = 0.0;
+      for (int i = 0; i < d; ++i) log_det += 2.0 * std::log(l(i, i));
+      entries.push_back({c.mean,
+                         llt.solve(Eigen::MatrixXd::Identity(d, d)),
+                         log_det - 2.0 * std::log(std::max(c.prior, 1e-6)),
+                         c.code});
+    }
+    std::vector<uint8_t> labels(w);
+    for (int r = 0; r < test.image.colour.rows; r += 9) {
+      for (int offset : {0, 1, 5, 8, 16}) {
+        for (int width : {w - offset, 1, 7, 8, 9, 15, 16, 17, 23, 24, 31, 33, 40}) {
+          const float* x[16];
+          for (int k = 0; k < d; ++k) x[k] = planes.planes[k].ptr<float>(r) + offset;
+          classifier.ClassifyRow(x, width, labels.data());
+          for (int i = 0; i < width; ++i) {
+            double best = 1e300, second = 1e300;
+            ClassCode code = kUnclassified;
+            for (const Entry& e : entries) {
+              double c[16], score = e.offset;
+              for (int k = 0; k < d; ++k) c[k] = x[k][i] - e.mean[k];
+              for (int k = 0; k < d; ++k) {
+                for (int j = 0; j < d; ++j) score += c[k] * e.inverse(k, j) * c[j];
+              }
+              if (score < best) {
+                second = best;
+                best = score;
+                code = e.code;
+              } else {
+                second = std::min(second, score);
+              }
+            }
+            const bool tie = second - best < 1e-4 * std::max(1.0, std::abs(best));
+            near_ties += tie;
+            wrong += !tie && labels[i] != code;
+            ++compared;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(wrong, 0);
+  EXPECT_LT(near_ties, compared / 1000);
+  EXPECT_GT(compared, 120000);
+}
+
+}  // namespace
+}  // namespace survey::classify

@@ -76,51 +76,67 @@ Classifier::Classifier(const Model& model, const ClassifierOptions& options)
                    : static_cast<float>(ChiSquareQuantile(d, model.rejection_probability));
 }
 
-
 namespace {
 
 using PackedTerms = Classifier::PackedTerms;
 
 // GCC vector extensions: 8 floats, split into two SSE registers in the
-// baseline build and one AVX register in the AVX2 clone.
+// baseline build and one AVX register in the AVX2 clone; 16 in one AVX-512
+// register.
 typedef float V8f __attribute__((vector_size(32)));
 typedef int V8i __attribute__((vector_size(32)));
+typedef float V16f __attribute__((vector_size(64)));
+typedef int V16i __attribute__((vector_size(64)));
 
 // Per pixel i of a row: for every class c, d2 = |W_c (x - mu_c)|^2 and the
-// score d2 + offset_c; keeps the class of least score and its d2. Eight pixels
-// at a time, D and NC compile-time so everything stays in registers; the row
-// tail goes through the generic loop.
+// score d2 + offset_c; keeps the class of least score and its d2. A vector of
+// pixels at a time (every lane the same operations as the scalar loop), D and
+// NC compile-time so everything stays in registers; the row tail goes
+// through the generic loop.
 void ArgminRowGeneric(
     const float* const* x, int begin, int n, const PackedTerms& t, int* best_code, float* best_d2);
 
-template <int D, int NC>
-inline __attribute__((always_inline)) void ArgminRowT(
-    const float* const* x, int n, const PackedTerms& t, int* best_code, float* best_d2) {
-  int i = 0;
-  for (; i + 8 <= n; i += 8) {
-    V8f xv[D];
-    for (int k = 0; k < D; ++k) std::memcpy(&xv[k], x[k] + i, sizeof(V8f));
-    V8f best = V8f{} + 3.0e38f;
-    V8f bd2 = V8f{};
-    V8i code = V8i{} + static_cast<int>(kUnclassified);  // NaN never wins
+// Blocks of VF pixels from `begin` while whole ones fit; returns where they
+// stop.
+template <int D, int NC, typename VF, typename VI>
+inline __attribute__((always_inline)) int ArgminBlocks(
+    const float* const* x, int begin, int n, const PackedTerms& t, int* best_code, float* best_d2) {
+  constexpr int kLanes = sizeof(VF) / sizeof(float);
+  int i = begin;
+  for (; i + kLanes <= n; i += kLanes) {
+    VF xv[D];
+    for (int k = 0; k < D; ++k) std::memcpy(&xv[k], x[k] + i, sizeof(VF));
+    VF best = VF{} + 3.0e38f;
+    VF bd2 = VF{};
+    VI code = VI{} + static_cast<int>(kUnclassified);  // NaN never wins
     for (int c = 0; c < NC; ++c) {
-      V8f centred[D];
+      VF centred[D];
       for (int k = 0; k < D; ++k) centred[k] = xv[k] - t.mean[c][k];
-      V8f d2 = V8f{};
+      VF d2 = VF{};
       for (int k = 0; k < D; ++k) {
-        V8f yk = centred[0] * t.w[c][k][0];
+        VF yk = centred[0] * t.w[c][k][0];
         for (int j = 1; j <= k; ++j) yk += centred[j] * t.w[c][k][j];
         d2 += yk * yk;
       }
-      const V8f score = d2 + t.offset[c];
-      const V8i better = score < best;
+      const VF score = d2 + t.offset[c];
+      const VI better = score < best;
       best = better ? score : best;
       bd2 = better ? d2 : bd2;
-      code = better ? (V8i{} + t.code[c]) : code;
+      code = better ? (VI{} + t.code[c]) : code;
     }
-    std::memcpy(best_code + i, &code, sizeof(V8i));
-    std::memcpy(best_d2 + i, &bd2, sizeof(V8f));
+    std::memcpy(best_code + i, &code, sizeof(VI));
+    std::memcpy(best_d2 + i, &bd2, sizeof(VF));
   }
+  return i;
+}
+
+// 16 pixels at a time when kWide (the AVX-512 version), then 8.
+template <int D, int NC, bool kWide>
+inline __attribute__((always_inline)) void ArgminRowT(
+    const float* const* x, int n, const PackedTerms& t, int* best_code, float* best_d2) {
+  int i = 0;
+  if constexpr (kWide) i = ArgminBlocks<D, NC, V16f, V16i>(x, i, n, t, best_code, best_d2);
+  i = ArgminBlocks<D, NC, V8f, V8i>(x, i, n, t, best_code, best_d2);
   ArgminRowGeneric(x, i, n, t, best_code, best_d2);
 }
 
@@ -152,61 +168,76 @@ void ArgminRowGeneric(
   }
 }
 
-template <int D>
+template <int D, bool kWide>
 inline __attribute__((always_inline)) void ArgminRowD(
     const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
   switch (t.nc) {
     case 2:
-      ArgminRowT<D, 2>(x, n, t, code, d2);
+      ArgminRowT<D, 2, kWide>(x, n, t, code, d2);
       break;
     case 3:
-      ArgminRowT<D, 3>(x, n, t, code, d2);
+      ArgminRowT<D, 3, kWide>(x, n, t, code, d2);
       break;
     case 4:
-      ArgminRowT<D, 4>(x, n, t, code, d2);
+      ArgminRowT<D, 4, kWide>(x, n, t, code, d2);
       break;
     case 6:
-      ArgminRowT<D, 6>(x, n, t, code, d2);
+      ArgminRowT<D, 6, kWide>(x, n, t, code, d2);
       break;
     case 8:
-      ArgminRowT<D, 8>(x, n, t, code, d2);
+      ArgminRowT<D, 8, kWide>(x, n, t, code, d2);
       break;
     case 10:
-      ArgminRowT<D, 10>(x, n, t, code, d2);
+      ArgminRowT<D, 10, kWide>(x, n, t, code, d2);
       break;
     case 12:
-      ArgminRowT<D, 12>(x, n, t, code, d2);
+      ArgminRowT<D, 12, kWide>(x, n, t, code, d2);
       break;
     default:
       ArgminRowGeneric(x, 0, n, t, code, d2);
   }
 }
 
-// Compiled for AVX2+FMA and for baseline x86-64, chosen at run time.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void ArgminRow(
+template <bool kWide>
+inline __attribute__((always_inline)) void ArgminRowAny(
     const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
   switch (t.d) {
     case 4:
-      ArgminRowD<4>(x, n, t, code, d2);
+      ArgminRowD<4, kWide>(x, n, t, code, d2);
       break;
     case 5:
-      ArgminRowD<5>(x, n, t, code, d2);
+      ArgminRowD<5, kWide>(x, n, t, code, d2);
       break;
     case 6:
-      ArgminRowD<6>(x, n, t, code, d2);
+      ArgminRowD<6, kWide>(x, n, t, code, d2);
       break;
     case 7:
-      ArgminRowD<7>(x, n, t, code, d2);
+      ArgminRowD<7, kWide>(x, n, t, code, d2);
       break;
     case 8:
-      ArgminRowD<8>(x, n, t, code, d2);
+      ArgminRowD<8, kWide>(x, n, t, code, d2);
       break;
     case 9:
-      ArgminRowD<9>(x, n, t, code, d2);
+      ArgminRowD<9, kWide>(x, n, t, code, d2);
       break;
     default:
       ArgminRowGeneric(x, 0, n, t, code, d2);
   }
+}
+
+// Versions for AVX-512, AVX2+FMA and baseline x86-64, chosen at run time
+// (function multiversioning: only the AVX-512 one has the 16-pixel blocks).
+__attribute__((target("arch=x86-64-v4"))) void ArgminRow(
+    const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
+  ArgminRowAny<true>(x, n, t, code, d2);
+}
+__attribute__((target("arch=x86-64-v3"))) void ArgminRow(
+    const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
+  ArgminRowAny<false>(x, n, t, code, d2);
+}
+__attribute__((target("default"))) void ArgminRow(
+    const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
+  ArgminRowAny<false>(x, n, t, code, d2);
 }
 
 // labels[i] = code[i] if d2[i] <= reject, else kUnclassified (also for NaN
@@ -218,8 +249,8 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
     int n,
     uint8_t* __restrict labels) {
   for (int i = 0; i < n; ++i) {
-    labels[i] = d2[i] <= reject ? static_cast<uint8_t>(code[i])
-                                : static_cast<uint8_t>(kUnclassified);
+    labels[i] =
+        d2[i] <= reject ? static_cast<uint8_t>(code[i]) : static_cast<uint8_t>(kUnclassified);
   }
 }
 
