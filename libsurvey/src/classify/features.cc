@@ -36,6 +36,7 @@ void Log1p(cv::Mat& m) {
 // GCC vector extensions (see classifier.cc); the helpers are always inlined.
 typedef float V8f __attribute__((vector_size(32)));
 typedef int V8i __attribute__((vector_size(32)));
+typedef float V16f __attribute__((vector_size(64)));
 
 // Cube root for t > 0 by exponent division and one Halley step (relative
 // error under 3e-5 on [1e-3, 2], i.e. under 0.01 in L and 0.03 in a and b):
@@ -409,28 +410,31 @@ void PyrDownU8(const cv::Mat& src, cv::Mat* dst, cv::Mat* rows) {
   }
 }
 
-// Register blocks of the Gabor passes: B vectors of 8 columns per output,
-// chosen so that J outputs keep about 8 independent sums in flight.
-constexpr int kGaborMaxCols = 64;  // 8 columns x the largest B
+// Register blocks of the Gabor passes: B vectors VF (8 or 16 columns) per
+// output, chosen so that J outputs keep about 8 independent sums in flight.
+constexpr int kGaborMaxCols = 64;  // 16 columns x the largest B
 
-// Tap sums of one block of 8 B columns from x, for J outputs: acc[j] =
+template <typename VF>
+constexpr int kLanes = sizeof(VF) / sizeof(float);
+
+// Tap sums of one block of B vectors VF from column x, for J outputs: acc[j] =
 // sum_t k[j][t] src_j[t][x..], t in order, where src_j is `a`, or `b` for the
 // bits j set in kFromB (n row pointers each).
-template <int J, int B, unsigned kFromB>
+template <typename VF, int J, int B, unsigned kFromB>
 inline __attribute__((always_inline)) void TapBlock(const float* const* a,
                                                     const float* const* b,
                                                     const float* const (&k)[J],
                                                     int n,
                                                     int x,
-                                                    V8f (&acc)[J][B]) {
+                                                    VF (&acc)[J][B]) {
   for (int j = 0; j < J; ++j) {
-    for (int v = 0; v < B; ++v) acc[j][v] = V8f{};
+    for (int v = 0; v < B; ++v) acc[j][v] = VF{};
   }
   for (int t = 0; t < n; ++t) {
-    V8f va[B], vb[B] = {};
+    VF va[B], vb[B] = {};
     for (int v = 0; v < B; ++v) {
-      std::memcpy(&va[v], a[t] + x + 8 * v, sizeof(V8f));
-      if constexpr (kFromB != 0) std::memcpy(&vb[v], b[t] + x + 8 * v, sizeof(V8f));
+      std::memcpy(&va[v], a[t] + x + kLanes<VF> * v, sizeof(VF));
+      if constexpr (kFromB != 0) std::memcpy(&vb[v], b[t] + x + kLanes<VF> * v, sizeof(VF));
     }
     for (int j = 0; j < J; ++j) {
       const float kt = k[j][t];
@@ -439,10 +443,10 @@ inline __attribute__((always_inline)) void TapBlock(const float* const* a,
   }
 }
 
-// Stores the first min(8 B, w - x) columns of v (if any) at out + x.
-template <int B>
-inline __attribute__((always_inline)) void StoreBlock(const V8f (&v)[B], int x, int w, float* out) {
-  if (x + 8 * B <= w) {
+// Stores the first min(B lanes, w - x) columns of v (if any) at out + x.
+template <typename VF, int B>
+inline __attribute__((always_inline)) void StoreBlock(const VF (&v)[B], int x, int w, float* out) {
+  if (x + kLanes<VF> * B <= w) {
     std::memcpy(out + x, v, sizeof(v));
   } else if (x < w) {
     std::memcpy(out + x, v, (w - x) * sizeof(float));
@@ -451,7 +455,7 @@ inline __attribute__((always_inline)) void StoreBlock(const V8f (&v)[B], int x, 
 
 // Row pass of J kernels over one padded row `in` (wp + n - 1 values): out[j]
 // = in * k[j] on wp columns (a multiple of kGaborMaxCols).
-template <int J, int B>
+template <typename VF, int J, int B>
 inline __attribute__((always_inline)) void GaborRows(const float* in,
                                                      const float* const (&k)[J],
                                                      int n,
@@ -459,26 +463,26 @@ inline __attribute__((always_inline)) void GaborRows(const float* in,
                                                      const float** taps,
                                                      float* const (&out)[J]) {
   for (int t = 0; t < n; ++t) taps[t] = in + t;
-  for (int x = 0; x < wp; x += 8 * B) {
-    V8f acc[J][B];
-    TapBlock<J, B, 0>(taps, nullptr, k, n, x, acc);
-    for (int j = 0; j < J; ++j) StoreBlock<B>(acc[j], x, wp, out[j]);
+  for (int x = 0; x < wp; x += kLanes<VF> * B) {
+    VF acc[J][B];
+    TapBlock<VF, J, B, 0>(taps, nullptr, k, n, x, acc);
+    for (int j = 0; j < J; ++j) StoreBlock<VF, B>(acc[j], x, wp, out[j]);
   }
 }
 
 // The energy |re|^2 + |im|^2 of one block, with the DC correction:
 // re = sum_re - k_re bl, im = sum_im - k_im bl.
-template <int B>
-inline __attribute__((always_inline)) void BlockEnergy(const V8f (&sum_re)[B],
-                                                       const V8f (&sum_im)[B],
+template <typename VF, int B>
+inline __attribute__((always_inline)) void BlockEnergy(const VF (&sum_re)[B],
+                                                       const VF (&sum_im)[B],
                                                        float k_re,
                                                        float k_im,
                                                        const float* bl,
-                                                       V8f (&e)[B]) {
+                                                       VF (&e)[B]) {
   for (int v = 0; v < B; ++v) {
-    V8f blur;
-    std::memcpy(&blur, bl + 8 * v, sizeof(blur));
-    const V8f re = sum_re[v] - k_re * blur, im = sum_im[v] - k_im * blur;
+    VF blur;
+    std::memcpy(&blur, bl + kLanes<VF> * v, sizeof(blur));
+    const VF re = sum_re[v] - k_re * blur, im = sum_im[v] - k_im * blur;
     e[v] = re * re + im * im;
   }
 }
@@ -548,12 +552,15 @@ void PadReflect(const cv::Mat& src, int r, int wp, cv::Mat* dst) {
 // (The exact symmetries replace cos and sin of pi/2 and pi - theta, which
 // are not exactly 0 and mirrored in floating point: energies change at the
 // level of float rounding.)
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void GaborEnergies(
-    const cv::Mat& level,
-    double wavelength_px,
-    int orientations,
-    GaborScratch* s,
-    std::vector<cv::Mat>* energies) {
+using Mats = std::vector<cv::Mat>;
+
+// (The work of GaborEnergies, VF wide.)
+template <typename VF>
+inline __attribute__((always_inline)) void GaborEnergiesT(const cv::Mat& level,
+                                                          double wavelength_px,
+                                                          int orientations,
+                                                          GaborScratch* s,
+                                                          std::vector<cv::Mat>* energies) {
   const double sigma = 0.5 * wavelength_px;
   const int radius = static_cast<int>(std::ceil(2.5 * sigma));
   const int n = 2 * radius + 1;
@@ -588,36 +595,36 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
   for (int y = 0; y < hp; ++y) {
     const float* const kr[3] = {g, o0.cx.data(), o0.sx.data()};
     float* const out[3] = {s->rb.ptr<float>(y), s->rc.ptr<float>(y), s->rs.ptr<float>(y)};
-    GaborRows<3, 2>(s->padded.ptr<float>(y), kr, n, wp, ta.data(), out);
+    GaborRows<VF, 3, 2>(s->padded.ptr<float>(y), kr, n, wp, ta.data(), out);
   }
   // Column passes: the blur (with theta = pi/2 for an even count), theta = 0.
   const bool has_90 = orientations % 2 == 0;
   for (int y = 0; y < h; ++y) {
     rows_of(s->rb, y, &ta);
     float* bl = s->blur.ptr<float>(y);
-    for (int x = 0; x < wp; x += 16) {
+    for (int x = 0; x < wp; x += 2 * kLanes<VF>) {
       if (has_90) {
         const float* const kc[3] = {g, o90.cy.data(), o90.sy.data()};
-        V8f acc[3][2], e[2];
-        TapBlock<3, 2, 0>(ta.data(), nullptr, kc, n, x, acc);
-        StoreBlock<2>(acc[0], x, wp, bl);
-        BlockEnergy<2>(acc[1], acc[2], o90.k_re, o90.k_im, bl + x, e);
-        StoreBlock<2>(e, x, w, (*energies)[orientations / 2].ptr<float>(y));
+        VF acc[3][2], e[2];
+        TapBlock<VF, 3, 2, 0>(ta.data(), nullptr, kc, n, x, acc);
+        StoreBlock<VF, 2>(acc[0], x, wp, bl);
+        BlockEnergy<VF, 2>(acc[1], acc[2], o90.k_re, o90.k_im, bl + x, e);
+        StoreBlock<VF, 2>(e, x, w, (*energies)[orientations / 2].ptr<float>(y));
       } else {
         const float* const kc[1] = {g};
-        V8f acc[1][2];
-        TapBlock<1, 2, 0>(ta.data(), nullptr, kc, n, x, acc);
-        StoreBlock<2>(acc[0], x, wp, bl);
+        VF acc[1][2];
+        TapBlock<VF, 1, 2, 0>(ta.data(), nullptr, kc, n, x, acc);
+        StoreBlock<VF, 2>(acc[0], x, wp, bl);
       }
     }
     rows_of(s->rc, y, &ta);
     rows_of(s->rs, y, &tb);
     const float* const kc[2] = {g, g};
-    for (int x = 0; x < wp; x += 32) {
-      V8f acc[2][4], e[4];
-      TapBlock<2, 4, 2u>(ta.data(), tb.data(), kc, n, x, acc);
-      BlockEnergy<4>(acc[0], acc[1], o0.k_re, o0.k_im, bl + x, e);
-      StoreBlock<4>(e, x, w, (*energies)[0].ptr<float>(y));
+    for (int x = 0; x < wp; x += 4 * kLanes<VF>) {
+      VF acc[2][4], e[4];
+      TapBlock<VF, 2, 4, 2u>(ta.data(), tb.data(), kc, n, x, acc);
+      BlockEnergy<VF, 4>(acc[0], acc[1], o0.k_re, o0.k_im, bl + x, e);
+      StoreBlock<VF, 4>(e, x, w, (*energies)[0].ptr<float>(y));
     }
   }
   // The pairs theta, pi - theta.
@@ -627,32 +634,47 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
     for (int y = 0; y < hp; ++y) {
       const float* const kr[2] = {d.cx.data(), d.sx.data()};
       float* const out[2] = {s->rc.ptr<float>(y), s->rs.ptr<float>(y)};
-      GaborRows<2, 4>(s->padded.ptr<float>(y), kr, n, wp, ta.data(), out);
+      GaborRows<VF, 2, 4>(s->padded.ptr<float>(y), kr, n, wp, ta.data(), out);
     }
     const float* const kc[4] = {d.cy.data(), d.sy.data(), d.sy.data(), d.cy.data()};
     for (int y = 0; y < h; ++y) {
       rows_of(s->rc, y, &ta);
       rows_of(s->rs, y, &tb);
       const float* bl = s->blur.ptr<float>(y);
-      for (int x = 0; x < wp; x += 16) {
-        V8f acc[4][2], re[2], im[2], e[2];
+      for (int x = 0; x < wp; x += 2 * kLanes<VF>) {
+        VF acc[4][2], re[2], im[2], e[2];
         // A = Rc*Cy, B = Rs*Sy, C = Rc*Sy, D = Rs*Cy.
-        TapBlock<4, 2, 0b1010u>(ta.data(), tb.data(), kc, n, x, acc);
+        TapBlock<VF, 4, 2, 0b1010u>(ta.data(), tb.data(), kc, n, x, acc);
         for (int v = 0; v < 2; ++v) {
           re[v] = acc[0][v] - acc[1][v];
           im[v] = acc[2][v] + acc[3][v];
         }
-        BlockEnergy<2>(re, im, d.k_re, d.k_im, bl + x, e);
-        StoreBlock<2>(e, x, w, (*energies)[o].ptr<float>(y));
+        BlockEnergy<VF, 2>(re, im, d.k_re, d.k_im, bl + x, e);
+        StoreBlock<VF, 2>(e, x, w, (*energies)[o].ptr<float>(y));
         for (int v = 0; v < 2; ++v) {
           re[v] = acc[0][v] + acc[1][v];
           im[v] = acc[2][v] - acc[3][v];
         }
-        BlockEnergy<2>(re, im, d.k_re_m, d.k_im_m, bl + x, e);
-        StoreBlock<2>(e, x, w, (*energies)[orientations - o].ptr<float>(y));
+        BlockEnergy<VF, 2>(re, im, d.k_re_m, d.k_im_m, bl + x, e);
+        StoreBlock<VF, 2>(e, x, w, (*energies)[orientations - o].ptr<float>(y));
       }
     }
   }
+}
+
+// Versions for AVX-512 (16 lanes), AVX2+FMA and baseline x86-64 (8), chosen
+// at run time (function multiversioning); every lane computes alike.
+__attribute__((target("arch=x86-64-v4"))) void GaborEnergies(
+    const cv::Mat& level, double lambda_px, int orientations, GaborScratch* s, Mats* e) {
+  GaborEnergiesT<V16f>(level, lambda_px, orientations, s, e);
+}
+__attribute__((target("arch=x86-64-v3"))) void GaborEnergies(
+    const cv::Mat& level, double lambda_px, int orientations, GaborScratch* s, Mats* e) {
+  GaborEnergiesT<V8f>(level, lambda_px, orientations, s, e);
+}
+__attribute__((target("default"))) void GaborEnergies(
+    const cv::Mat& level, double lambda_px, int orientations, GaborScratch* s, Mats* e) {
+  GaborEnergiesT<V8f>(level, lambda_px, orientations, s, e);
 }
 
 }  // namespace
