@@ -10,29 +10,42 @@
 namespace survey::classify {
 namespace {
 
-// Four lanes (GCC/Clang vector extensions): the same IEEE operations per
-// lane as one column at a time.
+// Four or eight lanes (GCC/Clang vector extensions): the same IEEE
+// operations per lane as one column at a time (additions, conversions and
+// one product, no fusable multiply-add), so every version rounds alike.
 typedef double V4d __attribute__((vector_size(32)));
 typedef float V4f __attribute__((vector_size(16)));
+typedef double V8d __attribute__((vector_size(64)));
+typedef float V8f __attribute__((vector_size(32)));
+
+// RowSums for k = 3 or 5 over columns [i, w) in whole vectors VD; returns
+// where they stop.
+template <typename VD, typename VF>
+inline __attribute__((always_inline)) int RowSumsBlocks(
+    const float* s, int i, int w, int k, double* d) {
+  constexpr int kLanes = sizeof(VF) / sizeof(float);
+  for (; i + kLanes <= w; i += kLanes) {
+    VF v;
+    std::memcpy(&v, s + i, sizeof(v));
+    VD t = __builtin_convertvector(v, VD);
+    for (int j = 1; j < k; ++j) {
+      std::memcpy(&v, s + i + j, sizeof(v));
+      t += __builtin_convertvector(v, VD);
+    }
+    std::memcpy(d + i, &t, sizeof(t));
+  }
+  return i;
+}
 
 // Sums of k consecutive pixels of the padded row `s` (w + k - 1 values), in
-// OpenCV's order of additions. (Clones: additions and conversions only, so
-// every clone rounds alike; the baseline one splits V4d in two.)
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void RowSums(
-    const float* s, int w, int k, double* d) {
+// OpenCV's order of additions; eight lanes at a time when kWide.
+template <bool kWide>
+inline __attribute__((always_inline)) void RowSumsT(const float* s, int w, int k, double* d) {
   if (k == 3 || k == 5) {
     // Written out, left to right: ((s0 + s1) + s2) + ...
     int i = 0;
-    for (; i + 4 <= w; i += 4) {
-      V4f v;
-      std::memcpy(&v, s + i, sizeof(v));
-      V4d t = __builtin_convertvector(v, V4d);
-      for (int j = 1; j < k; ++j) {
-        std::memcpy(&v, s + i + j, sizeof(v));
-        t += __builtin_convertvector(v, V4d);
-      }
-      std::memcpy(d + i, &t, sizeof(t));
-    }
+    if constexpr (kWide) i = RowSumsBlocks<V8d, V8f>(s, i, w, k, d);
+    i = RowSumsBlocks<V4d, V4f>(s, i, w, k, d);
     for (; i < w; ++i) {
       double t = s[i];
       for (int j = 1; j < k; ++j) t += static_cast<double>(s[i + j]);
@@ -49,27 +62,63 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
   }
 }
 
-// One output row: out = (sum + plus) * scale, then sum -= minus (OpenCV's
-// order).
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void SlideColumnSums(
-    const double* plus, const double* minus, double scale, int w, double* sum, float* out) {
-  int i = 0;
-  for (; i + 4 <= w; i += 4) {
-    V4d s0, p, m;
+// SlideColumnSumsT over columns [i, w) in whole vectors VD; returns where
+// they stop.
+template <typename VD, typename VF>
+inline __attribute__((always_inline)) int SlideBlocks(
+    const double* plus, const double* minus, double scale, int i, int w, double* sum, float* out) {
+  constexpr int kLanes = sizeof(VF) / sizeof(float);
+  for (; i + kLanes <= w; i += kLanes) {
+    VD s0, p, m;
     std::memcpy(&s0, sum + i, sizeof(s0));
     std::memcpy(&p, plus + i, sizeof(p));
     std::memcpy(&m, minus + i, sizeof(m));
     s0 += p;
-    const V4f o = __builtin_convertvector(s0 * scale, V4f);
+    const VF o = __builtin_convertvector(s0 * scale, VF);
     std::memcpy(out + i, &o, sizeof(o));
     s0 -= m;
     std::memcpy(sum + i, &s0, sizeof(s0));
   }
+  return i;
+}
+
+// One output row: out = (sum + plus) * scale, then sum -= minus (OpenCV's
+// order); eight lanes at a time when kWide.
+template <bool kWide>
+inline __attribute__((always_inline)) void SlideColumnSumsT(
+    const double* plus, const double* minus, double scale, int w, double* sum, float* out) {
+  int i = 0;
+  if constexpr (kWide) i = SlideBlocks<V8d, V8f>(plus, minus, scale, i, w, sum, out);
+  i = SlideBlocks<V4d, V4f>(plus, minus, scale, i, w, sum, out);
   for (; i < w; ++i) {
     const double s0 = sum[i] + plus[i];
     out[i] = static_cast<float>(s0 * scale);
     sum[i] = s0 - minus[i];
   }
+}
+
+// Versions for AVX-512 (eight lanes), AVX2 and baseline x86-64 (four),
+// chosen at run time (function multiversioning).
+__attribute__((target("arch=x86-64-v4"))) void RowSums(const float* s, int w, int k, double* d) {
+  RowSumsT<true>(s, w, k, d);
+}
+__attribute__((target("arch=x86-64-v3"))) void RowSums(const float* s, int w, int k, double* d) {
+  RowSumsT<false>(s, w, k, d);
+}
+__attribute__((target("default"))) void RowSums(const float* s, int w, int k, double* d) {
+  RowSumsT<false>(s, w, k, d);
+}
+__attribute__((target("arch=x86-64-v4"))) void SlideColumnSums(
+    const double* plus, const double* minus, double scale, int w, double* sum, float* out) {
+  SlideColumnSumsT<true>(plus, minus, scale, w, sum, out);
+}
+__attribute__((target("arch=x86-64-v3"))) void SlideColumnSums(
+    const double* plus, const double* minus, double scale, int w, double* sum, float* out) {
+  SlideColumnSumsT<false>(plus, minus, scale, w, sum, out);
+}
+__attribute__((target("default"))) void SlideColumnSums(
+    const double* plus, const double* minus, double scale, int w, double* sum, float* out) {
+  SlideColumnSumsT<false>(plus, minus, scale, w, sum, out);
 }
 
 }  // namespace
