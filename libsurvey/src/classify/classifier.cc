@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -75,51 +76,67 @@ Classifier::Classifier(const Model& model, const ClassifierOptions& options)
                    : static_cast<float>(ChiSquareQuantile(d, model.rejection_probability));
 }
 
-
 namespace {
 
 using PackedTerms = Classifier::PackedTerms;
 
 // GCC vector extensions: 8 floats, split into two SSE registers in the
-// baseline build and one AVX register in the AVX2 clone.
+// baseline build and one AVX register in the AVX2 clone; 16 in one AVX-512
+// register.
 typedef float V8f __attribute__((vector_size(32)));
 typedef int V8i __attribute__((vector_size(32)));
+typedef float V16f __attribute__((vector_size(64)));
+typedef int V16i __attribute__((vector_size(64)));
 
 // Per pixel i of a row: for every class c, d2 = |W_c (x - mu_c)|^2 and the
-// score d2 + offset_c; keeps the class of least score and its d2. Eight pixels
-// at a time, D and NC compile-time so everything stays in registers; the row
-// tail goes through the generic loop.
+// score d2 + offset_c; keeps the class of least score and its d2. A vector of
+// pixels at a time (every lane the same operations as the scalar loop), D and
+// NC compile-time so everything stays in registers; the row tail goes
+// through the generic loop.
 void ArgminRowGeneric(
     const float* const* x, int begin, int n, const PackedTerms& t, int* best_code, float* best_d2);
 
-template <int D, int NC>
-inline __attribute__((always_inline)) void ArgminRowT(
-    const float* const* x, int n, const PackedTerms& t, int* best_code, float* best_d2) {
-  int i = 0;
-  for (; i + 8 <= n; i += 8) {
-    V8f xv[D];
-    for (int k = 0; k < D; ++k) std::memcpy(&xv[k], x[k] + i, sizeof(V8f));
-    V8f best = V8f{} + 3.0e38f;
-    V8f bd2 = V8f{};
-    V8i code = V8i{} + static_cast<int>(kUnclassified);  // NaN never wins
+// Blocks of VF pixels from `begin` while whole ones fit; returns where they
+// stop.
+template <int D, int NC, typename VF, typename VI>
+inline __attribute__((always_inline)) int ArgminBlocks(
+    const float* const* x, int begin, int n, const PackedTerms& t, int* best_code, float* best_d2) {
+  constexpr int kLanes = sizeof(VF) / sizeof(float);
+  int i = begin;
+  for (; i + kLanes <= n; i += kLanes) {
+    VF xv[D];
+    for (int k = 0; k < D; ++k) std::memcpy(&xv[k], x[k] + i, sizeof(VF));
+    VF best = VF{} + 3.0e38f;
+    VF bd2 = VF{};
+    VI code = VI{} + static_cast<int>(kUnclassified);  // NaN never wins
     for (int c = 0; c < NC; ++c) {
-      V8f centred[D];
+      VF centred[D];
       for (int k = 0; k < D; ++k) centred[k] = xv[k] - t.mean[c][k];
-      V8f d2 = V8f{};
+      VF d2 = VF{};
       for (int k = 0; k < D; ++k) {
-        V8f yk = centred[0] * t.w[c][k][0];
+        VF yk = centred[0] * t.w[c][k][0];
         for (int j = 1; j <= k; ++j) yk += centred[j] * t.w[c][k][j];
         d2 += yk * yk;
       }
-      const V8f score = d2 + t.offset[c];
-      const V8i better = score < best;
+      const VF score = d2 + t.offset[c];
+      const VI better = score < best;
       best = better ? score : best;
       bd2 = better ? d2 : bd2;
-      code = better ? (V8i{} + t.code[c]) : code;
+      code = better ? (VI{} + t.code[c]) : code;
     }
-    std::memcpy(best_code + i, &code, sizeof(V8i));
-    std::memcpy(best_d2 + i, &bd2, sizeof(V8f));
+    std::memcpy(best_code + i, &code, sizeof(VI));
+    std::memcpy(best_d2 + i, &bd2, sizeof(VF));
   }
+  return i;
+}
+
+// 16 pixels at a time when kWide (the AVX-512 version), then 8.
+template <int D, int NC, bool kWide>
+inline __attribute__((always_inline)) void ArgminRowT(
+    const float* const* x, int n, const PackedTerms& t, int* best_code, float* best_d2) {
+  int i = 0;
+  if constexpr (kWide) i = ArgminBlocks<D, NC, V16f, V16i>(x, i, n, t, best_code, best_d2);
+  i = ArgminBlocks<D, NC, V8f, V8i>(x, i, n, t, best_code, best_d2);
   ArgminRowGeneric(x, i, n, t, best_code, best_d2);
 }
 
@@ -151,61 +168,76 @@ void ArgminRowGeneric(
   }
 }
 
-template <int D>
+template <int D, bool kWide>
 inline __attribute__((always_inline)) void ArgminRowD(
     const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
   switch (t.nc) {
     case 2:
-      ArgminRowT<D, 2>(x, n, t, code, d2);
+      ArgminRowT<D, 2, kWide>(x, n, t, code, d2);
       break;
     case 3:
-      ArgminRowT<D, 3>(x, n, t, code, d2);
+      ArgminRowT<D, 3, kWide>(x, n, t, code, d2);
       break;
     case 4:
-      ArgminRowT<D, 4>(x, n, t, code, d2);
+      ArgminRowT<D, 4, kWide>(x, n, t, code, d2);
       break;
     case 6:
-      ArgminRowT<D, 6>(x, n, t, code, d2);
+      ArgminRowT<D, 6, kWide>(x, n, t, code, d2);
       break;
     case 8:
-      ArgminRowT<D, 8>(x, n, t, code, d2);
+      ArgminRowT<D, 8, kWide>(x, n, t, code, d2);
       break;
     case 10:
-      ArgminRowT<D, 10>(x, n, t, code, d2);
+      ArgminRowT<D, 10, kWide>(x, n, t, code, d2);
       break;
     case 12:
-      ArgminRowT<D, 12>(x, n, t, code, d2);
+      ArgminRowT<D, 12, kWide>(x, n, t, code, d2);
       break;
     default:
       ArgminRowGeneric(x, 0, n, t, code, d2);
   }
 }
 
-// Compiled for AVX2+FMA and for baseline x86-64, chosen at run time.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void ArgminRow(
+template <bool kWide>
+inline __attribute__((always_inline)) void ArgminRowAny(
     const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
   switch (t.d) {
     case 4:
-      ArgminRowD<4>(x, n, t, code, d2);
+      ArgminRowD<4, kWide>(x, n, t, code, d2);
       break;
     case 5:
-      ArgminRowD<5>(x, n, t, code, d2);
+      ArgminRowD<5, kWide>(x, n, t, code, d2);
       break;
     case 6:
-      ArgminRowD<6>(x, n, t, code, d2);
+      ArgminRowD<6, kWide>(x, n, t, code, d2);
       break;
     case 7:
-      ArgminRowD<7>(x, n, t, code, d2);
+      ArgminRowD<7, kWide>(x, n, t, code, d2);
       break;
     case 8:
-      ArgminRowD<8>(x, n, t, code, d2);
+      ArgminRowD<8, kWide>(x, n, t, code, d2);
       break;
     case 9:
-      ArgminRowD<9>(x, n, t, code, d2);
+      ArgminRowD<9, kWide>(x, n, t, code, d2);
       break;
     default:
       ArgminRowGeneric(x, 0, n, t, code, d2);
   }
+}
+
+// Versions for AVX-512, AVX2+FMA and baseline x86-64, chosen at run time
+// (function multiversioning: only the AVX-512 one has the 16-pixel blocks).
+__attribute__((target("arch=x86-64-v4"))) void ArgminRow(
+    const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
+  ArgminRowAny<true>(x, n, t, code, d2);
+}
+__attribute__((target("arch=x86-64-v3"))) void ArgminRow(
+    const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
+  ArgminRowAny<false>(x, n, t, code, d2);
+}
+__attribute__((target("default"))) void ArgminRow(
+    const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
+  ArgminRowAny<false>(x, n, t, code, d2);
 }
 
 // labels[i] = code[i] if d2[i] <= reject, else kUnclassified (also for NaN
@@ -217,8 +249,8 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
     int n,
     uint8_t* __restrict labels) {
   for (int i = 0; i < n; ++i) {
-    labels[i] = d2[i] <= reject ? static_cast<uint8_t>(code[i])
-                                : static_cast<uint8_t>(kUnclassified);
+    labels[i] =
+        d2[i] <= reject ? static_cast<uint8_t>(code[i]) : static_cast<uint8_t>(kUnclassified);
   }
 }
 
@@ -235,15 +267,55 @@ inline uint8_t MajorityVote(const uint8_t* a, const uint8_t* b, const uint8_t* c
   return b[x];
 }
 
+typedef uint8_t V32u __attribute__((vector_size(32)));
+typedef int8_t V32s __attribute__((vector_size(32)));
+
+inline __attribute__((always_inline)) void Sort2(V32u& p, V32u& q) {
+  const V32u lo = p < q ? p : q;
+  q = p < q ? q : p;
+  p = lo;
+}
+
+// MajorityVote of 32 consecutive pixels from x. A code held by 5 of the 9 is
+// their median, so the median (Devillard's 19-exchange network) and the
+// count of its copies give the vote without looking for candidates.
+inline __attribute__((always_inline)) V32u MajorityVote32(const uint8_t* a,
+                                                          const uint8_t* b,
+                                                          const uint8_t* c,
+                                                          int x) {
+  V32u p[9];
+  const uint8_t* rows[3] = {a, b, c};
+  for (int i = 0; i < 9; ++i) std::memcpy(&p[i], rows[i / 3] + x + i % 3 - 1, 32);
+  const V32u centre = p[4];
+  V32u s[9];
+  for (int i = 0; i < 9; ++i) s[i] = p[i];
+  // clang-format off
+  constexpr int kNet[19][2] = {{1, 2}, {4, 5}, {7, 8},  {0, 1}, {3, 4}, {6, 7},
+                               {1, 2}, {4, 5}, {7, 8},  {0, 3}, {5, 8}, {4, 7},
+                               {3, 6}, {1, 4}, {2, 5},  {4, 7}, {4, 2}, {6, 4},
+                               {4, 2}};
+  // clang-format on
+  for (const auto& e : kNet) Sort2(s[e[0]], s[e[1]]);
+  const V32u median = s[4];
+  V32s count = V32s{};
+  for (int i = 0; i < 9; ++i) count -= (V32s)(p[i] == median);  // true is -1
+  return count >= 5 ? median : centre;
+}
+
 // Columns [1, w - 1) of one majority-filter row into out. Pixels agreeing
 // with their 4-neighbours keep their code (a majority of 5 needs them); 32
-// of them are checked at a time.
+// of them are checked at a time, and blocks with others are voted at once
+// (MajorityVote32). The last block overlaps the one before (the rows are
+// read only); rows under 34 pixels go one pixel at a time.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void MajorityRow(
     const uint8_t* a, const uint8_t* b, const uint8_t* c, int w, uint8_t* out) {
-  typedef uint8_t V32u __attribute__((vector_size(32)));
   typedef uint64_t V4u __attribute__((vector_size(32)));
-  int x = 1;
-  for (; x + 32 + 1 <= w; x += 32) {
+  if (w < 34) {
+    for (int x = 1; x + 1 < w; ++x) out[x] = MajorityVote(a, b, c, x);
+    return;
+  }
+  for (int x = 1; x + 1 < w; x += 32) {
+    x = std::min(x, w - 33);
     V32u up, mid, down, left, right;
     std::memcpy(&up, a + x, 32);
     std::memcpy(&mid, b + x, 32);
@@ -254,14 +326,8 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
     V4u words;
     std::memcpy(&words, &same, 32);
     if ((words[0] & words[1] & words[2] & words[3]) == ~uint64_t{0}) continue;
-    for (int k = 0; k < 32; ++k) {
-      if (!same[k]) out[x + k] = MajorityVote(a, b, c, x + k);
-    }
-  }
-  for (; x + 1 < w; ++x) {
-    const uint8_t m = b[x];
-    if (a[x] == m && c[x] == m && b[x - 1] == m && b[x + 1] == m) continue;
-    out[x] = MajorityVote(a, b, c, x);
+    const V32u vote = MajorityVote32(a, b, c, x);
+    std::memcpy(out + x, &vote, 32);
   }
 }
 
