@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "survey/roads/thinning.h"
@@ -241,6 +242,47 @@ TEST(Join, TipShortOfACrossStreetBecomesATee) {
   RoadGraph g2 = BuildRoadGraph(Thin(mask));
   PruneSpurs(&g2, 10.0, 10.0);
   EXPECT_EQ(JoinBranches(&g2, gsd, o).tees, 0);
+}
+
+void ExpectSameGraph(const RoadGraph& a, const RoadGraph& b) {
+  ASSERT_EQ(a.nodes.size(), b.nodes.size());
+  ASSERT_EQ(a.branches.size(), b.branches.size());
+  for (size_t n = 0; n < a.nodes.size(); ++n) {
+    EXPECT_EQ(a.nodes[n].kind, b.nodes[n].kind) << n;
+    EXPECT_EQ(a.nodes[n].position_px, b.nodes[n].position_px) << n;
+    EXPECT_EQ(a.nodes[n].branches, b.nodes[n].branches) << n;
+  }
+  for (size_t i = 0; i < a.branches.size(); ++i) {
+    EXPECT_EQ(a.branches[i].from, b.branches[i].from) << i;
+    EXPECT_EQ(a.branches[i].to, b.branches[i].to) << i;
+    EXPECT_EQ(a.branches[i].pixels, b.branches[i].pixels) << i;
+    EXPECT_EQ(a.branches[i].length_px, b.branches[i].length_px) << i;
+  }
+}
+
+// The T search keeps a pixel-owner buffer between calls: what one call
+// leaves must not reach the next. A road across the later tip's gap, joined
+// first, would leave owners there.
+TEST(Join, TeeSearchIsTheSameAfterAnotherCall) {
+  auto tee = [] {
+    cv::Mat mask = cv::Mat::zeros(300, 400, CV_8UC1);
+    cv::rectangle(mask, cv::Rect(20, 200, 360, 16), cv::Scalar(255), cv::FILLED);
+    cv::rectangle(mask, cv::Rect(192, 20, 16, 168), cv::Scalar(255), cv::FILLED);
+    RoadGraph g = BuildRoadGraph(Thin(mask));
+    PruneSpurs(&g, 10.0, 10.0);
+    return g;
+  };
+  RoadGraph fresh = tee();
+  std::thread([&] { EXPECT_EQ(JoinBranches(&fresh, 0.5).tees, 1); }).join();
+  cv::Mat decoy = cv::Mat::zeros(320, 450, CV_8UC1);
+  cv::rectangle(decoy, cv::Rect(20, 190, 400, 7), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(decoy, cv::Rect(100, 20, 9, 280), cv::Scalar(255), cv::FILLED);
+  RoadGraph first = BuildRoadGraph(Thin(decoy));
+  PruneSpurs(&first, 10.0, 10.0);
+  JoinBranches(&first, 0.5);
+  RoadGraph again = tee();
+  EXPECT_EQ(JoinBranches(&again, 0.5).tees, 1);
+  ExpectSameGraph(again, fresh);
 }
 
 TEST(Join, OccludedRoadIsRejoinedOnMutualConfirmation) {

@@ -28,6 +28,25 @@ TEST(Thinning, EqualsOpenCvZhangSuen) {
   }
 }
 
+// Salt-and-pepper masks hold every 3 x 3 neighbourhood many times over, so
+// each case of the bitwise conditions is compared.
+TEST(Thinning, EqualsOpenCvZhangSuenOnNoise) {
+  for (int seed = 0; seed < 4; ++seed) {
+    cv::Mat noise(157 + 40 * seed, 131 + 64 * seed, CV_8UC1);
+    cv::RNG rng(seed);
+    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    const cv::Mat m = noise < 96 + 32 * seed;  // 38 % to 75 % set
+    cv::Mat padded, reference;
+    cv::copyMakeBorder(m, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+    cv::ximgproc::thinning(padded, reference, cv::ximgproc::THINNING_ZHANGSUEN);
+    reference = reference(cv::Rect(1, 1, m.cols, m.rows));
+    const cv::Mat ours = Thin(m);
+    EXPECT_EQ(cv::countNonZero(ours != reference), 0) << "seed " << seed;
+    EXPECT_GT(cv::countNonZero(ours), 100);
+    EXPECT_LT(cv::countNonZero(ours), cv::countNonZero(m));
+  }
+}
+
 TEST(Thinning, LineBecomesOnePixelWide) {
   cv::Mat m(60, 200, CV_8UC1, cv::Scalar(0));
   cv::rectangle(m, {20, 25}, {180, 34}, cv::Scalar(255), -1);

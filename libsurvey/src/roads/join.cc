@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace survey::roads {
 namespace {
@@ -32,7 +33,27 @@ void JoinTees(RoadGraph* graph,
     }
   }
   if (w == 0) return;
-  cv::Mat owner(h, w, CV_32SC1, cv::Scalar(-1));
+  // The branch owning each pixel (-1: none), w x h. Kept per thread, -1
+  // everywhere between calls and reset after each on the pixels of the
+  // branches (every pixel written is one): filling a frame-sized buffer
+  // afresh cost more than the search.
+  thread_local std::vector<int> owner_buffer;
+  if (owner_buffer.size() < static_cast<size_t>(w) * h) {
+    owner_buffer.resize(static_cast<size_t>(w) * h, -1);
+  }
+  struct Reset {
+    const RoadGraph& g;
+    int w, h;
+    int* owner;
+    ~Reset() {
+      for (const GraphBranch& br : g.branches) {
+        for (const cv::Point& p : br.pixels) {
+          if (p.x >= 0 && p.y >= 0 && p.x < w && p.y < h) owner[p.y * w + p.x] = -1;
+        }
+      }
+    }
+  } reset{g, w, h, owner_buffer.data()};
+  cv::Mat owner(h, w, CV_32SC1, owner_buffer.data());
   for (size_t b = 0; b < g.branches.size(); ++b) {
     for (const cv::Point& p : g.branches[b].pixels) owner.at<int>(p) = static_cast<int>(b);
   }

@@ -30,14 +30,21 @@ inline uint64_t UnpackByte8(uint64_t b) {
   return v * 0xff;
 }
 
-// Of eight bit-planes: the bits set in at least two.
+// Of eight bit-planes: the bits set in at least one.
+inline uint64_t AtLeastOne(const uint64_t* v) {
+  return v[0] | v[1] | v[2] | v[3] | v[4] | v[5] | v[6] | v[7];
+}
+
+// Of eight bit-planes: the bits set in at least two (pairwise, then across
+// the halves).
 inline uint64_t AtLeastTwo(const uint64_t* v) {
-  uint64_t one = 0, two = 0;
-  for (int i = 0; i < 8; ++i) {
-    two |= one & v[i];
-    one |= v[i];
-  }
-  return two;
+  const uint64_t one01 = v[0] | v[1], two01 = v[0] & v[1];
+  const uint64_t one23 = v[2] | v[3], two23 = v[2] & v[3];
+  const uint64_t one45 = v[4] | v[5], two45 = v[4] & v[5];
+  const uint64_t one67 = v[6] | v[7], two67 = v[6] & v[7];
+  const uint64_t one03 = one01 | one23, two03 = two01 | two23 | (one01 & one23);
+  const uint64_t one47 = one45 | one67, two47 = two45 | two67 | (one45 & one67);
+  return two03 | two47 | (one03 & one47);
 }
 
 }  // namespace
@@ -85,28 +92,29 @@ cv::Mat Thin(const cv::Mat& mask) {
       if (!c) continue;
       const uint64_t* u = &img[i - words];
       const uint64_t* d = &img[i + words];
-      uint64_t p[8];
-      p[0] = u[0];                           // P2 N
-      p[1] = (u[0] >> 1) | (u[1] << 63);     // P3 NE
-      p[2] = (c >> 1) | (img[i + 1] << 63);  // P4 E
-      p[3] = (d[0] >> 1) | (d[1] << 63);     // P5 SE
-      p[4] = d[0];                           // P6 S
-      p[5] = (d[0] << 1) | (d[-1] >> 63);    // P7 SW
-      p[6] = (c << 1) | (img[i - 1] >> 63);  // P8 W
-      p[7] = (u[0] << 1) | (u[-1] >> 63);    // P9 NW
-      uint64_t z[8], t[8];
-      for (int k = 0; k < 8; ++k) {
-        z[k] = ~p[k];
-        t[k] = ~p[k] & p[(k + 1) & 7];
-      }
-      // 2 <= B <= 6: at least two set and at least two clear; A == 1.
-      const uint64_t b = AtLeastTwo(p) & AtLeastTwo(z);
-      uint64_t any = 0;
-      for (int k = 0; k < 8; ++k) any |= t[k];
-      const uint64_t a = any & ~AtLeastTwo(t);
-      const uint64_t side = sub == 0 ? ~(p[0] & p[2] & p[4]) & ~(p[2] & p[4] & p[6])
-                                     : ~(p[0] & p[2] & p[6]) & ~(p[0] & p[4] & p[6]);
-      const uint64_t e = c & b & a & side;
+      // Straight-line, in registers: as loops over arrays, GCC -O2 kept the
+      // planes on the stack.
+      const uint64_t p2 = u[0];                           // N
+      const uint64_t p3 = (u[0] >> 1) | (u[1] << 63);     // NE
+      const uint64_t p4 = (c >> 1) | (img[i + 1] << 63);  // E
+      const uint64_t p5 = (d[0] >> 1) | (d[1] << 63);     // SE
+      const uint64_t p6 = d[0];                           // S
+      const uint64_t p7 = (d[0] << 1) | (d[-1] >> 63);    // SW
+      const uint64_t p8 = (c << 1) | (img[i - 1] >> 63);  // W
+      const uint64_t p9 = (u[0] << 1) | (u[-1] >> 63);    // NW
+      // A == 1: exactly one 0 -> 1 transition around the ring.
+      const uint64_t t[8] = {~p2 & p3, ~p3 & p4, ~p4 & p5, ~p5 & p6,
+                             ~p6 & p7, ~p7 & p8, ~p8 & p9, ~p9 & p2};
+      const uint64_t a = AtLeastOne(t) & ~AtLeastTwo(t);
+      // With A == 1 the set neighbours are one arc of the ring, so B >= 2
+      // exactly when two adjacent ones are set and B <= 6 when two adjacent
+      // ones are clear.
+      const uint64_t b_min = (p2 & p3) | (p3 & p4) | (p4 & p5) | (p5 & p6) | (p6 & p7) |
+                             (p7 & p8) | (p8 & p9) | (p9 & p2);
+      const uint64_t b_max = ~((p2 | p3) & (p3 | p4) & (p4 | p5) & (p5 | p6) & (p6 | p7) &
+                               (p7 | p8) & (p8 | p9) & (p9 | p2));
+      const uint64_t side = sub == 0 ? ~(p4 & p6 & (p2 | p8)) : ~(p2 & p8 & (p4 | p6));
+      const uint64_t e = c & a & b_min & b_max & side;
       if (e) erase.emplace_back(i, e);
     }
     for (const auto& [i, e] : erase) img[i] &= ~e;

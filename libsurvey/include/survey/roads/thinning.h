@@ -10,7 +10,8 @@
 //   sub-iteration 2: P2 P4 P8 = 0 and P2 P6 P8 = 0
 // until nothing changes. The image is held as bits, 64 pixels to a word, and
 // the conditions are evaluated for a whole word at once with bitwise logic
-// (B and A as bit-sliced counts); a word is revisited only after a pixel in
+// (A as a bit-sliced count; given A = 1 the set neighbours form one arc, so
+// 2 <= B <= 6 is two adjacent neighbours set and two clear); a word is revisited only after a pixel in
 // it or next to it was deleted, so the cost follows the road area rather
 // than the image area. The result equals OpenCV ximgproc's THINNING_ZHANGSUEN.
 #pragma once
