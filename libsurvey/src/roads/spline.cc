@@ -13,10 +13,18 @@ namespace {
 constexpr double kRadToDeg = 57.29577951308232;
 
 // Cox-de Boor basis values of degree 3 at t for a clamped knot vector; writes
-// the 4 non-zero values and returns the index of the first.
-int CubicBasis(const std::vector<double>& knots, int n_ctrl, double t, double out[4]) {
+// the 4 non-zero values and returns the index of the first. `*span`: the
+// last index k with knots[k] <= t (-1 if none) of the previous call, or any
+// index of `knots` at the first; the search walks from it (parameters come
+// in increasing order) and leaves it there.
+int CubicBasis(
+    const std::vector<double>& knots, int n_ctrl, double t, int* span, double out[4]) {
   // Span k: knots[k] <= t < knots[k+1], with k in [3, n_ctrl - 1].
-  int k = static_cast<int>(std::upper_bound(knots.begin(), knots.end(), t) - knots.begin()) - 1;
+  const int n_knots = static_cast<int>(knots.size());
+  int k = std::clamp(*span, 0, n_knots - 1);
+  while (k + 1 < n_knots && knots[k + 1] <= t) ++k;
+  while (k >= 0 && knots[k] > t) --k;
+  *span = k;
   k = std::clamp(k, 3, n_ctrl - 1);
   double left[4], right[4], n[4];
   n[0] = 1.0;
@@ -35,6 +43,50 @@ int CubicBasis(const std::vector<double>& knots, int n_ctrl, double t, double ou
   for (int i = 0; i < 4; ++i) out[i] = n[i];
   return k - 3;
 }
+
+// Rows first..first + 3 of the normal equations (the 4 x 4 block of A^T A
+// and the rows of A^T b that a point of span `first` reaches), held here
+// while consecutive points share the span: each element receives the same
+// additions in the same order as in the matrices, so the sums are bit for
+// bit theirs, without a round trip through memory per term. A^T A is
+// symmetric term by term (x * y == y * x): its upper triangle is summed and
+// stored both ways.
+class NormalBlock {
+ public:
+  // Stores the block held (if any) and loads rows first..first + 3 (none
+  // for first < 0).
+  void MoveTo(int first, Eigen::MatrixXd* ata, Eigen::MatrixXd* atb) {
+    if (first == first_) return;
+    if (first_ >= 0) {
+      for (int a = 0; a < 4; ++a) {
+        for (int b = a; b < 4; ++b) {
+          (*ata)(first_ + a, first_ + b) = (*ata)(first_ + b, first_ + a) = aa_[a][b];
+        }
+        (*atb)(first_ + a, 0) = bx_[a];
+        (*atb)(first_ + a, 1) = by_[a];
+      }
+    }
+    first_ = first;
+    if (first_ < 0) return;
+    for (int a = 0; a < 4; ++a) {
+      for (int b = a; b < 4; ++b) aa_[a][b] = (*ata)(first_ + a, first_ + b);
+      bx_[a] = (*atb)(first_ + a, 0);
+      by_[a] = (*atb)(first_ + a, 1);
+    }
+  }
+
+  void Add(const double basis[4], const cv::Point2d& p) {
+    for (int a = 0; a < 4; ++a) {
+      bx_[a] += basis[a] * p.x;
+      by_[a] += basis[a] * p.y;
+      for (int b = a; b < 4; ++b) aa_[a][b] += basis[a] * basis[b];
+    }
+  }
+
+ private:
+  int first_ = -1;
+  double aa_[4][4] = {}, bx_[4] = {}, by_[4] = {};
+};
 
 }  // namespace
 
@@ -93,14 +145,15 @@ Centreline FitCentreline(const std::vector<cv::Point2d>& chain,
     // Least squares with a second-difference penalty.
     Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(n_ctrl, n_ctrl);
     Eigen::MatrixXd atb = Eigen::MatrixXd::Zero(n_ctrl, 2);
+    NormalBlock block;
+    int span = 0;
     for (int i = 0; i < m; ++i) {
-      const int first = CubicBasis(c.knots, n_ctrl, std::min(s[i], length * (1 - 1e-12)), basis);
-      for (int a = 0; a < 4; ++a) {
-        atb(first + a, 0) += basis[a] * chain[i].x;
-        atb(first + a, 1) += basis[a] * chain[i].y;
-        for (int b = 0; b < 4; ++b) ata(first + a, first + b) += basis[a] * basis[b];
-      }
+      const int first =
+          CubicBasis(c.knots, n_ctrl, std::min(s[i], length * (1 - 1e-12)), &span, basis);
+      block.MoveTo(first, &ata, &atb);
+      block.Add(basis, chain[i]);
     }
+    block.MoveTo(-1, &ata, &atb);
     // Second differences at the Greville abscissae g_i (where a straight
     // line's control points sit), so a straight chain costs nothing and the
     // clamped ends are not pulled outwards.
@@ -124,9 +177,10 @@ Centreline FitCentreline(const std::vector<cv::Point2d>& chain,
     // Samples, the last one exactly at the end.
     const int n_samples = std::max(2, static_cast<int>(std::ceil(length / step)) + 1);
     c.samples_px.clear();
+    span = 0;
     for (int i = 0; i < n_samples; ++i) {
       const double t = std::min(length * i / (n_samples - 1), length * (1 - 1e-12));
-      const int first = CubicBasis(c.knots, n_ctrl, t, basis);
+      const int first = CubicBasis(c.knots, n_ctrl, t, &span, basis);
       cv::Point2d p(0, 0);
       for (int a = 0; a < 4; ++a) p += basis[a] * c.control_px[first + a];
       c.samples_px.push_back(p);
