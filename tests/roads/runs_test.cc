@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <cstdint>
 #include <map>
+#include <vector>
 
 #include "road_masks.h"
 
@@ -65,6 +67,60 @@ TEST(Runs, SamePartitionAsOpenCvInRasterOrder) {
           for (int k = c.row_begin[y]; k < c.row_begin[y + 1]; ++k) ASSERT_EQ(c.runs[k].y, y);
         }
       }
+    }
+  }
+}
+
+// Against OpenCV: the boxes of connectedComponentsWithStats, the central
+// moments of cv::moments over each box (bit for bit), and the image-frame
+// sums counted pixel by pixel.
+TEST(Runs, MomentsEqualOpenCvAndPixelSums) {
+  RunComponents c;
+  for (uint64_t seed : {1, 2, 3}) {
+    const cv::Mat m = Mask(seed);
+    LabelRuns(m, true, 8, &c);
+    const std::vector<RunMoments> moments = ComponentMoments(c);
+    ASSERT_EQ(moments.size(), static_cast<size_t>(c.count) + 1);
+    const cv::Mat labels = LabelImage(c, m.size());
+    cv::Mat ref_labels, stats, centroids;
+    cv::connectedComponentsWithStats(m != 0, ref_labels, stats, centroids, 8, CV_32S);
+    for (int i = 1; i <= c.count; ++i) {
+      const RunMoments& mo = moments[i];
+      // The reference component of the same pixels: the one at a pixel of
+      // the box's top row that is ours.
+      const cv::Mat top = labels(cv::Rect(mo.box.x, mo.box.y, mo.box.width, 1));
+      cv::Point at;
+      cv::minMaxLoc(top == i, nullptr, nullptr, nullptr, &at);
+      const int j = ref_labels.at<int>(mo.box.y, mo.box.x + at.x);
+      EXPECT_EQ(mo.box,
+                cv::Rect(stats.at<int>(j, cv::CC_STAT_LEFT),
+                         stats.at<int>(j, cv::CC_STAT_TOP),
+                         stats.at<int>(j, cv::CC_STAT_WIDTH),
+                         stats.at<int>(j, cv::CC_STAT_HEIGHT)))
+          << i;
+      const cv::Moments ref = cv::moments(labels(mo.box) == i, true);
+      double mu20, mu11, mu02;
+      mo.Central(&mu20, &mu11, &mu02);
+      EXPECT_EQ(static_cast<double>(mo.m00), ref.m00) << i;
+      EXPECT_EQ(mu20, ref.mu20) << i;
+      EXPECT_EQ(mu11, ref.mu11) << i;
+      EXPECT_EQ(mu02, ref.mu02) << i;
+      int64_t sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+      for (int y = mo.box.y; y < mo.box.y + mo.box.height; ++y) {
+        for (int x = mo.box.x; x < mo.box.x + mo.box.width; ++x) {
+          if (labels.at<int>(y, x) != i) continue;
+          sx += x;
+          sy += y;
+          sxx += int64_t{x} * x;
+          sxy += int64_t{x} * y;
+          syy += int64_t{y} * y;
+        }
+      }
+      EXPECT_EQ(mo.SumX(), sx) << i;
+      EXPECT_EQ(mo.SumY(), sy) << i;
+      EXPECT_EQ(mo.SumXX(), sxx) << i;
+      EXPECT_EQ(mo.SumXY(), sxy) << i;
+      EXPECT_EQ(mo.SumYY(), syy) << i;
     }
   }
 }

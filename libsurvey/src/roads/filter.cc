@@ -27,13 +27,6 @@ void Eigenvalues(double cxx, double cyy, double cxy, double* l1, double* l2) {
   *l2 = std::max(1e-12, 0.5 * tr - disc);
 }
 
-cv::Rect BoxOf(const cv::Mat& stats, int i) {
-  return cv::Rect(stats.at<int>(i, cv::CC_STAT_LEFT),
-                  stats.at<int>(i, cv::CC_STAT_TOP),
-                  stats.at<int>(i, cv::CC_STAT_WIDTH),
-                  stats.at<int>(i, cv::CC_STAT_HEIGHT));
-}
-
 // Whether at least `fraction` of the ring that `ring_kernel` grows around
 // component `i` of `components` (bounding box `box`) is water.
 bool IsGlare(const cv::Mat& components,
@@ -52,12 +45,6 @@ bool IsGlare(const cv::Mat& components,
   const int ring_px = cv::countNonZero(ring);
   return ring_px > 0 && cv::countNonZero(ring & water(box)) >= fraction * ring_px;
 }
-
-// Sum of x for x in [0, n], exact.
-inline int64_t SumTo(int64_t n) { return n * (n + 1) / 2; }
-
-// Sum of x^2 for x in [0, n] (0 for n < 0), exact.
-inline int64_t SumOfSquaresTo(int64_t n) { return n < 0 ? 0 : n * (n + 1) * (2 * n + 1) / 6; }
 
 }  // namespace
 
@@ -134,24 +121,21 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   MorphologyBinary(small, cv::MORPH_OPEN, Disc(0.5 * o.max_road_width_m / coarse_m), &small);
   // A wide region that is itself elongated is a wide road (an arterial with
   // its median), not a lot: keep it.
+  RunComponents runs;
   {
-    cv::Mat cc, st, ct;
-    const int nb = cv::connectedComponentsWithStats(small, cc, st, ct, 8, CV_32S, cv::CCL_GRANA);
-    std::vector<uint8_t> keep_blob(nb, 0);
-    for (int i = 1; i < nb; ++i) {
-      const cv::Rect box = BoxOf(st, i);
-      const cv::Moments mo = cv::moments(cc(box) == i, true);
+    // The central moments of cv::moments over each blob's box, from its runs.
+    LabelRuns(small, true, 8, &runs);
+    const std::vector<RunMoments> moments = ComponentMoments(runs);
+    std::vector<uint8_t> keep_blob(runs.count + 1, 0);
+    for (int i = 1; i <= runs.count; ++i) {
+      double mu20, mu11, mu02;
+      moments[i].Central(&mu20, &mu11, &mu02);
+      const double m00 = static_cast<double>(moments[i].m00);
       double l1, l2;
-      Eigenvalues(mo.mu20 / mo.m00, mo.mu02 / mo.m00, mo.mu11 / mo.m00, &l1, &l2);
+      Eigenvalues(mu20 / m00, mu02 / m00, mu11 / m00, &l1, &l2);
       keep_blob[i] = std::sqrt(l1 / l2) >= o.min_aspect_ratio;
     }
-    for (int y = 0; y < cc.rows; ++y) {
-      const int* c = cc.ptr<int>(y);
-      uint8_t* b = small.ptr<uint8_t>(y);
-      for (int x = 0; x < cc.cols; ++x) {
-        if (keep_blob[c[x]]) b[x] = 0;
-      }
-    }
+    PaintRuns(runs, keep_blob, 0, &small);
   }
   const cv::Mat strips = FindRoadStrips(unclosed, small, coarse_m, o.strips);
   // The opening stops just short of the far kerb of a road running along a
@@ -174,7 +158,6 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   // Holes up to max_hole_m2 (crossings' zebra stripes, cars, the islands of
   // cul-de-sac bulbs) are road: thinning would ring each one. A hole is a
   // 4-connected component of non-road that does not touch the frame.
-  RunComponents runs;
   if (o.max_hole_m2 > 0.0) {
     LabelRuns(road, false, 4, &runs);
     const double max_px = o.max_hole_m2 / (gsd_m * gsd_m);
@@ -207,24 +190,13 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
         water, cv::MORPH_DILATE, cv::Mat::ones(ring_kernel.size(), CV_8UC1), &near_water);
   }
   result.components_image = cv::Mat::zeros(road.size(), CV_32SC1);
-  std::vector<int64_t> sx(n, 0), sy(n, 0), sxx(n, 0), syy(n, 0), sxy(n, 0);
-  std::vector<int64_t> count(n, 0);
+  const std::vector<RunMoments> moments = ComponentMoments(runs);
   std::vector<uint8_t> near(n, 0);
-  std::vector<cv::Rect> boxes(n);
   for (size_t k = 0; k < runs.runs.size(); ++k) {
     const PixelRun& r = runs.runs[k];
     const int i = runs.label[k];
     int* c = result.components_image.ptr<int>(r.y);
     std::fill(c + r.x_begin, c + r.x_end, i);
-    const int64_t m = r.x_end - r.x_begin, y = r.y;
-    const int64_t run_sx = SumTo(r.x_end - 1) - SumTo(r.x_begin - 1);
-    count[i] += m;
-    sx[i] += run_sx;
-    sy[i] += m * y;
-    sxx[i] += SumOfSquaresTo(r.x_end - 1) - SumOfSquaresTo(r.x_begin - 1);
-    syy[i] += m * y * y;
-    sxy[i] += run_sx * y;
-    boxes[i] |= cv::Rect(r.x_begin, r.y, r.x_end - r.x_begin, 1);
     if (!near_water.empty() && !near[i]) {
       const uint8_t* w = near_water.ptr<uint8_t>(r.y);
       near[i] = std::any_of(w + r.x_begin, w + r.x_end, [](uint8_t v) { return v != 0; });
@@ -235,14 +207,15 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   for (int i = 1; i < n; ++i) {
     RoadComponent rc;
     rc.label = i;
-    const double m = static_cast<double>(count[i]);
+    const RunMoments& mo = moments[i];
+    const double m = static_cast<double>(mo.m00);
     rc.area_m2 = m * px_area;
-    const double mx = static_cast<double>(sx[i]) / m, my = static_cast<double>(sy[i]) / m;
+    const double mx = static_cast<double>(mo.SumX()) / m, my = static_cast<double>(mo.SumY()) / m;
     rc.centroid_px = {mx, my};
     // Covariance of a pixel set: add 1/12 per axis for the pixel extent.
-    const double cxx = static_cast<double>(sxx[i]) / m - mx * mx + 1.0 / 12.0;
-    const double cyy = static_cast<double>(syy[i]) / m - my * my + 1.0 / 12.0;
-    const double cxy = static_cast<double>(sxy[i]) / m - mx * my;
+    const double cxx = static_cast<double>(mo.SumXX()) / m - mx * mx + 1.0 / 12.0;
+    const double cyy = static_cast<double>(mo.SumYY()) / m - my * my + 1.0 / 12.0;
+    const double cxy = static_cast<double>(mo.SumXY()) / m - mx * my;
     double l1, l2;
     Eigenvalues(cxx, cyy, cxy, &l1, &l2);
     rc.semi_major_px = 2.0 * std::sqrt(l1);
@@ -250,7 +223,7 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
     rc.angle_rad = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);
     rc.aspect_ratio = rc.semi_major_px / rc.semi_minor_px;
     rc.road_ratio = m / (M_PI * rc.semi_major_px * rc.semi_minor_px);
-    const cv::Rect& box = boxes[i];
+    const cv::Rect& box = mo.box;
     if (near[i] && rc.area_m2 <= o.glare_max_area_m2 &&
         IsGlare(result.components_image, i, box, water, ring_kernel, o.glare_water_fraction)) {
       rc.verdict = ComponentVerdict::kGlare;

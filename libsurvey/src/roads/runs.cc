@@ -1,5 +1,7 @@
 #include "survey/roads/runs.h"
 
+#include <cfloat>
+#include <cmath>
 #include <cstring>
 
 #include "survey/util/error.h"
@@ -28,7 +30,65 @@ inline void Unite(std::vector<int>& parent, int a, int b) {
   }
 }
 
+// Sum of x for x in [0, n] (0 for n < 0), exact.
+inline int64_t SumTo(int64_t n) { return n < 0 ? 0 : n * (n + 1) / 2; }
+
+// Sum of x^2 for x in [0, n] (0 for n < 0), exact.
+inline int64_t SumOfSquaresTo(int64_t n) { return n < 0 ? 0 : n * (n + 1) * (2 * n + 1) / 6; }
+
 }  // namespace
+
+int64_t RunMoments::SumXX() const {
+  const int64_t x = box.x;
+  return m20 + 2 * x * m10 + x * x * m00;
+}
+
+int64_t RunMoments::SumXY() const {
+  const int64_t x = box.x, y = box.y;
+  return m11 + y * m10 + x * m01 + x * y * m00;
+}
+
+int64_t RunMoments::SumYY() const {
+  const int64_t y = box.y;
+  return m02 + 2 * y * m01 + y * y * m00;
+}
+
+void RunMoments::Central(double* mu20, double* mu11, double* mu02) const {
+  // OpenCV's completeMomentState (imgproc/src/moments.cpp).
+  const double m00d = static_cast<double>(m00), m10d = static_cast<double>(m10);
+  const double m01d = static_cast<double>(m01);
+  double cx = 0.0, cy = 0.0;
+  if (std::fabs(m00d) > DBL_EPSILON) {
+    const double inv_m00 = 1.0 / m00d;
+    cx = m10d * inv_m00;
+    cy = m01d * inv_m00;
+  }
+  *mu20 = static_cast<double>(m20) - m10d * cx;
+  *mu11 = static_cast<double>(m11) - m10d * cy;
+  *mu02 = static_cast<double>(m02) - m01d * cy;
+}
+
+std::vector<RunMoments> ComponentMoments(const RunComponents& c) {
+  std::vector<RunMoments> out(static_cast<size_t>(c.count) + 1);
+  for (size_t k = 0; k < c.runs.size(); ++k) {
+    const PixelRun& r = c.runs[k];
+    out[c.label[k]].box |= cv::Rect(r.x_begin, r.y, r.x_end - r.x_begin, 1);
+  }
+  for (size_t k = 0; k < c.runs.size(); ++k) {
+    const PixelRun& r = c.runs[k];
+    RunMoments& m = out[c.label[k]];
+    const int64_t n = r.x_end - r.x_begin, y = r.y - m.box.y;
+    const int64_t b = r.x_begin - m.box.x, e = r.x_end - m.box.x;  // [b, e) about the box
+    const int64_t sx = SumTo(e - 1) - SumTo(b - 1);
+    m.m00 += n;
+    m.m10 += sx;
+    m.m01 += n * y;
+    m.m20 += SumOfSquaresTo(e - 1) - SumOfSquaresTo(b - 1);
+    m.m11 += sx * y;
+    m.m02 += n * y * y;
+  }
+  return out;
+}
 
 void LabelRuns(const cv::Mat& mask, bool foreground, int connectivity, RunComponents* out) {
   SURVEY_CHECK(out != nullptr);

@@ -11,6 +11,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <vector>
 
 namespace survey::roads {
@@ -33,6 +34,27 @@ struct RunComponents {
 // `foreground` is true, zero otherwise; `connectivity` 4 or 8. `out` is
 // overwritten (its buffers are reused).
 void LabelRuns(const cv::Mat& mask, bool foreground, int connectivity, RunComponents* out);
+
+// A component's pixel count, bounding box and raw second moments about the
+// box's top-left corner (x - box.x, y - box.y per pixel), exact in integers.
+struct RunMoments {
+  int64_t m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0;
+  cv::Rect box;
+
+  // Sums of x, y, x^2, x y and y^2 over the pixels (image coordinates).
+  int64_t SumX() const { return m10 + box.x * m00; }
+  int64_t SumY() const { return m01 + box.y * m00; }
+  int64_t SumXX() const;
+  int64_t SumXY() const;
+  int64_t SumYY() const;
+  // cv::moments(mask(box) == label, true)'s central moments mu20, mu11,
+  // mu02, bit for bit: its raw moments are these exact integers, and its
+  // formulas are repeated here.
+  void Central(double* mu20, double* mu11, double* mu02) const;
+};
+
+// Per label (index 0 unused, size count + 1), from the runs in closed form.
+std::vector<RunMoments> ComponentMoments(const RunComponents& components);
 
 // Sets the columns [x_begin, x_end) of row y of `image` (CV_8UC1) to `value`
 // for every run whose component `select` (indexed by label, size count + 1)
