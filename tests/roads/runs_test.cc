@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <vector>
@@ -123,6 +124,46 @@ TEST(Runs, MomentsEqualOpenCvAndPixelSums) {
       EXPECT_EQ(mo.SumYY(), syy) << i;
     }
   }
+}
+
+// Against dilating the other mask by the square and testing each pixel.
+TEST(Runs, ComponentsNearEqualsSquareDilation) {
+  RunComponents c, others;
+  for (uint64_t seed : {1, 2, 3}) {
+    const cv::Mat m = Mask(seed);
+    LabelRuns(m, true, 8, &c);
+    cv::Mat water = cv::Mat::zeros(m.size(), CV_8UC1);
+    cv::RNG rng(seed + 100);
+    for (int i = 0; i < 12; ++i) {
+      cv::circle(water,
+                 {rng.uniform(0, m.cols), rng.uniform(0, m.rows)},
+                 rng.uniform(1, 15),
+                 cv::Scalar(255),
+                 cv::FILLED);
+    }
+    water.setTo(0, m);  // water and road are different classes
+    LabelRuns(water, true, 4, &others);
+    const cv::Mat labels = LabelImage(c, m.size());
+    for (int radius : {0, 1, 3, 8}) {
+      const std::vector<uint8_t> near = ComponentsNear(c, others, radius);
+      cv::Mat grown;
+      cv::dilate(water, grown, cv::Mat::ones(2 * radius + 1, 2 * radius + 1, CV_8UC1));
+      std::vector<uint8_t> reference(c.count + 1, 0);
+      for (int y = 0; y < m.rows; ++y) {
+        for (int x = 0; x < m.cols; ++x) {
+          if (grown.at<uint8_t>(y, x)) reference[labels.at<int>(y, x)] = 1;
+        }
+      }
+      reference[0] = 0;
+      EXPECT_EQ(near, reference) << seed << " " << radius;
+      if (radius > 0) {
+        EXPECT_GT(std::count(near.begin(), near.end(), 1), 0) << seed << " " << radius;
+      }
+      EXPECT_LT(std::count(near.begin(), near.end(), 1), c.count) << seed << " " << radius;
+    }
+  }
+  LabelRuns(cv::Mat::zeros(5, 5, CV_8UC1), true, 4, &others);
+  EXPECT_EQ(ComponentsNear(c, others, 3), std::vector<uint8_t>(c.count + 1, 0));
 }
 
 TEST(Runs, PaintSelectedComponents) {

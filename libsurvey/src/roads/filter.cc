@@ -184,23 +184,15 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   // (a square dilation, a superset of the disc's ring, finds them).
   const cv::Mat water = labels == classify::kWater;
   const cv::Mat ring_kernel = Disc(o.glare_ring_m / gsd_m);
-  cv::Mat near_water;
-  if (cv::countNonZero(water) > 0) {
-    MorphologyBinary(
-        water, cv::MORPH_DILATE, cv::Mat::ones(ring_kernel.size(), CV_8UC1), &near_water);
-  }
+  RunComponents water_runs;
+  LabelRuns(water, true, 4, &water_runs);
+  const std::vector<uint8_t> near = ComponentsNear(runs, water_runs, ring_kernel.cols / 2);
   result.components_image = cv::Mat::zeros(road.size(), CV_32SC1);
   const std::vector<RunMoments> moments = ComponentMoments(runs);
-  std::vector<uint8_t> near(n, 0);
   for (size_t k = 0; k < runs.runs.size(); ++k) {
     const PixelRun& r = runs.runs[k];
-    const int i = runs.label[k];
     int* c = result.components_image.ptr<int>(r.y);
-    std::fill(c + r.x_begin, c + r.x_end, i);
-    if (!near_water.empty() && !near[i]) {
-      const uint8_t* w = near_water.ptr<uint8_t>(r.y);
-      near[i] = std::any_of(w + r.x_begin, w + r.x_end, [](uint8_t v) { return v != 0; });
-    }
+    std::fill(c + r.x_begin, c + r.x_end, runs.label[k]);
   }
   std::vector<uint8_t> keep(n, 0);
   const double px_area = gsd_m * gsd_m;

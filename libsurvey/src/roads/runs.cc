@@ -1,5 +1,6 @@
 #include "survey/roads/runs.h"
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <cstring>
@@ -88,6 +89,30 @@ std::vector<RunMoments> ComponentMoments(const RunComponents& c) {
     m.m02 += n * y * y;
   }
   return out;
+}
+
+std::vector<uint8_t> ComponentsNear(const RunComponents& components,
+                                    const RunComponents& others,
+                                    int radius) {
+  SURVEY_CHECK(radius >= 0);
+  std::vector<uint8_t> near(static_cast<size_t>(components.count) + 1, 0);
+  const int rows = static_cast<int>(others.row_begin.size()) - 1;
+  if (others.runs.empty()) return near;
+  auto run_x_end = [](const PixelRun& r, int x) { return r.x_end <= x; };
+  for (size_t k = 0; k < components.runs.size(); ++k) {
+    const PixelRun& r = components.runs[k];
+    uint8_t& flag = near[components.label[k]];
+    // Some run of those rows meets columns [r.x_begin - radius, r.x_end + radius).
+    for (int y = std::max(0, r.y - radius); !flag && y <= std::min(rows - 1, r.y + radius); ++y) {
+      const auto begin = others.runs.begin() + others.row_begin[y];
+      const auto end = others.runs.begin() + others.row_begin[y + 1];
+      // The row's runs are sorted and disjoint: the first ending past the
+      // window's left edge is the only one to test.
+      const auto it = std::lower_bound(begin, end, r.x_begin - radius, run_x_end);
+      flag = it != end && it->x_begin < r.x_end + radius;
+    }
+  }
+  return near;
 }
 
 void LabelRuns(const cv::Mat& mask, bool foreground, int connectivity, RunComponents* out) {

@@ -56,6 +56,16 @@ struct RunMoments {
 // Per label (index 0 unused, size count + 1), from the runs in closed form.
 std::vector<RunMoments> ComponentMoments(const RunComponents& components);
 
+// Per label of `components` (index 0 unused, size count + 1): whether one of
+// its pixels lies within the (2 radius + 1)^2 square centred on a pixel of a
+// run of `others` (labelled on a mask of the same size), as dilating
+// `others`' mask by that square and testing the component's pixels would
+// say, without the dilation: a binary search of the runs of 2 radius + 1
+// rows per run. radius >= 0.
+std::vector<uint8_t> ComponentsNear(const RunComponents& components,
+                                    const RunComponents& others,
+                                    int radius);
+
 // Sets the columns [x_begin, x_end) of row y of `image` (CV_8UC1) to `value`
 // for every run whose component `select` (indexed by label, size count + 1)
 // marks.
