@@ -9,6 +9,8 @@
 
 #include "survey/roads/thinning.h"
 
+#include "road_masks.h"
+
 namespace survey::roads {
 namespace {
 
@@ -257,6 +259,36 @@ void ExpectSameGraph(const RoadGraph& a, const RoadGraph& b) {
     EXPECT_EQ(a.branches[i].to, b.branches[i].to) << i;
     EXPECT_EQ(a.branches[i].pixels, b.branches[i].pixels) << i;
     EXPECT_EQ(a.branches[i].length_px, b.branches[i].length_px) << i;
+  }
+}
+
+// BuildRoadGraph keeps per-pixel state between calls (cleaned on the
+// skeleton's pixels, node ids read only where flagged): graphs built one
+// after another on one thread, of masks of two sizes, equal each built on a
+// fresh thread.
+TEST(RoadGraph, SameAfterOtherGraphsOnTheThread) {
+  // A road, then the same road longer and crossed: the first one's end and
+  // junction pixels are plain chain pixels of the second.
+  std::vector<cv::Mat> skeletons;
+  for (int end_x : {200, 380}) {
+    cv::Mat m = cv::Mat::zeros(300, 400, CV_8UC1);
+    cv::rectangle(m, cv::Rect(20, 100, end_x - 20, 12), cv::Scalar(255), cv::FILLED);
+    cv::rectangle(m, cv::Rect(end_x == 200 ? 150 : 300, 20, 12, 200), cv::Scalar(255), cv::FILLED);
+    skeletons.push_back(Thin(m));
+  }
+  for (uint64_t seed : {11, 12, 13, 14}) {
+    cv::Mat m = testing::RandomRoadMask(seed);
+    if (seed % 2) m = m(cv::Rect(7, 5, 301, 263)).clone();
+    skeletons.push_back(Thin(m));
+  }
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const cv::Mat& s : skeletons) {
+      RoadGraph fresh;
+      std::thread([&] { fresh = BuildRoadGraph(s); }).join();
+      const RoadGraph here = BuildRoadGraph(s);
+      EXPECT_GE(here.branches.size(), 4u);
+      ExpectSameGraph(here, fresh);
+    }
   }
 }
 

@@ -33,29 +33,28 @@ void DropCorners(std::vector<cv::Point>* chain) {
   p.swap(out);
 }
 
-// Frame-sized state of BuildRoadGraph, clean between calls: on, is_junction
-// and visited 0, node_of -1 everywhere.
+// Frame-sized state of BuildRoadGraph: one byte of flags per pixel, clean
+// (0) between calls, and node ids read only where kNode is set (so never
+// reset). One byte per pixel keeps the state of a skeleton's neighbourhood
+// in a few cache lines; a frame-sized int array per query missed the cache
+// at nearly every skeleton pixel.
 struct Scratch {
+  static constexpr uint8_t kOn = 1, kJunction = 2, kVisited = 4, kNode = 8;
   int stride = 0, rows = 0;
-  std::vector<uint8_t> on, is_junction, visited;
+  std::vector<uint8_t> state;
   std::vector<int> node_of, lit;
   void Reset(int new_stride, int new_rows) {
     if (new_stride == stride && new_rows == rows) return;
     stride = new_stride;
     rows = new_rows;
     const size_t n = static_cast<size_t>(stride) * rows;
-    on.assign(n, 0);
-    is_junction.assign(n, 0);
-    visited.assign(n, 0);
-    node_of.assign(n, -1);
+    state.assign(n, 0);
+    node_of.resize(n);
     lit.clear();
   }
   // Every pixel the graph touches is a skeleton pixel, in `lit`.
   void Clean() {
-    for (int i : lit) {
-      on[i] = is_junction[i] = visited[i] = 0;
-      node_of[i] = -1;
-    }
+    for (int i : lit) state[i] = 0;
     lit.clear();
   }
 };
@@ -97,16 +96,24 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
     Scratch& s;
     ~Clean() { s.Clean(); }
   } clean{scratch};
-  std::vector<uint8_t>& on = scratch.on;
-  std::vector<int>& node_of = scratch.node_of;
-  std::vector<uint8_t>& is_junction = scratch.is_junction;
-  std::vector<uint8_t>& visited = scratch.visited;
+  uint8_t* const state = scratch.state.data();
+  int* const node_ids = scratch.node_of.data();
+  auto on = [state](int q) { return state[q] & Scratch::kOn; };  // 0 or 1
+  auto is_junction = [state](int q) { return (state[q] & Scratch::kJunction) != 0; };
+  auto visited = [state](int q) { return (state[q] & Scratch::kVisited) != 0; };
+  auto node_of = [state, node_ids](int q) {
+    return state[q] & Scratch::kNode ? node_ids[q] : -1;
+  };
+  auto set_node = [state, node_ids](int q, int id) {
+    state[q] |= Scratch::kNode;
+    node_ids[q] = id;
+  };
   std::vector<int>& lit = scratch.lit;  // skeleton pixels in raster order
   for (int y = 0; y < h; ++y) {
     const uint8_t* s = skeleton.ptr<uint8_t>(y);
     for (int x = 0; (x = FirstNonZero(s, x, w)) < w; ++x) {
       const int i = (y + 1) * stride + x + 1;
-      on[i] = 1;
+      state[i] = Scratch::kOn;
       lit.push_back(i);
     }
   }
@@ -120,31 +127,31 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
   for (int i : lit) {
     int b = 0, a = 0;
     for (int k = 0; k < 8; ++k) {
-      b += on[i + off[k]];
-      a += !on[i + off[k]] && on[i + off[(k + 1) % 8]];
+      b += on(i + off[k]);
+      a += !on(i + off[k]) && on(i + off[(k + 1) % 8]);
     }
-    if (a == 1 && b >= 2 && b <= 6) on[i] = 0;
+    if (a == 1 && b >= 2 && b <= 6) state[i] &= ~Scratch::kOn;
   }
 
   // Pixel kinds.
   std::vector<int> pixels;
   for (int i : lit) {
-    if (on[i]) pixels.push_back(i);
+    if (on(i)) pixels.push_back(i);
   }
   RoadGraph g;
   for (int i : pixels) {
     int b = 0, a = 0;
     for (int k = 0; k < 8; ++k) {
-      b += on[i + off[k]];
-      a += !on[i + off[k]] && on[i + off[(k + 1) % 8]];
+      b += on(i + off[k]);
+      a += !on(i + off[k]) && on(i + off[(k + 1) % 8]);
     }
     if (a >= 3) {
-      is_junction[i] = 1;
+      state[i] |= Scratch::kJunction;
     } else if (b <= 1) {
       GraphNode n;
       n.kind = NodeKind::kEnd;
       n.position_px = to_point(i);
-      node_of[i] = static_cast<int>(g.nodes.size());
+      set_node(i, static_cast<int>(g.nodes.size()));
       g.nodes.push_back(n);
     }
   }
@@ -152,8 +159,8 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
   // A == 2: walked through as two bends, the crossing would be lost. A
   // one-pixel line never holds such a block.
   for (int i : pixels) {
-    if (on[i + 1] && on[i + stride] && on[i + stride + 1]) {
-      for (int q : {i, i + 1, i + stride, i + stride + 1}) is_junction[q] = 1;
+    if (on(i + 1) && on(i + stride) && on(i + stride + 1)) {
+      for (int q : {i, i + 1, i + stride, i + stride + 1}) state[q] |= Scratch::kJunction;
     }
   }
   // Thinning leaves tiny 3-cycles at some junctions: pixels next to a
@@ -162,27 +169,27 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
   // as part of the cluster it cannot.
   std::vector<int> absorbed;
   for (int i : pixels) {
-    if (is_junction[i] || node_of[i] >= 0) continue;
+    if (is_junction(i) || node_of(i) >= 0) continue;
     int b = 0;
     bool touches = false;
     for (int k = 0; k < 8; ++k) {
-      b += on[i + off[k]];
-      touches = touches || is_junction[i + off[k]];
+      b += on(i + off[k]);
+      touches = touches || is_junction(i + off[k]);
     }
     if (touches && b >= 3) absorbed.push_back(i);
   }
-  for (int i : absorbed) is_junction[i] = 1;
+  for (int i : absorbed) state[i] |= Scratch::kJunction;
   // Junction clusters.
   std::vector<int> stack;
   for (int i : pixels) {
-    if (!is_junction[i] || node_of[i] >= 0) continue;
+    if (!is_junction(i) || node_of(i) >= 0) continue;
     const int id = static_cast<int>(g.nodes.size());
     GraphNode n;
     n.kind = NodeKind::kJunction;
     cv::Point2d sum(0, 0);
     int count = 0;
     stack.assign(1, i);
-    node_of[i] = id;
+    set_node(i, id);
     while (!stack.empty()) {
       const int p = stack.back();
       stack.pop_back();
@@ -191,8 +198,8 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
       ++count;
       for (int k = 0; k < 8; ++k) {
         const int q = p + off[k];
-        if (is_junction[q] && node_of[q] < 0) {
-          node_of[q] = id;
+        if (is_junction(q) && node_of(q) < 0) {
+          set_node(q, id);
           stack.push_back(q);
         }
       }
@@ -205,27 +212,27 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
   std::map<std::pair<int, int>, int> direct;  // node-node adjacency already linked
   auto trace = [&](int start, int first) {
     GraphBranch br;
-    br.from = node_of[start];
+    br.from = node_of(start);
     br.pixels.push_back(to_point(start));
     int prev = start, cur = first;
     while (true) {
       br.pixels.push_back(to_point(cur));
-      if (node_of[cur] >= 0 && (cur != start || br.pixels.size() > 2)) {
-        br.to = node_of[cur];
+      if (node_of(cur) >= 0 && (cur != start || br.pixels.size() > 2)) {
+        br.to = node_of(cur);
         break;
       }
-      visited[cur] = 1;
+      state[cur] |= Scratch::kVisited;
       int next = -1;
       // Another node's pixel next to us ends the branch.
       for (int k = 0; k < 8 && next < 0; ++k) {
         const int q = cur + off[k];
-        if (on[q] && node_of[q] >= 0 && node_of[q] != br.from) next = q;
+        if (on(q) && node_of(q) >= 0 && node_of(q) != br.from) next = q;
       }
       // Else the chain goes on, 4-neighbours first, then diagonals.
       for (int pass = 0; pass < 2 && next < 0; ++pass) {
         for (int k = pass; k < 8; k += 2) {
           const int q = cur + off[k];
-          if (on[q] && q != prev && node_of[q] < 0 && !visited[q]) {
+          if (on(q) && q != prev && node_of(q) < 0 && !visited(q)) {
             next = q;
             break;
           }
@@ -236,7 +243,7 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
       // or it would strand the branch that goes on there.
       for (int k = 0; k < 8 && next < 0; ++k) {
         const int q = cur + off[k];
-        if (on[q] && node_of[q] == br.from && q != prev && br.pixels.size() > 2) next = q;
+        if (on(q) && node_of(q) == br.from && q != prev && br.pixels.size() > 2) next = q;
       }
       if (next < 0) {
         // Closed back onto the start node or a dead end: end at the start
@@ -250,9 +257,9 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
           GraphNode n;
           n.kind = NodeKind::kEnd;
           n.position_px = to_point(cur);
-          node_of[cur] = static_cast<int>(g.nodes.size());
+          set_node(cur, static_cast<int>(g.nodes.size()));
           g.nodes.push_back(n);
-          br.to = node_of[cur];
+          br.to = node_of(cur);
         }
         break;
       }
@@ -268,25 +275,25 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
   };
   auto trace_from_nodes = [&]() {
     for (int i : pixels) {
-      if (node_of[i] < 0) continue;
+      if (node_of(i) < 0) continue;
       for (int k = 0; k < 8; ++k) {
         const int q = i + off[k];
-        if (!on[q]) continue;
-        if (node_of[q] >= 0) {
-          if (node_of[q] == node_of[i]) continue;
-          auto key = std::minmax(node_of[i], node_of[q]);
+        if (!on(q)) continue;
+        if (node_of(q) >= 0) {
+          if (node_of(q) == node_of(i)) continue;
+          const std::pair<int, int> key = std::minmax(node_of(i), node_of(q));
           if (direct.count(key)) continue;
           direct[key] = 1;
           GraphBranch br;
-          br.from = node_of[i];
-          br.to = node_of[q];
+          br.from = node_of(i);
+          br.to = node_of(q);
           br.pixels = {to_point(i), to_point(q)};
           br.length_px = PolylineLength(br.pixels);
           const int id = static_cast<int>(g.branches.size());
           g.nodes[br.from].branches.push_back(id);
           g.nodes[br.to].branches.push_back(id);
           g.branches.push_back(std::move(br));
-        } else if (!visited[q]) {
+        } else if (!visited(q)) {
           trace(i, q);
         }
       }
@@ -295,15 +302,15 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
   trace_from_nodes();
   // Loops with no node at all.
   for (int i : pixels) {
-    if (visited[i] || node_of[i] >= 0) continue;
+    if (visited(i) || node_of(i) >= 0) continue;
     GraphNode n;
     n.kind = NodeKind::kLoop;
     n.position_px = to_point(i);
-    node_of[i] = static_cast<int>(g.nodes.size());
+    set_node(i, static_cast<int>(g.nodes.size()));
     g.nodes.push_back(n);
     for (int k = 0; k < 8; ++k) {
       const int q = i + off[k];
-      if (on[q] && !visited[q] && node_of[q] < 0) {
+      if (on(q) && !visited(q) && node_of(q) < 0) {
         trace(i, q);
         break;
       }
