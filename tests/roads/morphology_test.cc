@@ -79,5 +79,21 @@ TEST(MorphologyBinary, InPlaceAndOtherElements) {
   EXPECT_EQ(cv::countNonZero(got != expected), 0);
 }
 
+// Any non-zero byte is set (the packing into bits reads every bit of it).
+TEST(MorphologyBinary, AnyNonZeroValueIsSet) {
+  cv::RNG rng(11);
+  const cv::Mat mask = RandomMask(rng, 61, 203, 0.4);
+  cv::Mat values(mask.size(), CV_8UC1);
+  rng.fill(values, cv::RNG::UNIFORM, 1, 256);
+  values.setTo(0, mask == 0);  // 1..255 where set
+  const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(9, 9));
+  for (const cv::MorphTypes op : {cv::MORPH_DILATE, cv::MORPH_ERODE, cv::MORPH_CLOSE}) {
+    cv::Mat expected, got;
+    cv::morphologyEx(mask, expected, op, disc);
+    MorphologyBinary(values, op, disc, &got);
+    EXPECT_EQ(cv::countNonZero(got != expected), 0) << op;
+  }
+}
+
 }  // namespace
 }  // namespace survey::roads

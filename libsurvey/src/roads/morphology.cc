@@ -1,13 +1,14 @@
 #include "survey/roads/morphology.h"
 
 #include <algorithm>
-#include <array>
 #include <cstdint>
 #include <cstring>
 #include <utility>
 #include <vector>
 
 #include "survey/util/error.h"
+
+#include "bits.h"
 
 namespace survey::roads {
 namespace {
@@ -48,47 +49,20 @@ void Pack(const cv::Mat& mask, Bits* b) {
     Word* out = b->Row(y);
     std::memset(out, 0, b->words * sizeof(Word));
     int x = 0;
-    for (; x + 8 <= mask.cols; x += 8) {
-      uint64_t v;
-      std::memcpy(&v, m + x, sizeof(v));
-      // High bit of each byte: set when the byte is non-zero.
-      const uint64_t nonzero =
-          (((v & 0x7f7f7f7f7f7f7f7full) + 0x7f7f7f7f7f7f7f7full) | v) & 0x8080808080808080ull;
-      // Gathers byte i's flag (bit 8i after the shift) to bit 56 + i: the
-      // partial products land on distinct bits, so nothing carries.
-      const Word byte_bits = ((nonzero >> 7) * 0x0102040810204080ull) >> 56;
-      out[x / kBits] |= byte_bits << (x % kBits);
-    }
+    for (; x + 16 <= mask.cols; x += 16) out[x / kBits] |= Word{PackBytes16(m + x)} << (x % kBits);
     for (; x < mask.cols; ++x) {
       if (m[x]) out[x / kBits] |= Word{1} << (x % kBits);
     }
   }
 }
 
-struct ByteTable {
-  std::array<uint64_t, 256> bytes;  // bit i of the index -> byte i = 255
-  ByteTable() {
-    for (int v = 0; v < 256; ++v) {
-      uint64_t t = 0;
-      for (int i = 0; i < 8; ++i) {
-        if (v >> i & 1) t |= uint64_t{0xff} << (8 * i);
-      }
-      bytes[v] = t;
-    }
-  }
-};
-
 void Unpack(const Bits& b, cv::Mat* out) {
-  static const ByteTable table;
   out->create(b.rows, b.cols, CV_8UC1);
   for (int y = 0; y < b.rows; ++y) {
     const Word* in = b.Row(y);
     uint8_t* o = out->ptr<uint8_t>(y);
     int x = 0;
-    for (; x + 8 <= b.cols; x += 8) {
-      const uint64_t v = table.bytes[(in[x / kBits] >> (x % kBits)) & 0xff];
-      std::memcpy(o + x, &v, sizeof(v));
-    }
+    for (; x + 16 <= b.cols; x += 16) UnpackBits16((in[x / kBits] >> (x % kBits)) & 0xffff, o + x);
     for (; x < b.cols; ++x) o[x] = (in[x / kBits] >> (x % kBits) & 1) ? 255 : 0;
   }
 }

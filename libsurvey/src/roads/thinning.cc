@@ -6,29 +6,10 @@
 
 #include "survey/util/error.h"
 
+#include "bits.h"
+
 namespace survey::roads {
 namespace {
-
-// Pixels x..x+7 of `row` (non-zero = set) as bits 0..7.
-inline uint64_t PackByte8(const uint8_t* row) {
-  uint64_t v;
-  std::memcpy(&v, row, sizeof(v));
-  // Fold each byte's bits into its bit 0, then gather bit 0 of the bytes.
-  v |= (v >> 4) & 0x0f0f0f0f0f0f0f0full;
-  v |= (v >> 2) & 0x0303030303030303ull;
-  v |= (v >> 1) & 0x0101010101010101ull;
-  v &= 0x0101010101010101ull;
-  return (v * 0x0102040810204080ull) >> 56;
-}
-
-// Bits 0..7 of b as the bytes 0 / 255 of a little-endian word.
-inline uint64_t UnpackByte8(uint64_t b) {
-  uint64_t v = b & 0xff;
-  v = (v | v << 28) & 0x0000000f0000000full;
-  v = (v | v << 14) & 0x0003000300030003ull;
-  v = (v | v << 7) & 0x0101010101010101ull;
-  return v * 0xff;
-}
 
 // Of eight bit-planes: the bits set in at least one.
 inline uint64_t AtLeastOne(const uint64_t* v) {
@@ -61,7 +42,7 @@ cv::Mat Thin(const cv::Mat& mask) {
     const uint8_t* m = mask.ptr<uint8_t>(y);
     uint64_t* row = img.data() + static_cast<size_t>(y + 1) * words + 1;
     int x = 0;
-    for (; x + 8 <= w; x += 8) row[x >> 6] |= PackByte8(m + x) << (x & 63);
+    for (; x + 16 <= w; x += 16) row[x >> 6] |= uint64_t{PackBytes16(m + x)} << (x & 63);
     for (; x < w; ++x) row[x >> 6] |= static_cast<uint64_t>(m[x] != 0) << (x & 63);
   }
   // Words whose pixels may change at the next sub-iteration of each kind.
@@ -131,10 +112,7 @@ cv::Mat Thin(const cv::Mat& mask) {
     const uint64_t* row = img.data() + static_cast<size_t>(y + 1) * words + 1;
     uint8_t* o = out.ptr<uint8_t>(y);
     int x = 0;
-    for (; x + 8 <= w; x += 8) {
-      const uint64_t v = UnpackByte8(row[x >> 6] >> (x & 63));
-      std::memcpy(o + x, &v, sizeof(v));
-    }
+    for (; x + 16 <= w; x += 16) UnpackBits16((row[x >> 6] >> (x & 63)) & 0xffff, o + x);
     for (; x < w; ++x) o[x] = (row[x >> 6] >> (x & 63)) & 1 ? 255 : 0;
   }
   return out;
