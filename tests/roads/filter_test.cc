@@ -17,6 +17,26 @@
 namespace survey::roads {
 namespace {
 
+// The filter brings the reduced blob mask back to full resolution as each
+// pixel taking its block's value (x / f, y / f): what cv::resize's
+// INTER_NEAREST does for a whole factor, which the filter used before.
+TEST(Filter, BlockEnlargementEqualsNearestResize) {
+  cv::RNG rng(3);
+  for (int f = 2; f <= 5; ++f) {
+    cv::Mat small(37 + f, 101 + 3 * f, CV_8UC1);
+    rng.fill(small, cv::RNG::UNIFORM, 0, 256);
+    cv::Mat resized;
+    cv::resize(small, resized, cv::Size(small.cols * f, small.rows * f), 0, 0, cv::INTER_NEAREST);
+    int differ = 0;
+    for (int y = 0; y < resized.rows; ++y) {
+      for (int x = 0; x < resized.cols; ++x) {
+        differ += resized.at<uint8_t>(y, x) != small.at<uint8_t>(y / f, x / f);
+      }
+    }
+    EXPECT_EQ(differ, 0) << f;
+  }
+}
+
 TEST(Filter, SyntheticLotsRoofsAndGlareAreNotRoad) {
   const classify::Model& model = testing::ModelOfSeeds101To103();
   int checked[3] = {0, 0, 0}, kept_count[3] = {0, 0, 0};

@@ -146,15 +146,22 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
     MorphologyBinary(small, cv::MORPH_DILATE, Disc(o.blob_margin_m / coarse_m), &small);
   }
   small.setTo(0, strips);
-  if (f > 1) {
-    cv::resize(
-        small, result.blob_mask, cv::Size(small.cols * f, small.rows * f), 0, 0, cv::INTER_NEAREST);
-    result.blob_mask = result.blob_mask(cv::Rect(0, 0, road.cols, road.rows)).clone();
-  } else {
-    result.blob_mask = small;
+  // Back at full resolution each pixel takes its block's verdict (the
+  // nearest neighbour of the f-fold enlargement), on road pixels only, and
+  // those leave the road mask: one pass.
+  result.blob_mask.create(road.size(), CV_8UC1);
+  std::vector<int> block_x(road.cols);
+  for (int x = 0; x < road.cols; ++x) block_x[x] = x / f;
+  for (int y = 0; y < road.rows; ++y) {
+    const uint8_t* s = small.ptr<uint8_t>(y / f);
+    uint8_t* r = road.ptr<uint8_t>(y);
+    uint8_t* b = result.blob_mask.ptr<uint8_t>(y);
+    for (int x = 0; x < road.cols; ++x) {
+      const uint8_t v = s[block_x[x]] & r[x];
+      b[x] = v;
+      r[x] = static_cast<uint8_t>(r[x] & ~v);
+    }
   }
-  result.blob_mask &= road;
-  road.setTo(0, result.blob_mask);
   // Holes up to max_hole_m2 (crossings' zebra stripes, cars, the islands of
   // cul-de-sac bulbs) are road: thinning would ring each one. A hole is a
   // 4-connected component of non-road that does not touch the frame.
