@@ -42,7 +42,6 @@ bool SameWidth(int a, int b) { return std::abs(a - b) <= 0.25 * std::max(a, b) +
 
 // Four lanes (GCC/Clang vector extensions, as classify/features.cc uses).
 typedef float V4f __attribute__((vector_size(16)));
-typedef double V4d __attribute__((vector_size(32)));
 typedef int V4i __attribute__((vector_size(16)));
 typedef uint8_t V4u8 __attribute__((vector_size(4)));
 
@@ -246,17 +245,8 @@ void ForEachNearest(
   while (last > x && !inside(last - 1)) --last;
   *begin = x;
   *end = last;
-  // Four pixels at a time: the same double products and sums as one by one
-  // (x is exact in double), truncated in the vector unit. Truncation is
-  // floor here: both are at least 0.
-  const V4d ramp = {0.0, 1.0, 2.0, 3.0};
-  for (; x + 4 <= last; x += 4) {
-    const V4d xs = static_cast<double>(x) + ramp;
-    const V4i sx = __builtin_convertvector(cx + xs * a[0], V4i);
-    const V4i sy = __builtin_convertvector(cy + xs * b[0], V4i);
-    for (int k = 0; k < 4; ++k) f(x + k, sx[k], sy[k]);
-  }
   for (; x < last; ++x) {
+    // Truncation is floor here: both are at least 0.
     f(x, static_cast<int>(cx + x * a[0]), static_cast<int>(cy + x * b[0]));
   }
 }
