@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cstdio>
+#include <cstring>
 
 #include "survey/classify/classes.h"
 #include "survey/classify/classifier.h"
@@ -34,6 +35,67 @@ TEST(Filter, BlockEnlargementEqualsNearestResize) {
       }
     }
     EXPECT_EQ(differ, 0) << f;
+  }
+}
+
+// OpenCV's allocator, but new buffers hold garbage: output written only in
+// part shows.
+class DirtyAllocator : public cv::MatAllocator {
+ public:
+  cv::UMatData* allocate(int dims,
+                         const int* sizes,
+                         int type,
+                         void* data,
+                         size_t* step,
+                         cv::AccessFlag flags,
+                         cv::UMatUsageFlags usage) const override {
+    cv::UMatData* u = std_->allocate(dims, sizes, type, data, step, flags, usage);
+    if (u != nullptr && data == nullptr) std::memset(u->data, 0xa5, u->size);
+    return u;
+  }
+  bool allocate(cv::UMatData* u, cv::AccessFlag flags, cv::UMatUsageFlags usage) const override {
+    return std_->allocate(u, flags, usage);
+  }
+  void deallocate(cv::UMatData* u) const override { std_->deallocate(u); }
+
+ private:
+  cv::MatAllocator* std_ = cv::Mat::getStdAllocator();
+};
+
+// The component image holds each component's label on exactly its area's
+// pixels and 0 elsewhere (it is written row by row, gaps included), and the
+// components are the 8-connected ones of its non-zero pixels.
+TEST(Filter, ComponentImageHoldsExactlyTheComponents) {
+  // Static: buffers it allocates may be freed after the test.
+  static DirtyAllocator dirty;
+  struct Restore {
+    cv::MatAllocator* previous = cv::Mat::getDefaultAllocator();
+    ~Restore() { cv::Mat::setDefaultAllocator(previous); }
+  } restore;
+  cv::Mat::setDefaultAllocator(&dirty);
+  cv::RNG rng(5);
+  for (int trial = 0; trial < 3; ++trial) {
+    cv::Mat labels(240 + 17 * trial, 333 + 40 * trial, CV_8UC1, cv::Scalar(classify::kBackground));
+    for (int k = 0; k < 40; ++k) {
+      cv::line(labels,
+               {rng.uniform(0, labels.cols), rng.uniform(0, labels.rows)},
+               {rng.uniform(0, labels.cols), rng.uniform(0, labels.rows)},
+               cv::Scalar(classify::kRoad),
+               rng.uniform(1, 12));
+    }
+    const double gsd_m = 0.5;
+    const FilterResult r = FilterRoads(labels, gsd_m, FilterOptions{});
+    ASSERT_GT(r.components.size(), 3u);
+    double area_px = 0.0;
+    for (const RoadComponent& c : r.components) {
+      const int n = cv::countNonZero(r.components_image == c.label);
+      EXPECT_EQ(n, std::lround(c.area_m2 / (gsd_m * gsd_m))) << c.label;
+      area_px += n;
+    }
+    EXPECT_EQ(cv::countNonZero(r.components_image), area_px);
+    cv::Mat reference;
+    const int n = cv::connectedComponents(r.components_image != 0, reference, 8, CV_32S);
+    EXPECT_EQ(n - 1, static_cast<int>(r.components.size()));
   }
 }
 

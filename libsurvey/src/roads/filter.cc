@@ -194,13 +194,20 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   RunComponents water_runs;
   LabelRuns(water, true, 4, &water_runs);
   const std::vector<uint8_t> near = ComponentsNear(runs, water_runs, ring_kernel.cols / 2);
-  result.components_image = cv::Mat::zeros(road.size(), CV_32SC1);
-  const std::vector<RunMoments> moments = ComponentMoments(runs);
-  for (size_t k = 0; k < runs.runs.size(); ++k) {
-    const PixelRun& r = runs.runs[k];
-    int* c = result.components_image.ptr<int>(r.y);
-    std::fill(c + r.x_begin, c + r.x_end, runs.label[k]);
+  // The label image written once: each row's runs and the gaps between.
+  result.components_image.create(road.size(), CV_32SC1);
+  for (int y = 0; y < road.rows; ++y) {
+    int* c = result.components_image.ptr<int>(y);
+    int x = 0;
+    for (int k = runs.row_begin[y]; k < runs.row_begin[y + 1]; ++k) {
+      const PixelRun& r = runs.runs[k];
+      std::fill(c + x, c + r.x_begin, 0);
+      std::fill(c + r.x_begin, c + r.x_end, runs.label[k]);
+      x = r.x_end;
+    }
+    std::fill(c + x, c + road.cols, 0);
   }
+  const std::vector<RunMoments> moments = ComponentMoments(runs);
   std::vector<uint8_t> keep(n, 0);
   const double px_area = gsd_m * gsd_m;
   for (int i = 1; i < n; ++i) {
