@@ -4,9 +4,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "survey/roads/thinning.h"
+
+#include "road_masks.h"
 
 namespace survey::roads {
 namespace {
@@ -269,6 +272,77 @@ TEST(Join, TipShortOfACrossStreetBecomesATee) {
   RoadGraph g2 = BuildRoadGraph(Thin(mask));
   PruneSpurs(&g2, 10.0, 10.0);
   EXPECT_EQ(JoinBranches(&g2, gsd, o).tees, 0);
+}
+
+void ExpectSameGraph(const RoadGraph& a, const RoadGraph& b) {
+  ASSERT_EQ(a.nodes.size(), b.nodes.size());
+  ASSERT_EQ(a.branches.size(), b.branches.size());
+  for (size_t n = 0; n < a.nodes.size(); ++n) {
+    EXPECT_EQ(a.nodes[n].kind, b.nodes[n].kind) << n;
+    EXPECT_EQ(a.nodes[n].position_px, b.nodes[n].position_px) << n;
+    EXPECT_EQ(a.nodes[n].branches, b.nodes[n].branches) << n;
+  }
+  for (size_t i = 0; i < a.branches.size(); ++i) {
+    EXPECT_EQ(a.branches[i].from, b.branches[i].from) << i;
+    EXPECT_EQ(a.branches[i].to, b.branches[i].to) << i;
+    EXPECT_EQ(a.branches[i].pixels, b.branches[i].pixels) << i;
+    EXPECT_EQ(a.branches[i].length_px, b.branches[i].length_px) << i;
+  }
+}
+
+// BuildRoadGraph keeps per-pixel state between calls (cleaned on the
+// skeleton's pixels, node ids read only where flagged): graphs built one
+// after another on one thread, of masks of two sizes, equal each built on a
+// fresh thread.
+TEST(RoadGraph, SameAfterOtherGraphsOnTheThread) {
+  // A road, then the same road longer and crossed: the first one's end and
+  // junction pixels are plain chain pixels of the second.
+  std::vector<cv::Mat> skeletons;
+  for (int end_x : {200, 380}) {
+    cv::Mat m = cv::Mat::zeros(300, 400, CV_8UC1);
+    cv::rectangle(m, cv::Rect(20, 100, end_x - 20, 12), cv::Scalar(255), cv::FILLED);
+    cv::rectangle(m, cv::Rect(end_x == 200 ? 150 : 300, 20, 12, 200), cv::Scalar(255), cv::FILLED);
+    skeletons.push_back(Thin(m));
+  }
+  for (uint64_t seed : {11, 12, 13, 14}) {
+    cv::Mat m = testing::RandomRoadMask(seed);
+    if (seed % 2) m = m(cv::Rect(7, 5, 301, 263)).clone();
+    skeletons.push_back(Thin(m));
+  }
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const cv::Mat& s : skeletons) {
+      RoadGraph fresh;
+      std::thread([&] { fresh = BuildRoadGraph(s); }).join();
+      const RoadGraph here = BuildRoadGraph(s);
+      EXPECT_GE(here.branches.size(), 4u);
+      ExpectSameGraph(here, fresh);
+    }
+  }
+}
+
+// The T search keeps a pixel-owner buffer between calls: what one call
+// leaves must not reach the next. A road across the later tip's gap, joined
+// first, would leave owners there.
+TEST(Join, TeeSearchIsTheSameAfterAnotherCall) {
+  auto tee = [] {
+    cv::Mat mask = cv::Mat::zeros(300, 400, CV_8UC1);
+    cv::rectangle(mask, cv::Rect(20, 200, 360, 16), cv::Scalar(255), cv::FILLED);
+    cv::rectangle(mask, cv::Rect(192, 20, 16, 168), cv::Scalar(255), cv::FILLED);
+    RoadGraph g = BuildRoadGraph(Thin(mask));
+    PruneSpurs(&g, 10.0, 10.0);
+    return g;
+  };
+  RoadGraph fresh = tee();
+  std::thread([&] { EXPECT_EQ(JoinBranches(&fresh, 0.5).tees, 1); }).join();
+  cv::Mat decoy = cv::Mat::zeros(320, 450, CV_8UC1);
+  cv::rectangle(decoy, cv::Rect(20, 190, 400, 7), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(decoy, cv::Rect(100, 20, 9, 280), cv::Scalar(255), cv::FILLED);
+  RoadGraph first = BuildRoadGraph(Thin(decoy));
+  PruneSpurs(&first, 10.0, 10.0);
+  JoinBranches(&first, 0.5);
+  RoadGraph again = tee();
+  EXPECT_EQ(JoinBranches(&again, 0.5).tees, 1);
+  ExpectSameGraph(again, fresh);
 }
 
 TEST(Join, OccludedRoadIsRejoinedOnMutualConfirmation) {
