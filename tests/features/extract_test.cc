@@ -165,6 +165,31 @@ TEST(Extract, SyntheticAccuracyFloors) {
   EXPECT_GE(agreement, 0.95);
 }
 
+// Ingest workers keep one ExtractResult from tile to tile: a result that
+// held another frame (larger, with roads) gives what a fresh one gives.
+TEST(Extract, ReusedResultEqualsAFreshOne) {
+  sim::SceneOptions o;
+  o.seed = 100;
+  o.years = 1;
+  const sim::Scene scene = sim::GenerateScene(o);
+  const raster::Image whole = sim::ImageOfEpoch(scene.epochs[0], o.gsd_m);
+  raster::Image part = whole;
+  const cv::Rect crop(96, 160, 600, 500);
+  part.colour = whole.colour(crop).clone();
+  part.valid = whole.valid(crop).clone();
+  NetworkExtractor extractor(SyntheticModel(), ExtractOptions{});
+  ExtractResult reused, fresh;
+  extractor.Extract(whole, o.gsd_m, &reused);
+  ASSERT_FALSE(reused.network.intersections.empty());
+  extractor.Extract(part, o.gsd_m, &reused);
+  extractor.Extract(part, o.gsd_m, &fresh);
+  ASSERT_FALSE(fresh.network.intersections.empty());
+  EXPECT_EQ(cv::norm(reused.labels, fresh.labels, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(reused.skeleton, fresh.skeleton, cv::NORM_INF), 0.0);
+  EXPECT_EQ(NetworkToGeoJson(reused.network, part.georef),
+            NetworkToGeoJson(fresh.network, part.georef));
+}
+
 TEST(Extract, DegenerateImagesGiveEmptyOrSaneResults) {
   NetworkExtractor extractor(SyntheticModel(), ExtractOptions{});
   ExtractResult r;

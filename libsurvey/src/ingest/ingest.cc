@@ -60,6 +60,9 @@ class TilePipeline {
           auto reader = source.OpenReader();
           geo::Georegistration geo(shared_geo.georef(), options.terrain);
           features::NetworkExtractor extractor(model, options.extract);
+          // One result per worker: its frame-sized planes are reused from
+          // tile to tile instead of page-faulted in afresh.
+          features::ExtractResult result;
           while (true) {
             const int k = Next();
             if (k < 0) return;
@@ -69,7 +72,6 @@ class TilePipeline {
               raster::Image image = reader->Read(tile.window + origin);
               out.features.index = tile.index;
               if (cv::countNonZero(image.valid) > 0) {
-                features::ExtractResult result;
                 extractor.Extract(image, source.info().gsd_m, &result);
                 out.features = FeaturesOfTile(result.network, tile, grid, geo);
               }
