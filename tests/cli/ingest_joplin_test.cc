@@ -84,7 +84,7 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
   // or false (driveway, construction-site) junctions in 2009. Then narrow
   // dead ends (driveways, under 4 m wide) pruned up to 60 m instead of 30 m
   // (features::ExtractOptions::narrow_spur_length_m, chosen on the Joplin
-  // street truth): 28 in 2009, 33 in 2011, 19 of the 2009 ones (67.9%)
+  // street truth): 28 in 2009, 34 in 2011, 19 of the 2009 ones (67.9%)
   // continue; the 3 fewer continuing were driveway junctions seen twice.
   EXPECT_GE(continuing, 18);
   EXPECT_GT(share, 0.6);

@@ -167,8 +167,8 @@ TEST(Joplin, ExtractedNetworksAgainstHandDrawnStreets) {
       both_same);
 
   // Measured 2026-12-15 (bundled model, default options): 2009: 17 of 27
-  // matched (P 0.607 R 0.630), completeness 0.692 correctness 0.609, APLS
-  // 0.332; 2011: 23 of 27 (P 0.697 R 0.852), 0.758 / 0.679, APLS 0.502; 17 of
+  // matched (P 0.607 R 0.630), completeness 0.686 correctness 0.603, APLS
+  // 0.325; 2011: 23 of 27 (P 0.676 R 0.852), 0.758 / 0.677, APLS 0.500; 17 of
   // the 27 found in both years, 11 of them with the same branch count. (With
   // narrow dead ends pruned only to 30 m: P 0.462 / 0.548, R 0.667 / 0.852.)
   // 2009 is the harder year: its streets run under tree canopy (the street

@@ -388,7 +388,11 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
 // cv::pyrDown's vertical pass over five horizontal-pass rows, scaled to float.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void PyrDownColumns(
     const uint16_t* const* r, int wd, float* __restrict out) {
-  const uint16_t* __restrict a = r[0], * __restrict b = r[1], * __restrict c = r[2], * __restrict d = r[3], * __restrict e = r[4];
+  const uint16_t* __restrict a = r[0];
+  const uint16_t* __restrict b = r[1];
+  const uint16_t* __restrict c = r[2];
+  const uint16_t* __restrict d = r[3];
+  const uint16_t* __restrict e = r[4];
   for (int x = 0; x < wd; ++x) {
     const uint32_t sum = a[x] + 4u * b[x] + 6u * c[x] + 4u * d[x] + e[x];
     out[x] = static_cast<float>(sum) * (1.0f / 256.0f);

@@ -99,7 +99,7 @@ class FeatureExtractor {
 
   // Buffers of the Gabor filter bank (kept between calls).
   struct GaborScratch {
-    cv::Mat padded, rb, rc, rs, blur, mean, emax, emin, box;
+    cv::Mat padded, rb, rc, rs, blur, emax, emin, box;
   };
 
  private:

@@ -35,7 +35,7 @@ struct ExtractOptions {
   // narrow_spur_length_m (roads::SpurRule). 60 m (was 30) was chosen on the
   // Joplin street truth (tests/data): driveways under trees trace as long
   // narrow dead ends; junctions P/R 0.462/0.667 -> 0.607/0.630 in 2009,
-  // 0.548/0.852 -> 0.697/0.852 in 2011; the synthetic floors and Vegas did
+  // 0.548/0.852 -> 0.676/0.852 in 2011; the synthetic floors and Vegas did
   // not move. A real dead-end street narrower than 4 m and shorter than 60 m
   // is lost with it.
   double spur_length_m = 10.0;
