@@ -190,6 +190,51 @@ TEST(Model, SaveLoadRoundTripAndVersionCheck) {
   EXPECT_THROW(Model::Load(tmp.Path("junk.yml")), InputError);
 }
 
+// Nesting the YAML reader would recurse into without bound is refused
+// before parsing (50,000 '[' crashed it), naming the file and the line;
+// the nesting a model has (flow lists in a mapping in a sequence) is not.
+TEST(Model, DeepNestingIsRefusedBeforeParsing) {
+  testing::TempDir tmp;
+  const std::string head = "%YAML:1.0\n---\nformat: survey-ml-classifier\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {"flow", "classes: " + std::string(50000, '[') + "\n"},
+      {"mapping", "classes: " + std::string(65, '{') + "\n"},
+      {"dashes",
+       "classes:\n" +
+           [] {
+             std::string s;
+             for (int i = 0; i < 100; ++i) s += "- ";
+             return s + "1\n";
+           }()},
+      {"indent", "a:\n" + std::string(300, ' ') + "b: 1\n"},
+  };
+  for (const auto& [name, body] : cases) {
+    SCOPED_TRACE(name);
+    const std::string path = tmp.Path(name + ".yml");
+    std::ofstream(path) << head << body;
+    try {
+      Model::Load(path);
+      ADD_FAILURE() << "loaded";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(path + ": not a model file (YAML nested deeper than 64", 0), 0u) << what;
+      EXPECT_NE(what.find(name == "indent" || name == "dashes" ? "line 5" : "line 4"),
+                std::string::npos)
+          << what;
+    }
+  }
+  // Brackets in quotes and comments do not count; 64 levels are allowed.
+  const std::string path = tmp.Path("ok.yml");
+  std::ofstream(path) << head << "a: '" << std::string(100, '[') << "' # " << std::string(100, '{')
+                      << "\nb: " << std::string(64, '[') << std::string(64, ']') << "\n";
+  try {
+    Model::Load(path);
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).find("nested"), std::string::npos) << e.what();
+  } catch (const IncompatibleError&) {
+  }
+}
+
 // Grey stripes: road in three materials (dark, mid, light grey) and
 // background in two that lie between them (labels road, background, road,
 // background, road). One Gaussian per class cannot hold this: the quadratic

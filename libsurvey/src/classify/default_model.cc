@@ -1,11 +1,5 @@
 #include "survey/classify/default_model.h"
 
-#include <unistd.h>
-
-#include <atomic>
-#include <filesystem>
-#include <fstream>
-
 #include "survey/util/error.h"
 
 namespace survey::classify {
@@ -22,27 +16,8 @@ const char* const kDefaultModelSummary =
 
 namespace {
 
-// Model::Load is the one validating parser and reads files only, so the
-// embedded text goes through a private temporary file once per process.
-Model ParseEmbedded(const char* yaml) {
-  static std::atomic<int> counter{0};
-  const std::filesystem::path path =
-      std::filesystem::temp_directory_path() /
-      StrCat("survey_default_model_", ::getpid(), "_", counter++, ".yml");
-  {
-    std::ofstream out(path);
-    out << yaml;
-    if (!out) throw OutputError(StrCat(path.string(), ": cannot write the default model"));
-  }
-  struct Remover {
-    std::filesystem::path p;
-    ~Remover() {
-      std::error_code ec;
-      std::filesystem::remove(p, ec);
-    }
-  } remover{path};
-  return Model::Load(path.string());
-}
+// Model::Parse is the one validating parser.
+Model ParseEmbedded(const char* yaml) { return Model::Parse(yaml, "the bundled default model"); }
 
 }  // namespace
 

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
+#include "survey/util/atomic_file.h"
 #include "survey/util/error.h"
 
 namespace survey::classify {
@@ -41,6 +43,75 @@ double GammaP(double a, double x) {
     if (std::abs(delta - 1.0) < 1e-15) break;
   }
   return 1.0 - std::exp(log_prefix) * h;
+}
+
+// A model is tens of kilobytes; the YAML reader recurses once per nesting
+// level, so deep nesting (a 100 KB file of '[') overflows its stack.
+constexpr int64_t kMaxModelBytes = 64 << 20;
+constexpr int kMaxModelNesting = 64;       // flow brackets, or "- " on one line
+constexpr int kMaxModelIndentColumns = 256;
+
+// The deepest nesting in YAML text, found without parsing: flow brackets
+// outside quotes and comments, and per line its indentation (in columns,
+// a level needs at least one) and its compact block-sequence dashes. Returns
+// the 1-based line where a limit is passed, 0 if none is.
+int FirstTooDeepLine(const std::string& text) {
+  int line = 1, flow = 0;
+  size_t i = 0;
+  while (i < text.size()) {
+    // Start of a line: indentation, then "- " indicators.
+    int indent = 0, dashes = 0;
+    while (i < text.size() && text[i] == ' ') ++indent, ++i;
+    while (i + 1 < text.size() && text[i] == '-' && (text[i + 1] == ' ' || text[i + 1] == '\t')) {
+      ++dashes;
+      i += 2;
+      while (i < text.size() && text[i] == ' ') ++i;
+    }
+    if (indent > kMaxModelIndentColumns || dashes > kMaxModelNesting) return line;
+    char quote = 0;
+    for (; i < text.size() && text[i] != '\n'; ++i) {
+      const char c = text[i];
+      if (quote) {
+        if (c == quote) quote = 0;
+        continue;
+      }
+      if (c == '\'' || c == '"') {
+        quote = c;
+      } else if (c == '#') {
+        while (i < text.size() && text[i] != '\n') ++i;
+        break;
+      } else if (c == '[' || c == '{') {
+        if (++flow > kMaxModelNesting) return line;
+      } else if (c == ']' || c == '}') {
+        flow = std::max(0, flow - 1);
+      }
+    }
+    ++i;  // the newline
+    ++line;
+  }
+  return 0;
+}
+
+// The model file's text, refused when it is too large.
+std::string ReadModelText(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such model file"));
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError(StrCat(path, ": is a folder, not a model file"));
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(StrCat(path, ": cannot read the model file"));
+  std::string text;
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof(buffer)) || in.gcount() > 0) {
+    text.append(buffer, static_cast<size_t>(in.gcount()));
+    if (static_cast<int64_t>(text.size()) > kMaxModelBytes) {
+      throw InputError(StrCat(path, ": not a model file (larger than ", kMaxModelBytes >> 20,
+                              " MB)"));
+    }
+  }
+  if (in.bad()) throw InputError(StrCat(path, ": cannot read the model file"));
+  return text;
 }
 
 }  // namespace
@@ -84,10 +155,13 @@ void Model::CheckCompatible(raster::BandLayout image_layout, const std::string& 
 }
 
 void Model::Save(const std::string& path) const {
-  const std::string tmp = path + ".partial.yml";
+  // Serialised in memory, then written with every write checked: a
+  // FileStorage on a file does not report a full disk.
+  std::string yaml;
   try {
-    cv::FileStorage fs(tmp, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) throw OutputError(StrCat(path, ": cannot open for writing"));
+    cv::FileStorage fs(
+        ".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    if (!fs.isOpened()) throw OutputError(StrCat(path, ": cannot serialise the model"));
     fs << "format" << kFormatName;
     // Version 1 readers take a model without mixtures.
     bool mixture = false;
@@ -123,27 +197,27 @@ void Model::Save(const std::string& path) const {
       fs << "}";
     }
     fs << "]";
-    fs.release();
+    yaml = fs.releaseAndGetString();
   } catch (const cv::Exception& e) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
     throw OutputError(StrCat(path, ": cannot write model: ", e.what()));
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw OutputError(StrCat(path, ": cannot write model: ", ec.message()));
-  }
+  WriteTextAtomically(path, yaml);
 }
 
-Model Model::Load(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such model file"));
+Model Model::Load(const std::string& path) { return Parse(ReadModelText(path), path); }
+
+Model Model::Parse(const std::string& text, const std::string& path) {
+  // Before the YAML reader, which recurses once per nesting level.
+  if (const int line = FirstTooDeepLine(text)) {
+    throw InputError(StrCat(path, ": not a model file (YAML nested deeper than ",
+                            kMaxModelNesting, " levels or indented beyond ",
+                            kMaxModelIndentColumns, " columns at line ", line, ")"));
+  }
   Model m;
   int version = 0;
   try {
-    cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+    cv::FileStorage fs(
+        text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) throw InputError(StrCat(path, ": not a model file (not YAML)"));
     std::string format;
     fs["format"] >> format;

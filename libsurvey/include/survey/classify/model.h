@@ -66,11 +66,16 @@ struct Model {
   // Throws IncompatibleError if an image's band layout is not the model's.
   void CheckCompatible(raster::BandLayout image_layout, const std::string& what) const;
 
-  // Throws OutputError.
+  // Writes the YAML model atomically (util/atomic_file.h): a failure, a
+  // full disk included, leaves an existing file as it was. Throws
+  // OutputError.
   void Save(const std::string& path) const;
-  // Throws InputError (missing, unparsable) or IncompatibleError (a newer
-  // format version, an inconsistent model).
+  // Throws InputError (missing, larger than 64 MB, nested deeper than 64
+  // levels, unparsable) or IncompatibleError (a newer format version, an
+  // inconsistent model); every message starts with `path`.
   static Model Load(const std::string& path);
+  // The same for YAML text; `what` names it in the messages.
+  static Model Parse(const std::string& yaml, const std::string& what);
 };
 
 // Chi-square quantile for `dof` degrees of freedom, p in (0, 1) (bisection on
