@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <iterator>
+#include <limits>
 
 #include "survey/util/error.h"
 
@@ -205,8 +208,14 @@ TEST(Raster, WriteGeoTiffRoundTrip) {
   EXPECT_EQ(cv::countNonZero(read != labels), 0);
   EXPECT_TRUE(back.valid);
   EXPECT_EQ(back.map_from_pixel.gt, ref.map_from_pixel.gt);
-  EXPECT_FALSE(std::filesystem::exists(tmp.Path("l.tif.partial")));
   EXPECT_THROW(WriteGeoTiff(tmp.Path("no/such/dir/x.tif"), labels, ref), OutputError);
+  wo.nodata = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(WriteGeoTiff(tmp.Path("l.tif"), labels, ref, wo), OptionError);
+  // Only the output: no temporary left, the failed write kept the first.
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(tmp.path()),
+                          std::filesystem::directory_iterator()),
+            1);
+  EXPECT_EQ(cv::countNonZero(ReadLabelRaster(tmp.Path("l.tif")) != labels), 0);
 }
 
 }  // namespace

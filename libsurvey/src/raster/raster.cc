@@ -295,17 +295,28 @@ cv::Mat ReadLabelRaster(const std::string& path, GeoRef* georef) {
   return labels;
 }
 
-void WriteGeoTiff(const std::string& path,
+void WriteOptions::Check() const {
+  if (nodata && std::isinf(*nodata)) {
+    throw OptionError(StrCat("raster nodata must be finite or NaN, not ", *nodata));
+  }
+  if (colour_table.size() > 256) {
+    throw OptionError(StrCat("a colour table holds at most 256 entries, not ", colour_table.size()));
+  }
+}
+
+void WriteGeoTiff(AtomicFile& file,
                   const cv::Mat& data,
                   const GeoRef& georef,
                   const WriteOptions& options) {
   EnsureGdalRegistered();
+  options.Check();
   SURVEY_CHECK(!data.empty());
   SURVEY_CHECK(data.type() == CV_8UC1 || data.type() == CV_8UC3 || data.type() == CV_32FC1)
       << "unsupported matrix type " << data.type();
   GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
   SURVEY_CHECK(driver != nullptr);
-  const std::string tmp = path + ".partial";
+  const std::string& path = file.path();
+  const std::string& tmp = file.temp_path();
   const int bands = data.channels();
   const GDALDataType type = data.depth() == CV_8U ? GDT_Byte : GDT_Float32;
   CPLStringList create_options;
@@ -350,29 +361,43 @@ void WriteGeoTiff(const std::string& path,
       band->SetColorInterpretation(GCI_PaletteIndex);
     }
   }
+  // GDALClose flushes: a full disk shows here as an error.
   GDALClose(ds);
   if (CPLGetLastErrorType() >= CE_Failure) ok = false;
-  const std::string error = LastGdalError();
-  std::error_code ec;
   if (!ok) {
-    std::filesystem::remove(tmp, ec);
+    const std::string error = LastGdalError();
+    file.Discard();
     throw OutputError(StrCat(path, ": cannot write", error));
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw OutputError(StrCat(path, ": cannot write: ", ec.message()));
   }
 }
 
-void WritePng(const std::string& path, const cv::Mat& image) {
+void WriteGeoTiff(const std::string& path,
+                  const cv::Mat& data,
+                  const GeoRef& georef,
+                  const WriteOptions& options) {
+  AtomicFile file(path);
+  WriteGeoTiff(file, data, georef, options);
+  file.Commit();
+}
+
+void WritePng(AtomicFile& file, const cv::Mat& image) {
+  // Encoded in memory and written with every write checked: cv::imwrite
+  // does not report a full disk.
+  std::vector<uchar> bytes;
   bool ok = false;
   try {
-    ok = cv::imwrite(path, image);
+    ok = cv::imencode(".png", image, bytes);
   } catch (const cv::Exception& e) {
-    throw OutputError(StrCat(path, ": cannot write PNG: ", e.what()));
+    throw OutputError(StrCat(file.path(), ": cannot write PNG: ", e.what()));
   }
-  if (!ok) throw OutputError(StrCat(path, ": cannot write PNG"));
+  if (!ok) throw OutputError(StrCat(file.path(), ": cannot write PNG"));
+  file.Write(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+void WritePng(const std::string& path, const cv::Mat& image) {
+  AtomicFile file(path);
+  WritePng(file, image);
+  file.Commit();
 }
 
 }  // namespace survey::raster

@@ -1,10 +1,10 @@
 // WriteScene: GeoTIFFs, GeoJSON truth (RFC 7946) and scene.json.
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 
 #include "survey/raster/raster.h"
 #include "survey/sim/scene.h"
+#include "survey/util/atomic_file.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
 
@@ -12,20 +12,6 @@ namespace survey::sim {
 namespace {
 
 constexpr int kLonLatDigits = 12;  // ~1e-7 m at these magnitudes
-
-void WriteText(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw OutputError(StrCat(tmp.string(), ": cannot open for writing"));
-    out << text;
-    out.flush();
-    if (!out) throw OutputError(StrCat(tmp.string(), ": write failed"));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw OutputError(StrCat(path.string(), ": cannot rename: ", ec.message()));
-}
 
 struct LonLat {
   double lon, lat;
@@ -166,12 +152,10 @@ void OptionsJson(JsonWriter& w, const SceneOptions& o) {
 }  // namespace
 
 void WriteScene(const Scene& scene, const std::string& out_dir) {
-  const std::filesystem::path dir(out_dir);
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir)) {
-    throw OutputError(StrCat(out_dir, ": cannot create folder", ec ? ": " + ec.message() : ""));
-  }
+  // Staged beside out_dir and moved in once whole: a failure leaves no half
+  // scene.
+  StagedDirectory staged(out_dir);
+  const std::filesystem::path dir(staged.path());
   const int epsg = scene.options.epsg;
   JsonWriter js(2);
   js.BeginObject();
@@ -202,9 +186,9 @@ void WriteScene(const Scene& scene, const std::string& out_dir) {
     label_options.band_descriptions = {"truth label (survey::sim::TruthLabel)"};
     raster::WriteGeoTiff((dir / labels).string(), e.labels, e.georef, label_options);
     ToWgs84 to_wgs84(e.georef.crs_wkt);
-    WriteText(dir / roads, RoadsGeoJson(e, to_wgs84, epsg));
-    WriteText(dir / junctions, JunctionsGeoJson(e, to_wgs84, epsg));
-    WriteText(dir / objects, ObjectsGeoJson(e, to_wgs84, epsg));
+    WriteTextAtomically((dir / roads).string(), RoadsGeoJson(e, to_wgs84, epsg));
+    WriteTextAtomically((dir / junctions).string(), JunctionsGeoJson(e, to_wgs84, epsg));
+    WriteTextAtomically((dir / objects).string(), ObjectsGeoJson(e, to_wgs84, epsg));
 
     js.BeginObject();
     js.Key("name").String(e.name).Key("date").String(e.date);
@@ -223,7 +207,8 @@ void WriteScene(const Scene& scene, const std::string& out_dir) {
     js.EndObject();
   }
   js.EndArray().EndObject();
-  WriteText(dir / "scene.json", js.str() + "\n");
+  WriteTextAtomically((dir / "scene.json").string(), js.str() + "\n");
+  staged.Commit();
 }
 
 }  // namespace survey::sim

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "survey/raster/georef.h"
+#include "survey/util/atomic_file.h"
 
 namespace survey::raster {
 
@@ -99,18 +100,30 @@ struct WriteOptions {
   std::vector<std::string> band_descriptions;
   // Optional colour table for a single-band 8-bit raster: index -> RGBA.
   std::vector<std::array<unsigned char, 4>> colour_table;
+
+  // Throws OptionError: nodata finite; a colour table of at most 256
+  // entries.
+  void Check() const;
 };
 
 // Writes a GeoTIFF from a CV_8UC1, CV_8UC3 (BGR, written as RGB) or CV_32FC1
-// matrix with the given georeference (none if !georef.valid). Writes to a
-// temporary file and renames it, so a failure never leaves a partial output.
-// Throws OutputError.
+// matrix with the given georeference (none if !georef.valid), atomically
+// (util/atomic_file.h): a failure leaves no partial output and an existing
+// file as it was. Throws OutputError naming `path`; OptionError for options
+// that fail WriteOptions::Check.
 void WriteGeoTiff(const std::string& path,
                   const cv::Mat& data,
                   const GeoRef& georef,
                   const WriteOptions& options = {});
+// The same into an AtomicFile's temporary, for outputs committed together
+// (AtomicFileGroup); the caller commits.
+void WriteGeoTiff(AtomicFile& file,
+                  const cv::Mat& data,
+                  const GeoRef& georef,
+                  const WriteOptions& options = {});
 
-// Writes a PNG (BGR or gray) through OpenCV. Throws OutputError.
+// Writes a PNG (BGR or gray) through OpenCV, atomically. Throws OutputError.
 void WritePng(const std::string& path, const cv::Mat& image);
+void WritePng(AtomicFile& file, const cv::Mat& image);
 
 }  // namespace survey::raster

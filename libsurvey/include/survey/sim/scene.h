@@ -200,7 +200,9 @@ std::vector<std::array<unsigned char, 4>> LabelColourTable();
 //                         counts), label codes
 // GeoJSON is RFC 7946 (WGS84 lon/lat, no "crs" member); every feature also
 // carries the EPSG code of the map CRS ("epsg"), and junctions their map
-// coordinates x_m/y_m. Throws OutputError.
+// coordinates x_m/y_m. The files are staged in a folder beside out_dir and
+// moved in once all are written (util/atomic_file.h, StagedDirectory), so a
+// failure leaves no half scene. Throws OutputError.
 void WriteScene(const Scene& scene, const std::string& out_dir);
 
 // "T", "X", "Y", "other".
