@@ -6,6 +6,7 @@
 #include "survey/classify/default_model.h"
 #include "survey/raster/window.h"
 #include "survey/util/error.h"
+#include "survey/util/same_file.h"
 
 #include "commands.h"
 
@@ -62,6 +63,11 @@ CLI::App* AddIngestCommand(CLI::App& app, IngestOptions* o) {
                   "Process only shard K of N (every N-th tile) into its own store; "
                   "combine the shards with `survey merge`");
   sub->add_flag("--resume", in.resume, "Continue an interrupted ingest of --survey");
+  sub->add_flag("--skip-unreadable",
+                in.skip_unreadable,
+                "Leave out files of input folders that are named as rasters but cannot be read "
+                "(recorded in the survey's parameters as skipped_unreadable); without it they "
+                "fail the ingest");
   sub->add_option("--height-m", in.terrain.height_m, "Flat terrain ellipsoidal height, metres")
       ->capture_default_str();
   sub->add_option("--dem", in.terrain.dem_path, "DEM raster of ellipsoidal heights");
@@ -77,6 +83,12 @@ int RunIngest(const IngestOptions& o) {
   ingest::IngestOptions in = o.ingest;
   if (!o.shard.empty()) in.shard = raster::Shard::Parse(o.shard);
   in.window = raster::WindowFromValues(o.window);
+  in.Check();
+  std::vector<PathOption> inputs;
+  for (const auto& p : in.inputs) inputs.push_back({"input", p});
+  inputs.push_back({"--model", in.model_path});
+  inputs.push_back({"--dem", in.terrain.dem_path});
+  CheckOutputsAreNotInputs({{"--db", in.db_path}}, inputs);
   // SIGINT / SIGTERM stop the ingest between tiles (ingest.h).
   const StopSignals signals;
   in.stop = signals.flag();
@@ -100,6 +112,16 @@ int RunIngest(const IngestOptions& o) {
                  s.tiles_total,
                  in.survey_name.c_str());
     return 128 + sig;  // the shell's convention: 130 for SIGINT, 143 for SIGTERM
+  }
+  if (!s.skipped_unreadable.empty()) {
+    if (g_progress_open) std::fputc('\n', stderr);
+    g_progress_open = false;
+    std::fprintf(stderr,
+                 "survey: warning: skipped %zu unreadable file(s) (--skip-unreadable), recorded "
+                 "in the survey's parameters as skipped_unreadable; the first: %s: %s\n",
+                 s.skipped_unreadable.size(),
+                 s.skipped_unreadable[0].path.c_str(),
+                 s.skipped_unreadable[0].reason.c_str());
   }
   if (!s.failures.empty()) {
     throw InputError(StrCat(s.failures.size(), " of ", s.tiles_total, " tiles could not be read",

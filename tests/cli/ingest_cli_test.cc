@@ -159,3 +159,37 @@ TEST_F(IngestCliBadInput, NewerSchemaExitsFour) {
 
 }  // namespace
 }  // namespace survey
+
+namespace survey {
+namespace {
+
+// A folder holding a `*.tif` that is not a raster: the ingest fails naming
+// the file (it used to skip it silently and mark the survey complete);
+// with --skip-unreadable it goes on, says so on stderr and records the skip
+// in the survey's parameters.
+TEST_F(IngestCliBadInput, FolderWithAnUnreadableTifFailsUnlessSkipped) {
+  const std::string folder = tmp_.Path("folder");
+  std::filesystem::create_directories(folder);
+  std::filesystem::copy_file(image_, folder + "/a.tif");
+  {
+    std::ofstream bad(folder + "/b.tif");
+    bad << "not a raster\n";
+  }
+  {
+    std::ofstream notes(folder + "/notes.txt");  // not a raster by name: ignored
+    notes << "notes\n";
+  }
+  ExpectRefused(Ingest("f") + folder, 3, "b.tif", store_);
+  testing::CliResult r = RunSurvey(Ingest("f") + "--skip-unreadable " + folder, tmp_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("b.tif"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("skipped"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("notes.txt"), std::string::npos) << r.err;
+  r = RunSurvey("info --db " + store_, tmp_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"skipped_unreadable\":[\"" + folder + "/b.tif\"]"), std::string::npos)
+      << r.out;
+}
+
+}  // namespace
+}  // namespace survey

@@ -27,8 +27,15 @@ struct Classifier::PackedTerms {
   int code[kMaxClasses];
 };
 
+void ClassifierOptions::Check() const {
+  if (majority_passes < 0 || majority_passes > 3) {
+    throw OptionError(StrCat("--majority-passes must be in [0, 3], not ", majority_passes));
+  }
+}
+
 Classifier::Classifier(const Model& model, const ClassifierOptions& options)
     : model_(model), options_(options) {
+  options.Check();
   const int d = model.dims();
   SURVEY_CHECK(d > 0 && d <= kMaxDims) << "feature dimension " << d;
   if (model.classes.empty() || model.classes.size() > kMaxClasses) {

@@ -16,8 +16,16 @@ Eigen::Vector3d EcefFromGeodetic(const Geodetic& geodetic) {
   return ecef;
 }
 
+void TerrainOptions::Check() const {
+  if (!(height_m >= kMinHeightM && height_m <= kMaxHeightM)) {
+    throw OptionError(StrCat("--height-m must be an ellipsoidal height in [", kMinHeightM, ", ",
+                             kMaxHeightM, "] metres, not ", height_m));
+  }
+}
+
 Georegistration::Georegistration(const raster::GeoRef& georef, const TerrainOptions& terrain)
     : georef_(georef), flat_height_m_(terrain.height_m) {
+  terrain.Check();
   if (!georef.valid) {
     throw InputError("georegistration needs a georeferenced raster (a geotransform and a CRS)");
   }

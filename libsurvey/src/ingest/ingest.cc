@@ -144,7 +144,10 @@ class TilePipeline {
   std::vector<std::thread> workers_;
 };
 
-std::string ParametersJson(const IngestOptions& o, int overlap_px, const cv::Rect& window) {
+std::string ParametersJson(const IngestOptions& o,
+                           int overlap_px,
+                           const cv::Rect& window,
+                           const raster::SurveySource& source) {
   JsonWriter w;
   w.BeginObject();
   w.Key("tile_size_px").Int(o.tile_size_px).Key("overlap_m").Double(o.overlap_m);
@@ -158,6 +161,12 @@ std::string ParametersJson(const IngestOptions& o, int overlap_px, const cv::Rec
   features::WriteOptionsJson(o.extract, &w);
   w.Key("stitch_max_gap_m").Double(o.stitch.max_gap_m);
   w.Key("stitch_max_turn_deg").Double(o.stitch.max_turn_deg);
+  // Only when there are some, so earlier surveys' parameters stay as they were.
+  if (!source.skipped().empty()) {
+    w.Key("skipped_unreadable").BeginArray();
+    for (const auto& s : source.skipped()) w.String(s.path);
+    w.EndArray();
+  }
   w.EndObject();
   return w.str();
 }
@@ -178,6 +187,7 @@ void IngestOptions::Check() const {
     throw OptionError(StrCat("--threads must be in [0, 256] (0 = all cores), not ", threads));
   if (window.width < 0 || window.height < 0 || window.x < 0 || window.y < 0)
     throw OptionError("--window takes COL,ROW,WIDTH,HEIGHT with non-negative values");
+  terrain.Check();
   extract.Check();
   stitch.Check();
   lineage.Check();
@@ -215,7 +225,7 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
     lap = now;
     return s;
   };
-  raster::SurveySource source(o.inputs);
+  raster::SurveySource source(o.inputs, o.skip_unreadable);
   const double gsd_m = source.info().gsd_m;
   raster::CheckPlausibleGsd(gsd_m, source.files().front());
   const cv::Rect window = raster::ClipWindow(
@@ -231,11 +241,12 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
                               features::TileAlignment(o.extract, gsd_m));
   // Pixels are relative to the window from here on.
   const geo::Georegistration geo(source.georef().OfWindow(window.x, window.y), o.terrain);
-  const std::string parameters = ParametersJson(o, overlap_px, window);
+  const std::string parameters = ParametersJson(o, overlap_px, window, source);
 
   store::Store st(o.db_path, store::OpenMode::kCreate, o.store);
   IngestSummary summary;
   summary.tiles_total = grid.size();
+  summary.skipped_unreadable = source.skipped();
   std::set<std::string> completed;
   std::map<std::string, std::vector<store::IntersectionId>> completed_ids;
   if (o.resume) {

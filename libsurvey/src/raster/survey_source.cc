@@ -39,23 +39,56 @@ bool IsSidecar(const std::string& name) {
   return EndsWith(lower, ".ovr") || EndsWith(lower, ".msk") || EndsWith(lower, ".aux.xml");
 }
 
-std::vector<std::string> RastersInFolder(const fs::path& folder) {
+// Files named as the rasters of a survey: one GDAL does not identify is
+// unreadable, not something else.
+bool IsRasterName(const std::string& name) {
+  std::string lower = name;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) {
+    return static_cast<char>(std::tolower(c));
+  });
+  for (const char* ext : {".tif", ".tiff", ".vrt", ".jp2", ".img"}) {
+    if (EndsWith(lower, ext)) return true;
+  }
+  return false;
+}
+
+std::vector<std::string> RastersInFolder(const fs::path& folder,
+                                         bool skip_unreadable,
+                                         std::vector<SurveySource::Skipped>* skipped) {
   std::vector<std::string> names;
+  std::vector<fs::path> entries;
   for (const fs::directory_entry& entry : fs::directory_iterator(folder)) {
     const std::string name = entry.path().filename().string();
     if (!entry.is_regular_file() || name.front() == '.' || IsSidecar(name)) continue;
-    if (GDALIdentifyDriverEx(entry.path().c_str(), GDAL_OF_RASTER, nullptr, nullptr) != nullptr) {
-      names.push_back(entry.path().string());
-    }
+    entries.push_back(entry.path());
   }
-  std::sort(names.begin(), names.end());
+  std::sort(entries.begin(), entries.end());
+  for (const fs::path& path : entries) {
+    const bool identified =
+        GDALIdentifyDriverEx(path.c_str(), GDAL_OF_RASTER, nullptr, nullptr) != nullptr;
+    if (!identified && !IsRasterName(path.filename().string())) continue;  // notes, vectors
+    CPLErrorReset();
+    GDALDatasetUniquePtr ds(GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
+    if (ds) {
+      names.push_back(path.string());
+      continue;
+    }
+    const std::string reason = StrCat("not a raster GDAL can read", LastGdalError());
+    if (!skip_unreadable) {
+      throw InputError(StrCat(path.string(), ": ", reason,
+                              "; pass --skip-unreadable to ingest the folder without it"));
+    }
+    skipped->push_back({path.string(), reason});
+  }
   if (names.empty()) throw InputError(StrCat(folder.string(), ": the folder holds no raster"));
   return names;
 }
 
 // Files and folders to absolute raster paths: the VRTs in /vsimem/ resolve
 // relative source paths against their own location.
-std::vector<std::string> ExpandInputs(const std::vector<std::string>& inputs) {
+std::vector<std::string> ExpandInputs(const std::vector<std::string>& inputs,
+                                      bool skip_unreadable,
+                                      std::vector<SurveySource::Skipped>* skipped) {
   if (inputs.empty()) throw InputError("no input raster given");
   std::vector<std::string> files;
   for (const std::string& input : inputs) {
@@ -63,7 +96,7 @@ std::vector<std::string> ExpandInputs(const std::vector<std::string>& inputs) {
     if (IsVirtualPath(input)) {
       files.push_back(input);
     } else if (fs::is_directory(input, ec)) {
-      const std::vector<std::string> found = RastersInFolder(fs::absolute(input));
+      const std::vector<std::string> found = RastersInFolder(fs::absolute(input), skip_unreadable, skipped);
       files.insert(files.end(), found.begin(), found.end());
     } else if (fs::exists(input, ec)) {
       files.push_back(fs::absolute(input).lexically_normal().string());
@@ -275,9 +308,9 @@ std::string NewVsimemDir() {
 
 }  // namespace
 
-SurveySource::SurveySource(const std::vector<std::string>& inputs) {
+SurveySource::SurveySource(const std::vector<std::string>& inputs, bool skip_unreadable) {
   EnsureGdalRegistered();
-  files_ = ExpandInputs(inputs);
+  files_ = ExpandInputs(inputs, skip_unreadable, &skipped_);
   try {
     if (files_.size() == 1) {
       ProbeInput(files_[0]);  // refuses a raster without georeferencing

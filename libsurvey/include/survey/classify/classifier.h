@@ -29,6 +29,9 @@ struct ClassifierOptions {
   // code held by at least 5 of its 9 neighbourhood pixels, if any. Removes
   // single-pixel speckle (shadow flecks, lane paint); 0 = off. [0, 3]
   int majority_passes = 1;
+
+  // Throws OptionError naming the option: --majority-passes in [0, 3].
+  void Check() const;
 };
 
 // One 3x3 majority pass over CV_8UC1 codes (in place through `scratch`).

@@ -35,6 +35,12 @@ struct Geodetic {
 struct TerrainOptions {
   double height_m = 0.0;  // flat terrain: its ellipsoidal height, metres
   std::string dem_path;   // when not empty, heights come from this DEM (dem.h)
+
+  // Throws OptionError naming the option: --height-m finite, in
+  // [kMinHeightM, kMaxHeightM] (below the Dead Sea shore to above Everest).
+  void Check() const;
+  static constexpr double kMinHeightM = -1000.0;
+  static constexpr double kMaxHeightM = 10000.0;
 };
 
 // WGS84 geodetic to ECEF metres.

@@ -31,6 +31,7 @@
 #include "survey/geo/georegistration.h"
 #include "survey/ingest/lineage.h"
 #include "survey/ingest/stitch.h"
+#include "survey/raster/survey_source.h"
 #include "survey/raster/tiling.h"
 #include "survey/store/store.h"
 
@@ -50,6 +51,10 @@ struct IngestOptions {
   int threads = 0;          // 0 = all cores
   raster::Shard shard;
   bool resume = false;
+  // Leave out the files of input folders that are named as rasters but
+  // cannot be opened, recording them in the survey's parameters
+  // ("skipped_unreadable") and in IngestSummary; else they fail the ingest.
+  bool skip_unreadable = false;
   geo::TerrainOptions terrain;
   // Only this pixel window of the source (COL, ROW, WIDTH, HEIGHT); empty =
   // all. Tiles are anchored at its top-left corner.
@@ -86,6 +91,7 @@ struct IngestSummary {
   int tiles_total = 0;    // tiles in the grid
   int tiles_written = 0;  // by this run
   int tiles_skipped = 0;  // already done (resume)
+  std::vector<raster::SurveySource::Skipped> skipped_unreadable;  // skip_unreadable
   std::vector<TileFailure> failures;
   int64_t intersections = 0;  // written by this run
   int64_t roads = 0;

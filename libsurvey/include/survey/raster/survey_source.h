@@ -32,12 +32,15 @@ class SurveySource {
   enum class Mosaic { kSingle, kVrt, kWarpedVrt };
 
   // `inputs`: raster files (a VRT is a raster file) and folders, whose
-  // rasters (files GDAL identifies as rasters, sidecars such as .ovr, .msk
-  // and .aux.xml excepted) are taken in name order. Throws InputError if an
-  // input is missing, a folder holds no raster, a file is listed twice, an
-  // input is not a georeferenced raster RasterReader supports, or the inputs
-  // differ in CRS, band count or data type (the message names both files).
-  explicit SurveySource(const std::vector<std::string>& inputs);
+  // rasters (files GDAL identifies as rasters or named as one: .tif, .tiff,
+  // .vrt, .jp2, .img; sidecars such as .ovr, .msk and .aux.xml excepted)
+  // are taken in name order. Throws InputError if an input is missing, a
+  // folder holds no raster, a file of a folder named as a raster cannot be
+  // opened (unless `skip_unreadable`: it is then left out and listed in
+  // skipped()), a file is listed twice, an input is not a georeferenced
+  // raster RasterReader supports, or the inputs differ in CRS, band count or
+  // data type (the message names both files).
+  explicit SurveySource(const std::vector<std::string>& inputs, bool skip_unreadable = false);
   ~SurveySource();
   SurveySource(const SurveySource&) = delete;
   SurveySource& operator=(const SurveySource&) = delete;
@@ -45,6 +48,11 @@ class SurveySource {
   // The input rasters, folders expanded, in mosaic order.
   const std::vector<std::string>& files() const { return files_; }
   Mosaic mosaic() const { return mosaic_; }
+  // Files of the input folders left out as unreadable (skip_unreadable).
+  struct Skipped {
+    std::string path, reason;
+  };
+  const std::vector<Skipped>& skipped() const { return skipped_; }
   // What GDAL opens: the single input, or the mosaic VRT in /vsimem/.
   const std::string& mosaic_path() const { return mosaic_path_; }
 
@@ -63,6 +71,7 @@ class SurveySource {
   void BuildMosaic();
 
   std::vector<std::string> files_;
+  std::vector<Skipped> skipped_;
   Mosaic mosaic_ = Mosaic::kSingle;
   std::string vsimem_dir_;  // empty for kSingle
   std::string mosaic_path_;
