@@ -56,6 +56,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "survey: error: %s (see survey --help)\n", e.what());
     return survey::kExitUsage;
+  } catch (const survey::Error& e) {  // from a parse callback (synth --recipe)
+    std::fprintf(stderr, "survey: error: %s\n", e.what());
+    return e.exit_code();
   }
   try {
     for (auto& [sub, run] : verbs) {

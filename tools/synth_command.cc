@@ -1,12 +1,69 @@
 // survey synth: writes a synthetic georeferenced suburb with exact truth.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 
 #include "survey/sim/scene.h"
+#include "survey/util/error.h"
 
 #include "commands.h"
 
 namespace survey::tools {
+namespace {
+
+std::string Trim(const std::string& s) {
+  const size_t b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t\r") + 1 - b);
+}
+
+// Applies a recipe: each `key = value` line (TOML's flat subset: comments
+// after '#', blank lines, quoted or bare values) sets the flag --key of
+// `sub`, unless that flag was given on the command line. Throws InputError
+// for a missing or unreadable file, OptionError naming the file and line
+// for an unknown key, a line that is not `key = value`, or a bad value.
+void ApplyRecipe(CLI::App* sub, const std::string& recipe) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(recipe, ec)) {
+    throw InputError(StrCat(recipe, ": no such recipe file"));
+  }
+  std::ifstream in(recipe);
+  if (!in) throw InputError(StrCat(recipe, ": cannot read the recipe"));
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const std::string where = StrCat(recipe, ":", number, ": ");
+    std::string text = line;
+    if (const size_t hash = text.find('#'); hash != std::string::npos) text.resize(hash);
+    text = Trim(text);
+    if (text.empty()) continue;
+    const size_t eq = text.find('=');
+    if (eq == std::string::npos || Trim(text.substr(0, eq)).empty() ||
+        Trim(text.substr(eq + 1)).empty()) {
+      throw OptionError(StrCat(where, "expected key = value, got '", text, "'"));
+    }
+    const std::string key = Trim(text.substr(0, eq));
+    std::string value = Trim(text.substr(eq + 1));
+    if (value.size() >= 2 && (value.front() == '"' || value.front() == '\'') &&
+        value.back() == value.front()) {
+      value = value.substr(1, value.size() - 2);
+    }
+    CLI::Option* option = sub->get_option_no_throw("--" + key);
+    if (option == nullptr || key == "out" || key == "recipe" || key == "help") {
+      throw OptionError(StrCat(where, "unknown key '", key, "' (a recipe sets the flags of "
+                               "`survey synth --help` but --out and --recipe, without dashes)"));
+    }
+    if (option->count() > 0) continue;  // the command line wins
+    try {
+      option->add_result(value);
+      option->run_callback();
+    } catch (const CLI::Error& e) {
+      throw OptionError(StrCat(where, "bad value for ", key, ": ", e.what()));
+    }
+  }
+}
+
+}  // namespace
 
 CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* o) {
   CLI::App* sub = app.add_subcommand(
@@ -14,10 +71,10 @@ CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* o) {
       "Generate a synthetic georeferenced suburb (several imagery years) with exact truth:\n"
       "  <year>.tif (RGB GeoTIFF), <year>_labels.tif (label codes, see `survey classify\n"
       "  --help`), <year>_roads.geojson, <year>_junctions.geojson, scene.json");
-  sub->set_config("--recipe",
-                  "",
-                  "Read options from a TOML/INI recipe (e.g. "
-                  "samples/suburb/scene.toml); flags given override it");
+  sub->add_option("--recipe",
+                  o->recipe,
+                  "Read options from a recipe (e.g. samples/suburb/scene.toml): one `key = value` "
+                  "line per flag, the flag's name without dashes; flags given override it");
   sub->add_option("--out,-o", o->out_dir, "Output folder (created)")->required();
   sub->add_option("--seed", o->scene.seed, "Random seed; same seed, same scene")
       ->capture_default_str();
@@ -39,6 +96,10 @@ CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* o) {
                   o->scene.misregistration_m,
                   "Largest global shift of later years, metres")
       ->capture_default_str();
+  // After the flags are parsed, so the command line wins over the recipe.
+  sub->parse_complete_callback([sub, o] {
+    if (!o->recipe.empty()) ApplyRecipe(sub, o->recipe);
+  });
   return sub;
 }
 
