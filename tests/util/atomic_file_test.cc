@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/mount.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
@@ -42,6 +43,23 @@ TEST(AtomicFile, WritesAndReplaces) {
   WriteTextAtomically(path, "");
   EXPECT_EQ(Slurp(path), "");
   EXPECT_EQ(Names(tmp.path().string()), std::set<std::string>{"a.txt"});
+}
+
+TEST(AtomicFile, ModeIsAPlainCreatesOrTheReplacedFiles) {
+  testing::TempDir tmp;
+  const mode_t old_mask = ::umask(022);
+  const std::string path = tmp.Path("a.txt");
+  WriteTextAtomically(path, "x");
+  EXPECT_EQ(fs::status(path).permissions(), fs::perms(0644));
+  fs::permissions(path, fs::perms(0640));
+  WriteTextAtomically(path, "y");
+  EXPECT_EQ(fs::status(path).permissions(), fs::perms(0640));
+  {
+    StagedDirectory staged(tmp.Path("dir"));
+    staged.Commit();
+  }
+  EXPECT_EQ(fs::status(tmp.Path("dir")).permissions(), fs::perms(0755));
+  ::umask(old_mask);
 }
 
 TEST(AtomicFile, TemporaryIsHiddenBesideTheTargetWithItsExtension) {

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -17,6 +18,16 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string Reason(int err) { return std::strerror(err); }
+
+// The process's umask (read once; umask(2) can only be read by setting it).
+mode_t Umask() {
+  static const mode_t mask = [] {
+    const mode_t m = ::umask(022);
+    ::umask(m);
+    return m;
+  }();
+  return mask;
+}
 
 fs::path FolderOf(const fs::path& path) {
   const fs::path parent = path.parent_path();
@@ -91,6 +102,12 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
       (folder / ("." + target.filename().string() + ".XXXXXX.tmp" + ext)).string();
   const int fd = ::mkstemps(pattern.data(), static_cast<int>(4 + ext.size()));
   if (fd < 0) throw OutputError(StrCat(path_, ": cannot write: ", Reason(errno)));
+  // mkstemps makes the file private (0600): give it the mode a plain
+  // create would, or the replaced file's.
+  struct stat existing {};
+  const mode_t mode =
+      ::stat(path_.c_str(), &existing) == 0 ? (existing.st_mode & 07777) : (0666 & ~Umask());
+  ::fchmod(fd, mode);
   ::close(fd);
   temp_ = pattern;
 }
@@ -213,6 +230,7 @@ StagedDirectory::StagedDirectory(std::string target) : target_(std::move(target)
   if (::mkdtemp(pattern.data()) == nullptr) {
     throw OutputError(StrCat(target_, ": cannot create folder: ", Reason(errno)));
   }
+  ::chmod(pattern.c_str(), 0777 & ~Umask());  // mkdtemp's is private (0700)
   staging_ = pattern;
   target_ = t.string();
 }
