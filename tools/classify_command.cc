@@ -2,13 +2,15 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <optional>
 
 #include "survey/classify/classes.h"
 #include "survey/classify/classifier.h"
 #include "survey/classify/default_model.h"
 #include "survey/classify/evaluation.h"
+#include "survey/util/atomic_file.h"
 #include "survey/util/error.h"
+#include "survey/util/same_file.h"
 
 #include "commands.h"
 
@@ -59,6 +61,34 @@ CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* o) {
 }
 
 int RunClassify(const ClassifyOptions& o) {
+  o.classifier.Check();
+  if (!o.truth_vector.empty()) o.vector.Check();
+  std::string preview = o.preview;
+  if (preview.empty()) {
+    std::filesystem::path p(o.output);
+    preview = (p.parent_path() / p.stem()).string() + ".png";
+  }
+  std::filesystem::path pp(preview);
+  const std::string overlay = (pp.parent_path() / pp.stem()).string() + "_overlay.png";
+  const bool evaluate = !o.truth.empty() || !o.truth_vector.empty();
+  const bool report_to_file = evaluate && !o.report.empty() && o.report != "-";
+  CheckOutputsAreNotInputs({{"-o", o.output},
+                            {"--preview", preview},
+                            {"--preview (overlay)", overlay},
+                            {"--report", report_to_file ? o.report : ""}},
+                           {{"image", o.image},
+                            {"--model", o.model},
+                            {"--truth", o.truth},
+                            {"--truth-vector", o.truth_vector}});
+  // Every output is written to its temporary first and all are committed
+  // together at the end: a failure (a bad truth file, an unwritable report)
+  // leaves none of them.
+  AtomicFileGroup outputs;
+  AtomicFile& labels_file = outputs.Add(o.output);
+  AtomicFile& preview_file = outputs.Add(preview);
+  AtomicFile& overlay_file = outputs.Add(overlay);
+  AtomicFile* report_file = report_to_file ? &outputs.Add(o.report) : nullptr;
+
   // A given model is loaded first, so a bad model file fails before a large
   // image is read; the default depends on the image's band layout.
   classify::Model model;
@@ -68,11 +98,7 @@ int RunClassify(const ClassifyOptions& o) {
   if (o.model.empty()) model = classify::DefaultModel(image.layout, o.image);
   model.CheckCompatible(image.layout, o.image);
   const auto t0 = std::chrono::steady_clock::now();
-  classify::ClassifierOptions copts = o.classifier;
-  if (copts.majority_passes < 0 || copts.majority_passes > 3) {
-    throw OptionError("--majority-passes must be in [0, 3]");
-  }
-  classify::ImageClassifier classifier(model, copts);
+  classify::ImageClassifier classifier(model, o.classifier);
   cv::Mat labels;
   classifier.Classify(image, image.gsd_m, &labels);
   const double seconds =
@@ -83,16 +109,20 @@ int RunClassify(const ClassifyOptions& o) {
   wo.band_descriptions = {"survey label code"};
   wo.colour_table.resize(256);
   for (int i = 0; i < 256; ++i) wo.colour_table[i] = classify::ClassColourRgba(i);
-  raster::WriteGeoTiff(o.output, labels, image.georef, wo);
-  std::string preview = o.preview;
-  if (preview.empty()) {
-    std::filesystem::path p(o.output);
-    preview = (p.parent_path() / p.stem()).string() + ".png";
+  raster::WriteGeoTiff(labels_file, labels, image.georef, wo);
+  raster::WritePng(preview_file, classify::ColourizeLabels(labels));
+  raster::WritePng(overlay_file, classify::OverlayLabels(image.colour, labels));
+
+  std::optional<classify::ClassificationReport> report;
+  std::string json;
+  if (evaluate) {
+    const cv::Mat truth = !o.truth.empty() ? ReadAlignedLabels(o.truth, o.image, window)
+                                           : RasterizeLabelsFor(o.truth_vector, image, o.vector);
+    report = classify::EvaluateClassification(labels, truth);
+    json = report->ToJson(2) + "\n";
+    if (report_file) report_file->Write(json);
   }
-  raster::WritePng(preview, classify::ColourizeLabels(labels));
-  std::filesystem::path pp(preview);
-  const std::string overlay = (pp.parent_path() / pp.stem()).string() + "_overlay.png";
-  raster::WritePng(overlay, classify::OverlayLabels(image.colour, labels));
+  outputs.Commit();
 
   if (!o.quiet) {
     std::fprintf(stderr,
@@ -105,23 +135,16 @@ int RunClassify(const ClassifyOptions& o) {
                  preview.c_str(),
                  overlay.c_str());
   }
-
-  if (!o.truth.empty() || !o.truth_vector.empty()) {
-    const cv::Mat truth = !o.truth.empty() ? ReadAlignedLabels(o.truth, o.image, window)
-                                           : RasterizeLabelsFor(o.truth_vector, image, o.vector);
-    const classify::ClassificationReport report = classify::EvaluateClassification(labels, truth);
-    const std::string json = report.ToJson(2) + "\n";
-    if (o.report.empty() || o.report == "-") {
+  if (report) {
+    if (!report_to_file) {
       std::fwrite(json.data(), 1, json.size(), stdout);
-    } else {
-      std::ofstream out(o.report);
-      out << json;
-      if (!out) throw OutputError(StrCat(o.report, ": cannot write report"));
+      std::fflush(stdout);
+      if (std::ferror(stdout)) throw OutputError("cannot write the report to stdout");
     }
     if (!o.quiet) {
-      std::fprintf(stderr, "classify: overall accuracy %.3f;", report.overall_accuracy);
+      std::fprintf(stderr, "classify: overall accuracy %.3f;", report->overall_accuracy);
       for (classify::ClassCode c : classify::kClasses) {
-        const auto& s = report.score(c);
+        const auto& s = report->score(c);
         if (s.tp + s.fn == 0) continue;
         std::fprintf(stderr,
                      " %s IoU %.3f (P %.3f R %.3f);",

@@ -32,7 +32,9 @@ struct Window {
 
 struct SynthOptions {
   std::string out_dir;
-  std::string recipe;  // optional YAML recipe (samples/suburb/scene.yml)
+  // Optional recipe (samples/suburb/scene.toml), applied to the flags by the
+  // CLI parser (AddSynthCommand); RunSynth reads only `scene`.
+  std::string recipe;
   sim::SceneOptions scene;
 };
 CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* options);
@@ -165,7 +167,7 @@ std::string FeaturesGeoJson(const store::Store& store,
                             const std::vector<store::IntersectionRecord>& intersections,
                             const std::vector<store::RoadRecord>& roads);
 
-// Writes `text` to `path` through a temporary name and a rename ("" or "-":
+// Writes `text` to `path` atomically (util/atomic_file.h; "" or "-":
 // stdout). Throws OutputError.
 void WriteTextOutput(const std::string& path, const std::string& text);
 

@@ -3,11 +3,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 
 #include "survey/eval/evaluate.h"
+#include "survey/util/atomic_file.h"
 #include "survey/util/error.h"
+#include "survey/util/same_file.h"
 
 #include "commands.h"
 
@@ -99,6 +99,9 @@ CLI::App* AddEvalCommand(CLI::App& app, EvalOptions* o) {
 
 int RunEval(const EvalOptions& o) {
   o.evaluation.Check();
+  CheckOutputsAreNotInputs(
+      {{"--report", o.report}},
+      {{"--pred", o.pred}, {"--truth", o.truth}, {"--truth-junctions", o.truth_junctions}});
   const auto t0 = std::chrono::steady_clock::now();
   eval::EvaluationFiles files;
   files.pred = o.pred;
@@ -112,20 +115,7 @@ int RunEval(const EvalOptions& o) {
   if (o.report.empty() || o.report == "-") {
     std::fwrite(json.data(), 1, json.size(), stdout);
   } else {
-    // Written aside and renamed, so a failure leaves no half-written report.
-    const std::string tmp = o.report + ".tmp";
-    {
-      std::ofstream out(tmp);
-      out << json;
-      out.close();
-      if (!out) throw OutputError(StrCat(o.report, ": cannot write report"));
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, o.report, ec);
-    if (ec) {
-      std::filesystem::remove(tmp, ec);
-      throw OutputError(StrCat(o.report, ": cannot write report"));
-    }
+    WriteTextAtomically(o.report, json);
   }
   if (!o.quiet) {
     std::fprintf(stderr,

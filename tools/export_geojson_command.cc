@@ -1,12 +1,12 @@
 // survey export-geojson: a layer of the feature store as GeoJSON; also the
 // store-record GeoJSON writers `survey query` uses.
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 
+#include "survey/util/atomic_file.h"
 #include "survey/util/error.h"
+#include "survey/util/same_file.h"
 #include "survey/util/json_writer.h"
 
 #include "commands.h"
@@ -96,15 +96,7 @@ void WriteTextOutput(const std::string& path, const std::string& text) {
     if (!std::cout) throw OutputError("cannot write to stdout");
     return;
   }
-  const std::string tmp = path + ".partial";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw OutputError(StrCat(path, ": cannot write"));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw OutputError(StrCat(path, ": cannot write: ", ec.message()));
+  WriteTextAtomically(path, text);
 }
 
 CLI::App* AddExportGeoJsonCommand(CLI::App& app, ExportGeoJsonOptions* o) {
@@ -122,6 +114,7 @@ CLI::App* AddExportGeoJsonCommand(CLI::App& app, ExportGeoJsonOptions* o) {
 }
 
 int RunExportGeoJson(const ExportGeoJsonOptions& o) {
+  CheckOutputsAreNotInputs({{"-o", o.output}}, {{"--db", o.db}});
   const store::Store store(o.db, store::OpenMode::kReadOnly);
   const store::SurveyId survey = SurveyIdOf(store, o.survey);
   std::vector<store::SurveyId> ids;

@@ -3,13 +3,15 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <optional>
 
 #include "survey/classify/classes.h"
 #include "survey/classify/default_model.h"
 #include "survey/features/extract.h"
 #include "survey/raster/reduce.h"
+#include "survey/util/atomic_file.h"
 #include "survey/util/error.h"
+#include "survey/util/same_file.h"
 
 #include "commands.h"
 
@@ -22,7 +24,6 @@ namespace {
 void WriteDebugImages(const std::string& dir,
                       const raster::Image& image,
                       const features::ExtractResult& r) {
-  std::filesystem::create_directories(dir);
   const std::filesystem::path d(dir);
   raster::WritePng((d / "a_segmentation.png").string(), classify::ColourizeLabels(r.labels));
   // The stage rasters are at the working resolution: draw on the image
@@ -151,6 +152,15 @@ CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* o) {
 }
 
 int RunExtract(const ExtractOptions& o) {
+  o.extract.Check();
+  CheckOutputsAreNotInputs({{"-o", o.output}, {"--debug-dir", o.debug_dir}},
+                           {{"image", o.image}, {"--model", o.model}});
+  // The outputs' temporaries first, so an unwritable output fails before
+  // the extraction; the GeoJSON and the stage images are committed together
+  // at the end, none of them on a failure.
+  AtomicFile geojson(o.output);
+  std::optional<StagedDirectory> stages;
+  if (!o.debug_dir.empty()) stages.emplace(o.debug_dir);
   classify::Model model;
   if (!o.model.empty()) model = classify::Model::Load(o.model);
   raster::Image image = ReadInputImage(o.image, o.window, o.gsd_m);
@@ -159,17 +169,11 @@ int RunExtract(const ExtractOptions& o) {
   features::NetworkExtractor extractor(model, o.extract);
   features::ExtractResult result;
   extractor.Extract(image, image.gsd_m, &result);
-  const std::string json = features::NetworkToGeoJson(result.network, image.georef);
-  const std::string tmp = o.output + ".partial";
-  {
-    std::ofstream out(tmp);
-    out << json;
-    if (!out) throw OutputError(StrCat(o.output, ": cannot write"));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, o.output, ec);
-  if (ec) throw OutputError(StrCat(o.output, ": cannot write: ", ec.message()));
-  if (!o.debug_dir.empty()) WriteDebugImages(o.debug_dir, image, result);
+  geojson.Write(features::NetworkToGeoJson(result.network, image.georef));
+  if (stages) WriteDebugImages(stages->path(), image, result);
+  geojson.Sync();
+  if (stages) stages->Commit();
+  geojson.Commit();
   if (!o.quiet) {
     const auto& t = result.times;
     std::fprintf(stderr,

@@ -3,6 +3,8 @@
 
 #include <cstdio>
 
+#include "survey/util/same_file.h"
+
 #include "commands.h"
 
 namespace survey::tools {
@@ -26,6 +28,9 @@ int RunMerge(const MergeOptions& o) {
   // SIGINT / SIGTERM stop the merge between tiles, leaving the output as it
   // was (merge.h); a second signal kills at once, which is as safe.
   const StopSignals signals;
+  std::vector<PathOption> shards;
+  for (const auto& p : o.merge.shards) shards.push_back({"shard", p});
+  CheckOutputsAreNotInputs({{"-o", o.merge.output}}, shards);
   ingest::MergeOptions merge = o.merge;
   merge.stop = signals.flag();
   const ingest::MergeSummary s = ingest::MergeShards(merge);

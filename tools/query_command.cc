@@ -2,6 +2,7 @@
 // (the onboard matcher's region query, store/query.h).
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
+#include "survey/util/same_file.h"
 
 #include "commands.h"
 
@@ -29,6 +30,7 @@ CLI::App* AddQueryCommand(CLI::App& app, QueryOptions* o) {
 
 int RunQuery(const QueryOptions& o) {
   if (o.bbox.empty() == o.ellipse.empty()) throw OptionError("query needs --bbox or --ellipse");
+  CheckOutputsAreNotInputs({{"-o", o.output}}, {{"--db", o.db}});
   const store::Store store(o.db, store::OpenMode::kReadOnly);
   const store::SurveyId survey = SurveyIdOf(store, o.survey);
   std::vector<store::IntersectionRecord> found;

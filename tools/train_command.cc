@@ -3,6 +3,7 @@
 
 #include "survey/classify/classes.h"
 #include "survey/util/error.h"
+#include "survey/util/same_file.h"
 
 #include "commands.h"
 
@@ -87,6 +88,12 @@ CLI::App* AddTrainCommand(CLI::App& app, TrainOptions* o) {
 
 int RunTrain(const TrainOptions& o) {
   o.train.Check();
+  o.vector.Check();
+  std::vector<PathOption> inputs;
+  for (const auto& p : o.images) inputs.push_back({"--image", p});
+  for (const auto& p : o.label_rasters) inputs.push_back({"--labels", p});
+  for (const auto& p : o.vector_labels) inputs.push_back({"--vector-labels", p});
+  CheckOutputsAreNotInputs({{"-o", o.output}}, inputs);
   const bool rasters = !o.label_rasters.empty();
   const bool vectors = !o.vector_labels.empty();
   if (rasters == vectors) {
