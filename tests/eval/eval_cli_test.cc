@@ -127,7 +127,7 @@ TEST(EvalCli, ErrorsExitWithOneLine) {
                     tmp.Path("truth.geojson") + " --report " + tmp.Path("no/such/dir/r.json"),
                 tmp);
   EXPECT_EQ(r.exit_code, 5);
-  ExpectOneErrorLine(r, "cannot write report");
+  ExpectOneErrorLine(r, "r.json: cannot write");
 }
 
 TEST(EvalCli, HelpStatesTheDefinitions) {

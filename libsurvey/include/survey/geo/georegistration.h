@@ -36,8 +36,9 @@ struct TerrainOptions {
   double height_m = 0.0;  // flat terrain: its ellipsoidal height, metres
   std::string dem_path;   // when not empty, heights come from this DEM (dem.h)
 
-  // Throws OptionError naming the option: --height-m finite, in
-  // [kMinHeightM, kMaxHeightM] (below the Dead Sea shore to above Everest).
+  // Throws OptionError naming the option: --height-m finite and, without a
+  // DEM, in [kMinHeightM, kMaxHeightM] (below the Dead Sea shore to above
+  // Everest).
   void Check() const;
   static constexpr double kMinHeightM = -1000.0;
   static constexpr double kMaxHeightM = 10000.0;
