@@ -6,8 +6,8 @@
 
 #include "survey/util/atomic_file.h"
 #include "survey/util/error.h"
-#include "survey/util/same_file.h"
 #include "survey/util/json_writer.h"
+#include "survey/util/same_file.h"
 
 #include "commands.h"
 

@@ -50,7 +50,10 @@ void ApplyRecipe(CLI::App* sub, const std::string& recipe) {
     }
     CLI::Option* option = sub->get_option_no_throw("--" + key);
     if (option == nullptr || key == "out" || key == "recipe" || key == "help") {
-      throw OptionError(StrCat(where, "unknown key '", key, "' (a recipe sets the flags of "
+      throw OptionError(StrCat(where,
+                               "unknown key '",
+                               key,
+                               "' (a recipe sets the flags of "
                                "`survey synth --help` but --out and --recipe, without dashes)"));
     }
     if (option->count() > 0) continue;  // the command line wins

@@ -48,7 +48,7 @@ double GammaP(double a, double x) {
 // A model is tens of kilobytes; the YAML reader recurses once per nesting
 // level, so deep nesting (a 100 KB file of '[') overflows its stack.
 constexpr int64_t kMaxModelBytes = 64 << 20;
-constexpr int kMaxModelNesting = 64;       // flow brackets, or "- " on one line
+constexpr int kMaxModelNesting = 64;  // flow brackets, or "- " on one line
 constexpr int kMaxModelIndentColumns = 256;
 
 // The deepest nesting in YAML text, found without parsing: flow brackets
@@ -106,8 +106,8 @@ std::string ReadModelText(const std::string& path) {
   while (in.read(buffer, sizeof(buffer)) || in.gcount() > 0) {
     text.append(buffer, static_cast<size_t>(in.gcount()));
     if (static_cast<int64_t>(text.size()) > kMaxModelBytes) {
-      throw InputError(StrCat(path, ": not a model file (larger than ", kMaxModelBytes >> 20,
-                              " MB)"));
+      throw InputError(
+          StrCat(path, ": not a model file (larger than ", kMaxModelBytes >> 20, " MB)"));
     }
   }
   if (in.bad()) throw InputError(StrCat(path, ": cannot read the model file"));
@@ -209,9 +209,14 @@ Model Model::Load(const std::string& path) { return Parse(ReadModelText(path), p
 Model Model::Parse(const std::string& text, const std::string& path) {
   // Before the YAML reader, which recurses once per nesting level.
   if (const int line = FirstTooDeepLine(text)) {
-    throw InputError(StrCat(path, ": not a model file (YAML nested deeper than ",
-                            kMaxModelNesting, " levels or indented beyond ",
-                            kMaxModelIndentColumns, " columns at line ", line, ")"));
+    throw InputError(StrCat(path,
+                            ": not a model file (YAML nested deeper than ",
+                            kMaxModelNesting,
+                            " levels or indented beyond ",
+                            kMaxModelIndentColumns,
+                            " columns at line ",
+                            line,
+                            ")"));
   }
   Model m;
   int version = 0;

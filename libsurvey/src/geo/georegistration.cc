@@ -17,11 +17,16 @@ Eigen::Vector3d EcefFromGeodetic(const Geodetic& geodetic) {
 }
 
 void TerrainOptions::Check() const {
-  if (!std::isfinite(height_m)) throw OptionError(StrCat("--height-m must be finite, not ", height_m));
+  if (!std::isfinite(height_m))
+    throw OptionError(StrCat("--height-m must be finite, not ", height_m));
   // With a DEM the flat height is not used.
   if (dem_path.empty() && !(height_m >= kMinHeightM && height_m <= kMaxHeightM)) {
-    throw OptionError(StrCat("--height-m must be an ellipsoidal height in [", kMinHeightM, ", ",
-                             kMaxHeightM, "] metres, not ", height_m));
+    throw OptionError(StrCat("--height-m must be an ellipsoidal height in [",
+                             kMinHeightM,
+                             ", ",
+                             kMaxHeightM,
+                             "] metres, not ",
+                             height_m));
   }
 }
 

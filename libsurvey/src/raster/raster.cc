@@ -300,7 +300,8 @@ void WriteOptions::Check() const {
     throw OptionError(StrCat("raster nodata must be finite or NaN, not ", *nodata));
   }
   if (colour_table.size() > 256) {
-    throw OptionError(StrCat("a colour table holds at most 256 entries, not ", colour_table.size()));
+    throw OptionError(
+        StrCat("a colour table holds at most 256 entries, not ", colour_table.size()));
   }
 }
 

@@ -75,8 +75,8 @@ std::vector<std::string> RastersInFolder(const fs::path& folder,
     }
     const std::string reason = StrCat("not a raster GDAL can read", LastGdalError());
     if (!skip_unreadable) {
-      throw InputError(StrCat(path.string(), ": ", reason,
-                              "; pass --skip-unreadable to ingest the folder without it"));
+      throw InputError(StrCat(
+          path.string(), ": ", reason, "; pass --skip-unreadable to ingest the folder without it"));
     }
     skipped->push_back({path.string(), reason});
   }
@@ -96,7 +96,8 @@ std::vector<std::string> ExpandInputs(const std::vector<std::string>& inputs,
     if (IsVirtualPath(input)) {
       files.push_back(input);
     } else if (fs::is_directory(input, ec)) {
-      const std::vector<std::string> found = RastersInFolder(fs::absolute(input), skip_unreadable, skipped);
+      const std::vector<std::string> found =
+          RastersInFolder(fs::absolute(input), skip_unreadable, skipped);
       files.insert(files.end(), found.begin(), found.end());
     } else if (fs::exists(input, ec)) {
       files.push_back(fs::absolute(input).lexically_normal().string());
