@@ -1,0 +1,116 @@
+// The bad-input corpus (issue 15): tests/data/bad/make_cases.py generates
+// the cases and their documented exit codes; every verb is run against them
+// and must exit with that code, print exactly one `survey: error:` line
+// naming the bad file, leave nothing in the output folder, and leave the
+// good inputs (a store among them) byte-identical.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli/ingest_cli_support.h"
+#include "cli_support.h"
+#include "test_support.h"
+
+namespace survey {
+namespace {
+
+using testing::RunSurvey;
+using testing::Slurp;
+using Result = testing::CliResult;
+namespace fs = std::filesystem;
+
+struct Case {
+  std::string name, args, fragment;
+  int exit_code = 0;
+};
+
+std::string Replace(std::string s, const std::string& from, const std::string& to) {
+  for (size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size())) {
+    s.replace(at, from.size(), to);
+  }
+  return s;
+}
+
+TEST(BadInput, EveryCaseGetsItsExitCodeOneLineAndLeavesNothing) {
+  testing::TempDir tmp;
+  const std::string corpus = tmp.Path("bad");
+  const std::string script = std::string(SURVEY_SOURCE_DIR) + "/tests/data/bad/make_cases.py";
+  if (std::system(("/usr/bin/python3 " + script + " " + corpus + " >/dev/null").c_str()) != 0) {
+    GTEST_SKIP() << script << " did not run (it needs /usr/bin/python3 with python3-gdal)";
+  }
+  std::vector<Case> cases;
+  {
+    std::ifstream in(corpus + "/cases.tsv");
+    std::string line;
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      Case c;
+      std::string code;
+      std::getline(ss, c.name, '\t');
+      std::getline(ss, c.args, '\t');
+      std::getline(ss, code, '\t');
+      std::getline(ss, c.fragment, '\t');
+      c.exit_code = std::stoi(code);
+      cases.push_back(c);
+    }
+  }
+  ASSERT_GE(cases.size(), 60u);
+
+  const std::string image = testing::SynthScene(tmp, "scene", 240, 240);
+  const std::string model = testing::TrainSynthModel(tmp, "scene");
+  const std::string db = tmp.Path("good.gpkg");
+  const std::string pred = tmp.Path("pred.geojson");
+  Result r = RunSurvey("ingest -q --threads 1 --db " + db + " --survey s --date 2011-06-01 " +
+                           "--model " + model + " " + image,
+                       tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunSurvey("extract -q " + image + " -m " + model + " -o " + pred, tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> good = {image, model, db, pred};
+  std::vector<std::string> good_bytes;
+  for (const auto& f : good) good_bytes.push_back(Slurp(f));
+  const std::string out = tmp.Path("out");
+  fs::create_directories(out);
+
+  int passed = 0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name + ": survey " + c.args);
+    std::string args = c.args;
+    const std::pair<const char*, std::string> slots[] = {
+        {"{out}", out},
+        {"{image}", image},
+        {"{labels}", tmp.Path("scene/year1_labels.tif")},
+        {"{model}", model},
+        {"{roads}", tmp.Path("scene/year1_roads.geojson")},
+        {"{pred}", pred},
+        {"{db}", db}};
+    for (const auto& [slot, value] : slots) args = Replace(args, slot, value);
+    r = RunSurvey(args, tmp);
+    const int failures_before =
+        ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
+    EXPECT_EQ(r.exit_code, c.exit_code) << r.err;
+    testing::ExpectOneErrorLine(r, c.fragment);
+    EXPECT_TRUE(fs::is_empty(out))
+        << "left in " << out << ": " << fs::directory_iterator(out)->path();
+    for (size_t i = 0; i < good.size(); ++i) {
+      EXPECT_TRUE(Slurp(good[i]) == good_bytes[i]) << good[i] << " changed";
+    }
+    EXPECT_FALSE(fs::exists(db + "-wal")) << db << "-wal left behind";
+    if (::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count() ==
+        failures_before) {
+      ++passed;
+    }
+    if (!fs::is_empty(out)) {
+      fs::remove_all(out);
+      fs::create_directories(out);
+    }
+  }
+  std::printf("bad-input corpus: %d of %zu cases as documented\n", passed, cases.size());
+}
+
+}  // namespace
+}  // namespace survey

@@ -1,0 +1,183 @@
+#!/usr/bin/python3
+"""Generates the bad-input corpus of tests/cli/bad_input_test.cc (issue 15).
+
+Usage: make_cases.py OUT_DIR
+
+Writes one file (or folder) per case into OUT_DIR and OUT_DIR/cases.tsv, one
+line per run: case name, the `survey` arguments, the exit code the README's
+"Errors and exit codes" documents, and a fragment the single error line must
+hold (the bad file's name unless said otherwise). In the arguments
+  {case}   is OUT_DIR/<the case's file>,
+  {out}    an empty folder the outputs go to (it must stay empty),
+  {image} {labels} {model} {roads} {pred} {db}   good inputs the test makes
+           (a synthetic scene, its labels, a model trained on it, its truth
+           roads, an extraction of it, a store holding it).
+Nothing here is copied data: every case is made from scratch, rasters with
+GDAL's Python bindings (python3-gdal, as tools/install_deps.sh installs).
+"""
+import os
+import struct
+import sys
+
+from osgeo import gdal, osr
+
+gdal.UseExceptions()
+
+
+def write(path, data):
+    mode = "wb" if isinstance(data, bytes) else "w"
+    with open(path, mode) as f:
+        f.write(data)
+
+
+def geotiff(path, width=64, height=64, bands=3, dtype=gdal.GDT_Byte, georef=True, fill=100):
+    ds = gdal.GetDriverByName("GTiff").Create(path, width, height, bands, dtype)
+    if georef:
+        ds.SetGeoTransform([362000.0, 0.5, 0.0, 4105000.0, 0.0, -0.5])
+        srs = osr.SpatialReference()
+        srs.ImportFromEPSG(32615)
+        ds.SetProjection(srs.ExportToWkt())
+    for b in range(1, bands + 1):
+        ds.GetRasterBand(b).Fill(fill)
+    ds = None
+
+
+def main():
+    out = sys.argv[1]
+    os.makedirs(out, exist_ok=True)
+    cases = []  # (name, args, exit code, fragment or None = the case file's name)
+
+    def case(name, args, code, fragment=None):
+        cases.append((name, args, code, fragment))
+
+    # --- models: classify, extract and ingest read them ---------------------
+    head = "%YAML:1.0\n---\nformat: survey-ml-classifier\n"
+    models = {
+        "model_empty.yml": ("", 3),
+        "model_binary.yml": (bytes(range(256)) * 8, 3),
+        "model_not_yaml.yml": ("this is: [not a model\n", 3),
+        "model_deep_brackets.yml": (head + "classes: " + "[" * 50000 + "\n", 3),
+        "model_deep_braces.yml": (head + "classes: " + "{" * 50000 + "\n", 3),
+        "model_deep_dashes.yml": (head + "classes:\n" + "- " * 50000 + "1\n", 3),
+        "model_deep_indent.yml": (head + "a:\n" + " " * 100000 + "b: 1\n", 3),
+        "model_other_format.yml": ("%YAML:1.0\n---\nformat: something-else\n", 3),
+        "model_newer.yml": (head + "format_version: 99\n", 4),
+        # Parses, but is no consistent model: 4, as a model that does not fit.
+        "model_no_classes.yml": (head + "format_version: 1\nband_layout: rgb\n", 4),
+    }
+    for name, (data, code) in models.items():
+        write(os.path.join(out, name), data)
+        case(name + "/classify", "classify {image} -m {case} -o {out}/c.tif", code)
+        case(name + "/extract", "extract {image} -m {case} -o {out}/f.geojson", code)
+        case(name + "/ingest", "ingest -q --db {db} --survey bad --date 2011-06-01 "
+             "--model {case} {image}", code)
+    case("model_missing.yml/classify", "classify {image} -m {case} -o {out}/c.tif", 3)
+    os.makedirs(os.path.join(out, "model_folder.yml"), exist_ok=True)
+    case("model_folder.yml/classify", "classify {image} -m {case} -o {out}/c.tif", 3)
+
+    # --- rasters: classify, extract, train and ingest read them -------------
+    write(os.path.join(out, "raster_empty.tif"), b"")
+    write(os.path.join(out, "raster_text.tif"), "not a raster\n")
+    good = os.path.join(out, "raster_good_source.tif.aux")  # helper, not a case
+    geotiff(good, 256, 256)
+    with open(good, "rb") as f:
+        data = f.read()
+    os.remove(good)
+    write(os.path.join(out, "raster_truncated_header.tif"), data[:200])
+    write(os.path.join(out, "raster_tiff_magic_only.tif"), b"II*\x00" + struct.pack("<I", 8))
+    geotiff(os.path.join(out, "raster_no_georef.tif"), georef=False)
+    geotiff(os.path.join(out, "raster_two_bands.tif"), bands=2)
+    geotiff(os.path.join(out, "raster_five_bands.tif"), bands=5)
+    for name, code, fragment in [
+        ("raster_empty.tif", 3, None),
+        ("raster_text.tif", 3, None),
+        ("raster_truncated_header.tif", 3, None),
+        ("raster_tiff_magic_only.tif", 3, None),
+        ("raster_no_georef.tif", 3, None),
+        ("raster_two_bands.tif", 3, None),
+        ("raster_five_bands.tif", 3, None),
+        ("raster_missing.tif", 3, None),
+    ]:
+        case(name + "/classify", "classify {case} -m {model} -o {out}/c.tif", code, fragment)
+        case(name + "/extract", "extract {case} -m {model} -o {out}/f.geojson", code, fragment)
+        case(name + "/train", "train -i {case} -l {labels} -o {out}/m.yml", code, fragment)
+        case(name + "/ingest", "ingest -q --db {db} --survey bad --date 2011-06-01 "
+             "--model {model} {case}", code, fragment)
+    case("raster_text.tif/labels", "train -i {image} -l {case} -o {out}/m.yml", 3)
+    case("raster_text.tif/truth", "classify {image} -m {model} -o {out}/c.tif --truth {case}", 3)
+    # A folder with an unreadable *.tif beside a good one.
+    folder = os.path.join(out, "folder_with_bad_tif")
+    os.makedirs(folder, exist_ok=True)
+    geotiff(os.path.join(folder, "a.tif"), 128, 128)
+    write(os.path.join(folder, "b.tif"), "not a raster\n")
+    case("folder_with_bad_tif/ingest", "ingest -q --db {db} --survey bad --date 2011-06-01 "
+         "--model {model} {case}", 3, "b.tif")
+
+    # --- vector files: eval and train read them -----------------------------
+    vectors = {
+        "vector_empty.geojson": "",
+        "vector_not_json.geojson": "not json at all\n",
+        "vector_truncated.geojson": '{"type":"FeatureCollection","features":[{"type":"Fe',
+        "vector_binary.geojson": bytes(range(256)) * 4,
+    }
+    for name, data in vectors.items():
+        write(os.path.join(out, name), data)
+        case(name + "/eval-pred", "eval --pred {case} --truth {roads} --report {out}/r.json", 3)
+        case(name + "/eval-truth", "eval --pred {pred} --truth {case} --report {out}/r.json", 3)
+        case(name + "/train", "train -i {image} --vector-labels {case} -o {out}/m.yml", 3)
+    write(os.path.join(out, "vector_no_features.geojson"),
+          '{"type":"FeatureCollection","features":[]}\n')
+    case("vector_no_features.geojson/eval-truth",
+         "eval --pred {pred} --truth {case} --report {out}/r.json", 3)
+    case("vector_no_features.geojson/train",
+         "train -i {image} --vector-labels {case} -o {out}/m.yml", 3)
+    case("vector_missing.geojson/eval-pred",
+         "eval --pred {case} --truth {roads} --report {out}/r.json", 3)
+
+    # --- recipes: synth reads them ------------------------------------------
+    recipes = {
+        "recipe_unknown_key.toml": ("seeds = 7\n", 2),
+        "recipe_bad_value.toml": ("seed = seven\n", 2),
+        "recipe_not_key_value.toml": ("just words\n", 2),
+        "recipe_sets_out.toml": ("out = elsewhere\n", 2),
+        "recipe_empty_value.toml": ("seed =\n", 2),
+        "recipe_binary.toml": (b"\x00\x01\x02=\xff\xfe\n", 2),
+    }
+    for name, (data, code) in recipes.items():
+        write(os.path.join(out, name), data)
+        case(name + "/synth", "synth --recipe {case} --out {out}/scene", code)
+    case("recipe_missing.toml/synth", "synth --recipe {case} --out {out}/scene", 3)
+
+    # --- stores: info, query, export-geojson and ingest open them -----------
+    write(os.path.join(out, "store_empty.gpkg"), b"")
+    write(os.path.join(out, "store_text.gpkg"), "not a database\n")
+    write(os.path.join(out, "store_sqlite_header_only.gpkg"), b"SQLite format 3\x00" + b"\x00" * 84)
+    for name in ["store_empty.gpkg", "store_text.gpkg", "store_sqlite_header_only.gpkg"]:
+        case(name + "/info", "info --db {case}", 3)
+        case(name + "/query", "query --db {case} --bbox -180 -90 180 90 -o {out}/q.geojson", 3)
+        case(name + "/export", "export-geojson --db {case} -o {out}/e.geojson", 3)
+        case(name + "/ingest", "ingest -q --db {case} --survey bad --date 2011-06-01 "
+             "--model {model} {image}", 3)
+    case("store_missing.gpkg/info", "info --db {case}", 3)
+
+    # --- outputs that are inputs, option values -----------------------------
+    case("same_file/export", "export-geojson --db {db} -o {db}", 2, "is the same file as")
+    case("same_file/classify", "classify {image} -m {model} -o {image}", 2, "is the same file as")
+    case("same_file/eval", "eval --pred {pred} --truth {roads} --report {pred}", 2,
+         "is the same file as")
+    for value in ["nan", "inf", "1e12"]:
+        case("height_" + value + "/ingest", "ingest -q --db {db} --survey bad --date 2011-06-01 "
+             "--model {model} --height-m " + value + " {image}", 2, "--height-m")
+    case("majority_9/classify", "classify {image} -m {model} -o {out}/c.tif --majority-passes 9",
+         2, "--majority-passes")
+
+    with open(os.path.join(out, "cases.tsv"), "w") as f:
+        for name, args, code, fragment in cases:
+            file = name.split("/")[0]
+            f.write("\t".join([name, args.replace("{case}", os.path.join(out, file)), str(code),
+                               fragment if fragment is not None else file]) + "\n")
+    print(f"{len(cases)} cases in {out}")
+
+
+if __name__ == "__main__":
+    main()
