@@ -156,8 +156,9 @@ def main():
         case(name + "/info", "info --db {case}", 3)
         case(name + "/query", "query --db {case} --bbox -180 -90 180 90 -o {out}/q.geojson", 3)
         case(name + "/export", "export-geojson --db {case} -o {out}/e.geojson", 3)
-        case(name + "/ingest", "ingest -q --db {case} --survey bad --date 2011-06-01 "
-             "--model {model} {image}", 3)
+        if name != "store_empty.gpkg":  # ingest makes an empty file a new store, as SQLite
+            case(name + "/ingest", "ingest -q --db {case} --survey bad --date 2011-06-01 "
+                 "--model {model} {image}", 3)
     case("store_missing.gpkg/info", "info --db {case}", 3)
 
     # --- outputs that are inputs, option values -----------------------------
