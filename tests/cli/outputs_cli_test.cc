@@ -209,6 +209,9 @@ TEST_F(Outputs, LateFailuresLeaveNothingBehind) {
            tmp_.Path("a_file/stages"),
        5},
       {"extract " + image_ + " -m " + model_ + " -o " + out_ + "/dir", 5},
+      {"extract " + image_ + " -m " + tmp_.Path("missing.yml") + " -o " + out_ +
+           "/f.geojson --debug-dir " + out_ + "/new/stages",
+       3},
       {"eval --pred " + shared_->Path("pred.geojson") + " --truth " +
            shared_->Path("scene/year1_roads.geojson") + " --report " + out_ + "/dir",
        5},

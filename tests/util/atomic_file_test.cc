@@ -149,7 +149,7 @@ TEST(StagedDirectory, NewFolderAppearsWholeOrNotAtAll) {
     EXPECT_FALSE(fs::exists(target));
   }  // a failure: never committed
   EXPECT_FALSE(fs::exists(target));
-  EXPECT_TRUE(fs::is_empty(tmp.Path("parent")));
+  EXPECT_TRUE(fs::is_empty(tmp.path())) << "the parent it made is gone too";
   {
     StagedDirectory staged(target);
     WriteFile(staged.path() + "/one.txt", "1");

@@ -221,6 +221,11 @@ StagedDirectory::StagedDirectory(std::string target) : target_(std::move(target)
     throw OutputError(StrCat(target_, ": exists and is not a folder"));
   }
   const fs::path parent = FolderOf(t);
+  // The parents this creates, deepest first, go again if it is not committed.
+  for (fs::path p = fs::absolute(parent, ec); !p.empty() && !fs::exists(p, ec);
+       p = p.parent_path()) {
+    created_parents_.push_back(p.string());
+  }
   fs::create_directories(parent, ec);
   if (!fs::is_directory(parent)) {
     throw OutputError(
@@ -236,9 +241,10 @@ StagedDirectory::StagedDirectory(std::string target) : target_(std::move(target)
 }
 
 StagedDirectory::~StagedDirectory() {
-  if (committed_ || staging_.empty()) return;
+  if (committed_) return;
   std::error_code ec;
-  fs::remove_all(staging_, ec);
+  if (!staging_.empty()) fs::remove_all(staging_, ec);
+  for (const std::string& dir : created_parents_) fs::remove(dir, ec);  // only if empty
 }
 
 void StagedDirectory::Commit() {

@@ -89,7 +89,8 @@ class AtomicFileGroup {
 // not exist or is an empty folder, the staging folder is renamed to it as
 // one; if `target` is a folder holding files, the staged files are renamed
 // into it one by one (replacing files of the same name, keeping the others).
-// The destructor removes the staging folder unless committed.
+// The destructor removes the staging folder, and the parents it created,
+// unless committed.
 class StagedDirectory {
  public:
   // Throws OutputError if `target` exists and is not a folder, or the
@@ -105,6 +106,7 @@ class StagedDirectory {
 
  private:
   std::string target_, staging_;
+  std::vector<std::string> created_parents_;
   bool committed_ = false;
 };
 
