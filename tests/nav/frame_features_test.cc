@@ -1,0 +1,159 @@
+#include "survey/nav/frame_features.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "survey/util/error.h"
+
+#include "nav/nav_support.h"
+#include "sim_support.h"
+
+namespace survey::nav {
+namespace {
+
+double AngleDiffDeg(double a, double b) {
+  double d = std::fmod(a - b + 540.0, 360.0) - 180.0;
+  return std::abs(d);
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 1e9;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+const testing::SceneWorld& World() {
+  static const testing::SceneWorld world = [] {
+    sim::SceneOptions o;
+    o.seed = 104;
+    o.years = 2;
+    o.width_m = 768.0;
+    o.height_m = 768.0;
+    return testing::SceneWorld(o);
+  }();
+  return world;
+}
+
+// 1024x768, fx 800 px: 0.5 m nadir GSD at 400 m, a 512 m x 384 m footprint.
+geo::PinholeCamera Camera() {
+  geo::PinholeCamera c;
+  c.width_px = 1024;
+  c.height_px = 768;
+  c.fx_px = c.fy_px = 800.0;
+  c.cx_px = 511.5;
+  c.cy_px = 383.5;
+  return c;
+}
+
+struct Score {
+  int truth = 0, found = 0;
+  double median_position_m = 1e9, median_azimuth_deg = 1e9;
+};
+
+// Truth junctions well inside the footprint against the detected ones.
+Score ScoreAgainstTruth(const GroundFeatures& f,
+                        const geo::CameraPose& truth_pose,
+                        double heading_deg,
+                        const Eigen::Vector2d& frame_offset_ne_m) {
+  Score s;
+  std::vector<double> pos, az;
+  const double h = heading_deg * M_PI / 180.0;
+  const Eigen::Vector2d fwd(std::cos(h), std::sin(h)), right(-std::sin(h), std::cos(h));
+  for (const testing::NedJunction& j : World().Junctions()) {
+    const Eigen::Vector2d d = j.ne_m - truth_pose.position_ned_m.head<2>();
+    if (std::abs(d.dot(right)) > 256.0 - 30.0 || std::abs(d.dot(fwd)) > 192.0 - 30.0) continue;
+    ++s.truth;
+    double best = 1e9;
+    const GroundIntersection* hit = nullptr;
+    for (const GroundIntersection& g : f.intersections) {
+      const double e = (g.position_ne_m - frame_offset_ne_m - j.ne_m).norm();
+      if (e < best) best = e, hit = &g;
+    }
+    if (best > 3.0) continue;
+    ++s.found;
+    pos.push_back(best);
+    if (hit->n_branches() == static_cast<int>(j.azimuths_deg.size())) {
+      for (size_t k = 0; k < j.azimuths_deg.size(); ++k) {
+        double b = 1e9;
+        for (double a : hit->branch_azimuths_deg)
+          b = std::min(b, AngleDiffDeg(a, j.azimuths_deg[k]));
+        az.push_back(b);
+      }
+    }
+  }
+  s.median_position_m = Median(pos);
+  s.median_azimuth_deg = Median(az);
+  return s;
+}
+
+TEST(FrameFeatures, IntersectionsLandOnTheTruthInNed) {
+  const auto& model = testing::ModelOfSeeds101To103();
+  FrameFeatureExtractor extractor(model, features::ExtractOptions{}, Camera());
+  for (double heading : {0.0, 30.0}) {
+    const geo::CameraPose pose = testing::NadirPose({10.0, -20.0}, 400.0, heading);
+    const raster::Image frame = World().Render(Camera(), pose);
+    FrameTimes times;
+    const GroundFeatures f = extractor.Extract(frame, 1.0, pose, 0.0, &times);
+    const Score s = ScoreAgainstTruth(f, pose, heading, Eigen::Vector2d::Zero());
+    std::printf(
+        "heading %.0f: %zu intersections, %zu roads; truth %d, found %d within 3 m, median "
+        "%.2f m, azimuth %.2f deg; grid %dx%d, projection %.1f ms, extraction %.1f ms\n",
+        heading,
+        f.intersections.size(),
+        f.roads.size(),
+        s.truth,
+        s.found,
+        s.median_position_m,
+        s.median_azimuth_deg,
+        extractor.last_grid().width(),
+        extractor.last_grid().height(),
+        times.projection_ms,
+        times.extraction.total_ms());
+    EXPECT_DOUBLE_EQ(f.time_s, 1.0);
+    EXPECT_GE(s.truth, 8);
+    EXPECT_GE(s.found, 0.8 * s.truth);
+    EXPECT_LT(s.median_position_m, 1.5);
+    EXPECT_LT(s.median_azimuth_deg, 2.0);
+    EXPECT_FALSE(f.roads.empty());
+  }
+}
+
+TEST(FrameFeatures, APredictedPoseErrorShiftsTheFeatures) {
+  // The frame seen from the truth, projected with a pose 5 m north-east of
+  // it: the features move by the same 5 m.
+  const auto& model = testing::ModelOfSeeds101To103();
+  FrameFeatureExtractor extractor(model, features::ExtractOptions{}, Camera());
+  const geo::CameraPose truth = testing::NadirPose({0.0, 0.0}, 400.0, 10.0);
+  geo::CameraPose predicted = truth;
+  predicted.position_ned_m += Eigen::Vector3d(3.0, 4.0, 0.0);
+  const GroundFeatures f = extractor.Extract(World().Render(Camera(), truth), 0.0, predicted, 0.0);
+  EXPECT_NEAR((f.camera_ground_ne_m - Eigen::Vector2d(3.0, 4.0)).norm(), 0.0, 1e-9);
+  const Score s = ScoreAgainstTruth(f, truth, 10.0, Eigen::Vector2d(3.0, 4.0));
+  EXPECT_GE(s.found, 0.8 * s.truth);
+  EXPECT_LT(s.median_position_m, 1.5);
+}
+
+TEST(FrameFeatures, RejectsBadInput) {
+  const auto& model = testing::ModelOfSeeds101To103();
+  geo::PinholeCamera bad = Camera();
+  bad.fx_px = -1.0;
+  EXPECT_THROW(FrameFeatureExtractor(model, features::ExtractOptions{}, bad), OptionError);
+  FrameGridOptions g;
+  g.gsd_m = 0.01;
+  EXPECT_THROW(FrameFeatureExtractor(model, features::ExtractOptions{}, Camera(), g), OptionError);
+  FrameFeatureExtractor extractor(model, features::ExtractOptions{}, Camera());
+  raster::Image small;
+  small.colour = cv::Mat(10, 10, CV_8UC3, cv::Scalar::all(0));
+  EXPECT_THROW(extractor.Extract(small, 0.0, testing::NadirPose({0, 0}, 400, 0), 0.0), CheckError);
+  // A camera above the ground plane's far side sees nothing.
+  const raster::Image frame = World().Render(Camera(), testing::NadirPose({0, 0}, 400, 0));
+  EXPECT_TRUE(extractor.Extract(frame, 0.0, testing::NadirPose({0, 0}, 400, 0), -500.0)
+                  .intersections.empty());
+}
+
+}  // namespace
+}  // namespace survey::nav
