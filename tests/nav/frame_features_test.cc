@@ -7,10 +7,12 @@
 #include <cmath>
 #include <cstdio>
 
+#include "survey/nav/matcher.h"
 #include "survey/util/error.h"
 
 #include "nav/nav_support.h"
 #include "sim_support.h"
+#include "test_support.h"
 
 namespace survey::nav {
 namespace {
@@ -135,6 +137,53 @@ TEST(FrameFeatures, APredictedPoseErrorShiftsTheFeatures) {
   const Score s = ScoreAgainstTruth(f, truth, 10.0, Eigen::Vector2d(3.0, 4.0));
   EXPECT_GE(s.found, 0.8 * s.truth);
   EXPECT_LT(s.median_position_m, 1.5);
+}
+
+TEST(FrameFeatures, APerturbedPoseIsRecoveredByTheMatcher) {
+  // The map: the scene's first year as a store (truth junctions and roads);
+  // the frame: the second year (other season, misregistered by up to 1.5 m,
+  // a street removed and one built; the render undoes its misregistration,
+  // so the camera sees the true ground), seen from the truth pose and projected
+  // with a prediction 5 m and 1 degree off.
+  testing::TempDir dir;
+  const std::string db = dir.Path("truth.gpkg");
+  World().WriteTruthStore(db, 0);
+  const store::Store store(db, store::OpenMode::kReadOnly);
+  const auto& model = testing::ModelOfSeeds101To103();
+  FrameFeatureExtractor extractor(model, features::ExtractOptions{}, Camera());
+  Matcher matcher(store, World().ned(), MatcherOptions{});
+  int fixes = 0;
+  for (const auto& [heading, offset] : std::vector<std::pair<double, Eigen::Vector2d>>{
+           {20.0, {3.0, 4.0}}, {200.0, {-4.0, 3.0}}, {95.0, {0.0, -5.0}}}) {
+    const geo::CameraPose truth = testing::NadirPose({15.0, 5.0}, 400.0, heading);
+    const geo::CameraPose predicted =
+        testing::NadirPose(Eigen::Vector2d(15.0, 5.0) + offset, 400.0, heading - 1.0);
+    const GroundFeatures f =
+        extractor.Extract(World().Render(Camera(), truth, 1), 0.0, predicted, 0.0);
+    const MatchResult r =
+        matcher.Match(f, predicted.position_ned_m.head<2>(), Eigen::Matrix2d::Identity() * 25.0);
+    const Eigen::Vector2d error = r.fix.position_ne_m - truth.position_ned_m.head<2>();
+    std::printf(
+        "heading %.0f, offset (%.0f, %.0f): %d intersections, %zu roads; %s %s, %d "
+        "matched, error %.2f m, heading correction %.2f deg\n",
+        heading,
+        offset.x(),
+        offset.y(),
+        static_cast<int>(f.intersections.size()),
+        f.roads.size(),
+        ToString(r.thread),
+        ToString(r.status),
+        r.matched,
+        error.norm(),
+        r.fix.heading_correction_deg);
+    ASSERT_EQ(r.status, MatchStatus::kFix) << r.reason;
+    EXPECT_EQ(r.thread, MatchThread::kPattern);
+    EXPECT_GE(r.matched, 4);
+    EXPECT_LT(error.norm(), 1.0);
+    EXPECT_NEAR(r.fix.heading_correction_deg, 1.0, 0.3);
+    ++fixes;
+  }
+  EXPECT_EQ(fixes, 3);
 }
 
 TEST(FrameFeatures, RejectsBadInput) {

@@ -23,6 +23,17 @@ struct NedJunction {
   std::vector<double> azimuths_deg;  // from NED north, sorted
 };
 
+// A survey record for a map written by a test.
+inline store::SurveyRecord MapSurvey(const std::string& name, const std::string& crs) {
+  store::SurveyRecord survey;
+  survey.name = name;
+  survey.acquisition_date = "2009-06-01";
+  survey.gsd_m = 0.5;
+  survey.crs_wkt = crs;
+  survey.extraction_parameters_json = "{}";
+  return survey;
+}
+
 class SceneWorld {
  public:
   explicit SceneWorld(const sim::SceneOptions& options)
@@ -127,13 +138,7 @@ class SceneWorld {
                        int epoch = 0,
                        const Eigen::Vector2d& offset_ne_m = Eigen::Vector2d::Zero()) const {
     store::Store s(path, store::OpenMode::kCreate);
-    store::SurveyRecord survey;
-    survey.name = "truth";
-    survey.acquisition_date = "2009-06-01";
-    survey.gsd_m = 0.5;
-    survey.crs_wkt = "EPSG:32615";
-    survey.extraction_parameters_json = "{}";
-    const store::SurveyId id = s.CreateSurvey(survey);
+    const store::SurveyId id = s.CreateSurvey(MapSurvey("truth", "EPSG:32615"));
     const sim::Epoch& e = scene_.epochs[epoch];
     auto lon_lat = [&](double x, double y) {
       const Eigen::Vector2d ne = NedOfMap(x, y) + offset_ne_m;

@@ -160,29 +160,19 @@ GroundFeatures FrameFeatureExtractor::Extract(const raster::Image& frame,
                       cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                       cv::BORDER_CONSTANT,
                       cv::Scalar::all(0));
-  if (frame.valid.empty()) {
-    // The warp of an all-valid mask: every grid pixel whose centre maps into
-    // the frame.
-    if (m.all_valid.size() != frame.colour.size()) {
-      m.all_valid.create(frame.colour.size(), CV_8UC1);
-      m.all_valid.setTo(255);
-    }
-    cv::warpPerspective(m.all_valid,
-                        grid.valid,
-                        warp,
-                        size,
-                        cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
-                        cv::BORDER_CONSTANT,
-                        cv::Scalar(0));
-  } else {
-    cv::warpPerspective(frame.valid,
-                        grid.valid,
-                        warp,
-                        size,
-                        cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
-                        cv::BORDER_CONSTANT,
-                        cv::Scalar(0));
+  // Without a mask the frame is all valid: warp an all-valid one, so grid
+  // pixels whose centre maps outside the frame become nodata.
+  if (frame.valid.empty() && m.all_valid.size() != frame.colour.size()) {
+    m.all_valid.create(frame.colour.size(), CV_8UC1);
+    m.all_valid.setTo(255);
   }
+  cv::warpPerspective(frame.valid.empty() ? m.all_valid : frame.valid,
+                      grid.valid,
+                      warp,
+                      size,
+                      cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
+                      cv::BORDER_CONSTANT,
+                      cv::Scalar(0));
   // Map coordinates x = east, y = north (GDAL pixel corners: OpenCV + 0.5).
   grid.georef.valid = true;
   grid.georef.crs_wkt.clear();  // a local metric frame, not a CRS

@@ -2,27 +2,110 @@
 // ground features (ground_features.h) with the map database and turns an
 // unambiguous association into a position (and heading) fix for the filter.
 //
+// Units and frames: everything is in the navigation NED frame of the
+// `geo::LocalNed` given to the constructor, horizontal (north, east) metres;
+// azimuths are degrees clockwise from that frame's north. Store records
+// (lon/lat/height_m, azimuths from true north at the record) are converted
+// once, when the region is loaded: positions through LocalNed, azimuths by
+// the direction of true north there in NED (meridian convergence, < 0.1 deg
+// within 10 km of the origin). One physical feature seen in several surveys
+// (one lineage) is kept once: its record of the newest survey.
+//
+// Gates of a candidate (a map intersection for a frame intersection), eq. 5-6:
+//   equal n_b;
+//   branch azimuths: the MEAN absolute difference over the branches (eq. 5's
+//     sum divided by n_b, at the best cyclic alignment of the sorted
+//     azimuths) < max_angle_deg;
+//   distance dL = |map - frame| < max_distance_m AND inside the k-sigma
+//     (search_sigma) ellipse of P + detection_sigma_m^2 I, P the filter's
+//     horizontal position covariance. (A filter that starts with a larger
+//     error than max_distance_m raises it: the pattern and ambiguity rules
+//     then keep false matches out, see the ambiguity test.)
+//
 // Threads, chosen by what the frame holds (Table 1):
-//   kPattern             two or more intersections: per-intersection
-//                        candidates by descriptor (eq. 5-6: equal n_b,
-//                        branch angle difference < max_angle_deg, distance
-//                        < max_distance_m, also bounded by the covariance),
-//                        then pattern consistency (eq. 7-8: the angles and
-//                        side lengths of the polygon of frame intersections
-//                        against the polygon of their candidates);
-//   kIntersectionSpline  one intersection: its candidate confirmed by the
-//                        roads leaving it;
-//   kSpline              roads only: curvature matching, high-curvature
-//                        sections first; a straight section constrains only
-//                        the across-track direction (a 1-dof fix).
-// More than one consistent association: kAmbiguous, no fix (the paper: "If
-// multiple possible matches cannot be discriminated, none of them will be
-// used"). The transform between matched point sets comes from Eigen::umeyama.
+//   kPattern             two or more intersections. Hypotheses from every
+//                        two candidate pairs whose side lengths agree within
+//                        pattern_distance_m and whose rotation is within
+//                        max_rotation_deg (the heading error the matcher
+//                        allows); each collects the frame intersections whose
+//                        candidate lies within pattern_distance_m of the
+//                        transformed position (refitted twice). An
+//                        association of >= 2 pairs is kept if its polygon
+//                        (vertices in angular order about their centroid)
+//                        agrees with its candidates' polygon: every side
+//                        within pattern_distance_m (eq. 8) and every signed
+//                        vertex angle within pattern_angle_deg plus the
+//                        angle pattern_distance_m subtends on the shorter
+//                        adjacent side (eq. 7); signed angles reject a
+//                        mirrored pattern, per-vertex comparison a permuted
+//                        one. If no association of >= 2 pairs holds, each
+//                        intersection is tried as in kIntersectionSpline.
+//   kIntersectionSpline  one intersection: each candidate gives a transform
+//                        (translation of the intersection, rotation = the
+//                        mean signed branch azimuth difference); it is
+//                        confirmed when the roads leaving the intersection
+//                        (>= min_confirm_length_m, at least two of them, or
+//                        the one there is) lie on map roads: RMS distance to
+//                        the nearest map centreline <= spline_tolerance_m.
+//   kSpline              roads only (or no intersection matched): curvature
+//                        matching. Each frame road >= min_spline_length_m is
+//                        cut to its section of largest turning over
+//                        spline_section_m; sections are tried by decreasing
+//                        turning (high curvature first). A section is aligned
+//                        to the map centrelines by point-to-line ICP
+//                        (translation) from a grid of starts over the gate
+//                        disc; converged solutions with RMS <= spline_
+//                        tolerance_m are clustered. The information matrix
+//                        A = sum n n^T of the matched normals decides the
+//                        dof: lambda_min / lambda_max < straight_ratio is a
+//                        straight section, a 1-dof fix along the road normal
+//                        (PositionFix::dof = 1, constrained_direction_ne =
+//                        the normal), else a 2-dof fix. The first curved
+//                        section with a unique solution gives the fix; else
+//                        the longest straight one with a unique across-track
+//                        solution.
+//
+// Ambiguity rule (the paper: "If multiple possible matches cannot be
+// discriminated, none of them will be used"): kAmbiguous, no fix, when
+//   kPattern: another kept association with at least half as many pairs as
+//     the best one (best = most pairs, then lowest RMS residual) puts the
+//     camera ground point more than pattern_distance_m away from the best
+//     one's (a grid shifted by one block within the gates keeps half the
+//     pairs; two coincidences beside a pattern of ten are no rival). And a
+//     best association of two pairs is no evidence when the frame has more
+//     than three intersections with candidates (two pairs fit any rigid
+//     transform, a mirrored pattern two by two): kInconsistent;
+//   kIntersectionSpline: more than one candidate is confirmed and their fixes
+//     differ by more than pattern_distance_m;
+//   kSpline: a section's solutions form more than one cluster (1-dof: more
+//     than one across-track offset), e.g. parallel roads within the gate.
+// When intersections are ambiguous the spline thread is not tried.
+//
+// The transform map_from_frame (x -> R x + t) between matched point sets comes
+// from Eigen::umeyama (rigid, no scaling); for one intersection R comes from
+// the branch azimuths instead. The fix: position = map_from_frame(camera
+// ground point of the frame, GroundFeatures::camera_ground_ne_m), heading
+// correction = the rotation angle of R (true heading = predicted + it).
+//
+// Fix covariance model (2 dof): per-point sigma s^2 = max(detection_sigma_m^2,
+// sum |residual|^2 / (2N - 3)) (N >= 3; detection_sigma_m^2 for N <= 2),
+// grown for few points by g = 1 + 2 / N; then
+//   covariance = g s^2 (I / N + rho rho^T / S),  heading sigma^2 = g s^2 / S,
+// rho = the perpendicular of (camera ground point - centroid of the frame
+// points), S = sum |frame point - centroid|^2: the translation's uncertainty
+// plus the lever arm of the rotation's. One intersection: g = 3, S replaced
+// by the azimuth spread (heading sigma = max(1 deg, std of the per-branch
+// differences) / sqrt(n_b)). Splines: s^2 = max(detection_sigma_m^2, RMS^2),
+// covariance = g s^2 (A n_indep / N)^-1 with n_indep = section length / 10 m
+// (the centreline's points are correlated over about that); 1 dof: variance
+// = g s^2 / n_indep along the normal; no heading.
 //
 // The map: the matcher reads the store through region queries
-// (store::Store::QueryEllipse / QueryRoadsBox on the filter's k-sigma
-// position ellipse), keeps the queried region in memory and refreshes it only
-// when the search region leaves it.
+// (store::Store::QueryEllipse for intersections, QueryRoadsBox for roads, one
+// of each per refresh) around the predicted position. The region needed is
+// the circle about the predicted position holding every frame feature plus
+// the gate radius; the cached region is that circle grown by cache_margin_m,
+// and it is refreshed only when a needed circle leaves it.
 #pragma once
 
 #include <Eigen/Core>
@@ -38,11 +121,22 @@
 namespace survey::nav {
 
 struct MatcherOptions {
-  double max_angle_deg = 2.0;   // branch azimuth gate (paper: 2 deg)
+  double max_angle_deg = 2.0;   // mean branch azimuth difference gate (paper: 2 deg)
   double max_distance_m = 8.0;  // position gate (paper: 8 m), also <= k sigma
   double search_sigma = 3.0;    // k of the k-sigma search ellipse
   store::SurveyId survey = store::kAllSurveys;
-  void Check() const;  // throws OptionError naming the option
+  // Additions (see the header comment for their roles).
+  double detection_sigma_m = 1.0;   // a detected feature's position noise, (0, 20]
+  double pattern_distance_m = 3.0;  // side / residual tolerance, (0, 50]
+  double pattern_angle_deg = 5.0;   // polygon vertex angle tolerance, (0, 45]
+  double max_rotation_deg = 5.0;    // heading error a hypothesis may carry, [0, 45]
+  double spline_tolerance_m = 2.0;  // RMS centreline distance of a road match, (0, 20]
+  double min_spline_length_m = 40.0;
+  double spline_section_m = 80.0;      // section length of curvature matching
+  double straight_ratio = 0.02;        // lambda_min / lambda_max below: straight
+  double min_confirm_length_m = 15.0;  // roads confirming one intersection
+  double cache_margin_m = 200.0;       // cached region beyond the needed one, >= 0
+  void Check() const;                  // throws OptionError naming the option
 };
 
 enum class MatchThread { kNone, kPattern, kIntersectionSpline, kSpline };
@@ -86,7 +180,9 @@ struct MatchResult {
   int matched = 0;   // features in the accepted association
   PositionFix fix;   // status == kFix only
   std::vector<MatchedPair> pairs;
-  std::string reason;  // why not kFix, for the log
+  std::string reason;     // why not kFix, for the log
+  double query_ms = 0.0;  // time in region queries this call (0 on a cache hit)
+  double match_ms = 0.0;  // the rest of the call
 };
 
 // Not thread-safe (the region cache); one per navigator.
@@ -103,8 +199,12 @@ class Matcher {
                     const Eigen::Vector2d& predicted_position_ne_m,
                     const Eigen::Matrix2d& position_covariance_ne_m2);
 
-  // Region queries run so far (the cache's misses), for the report.
+  // Region refreshes run so far (the cache's misses; each is one
+  // QueryEllipse and one QueryRoadsBox), for the report.
   int64_t region_queries() const;
+  // Map intersections and roads held by the cache now.
+  int cached_intersections() const;
+  int cached_roads() const;
 
  private:
   struct Impl;

@@ -1,0 +1,419 @@
+#include "survey/nav/matcher.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "survey/util/error.h"
+
+#include "nav/nav_support.h"
+#include "test_support.h"
+
+namespace survey::nav {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// Map features in NED, written to a store through LocalNed.
+struct MapX {
+  Eigen::Vector2d ne;
+  std::vector<double> azimuths_deg;
+};
+
+const geo::LocalNed& Ned() {
+  static const geo::LocalNed ned(geo::Geodetic{-94.5, 37.08, 300.0});
+  return ned;
+}
+
+store::LonLat LonLatOf(const Eigen::Vector2d& ne) {
+  const geo::Geodetic g = Ned().GeodeticFromNed({ne.x(), ne.y(), 0.0});
+  return {g.lon_deg, g.lat_deg};
+}
+
+class MapStore {
+ public:
+  MapStore() {
+    static int n = 0;
+    path_ = ::testing::TempDir() + "/matcher_" + std::to_string(::getpid()) + "_" +
+            std::to_string(n++) + ".gpkg";
+    std::filesystem::remove(path_);
+  }
+  ~MapStore() { std::filesystem::remove(path_); }
+
+  // One survey with these intersections and roads (NED polylines).
+  const store::Store& Write(const std::vector<MapX>& xs,
+                            const std::vector<std::vector<Eigen::Vector2d>>& roads = {}) {
+    store_ = std::make_unique<store::Store>(path_, store::OpenMode::kCreate);
+    const store::SurveyId id = store_->CreateSurvey(testing::MapSurvey("map", "EPSG:4326"));
+    std::vector<store::IntersectionRecord> records;
+    for (const MapX& x : xs) {
+      store::IntersectionRecord r;
+      r.position = LonLatOf(x.ne);
+      r.height_m = Ned().GeodeticFromNed({x.ne.x(), x.ne.y(), 0.0}).height_m;
+      std::vector<double> az = x.azimuths_deg;
+      for (double& a : az) a = std::fmod(a + 360.0, 360.0);
+      std::sort(az.begin(), az.end());
+      for (size_t k = 0; k < az.size(); ++k) {
+        r.branch_azimuths_deg.push_back(az[k]);
+        r.angle_gaps_deg.push_back(k + 1 < az.size() ? az[k + 1] - az[k] : az[0] + 360 - az[k]);
+        r.branch_widths_m.push_back(8.0);
+      }
+      records.push_back(std::move(r));
+    }
+    std::vector<store::RoadRecord> rs;
+    for (const auto& line : roads) {
+      store::RoadRecord r;
+      for (const auto& p : line) r.polyline.push_back(LonLatOf(p));
+      r.width_m = 8.0;
+      double len = 0.0;
+      for (size_t k = 1; k < line.size(); ++k) len += (line[k] - line[k - 1]).norm();
+      r.length_m = len;
+      r.spline.origin = r.polyline[0];
+      rs.push_back(std::move(r));
+    }
+    store_->WriteTile(id, "t", records, rs);
+    return *store_;
+  }
+
+ private:
+  std::string path_;
+  std::unique_ptr<store::Store> store_;
+};
+
+// The frame's view of map intersection x: map = R frame + t, so frame =
+// R^-1 (map - t); azimuths turn by -theta.
+GroundIntersection Seen(const MapX& x,
+                        double theta_deg,
+                        const Eigen::Vector2d& t,
+                        const Eigen::Vector2d& noise = Eigen::Vector2d::Zero()) {
+  const Eigen::Matrix2d r = Eigen::Rotation2Dd(theta_deg * kDeg).toRotationMatrix();
+  GroundIntersection g;
+  g.position_ne_m = r.transpose() * (x.ne - t) + noise;
+  for (double a : x.azimuths_deg)
+    g.branch_azimuths_deg.push_back(std::fmod(a - theta_deg + 720.0, 360.0));
+  std::sort(g.branch_azimuths_deg.begin(), g.branch_azimuths_deg.end());
+  const size_t n = g.branch_azimuths_deg.size();
+  for (size_t k = 0; k < n; ++k) {
+    const double next = k + 1 < n ? g.branch_azimuths_deg[k + 1] : g.branch_azimuths_deg[0] + 360;
+    g.angle_gaps_deg.push_back(next - g.branch_azimuths_deg[k]);
+    g.branch_widths_m.push_back(8.0);
+  }
+  return g;
+}
+
+GroundRoad SeenRoad(const std::vector<Eigen::Vector2d>& line,
+                    double theta_deg,
+                    const Eigen::Vector2d& t,
+                    int from = -1,
+                    int to = -1) {
+  const Eigen::Matrix2d r = Eigen::Rotation2Dd(theta_deg * kDeg).toRotationMatrix();
+  GroundRoad g;
+  for (const auto& p : line) g.centreline_ne_m.push_back(r.transpose() * (p - t));
+  for (size_t k = 1; k < line.size(); ++k) g.length_m += (line[k] - line[k - 1]).norm();
+  g.width_m = 8.0;
+  g.from_intersection = from;
+  g.to_intersection = to;
+  return g;
+}
+
+// Densely sampled segment a -> b.
+std::vector<Eigen::Vector2d> Line(const Eigen::Vector2d& a,
+                                  const Eigen::Vector2d& b,
+                                  double step = 2.0) {
+  std::vector<Eigen::Vector2d> out;
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+  for (int k = 0; k <= n; ++k) out.push_back(a + (b - a) * (static_cast<double>(k) / n));
+  return out;
+}
+
+// A few intersections of varied shapes over a 300 m frame.
+std::vector<MapX> Town() {
+  return {{{0, 0}, {0, 90, 180, 270}},
+          {{110, 5}, {3, 93, 185}},
+          {{-95, 40}, {10, 100, 190, 280}},
+          {{30, -120}, {45, 135, 300}},
+          {{-60, -80}, {20, 150, 260}},
+          {{80, 130}, {0, 120, 240}}};
+}
+
+Eigen::Matrix2d Cov(double sigma_m) { return Eigen::Matrix2d::Identity() * sigma_m * sigma_m; }
+
+TEST(Matcher, UmeyamaRecoversAKnownRotationAndTranslation) {
+  MapStore ms;
+  const store::Store& s = ms.Write(Town());
+  for (const auto& [theta, t] : std::vector<std::pair<double, Eigen::Vector2d>>{
+           {0.0, {3.0, -4.0}}, {1.0, {-2.0, 3.0}}, {-1.0, {0.5, 0.25}}}) {
+    Matcher matcher(s, Ned(), MatcherOptions{});
+    GroundFeatures f;
+    f.camera_ground_ne_m = {20.0, 10.0};  // as predicted
+    for (const MapX& x : Town()) f.intersections.push_back(Seen(x, theta, t));
+    const MatchResult r = matcher.Match(f, f.camera_ground_ne_m, Cov(5.0));
+    ASSERT_EQ(r.status, MatchStatus::kFix) << r.reason;
+    EXPECT_EQ(r.thread, MatchThread::kPattern);
+    EXPECT_EQ(r.matched, 6);
+    EXPECT_EQ(r.detected, 6);
+    const Eigen::Matrix2d rot = Eigen::Rotation2Dd(theta * kDeg).toRotationMatrix();
+    const Eigen::Vector2d truth = rot * f.camera_ground_ne_m + t;
+    EXPECT_LT((r.fix.position_ne_m - truth).norm(), 1e-3) << theta;
+    ASSERT_TRUE(r.fix.has_heading);
+    EXPECT_NEAR(r.fix.heading_correction_deg, theta, 1e-4);
+    EXPECT_EQ(r.fix.dof, 2);
+    // Noise-free: the covariance is the floor model's (1 m per point, 6 points).
+    EXPECT_GT(r.fix.covariance_ne_m2.trace(), 2.0 * (1.0 + 2.0 / 6) / 6 - 1e-9);
+    EXPECT_LT(r.fix.covariance_ne_m2.trace(), 2.0);
+  }
+}
+
+TEST(Matcher, ACorrectMatchWithinTheGatesOnNoisyDetections) {
+  MapStore ms;
+  const store::Store& s = ms.Write(Town());
+  Matcher matcher(s, Ned(), MatcherOptions{});
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  const Eigen::Vector2d t(2.0, -3.0);
+  GroundFeatures f;
+  f.camera_ground_ne_m = {0.0, 0.0};
+  for (const MapX& x : Town()) f.intersections.push_back(Seen(x, 0.5, t, {noise(rng), noise(rng)}));
+  const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(4.0));
+  ASSERT_EQ(r.status, MatchStatus::kFix) << r.reason;
+  EXPECT_EQ(r.matched, 6);
+  EXPECT_LT((r.fix.position_ne_m - t).norm(), 0.8);
+  EXPECT_NEAR(r.fix.heading_correction_deg, 0.5, 0.5);
+  // The stated covariance holds the error at 3 sigma.
+  const Eigen::Vector2d e = r.fix.position_ne_m - t;
+  EXPECT_LT(e.dot(r.fix.covariance_ne_m2.inverse() * e), 9.0);
+  for (const MatchedPair& p : r.pairs) EXPECT_GT(p.map_id, 0);
+  // Outside the 8 m gate (10.4 m): nothing.
+  GroundFeatures far = f;
+  for (auto& g : far.intersections) g.position_ne_m += Eigen::Vector2d(12.0, 0.0);
+  EXPECT_EQ(matcher.Match(far, {0.0, 0.0}, Cov(20.0)).status, MatchStatus::kNoCandidates);
+  // Inside 8 m (5 m) but outside 3 sigma (3.4 m) of a confident filter: nothing.
+  GroundFeatures off = f;
+  for (auto& g : off.intersections) g.position_ne_m += Eigen::Vector2d(6.0, 0.0);
+  EXPECT_EQ(matcher.Match(off, {0.0, 0.0}, Cov(0.5)).status, MatchStatus::kNoCandidates);
+  // Azimuths 3 deg off (mean): nothing.
+  GroundFeatures turned = f;
+  for (auto& g : turned.intersections)
+    for (double& a : g.branch_azimuths_deg) a = std::fmod(a + 3.5, 360.0);
+  EXPECT_EQ(matcher.Match(turned, {0.0, 0.0}, Cov(4.0)).status, MatchStatus::kNoCandidates);
+}
+
+TEST(Matcher, APermutedPatternIsRejected) {
+  // Four intersections with distinct shapes; the map holds the same shapes at
+  // permuted places. With gates wide enough to reach them, each frame
+  // intersection has its shape's candidate, but the polygons disagree.
+  const std::vector<MapX> map = {{{0, 0}, {0, 90, 180, 270}},
+                                 {{60, 10}, {0, 120, 240}},
+                                 {{20, 70}, {30, 150, 270}},
+                                 {{-50, 30}, {10, 100, 200}}};
+  std::vector<MapX> permuted = map;
+  const int order[4] = {2, 0, 3, 1};
+  for (int k = 0; k < 4; ++k) permuted[k].ne = map[order[k]].ne;
+  MapStore ms;
+  const store::Store& s = ms.Write(permuted);
+  MatcherOptions o;
+  o.max_distance_m = 200.0;
+  Matcher matcher(s, Ned(), o);
+  GroundFeatures f;
+  for (const MapX& x : map) f.intersections.push_back(Seen(x, 0.0, {0, 0}));
+  const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(50.0));
+  EXPECT_NE(r.status, MatchStatus::kFix);
+  EXPECT_EQ(r.thread, MatchThread::kPattern);
+  std::printf("permuted: %s (%s)\n", ToString(r.status), r.reason.c_str());
+}
+
+TEST(Matcher, AMirroredPatternIsRejected) {
+  // X junctions (symmetric under the mirror) at the corners of a scalene
+  // quadrilateral; the map holds its mirror image about the north axis.
+  const std::vector<Eigen::Vector2d> pts = {{0, 0}, {50, 15}, {35, 80}, {-30, 45}};
+  MapStore ms;
+  std::vector<MapX> mirrored;
+  for (const auto& p : pts) mirrored.push_back({{p.x(), 20.0 - p.y()}, {0, 90, 180, 270}});
+  const store::Store& s = ms.Write(mirrored);
+  MatcherOptions o;
+  o.max_distance_m = 200.0;
+  Matcher matcher(s, Ned(), o);
+  GroundFeatures f;
+  for (const auto& p : pts) f.intersections.push_back(Seen({p, {0, 90, 180, 270}}, 0.0, {0, 0}));
+  const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(50.0));
+  EXPECT_NE(r.status, MatchStatus::kFix);
+  std::printf("mirrored: %s (%s)\n", ToString(r.status), r.reason.c_str());
+  // The control: the unmirrored map is matched.
+  MapStore ms2;
+  std::vector<MapX> same;
+  for (const auto& p : pts) same.push_back({p + Eigen::Vector2d(3, 3), {0, 90, 180, 270}});
+  Matcher control(ms2.Write(same), Ned(), o);
+  EXPECT_EQ(control.Match(f, {0.0, 0.0}, Cov(50.0)).status, MatchStatus::kFix);
+}
+
+TEST(Matcher, ARepeatedGridWithinTheSearchRegionIsAmbiguous) {
+  // Identical X junctions every 40 m; the frame sees a 2x2 block of them.
+  std::vector<MapX> grid;
+  for (int i = -5; i <= 5; ++i)
+    for (int j = -5; j <= 5; ++j) grid.push_back({{40.0 * i, 40.0 * j}, {0, 90, 180, 270}});
+  MapStore ms;
+  const store::Store& s = ms.Write(grid);
+  GroundFeatures f;
+  for (const auto& p : {Eigen::Vector2d(0, 0),
+                        Eigen::Vector2d(40, 0),
+                        Eigen::Vector2d(0, 40),
+                        Eigen::Vector2d(40, 40)})
+    f.intersections.push_back(Seen({p, {0, 90, 180, 270}}, 0.0, {2.0, 1.0}));
+  // A filter unsure by 30 m, gates opened to 100 m: the block fits at 9
+  // places (each one grid step away): ambiguous, no fix.
+  MatcherOptions wide;
+  wide.max_distance_m = 100.0;
+  Matcher m1(s, Ned(), wide);
+  const MatchResult r = m1.Match(f, {0.0, 0.0}, Cov(30.0));
+  EXPECT_EQ(r.status, MatchStatus::kAmbiguous) << r.reason;
+  EXPECT_FALSE(r.reason.empty());
+  // A confident filter and the paper's gates: the one place.
+  Matcher m2(s, Ned(), MatcherOptions{});
+  const MatchResult ok = m2.Match(f, {0.0, 0.0}, Cov(3.0));
+  ASSERT_EQ(ok.status, MatchStatus::kFix) << ok.reason;
+  EXPECT_LT((ok.fix.position_ne_m - Eigen::Vector2d(2.0, 1.0)).norm(), 1e-3);
+}
+
+TEST(Matcher, AStraightRoadConstrainsOnlyAcrossTrack) {
+  // A road due north-east; the frame sees 200 m of it 3 m to the side and
+  // 20 m along it.
+  const Eigen::Vector2d dir = Eigen::Vector2d(1, 1).normalized(), normal(-dir.y(), dir.x());
+  MapStore ms;
+  const store::Store& s = ms.Write({}, {Line(-400 * dir, 400 * dir)});
+  Matcher matcher(s, Ned(), MatcherOptions{});
+  GroundFeatures f;
+  const Eigen::Vector2d t = 3.0 * normal + 20.0 * dir;  // map = frame + t
+  f.roads.push_back(SeenRoad(Line(-100 * dir, 100 * dir), 0.0, t));
+  f.camera_ground_ne_m = {0.0, 0.0};
+  const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(3.0));
+  ASSERT_EQ(r.status, MatchStatus::kFix) << r.reason;
+  EXPECT_EQ(r.thread, MatchThread::kSpline);
+  EXPECT_EQ(r.fix.dof, 1);
+  EXPECT_NEAR(std::abs(r.fix.constrained_direction_ne.dot(normal)), 1.0, 1e-3);
+  EXPECT_NEAR(r.fix.position_ne_m.dot(r.fix.constrained_direction_ne),
+              t.dot(r.fix.constrained_direction_ne),
+              0.2);
+  EXPECT_GT(r.fix.variance_m2, 0.0);
+  EXPECT_FALSE(r.fix.has_heading);
+}
+
+TEST(Matcher, ACurvedRoadGivesATwoDofFix) {
+  // A quarter circle of 60 m radius joined to straights.
+  std::vector<Eigen::Vector2d> curve = Line({-150, -60}, {0, -60});
+  for (int k = 1; k <= 45; ++k) {
+    const double a = k * 2.0 * kDeg;
+    curve.push_back({60.0 * std::sin(a), -60.0 * std::cos(a)});
+  }
+  for (const auto& p : Line({60, 0}, {60, 150})) curve.push_back(p);
+  MapStore ms;
+  const store::Store& s = ms.Write({}, {curve, Line({-150, 40}, {20, 200})});
+  Matcher matcher(s, Ned(), MatcherOptions{});
+  const Eigen::Vector2d t(2.5, -1.5);
+  GroundFeatures f;
+  f.roads.push_back(SeenRoad(curve, 0.0, t));
+  const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(3.0));
+  ASSERT_EQ(r.status, MatchStatus::kFix) << r.reason;
+  EXPECT_EQ(r.thread, MatchThread::kSpline);
+  EXPECT_EQ(r.fix.dof, 2);
+  EXPECT_LT((r.fix.position_ne_m - t).norm(), 0.3);
+}
+
+TEST(Matcher, OneIntersectionIsConfirmedByItsRoads) {
+  const MapX x{{10, 20}, {0, 90, 270}};
+  const std::vector<std::vector<Eigen::Vector2d>> roads = {
+      Line({10, 20}, {150, 20}), Line({10, 20}, {10, 160}), Line({10, 20}, {10, -120})};
+  MapStore ms;
+  const store::Store& s = ms.Write({x}, roads);
+  Matcher matcher(s, Ned(), MatcherOptions{});
+  const Eigen::Vector2d t(-2.0, 3.0);
+  GroundFeatures f;
+  f.intersections.push_back(Seen(x, 0.0, t));
+  for (const auto& r : roads) f.roads.push_back(SeenRoad(r, 0.0, t, 0, -1));
+  const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(3.0));
+  ASSERT_EQ(r.status, MatchStatus::kFix) << r.reason;
+  EXPECT_EQ(r.thread, MatchThread::kIntersectionSpline);
+  EXPECT_LT((r.fix.position_ne_m - t).norm(), 1e-3);
+  EXPECT_EQ(r.matched, 4);
+  // Roads that do not lie on the map's (turned 10 degrees about the
+  // intersection): not confirmed, and no spline fits either.
+  GroundFeatures bent = f;
+  const Eigen::Vector2d c = bent.intersections[0].position_ne_m;
+  const Eigen::Matrix2d turn = Eigen::Rotation2Dd(10.0 * kDeg).toRotationMatrix();
+  for (auto& road : bent.roads)
+    for (auto& p : road.centreline_ne_m) p = c + turn * (p - c);
+  const MatchResult b = matcher.Match(bent, {0.0, 0.0}, Cov(3.0));
+  EXPECT_NE(b.status, MatchStatus::kFix) << ToString(b.thread) << " " << b.fix.dof;
+}
+
+TEST(Matcher, AFrameOverAnotherAreaGivesNoFix) {
+  // The map is 5 km away.
+  std::vector<MapX> elsewhere = Town();
+  std::vector<std::vector<Eigen::Vector2d>> roads;
+  for (MapX& x : elsewhere) {
+    x.ne += Eigen::Vector2d(5000.0, 0.0);
+    roads.push_back(Line(x.ne, x.ne + Eigen::Vector2d(0, 100)));
+  }
+  MapStore ms;
+  const store::Store& s = ms.Write(elsewhere, roads);
+  Matcher matcher(s, Ned(), MatcherOptions{});
+  GroundFeatures f;
+  for (const MapX& x : Town()) f.intersections.push_back(Seen(x, 0.0, {1.0, 1.0}));
+  f.roads.push_back(SeenRoad(Line({0, 0}, {0, 100}), 0.0, {0, 0}));
+  const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(5.0));
+  EXPECT_EQ(r.status, MatchStatus::kNoCandidates) << ToString(r.status) << " " << r.reason;
+  EXPECT_EQ(matcher.cached_intersections(), 0);
+  EXPECT_EQ(r.matched, 0);
+  EXPECT_EQ(r.detected, 7);
+  EXPECT_EQ(matcher.Match(GroundFeatures{}, {0.0, 0.0}, Cov(5.0)).status, MatchStatus::kNoFeatures);
+}
+
+TEST(Matcher, TheRegionCacheQueriesOnlyWhenTheRegionMovesOut) {
+  MapStore ms;
+  const store::Store& s = ms.Write(Town());
+  MatcherOptions o;
+  o.cache_margin_m = 100.0;
+  o.max_distance_m = 1000.0;  // the covariance bounds the gate
+  Matcher matcher(s, Ned(), o);
+  GroundFeatures f;
+  for (const MapX& x : Town()) f.intersections.push_back(Seen(x, 0.0, {1.0, 1.0}));
+  EXPECT_EQ(matcher.region_queries(), 0);
+  EXPECT_EQ(matcher.Match(f, {0.0, 0.0}, Cov(3.0)).status, MatchStatus::kFix);
+  EXPECT_EQ(matcher.region_queries(), 1);
+  EXPECT_EQ(matcher.cached_intersections(), 6);
+  // Small moves of the prediction stay inside the margin.
+  for (double d : {10.0, 30.0, 60.0, 90.0}) {
+    GroundFeatures g = f;
+    for (auto& x : g.intersections) x.position_ne_m += Eigen::Vector2d(d, 0.0);
+    matcher.Match(g, {d, 0.0}, Cov(3.0));
+  }
+  EXPECT_EQ(matcher.region_queries(), 1);
+  // Out of the cached region: one refresh.
+  for (auto& x : f.intersections) x.position_ne_m += Eigen::Vector2d(150.0, 0.0);
+  matcher.Match(f, {150.0, 0.0}, Cov(3.0));
+  EXPECT_EQ(matcher.region_queries(), 2);
+  // A covariance grown past the margin also refreshes.
+  matcher.Match(f, {150.0, 0.0}, Cov(300.0));
+  EXPECT_EQ(matcher.region_queries(), 3);
+}
+
+TEST(Matcher, RejectsBadOptions) {
+  MapStore ms;
+  const store::Store& s = ms.Write(Town());
+  MatcherOptions o;
+  o.max_angle_deg = 0.0;
+  EXPECT_THROW(Matcher(s, Ned(), o), OptionError);
+  o = MatcherOptions{};
+  o.search_sigma = -1.0;
+  EXPECT_THROW(Matcher(s, Ned(), o), OptionError);
+  EXPECT_STREQ(ToString(MatchStatus::kAmbiguous), "ambiguous");
+  EXPECT_STREQ(ToString(MatchThread::kIntersectionSpline), "intersection_spline");
+}
+
+}  // namespace
+}  // namespace survey::nav
