@@ -47,7 +47,6 @@ struct FrameFeatureExtractor::Impl {
   raster::BandLayout layout;
   raster::Image grid;  // kept: the warp writes into it frame after frame
   features::ExtractResult result;
-  cv::Mat all_valid;  // the frame's mask when it has none
 };
 
 FrameFeatureExtractor::FrameFeatureExtractor(const classify::Model& model,
@@ -160,19 +159,36 @@ GroundFeatures FrameFeatureExtractor::Extract(const raster::Image& frame,
                       cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                       cv::BORDER_CONSTANT,
                       cv::Scalar::all(0));
-  // Without a mask the frame is all valid: warp an all-valid one, so grid
-  // pixels whose centre maps outside the frame become nodata.
-  if (frame.valid.empty() && m.all_valid.size() != frame.colour.size()) {
-    m.all_valid.create(frame.colour.size(), CV_8UC1);
-    m.all_valid.setTo(255);
+  // An all-valid frame (the usual case) covers a convex quadrilateral of the
+  // grid: filled, not warped (a third of the warp's time). A frame with
+  // nodata has its mask warped.
+  const bool all_valid =
+      frame.valid.empty() || cv::countNonZero(frame.valid) == frame.valid.cols * frame.valid.rows;
+  if (all_valid) {
+    grid.valid.create(size, CV_8UC1);
+    grid.valid.setTo(0);
+    const Eigen::Matrix3d grid_from_frame = frame_from_grid.inverse();
+    constexpr int kShift = 8;  // fixed-point bits of the corners
+    cv::Point quad[4];
+    int k = 0;
+    for (const Eigen::Vector2d& px : {Eigen::Vector2d(-0.5, -0.5),
+                                      Eigen::Vector2d(w, -0.5),
+                                      Eigen::Vector2d(w, h),
+                                      Eigen::Vector2d(-0.5, h)}) {
+      const Eigen::Vector3d g = grid_from_frame * px.homogeneous();
+      quad[k++] = cv::Point(static_cast<int>(std::lround(g.x() / g.z() * (1 << kShift))),
+                            static_cast<int>(std::lround(g.y() / g.z() * (1 << kShift))));
+    }
+    cv::fillConvexPoly(grid.valid, quad, 4, cv::Scalar(255), cv::LINE_8, kShift);
+  } else {
+    cv::warpPerspective(frame.valid,
+                        grid.valid,
+                        warp,
+                        size,
+                        cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
+                        cv::BORDER_CONSTANT,
+                        cv::Scalar(0));
   }
-  cv::warpPerspective(frame.valid.empty() ? m.all_valid : frame.valid,
-                      grid.valid,
-                      warp,
-                      size,
-                      cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
-                      cv::BORDER_CONSTANT,
-                      cv::Scalar(0));
   // Map coordinates x = east, y = north (GDAL pixel corners: OpenCV + 0.5).
   grid.georef.valid = true;
   grid.georef.crs_wkt.clear();  // a local metric frame, not a CRS

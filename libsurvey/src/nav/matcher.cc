@@ -16,6 +16,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
+constexpr size_t kMaxSplineSections = 8;  // tried per frame, by decreasing turning
 
 using Clock = std::chrono::steady_clock;
 double MsBetween(Clock::time_point a, Clock::time_point b) {
@@ -626,6 +627,9 @@ MatchResult Matcher::Impl::Spline(const GroundFeatures& f) {
   std::sort(sections.begin(), sections.end(), [](const Section& a, const Section& b) {
     return a.turn_deg != b.turn_deg ? a.turn_deg > b.turn_deg : a.length_m > b.length_m;
   });
+  // The most promising sections only: ICP from a grid of starts costs about
+  // 0.1-1 ms a section.
+  if (sections.size() > kMaxSplineSections) sections.resize(kMaxSplineSections);
   // Subsample sections to about one point per 2 m (ICP cost).
   for (Section& sec : sections) {
     std::vector<Eigen::Vector2d> sub;

@@ -10,8 +10,9 @@
 // "up" is the nose's horizontal direction) by default, or north-up with
 // FrameGridOptions::north_up. Grid pixel -> frame pixel is the homography
 // geo::PixelFromGroundHomography composed with the grid's ground_from_pixel,
-// applied by cv::warpPerspective (bilinear colour, nearest `valid`: pixels
-// the frame does not cover are nodata). The grid carries a raster::GeoRef in
+// applied by cv::warpPerspective (bilinear colour; grid pixels the frame
+// does not cover are nodata: the frame's quadrilateral filled when the frame
+// is all valid, else its `valid` mask warped, nearest). The grid carries a raster::GeoRef in
 // the navigation frame (map x = east, y = north, metres, rotation terms for a
 // heading-aligned grid), so the core's positions are NED metres and its
 // azimuths are degrees from NED north, both as seen through the predicted

@@ -51,8 +51,9 @@
 //                        matching. Each frame road >= min_spline_length_m is
 //                        cut to its section of largest turning over
 //                        spline_section_m; sections are tried by decreasing
-//                        turning (high curvature first). A section is aligned
-//                        to the map centrelines by point-to-line ICP
+//                        turning (high curvature first; the first 8). A
+//                        section is aligned to the map centrelines by
+//                        point-to-line ICP
 //                        (translation) from a grid of starts over the gate
 //                        disc; converged solutions with RMS <= spline_
 //                        tolerance_m are clustered. The information matrix
