@@ -46,11 +46,13 @@ class MapStore {
   }
   ~MapStore() { std::filesystem::remove(path_); }
 
-  // One survey with these intersections and roads (NED polylines).
+  // One survey with these intersections and roads (NED polylines); a second
+  // call adds another survey to the same store.
   const store::Store& Write(const std::vector<MapX>& xs,
                             const std::vector<std::vector<Eigen::Vector2d>>& roads = {}) {
-    store_ = std::make_unique<store::Store>(path_, store::OpenMode::kCreate);
-    const store::SurveyId id = store_->CreateSurvey(testing::MapSurvey("map", "EPSG:4326"));
+    if (!store_) store_ = std::make_unique<store::Store>(path_, store::OpenMode::kCreate);
+    const store::SurveyId id =
+        store_->CreateSurvey(testing::MapSurvey("map" + std::to_string(surveys_++), "EPSG:4326"));
     std::vector<store::IntersectionRecord> records;
     for (const MapX& x : xs) {
       store::IntersectionRecord r;
@@ -77,13 +79,17 @@ class MapStore {
       r.spline.origin = r.polyline[0];
       rs.push_back(std::move(r));
     }
-    store_->WriteTile(id, "t", records, rs);
+    last_ = store_->WriteTile(id, "t", records, rs);
     return *store_;
   }
+  store::Store& store() { return *store_; }
+  const store::WriteTileResult& last() const { return last_; }
 
  private:
   std::string path_;
   std::unique_ptr<store::Store> store_;
+  int surveys_ = 0;
+  store::WriteTileResult last_;
 };
 
 // The frame's view of map intersection x: map = R frame + t, so frame =
@@ -202,6 +208,30 @@ TEST(Matcher, ACorrectMatchWithinTheGatesOnNoisyDetections) {
   for (auto& g : turned.intersections)
     for (double& a : g.branch_azimuths_deg) a = std::fmod(a + 3.5, 360.0);
   EXPECT_EQ(matcher.Match(turned, {0.0, 0.0}, Cov(4.0)).status, MatchStatus::kNoCandidates);
+}
+
+TEST(Matcher, OneLineageIsOneCandidate) {
+  // Two surveys of the same town, the second 4 m off (more than the pattern
+  // tolerance) and continuing the first's lineages: the newest is the map,
+  // once, not two places to be ambiguous about.
+  MapStore ms;
+  ms.Write(Town());
+  const std::vector<store::IntersectionId> first = ms.last().intersection_ids;
+  std::vector<MapX> moved = Town();
+  for (MapX& x : moved) x.ne += Eigen::Vector2d(4.0, 0.0);
+  const store::Store& s = ms.Write(moved);
+  std::vector<store::LineageUpdate> updates;
+  for (size_t k = 0; k < first.size(); ++k)
+    updates.push_back({ms.last().intersection_ids[k], first[k], 2});
+  ms.store().UpdateIntersectionLineages(updates);
+  MatcherOptions o;
+  Matcher matcher(s, Ned(), o);
+  GroundFeatures f;
+  for (const MapX& x : moved) f.intersections.push_back(Seen(x, 0.0, {2.0, 0.0}));
+  const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(5.0));
+  ASSERT_EQ(r.status, MatchStatus::kFix) << r.reason;
+  EXPECT_EQ(matcher.cached_intersections(), 6);
+  EXPECT_LT((r.fix.position_ne_m - Eigen::Vector2d(2.0, 0.0)).norm(), 1e-3);
 }
 
 TEST(Matcher, APermutedPatternIsRejected) {
