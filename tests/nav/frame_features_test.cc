@@ -180,10 +180,57 @@ TEST(FrameFeatures, APerturbedPoseIsRecoveredByTheMatcher) {
     EXPECT_EQ(r.thread, MatchThread::kPattern);
     EXPECT_GE(r.matched, 4);
     EXPECT_LT(error.norm(), 1.0);
+    EXPECT_LT(error.dot(r.fix.covariance_ne_m2.inverse() * error), 9.21);  // chi2 2 dof 99%
     EXPECT_NEAR(r.fix.heading_correction_deg, 1.0, 0.3);
     ++fixes;
   }
   EXPECT_EQ(fixes, 3);
+}
+
+TEST(FrameFeatures, RoadsAloneAreMatchedByCurvature) {
+  // The same frames with their intersections dropped: the spline thread.
+  testing::TempDir dir;
+  const std::string db = dir.Path("truth.gpkg");
+  World().WriteTruthStore(db, 0);
+  const store::Store store(db, store::OpenMode::kReadOnly);
+  FrameFeatureExtractor extractor(
+      testing::ModelOfSeeds101To103(), features::ExtractOptions{}, Camera());
+  Matcher matcher(store, World().ned(), MatcherOptions{});
+  for (const auto& [heading, offset] : std::vector<std::pair<double, Eigen::Vector2d>>{
+           {20.0, {3.0, 4.0}}, {200.0, {-4.0, 3.0}}, {95.0, {0.0, -5.0}}}) {
+    const geo::CameraPose truth = testing::NadirPose({15.0, 5.0}, 400.0, heading);
+    const geo::CameraPose predicted =
+        testing::NadirPose(Eigen::Vector2d(15.0, 5.0) + offset, 400.0, heading);
+    GroundFeatures f = extractor.Extract(World().Render(Camera(), truth, 1), 0.0, predicted, 0.0);
+    f.intersections.clear();
+    for (GroundRoad& r : f.roads) r.from_intersection = r.to_intersection = -1;
+    const MatchResult r =
+        matcher.Match(f, predicted.position_ned_m.head<2>(), Eigen::Matrix2d::Identity() * 25.0);
+    const Eigen::Vector2d error = r.fix.position_ne_m - truth.position_ned_m.head<2>();
+    const double nees =
+        r.fix.dof == 2 ? error.dot(r.fix.covariance_ne_m2.inverse() * error)
+                       : std::pow(error.dot(r.fix.constrained_direction_ne), 2) / r.fix.variance_m2;
+    std::printf(
+        "roads only, heading %.0f: %s %s dof %d, error %.2f m (across %.2f m), "
+        "normalised squared error %.2f, matching %.2f ms %s\n",
+        heading,
+        ToString(r.thread),
+        ToString(r.status),
+        r.fix.dof,
+        error.norm(),
+        std::abs(error.dot(r.fix.constrained_direction_ne)),
+        nees,
+        r.match_ms,
+        r.reason.c_str());
+    EXPECT_LT(nees, 9.21);  // chi-square 2 dof, 99%
+    EXPECT_EQ(r.thread, MatchThread::kSpline);
+    if (r.status == MatchStatus::kFix) {
+      if (r.fix.dof == 2)
+        EXPECT_LT(error.norm(), 1.5);
+      else
+        EXPECT_LT(std::abs(error.dot(r.fix.constrained_direction_ne)), 1.5);
+    }
+  }
 }
 
 TEST(FrameFeatures, RejectsBadInput) {
