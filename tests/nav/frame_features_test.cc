@@ -4,6 +4,7 @@
 #include <opencv2/core.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -59,15 +60,20 @@ struct Score {
 // Truth junctions well inside the footprint against the detected ones.
 Score ScoreAgainstTruth(const GroundFeatures& f,
                         const geo::CameraPose& truth_pose,
-                        double heading_deg,
+                        const raster::Image& frame,
                         const Eigen::Vector2d& frame_offset_ne_m) {
   Score s;
   std::vector<double> pos, az;
-  const double h = heading_deg * M_PI / 180.0;
-  const Eigen::Vector2d fwd(std::cos(h), std::sin(h)), right(-std::sin(h), std::cos(h));
+  const geo::PinholeCamera camera = Camera();
   for (const testing::NedJunction& j : World().Junctions()) {
-    const Eigen::Vector2d d = j.ne_m - truth_pose.position_ned_m.head<2>();
-    if (std::abs(d.dot(right)) > 256.0 - 30.0 || std::abs(d.dot(fwd)) > 192.0 - 30.0) continue;
+    // Seen by the camera at least 60 px (30 m) inside the frame, on imagery.
+    const auto px = geo::PixelFromGround(camera, truth_pose, 0.0, j.ne_m);
+    const double m = 60.0;
+    if (!px || px->x() < m || px->y() < m || px->x() > camera.width_px - m ||
+        px->y() > camera.height_px - m)
+      continue;
+    if (frame.valid.at<uint8_t>(static_cast<int>(px->y()), static_cast<int>(px->x())) == 0)
+      continue;
     ++s.truth;
     double best = 1e9;
     const GroundIntersection* hit = nullptr;
@@ -95,12 +101,20 @@ Score ScoreAgainstTruth(const GroundFeatures& f,
 TEST(FrameFeatures, IntersectionsLandOnTheTruthInNed) {
   const auto& model = testing::ModelOfSeeds101To103();
   FrameFeatureExtractor extractor(model, features::ExtractOptions{}, Camera());
-  for (double heading : {0.0, 30.0}) {
-    const geo::CameraPose pose = testing::NadirPose({10.0, -20.0}, 400.0, heading);
+  // Level at two headings, then banked 15 degrees and pitched 5 (the view
+  // runs off the scene: nodata in the frame).
+  for (const auto& [heading, roll, pitch] :
+       std::vector<std::array<double, 3>>{{0.0, 0.0, 0.0}, {30.0, 0.0, 0.0}, {60.0, 15.0, 5.0}}) {
+    const Eigen::Vector2d at =
+        roll != 0.0 ? Eigen::Vector2d(-150.0, 120.0) : Eigen::Vector2d(10.0, -20.0);
+    const geo::CameraPose pose = testing::NadirPose(at, 400.0, heading, roll, pitch);
     const raster::Image frame = World().Render(Camera(), pose);
+    if (roll != 0.0) {
+      EXPECT_LT(static_cast<size_t>(cv::countNonZero(frame.valid)), frame.valid.total());
+    }
     FrameTimes times;
     const GroundFeatures f = extractor.Extract(frame, 1.0, pose, 0.0, &times);
-    const Score s = ScoreAgainstTruth(f, pose, heading, Eigen::Vector2d::Zero());
+    const Score s = ScoreAgainstTruth(f, pose, frame, Eigen::Vector2d::Zero());
     std::printf(
         "heading %.0f: %zu intersections, %zu roads; truth %d, found %d within 3 m, median "
         "%.2f m, azimuth %.2f deg; grid %dx%d, projection %.1f ms, extraction %.1f ms\n",
@@ -134,7 +148,8 @@ TEST(FrameFeatures, APredictedPoseErrorShiftsTheFeatures) {
   predicted.position_ned_m += Eigen::Vector3d(3.0, 4.0, 0.0);
   const GroundFeatures f = extractor.Extract(World().Render(Camera(), truth), 0.0, predicted, 0.0);
   EXPECT_NEAR((f.camera_ground_ne_m - Eigen::Vector2d(3.0, 4.0)).norm(), 0.0, 1e-9);
-  const Score s = ScoreAgainstTruth(f, truth, 10.0, Eigen::Vector2d(3.0, 4.0));
+  const Score s =
+      ScoreAgainstTruth(f, truth, World().Render(Camera(), truth), Eigen::Vector2d(3.0, 4.0));
   EXPECT_GE(s.found, 0.8 * s.truth);
   EXPECT_LT(s.median_position_m, 1.5);
 }

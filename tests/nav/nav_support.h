@@ -196,11 +196,17 @@ class SceneWorld {
 
 // A nadir camera pose at `ne_m`, `altitude_m` above the ground (down 0),
 // heading `heading_deg`, level.
+// With `roll_deg` and `pitch_deg`, the attitude yaw-pitch-roll (ZYX) of a
+// banked aircraft.
 inline geo::CameraPose NadirPose(const Eigen::Vector2d& ne_m,
                                  double altitude_m,
-                                 double heading_deg) {
-  const Eigen::Quaterniond q(
-      Eigen::AngleAxisd(heading_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()));
+                                 double heading_deg,
+                                 double roll_deg = 0.0,
+                                 double pitch_deg = 0.0) {
+  const double k = M_PI / 180.0;
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(heading_deg * k, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(pitch_deg * k, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(roll_deg * k, Eigen::Vector3d::UnitX()));
   return geo::CameraPoseFromBody({ne_m.x(), ne_m.y(), -altitude_m}, q);
 }
 

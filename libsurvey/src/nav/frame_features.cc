@@ -157,8 +157,10 @@ GroundFeatures FrameFeatureExtractor::Extract(const raster::Image& frame,
                       warp,
                       size,
                       cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                      cv::BORDER_CONSTANT,
-                      cv::Scalar::all(0));
+                      // Replicated, not black: the grid pixels at the frame's
+                      // edge would blend with black (dark, road-like); the
+                      // mask below makes the outside nodata.
+                      cv::BORDER_REPLICATE);
   // An all-valid frame (the usual case) covers a convex quadrilateral of the
   // grid: filled, not warped (a third of the warp's time). A frame with
   // nodata has its mask warped.
