@@ -649,7 +649,9 @@ MatchResult Matcher::Impl::Spline(const GroundFeatures& f) {
   bool any_candidates = false, any_ambiguous = false;
   std::optional<MatchResult> straight;
   const double r = gate_radius_m;
-  const double step = std::max(1.0, 0.75 * options.spline_tolerance_m * 2.0);
+  // Starts every 1.5 tolerances (ICP across a road converges from half a road
+  // spacing), at most 13 x 13 of them when the gate is wide.
+  const double step = std::max({1.0, 1.5 * options.spline_tolerance_m, 2.0 * r / 12.0});
   for (const Section& sec : sections) {
     // Map segments near the section (its box grown by the gate and a margin).
     Eigen::Vector2d lo = sec.points[0], hi = sec.points[0];

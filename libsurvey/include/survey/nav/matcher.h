@@ -55,11 +55,10 @@
 //                        section is aligned to the map centrelines by
 //                        point-to-line ICP
 //                        (translation) from a grid of starts over the gate
-//                        disc; converged solutions with RMS <= spline_
-//                        tolerance_m are clustered. The information matrix
-//                        A = sum n n^T of the matched normals decides the
-//                        dof: lambda_min / lambda_max < straight_ratio is a
-//                        straight section, a 1-dof fix along the road normal
+//                        disc (every 1.5 spline_tolerance_m, at most 13 x 13); converged solutions
+//                        with RMS <= spline_ tolerance_m are clustered. The information matrix A =
+//                        sum n n^T of the matched normals decides the dof: lambda_min / lambda_max
+//                        < straight_ratio is a straight section, a 1-dof fix along the road normal
 //                        (PositionFix::dof = 1, constrained_direction_ne =
 //                        the normal), else a 2-dof fix. The first curved
 //                        section with a unique solution gives the fix; else
