@@ -4,6 +4,8 @@
 
 #include "survey/util/error.h"
 
+#include "random.h"
+
 namespace survey::flight {
 namespace {
 
@@ -13,23 +15,29 @@ constexpr double kG = 9.80665;
 
 }  // namespace
 
-void ImuGrade::Check() const {
-  const std::pair<const char*, double> fields[] = {
-      {"accel_noise_density_mps2_per_sqrthz", accel_noise_density_mps2_per_sqrthz},
-      {"accel_bias_random_walk_mps3_per_sqrthz", accel_bias_random_walk_mps3_per_sqrthz},
-      {"accel_bias_sigma_mps2", accel_bias_sigma_mps2},
-      {"accel_scale_factor_sigma_ppm", accel_scale_factor_sigma_ppm},
-      {"gyro_noise_density_radps_per_sqrthz", gyro_noise_density_radps_per_sqrthz},
-      {"gyro_bias_random_walk_radps2_per_sqrthz", gyro_bias_random_walk_radps2_per_sqrthz},
-      {"gyro_bias_sigma_radps", gyro_bias_sigma_radps},
-      {"gyro_scale_factor_sigma_ppm", gyro_scale_factor_sigma_ppm},
-      {"baro_noise_sigma_m", baro_noise_sigma_m},
-      {"baro_bias_sigma_m", baro_bias_sigma_m},
-      {"baro_bias_random_walk_m_per_sqrts", baro_bias_random_walk_m_per_sqrts},
+const std::vector<ImuGradeParameter>& ImuGradeParameters() {
+  static const std::vector<ImuGradeParameter> parameters = {
+      {"accel_noise_density_mps2_per_sqrthz", &ImuGrade::accel_noise_density_mps2_per_sqrthz},
+      {"accel_bias_random_walk_mps3_per_sqrthz", &ImuGrade::accel_bias_random_walk_mps3_per_sqrthz},
+      {"accel_bias_sigma_mps2", &ImuGrade::accel_bias_sigma_mps2},
+      {"accel_scale_factor_sigma_ppm", &ImuGrade::accel_scale_factor_sigma_ppm},
+      {"gyro_noise_density_radps_per_sqrthz", &ImuGrade::gyro_noise_density_radps_per_sqrthz},
+      {"gyro_bias_random_walk_radps2_per_sqrthz",
+       &ImuGrade::gyro_bias_random_walk_radps2_per_sqrthz},
+      {"gyro_bias_sigma_radps", &ImuGrade::gyro_bias_sigma_radps},
+      {"gyro_scale_factor_sigma_ppm", &ImuGrade::gyro_scale_factor_sigma_ppm},
+      {"baro_noise_sigma_m", &ImuGrade::baro_noise_sigma_m},
+      {"baro_bias_sigma_m", &ImuGrade::baro_bias_sigma_m},
+      {"baro_bias_random_walk_m_per_sqrts", &ImuGrade::baro_bias_random_walk_m_per_sqrts},
   };
-  for (const auto& [field, value] : fields) {
+  return parameters;
+}
+
+void ImuGrade::Check() const {
+  for (const ImuGradeParameter& p : ImuGradeParameters()) {
+    const double value = this->*p.member;
     if (!(std::isfinite(value) && value >= 0.0)) {
-      throw OptionError(StrCat("imu ", field, " must be finite and >= 0, got ", value));
+      throw OptionError(StrCat("imu ", p.name, " must be finite and >= 0, got ", value));
     }
   }
 }
@@ -104,24 +112,12 @@ ImuSimulator::ImuSimulator(const ImuGrade& grade, double rate_hz, uint64_t seed)
 }
 
 double ImuSimulator::Normal() {
-  if (has_spare_) {
-    has_spare_ = false;
-    return spare_;
-  }
-  auto uniform = [this] {
-    // SplitMix64, then 53 bits to (0, 1).
-    uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    z ^= z >> 31;
-    return (static_cast<double>(z >> 11) + 0.5) * (1.0 / 9007199254740992.0);
-  };
-  const double u1 = uniform();
-  const double u2 = uniform();
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  spare_ = r * std::sin(2.0 * kPi * u2);
-  has_spare_ = true;
-  return r * std::cos(2.0 * kPi * u2);
+  internal::NormalState s{state_, has_spare_, spare_};
+  const double v = internal::NextNormal(&s);
+  state_ = s.state;
+  has_spare_ = s.has_spare;
+  spare_ = s.spare;
+  return v;
 }
 
 ImuSample ImuSimulator::Measure(double t_s,

@@ -34,25 +34,6 @@ constexpr const char* kImuErrorsHeader =
     "t_s,bax_mps2,bay_mps2,baz_mps2,bgx_radps,bgy_radps,bgz_radps,baro_bias_m";
 constexpr const char* kFramesHeader = "index,t_s,file";
 
-// The grade's parameters by name, in file order.
-struct GradeField {
-  const char* name;
-  double ImuGrade::*member;
-};
-constexpr GradeField kGradeFields[] = {
-    {"accel_noise_density_mps2_per_sqrthz", &ImuGrade::accel_noise_density_mps2_per_sqrthz},
-    {"accel_bias_random_walk_mps3_per_sqrthz", &ImuGrade::accel_bias_random_walk_mps3_per_sqrthz},
-    {"accel_bias_sigma_mps2", &ImuGrade::accel_bias_sigma_mps2},
-    {"accel_scale_factor_sigma_ppm", &ImuGrade::accel_scale_factor_sigma_ppm},
-    {"gyro_noise_density_radps_per_sqrthz", &ImuGrade::gyro_noise_density_radps_per_sqrthz},
-    {"gyro_bias_random_walk_radps2_per_sqrthz", &ImuGrade::gyro_bias_random_walk_radps2_per_sqrthz},
-    {"gyro_bias_sigma_radps", &ImuGrade::gyro_bias_sigma_radps},
-    {"gyro_scale_factor_sigma_ppm", &ImuGrade::gyro_scale_factor_sigma_ppm},
-    {"baro_noise_sigma_m", &ImuGrade::baro_noise_sigma_m},
-    {"baro_bias_sigma_m", &ImuGrade::baro_bias_sigma_m},
-    {"baro_bias_random_walk_m_per_sqrts", &ImuGrade::baro_bias_random_walk_m_per_sqrts},
-};
-
 void WriteVector(JsonWriter& w, const Eigen::Vector3d& v) {
   w.DoubleArray({v.x(), v.y(), v.z()}, 17);
 }
@@ -75,7 +56,7 @@ std::string MetaJson(const RecordingMeta& m) {
   w.Key("frame_rate_hz").Double(m.frame_rate_hz, 17);
   w.Key("imu_grade").BeginObject();
   w.Key("name").String(m.imu_grade.name);
-  for (const auto& f : kGradeFields) w.Key(f.name).Double(m.imu_grade.*f.member, 17);
+  for (const auto& p : ImuGradeParameters()) w.Key(p.name).Double(m.imu_grade.*p.member, 17);
   w.EndObject();
   w.Key("imu_scale_factors").BeginObject();
   w.Key("accel_ppm");
@@ -414,7 +395,7 @@ RecordingMeta ReadMeta(const fs::path& path) {
   {
     internal::JsonFields g = f.Object("imu_grade");
     m.imu_grade.name = g.String("name");
-    for (const auto& field : kGradeFields) m.imu_grade.*field.member = NonNegative(g, field.name);
+    for (const auto& p : ImuGradeParameters()) m.imu_grade.*p.member = NonNegative(g, p.name);
     g.CheckNoUnknownFields();
   }
   {

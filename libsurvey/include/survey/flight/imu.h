@@ -58,6 +58,14 @@ struct ImuGrade {
   static std::vector<std::string> PresetNames();
 };
 
+// The grade's numeric parameters by name (the struct's field names, as the
+// plan's "imu" object and flight.json's "imu_grade" spell them), in order.
+struct ImuGradeParameter {
+  const char* name;
+  double ImuGrade::*member;
+};
+const std::vector<ImuGradeParameter>& ImuGradeParameters();
+
 struct ImuSample {
   double t_s = 0.0;
   Eigen::Vector3d accel_mps2 = Eigen::Vector3d::Zero();  // specific force, body FRD
