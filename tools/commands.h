@@ -34,6 +34,7 @@ struct SynthOptions {
   std::string out_dir;
   std::string recipe;  // optional YAML recipe (samples/suburb/scene.yml)
   sim::SceneOptions scene;
+  std::string world;  // "town": the flight world (sim/world.h); "" a plain scene
 };
 CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* options);
 int RunSynth(const SynthOptions& options);

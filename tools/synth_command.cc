@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "survey/sim/scene.h"
+#include "survey/sim/world.h"
 
 #include "commands.h"
 
@@ -39,14 +40,34 @@ CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* o) {
                   o->scene.misregistration_m,
                   "Largest global shift of later years, metres")
       ->capture_default_str();
+  sub->add_option("--world",
+                  o->world,
+                  "\"town\": a flight-sized world, the suburb with a large lake and a forest\n"
+                  "  carved out (world.geojson gives their outlines); its default size is\n"
+                  "  3000 m x 2000 m (6000 x 4000 px at 0.5 m)")
+      ->check(CLI::IsMember({"town"}));
   return sub;
 }
 
 int RunSynth(const SynthOptions& o) {
-  o.scene.Check();
+  sim::SceneOptions options = o.scene;
+  if (!o.world.empty()) {
+    // The world's own size unless --width-m/--height-m changed it.
+    const sim::SceneOptions plain, world = sim::FlightWorldOptions();
+    if (options.width_m == plain.width_m) options.width_m = world.width_m;
+    if (options.height_m == plain.height_m) options.height_m = world.height_m;
+  }
+  options.Check();
   const auto t0 = std::chrono::steady_clock::now();
-  sim::Scene scene = sim::GenerateScene(o.scene);
-  sim::WriteScene(scene, o.out_dir);
+  sim::Scene scene;
+  if (o.world.empty()) {
+    scene = sim::GenerateScene(options);
+    sim::WriteScene(scene, o.out_dir);
+  } else {
+    sim::FlightWorld world = sim::GenerateFlightWorld(options);
+    sim::WriteFlightWorld(world, o.out_dir);
+    scene = std::move(world.scene);
+  }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const auto& e : scene.epochs) {
     std::fprintf(stderr,

@@ -11,6 +11,7 @@
 #include "geometry.h"
 #include "render.h"
 #include "road_network.h"
+#include "scene_edit.h"
 #include "site_plan.h"
 
 namespace survey::sim {
@@ -33,6 +34,7 @@ enum Stream : uint64_t {
   kStreamNetwork = 1,
   kStreamSite = 2,
   kStreamLooks = 3,
+  kStreamEdit = 4,
   kStreamGlare = 100,
 };
 
@@ -153,13 +155,18 @@ std::vector<std::array<unsigned char, 4>> LabelColourTable() {
 }
 
 Scene GenerateScene(const SceneOptions& options) {
+  return internal::GenerateEditedScene(options, {});
+}
+
+Scene internal::GenerateEditedScene(const SceneOptions& options, const SiteEdit& edit) {
   options.Check();
   Scene scene;
   scene.options = options;
-  const internal::Network network =
+  internal::Network network =
       internal::GenerateNetwork(options, MixSeed(options.seed, kStreamNetwork));
-  const internal::SitePlan plan =
+  internal::SitePlan plan =
       internal::PlanSite(network, options, MixSeed(options.seed, kStreamSite));
+  if (edit) edit(&network, &plan, MixSeed(options.seed, kStreamEdit));
   std::vector<std::string> dates;
   const std::vector<internal::EpochLook> looks = MakeLooks(options, &dates);
   Rng shifts(MixSeed(options.seed, kStreamLooks + 7));
