@@ -11,6 +11,11 @@
 #include "survey/util/error.h"
 
 namespace survey::flight {
+namespace {
+
+constexpr double kMaxRangeFactor = 20.0;
+
+}  // namespace
 
 struct FrameRenderer::Impl {
   Impl(const std::string& path, const geo::LocalNed& local) : reader(path), ned(local) {}
@@ -70,6 +75,7 @@ RenderedFrame FrameRenderer::Render(const geo::CameraPose& pose, int frame_index
   const int gw = (w - 1 + step - 1) / step + 1;  // grid nodes cover [0, w - 1]
   const int gh = (h - 1 + step - 1) / step + 1;
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double height_m = std::abs(m.ground_down_m - pose.position_ned_m.z());
   // Raster pixel (GDAL convention) of each grid node; NaN above the horizon.
   std::vector<cv::Point2d> node(static_cast<size_t>(gw) * gh, cv::Point2d(nan, nan));
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
@@ -78,6 +84,9 @@ RenderedFrame FrameRenderer::Render(const geo::CameraPose& pose, int frame_index
       const Eigen::Vector2d px(std::min(i * step, w - 1), std::min(j * step, h - 1));
       const auto ground = geo::GroundFromPixel(m.camera, pose, m.ground_down_m, px);
       if (!ground) continue;
+      // Rays that graze the ground land far away: nodata beyond
+      // kMaxRangeFactor heights, so the window stays the footprint's.
+      if ((*ground - pose.position_ned_m.head<2>()).norm() > kMaxRangeFactor * height_m) continue;
       cv::Point2d r;
       try {
         r = RasterPixelOfGround(*ground);

@@ -26,7 +26,9 @@
 //                 exact geodetic position of the NED point (geo::LocalNed).
 //   imu.csv       t_s,ax_mps2,ay_mps2,az_mps2,gx_radps,gy_radps,gz_radps,
 //                 baro_height_m: body FRD specific force and angular rate,
-//                 point samples at t_s (imu.h), and the barometric height.
+//                 point samples at t_s (imu.h), and the barometric height:
+//                 origin.height_m - down_m of the flat NED model
+//                 (trajectory.h) plus the barometer's errors.
 //   imu_errors.csv  t_s,bax_mps2,bay_mps2,baz_mps2,bgx_radps,bgy_radps,
 //                 bgz_radps,baro_bias_m: the true sensor biases of every
 //                 imu.csv row (for NEES; a navigator must not read them).
@@ -41,7 +43,8 @@
 // field, a header that differs, a value that is not a finite number, time
 // that is not strictly increasing, a gap in imu.csv over 2.5 IMU periods, a
 // missing frame file: InputError (exit code 3) of one line naming the file
-// and the line or field.
+// and the line or field; a format_version other than 1: IncompatibleError
+// (exit code 4).
 #pragma once
 
 #include <Eigen/Core>

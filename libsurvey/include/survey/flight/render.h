@@ -11,7 +11,8 @@
 // (the paper's imagery is flat too).
 // Radiometry: bilinear sampling of the 8-bit imagery (raster::RasterReader's
 // scaling); pixels whose ground point is outside the raster, on its nodata or
-// alpha-0 pixels, or above the horizon are nodata (valid 0, colour 0). Then,
+// alpha-0 pixels, above the horizon or more than 20 heights away
+// horizontally (grazing rays) are nodata (valid 0, colour 0). Then,
 // optionally: gain and offset, a Gaussian blur (sigma blur_px), white noise
 // (sigma noise_sigma grey levels, seeded per frame: deterministic).
 // I/O: each frame reads only the bounding window of its footprint from the
