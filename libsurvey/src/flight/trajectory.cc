@@ -26,24 +26,28 @@ struct Turn {
   double hold_s = 0.0;
   double duration_s() const { return 2.0 * ramp_s + hold_s; }
 
-  // Bank angle and its rate at time tau into the turn.
+  // Bank angle and its rate at time tau into the turn. The roll-in is the
+  // cycloidal ramp phi_p * R(tau / ramp_s), R(u) = u - sin(2 pi u) / (2 pi):
+  // roll rate and roll acceleration are both continuous (zero at its ends),
+  // which keeps a strapdown integration at the IMU rate accurate.
   void Bank(double tau, double* phi, double* phi_dot) const {
-    const double w = kPi / ramp_s;
     if (tau <= 0.0 || tau >= duration_s()) {
       *phi = 0.0;
       *phi_dot = 0.0;
     } else if (tau < ramp_s) {
-      *phi = sign * phi_p_rad * 0.5 * (1.0 - std::cos(w * tau));
-      *phi_dot = sign * phi_p_rad * 0.5 * w * std::sin(w * tau);
+      *phi = sign * phi_p_rad * Ramp(tau / ramp_s);
+      *phi_dot = sign * phi_p_rad * RampRate(tau / ramp_s) / ramp_s;
     } else if (tau < ramp_s + hold_s) {
       *phi = sign * phi_p_rad;
       *phi_dot = 0.0;
     } else {
-      const double u = tau - ramp_s - hold_s;
-      *phi = sign * phi_p_rad * 0.5 * (1.0 + std::cos(w * u));
-      *phi_dot = -sign * phi_p_rad * 0.5 * w * std::sin(w * u);
+      const double u = (tau - ramp_s - hold_s) / ramp_s;
+      *phi = sign * phi_p_rad * (1.0 - Ramp(u));
+      *phi_dot = -sign * phi_p_rad * RampRate(u) / ramp_s;
     }
   }
+  static double Ramp(double u) { return u - std::sin(2.0 * kPi * u) / (2.0 * kPi); }
+  static double RampRate(double u) { return 1.0 - std::cos(2.0 * kPi * u); }
 };
 
 // A piece of the flight: straight (no turn) or a turn, from start_s.
@@ -61,7 +65,7 @@ double RampHeadingChange(double phi_p, double ramp_s, const TrajectoryOptions& o
   const double h = ramp_s / n;
   double sum = 0.0;
   for (int i = 0; i <= n; ++i) {
-    const double phi = phi_p * 0.5 * (1.0 - std::cos(kPi * i / n));
+    const double phi = phi_p * Turn::Ramp(static_cast<double>(i) / n);
     const double wgt = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
     sum += wgt * std::tan(phi);
   }

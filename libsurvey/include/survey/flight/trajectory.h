@@ -25,8 +25,10 @@
 // speed along the first leg, flies straight legs at constant speed and
 // height, and turns at every inner waypoint by a coordinated, symmetric
 // fly-by turn that starts on the incoming leg and ends on the outgoing one:
-// bank rolled in smoothly (phi = phi_p (1 - cos(pi t / T_r)) / 2, roll rate
-// continuous), held, rolled out the same way; heading rate g tan(phi) / v,
+// bank rolled in smoothly over T_r = phi_p / roll_rate (at least 1 s) by
+// the cycloidal ramp phi = phi_p (u - sin(2 pi u) / (2 pi)), u = t / T_r
+// (roll rate and roll acceleration continuous, peak roll rate twice the
+// mean), held, rolled out the same way; heading rate g tan(phi) / v,
 // so the steady turn radius is v^2 / (g tan(phi_p)); phi_p = max_bank_deg
 // unless the heading change is too small for it. Heading = track (no wind),
 // pitch 0, no sideslip: the body x axis is the velocity (angle of attack
