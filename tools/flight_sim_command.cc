@@ -28,7 +28,12 @@ CLI::App* AddFlightSimCommand(CLI::App& app, FlightSimOptions* o) {
   sub->add_option("--out,-o", o->out_dir, "Recording directory (replaced if a recording)")
       ->required();
   sub->add_flag("--no-frames", o->no_frames, "Write truth and IMU only, no frames");
-  sub->add_option("--seed", o->seed, "Random seed (default: the plan's, else 1)");
+  sub->add_option("--seed", o->seed, "Random seed (default: the plan's, else 1)")
+      ->check(CLI::Validator(
+          [](std::string& value) {
+            return value.rfind('-', 0) == 0 ? std::string("must be >= 0") : std::string();
+          },
+          "N >= 0"));
   sub->add_option("--height-m", o->height_m, "Ground height (flat terrain, WGS84 ellipsoidal)")
       ->capture_default_str();
   sub->add_flag("--json", o->json, "Print a JSON summary on stdout");

@@ -101,6 +101,10 @@ TEST(FlightSimCli, ErrorsAreOneLineWithTheirExitCode) {
 
   r = RunSurvey(StrCat("flight-sim --ortho ", good.ortho, " --plan ", good.plan), tmp);
   EXPECT_EQ(r.exit_code, kExitUsage);
+  r = RunSurvey(StrCat("flight-sim --ortho ", good.ortho, " --plan ", good.plan, out, " --seed -3"),
+                tmp);
+  EXPECT_EQ(r.exit_code, kExitUsage);
+  ExpectOneErrorLine(r, "--seed: must be >= 0");
 }
 
 }  // namespace
