@@ -36,6 +36,7 @@ struct SynthOptions {
   // CLI parser (AddSynthCommand); RunSynth reads only `scene`.
   std::string recipe;
   sim::SceneOptions scene;
+  std::string world;  // "town": the flight world (sim/world.h); "" a plain scene
 };
 CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* options);
 int RunSynth(const SynthOptions& options);
