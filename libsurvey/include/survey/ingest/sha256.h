@@ -1,22 +1,16 @@
-// SHA-256 (FIPS 180-4) of files, for the surveys' source-file and model
-// checksums. Streams the file, so any size is fine.
+// SHA-256 moved to util (survey/util/sha256.h) so the store can check ship
+// file manifests; the ingest names stay for its callers.
 #pragma once
 
-#include <cstdint>
-#include <string>
+#include "survey/util/sha256.h"
 
 namespace survey::ingest {
 
-// Lowercase hex digest of `size` bytes at `data`.
-std::string Sha256Hex(const void* data, size_t size);
-
-// Lowercase hex digest of a file's contents; `size_bytes` (optional) gets its
-// size. Throws InputError if the file cannot be read.
-std::string Sha256OfFile(const std::string& path, int64_t* size_bytes = nullptr);
+using survey::Sha256Hex;
+using survey::Sha256OfFile;
 
 namespace internal {
-// Sha256Hex without the SHA-NI path (for tests comparing the two).
-std::string PortableSha256Hex(const void* data, size_t size);
+using survey::internal::PortableSha256Hex;
 }  // namespace internal
 
 }  // namespace survey::ingest

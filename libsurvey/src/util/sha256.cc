@@ -3,7 +3,7 @@
 // has them (checked at run time): hashing the inputs of an ingest is serial
 // work before the first tile is written, and the portable code took 77 ms
 // of a 4 Mpx ingest (160 MB/s); the SHA-NI path runs at ~1.5 GB/s.
-#include "survey/ingest/sha256.h"
+#include "survey/util/sha256.h"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
@@ -18,7 +18,7 @@
 
 #include "survey/util/error.h"
 
-namespace survey::ingest {
+namespace survey {
 namespace {
 
 constexpr std::array<uint32_t, 64> kK = {
@@ -222,4 +222,4 @@ std::string Sha256OfFile(const std::string& path, int64_t* size_bytes) {
   return sha.HexDigest();
 }
 
-}  // namespace survey::ingest
+}  // namespace survey
