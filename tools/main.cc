@@ -11,6 +11,7 @@
 #include "survey/util/error.h"
 
 #include "commands.h"
+#include "ship_command.h"
 
 int main(int argc, char** argv) {
   using namespace survey::tools;
@@ -31,6 +32,8 @@ int main(int argc, char** argv) {
   QueryOptions query;
   ExportGeoJsonOptions export_geojson;
   MergeOptions merge;
+  ShipCommandOptions ship;
+  VerifyOptions verify;
   std::vector<std::pair<CLI::App*, std::function<int()>>> verbs = {
       {AddSynthCommand(app, &synth), [&] { return RunSynth(synth); }},
       {AddTrainCommand(app, &train), [&] { return RunTrain(train); }},
@@ -43,6 +46,8 @@ int main(int argc, char** argv) {
       {AddExportGeoJsonCommand(app, &export_geojson),
        [&] { return RunExportGeoJson(export_geojson); }},
       {AddMergeCommand(app, &merge), [&] { return RunMerge(merge); }},
+      {AddShipCommand(app, &ship), [&] { return RunShip(ship); }},
+      {AddVerifyCommand(app, &verify), [&] { return RunVerify(verify); }},
   };
 
   try {

@@ -6,6 +6,17 @@
 
 namespace survey::store::internal {
 
+void ByteWriter::U16(uint16_t v) {
+  out_->push_back(static_cast<uint8_t>(v));
+  out_->push_back(static_cast<uint8_t>(v >> 8));
+}
+
+void ByteWriter::F32(float v) {
+  uint32_t bits = 0;
+  std::memcpy(&bits, &v, sizeof bits);
+  U32(bits);
+}
+
 void ByteWriter::U32(uint32_t v) {
   for (int i = 0; i < 4; ++i) out_->push_back(static_cast<uint8_t>(v >> (8 * i)));
 }
@@ -43,7 +54,16 @@ uint64_t ByteReader::Word(size_t n) {
 
 uint8_t ByteReader::U8() { return static_cast<uint8_t>(Word(1)); }
 
+uint16_t ByteReader::U16() { return static_cast<uint16_t>(Word(2)); }
+
 uint32_t ByteReader::U32() { return static_cast<uint32_t>(Word(4)); }
+
+float ByteReader::F32() {
+  const uint32_t bits = static_cast<uint32_t>(Word(4));
+  float v = 0.0f;
+  std::memcpy(&v, &bits, sizeof v);
+  return v;
+}
 
 double ByteReader::F64() {
   const uint64_t bits = Word(8);

@@ -15,7 +15,9 @@ class ByteWriter {
  public:
   explicit ByteWriter(std::vector<uint8_t>* out) : out_(out) {}
   void U8(uint8_t v) { out_->push_back(v); }
+  void U16(uint16_t v);
   void U32(uint32_t v);
+  void F32(float v);
   void F64(double v);
 
  private:
@@ -29,7 +31,9 @@ class ByteReader {
   ByteReader(const uint8_t* data, size_t size) : data_(data), size_(size) {}
   void set_big_endian(bool big) { big_endian_ = big; }
   uint8_t U8();
+  uint16_t U16();
   uint32_t U32();
+  float F32();
   double F64();
   void Skip(size_t n);
 

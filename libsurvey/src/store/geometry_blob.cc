@@ -15,13 +15,14 @@ constexpr uint32_t kWkbGeometryCollection = 7;
 constexpr int32_t kSrsWgs84 = 4326;
 constexpr int kMaxNesting = 32;
 
-void WriteHeader(const Envelope& envelope, std::vector<uint8_t>* out) {
+void WriteHeader(const Envelope& envelope, std::vector<uint8_t>* out, bool with_envelope) {
   ByteWriter w(out);
   w.U8('G');
   w.U8('P');
   w.U8(0);
-  w.U8(0x03);  // little-endian, xy envelope
+  w.U8(with_envelope ? 0x03 : 0x01);  // little-endian, xy envelope or none
   w.U32(static_cast<uint32_t>(kSrsWgs84));
+  if (!with_envelope) return;
   w.F64(envelope.min_x);
   w.F64(envelope.max_x);
   w.F64(envelope.min_y);
@@ -137,11 +138,11 @@ void Envelope::Extend(double x, double y) {
   max_y = std::max(max_y, y);
 }
 
-void WritePointBlob(const LonLat& p, std::vector<uint8_t>* out) {
+void WritePointBlob(const LonLat& p, std::vector<uint8_t>* out, bool with_envelope) {
   out->clear();
   Envelope envelope;
   envelope.Extend(p.lon_deg, p.lat_deg);
-  WriteHeader(envelope, out);
+  WriteHeader(envelope, out, with_envelope);
   ByteWriter w(out);
   w.U8(1);
   w.U32(kWkbPoint);
@@ -149,11 +150,13 @@ void WritePointBlob(const LonLat& p, std::vector<uint8_t>* out) {
   w.F64(p.lat_deg);
 }
 
-void WriteLineStringBlob(const std::vector<LonLat>& line, std::vector<uint8_t>* out) {
+void WriteLineStringBlob(const std::vector<LonLat>& line,
+                         std::vector<uint8_t>* out,
+                         bool with_envelope) {
   out->clear();
   Envelope envelope;
   for (const LonLat& p : line) envelope.Extend(p.lon_deg, p.lat_deg);
-  WriteHeader(envelope, out);
+  WriteHeader(envelope, out, with_envelope);
   ByteWriter w(out);
   w.U8(1);
   w.U32(kWkbLineString);

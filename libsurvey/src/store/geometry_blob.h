@@ -21,8 +21,12 @@ struct Envelope {
   void Extend(double x, double y);
 };
 
-void WritePointBlob(const LonLat& p, std::vector<uint8_t>* out);
-void WriteLineStringBlob(const std::vector<LonLat>& line, std::vector<uint8_t>* out);
+// `with_envelope` false writes flags 0x01 and no envelope (GeoPackage's
+// space-saving form; ship files use it).
+void WritePointBlob(const LonLat& p, std::vector<uint8_t>* out, bool with_envelope = true);
+void WriteLineStringBlob(const std::vector<LonLat>& line,
+                         std::vector<uint8_t>* out,
+                         bool with_envelope = true);
 
 // The envelope of a blob: from its header when it has one, else from its WKB
 // (points, line strings, polygons, multi-geometries and collections, with Z

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "survey/store/store.h"
+#include "survey/util/error.h"
 
 #include "ellipse.h"
 #include "rows.h"
@@ -39,6 +40,8 @@ bool SegmentTouchesBox(const LonLat& a, const LonLat& b, const LonLatBox& box) {
   return true;
 }
 
+}  // namespace
+
 bool PolylineTouchesBox(const std::vector<LonLat>& line, const LonLatBox& box) {
   if (line.size() == 1) return box.Contains(line[0]);
   for (size_t k = 1; k < line.size(); ++k) {
@@ -46,6 +49,8 @@ bool PolylineTouchesBox(const std::vector<LonLat>& line, const LonLatBox& box) {
   }
   return false;
 }
+
+namespace {
 
 void BindBox(Cursor& c, const LonLatBox& box, SurveyId survey) {
   c.Bind(1, box.lon_min_deg).Bind(2, box.lat_min_deg).Bind(3, box.lon_max_deg);
@@ -74,10 +79,10 @@ std::vector<IntersectionRecord> IntersectionsIn(Store::Impl& impl,
   if (filter != nullptr) c.BindPointer(6, filter, internal::kBoxFilterPointerType);
   std::vector<IntersectionRecord> out;
   while (c.Step()) {
-    const LonLat p = internal::ReadIntersectionPosition(c, impl.db);
+    const LonLat p = ReadIntersectionPositionOf(impl, c);
     if (!keep(p)) continue;
     out.emplace_back();
-    internal::ReadIntersectionRow(c, impl.db, p, &out.back());
+    ReadIntersectionOf(impl, c, p, &out.back());
   }
   SortById(&out);
   return out;
@@ -85,14 +90,55 @@ std::vector<IntersectionRecord> IntersectionsIn(Store::Impl& impl,
 
 }  // namespace
 
+LonLat ReadIntersectionPositionOf(const Store::Impl& impl, const Cursor& row) {
+  return internal::ReadIntersectionPosition(row, impl.db);
+}
+
+void ReadIntersectionOf(const Store::Impl& impl,
+                        const Cursor& row,
+                        const LonLat& position,
+                        IntersectionRecord* record) {
+  if (impl.ship_file) {
+    internal::ReadShipIntersectionRow(row, impl.db, position, record);
+  } else {
+    internal::ReadIntersectionRow(row, impl.db, position, record);
+  }
+}
+
+void ReadRoadOf(const Store::Impl& impl, const Cursor& row, RoadRecord* record) {
+  if (impl.ship_file) {
+    internal::ReadShipRoadRow(row, impl.db, record);
+  } else {
+    internal::ReadRoadRow(row, impl.db, record);
+  }
+}
+
+std::vector<IntersectionRecord> Store::IntersectionsById(
+    const std::vector<IntersectionId>& ids) const {
+  internal::Statement s(
+      impl_->db,
+      StrCat("SELECT ",
+             impl_->ship_file ? internal::kShipIntersectionColumns : internal::kIntersectionColumns,
+             " FROM intersections AS i WHERE i.fid = ?1"));
+  std::vector<IntersectionRecord> out;
+  for (const IntersectionId id : ids) {
+    Cursor c(s);
+    c.Bind(1, id);
+    if (!c.Step()) continue;
+    out.emplace_back();
+    ReadIntersectionOf(*impl_, c, ReadIntersectionPositionOf(*impl_, c), &out.back());
+  }
+  SortById(&out);
+  return out;
+}
+
 std::vector<IntersectionRecord> Store::Intersections(SurveyId survey) const {
   Cursor c(impl_->statements->survey_intersections);
   c.Bind(1, survey);
   std::vector<IntersectionRecord> out;
   while (c.Step()) {
     out.emplace_back();
-    internal::ReadIntersectionRow(
-        c, impl_->db, internal::ReadIntersectionPosition(c, impl_->db), &out.back());
+    ReadIntersectionOf(*impl_, c, ReadIntersectionPositionOf(*impl_, c), &out.back());
   }
   return out;
 }
@@ -103,7 +149,7 @@ std::vector<RoadRecord> Store::Roads(SurveyId survey) const {
   std::vector<RoadRecord> out;
   while (c.Step()) {
     out.emplace_back();
-    internal::ReadRoadRow(c, impl_->db, &out.back());
+    ReadRoadOf(*impl_, c, &out.back());
   }
   return out;
 }
@@ -129,7 +175,7 @@ std::vector<RoadRecord> Store::QueryRoadsBox(const LonLatBox& box, SurveyId surv
   std::vector<RoadRecord> out;
   RoadRecord road;
   while (c.Step()) {
-    internal::ReadRoadRow(c, impl_->db, &road);
+    ReadRoadOf(*impl_, c, &road);
     if (PolylineTouchesBox(road.polyline, box)) out.push_back(road);
   }
   SortById(&out);

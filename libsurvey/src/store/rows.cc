@@ -1,9 +1,13 @@
 #include "rows.h"
 
+#include <GeographicLib/Geocentric.hpp>
+
 #include "survey/util/error.h"
+#include "survey/util/json_writer.h"
 
 #include "coding.h"
 #include "geometry_blob.h"
+#include "ship_blobs.h"
 #include "spline_blob.h"
 
 namespace survey::store::internal {
@@ -18,6 +22,14 @@ const char* const kRoadColumns =
     "r.length_m, r.spline, "
     "(SELECT intersection_id FROM road_intersections WHERE road_id = r.fid AND road_end = 0), "
     "(SELECT intersection_id FROM road_intersections WHERE road_id = r.fid AND road_end = 1)";
+
+const char* const kShipIntersectionColumns =
+    "i.geom, i.fid, i.survey_id, i.lineage_id, i.persistence, i.height_mm, i.n_branches, "
+    "i.branches";
+
+const char* const kShipRoadColumns =
+    "r.geom, r.fid, r.survey_id, r.lineage_id, r.persistence, r.width_cm, r.length_cm, r.spline, "
+    "r.start_intersection, r.end_intersection";
 
 namespace {
 
@@ -89,6 +101,66 @@ void ReadRoadRow(const Cursor& row, const Database& db, RoadRecord* record) {
     record->ends[end] = IntersectionRef();
     if (!row.IsNull(9 + end)) record->ends[end].stored_id = row.Int(9 + end);
   }
+}
+
+void ReadShipIntersectionRow(const Cursor& row,
+                             const Database& db,
+                             const LonLat& position,
+                             IntersectionRecord* record) {
+  record->position = position;
+  record->id = row.Int(1);
+  record->survey_id = row.Int(2);
+  record->tile_id = kInvalidTileId;
+  record->lineage_id = row.Int(3);
+  record->persistence = static_cast<int>(row.Int(4));
+  record->height_m = 1e-3 * static_cast<double>(row.Int(5));
+  size_t size = 0;
+  const uint8_t* blob = row.Blob(7, &size);
+  if (!DecodeShipBranches(blob, size, record) || record->n_branches() != row.Int(6)) {
+    Malformed(db, "intersection", record->id, "branches");
+  }
+  const GeographicLib::Geocentric& earth = GeographicLib::Geocentric::WGS84();
+  earth.Forward(position.lat_deg,
+                position.lon_deg,
+                record->height_m,
+                record->ecef_m[0],
+                record->ecef_m[1],
+                record->ecef_m[2]);
+}
+
+void ReadShipRoadRow(const Cursor& row, const Database& db, RoadRecord* record) {
+  record->id = row.Int(1);
+  size_t size = 0;
+  const uint8_t* blob = row.Blob(0, &size);
+  if (!ReadLineStringBlob(blob, size, &record->polyline) || record->polyline.size() < 2) {
+    Malformed(db, "road", record->id, "geometry");
+  }
+  record->survey_id = row.Int(2);
+  record->tile_id = kInvalidTileId;
+  record->lineage_id = row.Int(3);
+  record->persistence = static_cast<int>(row.Int(4));
+  record->width_m = 1e-2 * static_cast<double>(row.Int(5));
+  record->length_m = 1e-2 * static_cast<double>(row.Int(6));
+  record->spline = SplineRecord();
+  if (!row.IsNull(7)) {
+    blob = row.Blob(7, &size);
+    if (!DecodeShipSpline(blob, size, &record->spline)) Malformed(db, "road", record->id, "spline");
+  }
+  for (int end = 0; end < 2; ++end) {
+    record->ends[end] = IntersectionRef();
+    if (!row.IsNull(8 + end)) record->ends[end].stored_id = row.Int(8 + end);
+  }
+}
+
+std::string SourceFilesJson(const std::vector<SourceFile>& files) {
+  JsonWriter w;
+  w.BeginArray();
+  for (const SourceFile& f : files) {
+    w.BeginObject().Key("path").String(f.path).Key("sha256").String(f.sha256);
+    w.Key("size_bytes").Int(f.size_bytes).EndObject();
+  }
+  w.EndArray();
+  return w.str();
 }
 
 }  // namespace survey::store::internal

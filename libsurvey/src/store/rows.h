@@ -14,6 +14,13 @@ extern const char* const kIntersectionColumns;
 // Columns of `roads` aliased `r`, with the two road_intersections ends last.
 extern const char* const kRoadColumns;
 
+// The same for a ship file's tables (ship_file.h): i.geom, i.fid,
+// i.survey_id, i.lineage_id, i.persistence, i.height_mm, i.n_branches,
+// i.branches; r.geom, r.fid, r.survey_id, r.lineage_id, r.persistence,
+// r.width_cm, r.length_cm, r.spline, r.start_intersection, r.end_intersection.
+extern const char* const kShipIntersectionColumns;
+extern const char* const kShipRoadColumns;
+
 // Decode the row the cursor is on (columns as above). Throw InputError
 // naming the feature for a malformed geometry, JSON array or spline blob.
 LonLat ReadIntersectionPosition(const Cursor& row, const Database& db);
@@ -22,5 +29,15 @@ void ReadIntersectionRow(const Cursor& row,
                          const LonLat& position,
                          IntersectionRecord* record);
 void ReadRoadRow(const Cursor& row, const Database& db, RoadRecord* record);
+// Ship file rows (the position is read by ReadIntersectionPosition: the
+// geometry is column 0 in both layouts). ECEF is computed from the position.
+void ReadShipIntersectionRow(const Cursor& row,
+                             const Database& db,
+                             const LonLat& position,
+                             IntersectionRecord* record);
+void ReadShipRoadRow(const Cursor& row, const Database& db, RoadRecord* record);
+
+// surveys.source_files: a JSON array of {"path", "sha256", "size_bytes"}.
+std::string SourceFilesJson(const std::vector<SourceFile>& files);
 
 }  // namespace survey::store::internal

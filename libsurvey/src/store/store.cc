@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "survey/store/schema.h"
+#include "survey/store/ship_file.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
 
@@ -119,6 +120,17 @@ int Migrate(Database& db) {
   return CurrentSchemaVersion();
 }
 
+// A ship file (ship_file.h) is a GeoPackage with a ship_schema table; its
+// versions (ship format, source store schema), or nullopt for other files.
+std::optional<std::pair<int, int>> ShipVersions(Database& db) {
+  if (PragmaInt(db, "application_id") != kGeoPackageApplicationId) return std::nullopt;
+  if (!HasTable(db, "ship_schema")) return std::nullopt;
+  Statement s(db, "SELECT version, store_schema_version FROM ship_schema");
+  Cursor c(s);
+  if (!c.Step()) throw InputError(StrCat(db.path(), ": ship_schema has no version row"));
+  return std::make_pair(static_cast<int>(c.Int(0)), static_cast<int>(c.Int(1)));
+}
+
 void CheckVersion(const Database& db, int version, OpenMode mode) {
   const int current = CurrentSchemaVersion();
   if (version > current) {
@@ -167,59 +179,68 @@ const char* const kSurveyColumns =
     "id, name, acquisition_date, sensor, source_files, gsd_m, crs_wkt, extraction_parameters, "
     "model_hash, software_version, created_utc, completed_utc, status";
 
-std::string SourceFilesJson(const std::vector<SourceFile>& files) {
-  JsonWriter w;
-  w.BeginArray();
-  for (const SourceFile& f : files) {
-    w.BeginObject().Key("path").String(f.path).Key("sha256").String(f.sha256);
-    w.Key("size_bytes").Int(f.size_bytes).EndObject();
-  }
-  w.EndArray();
-  return w.str();
+
+}  // namespace
+
+namespace {
+
+// A ship file is read-only and has no ingest tables: its write statements
+// are a no-op write that fails on the read-only connection if ever run (a
+// Store on a ship file is never writable, so every write entry point fails
+// earlier, at its transaction).
+std::string WriteSql(bool ship_file, const std::string& sql) {
+  return ship_file ? "DELETE FROM ship_schema WHERE 0" : sql;
+}
+
+const char* IntersectionColumns(bool ship_file) {
+  return ship_file ? internal::kShipIntersectionColumns : internal::kIntersectionColumns;
+}
+
+const char* RoadColumns(bool ship_file) {
+  return ship_file ? internal::kShipRoadColumns : internal::kRoadColumns;
 }
 
 }  // namespace
 
-Statements::Statements(Database& db)
-    : insert_intersection(db,
+Statements::Statements(Database& db, bool ship_file)
+    : insert_intersection(db, WriteSql(ship_file,
                           "INSERT INTO intersections (fid, geom, survey_id, tile_id, lineage_id, "
                           "persistence, height_m, ecef_x_m, ecef_y_m, ecef_z_m, n_branches, "
                           "branch_azimuths_deg, angle_gaps_deg, branch_widths_m) "
-                          "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)"),
-      insert_road(db,
+                          "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)")),
+      insert_road(db, WriteSql(ship_file,
                   "INSERT INTO roads (fid, geom, survey_id, tile_id, lineage_id, persistence, "
-                  "width_m, length_m, spline) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"),
-      insert_road_end(db,
+                  "width_m, length_m, spline) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)")),
+      insert_road_end(db, WriteSql(ship_file,
                       "INSERT INTO road_intersections (road_id, road_end, intersection_id) "
-                      "VALUES (?1, ?2, ?3)"),
-      insert_tile(db,
+                      "VALUES (?1, ?2, ?3)")),
+      insert_tile(db, WriteSql(ship_file,
                   "INSERT INTO ingest_tiles (survey_id, tile_key, status, n_intersections, "
-                  "n_roads, error_message) VALUES (?1, ?2, ?3, ?4, ?5, ?6)"),
-      find_tile(db, "SELECT id, status FROM ingest_tiles WHERE survey_id = ?1 AND tile_key = ?2"),
-      delete_tile(db, "DELETE FROM ingest_tiles WHERE id = ?1"),
+                  "n_roads, error_message) VALUES (?1, ?2, ?3, ?4, ?5, ?6)")),
+      find_tile(db, WriteSql(ship_file, "SELECT id, status FROM ingest_tiles WHERE survey_id = ?1 AND tile_key = ?2")),
+      delete_tile(db, WriteSql(ship_file, "DELETE FROM ingest_tiles WHERE id = ?1")),
       // The largest fid ever used (AUTOINCREMENT's sqlite_sequence), so an
       // explicit fid, and the lineage id taken from it, is never reused.
-      next_intersection_fid(db,
+      next_intersection_fid(db, WriteSql(ship_file,
                             "SELECT 1 + MAX(COALESCE((SELECT seq FROM sqlite_sequence WHERE "
                             "name = 'intersections'), 0), COALESCE((SELECT MAX(fid) FROM "
-                            "intersections), 0))"),
-      next_road_fid(db,
+                            "intersections), 0))")),
+      next_road_fid(db, WriteSql(ship_file,
                     "SELECT 1 + MAX(COALESCE((SELECT seq FROM sqlite_sequence WHERE "
-                    "name = 'roads'), 0), COALESCE((SELECT MAX(fid) FROM roads), 0))"),
-      extend_extent(db,
+                    "name = 'roads'), 0), COALESCE((SELECT MAX(fid) FROM roads), 0))")),
+      extend_extent(db, WriteSql(ship_file,
                     "UPDATE gpkg_contents SET min_x = MIN(COALESCE(min_x, ?2), ?2), "
                     "max_x = MAX(COALESCE(max_x, ?3), ?3), min_y = MIN(COALESCE(min_y, ?4), ?4), "
                     "max_y = MAX(COALESCE(max_y, ?5), ?5), "
-                    "last_change = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE table_name = ?1"),
+                    "last_change = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE table_name = ?1")),
       survey_status(db, "SELECT status FROM surveys WHERE id = ?1"),
-      update_intersection_lineage(
-          db, "UPDATE intersections SET lineage_id = ?2, persistence = ?3 WHERE fid = ?1"),
-      update_road_lineage(db, "UPDATE roads SET lineage_id = ?2, persistence = ?3 WHERE fid = ?1"),
+      update_intersection_lineage(db, WriteSql(ship_file, "UPDATE intersections SET lineage_id = ?2, persistence = ?3 WHERE fid = ?1")),
+      update_road_lineage(db, WriteSql(ship_file, "UPDATE roads SET lineage_id = ?2, persistence = ?3 WHERE fid = ?1")),
       // CROSS JOIN keeps the R-tree as the outer loop: the planner must not
       // scan the feature table first.
       box_intersections(db,
                         StrCat("SELECT ",
-                               internal::kIntersectionColumns,
+                               IntersectionColumns(ship_file),
                                " FROM rtree_intersections_geom AS t CROSS JOIN intersections "
                                "AS i ON i.fid = t.id WHERE t.minx <= ?3 AND t.maxx >= ?1 AND "
                                "t.miny <= ?4 AND t.maxy >= ?2 AND (?5 = 0 OR i.survey_id = ?5)")),
@@ -228,7 +249,7 @@ Statements::Statements(Database& db)
       // runs it before it reads the row.
       region_intersections(db,
                            StrCat("SELECT ",
-                                  internal::kIntersectionColumns,
+                                  IntersectionColumns(ship_file),
                                   " FROM rtree_intersections_geom AS t CROSS JOIN intersections "
                                   "AS i ON i.fid = t.id WHERE t.minx <= ?3 AND t.maxx >= ?1 AND "
                                   "t.miny <= ?4 AND t.maxy >= ?2 AND survey_box_may_touch(?6, "
@@ -236,18 +257,18 @@ Statements::Statements(Database& db)
                                   "?5)")),
       box_roads(db,
                 StrCat("SELECT ",
-                       internal::kRoadColumns,
+                       RoadColumns(ship_file),
                        " FROM rtree_roads_geom AS t CROSS JOIN roads AS r ON r.fid = t.id "
                        "WHERE t.minx <= ?3 AND t.maxx >= ?1 AND t.miny <= ?4 AND t.maxy >= ?2 "
                        "AND (?5 = 0 OR r.survey_id = ?5)")),
       survey_intersections(db,
                            StrCat("SELECT ",
-                                  internal::kIntersectionColumns,
+                                  IntersectionColumns(ship_file),
                                   " FROM intersections AS i WHERE i.survey_id = ?1 ORDER BY "
                                   "i.fid")),
       survey_roads(db,
                    StrCat("SELECT ",
-                          internal::kRoadColumns,
+                          RoadColumns(ship_file),
                           " FROM roads AS r WHERE r.survey_id = ?1 ORDER BY r.fid")) {}
 
 Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& options)
@@ -269,6 +290,35 @@ Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& op
   // larger cache keeps the R-tree's inner nodes for writers. Both only
   // reserve: the cache grows as pages are used, the map is address space.
   db.Exec("PRAGMA cache_size = -65536; PRAGMA mmap_size = 2147418112", "configuring the cache");
+  if (mode == OpenMode::kImmutable) {
+    // Read-only media and shipped files: nothing the file's schema names is
+    // trusted to run, and every cell's size is checked as its page is read
+    // (a damaged page fails its query instead of being misread).
+    db.Exec("PRAGMA trusted_schema = OFF; PRAGMA cell_size_check = ON",
+            "configuring the connection");
+  }
+  if (const auto ship = ShipVersions(db)) {
+    if (Writable(mode)) {
+      throw InputError(
+          StrCat(path, ": a ship file (survey ship) is read-only; it cannot be opened for writing"));
+    }
+    ship_file = true;
+    ship_format_version = ship->first;
+    schema_version = ship->second;
+    if (ship_format_version > kShipFormatVersion) {
+      throw IncompatibleError(StrCat(path,
+                                     ": ship file format version ",
+                                     ship_format_version,
+                                     " is newer than this survey software supports (",
+                                     kShipFormatVersion,
+                                     "); use a newer survey"));
+    }
+    if (ship_format_version < 1) {
+      throw InputError(StrCat(path, ": ship file format version ", ship_format_version));
+    }
+    statements = std::make_unique<Statements>(db, true);
+    return;
+  }
   schema_version = ReadSchemaVersion(db);
   if (schema_version == 0 && mode != OpenMode::kCreate) {
     throw InputError(StrCat(path, ": empty file, not a survey store"));
@@ -319,6 +369,8 @@ Store& Store::operator=(Store&&) noexcept = default;
 const std::string& Store::path() const { return impl_->db.path(); }
 bool Store::read_only() const { return impl_->db.read_only(); }
 int Store::schema_version() const { return impl_->schema_version; }
+bool Store::is_ship_file() const { return impl_->ship_file; }
+int Store::ship_format_version() const { return impl_->ship_format_version; }
 
 SurveyId Store::CreateSurvey(const SurveyRecord& survey) {
   internal::CheckSurvey(survey);
@@ -349,7 +401,7 @@ SurveyId Store::CreateSurvey(const SurveyRecord& survey) {
                    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
   Cursor c(insert);
   c.Bind(1, survey.name).Bind(2, survey.acquisition_date).Bind(3, survey.sensor);
-  c.Bind(4, SourceFilesJson(survey.source_files)).Bind(5, survey.gsd_m).Bind(6, survey.crs_wkt);
+  c.Bind(4, internal::SourceFilesJson(survey.source_files)).Bind(5, survey.gsd_m).Bind(6, survey.crs_wkt);
   c.Bind(7,
          survey.extraction_parameters_json.empty() ? std::string("{}")
                                                    : survey.extraction_parameters_json);

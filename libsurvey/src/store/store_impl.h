@@ -14,8 +14,10 @@
 namespace survey::store {
 
 // The statements used per feature or per tile, prepared once per connection.
+// On a ship file (ship_file.h) the reads use its columns and the writes are
+// placeholders that cannot run (the file is read-only).
 struct Statements {
-  explicit Statements(internal::Database& db);
+  explicit Statements(internal::Database& db, bool ship_file = false);
 
   internal::Statement insert_intersection;
   internal::Statement insert_road;
@@ -36,6 +38,15 @@ struct Statements {
   internal::Statement survey_roads;
 };
 
+// Decode the row a cursor of Statements' reads is on, in the layout of the
+// connection's file (rows.h).
+LonLat ReadIntersectionPositionOf(const Store::Impl& impl, const internal::Cursor& row);
+void ReadIntersectionOf(const Store::Impl& impl,
+                        const internal::Cursor& row,
+                        const LonLat& position,
+                        IntersectionRecord* record);
+void ReadRoadOf(const Store::Impl& impl, const internal::Cursor& row, RoadRecord* record);
+
 struct Store::Impl {
   Impl(const std::string& path, OpenMode mode, const StoreOptions& options);
 
@@ -44,6 +55,10 @@ struct Store::Impl {
 
   internal::Database db;
   int schema_version = 0;
+  // A ship file (survey ship, ship_file.h): read-only, its own layout;
+  // schema_version is then the version of the store it was made from.
+  bool ship_file = false;
+  int ship_format_version = 0;
   std::unique_ptr<Statements> statements;  // after the schema is current
   // Reused encoding buffers: no allocation per feature.
   std::vector<uint8_t> geometry_buffer;

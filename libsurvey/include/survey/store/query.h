@@ -4,6 +4,8 @@
 
 #include <Eigen/Core>
 
+#include <vector>
+
 #include "survey/store/records.h"
 
 namespace survey::store {
@@ -42,6 +44,10 @@ struct UncertaintyEllipse {
   void Check() const;
   static constexpr double kMaxSemiAxisM = 50000.0;
 };
+
+// Does the polyline (segments straight in lon/lat) touch the box, edges
+// included? Store::QueryRoadsBox's test of each road.
+bool PolylineTouchesBox(const std::vector<LonLat>& line, const LonLatBox& box);
 
 // Every survey, for the survey filter of the queries.
 constexpr SurveyId kAllSurveys = kInvalidSurveyId;

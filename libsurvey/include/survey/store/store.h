@@ -80,6 +80,11 @@ struct WriteTileResult {
 // i-th smallest id of a written tile belongs to intersections[order[i]].
 std::vector<size_t> IntersectionWriteOrder(const std::vector<IntersectionRecord>& intersections);
 
+struct ShipManifest;
+class Store;
+// ship_file.h: the aircraft's verified open path.
+Store OpenShipFile(const std::string& path, ShipManifest* manifest);
+
 class Store {
  public:
   Store(const std::string& path, OpenMode mode, const StoreOptions& options = {});
@@ -89,7 +94,14 @@ class Store {
 
   const std::string& path() const;
   bool read_only() const;
+  // The store's schema version; for a ship file, the version of the store
+  // it was made from.
   int schema_version() const;
+  // A ship file (ship_file.h: survey ship's compact read-only GeoPackage)
+  // opens read-only with the same reading API; its records carry the
+  // format's precision and no tile ids. 0 for a store.
+  bool is_ship_file() const;
+  int ship_format_version() const;
 
   // --- Surveys --------------------------------------------------------------
   // Adds a survey in status kIngesting and returns its id. Throws InputError
@@ -139,6 +151,8 @@ class Store {
   // --- Reading ---------------------------------------------------------------
   std::vector<IntersectionRecord> Intersections(SurveyId survey) const;  // by id
   std::vector<RoadRecord> Roads(SurveyId survey) const;                  // by id
+  // The intersections of these ids that exist, by id.
+  std::vector<IntersectionRecord> IntersectionsById(const std::vector<IntersectionId>& ids) const;
   // Intersections inside the box (edges included), by id.
   std::vector<IntersectionRecord> QueryBox(const LonLatBox& box,
                                            SurveyId survey = kAllSurveys) const;
@@ -165,6 +179,7 @@ class Store {
   struct Impl;
 
  private:
+  friend Store OpenShipFile(const std::string& path, ShipManifest* manifest);
   std::unique_ptr<Impl> impl_;
 };
 
