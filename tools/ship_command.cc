@@ -154,8 +154,7 @@ int RunShip(const ShipCommandOptions& c) {
     o.region.source = c.corridor;
   }
   if (c.buffer_m != 0 && c.corridor.empty()) throw OptionError("--buffer-m goes with --corridor");
-  if (o.min_surveys == 0 && o.survey.empty()) o.latest = true;  // --stable alone: latest base
-  if (o.min_surveys > 0 && o.survey.empty()) o.latest = true;
+  if (o.min_surveys > 0 && o.survey.empty()) o.latest = true;  // --stable K alone: latest base
   const StopSignals signals;
   o.stop = signals.flag();
   const exports::ShipSummary s = exports::Ship(o);
