@@ -232,6 +232,23 @@ std::string OpenError(const std::string& path) {
   return "opened";
 }
 
+// The immutable mode (trusted_schema off, cell_size_check on) reads a full
+// store as the read-only one does, and refuses writes.
+TEST_F(ShipTest, ImmutableStoreOpenReadsAndRefusesWrites) {
+  const store::Store read_only(store_, store::OpenMode::kReadOnly);
+  store::Store immutable(store_, store::OpenMode::kImmutable);
+  EXPECT_FALSE(immutable.is_ship_file());
+  const LonLat a = GridPoint(2, 2), b = GridPoint(5, 5);
+  const store::LonLatBox box{a.lon_deg, a.lat_deg, b.lon_deg, b.lat_deg};
+  const auto expected = read_only.QueryBox(box);
+  ASSERT_EQ(expected.size(), 16u + 9u);  // year2 is 0.4 m north-east
+  ExpectSameIntersections(immutable.QueryBox(box), expected);
+  EXPECT_EQ(immutable.QueryRoadsBox(box).size(), read_only.QueryRoadsBox(box).size());
+  EXPECT_THROW(immutable.CreateSurvey(read_only.Surveys()[0]), Error);
+  EXPECT_THROW(immutable.UpdateIntersectionLineages({{expected[0].id, expected[0].id, 3}}), Error);
+  EXPECT_EQ(read_only.IntersectionsById({expected[0].id})[0].persistence, expected[0].persistence);
+}
+
 TEST_F(ShipTest, EveryCorruptionIsRefusedWithOneClearLine) {
   const std::string ship = tmp_.Path("ship.gpkg");
   exports::Ship(Corridor(ship));

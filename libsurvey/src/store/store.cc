@@ -179,17 +179,16 @@ const char* const kSurveyColumns =
     "id, name, acquisition_date, sensor, source_files, gsd_m, crs_wkt, extraction_parameters, "
     "model_hash, software_version, created_utc, completed_utc, status";
 
-
 }  // namespace
 
 namespace {
 
-// A ship file is read-only and has no ingest tables: its write statements
-// are a no-op write that fails on the read-only connection if ever run (a
-// Store on a ship file is never writable, so every write entry point fails
-// earlier, at its transaction).
-std::string WriteSql(bool ship_file, const std::string& sql) {
-  return ship_file ? "DELETE FROM ship_schema WHERE 0" : sql;
+// A ship file has no ingest tables, and an immutable connection does not
+// trust the schema's triggers, so the write statements cannot be prepared
+// there: on such connections (never writable) they are a no-op write that
+// fails on the read-only connection if ever run.
+std::string WriteSql(bool writable, const std::string& sql) {
+  return writable ? sql : "DELETE FROM gpkg_extensions WHERE 0";
 }
 
 const char* IntersectionColumns(bool ship_file) {
@@ -202,40 +201,61 @@ const char* RoadColumns(bool ship_file) {
 
 }  // namespace
 
-Statements::Statements(Database& db, bool ship_file)
-    : insert_intersection(db, WriteSql(ship_file,
-                          "INSERT INTO intersections (fid, geom, survey_id, tile_id, lineage_id, "
-                          "persistence, height_m, ecef_x_m, ecef_y_m, ecef_z_m, n_branches, "
-                          "branch_azimuths_deg, angle_gaps_deg, branch_widths_m) "
-                          "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)")),
-      insert_road(db, WriteSql(ship_file,
-                  "INSERT INTO roads (fid, geom, survey_id, tile_id, lineage_id, persistence, "
-                  "width_m, length_m, spline) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)")),
-      insert_road_end(db, WriteSql(ship_file,
-                      "INSERT INTO road_intersections (road_id, road_end, intersection_id) "
-                      "VALUES (?1, ?2, ?3)")),
-      insert_tile(db, WriteSql(ship_file,
-                  "INSERT INTO ingest_tiles (survey_id, tile_key, status, n_intersections, "
-                  "n_roads, error_message) VALUES (?1, ?2, ?3, ?4, ?5, ?6)")),
-      find_tile(db, WriteSql(ship_file, "SELECT id, status FROM ingest_tiles WHERE survey_id = ?1 AND tile_key = ?2")),
-      delete_tile(db, WriteSql(ship_file, "DELETE FROM ingest_tiles WHERE id = ?1")),
+Statements::Statements(Database& db, bool ship_file, bool writable)
+    : insert_intersection(
+          db,
+          WriteSql(writable,
+                   "INSERT INTO intersections (fid, geom, survey_id, tile_id, lineage_id, "
+                   "persistence, height_m, ecef_x_m, ecef_y_m, ecef_z_m, n_branches, "
+                   "branch_azimuths_deg, angle_gaps_deg, branch_widths_m) "
+                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)")),
+      insert_road(
+          db,
+          WriteSql(writable,
+                   "INSERT INTO roads (fid, geom, survey_id, tile_id, lineage_id, persistence, "
+                   "width_m, length_m, spline) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)")),
+      insert_road_end(
+          db,
+          WriteSql(writable,
+                   "INSERT INTO road_intersections (road_id, road_end, intersection_id) "
+                   "VALUES (?1, ?2, ?3)")),
+      insert_tile(
+          db,
+          WriteSql(writable,
+                   "INSERT INTO ingest_tiles (survey_id, tile_key, status, n_intersections, "
+                   "n_roads, error_message) VALUES (?1, ?2, ?3, ?4, ?5, ?6)")),
+      find_tile(
+          db,
+          WriteSql(writable,
+                   "SELECT id, status FROM ingest_tiles WHERE survey_id = ?1 AND tile_key = ?2")),
+      delete_tile(db, WriteSql(writable, "DELETE FROM ingest_tiles WHERE id = ?1")),
       // The largest fid ever used (AUTOINCREMENT's sqlite_sequence), so an
       // explicit fid, and the lineage id taken from it, is never reused.
-      next_intersection_fid(db, WriteSql(ship_file,
-                            "SELECT 1 + MAX(COALESCE((SELECT seq FROM sqlite_sequence WHERE "
-                            "name = 'intersections'), 0), COALESCE((SELECT MAX(fid) FROM "
-                            "intersections), 0))")),
-      next_road_fid(db, WriteSql(ship_file,
-                    "SELECT 1 + MAX(COALESCE((SELECT seq FROM sqlite_sequence WHERE "
-                    "name = 'roads'), 0), COALESCE((SELECT MAX(fid) FROM roads), 0))")),
-      extend_extent(db, WriteSql(ship_file,
-                    "UPDATE gpkg_contents SET min_x = MIN(COALESCE(min_x, ?2), ?2), "
-                    "max_x = MAX(COALESCE(max_x, ?3), ?3), min_y = MIN(COALESCE(min_y, ?4), ?4), "
-                    "max_y = MAX(COALESCE(max_y, ?5), ?5), "
-                    "last_change = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE table_name = ?1")),
+      next_intersection_fid(
+          db,
+          WriteSql(writable,
+                   "SELECT 1 + MAX(COALESCE((SELECT seq FROM sqlite_sequence WHERE "
+                   "name = 'intersections'), 0), COALESCE((SELECT MAX(fid) FROM "
+                   "intersections), 0))")),
+      next_road_fid(db,
+                    WriteSql(writable,
+                             "SELECT 1 + MAX(COALESCE((SELECT seq FROM sqlite_sequence WHERE "
+                             "name = 'roads'), 0), COALESCE((SELECT MAX(fid) FROM roads), 0))")),
+      extend_extent(
+          db,
+          WriteSql(writable,
+                   "UPDATE gpkg_contents SET min_x = MIN(COALESCE(min_x, ?2), ?2), "
+                   "max_x = MAX(COALESCE(max_x, ?3), ?3), min_y = MIN(COALESCE(min_y, ?4), ?4), "
+                   "max_y = MAX(COALESCE(max_y, ?5), ?5), "
+                   "last_change = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE table_name = ?1")),
       survey_status(db, "SELECT status FROM surveys WHERE id = ?1"),
-      update_intersection_lineage(db, WriteSql(ship_file, "UPDATE intersections SET lineage_id = ?2, persistence = ?3 WHERE fid = ?1")),
-      update_road_lineage(db, WriteSql(ship_file, "UPDATE roads SET lineage_id = ?2, persistence = ?3 WHERE fid = ?1")),
+      update_intersection_lineage(
+          db,
+          WriteSql(writable,
+                   "UPDATE intersections SET lineage_id = ?2, persistence = ?3 WHERE fid = ?1")),
+      update_road_lineage(
+          db,
+          WriteSql(writable, "UPDATE roads SET lineage_id = ?2, persistence = ?3 WHERE fid = ?1")),
       // CROSS JOIN keeps the R-tree as the outer loop: the planner must not
       // scan the feature table first.
       box_intersections(db,
@@ -299,8 +319,8 @@ Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& op
   }
   if (const auto ship = ShipVersions(db)) {
     if (Writable(mode)) {
-      throw InputError(
-          StrCat(path, ": a ship file (survey ship) is read-only; it cannot be opened for writing"));
+      throw InputError(StrCat(
+          path, ": a ship file (survey ship) is read-only; it cannot be opened for writing"));
     }
     ship_file = true;
     ship_format_version = ship->first;
@@ -316,7 +336,7 @@ Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& op
     if (ship_format_version < 1) {
       throw InputError(StrCat(path, ": ship file format version ", ship_format_version));
     }
-    statements = std::make_unique<Statements>(db, true);
+    statements = std::make_unique<Statements>(db, /*ship_file=*/true, /*writable=*/false);
     return;
   }
   schema_version = ReadSchemaVersion(db);
@@ -349,7 +369,7 @@ Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& op
     }
     if (schema_version < CurrentSchemaVersion()) schema_version = Migrate(db);
   }
-  statements = std::make_unique<Statements>(db);
+  statements = std::make_unique<Statements>(db, /*ship_file=*/false, mode != OpenMode::kImmutable);
 }
 
 SurveyStatus Store::Impl::RequireSurvey(SurveyId survey) {
@@ -401,7 +421,9 @@ SurveyId Store::CreateSurvey(const SurveyRecord& survey) {
                    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
   Cursor c(insert);
   c.Bind(1, survey.name).Bind(2, survey.acquisition_date).Bind(3, survey.sensor);
-  c.Bind(4, internal::SourceFilesJson(survey.source_files)).Bind(5, survey.gsd_m).Bind(6, survey.crs_wkt);
+  c.Bind(4, internal::SourceFilesJson(survey.source_files))
+      .Bind(5, survey.gsd_m)
+      .Bind(6, survey.crs_wkt);
   c.Bind(7,
          survey.extraction_parameters_json.empty() ? std::string("{}")
                                                    : survey.extraction_parameters_json);

@@ -14,10 +14,11 @@
 namespace survey::store {
 
 // The statements used per feature or per tile, prepared once per connection.
-// On a ship file (ship_file.h) the reads use its columns and the writes are
-// placeholders that cannot run (the file is read-only).
+// On a ship file (ship_file.h) the reads use its columns; on a ship file or
+// an immutable connection (`writable` false) the writes are placeholders that
+// cannot run (the connection is read-only).
 struct Statements {
-  explicit Statements(internal::Database& db, bool ship_file = false);
+  explicit Statements(internal::Database& db, bool ship_file = false, bool writable = true);
 
   internal::Statement insert_intersection;
   internal::Statement insert_road;
