@@ -3,7 +3,8 @@
 # sample scene from samples/suburb/scene.toml, trains the classifier on the
 # first year, classifies the second year, prints the accuracy and writes the
 # preview images, extracts the second year's road network and scores it
-# against the truth, then ingests both years into one versioned feature store.
+# against the truth, then ingests both years into one versioned feature store
+# and writes its ship files (latest survey, and the two-year consensus).
 # Outputs go to out/sample/ (never into git).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -35,8 +36,17 @@ rm -f "$out/suburb.gpkg" "$out/suburb.gpkg-wal" "$out/suburb.gpkg-shm"
 "$survey" info --db "$out/suburb.gpkg" > "$out/suburb_info.json"
 "$survey" export-geojson --db "$out/suburb.gpkg" --layer intersections --survey year2 \
   -o "$out/suburb_year2_intersections.geojson"
+echo "== survey ship: the sample's ship file for the aircraft (latest survey), and its check"
+"$survey" ship --db "$out/suburb.gpkg" -o "$out/suburb_ship.gpkg" --overwrite --latest \
+  --bbox -180 -90 180 90
+"$survey" verify --quiet "$out/suburb_ship.gpkg"
+echo "== survey ship --stable 2: only the intersections seen in both years"
+"$survey" ship --db "$out/suburb.gpkg" -o "$out/suburb_ship_stable.gpkg" --overwrite --stable 2 \
+  --bbox -180 -90 180 90
+"$survey" verify --quiet "$out/suburb_ship_stable.gpkg"
 echo "== outputs in $out: year2_classes.tif (labels), year2_classes.png (colours),"
 echo "   year2_classes_overlay.png (over the image), year2_accuracy.json, model.yml,"
 echo "   year2_features.geojson, year2_stages/*.png (Figs. 8, 5, 6), year2_network_eval.json,"
 echo "   suburb.gpkg (feature store: open it in QGIS), suburb_info.json,"
-echo "   suburb_year2_intersections.geojson"
+echo "   suburb_year2_intersections.geojson, suburb_ship.gpkg and suburb_ship_stable.gpkg"
+echo "   (ship files, each with its .manifest.json)"

@@ -1,6 +1,7 @@
 // Times the feature store: region queries on a store of 1M intersections
-// (issue target: <= 50 us median for a +-100 m 3-sigma ellipse) and tile
-// writes. Run as
+// (issue target: <= 50 us median for a +-100 m 3-sigma ellipse), the same
+// through the aircraft's open path on a ship file of that store (issue 13:
+// <= 40 us) and tile writes. Run as
 //   build/tools/store_bench --benchmark_repetitions=10
 //       --benchmark_report_aggregates_only=true
 // The 1M stores are generated on first use into $TMPDIR/survey_store_bench*.gpkg
@@ -10,16 +11,20 @@
 // tiles as `survey ingest` does with its defaults on 0.45 m imagery (Joplin's):
 // 1024 px cores, 461 m on the ground, one WriteTile each, row by row; the
 // scattered one spreads every tile over the whole area, the worst case for
-// page locality.
+// page locality. The ship files (survey ship of the whole tiled store, 1 kB
+// and 4 kB pages) go to $TMPDIR/survey_store_bench_ship_*.gpkg the same way.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <random>
 
+#include "survey/export/ship.h"
+#include "survey/store/ship_file.h"
 #include "survey/store/store.h"
 #include "survey/util/error.h"
 
@@ -85,6 +90,7 @@ void Generate(const std::string& path, bool scattered) {
   for (int t = 0; t < kTiles; ++t) tiles.push_back(RandomTile(rng, t, kPerTile, scattered));
   const auto start = std::chrono::steady_clock::now();
   for (int t = 0; t < kTiles; ++t) store->WriteTile(id, "t" + std::to_string(t), tiles[t], {});
+  store->FinishSurvey(id);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::fprintf(stderr,
                "store_bench: wrote %d intersections in %.1f s (%.0f rows/s) to %s\n",
@@ -107,8 +113,56 @@ Store& BenchStore(bool scattered) {
       }
     }
     if (!ok) Generate(path, scattered);
+    // Stores generated before surveys were finished here (ship needs it).
+    Store(path, OpenMode::kReadWrite).FinishSurvey(1);
     // The matcher's mode for a shipped store: no locks per query.
     store = new Store(path, OpenMode::kImmutable);
+  }
+  return *store;
+}
+
+// The ship file of the whole tiled store with `page_size` byte pages, made
+// by survey ship's library call on first use, opened by the aircraft's
+// verified path (store::OpenShipFile).
+Store& ShipStore(int page_size) {
+  static std::map<int, Store*> stores;
+  Store*& store = stores[page_size];
+  if (store == nullptr) {
+    const std::string path =
+        TempPath(("survey_store_bench_ship_" + std::to_string(page_size) + ".gpkg").c_str());
+    bool ok = false;
+    try {
+      ok = VerifyShipFile(path).intersections == kTiles * kPerTile;
+    } catch (const survey::Error&) {
+    }
+    if (!ok) {
+      BenchStore(false);  // generated if needed
+      survey::exports::ShipOptions o;
+      o.store_path = BenchStorePath(false);
+      o.output = path;
+      o.survey = "bench";
+      o.overwrite = true;
+      o.region.box = {-180.0, -90.0, 180.0, 90.0};
+      o.write.page_size_bytes = page_size;
+      const auto start = std::chrono::steady_clock::now();
+      const survey::exports::ShipSummary s = survey::exports::Ship(o);
+      std::fprintf(stderr,
+                   "store_bench: shipped %lld intersections in %.1f s: %lld bytes (%.1f%% of the "
+                   "store), %.1f B per intersection, to %s\n",
+                   static_cast<long long>(s.manifest.intersections),
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                   static_cast<long long>(s.manifest.size_bytes),
+                   100.0 * static_cast<double>(s.manifest.size_bytes) / s.store_bytes,
+                   static_cast<double>(s.manifest.size_bytes) / s.manifest.intersections,
+                   path.c_str());
+    }
+    const auto start = std::chrono::steady_clock::now();
+    store = new Store(OpenShipFile(path));
+    std::fprintf(
+        stderr,
+        "store_bench: verified and opened %s in %.0f ms\n",
+        path.c_str(),
+        1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   return *store;
 }
@@ -147,10 +201,10 @@ void WarmUp(const Store& store, UncertaintyEllipse e, const std::vector<LonLat>&
   }
 }
 
-void RunEllipses(benchmark::State& state,
-                 const Eigen::Matrix2d& covariance_m2,
-                 const std::vector<LonLat>& centres) {
-  Store& store = BenchStore(state.range(0) == 1);
+void RunEllipsesOn(benchmark::State& state,
+                   const Store& store,
+                   const Eigen::Matrix2d& covariance_m2,
+                   const std::vector<LonLat>& centres) {
   UncertaintyEllipse e;
   e.covariance_en_m2 = covariance_m2;
   e.sigma = 3.0;
@@ -163,6 +217,12 @@ void RunEllipses(benchmark::State& state,
     benchmark::DoNotOptimize(hits.data());
   }
   state.counters["hits"] = benchmark::Counter(static_cast<double>(found) / state.iterations());
+}
+
+void RunEllipses(benchmark::State& state,
+                 const Eigen::Matrix2d& covariance_m2,
+                 const std::vector<LonLat>& centres) {
+  RunEllipsesOn(state, BenchStore(state.range(0) == 1), covariance_m2, centres);
 }
 
 // +-100 m at 3 sigma: sigma 33.3 m in both directions, at random centres
@@ -190,6 +250,18 @@ void BM_QueryEllipseCircle100mReadOnly(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_QueryEllipseCircle100mReadOnly)->Unit(benchmark::kMicrosecond);
+
+// Through the aircraft's open path: the ship file of the tiled store
+// (argument: its page size), verified and opened immutable.
+void BM_QueryEllipseCircle100mShip(benchmark::State& state) {
+  RunEllipsesOn(state, ShipStore(static_cast<int>(state.range(0))), kCircle100m, Centres());
+}
+BENCHMARK(BM_QueryEllipseCircle100mShip)->Arg(1024)->Arg(4096)->Unit(benchmark::kMicrosecond);
+
+void BM_QueryEllipseCircle100mShipTrack(benchmark::State& state) {
+  RunEllipsesOn(state, ShipStore(static_cast<int>(state.range(0))), kCircle100m, Track());
+}
+BENCHMARK(BM_QueryEllipseCircle100mShipTrack)->Arg(1024)->Arg(4096)->Unit(benchmark::kMicrosecond);
 
 void BM_QueryEllipseCircle100mTrack(benchmark::State& state) {
   RunEllipses(state, kCircle100m, Track());

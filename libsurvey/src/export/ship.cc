@@ -569,7 +569,18 @@ ShipSummary Ship(const ShipOptions& o) {
   }
   m.extent = extent;
   m.road_length_km = road_m / 1000.0;
-  m.region_area_km2 = o.region.AreaKm2();
+  if (o.region.kind == ShipRegion::Kind::kBox) {
+    // The part of the box the file covers (a box may be given wider than
+    // the store, e.g. the whole world).
+    ShipRegion clipped = o.region;
+    clipped.box = {std::max(o.region.box.lon_min_deg, extent.lon_min_deg),
+                   std::max(o.region.box.lat_min_deg, extent.lat_min_deg),
+                   std::min(o.region.box.lon_max_deg, extent.lon_max_deg),
+                   std::min(o.region.box.lat_max_deg, extent.lat_max_deg)};
+    m.region_area_km2 = clipped.AreaKm2();
+  } else {
+    m.region_area_km2 = o.region.AreaKm2();
+  }
   m.surveys = {{base.id, base.name, base.acquisition_date}};
   m.selection_json = SelectionJson(o, base);
   if (Stopped(o)) return Interrupted();

@@ -62,7 +62,8 @@ struct ShipRegion {
   bool Contains(const store::LonLat& p) const;
   bool Touches(const std::vector<store::LonLat>& polyline) const;
   // Geodesic area, km^2 (a corridor: track length x 2 buffer + pi buffer^2,
-  // overlaps of its own turns counted twice).
+  // overlaps of its own turns counted twice). The manifest's region area is
+  // this, for a box the box clipped to the shipped features' extent.
   double AreaKm2() const;
 };
 
