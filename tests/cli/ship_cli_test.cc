@@ -62,6 +62,14 @@ TEST_F(ShipCli, CorridorShipsVerifiesAndAnswersQueries) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"format\": \"survey-ship-manifest\""), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"kind\":\"corridor\""), std::string::npos) << r.out;
+  // GDAL's GeoPackage validator accepts it (when installed).
+  const std::string validator =
+      "/usr/lib/python3/dist-packages/osgeo_utils/samples/validate_gpkg.py";
+  if (std::filesystem::exists(validator)) {
+    const std::string cmd =
+        "/usr/bin/python3 " + validator + " " + ship + " > " + tmp_.Path("validate.txt") + " 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << Slurp(tmp_.Path("validate.txt"));
+  }
   // survey query and info read a ship file as a store.
   r = RunSurvey("info --db " + ship, tmp_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
