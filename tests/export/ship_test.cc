@@ -175,7 +175,7 @@ TEST_F(ShipTest, CorridorOpensThroughTheAircraftPathAndMatchesTheStore) {
   EXPECT_TRUE(shipped.CheckIntegrity().empty());
   // The aircraft path is read-only.
   EXPECT_THROW(shipped.CreateSurvey(full.Surveys()[0]), OutputError);
-  EXPECT_THROW(shipped.UpdateIntersectionLineages({{*ids.begin(), *ids.begin(), 3}}), Error);
+  EXPECT_THROW(shipped.UpdateIntersectionLineages({{*ids.begin(), *ids.begin(), 3}}), OutputError);
   EXPECT_EQ(shipped.Intersections(year2).front().persistence,
             full.IntersectionsById({*ids.begin()}).front().persistence);
 
@@ -245,7 +245,8 @@ TEST_F(ShipTest, ImmutableStoreOpenReadsAndRefusesWrites) {
   ExpectSameIntersections(immutable.QueryBox(box), expected);
   EXPECT_EQ(immutable.QueryRoadsBox(box).size(), read_only.QueryRoadsBox(box).size());
   EXPECT_THROW(immutable.CreateSurvey(read_only.Surveys()[0]), Error);
-  EXPECT_THROW(immutable.UpdateIntersectionLineages({{expected[0].id, expected[0].id, 3}}), Error);
+  EXPECT_THROW(immutable.UpdateIntersectionLineages({{expected[0].id, expected[0].id, 3}}),
+               OutputError);
   EXPECT_EQ(read_only.IntersectionsById({expected[0].id})[0].persistence, expected[0].persistence);
 }
 

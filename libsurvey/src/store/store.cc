@@ -185,10 +185,33 @@ namespace {
 
 // A ship file has no ingest tables, and an immutable connection does not
 // trust the schema's triggers, so the write statements cannot be prepared
-// there: on such connections (never writable) they are a no-op write that
-// fails on the read-only connection if ever run.
+// there: on such connections (never writable) they are placeholders that
+// fail with OutputError if ever run.
 std::string WriteSql(bool writable, const std::string& sql) {
-  return writable ? sql : "DELETE FROM gpkg_extensions WHERE 0";
+  // Takes any binding a write statement gets (at most 14).
+  return writable ? sql
+                  : "SELECT survey_read_only(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, "
+                    "?13, ?14)";
+}
+
+// The placeholders' function: fails as a write to a read-only file does
+// (SQLITE_READONLY, so Database::Check throws OutputError).
+void ReadOnlyFunction(sqlite3_context* context, int, sqlite3_value**) {
+  sqlite3_result_error(
+      context, "opened read-only (immutable, or a ship file): it takes no writes", -1);
+  sqlite3_result_error_code(context, SQLITE_READONLY);
+}
+
+int RegisterReadOnlyFunction(sqlite3* db) {
+  return sqlite3_create_function_v2(db,
+                                    "survey_read_only",
+                                    -1,
+                                    SQLITE_UTF8 | SQLITE_DIRECTONLY,
+                                    nullptr,
+                                    ReadOnlyFunction,
+                                    nullptr,
+                                    nullptr,
+                                    nullptr);
 }
 
 const char* IntersectionColumns(bool ship_file) {
@@ -301,6 +324,7 @@ Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& op
   }
   db.Check(internal::RegisterGeoPackageFunctions(db.get()), "registering ST_* functions");
   db.Check(internal::RegisterQueryFunctions(db.get()), "registering the query functions");
+  db.Check(RegisterReadOnlyFunction(db.get()), "registering the query functions");
   // trusted_schema stays on: SQLite 3.40 counts the R-tree the GeoPackage
   // triggers write to as unsafe in a trigger without it.
   db.Exec("PRAGMA foreign_keys = ON", "configuring the connection");
