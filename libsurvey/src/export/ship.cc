@@ -89,6 +89,28 @@ double DistanceToSegmentM(const LonLat& p, const LonLat& a, const LonLat& b) {
   return distance;
 }
 
+// The lon/lat box of a segment's ends widened by the buffer, 1 m and 1% of
+// the segment's rough length (a geodesic leaves the box of its ends by under
+// 0.4% of its length below 60 deg latitude): it holds every point within
+// the buffer of the segment. NearSegmentBox is the cheap necessary test
+// before the geodesic one.
+LonLatBox SegmentBox(const LonLat& a, const LonLat& b, double buffer_m) {
+  const double lat = std::max(std::abs(a.lat_deg), std::abs(b.lat_deg));
+  const double coslat = std::max(1e-6, std::cos(std::min(90.0, lat + 1.0) * kDegToRad));
+  const double length_m =
+      kMetresPerDegLat * std::hypot(b.lat_deg - a.lat_deg, (b.lon_deg - a.lon_deg) * coslat);
+  const double margin_deg = (buffer_m + 1.0 + 0.01 * length_m) / kMetresPerDegLat;
+  const double margin_lon_deg = std::min(360.0, margin_deg / coslat);
+  return {std::max(-180.0, std::min(a.lon_deg, b.lon_deg) - margin_lon_deg),
+          std::max(-90.0, std::min(a.lat_deg, b.lat_deg) - margin_deg),
+          std::min(180.0, std::max(a.lon_deg, b.lon_deg) + margin_lon_deg),
+          std::min(90.0, std::max(a.lat_deg, b.lat_deg) + margin_deg)};
+}
+
+bool NearSegmentBox(const LonLat& p, const LonLat& a, const LonLat& b, double buffer_m) {
+  return SegmentBox(a, b, buffer_m).Contains(p);
+}
+
 // Douglas-Peucker in a local metric approximation (equirectangular at the
 // line's first point; the tolerance is small, so its 0.5% scale error is
 // immaterial). Keeps the first and last points.
@@ -346,6 +368,17 @@ LonLatBox ShipRegion::BoundingBox() const {
   return b;
 }
 
+std::vector<LonLatBox> ShipRegion::CandidateBoxes() const {
+  if (kind != Kind::kCorridor) return {BoundingBox()};
+  std::vector<LonLatBox> boxes;
+  for (const auto& track : tracks) {
+    for (size_t k = 1; k < track.size(); ++k) {
+      boxes.push_back(SegmentBox(track[k - 1], track[k], buffer_m));
+    }
+  }
+  return boxes;
+}
+
 bool ShipRegion::Contains(const LonLat& p) const {
   switch (kind) {
     case Kind::kBox:
@@ -358,7 +391,10 @@ bool ShipRegion::Contains(const LonLat& p) const {
     case Kind::kCorridor:
       for (const auto& track : tracks) {
         for (size_t k = 1; k < track.size(); ++k) {
-          if (DistanceToSegmentM(p, track[k - 1], track[k]) <= buffer_m) return true;
+          if (NearSegmentBox(p, track[k - 1], track[k], buffer_m) &&
+              DistanceToSegmentM(p, track[k - 1], track[k]) <= buffer_m) {
+            return true;
+          }
         }
       }
       return false;
@@ -483,26 +519,40 @@ ShipSummary Ship(const ShipOptions& o) {
   }
 
   // --- Selection ------------------------------------------------------------
-  const LonLatBox bounds = o.region.BoundingBox();
+  // Candidates box by box (a corridor: one per track segment, so memory
+  // follows the corridor's area, not its bounding box's), each feature
+  // tested once.
+  const std::vector<LonLatBox> boxes = o.region.CandidateBoxes();
   store::ShipContent content;
   content.store_schema_version = source.schema_version();
   std::map<store::IntersectionId, IntersectionRecord> shipped;
-  for (IntersectionRecord& x : source.QueryBox(bounds, base.id)) {
-    if (k > 0 && x.persistence < k) continue;
-    if (!o.region.Contains(x.position)) continue;
-    shipped.emplace(x.id, std::move(x));
+  std::set<store::IntersectionId> tested;
+  for (const LonLatBox& box : boxes) {
+    for (IntersectionRecord& x : source.QueryBox(box, base.id)) {
+      if (!tested.insert(x.id).second) continue;
+      if (k > 0 && x.persistence < k) continue;
+      if (!o.region.Contains(x.position)) continue;
+      shipped.emplace(x.id, std::move(x));
+    }
+    if (Stopped(o)) return Interrupted();
   }
   summary.region_intersections = static_cast<int64_t>(shipped.size());
-  if (Stopped(o)) return Interrupted();
   std::vector<RoadRecord> roads;
   std::set<store::IntersectionId> missing;
-  for (RoadRecord& r : source.QueryRoadsBox(bounds, base.id)) {
-    if (!o.region.Touches(r.polyline)) continue;
-    for (const auto& end : r.ends) {
-      if (!end.empty() && shipped.count(end.stored_id) == 0) missing.insert(end.stored_id);
+  std::set<store::RoadId> tested_roads;
+  for (const LonLatBox& box : boxes) {
+    for (RoadRecord& r : source.QueryRoadsBox(box, base.id)) {
+      if (!tested_roads.insert(r.id).second) continue;
+      if (!o.region.Touches(r.polyline)) continue;
+      for (const auto& end : r.ends) {
+        if (!end.empty() && shipped.count(end.stored_id) == 0) missing.insert(end.stored_id);
+      }
+      roads.push_back(std::move(r));
     }
-    roads.push_back(std::move(r));
   }
+  std::sort(roads.begin(), roads.end(), [](const RoadRecord& a, const RoadRecord& b) {
+    return a.id < b.id;
+  });
   std::map<store::IntersectionId, IntersectionRecord> outside;
   for (IntersectionRecord& x : source.IntersectionsById(
            std::vector<store::IntersectionId>(missing.begin(), missing.end()))) {

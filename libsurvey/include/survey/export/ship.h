@@ -59,6 +59,9 @@ struct ShipRegion {
   void Check() const;  // throws OptionError
   // The region's bounding box (corridors: with the buffer).
   store::LonLatBox BoundingBox() const;
+  // Boxes whose union holds the region: the bounding box, or for a
+  // corridor one per track segment.
+  std::vector<store::LonLatBox> CandidateBoxes() const;
   bool Contains(const store::LonLat& p) const;
   bool Touches(const std::vector<store::LonLat>& polyline) const;
   // Geodesic area, km^2 (a corridor: track length x 2 buffer + pi buffer^2,
