@@ -12,6 +12,7 @@
 
 #include "commands.h"
 #include "ship_command.h"
+#include "flight_sim_command.h"
 
 int main(int argc, char** argv) {
   using namespace survey::tools;
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
   MergeOptions merge;
   ShipCommandOptions ship;
   VerifyOptions verify;
+  FlightSimOptions flight_sim;
   std::vector<std::pair<CLI::App*, std::function<int()>>> verbs = {
       {AddSynthCommand(app, &synth), [&] { return RunSynth(synth); }},
       {AddTrainCommand(app, &train), [&] { return RunTrain(train); }},
@@ -48,6 +50,7 @@ int main(int argc, char** argv) {
       {AddMergeCommand(app, &merge), [&] { return RunMerge(merge); }},
       {AddShipCommand(app, &ship), [&] { return RunShip(ship); }},
       {AddVerifyCommand(app, &verify), [&] { return RunVerify(verify); }},
+      {AddFlightSimCommand(app, &flight_sim), [&] { return RunFlightSim(flight_sim); }},
   };
 
   try {
