@@ -11,6 +11,7 @@
 #include "survey/util/error.h"
 
 #include "commands.h"
+#include "ship_command.h"
 #include "flight_sim_command.h"
 
 int main(int argc, char** argv) {
@@ -32,6 +33,8 @@ int main(int argc, char** argv) {
   QueryOptions query;
   ExportGeoJsonOptions export_geojson;
   MergeOptions merge;
+  ShipCommandOptions ship;
+  VerifyOptions verify;
   FlightSimOptions flight_sim;
   std::vector<std::pair<CLI::App*, std::function<int()>>> verbs = {
       {AddSynthCommand(app, &synth), [&] { return RunSynth(synth); }},
@@ -45,6 +48,8 @@ int main(int argc, char** argv) {
       {AddExportGeoJsonCommand(app, &export_geojson),
        [&] { return RunExportGeoJson(export_geojson); }},
       {AddMergeCommand(app, &merge), [&] { return RunMerge(merge); }},
+      {AddShipCommand(app, &ship), [&] { return RunShip(ship); }},
+      {AddVerifyCommand(app, &verify), [&] { return RunVerify(verify); }},
       {AddFlightSimCommand(app, &flight_sim), [&] { return RunFlightSim(flight_sim); }},
   };
 
