@@ -39,6 +39,23 @@ CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* o) {
                   o->scene.misregistration_m,
                   "Largest global shift of later years, metres")
       ->capture_default_str();
+  sub->add_option("--later-shift-east-m",
+                  o->scene.later_shift_east_m,
+                  "Exact misregistration of later years instead: shift east, metres [-10, 10]")
+      ->capture_default_str();
+  sub->add_option("--later-shift-north-m",
+                  o->scene.later_shift_north_m,
+                  "... shift north, metres [-10, 10]")
+      ->capture_default_str();
+  sub->add_option("--later-rotation-deg",
+                  o->scene.later_rotation_deg,
+                  "... then a rotation about the scene centre, degrees counter-clockwise [-2, 2]")
+      ->capture_default_str();
+  sub->add_option("--later-nodata-m",
+                  o->scene.later_nodata_m,
+                  "A nodata square of this side (metres, [40, 200]; 0 none) in later years, over\n"
+                  "an unchanged junction; changes_<older>_<newer>.geojson holds the truth changes")
+      ->capture_default_str();
   return sub;
 }
 

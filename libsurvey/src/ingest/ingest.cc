@@ -19,6 +19,7 @@
 
 #include "survey/classify/default_model.h"
 #include "survey/ingest/sha256.h"
+#include "survey/ingest/tile_coverage.h"
 #include "survey/ingest/tile_features.h"
 #include "survey/raster/survey_source.h"
 #include "survey/raster/window.h"
@@ -35,6 +36,7 @@ namespace {
 struct Outcome {
   bool ready = false;
   TileFeatures features;
+  std::optional<store::TileCoverage> coverage;  // usable pixels and road evidence
   std::optional<std::string> failure;  // an unreadable tile
   std::exception_ptr error;            // anything else stops the ingest
 };
@@ -71,10 +73,14 @@ class TilePipeline {
               const raster::Tile tile = grid.At(order_[k]);
               raster::Image image = reader->Read(tile.window + origin);
               out.features.index = tile.index;
-              if (cv::countNonZero(image.valid) > 0) {
+              const bool any_valid = cv::countNonZero(image.valid) > 0;
+              if (any_valid) {
                 extractor.Extract(image, source.info().gsd_m, &result);
                 out.features = FeaturesOfTile(result.network, tile, grid, geo);
               }
+              out.coverage = CoverageOfTile(tile.core, tile.window.tl(), image.valid,
+                                            any_valid ? result.labels : cv::Mat(),
+                                            result.scale, source.info().gsd_m, geo);
             } catch (const InputError& e) {
               out.features = TileFeatures();
               out.features.index = order_[k];
@@ -358,7 +364,8 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
           summary.failures.push_back({key, *out.failure});
         } else {
           const store::WriteTileResult written =
-              st.WriteTile(summary.survey, key, out.features.intersections, roads);
+              st.WriteTile(summary.survey, key, out.features.intersections, roads,
+                           out.coverage ? &*out.coverage : nullptr);
           ids = written.intersection_ids;
           ++summary.tiles_written;
           summary.intersections += static_cast<int64_t>(written.intersection_ids.size());

@@ -8,7 +8,11 @@
 #include <map>
 #include <tuple>
 
+#include "survey/ingest/branch_match.h"
+#include "survey/ingest/misregistration.h"
+#include "survey/ingest/point_grid.h"
 #include "survey/util/error.h"
+
 
 namespace survey::ingest {
 namespace {
@@ -17,110 +21,6 @@ struct Point {
   cv::Point2d en;  // metres in the tangent plane
   const store::IntersectionRecord* record = nullptr;
 };
-
-// References bucketed on a square grid, for radius searches.
-class Grid {
- public:
-  Grid(const std::vector<Point>& points, double cell_m) : points_(points), cell_m_(cell_m) {
-    for (int i = 0; i < static_cast<int>(points.size()); ++i)
-      cells_[Key(points[i].en)].push_back(i);
-  }
-  // Indices within radius_m of p, in index order.
-  std::vector<int> Near(const cv::Point2d& p, double radius_m) const {
-    std::vector<int> out;
-    const auto [cx, cy] = Key(p);
-    const int reach = static_cast<int>(std::ceil(radius_m / cell_m_));
-    for (int dx = -reach; dx <= reach; ++dx) {
-      for (int dy = -reach; dy <= reach; ++dy) {
-        auto it = cells_.find({cx + dx, cy + dy});
-        if (it == cells_.end()) continue;
-        for (int i : it->second) {
-          if (cv::norm(points_[i].en - p) <= radius_m) out.push_back(i);
-        }
-      }
-    }
-    std::sort(out.begin(), out.end());
-    return out;
-  }
-
- private:
-  std::pair<int64_t, int64_t> Key(const cv::Point2d& p) const {
-    return {static_cast<int64_t>(std::floor(p.x / cell_m_)),
-            static_cast<int64_t>(std::floor(p.y / cell_m_))};
-  }
-  const std::vector<Point>& points_;
-  double cell_m_;
-  std::map<std::pair<int64_t, int64_t>, std::vector<int>> cells_;
-};
-
-double AngleDiffDeg(double a, double b) {
-  const double d = std::fmod(std::abs(a - b), 360.0);
-  return std::min(d, 360.0 - d);
-}
-
-// Largest branch azimuth difference under the best cyclic alignment.
-double BranchMismatchDeg(const std::vector<double>& a, const std::vector<double>& b) {
-  const size_t n = a.size();
-  double best = 360.0;
-  for (size_t shift = 0; shift < n; ++shift) {
-    double worst = 0.0;
-    for (size_t i = 0; i < n; ++i) worst = std::max(worst, AngleDiffDeg(a[i], b[(i + shift) % n]));
-    best = std::min(best, worst);
-  }
-  return best;
-}
-
-// Calls fn(subset) for every k-element subset of v (at most 32 long), order
-// kept, in one reused buffer.
-template <typename Fn>
-void ForEachSubset(const std::vector<double>& v, size_t k, std::vector<double>* subset, Fn fn) {
-  for (uint32_t mask = 0; mask < (1u << v.size()); ++mask) {
-    if (static_cast<size_t>(__builtin_popcount(mask)) != k) continue;
-    subset->clear();
-    for (size_t i = 0; i < v.size(); ++i) {
-      if (mask & (1u << i)) subset->push_back(v[i]);
-    }
-    fn(*subset);
-  }
-}
-
-// As above when one list is shorter: its branches are matched to an
-// order-preserving subset of the other's (the azimuths are sorted, so a
-// subset under a cyclic shift), the best such subset taken.
-double BranchSubsetMismatchDeg(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.size() == b.size()) return BranchMismatchDeg(a, b);
-  const std::vector<double>& small = a.size() < b.size() ? a : b;
-  const std::vector<double>& large = a.size() < b.size() ? b : a;
-  if (small.empty() || large.size() > 16) return 360.0;
-  double best = 360.0;
-  std::vector<double> subset;
-  ForEachSubset(large, small.size(), &subset, [&](const std::vector<double>& s) {
-    best = std::min(best, BranchMismatchDeg(small, s));
-  });
-  return best;
-}
-
-// The best order-preserving matching of `k` branches of `a` to `k` of `b`
-// (k <= both sizes): the largest azimuth difference of the best choice.
-// Lists longer than 8 are not searched (360 returned).
-double CommonBranchesMismatchDeg(const std::vector<double>& a,
-                                 const std::vector<double>& b,
-                                 size_t k) {
-  if (k == 0 || k > a.size() || k > b.size() || a.size() > 8 || b.size() > 8) return 360.0;
-  double best = 360.0;
-  std::vector<double> from_a, from_b;
-  ForEachSubset(a, k, &from_a, [&](const std::vector<double>& x) {
-    ForEachSubset(b, k, &from_b, [&](const std::vector<double>& y) {
-      best = std::min(best, BranchMismatchDeg(x, y));
-    });
-  });
-  return best;
-}
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 // Records the result and applies `updates` in one store transaction.
 void RecordAlignment(store::Store& store,
@@ -201,38 +101,23 @@ LineageResult MatchLineages(store::Store& store,
   std::vector<Point> refs, news;
   for (const auto& [lineage, r] : heads) refs.push_back({en_of(r), &r});
   for (const auto& r : fresh) news.push_back({en_of(r), &r});
-  const Grid grid(refs, 25.0);
+  std::vector<cv::Point2d> ref_points;
+  for (const Point& r : refs) ref_points.push_back(r.en);
+  const PointGrid grid(ref_points, 25.0);
 
-  // 1. The global offset.
-  cv::Point2d t(0, 0);
-  for (int iteration = 0; iteration < options.iterations; ++iteration) {
-    std::vector<cv::Point2d> d;
-    for (const Point& p : news) {
-      double best = 1e300;
-      cv::Point2d best_d;
-      for (int i : grid.Near(p.en + t, options.search_radius_m)) {
-        if (refs[i].record->n_branches() != p.record->n_branches()) continue;
-        const double dist = cv::norm(refs[i].en - (p.en + t));
-        if (dist < best) best = dist, best_d = refs[i].en - p.en;
-      }
-      if (best < 1e300) d.push_back(best_d);
-    }
-    if (static_cast<int>(d.size()) < options.min_pairs) {
-      t = {0, 0};
-      result.pairs = 0;
-      break;
-    }
-    std::vector<double> dx, dy;
-    for (const auto& v : d) dx.push_back(v.x), dy.push_back(v.y);
-    const cv::Point2d median(Median(dx), Median(dy));
-    cv::Point2d sum(0, 0);
-    int inliers = 0;
-    for (const auto& v : d) {
-      if (cv::norm(v - median) <= options.inlier_m) sum += v, ++inliers;
-    }
-    t = inliers > 0 ? sum / inliers : median;
-    result.pairs = inliers;
-  }
+  // 1. The global offset (translation only: misregistration.h).
+  std::vector<AlignmentPoint> fresh_points, reference_points;
+  for (const Point& p : news) fresh_points.push_back({p.en, p.record->n_branches()});
+  for (const Point& r : refs) reference_points.push_back({r.en, r.record->n_branches()});
+  MisregistrationOptions mo;
+  mo.search_radius_m = options.search_radius_m;
+  mo.inlier_m = options.inlier_m;
+  mo.iterations = options.iterations;
+  mo.min_pairs = options.min_pairs;
+  const Misregistration misregistration =
+      EstimateMisregistration(fresh_points, reference_points, mo);
+  const cv::Point2d t = misregistration.offset_m;
+  result.pairs = misregistration.pairs;
   result.offset_east_m = t.x;
   result.offset_north_m = t.y;
 

@@ -137,6 +137,11 @@ MergeSummary MergeShards(const MergeOptions& o) {
     for (auto& r : shards[s].Intersections(surveys[s].id)) ints[s][r.tile_id].push_back(r);
     for (auto& r : shards[s].Roads(surveys[s].id)) roads[s][r.tile_id].push_back(r);
   }
+  // Tile coverage by tile id, per shard (none in shards of schema < 5).
+  std::vector<std::map<store::TileId, store::TileCoverage>> coverage(shards.size());
+  for (size_t s = 0; s < shards.size(); ++s) {
+    for (auto& c : shards[s].Coverage(surveys[s].id)) coverage[s][c.tile_id] = std::move(c);
+  }
 
   PartialOutput partial(o.output + ".partial");
   if (std::filesystem::exists(o.output)) {
@@ -193,7 +198,10 @@ MergeSummary MergeShards(const MergeOptions& o) {
       std::vector<store::RoadRecord> ready = stitcher.Add(tf);
       std::vector<store::IntersectionId> ids;
       if (e.status == store::TileStatus::kDone) {
-        const auto written = out.WriteTile(summary.survey, e.tile_key, tf.intersections, ready);
+        const auto cov = coverage[s].find(e.id);
+        const auto written =
+            out.WriteTile(summary.survey, e.tile_key, tf.intersections, ready,
+                          cov == coverage[s].end() ? nullptr : &cov->second);
         ids = written.intersection_ids;
         summary.intersections += static_cast<int64_t>(written.intersection_ids.size());
         summary.roads += static_cast<int64_t>(written.road_ids.size());

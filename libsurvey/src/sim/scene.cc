@@ -8,6 +8,7 @@
 
 #include "survey/util/error.h"
 
+#include "changes.h"
 #include "geometry.h"
 #include "render.h"
 #include "road_network.h"
@@ -93,6 +94,10 @@ void SceneOptions::Check() const {
   RequireRange("years", years, 1, 8);
   RequireRange("block_size_m", block_size_m, 70.0, 250.0);
   RequireRange("misregistration_m", misregistration_m, 0.0, 10.0);
+  RequireRange("later_shift_east_m", later_shift_east_m, -10.0, 10.0);
+  RequireRange("later_shift_north_m", later_shift_north_m, -10.0, 10.0);
+  RequireRange("later_rotation_deg", later_rotation_deg, -2.0, 2.0);
+  if (later_nodata_m != 0.0) RequireRange("later_nodata_m", later_nodata_m, 40.0, 200.0);
   RequireRange("max_grid_rotation_deg", max_grid_rotation_deg, 0.0, 45.0);
   RequireRange("first_year", first_year, 1950, 2100);
   if (!std::isfinite(origin_easting_m) || !std::isfinite(origin_northing_m)) {
@@ -134,8 +139,9 @@ const char* JunctionKindName(JunctionKind kind) {
 
 cv::Point2d PixelOfMapPoint(const Epoch& epoch, double x_m, double y_m) {
   cv::Point2d px;
-  epoch.georef.map_from_pixel.PixelFromMap(
-      x_m + epoch.shift_x_m, y_m + epoch.shift_y_m, &px.x, &px.y);
+  cv::Point2d p(x_m + epoch.shift_x_m, y_m + epoch.shift_y_m);
+  if (epoch.rotation_deg != 0.0) p = internal::RotateAbout(p, epoch.rotation_centre_m, epoch.rotation_deg);
+  epoch.georef.map_from_pixel.PixelFromMap(p.x, p.y, &px.x, &px.y);
   return px;
 }
 
@@ -177,6 +183,7 @@ Scene GenerateScene(const SceneOptions& options) {
       const double length = shifts.Uniform(0.4, 1.0) * options.misregistration_m;
       e.shift_x_m = length * std::cos(angle);
       e.shift_y_m = length * std::sin(angle);
+      internal::ExactMisregistration(options, &e);
     }
     internal::EpochGraph graph = internal::BuildEpochGraph(network, k, options);
     const std::vector<internal::Polygon> glare =
@@ -196,6 +203,7 @@ Scene GenerateScene(const SceneOptions& options) {
       }
     }
     for (const internal::Polygon& g : glare) e.objects.push_back({kTruthGlare, ToMap(options, g)});
+    if (k > 0) internal::ApplyLaterEpochEdits(options, scene.epochs.front(), &e);
     scene.epochs.push_back(std::move(e));
   }
   return scene;

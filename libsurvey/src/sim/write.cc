@@ -195,6 +195,7 @@ void WriteScene(const Scene& scene, const std::string& out_dir) {
     const std::string objects = e.name + "_objects.geojson";
     raster::WriteOptions image_options;
     image_options.band_descriptions = {"red", "green", "blue"};
+    if (!e.nodata_areas_m.empty()) image_options.nodata = 0.0;
     raster::WriteGeoTiff((dir / image).string(), e.image, e.georef, image_options);
     raster::WriteOptions label_options;
     label_options.nodata = 0.0;
@@ -220,6 +221,14 @@ void WriteScene(const Scene& scene, const std::string& out_dir) {
     js.Key("n_roads").Int(static_cast<int64_t>(e.roads.size()));
     js.Key("n_junctions").Int(static_cast<int64_t>(e.junctions.size()));
     js.Key("n_objects").Int(static_cast<int64_t>(e.objects.size()));
+    if (e.rotation_deg != 0.0) js.Key("rotation_deg").Double(e.rotation_deg);
+    if (&e != &scene.epochs.front()) {
+      // Addition: the truth changes since the previous epoch.
+      const Epoch& previous = *(&e - 1);
+      const std::string changes = "changes_" + previous.name + "_" + e.name + ".geojson";
+      WriteTruthChanges(previous, e, (dir / changes).string());
+      js.Key("changes").String(changes);
+    }
     js.EndObject();
   }
   js.EndArray().EndObject();

@@ -5,6 +5,7 @@
 #include "survey/util/error.h"
 
 #include "coding.h"
+#include "coverage_rows.h"
 #include "geometry_blob.h"
 #include "hilbert.h"
 #include "spline_blob.h"
@@ -110,7 +111,8 @@ std::vector<size_t> IntersectionWriteOrder(const std::vector<IntersectionRecord>
 WriteTileResult Store::WriteTile(SurveyId survey,
                                  const std::string& tile_key,
                                  const std::vector<IntersectionRecord>& intersections,
-                                 const std::vector<RoadRecord>& roads) {
+                                 const std::vector<RoadRecord>& roads,
+                                 const TileCoverage* coverage) {
   for (size_t k = 0; k < intersections.size(); ++k) {
     internal::CheckIntersection(intersections[k], k);
   }
@@ -182,6 +184,7 @@ WriteTileResult Store::WriteTile(SurveyId survey,
     result.road_ids.push_back(fid++);
   }
   ExtendExtent(st.extend_extent, "roads", extent);
+  if (coverage) internal::WriteTileCoverage(impl.db, survey, result.tile_id, *coverage);
   transaction.Commit();
   return result;
 }

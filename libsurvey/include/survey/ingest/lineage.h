@@ -6,7 +6,8 @@
 // (highest survey id), near the survey's extent. Work is in metres, in the
 // east/north tangent plane at the extent's centre.
 //  1. Misregistration: the survey's global offset t (reference = new + t) is
-//     estimated robustly: pairs are nearest references of equal branch count
+//     estimated robustly by EstimateMisregistration (misregistration.h, the
+//     estimator survey diff shares, translation only here): pairs are nearest references of equal branch count
 //     within search_radius_m of p + t (t = 0 first); t becomes their
 //     component-wise median, then the mean of the pairs within inlier_m of
 //     it, iterated `iterations` times. Fewer than min_pairs pairs: t = 0.

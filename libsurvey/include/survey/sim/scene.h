@@ -98,6 +98,20 @@ struct SceneOptions {
   // Further knobs (additions).
   double max_grid_rotation_deg = 12.0;  // grid rotation drawn in [-max, max], [0, 45]
   int first_year = 2009;                // calendar year of epoch 0, [1950, 2100]
+  // Addition (survey diff's synthetic truth, sim/changes.cc), for epochs >= 1:
+  // an exact misregistration instead of the drawn one: the content is
+  // shifted by (later_shift_east_m, later_shift_north_m) and then rotated by
+  // later_rotation_deg (counter-clockwise) about the scene centre, so a
+  // ground point at true map coordinates x appears at
+  // c + R(later_rotation_deg) (x + shift - c). Used when any of the three is
+  // non-zero; shifts in [-10, 10] m, rotation in [-2, 2] degrees.
+  double later_shift_east_m = 0.0;
+  double later_shift_north_m = 0.0;
+  double later_rotation_deg = 0.0;
+  // A square of nodata (image and labels 0; the GeoTIFF declares nodata 0)
+  // of this side, metres, in every later epoch, centred on a junction that
+  // is unchanged between the first two epochs; 0 = none, else [40, 200].
+  double later_nodata_m = 0.0;
 
   // Throws OptionError naming the option and its allowed range: gsd_m
   // [0.3, 1.0]; width_m, height_m [200, 5000] and at most 16384 pixels;
@@ -162,6 +176,9 @@ struct Epoch {
   raster::GeoRef georef;                 // the nominal georeference (see the convention above)
   double shift_x_m = 0.0;                // misregistration applied to this epoch (image
   double shift_y_m = 0.0;                // content is shifted by this in map coordinates)
+  double rotation_deg = 0.0;             // addition: then rotated about centre_m (see options)
+  cv::Point2d rotation_centre_m;         // addition: map coordinates of the scene centre
+  std::vector<cv::Rect2d> nodata_areas_m;  // addition: true map coordinates of nodata squares
   double sun_azimuth_deg = 0.0;          // addition: clockwise from north
   double sun_elevation_deg = 0.0;        // addition
   std::vector<TruthRoad> roads;          // in true map coordinates
@@ -202,6 +219,30 @@ std::vector<std::array<unsigned char, 4>> LabelColourTable();
 // carries the EPSG code of the map CRS ("epsg"), and junctions their map
 // coordinates x_m/y_m. Throws OutputError.
 void WriteScene(const Scene& scene, const std::string& out_dir);
+
+// Addition (survey diff's truth): the structural change from epoch `older`
+// to `newer` of one scene, from their truth networks (true map coordinates,
+// so the misregistration plays no part). Roads: a road of one epoch is
+// sampled every 2 m and a sample matches when the other epoch has a
+// centreline within 1.5 m; unmatched stretches shorter than 15 m are
+// ignored; an older road with no stretch left is unchanged, with under 20%
+// matched removed, else changed (shortened); a newer one added or changed
+// (extended). Junctions: within 3 m and equal branch count unchanged,
+// another count changed, else removed / added. Features inside a nodata area
+// of the newer epoch (by their position, or a road by half its length) are
+// not_observed instead.
+struct TruthChange {
+  std::string kind;     // unchanged, added, removed, changed, not_observed
+  bool road = false;
+  int older_id = -1;    // TruthRoad / TruthJunction id in `older`, -1 none
+  int newer_id = -1;
+  std::vector<cv::Point2d> geometry_m;  // true map coordinates
+};
+std::vector<TruthChange> TruthChanges(const Epoch& older, const Epoch& newer);
+
+// Addition: writes TruthChanges(older, newer) as RFC 7946 GeoJSON (WGS84,
+// properties kind, feature, older_id, newer_id). Throws OutputError.
+void WriteTruthChanges(const Epoch& older, const Epoch& newer, const std::string& path);
 
 // "T", "X", "Y", "other".
 const char* JunctionKindName(JunctionKind kind);

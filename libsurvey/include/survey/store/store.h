@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "survey/store/coverage.h"
 #include "survey/store/query.h"
 #include "survey/store/records.h"
 
@@ -108,18 +109,34 @@ class Store {
   // Intersection ids are assigned along a Hilbert curve over the tile, not in
   // input order (so rows near on the ground share pages): in the order
   // IntersectionWriteOrder gives. The result gives each input's id.
+  // `coverage`, when given, is written with the tile (its tile_id and
+  // survey_id are assigned).
   // Throws CheckError for invalid records, a tile already done, or an
   // unknown survey; on any failure nothing of the tile is written.
   WriteTileResult WriteTile(SurveyId survey,
                             const std::string& tile_key,
                             const std::vector<IntersectionRecord>& intersections,
-                            const std::vector<RoadRecord>& roads);
+                            const std::vector<RoadRecord>& roads,
+                            const TileCoverage* coverage = nullptr);
   // Logs a tile that could not be processed (status failed), replacing an
   // earlier failure of the same tile; a later WriteTile of it replaces this.
   void RecordFailedTile(SurveyId survey, const std::string& tile_key, const std::string& error);
   // Keys of the tiles with status done: what a resumed ingest skips.
   std::set<std::string> CompletedTiles(SurveyId survey) const;
   std::vector<TileLogEntry> TileLog(SurveyId survey) const;  // by id
+
+  // The coverage of the survey's tiles (written by WriteTile; empty for
+  // surveys ingested before schema version 5), by tile id.
+  std::vector<TileCoverage> Coverage(SurveyId survey) const;
+
+  // --- Changes (survey diff) -------------------------------------------------
+  // Replaces the change rows of (from_store, from_survey, to_survey) with
+  // `rows`, in one transaction. from_store names the store holding the
+  // `from` survey ("" = this one). Throws CheckError for a bad row.
+  void WriteChanges(const std::string& from_store,
+                    const std::string& from_survey,
+                    const std::string& to_survey,
+                    const std::vector<ChangeRow>& rows);
 
   // --- Lineage ---------------------------------------------------------------
   // Sets lineage_id and persistence of existing features, all in one

@@ -1,0 +1,134 @@
+// survey diff: the structural change between two surveys (imagery years) of
+// the feature store, from the same store or from two store files.
+//
+// Frame: one east/north tangent plane (eval::LocalFrame) at the centre of the
+// older ("from") survey's features; metres, azimuths clockwise from north.
+//  1. Misregistration: EstimateMisregistration (ingest/misregistration.h, the
+//     estimator lineage matching uses) of the newer ("to") survey's
+//     intersections onto the older's, with rotation (and optionally scale):
+//     A(to) ~ from. Everything of the newer survey is compared through A.
+//  2. Intersections: pairs within intersection_radius_m after A, closest
+//     first and one to one; equal branch counts whose azimuths (rotated by A)
+//     agree within max_azimuth_diff_deg under the best cyclic alignment are
+//     unchanged, taken first; then pairs that share all but one branch of the
+//     smaller (at least two) are changed ("branch_added", "branch_lost" or
+//     "branch_angles").
+//  3. Roads: each centreline is sampled every sample_step_m; a sample is
+//     matched when a centreline of the other survey passes within
+//     road_buffer_m in a direction within road_direction_deg. The overlap
+//     fraction is the matched share of the length (the shared length of the
+//     two centrelines, not their ends). Unmatched runs shorter than
+//     min_change_length_m are ignored (junction ends, tile seams).
+//  4. Kinds. An older feature without a counterpart is "not_observed" when
+//     the newer survey has no usable pixels there (nodata, outside its
+//     tiles, a failed tile, rejected by the classifier: coverage below
+//     min_usable_pct in its cell of tile_coverage), or when the newer survey
+//     still shows road-class pixels (road_evidence_pct in the cell) where the
+//     feature was: along every branch of an intersection (10-22 m out), or
+//     along all but min_change_length_m of a road; debris and shadow over a
+//     street, which break the extraction, read so. Otherwise it is
+//     "removed". A newer feature without a counterpart is "added" by the
+//     same tests against the older survey (else "not_observed": not covered
+//     before, or road pixels were there before and only the extraction
+//     missed it). Roads: overlap >= unchanged_overlap unchanged; <=
+//     vanished_overlap removed/added; between: "changed" ("shortened" for an
+//     older road, "extended" for a newer, "re-routed" when both a road and
+//     its counterpart have unmatched stretches). Unchanged roads are reported
+//     once, from the older survey.
+// Coverage: surveys ingested before schema version 5 have no tile_coverage;
+// then the survey's feature extent counts as covered, without road
+// evidence, and DiffResult::coverage_source says so.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "survey/ingest/misregistration.h"
+#include "survey/store/store.h"
+
+namespace survey::diff {
+
+struct DiffOptions {
+  bool estimate_rotation = true;
+  bool estimate_scale = false;
+  double search_radius_m = 20.0;  // misregistration pair search
+  double inlier_m = 3.0;
+  double intersection_radius_m = 8.0;
+  double max_azimuth_diff_deg = 30.0;
+  double road_buffer_m = 5.0;
+  double road_direction_deg = 30.0;
+  double sample_step_m = 2.0;
+  double min_change_length_m = 15.0;
+  double unchanged_overlap = 0.8;
+  double vanished_overlap = 0.2;
+  double min_usable_pct = 50.0;
+  double road_evidence_pct = 15.0;
+  void Check() const;  // throws OptionError naming the option
+};
+
+// One survey's features as read from its store.
+struct SurveyData {
+  std::string store_path;
+  store::SurveyRecord survey;
+  std::vector<store::IntersectionRecord> intersections;
+  std::vector<store::RoadRecord> roads;
+  std::vector<store::TileCoverage> coverage;
+  int tiles_done = 0, tiles_failed = 0;
+};
+
+// Reads survey `name` of an open store. "" picks the store's only survey.
+// Throws InputError for an unknown name (listing the store's surveys) or an
+// empty store, OptionError when the store holds several and no name is given.
+SurveyData LoadSurvey(const store::Store& store, const std::string& name);
+
+enum class Kind { kUnchanged, kAdded, kRemoved, kChanged, kNotObserved };
+const char* KindName(Kind kind);  // "unchanged", "added", ...
+constexpr int kKinds = 5;
+
+struct Change {
+  bool road = false;
+  Kind kind = Kind::kUnchanged;
+  std::string change;                // detail, see above; "" if none
+  std::string reason;                // why not_observed (or why not removed/added)
+  int64_t from_id = 0, to_id = 0;    // 0 = none
+  std::vector<int64_t> matched_ids;  // roads: the other survey's roads overlapping
+  // Geometry as stored in the feature's own survey (older survey for
+  // from_id != 0, else newer), lon/lat.
+  std::vector<store::LonLat> geometry;
+  double distance_m = -1.0;  // intersections: after alignment
+  int from_branches = -1, to_branches = -1;
+  double azimuth_diff_deg = -1.0;  // intersections: worst branch after the rotation
+  double length_m = 0.0;           // roads
+  double overlap = -1.0;           // roads: matched share of the length
+  double unmatched_m = 0.0;        // roads: length of the unmatched stretches kept
+};
+
+struct DiffResult {
+  std::string from_label, to_label;  // "store:survey"
+  store::LonLat frame_origin;
+  ingest::Misregistration misregistration;  // to -> from, in the frame
+  std::vector<Change> changes;
+  std::array<int, kKinds> intersections_by_kind{};
+  std::array<int, kKinds> roads_by_kind{};
+  std::array<double, kKinds> road_length_m_by_kind{};
+  int from_intersections = 0, to_intersections = 0, from_roads = 0, to_roads = 0;
+  double covered_km2 = 0.0;     // the newer survey's usable area over the older's extent
+  std::string coverage_source;  // "tile_coverage" or "assumed: ..."
+};
+
+// Throws InputError when the surveys do not overlap (disjoint extents).
+DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions& options);
+
+// RFC 7946 GeoJSON: one feature per change, properties kind, feature
+// ("intersection" or "road"), change, reason, from_id, to_id, matched_ids,
+// distance_m, from_branches, to_branches, azimuth_diff_deg, length_m,
+// overlap, unmatched_m.
+std::string ChangesGeoJson(const DiffResult& result);
+// The summary (counts by kind, misregistration with its uncertainty, covered
+// area, road lengths by kind), JSON.
+std::string SummaryJson(const DiffResult& result);
+// The rows of the store's change layers.
+std::vector<store::ChangeRow> ChangeRows(const DiffResult& result);
+
+}  // namespace survey::diff

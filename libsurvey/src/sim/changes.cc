@@ -1,0 +1,282 @@
+// Survey diff's synthetic truth: exact misregistration with rotation, nodata
+// areas in later epochs, and the truth changes between two epochs.
+#include "changes.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "survey/raster/georef.h"
+#include "survey/util/error.h"
+#include "survey/util/json_writer.h"
+
+namespace survey::sim {
+namespace internal {
+
+cv::Point2d RotateAbout(const cv::Point2d& p, const cv::Point2d& c, double angle_deg) {
+  const double a = angle_deg * CV_PI / 180.0;
+  const cv::Point2d d = p - c;
+  return c +
+         cv::Point2d(std::cos(a) * d.x - std::sin(a) * d.y, std::sin(a) * d.x + std::cos(a) * d.y);
+}
+
+void ExactMisregistration(const SceneOptions& o, Epoch* e) {
+  e->rotation_centre_m = {o.origin_easting_m + 0.5 * o.width_m,
+                          o.origin_northing_m - 0.5 * o.height_m};
+  if (o.later_shift_east_m == 0.0 && o.later_shift_north_m == 0.0 && o.later_rotation_deg == 0.0)
+    return;
+  e->shift_x_m = o.later_shift_east_m;
+  e->shift_y_m = o.later_shift_north_m;
+  e->rotation_deg = o.later_rotation_deg;
+}
+
+void ApplyLaterEpochEdits(const SceneOptions& o, const Epoch& first, Epoch* e) {
+  const raster::GeoTransform& g = e->georef.map_from_pixel;
+  if (e->rotation_deg != 0.0) {
+    // Destination pixel -> map -> un-rotated map -> source pixel, from three
+    // points (the mapping is affine).
+    std::vector<cv::Point2f> dst, src;
+    for (const cv::Point2d q : {cv::Point2d(0, 0), cv::Point2d(1000, 0), cv::Point2d(0, 1000)}) {
+      double mx = 0, my = 0;
+      g.MapFromPixel(q.x, q.y, &mx, &my);
+      const cv::Point2d m = RotateAbout({mx, my}, e->rotation_centre_m, -e->rotation_deg);
+      double px = 0, py = 0;
+      g.PixelFromMap(m.x, m.y, &px, &py);
+      dst.emplace_back(static_cast<float>(q.x), static_cast<float>(q.y));
+      src.emplace_back(static_cast<float>(px), static_cast<float>(py));
+    }
+    // Pixel centres sit at +0.5 in both frames, which the affine map keeps
+    // (a rotation and translation of the same plane).
+    const cv::Mat dst_to_src = cv::getAffineTransform(dst, src);
+    cv::Mat image, labels;
+    cv::warpAffine(e->image,
+                   image,
+                   dst_to_src,
+                   e->image.size(),
+                   cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                   cv::BORDER_REFLECT);
+    cv::warpAffine(e->labels,
+                   labels,
+                   dst_to_src,
+                   e->labels.size(),
+                   cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
+                   cv::BORDER_REFLECT);
+    e->image = image;
+    e->labels = labels;
+  }
+  if (o.later_nodata_m > 0.0) {
+    // A junction unchanged since the first epoch, away from the border,
+    // nearest to the point at 30% of the width and height.
+    const double half = 0.5 * o.later_nodata_m;
+    const cv::Point2d aim(o.origin_easting_m + 0.3 * o.width_m,
+                          o.origin_northing_m - 0.3 * o.height_m);
+    const TruthJunction* best = nullptr;
+    for (const TruthJunction& j : first.junctions) {
+      const bool inside = j.x_m - half > o.origin_easting_m + 20 &&
+                          j.x_m + half < o.origin_easting_m + o.width_m - 20 &&
+                          j.y_m + half < o.origin_northing_m - 20 &&
+                          j.y_m - half > o.origin_northing_m - o.height_m + 20;
+      if (!inside) continue;
+      bool kept = false;
+      for (const TruthJunction& n : e->junctions) {
+        kept = kept || (std::hypot(n.x_m - j.x_m, n.y_m - j.y_m) < 0.5 &&
+                        n.branch_azimuths_deg.size() == j.branch_azimuths_deg.size());
+      }
+      if (!kept) continue;
+      if (!best || std::hypot(j.x_m - aim.x, j.y_m - aim.y) <
+                       std::hypot(best->x_m - aim.x, best->y_m - aim.y)) {
+        best = &j;
+      }
+    }
+    if (best) {
+      const cv::Rect2d area(best->x_m - half, best->y_m - half, 2 * half, 2 * half);
+      e->nodata_areas_m.push_back(area);
+      // Keep 0 for nodata only: the GeoTIFF declares it.
+      cv::max(e->image, cv::Scalar(1, 1, 1), e->image);
+      std::vector<cv::Point> corners;
+      for (const cv::Point2d c : {area.tl(),
+                                  cv::Point2d(area.x + area.width, area.y),
+                                  area.br(),
+                                  cv::Point2d(area.x, area.y + area.height)}) {
+        const cv::Point2d px = PixelOfMapPoint(*e, c.x, c.y);
+        corners.emplace_back(static_cast<int>(std::lround(px.x)),
+                             static_cast<int>(std::lround(px.y)));
+      }
+      cv::fillConvexPoly(e->image, corners, cv::Scalar(0, 0, 0));
+      cv::fillConvexPoly(e->labels, corners, cv::Scalar(kTruthNodata));
+    }
+  }
+}
+
+}  // namespace internal
+
+namespace {
+
+double PointPolylineDistance(const cv::Point2d& p, const std::vector<cv::Point2d>& line) {
+  double best = 1e300;
+  for (size_t k = 0; k + 1 < line.size(); ++k) {
+    const cv::Point2d a = line[k], b = line[k + 1], d = b - a;
+    const double len2 = d.dot(d);
+    const double t = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, cv::norm(p - (a + t * d)));
+  }
+  return best;
+}
+
+std::vector<cv::Point2d> Samples(const std::vector<cv::Point2d>& line, double step) {
+  std::vector<cv::Point2d> out;
+  for (size_t k = 0; k + 1 < line.size(); ++k) {
+    const double len = cv::norm(line[k + 1] - line[k]);
+    const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
+    for (int i = 0; i < n; ++i) out.push_back(line[k] + (line[k + 1] - line[k]) * (double(i) / n));
+  }
+  if (!line.empty()) out.push_back(line.back());
+  return out;
+}
+
+bool InAreas(const cv::Point2d& p, const std::vector<cv::Rect2d>& areas) {
+  for (const auto& a : areas) {
+    if (p.x >= a.x && p.x <= a.x + a.width && p.y >= a.y && p.y <= a.y + a.height) return true;
+  }
+  return false;
+}
+
+// (matched share, kept unmatched metres) of `line` against `others`.
+std::pair<double, double> RoadShare(const std::vector<cv::Point2d>& line,
+                                    const std::vector<TruthRoad>& others) {
+  const std::vector<cv::Point2d> s = Samples(line, 2.0);
+  std::vector<bool> hit(s.size());
+  for (size_t k = 0; k < s.size(); ++k) {
+    for (const TruthRoad& o : others) {
+      if (PointPolylineDistance(s[k], o.centreline_m) <= 1.5) {
+        hit[k] = true;
+        break;
+      }
+    }
+  }
+  double matched = 0, kept = 0;
+  const double step = s.size() > 1 ? 2.0 : 0.0;
+  for (size_t k = 0; k < s.size();) {
+    size_t e = k;
+    while (e < s.size() && hit[e] == hit[k]) ++e;
+    const double run = step * (e - k);
+    if (hit[k])
+      matched += run;
+    else if (run >= 15.0)
+      kept += run;
+    k = e;
+  }
+  const double total = step * (s.size() - 1);
+  return {total > 0 ? std::min(1.0, matched / total) : 1.0, kept};
+}
+
+double ShareInAreas(const std::vector<cv::Point2d>& line, const std::vector<cv::Rect2d>& areas) {
+  const std::vector<cv::Point2d> s = Samples(line, 2.0);
+  int in = 0;
+  for (const auto& p : s) in += InAreas(p, areas);
+  return s.empty() ? 0.0 : double(in) / s.size();
+}
+
+}  // namespace
+
+std::vector<TruthChange> TruthChanges(const Epoch& older, const Epoch& newer) {
+  std::vector<TruthChange> out;
+  const auto& areas = newer.nodata_areas_m;
+  for (const TruthRoad& r : older.roads) {
+    const auto [share, kept] = RoadShare(r.centreline_m, newer.roads);
+    TruthChange c;
+    c.road = true;
+    c.older_id = r.id;
+    c.geometry_m = r.centreline_m;
+    c.kind = kept == 0 ? "unchanged" : share < 0.2 ? "removed" : "changed";
+    if (ShareInAreas(r.centreline_m, areas) >= 0.5) c.kind = "not_observed";
+    out.push_back(std::move(c));
+  }
+  for (const TruthRoad& r : newer.roads) {
+    const auto [share, kept] = RoadShare(r.centreline_m, older.roads);
+    if (kept == 0) continue;
+    TruthChange c;
+    c.road = true;
+    c.newer_id = r.id;
+    c.geometry_m = r.centreline_m;
+    c.kind = share < 0.2 ? "added" : "changed";
+    if (ShareInAreas(r.centreline_m, areas) >= 0.5) c.kind = "not_observed";
+    out.push_back(std::move(c));
+  }
+  std::vector<bool> newer_used(newer.junctions.size());
+  for (const TruthJunction& j : older.junctions) {
+    TruthChange c;
+    c.older_id = j.id;
+    c.geometry_m = {{j.x_m, j.y_m}};
+    int best = -1;
+    double best_d = 3.0;
+    for (size_t k = 0; k < newer.junctions.size(); ++k) {
+      const double d = std::hypot(newer.junctions[k].x_m - j.x_m, newer.junctions[k].y_m - j.y_m);
+      if (!newer_used[k] && d <= best_d) best = static_cast<int>(k), best_d = d;
+    }
+    if (best >= 0) {
+      newer_used[best] = true;
+      c.newer_id = newer.junctions[best].id;
+      c.kind = newer.junctions[best].branch_azimuths_deg.size() == j.branch_azimuths_deg.size()
+                   ? "unchanged"
+                   : "changed";
+    } else {
+      c.kind = "removed";
+    }
+    if (InAreas(c.geometry_m[0], areas)) c.kind = "not_observed";
+    out.push_back(std::move(c));
+  }
+  for (size_t k = 0; k < newer.junctions.size(); ++k) {
+    if (newer_used[k]) continue;
+    TruthChange c;
+    c.newer_id = newer.junctions[k].id;
+    c.geometry_m = {{newer.junctions[k].x_m, newer.junctions[k].y_m}};
+    c.kind = InAreas(c.geometry_m[0], areas) ? "not_observed" : "added";
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+void WriteTruthChanges(const Epoch& older, const Epoch& newer, const std::string& path) {
+  const raster::CrsTransform to_wgs84(newer.georef.crs_wkt, raster::Wgs84Wkt());
+  JsonWriter w(1);
+  w.BeginObject().Key("type").String("FeatureCollection");
+  w.Key("older").String(older.name).Key("newer").String(newer.name);
+  w.Key("features").BeginArray();
+  for (const TruthChange& c : TruthChanges(older, newer)) {
+    w.BeginObject().Key("type").String("Feature").Key("geometry").BeginObject();
+    w.Key("type").String(c.road ? "LineString" : "Point").Key("coordinates");
+    auto position = [&](const cv::Point2d& p) {
+      double x = p.x, y = p.y;
+      to_wgs84.Transform(&x, &y);
+      w.BeginArray().Double(x, 10).Double(y, 10).EndArray();
+    };
+    if (c.road) {
+      w.BeginArray();
+      for (const auto& p : c.geometry_m) position(p);
+      w.EndArray();
+    } else {
+      position(c.geometry_m[0]);
+    }
+    w.EndObject().Key("properties").BeginObject();
+    w.Key("kind").String(c.kind).Key("feature").String(c.road ? "road" : "intersection");
+    w.Key("older_id").Int(c.older_id).Key("newer_id").Int(c.newer_id);
+    w.EndObject().EndObject();
+  }
+  w.EndArray().EndObject();
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f << w.str() << "\n";
+    f.flush();
+    if (!f) throw OutputError(StrCat(tmp, ": write failed"));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw OutputError(StrCat(path, ": cannot rename: ", ec.message()));
+}
+
+}  // namespace survey::sim

@@ -1,0 +1,23 @@
+// Internal to sim: the later epochs' exact misregistration (shift and
+// rotation) and nodata areas, for survey diff's synthetic truth
+// (SceneOptions::later_*; scene.h documents them).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "survey/sim/scene.h"
+
+namespace survey::sim::internal {
+
+// p rotated counter-clockwise by angle_deg about c (map coordinates).
+cv::Point2d RotateAbout(const cv::Point2d& p, const cv::Point2d& c, double angle_deg);
+
+// Sets the epoch's shift (and rotation) from the later_* options when any
+// is non-zero; else leaves the drawn shift.
+void ExactMisregistration(const SceneOptions& options, Epoch* epoch);
+
+// After rendering epoch k >= 1: rotates its image and labels about the
+// scene centre (rotation_deg) and paints the nodata area.
+void ApplyLaterEpochEdits(const SceneOptions& options, const Epoch& first, Epoch* epoch);
+
+}  // namespace survey::sim::internal
