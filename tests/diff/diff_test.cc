@@ -127,11 +127,29 @@ class Scorer {
   raster::CrsTransform to_wgs84_;
 };
 
-bool Same(const Scorer& s, const diff::Change& d, const sim::TruthChange& t) {
+// Within 8 m (intersections), or half of either line within 6 m of the other.
+bool Near(const Scorer& s, const diff::Change& d, const eval::Polyline& line, const sim::TruthChange& t) {
   if (d.road != t.road) return false;
-  if (!d.road) return (s.FromStored(d, d.geometry[0]) - s.FromMap(t.geometry_m[0])).norm() <= 8.0;
-  return Scorer::Near(s.Line(d), s.Line(t), 6.0) >= 0.5 ||
-         Scorer::Near(s.Line(t), s.Line(d), 6.0) >= 0.5;
+  if (!d.road) return (line[0] - s.FromMap(t.geometry_m[0])).norm() <= 8.0;
+  return Scorer::Near(line, s.Line(t), 6.0) >= 0.5 || Scorer::Near(s.Line(t), line, 6.0) >= 0.5;
+}
+
+bool Same(const Scorer& s, const diff::Change& d, const sim::TruthChange& t) {
+  return Near(s, d, s.Line(d), t);
+}
+
+// A changed road's stretches: gone ones (shortened, re-routed older roads)
+// are removed road, new ones (extended, re-routed newer roads) added road.
+bool PartMatches(const Scorer& s, const diff::Change& d, const sim::TruthChange& t) {
+  if (!d.road || d.kind != diff::Kind::kChanged) return false;
+  const std::string part_kind = d.from_id ? "removed" : "added";
+  if (t.kind != part_kind && t.kind != "changed") return false;
+  for (const auto& part : d.changed_parts) {
+    eval::Polyline l;
+    for (const auto& p : part) l.push_back(s.FromStored(d, p));
+    if (Near(s, d, l, t)) return true;
+  }
+  return false;
 }
 
 TEST(Diff, SyntheticChangesFoundAndMisregistrationRecovered) {
@@ -139,7 +157,7 @@ TEST(Diff, SyntheticChangesFoundAndMisregistrationRecovered) {
   std::map<std::string, Tally> tally;  // by kind
   int unobserved_called_removed = 0, nodata_features = 0;
   double worst_alignment_m = 0.0;
-  for (uint64_t seed : {3, 7}) {
+  for (uint64_t seed : {3, 7, 11, 13}) {
     const Case c = RunCase(seed, tmp);
     const Scorer s(c);
     const sim::Epoch& e0 = c.scene.epochs[0];
@@ -177,32 +195,37 @@ TEST(Diff, SyntheticChangesFoundAndMisregistrationRecovered) {
         if (diff::KindName(d.kind) != kind) continue;
         ++t.pred;
         bool hit = false;
-        for (const auto& tc : truth) hit = hit || (tc.kind == kind && Same(s, d, tc));
+        for (const auto& tc : truth) {
+          hit = hit || (tc.kind == kind && Same(s, d, tc)) || PartMatches(s, d, tc);
+        }
         t.tp_pred += hit;
         if (!hit) {
-          std::printf("  seed %d: false %s %s (from %lld, to %lld) %s\n",
-                      int(seed),
-                      kind.c_str(),
-                      d.road ? "road" : "intersection",
-                      (long long)d.from_id,
-                      (long long)d.to_id,
-                      d.change.c_str());
+          std::printf("  seed %d: false %s %s (from %lld, to %lld) %s %d->%d branches %s\n",
+                      int(seed), kind.c_str(), d.road ? "road" : "intersection",
+                      (long long)d.from_id, (long long)d.to_id, d.change.c_str(),
+                      d.from_branches, d.to_branches, d.reason.c_str());
         }
       }
       for (const auto& tc : truth) {
         if (tc.kind != kind) continue;
         ++t.truth;
         bool hit = false;
-        for (const diff::Change& d : c.result.changes)
-          hit = hit || (diff::KindName(d.kind) == kind && Same(s, d, tc));
+        for (const diff::Change& d : c.result.changes) {
+          hit = hit || (diff::KindName(d.kind) == kind && Same(s, d, tc)) ||
+                (kind != "changed" && PartMatches(s, d, tc));
+        }
         t.tp_truth += hit;
         if (!hit) {
-          std::printf("  seed %d: missed %s %s (older %d, newer %d)\n",
-                      int(seed),
-                      kind.c_str(),
-                      tc.road ? "road" : "intersection",
-                      tc.older_id,
-                      tc.newer_id);
+          std::printf("  seed %d: missed %s %s (older %d, newer %d)", int(seed), kind.c_str(),
+                      tc.road ? "road" : "intersection", tc.older_id, tc.newer_id);
+          // What the diff said there.
+          for (const diff::Change& d : c.result.changes) {
+            if (d.road == tc.road && Same(s, d, tc)) {
+              std::printf(" [%s %s %d->%d, %s]", diff::KindName(d.kind), d.change.c_str(),
+                          d.from_branches, d.to_branches, d.reason.c_str());
+            }
+          }
+          std::printf("\n");
         }
       }
     }

@@ -88,6 +88,32 @@ class CoverageLookup {
   double min_usable_pct_;
 };
 
+// What a survey saw along a branch: samples kBranchSamplesM out from the
+// intersection (beyond the crossing road's half width and the 8 m coverage
+// cells that still hold it); `road` when three of the four show road pixels
+// (a road-like roof built over a removed street holds two).
+constexpr double kBranchSamplesM[] = {12.0, 18.0, 24.0, 30.0};
+struct BranchView {
+  bool covered = false;
+  bool road = false;
+};
+template <typename SeenFn>
+BranchView LookAlong(const Vec2& p,
+                     double azimuth_deg,
+                     SeenFn seen,
+                     double road_evidence_pct,
+                     int min_road_samples = 3) {
+  BranchView v;
+  int road = 0;
+  for (double d : kBranchSamplesM) {
+    const Seen s = seen(Vec2(p + Direction(azimuth_deg) * d));
+    v.covered = v.covered || s.covered;
+    road += s.covered && s.road_pct >= road_evidence_pct;
+  }
+  v.road = road >= min_road_samples;
+  return v;
+}
+
 struct Sample {
   Vec2 p;
   Vec2 dir;  // unit
@@ -123,6 +149,7 @@ struct RoadMatch {
   double unobserved_m = 0.0;      // of those: not covered
   double evidence_m = 0.0;        // of those: road pixels present
   std::set<int> partners;         // polyline indices of the other network
+  std::vector<eval::Polyline> gone_parts;  // runs of gone samples (frame)
 };
 
 // `line` against the other network `index` (both in the older survey's
@@ -157,15 +184,20 @@ RoadMatch MatchRoad(const eval::Polyline& line,
       m.matched_m += run_m;
     } else if (run_m >= o.min_change_length_m) {
       m.kept_unmatched_m += run_m;
+      eval::Polyline part;
       for (size_t i = k; i < e; ++i) {
         const Seen v = seen(samples[i].p);
+        const bool gone = v.covered && v.road_pct < o.road_evidence_pct;
         if (!v.covered) {
           m.unobserved_m += step;
-        } else if (v.road_pct >= o.road_evidence_pct) {
+        } else if (!gone) {
           m.evidence_m += step;
         } else {
           m.gone_m += step;
         }
+        if (gone) part.push_back(samples[i].p);
+        if ((!gone || i + 1 == e) && part.size() >= 2) m.gone_parts.push_back(part);
+        if (!gone) part.clear();
       }
     }
     k = e;
@@ -361,6 +393,18 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     result.coverage_source = "tile_coverage";
   }
 
+  // Frame points (the newer survey's through A) as stored lon/lat.
+  auto LonLats = [&](const eval::Polyline& part, bool newer) {
+    std::vector<store::LonLat> out;
+    for (const Vec2& q : part) {
+      const Vec2 own = newer ? Eig(a.Invert(Cv(q))) : q;
+      double lon = 0, lat = 0;
+      frame.LonLatFromEnu(own, &lon, &lat);
+      out.push_back({lon, lat});
+    }
+    return out;
+  };
+
   // 2. Intersections.
   std::vector<std::vector<double>> to_az(to.intersections.size());
   for (size_t k = 0; k < to_az.size(); ++k) {
@@ -417,19 +461,44 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
       c.change = c.to_branches > c.from_branches   ? "branch_added"
                  : c.to_branches < c.from_branches ? "branch_lost"
                                                    : "branch_angles";
+      // Each branch without a counterpart is looked at in the other survey:
+      // not seen there (not_observed), road pixels there (not extracted, so
+      // no change), else a real change.
+      int unseen = 0, confirmed = 0;
+      auto weigh = [&](const std::vector<double>& mine, const std::vector<double>& other,
+                       const Vec2& p, auto seen) {
+        for (double az : mine) {
+          bool paired = false;
+          for (double b : other) paired = paired || ingest::AngleDiffDeg(az, b) <= o.max_azimuth_diff_deg;
+          if (paired) continue;
+          const BranchView v = LookAlong(p, az, seen, o.road_evidence_pct);
+          if (!v.covered) {
+            ++unseen;
+          } else if (!v.road) {
+            ++confirmed;
+          }
+        }
+      };
+      weigh(fr.branch_azimuths_deg, to_az[k], from_pts[i], seen_new);
+      weigh(to_az[k], fr.branch_azimuths_deg, to_pts[k], seen_old);
+      if (c.change != "branch_angles" && confirmed == 0) {
+        c.kind = unseen > 0 ? Kind::kNotObserved : Kind::kUnchanged;
+        c.reason = unseen > 0 ? "a branch runs where the other survey has no usable pixels"
+                              : "the branch counts differ but the other survey shows road pixels "
+                                "along the unpaired branches: not extracted there";
+      }
     }
     result.changes.push_back(std::move(c));
   }
-  // Road pixels along every branch (10-22 m out) of an intersection at p.
-  auto branches_seen = [&](const Vec2& p, const std::vector<double>& az, auto seen) {
+  // Road pixels along every branch of an intersection at p that the survey
+  // saw (a branch running off its pixels does not count against); with
+  // min_road_samples 2, the lenient test of a survey's own intersections.
+  auto branches_seen = [&](const Vec2& p, const std::vector<double>& az, auto seen,
+                           int min_road_samples = 3) {
     if (az.empty()) return false;
     for (double b : az) {
-      bool any = false;
-      for (double d : {10.0, 16.0, 22.0}) {
-        const Seen s = seen(Vec2(p + Direction(b) * d));
-        any = any || (s.covered && s.road_pct >= o.road_evidence_pct);
-      }
-      if (!any) return false;
+      const BranchView v = LookAlong(p, b, seen, o.road_evidence_pct, min_road_samples);
+      if (v.covered && !v.road) return false;
     }
     return true;
   };
@@ -446,6 +515,9 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     } else if (branches_seen(from_pts[i], fr.branch_azimuths_deg, seen_new)) {
       c.kind = Kind::kNotObserved;
       c.reason = "road pixels along every branch in the newer survey; not extracted there";
+    } else if (!from_seen.assumed() && !branches_seen(from_pts[i], fr.branch_azimuths_deg, seen_old, 2)) {
+      c.kind = Kind::kNotObserved;
+      c.reason = "a branch without road pixels in the older survey itself: an extraction artefact";
     } else {
       c.kind = Kind::kRemoved;
     }
@@ -464,6 +536,10 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     } else if (branches_seen(to_pts[k], to_az[k], seen_old)) {
       c.kind = Kind::kNotObserved;
       c.reason = "road pixels along every branch in the older survey; not extracted there";
+    } else if (!to_seen_own.assumed() &&
+               !branches_seen(to_pts[k], to_az[k], seen_new, 2)) {
+      c.kind = Kind::kNotObserved;
+      c.reason = "a branch without road pixels in the newer survey itself: an extraction artefact";
     } else {
       c.kind = Kind::kAdded;
     }
@@ -511,6 +587,7 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     } else {
       c.kind = Kind::kChanged;
       c.change = "shortened";
+      for (const auto& part : m.gone_parts) c.changed_parts.push_back(LonLats(part, false));
       from_change[i] = static_cast<int>(result.changes.size());
     }
     result.changes.push_back(std::move(c));
@@ -537,6 +614,7 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     } else {
       c.kind = Kind::kChanged;
       c.change = "extended";
+      for (const auto& part : m.gone_parts) c.changed_parts.push_back(LonLats(part, true));
       to_change[k] = static_cast<int>(result.changes.size());
     }
     result.changes.push_back(std::move(c));
@@ -605,6 +683,15 @@ void WriteChangeProperties(const Change& c, JsonWriter* w) {
     w->Key("length_m").Double(c.length_m, 6);
     w->Key("overlap").Double(c.overlap, 4);
     w->Key("unmatched_m").Double(c.unmatched_m, 6);
+    if (!c.changed_parts.empty()) {
+      w->Key("changed_parts").BeginArray();
+      for (const auto& part : c.changed_parts) {
+        w->BeginArray();
+        for (const auto& p : part) w->BeginArray().Double(p.lon_deg, 10).Double(p.lat_deg, 10).EndArray();
+        w->EndArray();
+      }
+      w->EndArray();
+    }
   } else {
     if (c.distance_m >= 0) w->Key("distance_m").Double(c.distance_m, 4);
     if (c.from_branches >= 0) w->Key("from_branches").Int(c.from_branches);

@@ -73,8 +73,25 @@ void ApplyLaterEpochEdits(const SceneOptions& o, const Epoch& first, Epoch* e) {
     const double half = 0.5 * o.later_nodata_m;
     const cv::Point2d aim(o.origin_easting_m + 0.3 * o.width_m,
                           o.origin_northing_m - 0.3 * o.height_m);
+    // Away from the changes (with 20 m to spare), so none hides under it.
+    std::vector<cv::Point2d> changed;
+    for (const TruthChange& c : TruthChanges(first, *e)) {
+      if (c.kind == "unchanged") continue;
+      for (size_t k = 0; k < c.geometry_m.size(); ++k) {
+        changed.push_back(c.geometry_m[k]);
+        if (k + 1 < c.geometry_m.size()) {
+          const cv::Point2d d = c.geometry_m[k + 1] - c.geometry_m[k];
+          const int n = static_cast<int>(cv::norm(d) / 2.0);
+          for (int i = 1; i < n; ++i) changed.push_back(c.geometry_m[k] + d * (double(i) / n));
+        }
+      }
+    }
     const TruthJunction* best = nullptr;
     for (const TruthJunction& j : first.junctions) {
+      bool clear = true;
+      for (const auto& p : changed)
+        clear = clear && (std::abs(p.x - j.x_m) > half + 20 || std::abs(p.y - j.y_m) > half + 20);
+      if (!clear) continue;
       const bool inside = j.x_m - half > o.origin_easting_m + 20 &&
                           j.x_m + half < o.origin_easting_m + o.width_m - 20 &&
                           j.y_m + half < o.origin_northing_m - 20 &&

@@ -102,6 +102,9 @@ struct Change {
   double length_m = 0.0;           // roads
   double overlap = -1.0;           // roads: matched share of the length
   double unmatched_m = 0.0;        // roads: length of the unmatched stretches kept
+  // Changed roads: the stretches gone (shortened) or new (extended), lon/lat
+  // in the feature's own survey.
+  std::vector<std::vector<store::LonLat>> changed_parts;
 };
 
 struct DiffResult {
