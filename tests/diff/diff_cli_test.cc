@@ -77,7 +77,7 @@ TEST(DiffCli, SelfDiffBadInputAndOutputs) {
   EXPECT_NE(r.out.find("\"removed\": 0"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"changed\": 0"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"not_observed\": 0"), std::string::npos) << r.out;
-  EXPECT_EQ(Count(r.out, "\"added\": 0"), 2) << r.out;  // intersections and roads
+  EXPECT_EQ(Count(r.out, "\"added\": 0"), 3) << r.out;  // intersections, roads, road length
   const std::string geojson = testing::Slurp(out);
   EXPECT_GT(Count(geojson, "\"kind\": \"unchanged\""), 10);
   EXPECT_EQ(Count(geojson, "\"kind\": \"removed\""), 0);
@@ -120,7 +120,8 @@ TEST(DiffCli, SelfDiffBadInputAndOutputs) {
   testing::ExpectOneErrorLine(r, "name one with --from/--to");
 
   // Surveys that do not overlap: exit 3.
-  r = RunSurvey("diff --from-db " + db + " --from a-year1 --to-db " + far + " -o " + none, tmp);
+  r = RunSurvey("diff --quiet --from-db " + db + " --from a-year1 --to-db " + far + " -o " + none,
+                tmp);
   EXPECT_EQ(r.exit_code, 3);
   testing::ExpectOneErrorLine(r, "do not overlap");
   EXPECT_FALSE(std::filesystem::exists(none));

@@ -144,11 +144,11 @@ std::vector<Sample> SamplePolyline(const eval::Polyline& line, double step_m) {
 struct RoadMatch {
   double total_m = 0.0;
   double matched_m = 0.0;
-  double kept_unmatched_m = 0.0;  // in runs >= min_change_length_m
-  double gone_m = 0.0;            // of those: covered by the other survey, no road pixels
-  double unobserved_m = 0.0;      // of those: not covered
-  double evidence_m = 0.0;        // of those: road pixels present
-  std::set<int> partners;         // polyline indices of the other network
+  double kept_unmatched_m = 0.0;           // in runs >= min_change_length_m
+  double gone_m = 0.0;                     // of those: covered by the other survey, no road pixels
+  double unobserved_m = 0.0;               // of those: not covered
+  double evidence_m = 0.0;                 // of those: road pixels present
+  std::set<int> partners;                  // polyline indices of the other network
   std::vector<eval::Polyline> gone_parts;  // runs of gone samples (frame)
 };
 
@@ -465,11 +465,14 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
       // not seen there (not_observed), road pixels there (not extracted, so
       // no change), else a real change.
       int unseen = 0, confirmed = 0;
-      auto weigh = [&](const std::vector<double>& mine, const std::vector<double>& other,
-                       const Vec2& p, auto seen) {
+      auto weigh = [&](const std::vector<double>& mine,
+                       const std::vector<double>& other,
+                       const Vec2& p,
+                       auto seen) {
         for (double az : mine) {
           bool paired = false;
-          for (double b : other) paired = paired || ingest::AngleDiffDeg(az, b) <= o.max_azimuth_diff_deg;
+          for (double b : other)
+            paired = paired || ingest::AngleDiffDeg(az, b) <= o.max_azimuth_diff_deg;
           if (paired) continue;
           const BranchView v = LookAlong(p, az, seen, o.road_evidence_pct);
           if (!v.covered) {
@@ -490,18 +493,27 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     }
     result.changes.push_back(std::move(c));
   }
+  // A branch of an intersection at p with a sample the survey did not see.
+  auto branch_off = [&](const Vec2& p, const std::vector<double>& az, auto seen) {
+    for (double b : az) {
+      for (double d : kBranchSamplesM) {
+        if (!seen(Vec2(p + Direction(b) * d)).covered) return true;
+      }
+    }
+    return false;
+  };
   // Road pixels along every branch of an intersection at p that the survey
   // saw (a branch running off its pixels does not count against); with
   // min_road_samples 2, the lenient test of a survey's own intersections.
-  auto branches_seen = [&](const Vec2& p, const std::vector<double>& az, auto seen,
-                           int min_road_samples = 3) {
-    if (az.empty()) return false;
-    for (double b : az) {
-      const BranchView v = LookAlong(p, b, seen, o.road_evidence_pct, min_road_samples);
-      if (v.covered && !v.road) return false;
-    }
-    return true;
-  };
+  auto branches_seen =
+      [&](const Vec2& p, const std::vector<double>& az, auto seen, int min_road_samples = 3) {
+        if (az.empty()) return false;
+        for (double b : az) {
+          const BranchView v = LookAlong(p, b, seen, o.road_evidence_pct, min_road_samples);
+          if (v.covered && !v.road) return false;
+        }
+        return true;
+      };
   for (size_t i = 0; i < from_pts.size(); ++i) {
     if (from_used[i]) continue;
     const auto& fr = from.intersections[i];
@@ -512,10 +524,14 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     if (!seen_new(from_pts[i]).covered) {
       c.kind = Kind::kNotObserved;
       c.reason = "no usable pixels in the newer survey";
+    } else if (branch_off(from_pts[i], fr.branch_azimuths_deg, seen_new)) {
+      c.kind = Kind::kNotObserved;
+      c.reason = "a branch runs off the newer survey's usable pixels";
     } else if (branches_seen(from_pts[i], fr.branch_azimuths_deg, seen_new)) {
       c.kind = Kind::kNotObserved;
       c.reason = "road pixels along every branch in the newer survey; not extracted there";
-    } else if (!from_seen.assumed() && !branches_seen(from_pts[i], fr.branch_azimuths_deg, seen_old, 2)) {
+    } else if (!from_seen.assumed() &&
+               !branches_seen(from_pts[i], fr.branch_azimuths_deg, seen_old, 2)) {
       c.kind = Kind::kNotObserved;
       c.reason = "a branch without road pixels in the older survey itself: an extraction artefact";
     } else {
@@ -533,11 +549,13 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     if (!seen_old(to_pts[k]).covered) {
       c.kind = Kind::kNotObserved;
       c.reason = "no usable pixels in the older survey";
+    } else if (branch_off(to_pts[k], to_az[k], seen_old)) {
+      c.kind = Kind::kNotObserved;
+      c.reason = "a branch runs off the older survey's usable pixels";
     } else if (branches_seen(to_pts[k], to_az[k], seen_old)) {
       c.kind = Kind::kNotObserved;
       c.reason = "road pixels along every branch in the older survey; not extracted there";
-    } else if (!to_seen_own.assumed() &&
-               !branches_seen(to_pts[k], to_az[k], seen_new, 2)) {
+    } else if (!to_seen_own.assumed() && !branches_seen(to_pts[k], to_az[k], seen_new, 2)) {
       c.kind = Kind::kNotObserved;
       c.reason = "a branch without road pixels in the newer survey itself: an extraction artefact";
     } else {
@@ -687,7 +705,8 @@ void WriteChangeProperties(const Change& c, JsonWriter* w) {
       w->Key("changed_parts").BeginArray();
       for (const auto& part : c.changed_parts) {
         w->BeginArray();
-        for (const auto& p : part) w->BeginArray().Double(p.lon_deg, 10).Double(p.lat_deg, 10).EndArray();
+        for (const auto& p : part)
+          w->BeginArray().Double(p.lon_deg, 10).Double(p.lat_deg, 10).EndArray();
         w->EndArray();
       }
       w->EndArray();

@@ -51,19 +51,24 @@ void ApplyLaterEpochEdits(const SceneOptions& o, const Epoch& first, Epoch* e) {
     // Pixel centres sit at +0.5 in both frames, which the affine map keeps
     // (a rotation and translation of the same plane).
     const cv::Mat dst_to_src = cv::getAffineTransform(dst, src);
+    // Outside the rotated footprint is nodata (0; the GeoTIFF declares it),
+    // as in a rotated real image.
     cv::Mat image, labels;
+    cv::max(e->image, cv::Scalar(1, 1, 1), e->image);
     cv::warpAffine(e->image,
                    image,
                    dst_to_src,
                    e->image.size(),
                    cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                   cv::BORDER_REFLECT);
+                   cv::BORDER_CONSTANT,
+                   cv::Scalar(0, 0, 0));
     cv::warpAffine(e->labels,
                    labels,
                    dst_to_src,
                    e->labels.size(),
                    cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
-                   cv::BORDER_REFLECT);
+                   cv::BORDER_CONSTANT,
+                   cv::Scalar(kTruthNodata));
     e->image = image;
     e->labels = labels;
   }

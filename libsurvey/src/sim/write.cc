@@ -195,7 +195,7 @@ void WriteScene(const Scene& scene, const std::string& out_dir) {
     const std::string objects = e.name + "_objects.geojson";
     raster::WriteOptions image_options;
     image_options.band_descriptions = {"red", "green", "blue"};
-    if (!e.nodata_areas_m.empty()) image_options.nodata = 0.0;
+    if (!e.nodata_areas_m.empty() || e.rotation_deg != 0.0) image_options.nodata = 0.0;
     raster::WriteGeoTiff((dir / image).string(), e.image, e.georef, image_options);
     raster::WriteOptions label_options;
     label_options.nodata = 0.0;
