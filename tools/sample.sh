@@ -35,8 +35,13 @@ rm -f "$out/suburb.gpkg" "$out/suburb.gpkg-wal" "$out/suburb.gpkg-shm"
 "$survey" info --db "$out/suburb.gpkg" > "$out/suburb_info.json"
 "$survey" export-geojson --db "$out/suburb.gpkg" --layer intersections --survey year2 \
   -o "$out/suburb_year2_intersections.geojson"
+echo "== survey diff: year1 -> year2 (changes, summary, change map, change layers in the store)"
+"$survey" diff --db "$out/suburb.gpkg" --from year1 --to year2 --overwrite --write-layer \
+  -o "$out/suburb_changes.geojson" --summary "$out/suburb_changes.json" \
+  --map "$out/suburb_change.png" --from-image "$out/scene/year1.tif" --to-image "$out/scene/year2.tif"
 echo "== outputs in $out: year2_classes.tif (labels), year2_classes.png (colours),"
 echo "   year2_classes_overlay.png (over the image), year2_accuracy.json, model.yml,"
 echo "   year2_features.geojson, year2_stages/*.png (Figs. 8, 5, 6), year2_network_eval.json,"
 echo "   suburb.gpkg (feature store: open it in QGIS), suburb_info.json,"
-echo "   suburb_year2_intersections.geojson"
+echo "   suburb_year2_intersections.geojson, suburb_changes.geojson, suburb_changes.json,"
+echo "   suburb_change.png (added green, removed red, changed orange, not observed purple)"

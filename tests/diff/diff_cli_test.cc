@@ -147,6 +147,15 @@ TEST(DiffCli, SelfDiffBadInputAndOutputs) {
   EXPECT_EQ(
       testing::QuerySql(db, "SELECT COUNT(*) FROM layer_styles WHERE f_table_name LIKE 'change_%'"),
       "2");
+
+  // A store without tile coverage (surveys ingested before schema version
+  // 5): covered within the feature extent, and the summary says so.
+  const std::string old_store = tmp.Path("old.gpkg");
+  std::filesystem::copy_file(db, old_store);
+  testing::ExecSql(old_store, "DELETE FROM tile_coverage");
+  r = RunSurvey("diff --quiet --db " + old_store + " --from a-year1 --to a-year2 --json", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"coverage_source\": \"assumed:"), std::string::npos) << r.out;
 }
 
 }  // namespace

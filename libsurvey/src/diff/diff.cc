@@ -577,64 +577,55 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
   auto real_change = [&](const RoadMatch& m) {
     return m.gone_m >= o.min_change_length_m && share(m) > o.vanished_overlap;
   };
-  const size_t first_road_change = result.changes.size();
+  // One road's change; `older`: of the older survey (else the newer). Returns
+  // false for a newer road that needs no record (its counterpart is
+  // reported unchanged).
+  auto road_change = [&](const RoadMatch& m,
+                         const store::RoadRecord& r,
+                         bool older,
+                         const std::vector<store::RoadRecord>& others,
+                         Change* c) {
+    const char* other = older ? "newer" : "older";
+    c->road = true;
+    (older ? c->from_id : c->to_id) = r.id;
+    c->geometry = r.polyline;
+    c->length_m = m.total_m;
+    c->overlap = share(m);
+    c->unmatched_m = m.kept_unmatched_m;
+    for (int p : m.partners) c->matched_ids.push_back(others[p].id);
+    if (m.gone_m < o.min_change_length_m) {
+      if (c->overlap <= o.vanished_overlap && m.kept_unmatched_m > 0) {
+        c->kind = Kind::kNotObserved;
+        c->reason = m.unobserved_m >= m.evidence_m
+                        ? StrCat("no usable pixels in the ", other, " survey")
+                        : StrCat("road pixels in the ", other, " survey; not extracted there");
+        return true;
+      }
+      c->kind = Kind::kUnchanged;
+      if (m.kept_unmatched_m > 0)
+        c->reason = StrCat("parts not observed in the ", other, " survey");
+      return older;
+    }
+    if (c->overlap <= o.vanished_overlap) {
+      c->kind = older ? Kind::kRemoved : Kind::kAdded;
+      return true;
+    }
+    c->kind = Kind::kChanged;
+    c->change = older ? "shortened" : "extended";
+    for (const auto& part : m.gone_parts) c->changed_parts.push_back(LonLats(part, !older));
+    return true;
+  };
   std::vector<int> from_change(from_lines.size(), -1), to_change(to_lines.size(), -1);
   for (size_t i = 0; i < from_lines.size(); ++i) {
-    const RoadMatch& m = from_match[i];
-    const auto& r = from.roads[i];
     Change c;
-    c.road = true;
-    c.from_id = r.id;
-    c.geometry = r.polyline;
-    c.length_m = m.total_m;
-    c.overlap = share(m);
-    c.unmatched_m = m.kept_unmatched_m;
-    for (int p : m.partners) c.matched_ids.push_back(to.roads[p].id);
-    if (m.gone_m < o.min_change_length_m) {
-      if (c.overlap <= o.vanished_overlap && m.kept_unmatched_m > 0) {
-        c.kind = Kind::kNotObserved;
-        c.reason = m.unobserved_m >= m.evidence_m
-                       ? "no usable pixels in the newer survey"
-                       : "road pixels in the newer survey; not extracted there";
-      } else {
-        c.kind = Kind::kUnchanged;
-        if (m.kept_unmatched_m > 0) c.reason = "parts not observed in the newer survey";
-      }
-    } else if (c.overlap <= o.vanished_overlap) {
-      c.kind = Kind::kRemoved;
-    } else {
-      c.kind = Kind::kChanged;
-      c.change = "shortened";
-      for (const auto& part : m.gone_parts) c.changed_parts.push_back(LonLats(part, false));
-      from_change[i] = static_cast<int>(result.changes.size());
-    }
+    road_change(from_match[i], from.roads[i], true, to.roads, &c);
+    if (c.kind == Kind::kChanged) from_change[i] = static_cast<int>(result.changes.size());
     result.changes.push_back(std::move(c));
   }
   for (size_t k = 0; k < to_lines.size(); ++k) {
-    const RoadMatch& m = to_match[k];
-    const auto& r = to.roads[k];
     Change c;
-    c.road = true;
-    c.to_id = r.id;
-    c.geometry = r.polyline;
-    c.length_m = m.total_m;
-    c.overlap = share(m);
-    c.unmatched_m = m.kept_unmatched_m;
-    for (int p : m.partners) c.matched_ids.push_back(from.roads[p].id);
-    if (m.gone_m < o.min_change_length_m) {
-      if (!(c.overlap <= o.vanished_overlap && m.kept_unmatched_m > 0)) continue;  // unchanged
-      c.kind = Kind::kNotObserved;
-      c.reason = m.unobserved_m >= m.evidence_m
-                     ? "no usable pixels in the older survey"
-                     : "road pixels in the older survey; not extracted there";
-    } else if (c.overlap <= o.vanished_overlap) {
-      c.kind = Kind::kAdded;
-    } else {
-      c.kind = Kind::kChanged;
-      c.change = "extended";
-      for (const auto& part : m.gone_parts) c.changed_parts.push_back(LonLats(part, true));
-      to_change[k] = static_cast<int>(result.changes.size());
-    }
+    if (!road_change(to_match[k], to.roads[k], false, from.roads, &c)) continue;
+    if (c.kind == Kind::kChanged) to_change[k] = static_cast<int>(result.changes.size());
     result.changes.push_back(std::move(c));
   }
   // Re-routed: a shortened road and an extended counterpart.
@@ -646,7 +637,6 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
       result.changes[to_change[k]].change = "re-routed";
     }
   }
-  (void)first_road_change;
 
   for (const Change& c : result.changes) {
     const int kind = static_cast<int>(c.kind);

@@ -19,22 +19,30 @@
 //     fraction is the matched share of the length (the shared length of the
 //     two centrelines, not their ends). Unmatched runs shorter than
 //     min_change_length_m are ignored (junction ends, tile seams).
-//  4. Kinds. An older feature without a counterpart is "not_observed" when
-//     the newer survey has no usable pixels there (nodata, outside its
-//     tiles, a failed tile, rejected by the classifier: coverage below
-//     min_usable_pct in its cell of tile_coverage), or when the newer survey
-//     still shows road-class pixels (road_evidence_pct in the cell) where the
-//     feature was: along every branch of an intersection (10-22 m out), or
-//     along all but min_change_length_m of a road; debris and shadow over a
-//     street, which break the extraction, read so. Otherwise it is
-//     "removed". A newer feature without a counterpart is "added" by the
-//     same tests against the older survey (else "not_observed": not covered
-//     before, or road pixels were there before and only the extraction
-//     missed it). Roads: overlap >= unchanged_overlap unchanged; <=
-//     vanished_overlap removed/added; between: "changed" ("shortened" for an
-//     older road, "extended" for a newer, "re-routed" when both a road and
-//     its counterpart have unmatched stretches). Unchanged roads are reported
-//     once, from the older survey.
+//  4. Kinds. What a survey "saw" at a point is its tile_coverage cell there
+//     (cells of about 8 m): covered when min_usable_pct of the cell's pixels
+//     were valid and classified; road pixels when road_evidence_pct of those
+//     were road. Along a branch: samples 12, 18, 24 and 30 m out; road when
+//     three of the four show road pixels.
+//     An older intersection without a counterpart is not_observed when the
+//     newer survey did not see its position or one of its branch samples, or
+//     shows road pixels along every branch (debris and shadow over a street
+//     break the extraction, not the street), or when the older survey itself
+//     shows no road pixels along one of its branches (two of four samples:
+//     an extraction artefact); else removed. A newer one without a
+//     counterpart: the same tests with the surveys swapped, else added.
+//     A changed pair whose unpaired branches all still show road pixels in
+//     the other survey is unchanged (not extracted there), and one with an
+//     unpaired branch the other survey did not see is not_observed.
+//     Roads: overlap >= unchanged_overlap unchanged; unmatched stretches
+//     (>= min_change_length_m) are split into not seen, road pixels present
+//     and gone; an older road with less than min_change_length_m gone is
+//     unchanged (or not_observed when its overlap is at most
+//     vanished_overlap), with overlap <= vanished_overlap removed, else
+//     changed ("shortened"; changed_parts holds the gone stretches); a newer
+//     road likewise added or changed ("extended"); "re-routed" when a
+//     shortened road and an extended one overlap each other. Unchanged roads
+//     are reported once, from the older survey.
 // Coverage: surveys ingested before schema version 5 have no tile_coverage;
 // then the survey's feature extent counts as covered, without road
 // evidence, and DiffResult::coverage_source says so.
