@@ -10,6 +10,7 @@
 #include "survey/eval/geometry.h"
 #include "survey/ingest/branch_match.h"
 #include "survey/ingest/point_grid.h"
+#include "survey/ingest/tile_coverage.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
 
@@ -60,12 +61,29 @@ class CoverageLookup {
 
   bool assumed() const { return data_.coverage.empty(); }
 
+  // What the survey saw at a point of its own frame: covered only when the
+  // cell and its eight neighbours (kCoverageCellM apart, across tiles) are
+  // usable, so a feature at the footprint's edge, half in view, counts as
+  // unseen; road pixels from the cell itself.
   Seen At(const Vec2& own) const {
     Seen seen;
     if (assumed()) {
       seen.covered = feature_box_.Contains(own);
       return seen;
     }
+    seen = Cell(own);
+    const double step = ingest::kCoverageCellM;
+    for (int dx = -1; dx <= 1 && seen.covered; ++dx) {
+      for (int dy = -1; dy <= 1 && seen.covered; ++dy) {
+        if (dx || dy) seen.covered = Cell(own + Vec2(dx * step, dy * step)).covered;
+      }
+    }
+    return seen;
+  }
+
+ private:
+  Seen Cell(const Vec2& own) const {
+    Seen seen;
     double lon = 0, lat = 0;
     frame_.LonLatFromEnu(own, &lon, &lat);
     const store::LonLat p{lon, lat};
@@ -81,7 +99,6 @@ class CoverageLookup {
     return seen;
   }
 
- private:
   const SurveyData& data_;
   const eval::LocalFrame& frame_;
   Box feature_box_;
