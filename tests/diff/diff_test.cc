@@ -291,13 +291,14 @@ TEST(Diff, SyntheticChangesFoundAndMisregistrationRecovered) {
   EXPECT_LE(worst_alignment_m, 0.5);
   // The issue asks for precision and recall >= 0.9 of each kind. Measured
   // (2026-12-21, seeds 3, 7, 11, 13): added 1.00 / 1.00 (9 of 9), removed
-  // 0.50 (3 of 6) / 1.00 (4 of 4), changed 0.75 (6 of 8) / 0.625 (5 of 8).
-  // The misses are the extraction's: a 3-branch junction of year 1 with no
-  // junction within 8 m in year 2 (called removed), a branch not extracted in
-  // one year (called changed), a changed junction not extracted in year 2.
+  // 0.75 (3 of 4) / 1.00 (4 of 4), changed 0.86 (6 of 7) / 0.625 (5 of 8).
+  // The misses are the extraction's: a junction at the scene's edge whose
+  // fourth branch runs off the image (truth: changed, diff: the 3-branch
+  // junction of year 1 removed), a branch not extracted in one year (called
+  // changed), changed junctions not extracted in year 2 within 8 m.
   // Floors under the measured figures, the 0.9 target where it is met.
   const std::map<std::string, std::pair<double, double>> floors = {
-      {"added", {0.9, 0.9}}, {"removed", {0.45, 0.9}}, {"changed", {0.7, 0.6}}};
+      {"added", {0.9, 0.9}}, {"removed", {0.7, 0.9}}, {"changed", {0.8, 0.6}}};
   for (const auto& [kind, t] : tally) {
     EXPECT_GT(t.truth, 0) << kind;
     EXPECT_GE(t.precision(), floors.at(kind).first) << kind;
