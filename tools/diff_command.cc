@@ -160,6 +160,12 @@ int RunDiff(const DiffCommandOptions& given) {
               " roads, ",
               to.tiles_done,
               " tiles)"));
+  for (const diff::SurveyData* s : {&from, &to}) {
+    if (s->survey.status != store::SurveyStatus::kComplete || s->tiles_failed > 0) {
+      note(StrCat("survey ", s->survey.name, " is incomplete (", s->tiles_failed,
+                  " failed tiles): where it has no tiles it counts as not observed"));
+    }
+  }
   const diff::DiffResult result = diff::Diff(from, to, o.diff);
   const ingest::Misregistration& m = result.misregistration;
   char buf[256];
