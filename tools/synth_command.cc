@@ -56,6 +56,9 @@ CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* o) {
                   "A nodata square of this side (metres, [40, 200]; 0 none) in later years, over\n"
                   "an unchanged junction; changes_<older>_<newer>.geojson holds the truth changes")
       ->capture_default_str();
+  sub->add_flag("--later-reroute",
+                o->scene.later_reroute,
+                "Later years: one grid street re-routed around a 20 m detour");
   return sub;
 }
 

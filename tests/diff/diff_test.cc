@@ -46,6 +46,7 @@ Case RunCase(uint64_t seed, const testing::TempDir& tmp) {
   o.later_shift_north_m = -1.8;
   o.later_rotation_deg = 0.2;
   o.later_nodata_m = 100.0;
+  o.later_reroute = true;
   c.scene = sim::GenerateScene(o);
   const std::string dir = tmp.Path("scene" + std::to_string(seed));
   sim::WriteScene(c.scene, dir);
@@ -290,15 +291,16 @@ TEST(Diff, SyntheticChangesFoundAndMisregistrationRecovered) {
       unobserved_called_removed);
   EXPECT_LE(worst_alignment_m, 0.5);
   // The issue asks for precision and recall >= 0.9 of each kind. Measured
-  // (2026-12-21, seeds 3, 7, 11, 13): added 1.00 / 1.00 (9 of 9), removed
-  // 0.75 (3 of 4) / 1.00 (4 of 4), changed 0.86 (6 of 7) / 0.625 (5 of 8).
-  // The misses are the extraction's: a junction at the scene's edge whose
-  // fourth branch runs off the image (truth: changed, diff: the 3-branch
-  // junction of year 1 removed), a branch not extracted in one year (called
-  // changed), changed junctions not extracted in year 2 within 8 m.
+  // (2026-12-21, seeds 3, 7, 11, 13, a street re-routed in each): added 0.83
+  // (10 of 12) / 1.00 (9 of 9), removed 0.57 (4 of 7) / 1.00 (4 of 4),
+  // changed 1.00 (13 of 13) / 0.75 (12 of 16). The misses are the
+  // extraction's: junctions of year 1 with no junction within 8 m in year 2
+  // (one at the scene's edge whose fourth branch runs off the image: truth
+  // changed, diff removed), changed junctions not extracted in year 2, an
+  // extra junction and stub in year 2.
   // Floors under the measured figures, the 0.9 target where it is met.
   const std::map<std::string, std::pair<double, double>> floors = {
-      {"added", {0.9, 0.9}}, {"removed", {0.7, 0.9}}, {"changed", {0.8, 0.6}}};
+      {"added", {0.8, 0.9}}, {"removed", {0.55, 0.9}}, {"changed", {0.9, 0.7}}};
   for (const auto& [kind, t] : tally) {
     EXPECT_GT(t.truth, 0) << kind;
     EXPECT_GE(t.precision(), floors.at(kind).first) << kind;

@@ -8,10 +8,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "survey/raster/georef.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
+
+#include "geometry.h"
 
 namespace survey::sim {
 namespace internal {
@@ -131,6 +134,63 @@ void ApplyLaterEpochEdits(const SceneOptions& o, const Epoch& first, Epoch* e) {
       cv::fillConvexPoly(e->labels, corners, cv::Scalar(kTruthNodata));
     }
   }
+}
+
+void AddReroute(const SceneOptions& o, Network* net) {
+  std::vector<int> degree(net->nodes_m.size(), 0);
+  for (const Edge& e : net->edges) {
+    if (e.removed || e.first_epoch != 0 || e.last_epoch != kForever) continue;
+    ++degree[e.from];
+    ++degree[e.to];
+  }
+  std::set<int> changing(net->removed_edges.begin(), net->removed_edges.end());
+  // The aim: 70% across and down (the nodata square aims at 30%).
+  const Vec2 aim(0.7 * o.width_m, -0.7 * o.height_m);
+  int best = -1;
+  double best_d = 1e300;
+  Polyline best_line;
+  for (int k = 0; k < static_cast<int>(net->edges.size()); ++k) {
+    const Edge& e = net->edges[k];
+    if (e.removed || e.first_epoch != 0 || e.last_epoch != kForever || changing.count(k)) continue;
+    if (e.bulb_radius_m > 0 || degree[e.from] < 3 || degree[e.to] < 3) continue;
+    const Street& st = net->streets[e.street];
+    if (st.dual_carriageway || st.curved) continue;
+    const Vec2 a = net->nodes_m[e.from], b = net->nodes_m[e.to];
+    const double len = Norm(b - a);
+    if (len < 80 || len > 170 || std::abs(PolylineLength(e.points_m) - len) > 0.5) continue;
+    const Vec2 d = (b - a) * (1.0 / len);
+    for (double side : {1.0, -1.0}) {
+      const Vec2 n = LeftNormal(d) * (20.0 * side);
+      const Polyline detour = {a,
+                               a + d * (0.3 * len),
+                               a + d * (0.3 * len) + n,
+                               b - d * (0.3 * len) + n,
+                               b - d * (0.3 * len),
+                               b};
+      const Vec2 mid = (a + b) * 0.5 + n;
+      bool clear = mid.x > 30 && mid.x < o.width_m - 30 && mid.y < -30 && mid.y > -o.height_m + 30;
+      if (!net->water_area.empty()) clear = clear && !PointInPolygon(mid, net->water_area);
+      for (const Polygon& p : net->special_areas) clear = clear && !PointInPolygon(mid, p);
+      for (const Polygon& p : net->no_house_areas) clear = clear && !PointInPolygon(mid, p);
+      // No other road within 30 m of the detour's far side.
+      for (const Edge& other : net->edges) {
+        if (&other == &e || other.removed) continue;
+        for (size_t i = 0; i + 1 < other.points_m.size() && clear; ++i) {
+          clear = SegmentSegmentDistance(
+                      detour[2], detour[3], other.points_m[i], other.points_m[i + 1]) > 30.0;
+        }
+      }
+      if (!clear) continue;
+      const double dist = Norm(mid - aim);
+      if (dist < best_d) best = k, best_d = dist, best_line = detour;
+    }
+  }
+  if (best < 0) return;
+  Edge detour = net->edges[best];
+  detour.points_m = best_line;
+  detour.first_epoch = 1;
+  net->edges[best].last_epoch = 0;
+  net->edges.push_back(detour);
 }
 
 }  // namespace internal

@@ -7,6 +7,8 @@
 
 #include "survey/sim/scene.h"
 
+#include "road_network.h"
+
 namespace survey::sim::internal {
 
 // p rotated counter-clockwise by angle_deg about c (map coordinates).
@@ -19,5 +21,10 @@ void ExactMisregistration(const SceneOptions& options, Epoch* epoch);
 // After rendering epoch k >= 1: rotates its image and labels about the
 // scene centre (rotation_deg) and paints the nodata area.
 void ApplyLaterEpochEdits(const SceneOptions& options, const Epoch& first, Epoch* epoch);
+
+// SceneOptions::later_reroute: the detour edge (epochs >= 1) replacing one
+// straight grid-street edge between two junctions (epoch 0 only). Nothing
+// changes when no edge fits.
+void AddReroute(const SceneOptions& options, Network* network);
 
 }  // namespace survey::sim::internal

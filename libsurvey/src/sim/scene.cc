@@ -162,8 +162,9 @@ Scene GenerateScene(const SceneOptions& options) {
   options.Check();
   Scene scene;
   scene.options = options;
-  const internal::Network network =
+  internal::Network network =
       internal::GenerateNetwork(options, MixSeed(options.seed, kStreamNetwork));
+  if (options.later_reroute && options.years >= 2) internal::AddReroute(options, &network);
   const internal::SitePlan plan =
       internal::PlanSite(network, options, MixSeed(options.seed, kStreamSite));
   std::vector<std::string> dates;

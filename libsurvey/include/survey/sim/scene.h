@@ -112,6 +112,10 @@ struct SceneOptions {
   // of this side, metres, in every later epoch, centred on a junction that
   // is unchanged between the first two epochs; 0 = none, else [40, 200].
   double later_nodata_m = 0.0;
+  // Re-routes one grid street between two junctions from epoch 1 on: its
+  // middle 40% leaves the line for a 20 m detour into the block (away from
+  // the lake and the parks); the old middle becomes lawn.
+  bool later_reroute = false;
 
   // Throws OptionError naming the option and its allowed range: gsd_m
   // [0.3, 1.0]; width_m, height_m [200, 5000] and at most 16384 pixels;
