@@ -1,5 +1,5 @@
-// The diff's rules on hand-made surveys (the synthetic scenes only remove
-// and build whole streets): a T that gains a branch, a street re-routed
+// The diff's rules on hand-made surveys (the synthetic scenes remove, build
+// and re-route whole streets): a T that gains a branch, a street re-routed
 // around a block, a street under a nodata hole, and a junction whose lost
 // branch still shows road pixels (not extracted, so no change).
 #include <gtest/gtest.h>
