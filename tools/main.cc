@@ -12,6 +12,7 @@
 
 #include "commands.h"
 #include "diff_command.h"
+#include "flight_sim_command.h"
 
 int main(int argc, char** argv) {
   using namespace survey::tools;
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
   ExportGeoJsonOptions export_geojson;
   MergeOptions merge;
   DiffCommandOptions diff;
+  FlightSimOptions flight_sim;
   std::vector<std::pair<CLI::App*, std::function<int()>>> verbs = {
       {AddSynthCommand(app, &synth), [&] { return RunSynth(synth); }},
       {AddTrainCommand(app, &train), [&] { return RunTrain(train); }},
@@ -46,6 +48,7 @@ int main(int argc, char** argv) {
        [&] { return RunExportGeoJson(export_geojson); }},
       {AddMergeCommand(app, &merge), [&] { return RunMerge(merge); }},
       {AddDiffCommand(app, &diff), [&] { return RunDiff(diff); }},
+      {AddFlightSimCommand(app, &flight_sim), [&] { return RunFlightSim(flight_sim); }},
   };
 
   try {
