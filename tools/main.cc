@@ -12,6 +12,7 @@
 
 #include "commands.h"
 #include "diff_command.h"
+#include "ship_command.h"
 #include "flight_sim_command.h"
 
 int main(int argc, char** argv) {
@@ -34,6 +35,8 @@ int main(int argc, char** argv) {
   ExportGeoJsonOptions export_geojson;
   MergeOptions merge;
   DiffCommandOptions diff;
+  ShipCommandOptions ship;
+  VerifyOptions verify;
   FlightSimOptions flight_sim;
   std::vector<std::pair<CLI::App*, std::function<int()>>> verbs = {
       {AddSynthCommand(app, &synth), [&] { return RunSynth(synth); }},
@@ -48,6 +51,8 @@ int main(int argc, char** argv) {
        [&] { return RunExportGeoJson(export_geojson); }},
       {AddMergeCommand(app, &merge), [&] { return RunMerge(merge); }},
       {AddDiffCommand(app, &diff), [&] { return RunDiff(diff); }},
+      {AddShipCommand(app, &ship), [&] { return RunShip(ship); }},
+      {AddVerifyCommand(app, &verify), [&] { return RunVerify(verify); }},
       {AddFlightSimCommand(app, &flight_sim), [&] { return RunFlightSim(flight_sim); }},
   };
 
