@@ -1,0 +1,250 @@
+// The navigation filter: an error-state extended Kalman filter (ESKF) over a
+// strapdown inertial mechanisation, aided by barometric height, absolute
+// position (and heading) fixes from the matcher (matcher.h) and relative
+// ground-velocity measurements from frame-to-frame registration of the
+// tracked road features (navigator.h). The model is OpenVINS' StateHelper and
+// Sola's "Quaternion kinematics for the error-state Kalman filter" (2017).
+// Every equation of the filter is written here, once; the source implements
+// them without restating them.
+//
+// Frames (geo/camera.h): the navigation frame n is a local NED frame, FLAT
+// and NON-ROTATING (the earth rate and transport rate are ignored, gravity is
+// the constant vector g = (0, 0, gravity_mps2)), the convention of the flight
+// simulator's truth and IMU (flight/trajectory.h); body b is FRD. R denotes
+// the rotation ned_from_body.
+//
+// NOMINAL STATE x = (p, v, q, b_a, b_g):
+//   p   position of the body origin in n, metres
+//   v   velocity in n, m/s
+//   q   attitude, Hamilton unit quaternion ned_from_body (R = R(q))
+//   b_a accelerometer bias, body, m/s^2
+//   b_g gyro bias, body, rad/s
+//
+// IMU MODEL (continuous time; densities as Kalibr and OpenVINS give them):
+//   a_m = R^T (a - g) + b_a + n_a      specific force, n_a ~ sigma_a  [m/s^2/sqrt(Hz)]
+//   w_m = w + b_g + n_g                angular rate,   n_g ~ sigma_g  [rad/s/sqrt(Hz)]
+//   d(b_a)/dt = n_ba,  n_ba ~ sigma_ba [m/s^3/sqrt(Hz)]
+//   d(b_g)/dt = n_bg,  n_bg ~ sigma_bg [rad/s^2/sqrt(Hz)]
+// A discrete sample at rate f carries white noise of sigma = density *
+// sqrt(f) (FACTS "Navigation"); the simulator draws it so.
+//
+// NOMINAL KINEMATICS (integrated from sample k at t_k to sample k+1, dt =
+// t_{k+1} - t_k, with the mean of the two samples, bias-corrected:
+// w = (w_m,k + w_m,k+1)/2 - b_g, a = (a_m,k + a_m,k+1)/2 - b_a):
+//   R_{k+1} = R_k Exp(w dt)
+//   v_{k+1} = v_k + (R_mid a + g) dt,         R_mid = R_k Exp(w dt / 2)
+//   p_{k+1} = p_k + v_k dt + (R_mid a + g) dt^2 / 2
+//   b_a, b_g constant.
+//
+// ERROR STATE dx (15): (dp, dv, dtheta, db_a, db_g), with the attitude error
+// GLOBAL (in n, on the left):
+//   p_true = p + dp,  v_true = v + dv,  R_true = Exp(dtheta) R,
+//   b_a,true = b_a + db_a,  b_g,true = b_g + db_g.
+// Indices: dp 0-2, dv 3-5, dtheta 6-8, db_a 9-11, db_g 12-14.
+//
+// ERROR DYNAMICS  d(dx)/dt = F dx + G n,  n = (n_a, n_g, n_ba, n_bg) (12):
+//   d(dp)/dt     = dv
+//   d(dv)/dt     = -[R (a_m - b_a)]x dtheta - R db_a - R n_a
+//   d(dtheta)/dt = -R db_g - R n_g
+//   d(db_a)/dt   = n_ba
+//   d(db_g)/dt   = n_bg
+// so F has the blocks F(p,v) = I, F(v,theta) = -[R a]x, F(v,ba) = -R,
+// F(theta,bg) = -R, and G the blocks G(v,n_a) = -R, G(theta,n_g) = -R,
+// G(ba,n_ba) = I, G(bg,n_bg) = I; Qc = diag(sigma_a^2 I, sigma_g^2 I,
+// sigma_ba^2 I, sigma_bg^2 I).
+//
+// DISCRETISATION over dt (one IMU interval, F and G at the interval's mean
+// R and a):
+//   Phi = I + F dt + F^2 dt^2 / 2          (F^3 = 0 except through the
+//                                           theta-bg chain, negligible at IMU
+//                                           rates)
+//   Qd  = Phi G Qc G^T Phi^T dt            (sigma_a^2 dt = (sigma_a sqrt(f))^2 dt^2:
+//                                           the discrete sample noise)
+//   P   <- Phi P Phi^T + Qd,   then P <- (P + P^T) / 2.
+//
+// MEASUREMENT UPDATE (every update below is this, with its z, h, H, Rm):
+//   y = z - h(x)                 innovation (angles wrapped to (-pi, pi])
+//   S = H P H^T + Rm
+//   NIS = y^T S^-1 y;  if NIS > gate(dof): REJECTED, nothing changes
+//   K = P H^T S^-1,  dx = K y
+//   P <- (I - K H) P (I - K H)^T + K Rm K^T   (Joseph form), then symmetrised
+//   injection: p += dp, v += dv, q <- Exp(dtheta) q, b_a += db_a, b_g += db_g;
+//   the reset Jacobian of the attitude error (I + [dtheta/2]x) is taken as
+//   I, as OpenVINS does (first order).
+// Gates (chi-square 99%): 1 dof 6.635, 2 dof 9.210, 3 dof 11.345
+// (FilterOptions::gate_probability 0.99; 0.95 gives 3.841, 5.991, 7.815).
+//
+// THE UPDATES
+//   Height (baro, 1 dof): z = down coordinate measured, h = p_d,
+//     H = [0 0 1 | 0 | 0 | 0 | 0].
+//   Position fix (matcher, dof 2): the fix is the map position of the
+//     predicted camera ground point, so a tilt error shifts it like the
+//     features it came from: with h_agl = ground_down - p_d (camera height
+//     above the ground plane, nadir camera at the body origin),
+//     a ground point seen through the true attitude Exp(dtheta) R is seen
+//     h_agl (dtheta_e, -dtheta_n) away from where the predicted attitude puts
+//     it, so the fix is z = p_true,ne + h_agl (dtheta_e, -dtheta_n) + noise:
+//       h = p_ne,  H = [I2 0 | 0 | h_agl [[0 1 0], [-1 0 0]] | 0 | 0],
+//       Rm = the fix's covariance.
+//   Position fix, dof 1 (a straight road): z = u^T z_ne with u the unit
+//     constrained direction, H = u^T H(dof 2), Rm = variance.
+//   Heading (from a fix with has_heading): z = psi + correction, psi =
+//     atan2(R_10, R_00) the yaw of R, and with c = R_00^2 + R_10^2
+//       H(theta) = [-R_00 R_20 / c, -R_10 R_20 / c, 1], zero elsewhere.
+//   Ground velocity (relative, frame-to-frame registration, dof 2 or 1):
+//     z = v_ne measured (displacement of the camera between two frames over
+//     their interval), h = v_ne, H = [0 | I2 0 | 0 | 0 | 0] (dof 1: u^T).
+//     Velocity errors stay bounded, so the position error between absolute
+//     fixes grows like a random walk in time (linearly in its variance's
+//     square root bound) instead of quadratically as unaided.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <array>
+#include <string>
+
+#include "survey/nav/matcher.h"
+
+namespace survey::nav {
+
+using Vector15d = Eigen::Matrix<double, 15, 1>;
+using Matrix15d = Eigen::Matrix<double, 15, 15>;
+
+// Indices of the error state.
+inline constexpr int kErrP = 0;
+inline constexpr int kErrV = 3;
+inline constexpr int kErrTheta = 6;
+inline constexpr int kErrBa = 9;
+inline constexpr int kErrBg = 12;
+
+// Continuous-time IMU noise densities (the model above). Defaults: EuRoC's
+// ADIS16448 (industrial MEMS, FACTS "Navigation").
+struct ImuNoise {
+  double accel_noise_density = 2.0e-3;       // m/s^2/sqrt(Hz)
+  double gyro_noise_density = 1.6968e-4;     // rad/s/sqrt(Hz)
+  double accel_bias_random_walk = 3.0e-3;    // m/s^3/sqrt(Hz)
+  double gyro_bias_random_walk = 1.9393e-5;  // rad/s^2/sqrt(Hz)
+  void Check() const;                        // finite and >= 0; throws OptionError
+};
+
+// One IMU sample, body frame (FRD).
+struct ImuSample {
+  double time_s = 0.0;
+  Eigen::Vector3d specific_force_mps2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_rate_radps = Eigen::Vector3d::Zero();
+};
+
+struct NominalState {
+  double time_s = 0.0;
+  Eigen::Vector3d position_ned_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_ned_mps = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond ned_from_body = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d accel_bias_mps2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gyro_bias_radps = Eigen::Vector3d::Zero();
+};
+
+struct FilterOptions {
+  ImuNoise imu;
+  double gravity_mps2 = 9.80665;   // down; must match the IMU simulator's
+  double gate_probability = 0.99;  // 0.95 or 0.99 (the chi-square table)
+  double max_imu_gap_s = 0.5;      // a longer interval between samples throws
+  void Check() const;              // throws OptionError naming the option
+};
+
+enum class UpdateKind { kHeight, kPosition, kHeading, kVelocity };
+enum class UpdateStatus {
+  kAccepted,  // fused
+  kRejected,  // NIS above the gate: not fused
+  kInvalid,   // a degenerate measurement (non-finite, covariance not positive)
+};
+const char* ToString(UpdateKind kind);
+const char* ToString(UpdateStatus status);
+
+struct UpdateResult {
+  UpdateKind kind = UpdateKind::kPosition;
+  UpdateStatus status = UpdateStatus::kInvalid;
+  int dof = 0;
+  double nis = 0.0;   // y^T S^-1 y (0 for kInvalid)
+  double gate = 0.0;  // the chi-square threshold it was tested against
+  bool accepted() const { return status == UpdateStatus::kAccepted; }
+};
+
+// Updates per kind and outcome, for the log and the summary.
+struct UpdateCounts {
+  std::array<int, 4> accepted{};  // by UpdateKind
+  std::array<int, 4> rejected{};
+  std::array<int, 4> invalid{};
+};
+
+// The chi-square quantile for `dof` in 1-3 at probability 0.95 or 0.99 (the
+// table above); throws CheckError otherwise.
+double ChiSquareGate(int dof, double probability);
+
+// Not thread-safe; cheap to copy (the navigator runs an unaided copy beside
+// the aided one).
+class ErrorStateEkf {
+ public:
+  // `initial` at its time_s, `initial_covariance` of the error state (must be
+  // symmetric positive semi-definite). Throws OptionError for bad options.
+  ErrorStateEkf(const FilterOptions& options,
+                const NominalState& initial,
+                const Matrix15d& initial_covariance);
+
+  // Strapdown propagation of the nominal state and the covariance to
+  // sample.time_s, with the previous sample (the first call only records the
+  // sample when it is at the state's time; otherwise the interval uses this
+  // sample alone). Throws InputError for a sample not after the last one or
+  // more than max_imu_gap_s after it.
+  void Propagate(const ImuSample& sample);
+
+  // Barometric height as a NED down coordinate with its 1-sigma.
+  UpdateResult UpdateHeight(double down_m, double sigma_m);
+
+  // An absolute fix (dof 2 or 1) of the matcher; `ground_down_m` is the
+  // ground plane the frame was projected on (for the tilt term of H). With
+  // fix.has_heading and the position accepted, the heading is fused after it
+  // (its own gate); `heading` receives that result (kInvalid when none).
+  UpdateResult UpdatePosition(const PositionFix& fix,
+                              double ground_down_m,
+                              UpdateResult* heading = nullptr);
+
+  // Heading alone: true heading = predicted + correction_deg.
+  UpdateResult UpdateHeading(double correction_deg, double sigma_deg);
+
+  // Ground velocity from frame-to-frame registration, dof 2 (covariance) or
+  // dof 1 (along unit `direction_ne`, `variance_m2ps2`).
+  UpdateResult UpdateVelocity2(const Eigen::Vector2d& velocity_ne_mps,
+                               const Eigen::Matrix2d& covariance_m2ps2);
+  UpdateResult UpdateVelocity1(const Eigen::Vector2d& direction_ne,
+                               double velocity_mps,
+                               double variance_m2ps2);
+
+  // The generic update of the header (y, H, Rm given); `dof` = rows of H.
+  UpdateResult Update(UpdateKind kind,
+                      const Eigen::VectorXd& innovation,
+                      const Eigen::MatrixXd& h,
+                      const Eigen::MatrixXd& measurement_covariance);
+
+  const NominalState& state() const { return state_; }
+  const Matrix15d& covariance() const { return covariance_; }
+  const UpdateCounts& counts() const { return counts_; }
+  const FilterOptions& options() const { return options_; }
+  // Yaw of the attitude, radians in (-pi, pi].
+  double HeadingRad() const;
+
+ private:
+  FilterOptions options_;
+  NominalState state_;
+  Matrix15d covariance_;
+  UpdateCounts counts_;
+  bool have_last_sample_ = false;
+  ImuSample last_sample_;
+};
+
+// Error of `estimate` against `truth` in the error-state convention above
+// (truth = estimate + dx), e.g. for the NEES dx^T P^-1 dx.
+Vector15d ErrorState(const NominalState& estimate, const NominalState& truth);
+
+}  // namespace survey::nav

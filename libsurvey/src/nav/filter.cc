@@ -1,0 +1,320 @@
+// The equations are in the header (nav/filter.h); this file implements them.
+#include "survey/nav/filter.h"
+
+#include <cmath>
+#include <limits>
+
+#include "survey/util/error.h"
+
+namespace survey::nav {
+namespace {
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return m;
+}
+
+Eigen::Quaterniond ExpQuat(const Eigen::Vector3d& theta) {
+  const double angle = theta.norm();
+  if (angle < 1e-12) {
+    Eigen::Quaterniond q(1.0, 0.5 * theta.x(), 0.5 * theta.y(), 0.5 * theta.z());
+    return q.normalized();
+  }
+  return Eigen::Quaterniond(Eigen::AngleAxisd(angle, theta / angle));
+}
+
+double WrapPi(double a) {
+  a = std::remainder(a, 2.0 * M_PI);
+  return a <= -M_PI ? a + 2.0 * M_PI : a;
+}
+
+bool Finite(const Eigen::MatrixXd& m) { return m.allFinite(); }
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+}  // namespace
+
+void ImuNoise::Check() const {
+  const double values[] = {
+      accel_noise_density, gyro_noise_density, accel_bias_random_walk, gyro_bias_random_walk};
+  const char* names[] = {"accel_noise_density",
+                         "gyro_noise_density",
+                         "accel_bias_random_walk",
+                         "gyro_bias_random_walk"};
+  for (int i = 0; i < 4; ++i) {
+    if (!std::isfinite(values[i]) || values[i] < 0.0) {
+      throw OptionError(std::string("IMU noise ") + names[i] + " must be finite and >= 0");
+    }
+  }
+}
+
+void FilterOptions::Check() const {
+  imu.Check();
+  if (!std::isfinite(gravity_mps2) || gravity_mps2 < 9.7 || gravity_mps2 > 9.9) {
+    throw OptionError("filter gravity_mps2 must be in [9.7, 9.9]");
+  }
+  if (gate_probability != 0.95 && gate_probability != 0.99) {
+    throw OptionError("filter gate_probability must be 0.95 or 0.99");
+  }
+  if (!(max_imu_gap_s > 0.0) || !std::isfinite(max_imu_gap_s)) {
+    throw OptionError("filter max_imu_gap_s must be > 0");
+  }
+}
+
+const char* ToString(UpdateKind kind) {
+  switch (kind) {
+    case UpdateKind::kHeight:
+      return "height";
+    case UpdateKind::kPosition:
+      return "position";
+    case UpdateKind::kHeading:
+      return "heading";
+    case UpdateKind::kVelocity:
+      return "velocity";
+  }
+  return "?";
+}
+
+const char* ToString(UpdateStatus status) {
+  switch (status) {
+    case UpdateStatus::kAccepted:
+      return "accepted";
+    case UpdateStatus::kRejected:
+      return "rejected_gate";
+    case UpdateStatus::kInvalid:
+      return "invalid";
+  }
+  return "?";
+}
+
+double ChiSquareGate(int dof, double probability) {
+  SURVEY_CHECK(dof >= 1 && dof <= 3) << "dof " << dof;
+  if (probability == 0.95) {
+    constexpr double k95[] = {3.841, 5.991, 7.815};
+    return k95[dof - 1];
+  }
+  SURVEY_CHECK(probability == 0.99) << "probability " << probability;
+  constexpr double k99[] = {6.635, 9.210, 11.345};
+  return k99[dof - 1];
+}
+
+ErrorStateEkf::ErrorStateEkf(const FilterOptions& options,
+                             const NominalState& initial,
+                             const Matrix15d& initial_covariance)
+    : options_(options), state_(initial), covariance_(initial_covariance) {
+  options_.Check();
+  SURVEY_CHECK(initial_covariance.allFinite()) << "initial covariance";
+  covariance_ = 0.5 * (covariance_ + covariance_.transpose()).eval();
+  state_.ned_from_body.normalize();
+}
+
+void ErrorStateEkf::Propagate(const ImuSample& sample) {
+  if (!sample.specific_force_mps2.allFinite() || !sample.angular_rate_radps.allFinite() ||
+      !std::isfinite(sample.time_s)) {
+    throw InputError("IMU sample at t = " + std::to_string(sample.time_s) + " s is not finite");
+  }
+  const double dt = sample.time_s - state_.time_s;
+  if (dt <= 0.0) {
+    if (dt == 0.0) {  // a sample at the state's time: the start of the first interval
+      last_sample_ = sample;
+      have_last_sample_ = true;
+      return;
+    }
+    throw InputError("IMU time not increasing: sample at " + std::to_string(sample.time_s) +
+                     " s after the state at " + std::to_string(state_.time_s) + " s");
+  }
+  if (dt > options_.max_imu_gap_s) {
+    throw InputError("IMU gap of " + std::to_string(dt) +
+                     " s at t = " + std::to_string(state_.time_s) + " s (more than " +
+                     std::to_string(options_.max_imu_gap_s) + " s)");
+  }
+  const ImuSample& first = have_last_sample_ ? last_sample_ : sample;
+  const Eigen::Vector3d w =
+      0.5 * (first.angular_rate_radps + sample.angular_rate_radps) - state_.gyro_bias_radps;
+  const Eigen::Vector3d a =
+      0.5 * (first.specific_force_mps2 + sample.specific_force_mps2) - state_.accel_bias_mps2;
+  const Eigen::Vector3d g(0.0, 0.0, options_.gravity_mps2);
+
+  const Eigen::Quaterniond q0 = state_.ned_from_body;
+  const Eigen::Quaterniond q_mid = (q0 * ExpQuat(0.5 * dt * w)).normalized();
+  const Eigen::Quaterniond q1 = (q0 * ExpQuat(dt * w)).normalized();
+  const Eigen::Matrix3d r_mid = q_mid.toRotationMatrix();
+  const Eigen::Vector3d accel_ned = r_mid * a + g;
+
+  // Covariance first, with F and G at the interval's mean attitude.
+  Matrix15d f = Matrix15d::Zero();
+  f.block<3, 3>(kErrP, kErrV).setIdentity();
+  f.block<3, 3>(kErrV, kErrTheta) = -Skew(r_mid * a);
+  f.block<3, 3>(kErrV, kErrBa) = -r_mid;
+  f.block<3, 3>(kErrTheta, kErrBg) = -r_mid;
+  const Matrix15d phi = Matrix15d::Identity() + f * dt + 0.5 * dt * dt * f * f;
+
+  Eigen::Matrix<double, 15, 12> gm = Eigen::Matrix<double, 15, 12>::Zero();
+  gm.block<3, 3>(kErrV, 0) = -r_mid;
+  gm.block<3, 3>(kErrTheta, 3) = -r_mid;
+  gm.block<3, 3>(kErrBa, 6).setIdentity();
+  gm.block<3, 3>(kErrBg, 9).setIdentity();
+  Eigen::Matrix<double, 12, 1> qc;
+  const ImuNoise& n = options_.imu;
+  qc << Eigen::Vector3d::Constant(n.accel_noise_density * n.accel_noise_density),
+      Eigen::Vector3d::Constant(n.gyro_noise_density * n.gyro_noise_density),
+      Eigen::Vector3d::Constant(n.accel_bias_random_walk * n.accel_bias_random_walk),
+      Eigen::Vector3d::Constant(n.gyro_bias_random_walk * n.gyro_bias_random_walk);
+  const Eigen::Matrix<double, 15, 12> phi_g = phi * gm;
+  const Matrix15d qd = phi_g * qc.asDiagonal() * phi_g.transpose() * dt;
+  covariance_ = phi * covariance_ * phi.transpose() + qd;
+  covariance_ = 0.5 * (covariance_ + covariance_.transpose()).eval();
+
+  state_.position_ned_m += state_.velocity_ned_mps * dt + 0.5 * dt * dt * accel_ned;
+  state_.velocity_ned_mps += accel_ned * dt;
+  state_.ned_from_body = q1;
+  state_.time_s = sample.time_s;
+  last_sample_ = sample;
+  have_last_sample_ = true;
+}
+
+UpdateResult ErrorStateEkf::Update(UpdateKind kind,
+                                   const Eigen::VectorXd& innovation,
+                                   const Eigen::MatrixXd& h,
+                                   const Eigen::MatrixXd& measurement_covariance) {
+  UpdateResult result;
+  result.kind = kind;
+  result.dof = static_cast<int>(innovation.size());
+  const int k = static_cast<int>(kind);
+  SURVEY_CHECK(result.dof >= 1 && result.dof <= 3) << "update of " << result.dof << " rows";
+  SURVEY_CHECK(h.rows() == result.dof && h.cols() == 15) << "H is " << h.rows() << "x" << h.cols();
+  SURVEY_CHECK(measurement_covariance.rows() == result.dof &&
+               measurement_covariance.cols() == result.dof)
+      << "measurement covariance size";
+  result.gate = ChiSquareGate(result.dof, options_.gate_probability);
+  if (!Finite(innovation) || !Finite(h) || !Finite(measurement_covariance)) {
+    ++counts_.invalid[k];
+    return result;
+  }
+  const Eigen::MatrixXd rm = 0.5 * (measurement_covariance + measurement_covariance.transpose());
+  const Eigen::MatrixXd ph = covariance_ * h.transpose();
+  const Eigen::MatrixXd s = h * ph + rm;
+  const Eigen::LLT<Eigen::MatrixXd> llt(s);
+  if (llt.info() != Eigen::Success || rm.diagonal().minCoeff() <= 0.0) {
+    ++counts_.invalid[k];
+    return result;
+  }
+  result.nis = innovation.dot(llt.solve(innovation));
+  if (!(result.nis <= result.gate)) {
+    result.status = UpdateStatus::kRejected;
+    ++counts_.rejected[k];
+    return result;
+  }
+  const Eigen::MatrixXd gain = llt.solve(ph.transpose()).transpose();  // P H^T S^-1
+  const Vector15d dx = gain * innovation;
+  Matrix15d i_kh = Matrix15d::Identity() - gain * h;
+  covariance_ = i_kh * covariance_ * i_kh.transpose() + gain * rm * gain.transpose();
+  covariance_ = 0.5 * (covariance_ + covariance_.transpose()).eval();
+
+  state_.position_ned_m += dx.segment<3>(kErrP);
+  state_.velocity_ned_mps += dx.segment<3>(kErrV);
+  state_.ned_from_body = (ExpQuat(dx.segment<3>(kErrTheta)) * state_.ned_from_body).normalized();
+  state_.accel_bias_mps2 += dx.segment<3>(kErrBa);
+  state_.gyro_bias_radps += dx.segment<3>(kErrBg);
+  result.status = UpdateStatus::kAccepted;
+  ++counts_.accepted[k];
+  return result;
+}
+
+UpdateResult ErrorStateEkf::UpdateHeight(double down_m, double sigma_m) {
+  Eigen::Matrix<double, 1, 15> h = Eigen::Matrix<double, 1, 15>::Zero();
+  h(0, kErrP + 2) = 1.0;
+  Eigen::VectorXd y(1);
+  y(0) = down_m - state_.position_ned_m.z();
+  Eigen::MatrixXd rm(1, 1);
+  rm(0, 0) = sigma_m * sigma_m;
+  return Update(UpdateKind::kHeight, y, h, rm);
+}
+
+UpdateResult ErrorStateEkf::UpdatePosition(const PositionFix& fix,
+                                           double ground_down_m,
+                                           UpdateResult* heading) {
+  if (heading != nullptr) *heading = UpdateResult{UpdateKind::kHeading};
+  Eigen::Matrix<double, 2, 15> h2 = Eigen::Matrix<double, 2, 15>::Zero();
+  h2.block<2, 2>(0, kErrP).setIdentity();
+  const double h_agl = ground_down_m - state_.position_ned_m.z();
+  h2(0, kErrTheta + 1) = h_agl;
+  h2(1, kErrTheta + 0) = -h_agl;
+  const Eigen::Vector2d y2 = fix.position_ne_m - state_.position_ned_m.head<2>();
+  UpdateResult result;
+  if (fix.dof == 2) {
+    result = Update(UpdateKind::kPosition, y2, h2, fix.covariance_ne_m2);
+  } else {
+    SURVEY_CHECK(fix.dof == 1) << "fix dof " << fix.dof;
+    const Eigen::Vector2d u = fix.constrained_direction_ne.normalized();
+    Eigen::VectorXd y(1);
+    y(0) = u.dot(y2);
+    Eigen::MatrixXd rm(1, 1);
+    rm(0, 0) = fix.variance_m2;
+    result = Update(UpdateKind::kPosition, y, u.transpose() * h2, rm);
+  }
+  if (result.accepted() && fix.has_heading && heading != nullptr) {
+    *heading = UpdateHeading(fix.heading_correction_deg, fix.heading_sigma_deg);
+  }
+  return result;
+}
+
+double ErrorStateEkf::HeadingRad() const {
+  const Eigen::Matrix3d r = state_.ned_from_body.toRotationMatrix();
+  return std::atan2(r(1, 0), r(0, 0));
+}
+
+UpdateResult ErrorStateEkf::UpdateHeading(double correction_deg, double sigma_deg) {
+  const Eigen::Matrix3d r = state_.ned_from_body.toRotationMatrix();
+  const double c = r(0, 0) * r(0, 0) + r(1, 0) * r(1, 0);
+  Eigen::Matrix<double, 1, 15> h = Eigen::Matrix<double, 1, 15>::Zero();
+  if (c > 1e-9) {
+    h(0, kErrTheta + 0) = -r(0, 0) * r(2, 0) / c;
+    h(0, kErrTheta + 1) = -r(1, 0) * r(2, 0) / c;
+  }
+  h(0, kErrTheta + 2) = 1.0;
+  Eigen::VectorXd y(1);
+  y(0) = WrapPi(correction_deg * kDegToRad);
+  Eigen::MatrixXd rm(1, 1);
+  const double sigma_rad = sigma_deg * kDegToRad;
+  rm(0, 0) = sigma_rad * sigma_rad;
+  if (c <= 1e-9) y(0) = std::numeric_limits<double>::quiet_NaN();  // heading undefined
+  return Update(UpdateKind::kHeading, y, h, rm);
+}
+
+UpdateResult ErrorStateEkf::UpdateVelocity2(const Eigen::Vector2d& velocity_ne_mps,
+                                            const Eigen::Matrix2d& covariance_m2ps2) {
+  Eigen::Matrix<double, 2, 15> h = Eigen::Matrix<double, 2, 15>::Zero();
+  h.block<2, 2>(0, kErrV).setIdentity();
+  const Eigen::Vector2d y = velocity_ne_mps - state_.velocity_ned_mps.head<2>();
+  return Update(UpdateKind::kVelocity, y, h, covariance_m2ps2);
+}
+
+UpdateResult ErrorStateEkf::UpdateVelocity1(const Eigen::Vector2d& direction_ne,
+                                            double velocity_mps,
+                                            double variance_m2ps2) {
+  const Eigen::Vector2d u = direction_ne.normalized();
+  Eigen::Matrix<double, 1, 15> h = Eigen::Matrix<double, 1, 15>::Zero();
+  h.block<1, 2>(0, kErrV) = u.transpose();
+  Eigen::VectorXd y(1);
+  y(0) = velocity_mps - u.dot(state_.velocity_ned_mps.head<2>());
+  Eigen::MatrixXd rm(1, 1);
+  rm(0, 0) = variance_m2ps2;
+  return Update(UpdateKind::kVelocity, y, h, rm);
+}
+
+Vector15d ErrorState(const NominalState& estimate, const NominalState& truth) {
+  Vector15d dx;
+  dx.segment<3>(kErrP) = truth.position_ned_m - estimate.position_ned_m;
+  dx.segment<3>(kErrV) = truth.velocity_ned_mps - estimate.velocity_ned_mps;
+  const Eigen::AngleAxisd aa(truth.ned_from_body * estimate.ned_from_body.conjugate());
+  Eigen::Vector3d theta = aa.angle() * aa.axis();
+  if (aa.angle() > M_PI) theta = (aa.angle() - 2.0 * M_PI) * aa.axis();
+  dx.segment<3>(kErrTheta) = theta;
+  dx.segment<3>(kErrBa) = truth.accel_bias_mps2 - estimate.accel_bias_mps2;
+  dx.segment<3>(kErrBg) = truth.gyro_bias_radps - estimate.gyro_bias_radps;
+  return dx;
+}
+
+}  // namespace survey::nav

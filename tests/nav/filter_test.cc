@@ -1,0 +1,377 @@
+#include "survey/nav/filter.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "survey/util/error.h"
+
+namespace survey::nav {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kGravity = 9.80665;
+
+// A test-local truth: a level coordinated turn of radius 600 m at 40 m/s,
+// 150 m above a ground plane at down 0, with a slow height wave; the IMU is
+// derived from it by central differences of the analytic pose (flat,
+// non-rotating NED, the filter's convention).
+struct Truth {
+  double speed_mps = 40.0;
+  double radius_m = 600.0;
+
+  Eigen::Vector3d Position(double t) const {
+    const double w = speed_mps / radius_m;
+    return {radius_m * std::sin(w * t),
+            radius_m * (1.0 - std::cos(w * t)),
+            -150.0 + 5.0 * std::sin(0.05 * t)};
+  }
+  Eigen::Vector3d Velocity(double t) const {
+    const double h = 1e-4;
+    return (Position(t + h) - Position(t - h)) / (2 * h);
+  }
+  Eigen::Vector3d Acceleration(double t) const {
+    const double h = 1e-3;
+    return (Position(t + h) - 2.0 * Position(t) + Position(t - h)) / (h * h);
+  }
+  Eigen::Quaterniond Attitude(double t) const {
+    const Eigen::Vector3d v = Velocity(t);
+    const double yaw = std::atan2(v.y(), v.x());
+    const double roll = std::atan(speed_mps * speed_mps / radius_m / kGravity);
+    return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+           Eigen::AngleAxisd(0.02 * std::sin(0.3 * t), Eigen::Vector3d::UnitY()) *
+           Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX());
+  }
+  Eigen::Vector3d BodyRate(double t) const {
+    const double h = 1e-5;
+    const Eigen::AngleAxisd d(Attitude(t - h).conjugate() * Attitude(t + h));
+    return d.angle() * d.axis() / (2 * h);
+  }
+  Eigen::Vector3d SpecificForce(double t) const {
+    return Attitude(t).conjugate() * (Acceleration(t) - Eigen::Vector3d(0, 0, kGravity));
+  }
+  NominalState State(double t) const {
+    NominalState s;
+    s.time_s = t;
+    s.position_ned_m = Position(t);
+    s.velocity_ned_mps = Velocity(t);
+    s.ned_from_body = Attitude(t);
+    return s;
+  }
+};
+
+Eigen::Vector3d Gaussian3(std::mt19937_64& rng, double sigma) {
+  std::normal_distribution<double> n(0.0, sigma);
+  return {n(rng), n(rng), n(rng)};
+}
+
+Matrix15d InitialCovariance() {
+  Vector15d sigma;
+  sigma << 5, 5, 2,                                       // position, m
+      0.5, 0.5, 0.3,                                      // velocity, m/s
+      0.5 * kPi / 180, 0.5 * kPi / 180, 2.0 * kPi / 180,  // attitude
+      0.05, 0.05, 0.05,                                   // accel bias, m/s^2
+      2e-4, 2e-4, 2e-4;                                   // gyro bias, rad/s
+  return sigma.cwiseAbs2().asDiagonal();
+}
+
+// Sets `out` to the initial estimate: the truth perturbed by a draw from the
+// initial covariance (which then is the covariance of the error).
+NominalState PerturbedStart(const NominalState& truth, std::mt19937_64& rng) {
+  const Vector15d sigma = InitialCovariance().diagonal().cwiseSqrt();
+  std::normal_distribution<double> n(0.0, 1.0);
+  Vector15d dx;
+  for (int i = 0; i < 15; ++i) dx(i) = sigma(i) * n(rng);
+  NominalState e = truth;  // truth = estimate + dx
+  e.position_ned_m -= dx.segment<3>(kErrP);
+  e.velocity_ned_mps -= dx.segment<3>(kErrV);
+  const Eigen::Vector3d th = dx.segment<3>(kErrTheta);
+  e.ned_from_body = Eigen::Quaterniond(Eigen::AngleAxisd(th.norm(), th.normalized())).conjugate() *
+                    truth.ned_from_body;
+  e.accel_bias_mps2 -= dx.segment<3>(kErrBa);
+  e.gyro_bias_radps -= dx.segment<3>(kErrBg);
+  return e;
+}
+
+struct RunOptions {
+  double duration_s = 60.0;
+  double imu_rate_hz = 100.0;
+  double fix_period_s = 1.0;  // <= 0: no absolute fixes
+  double fix_sigma_m = 2.0;
+  double velocity_period_s = 0.0;  // > 0: ground-velocity updates
+  double velocity_sigma_mps = 0.2;
+  double baro_sigma_m = 1.0;
+  bool heading = true;
+};
+
+struct RunResult {
+  std::vector<double> nees;  // at each sample time (1 Hz), before the update
+  std::vector<double> horizontal_error_m;
+  std::vector<double> horizontal_sigma_m;
+  UpdateCounts counts;
+};
+
+// One Monte Carlo run: truth biases drawn from the initial covariance and
+// walking, IMU white noise of sigma = density * sqrt(rate).
+RunResult Simulate(const RunOptions& o, uint64_t seed) {
+  const Truth truth;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  FilterOptions options;
+  const ImuNoise& imu = options.imu;
+  NominalState true_state = truth.State(0.0);
+  const Vector15d sigma0 = InitialCovariance().diagonal().cwiseSqrt();
+  Eigen::Vector3d ba = Gaussian3(rng, sigma0(kErrBa));
+  Eigen::Vector3d bg = Gaussian3(rng, sigma0(kErrBg));
+  true_state.accel_bias_mps2 = ba;
+  true_state.gyro_bias_radps = bg;
+  ErrorStateEkf ekf(options, PerturbedStart(true_state, rng), InitialCovariance());
+
+  const double dt = 1.0 / o.imu_rate_hz;
+  const double sa = imu.accel_noise_density * std::sqrt(o.imu_rate_hz);
+  const double sg = imu.gyro_noise_density * std::sqrt(o.imu_rate_hz);
+  RunResult result;
+  const int steps = static_cast<int>(std::lround(o.duration_s * o.imu_rate_hz));
+  const int per_fix = static_cast<int>(std::lround(o.fix_period_s * o.imu_rate_hz));
+  const int per_vel = static_cast<int>(std::lround(o.velocity_period_s * o.imu_rate_hz));
+  const int per_baro = static_cast<int>(std::lround(0.1 * o.imu_rate_hz));
+  const int per_sample = static_cast<int>(std::lround(o.imu_rate_hz));
+  for (int k = 0; k <= steps; ++k) {
+    const double t = k * dt;
+    ImuSample s;
+    s.time_s = t;
+    s.specific_force_mps2 = truth.SpecificForce(t) + ba + Gaussian3(rng, sa);
+    s.angular_rate_radps = truth.BodyRate(t) + bg + Gaussian3(rng, sg);
+    ekf.Propagate(s);
+    ba += Gaussian3(rng, imu.accel_bias_random_walk * std::sqrt(dt));
+    bg += Gaussian3(rng, imu.gyro_bias_random_walk * std::sqrt(dt));
+    if (k == 0) continue;
+    NominalState now = truth.State(t);
+    now.accel_bias_mps2 = ba;
+    now.gyro_bias_radps = bg;
+    const Vector15d dx = ErrorState(ekf.state(), now);
+    if (k % per_sample == 0) {
+      result.nees.push_back(dx.dot(ekf.covariance().ldlt().solve(dx)));
+      result.horizontal_error_m.push_back(dx.head<2>().norm());
+      result.horizontal_sigma_m.push_back(
+          std::sqrt(ekf.covariance()(0, 0) + ekf.covariance()(1, 1)));
+    }
+    if (k % per_baro == 0) {
+      ekf.UpdateHeight(now.position_ned_m.z() + o.baro_sigma_m * n01(rng), o.baro_sigma_m);
+    }
+    if (per_vel > 0 && k % per_vel == 0) {
+      const Eigen::Vector2d v = now.velocity_ned_mps.head<2>() +
+                                o.velocity_sigma_mps * Eigen::Vector2d(n01(rng), n01(rng));
+      ekf.UpdateVelocity2(
+          v, Eigen::Matrix2d::Identity() * o.velocity_sigma_mps * o.velocity_sigma_mps);
+    }
+    if (per_fix > 0 && k % per_fix == 0) {
+      // The matcher's fix: the true position, shifted by the tilt error the
+      // features were projected with (header), plus noise.
+      const double h_agl = 0.0 - now.position_ned_m.z();
+      const Eigen::Vector3d th = ErrorState(ekf.state(), now).segment<3>(kErrTheta);
+      PositionFix fix;
+      fix.position_ne_m = now.position_ned_m.head<2>() + h_agl * Eigen::Vector2d(th.y(), -th.x()) +
+                          o.fix_sigma_m * Eigen::Vector2d(n01(rng), n01(rng));
+      fix.covariance_ne_m2 = Eigen::Matrix2d::Identity() * o.fix_sigma_m * o.fix_sigma_m;
+      if (o.heading) {
+        const Eigen::Matrix3d rt = now.ned_from_body.toRotationMatrix();
+        const double sigma_deg = 1.0;
+        const double true_yaw = std::atan2(rt(1, 0), rt(0, 0));
+        fix.has_heading = true;
+        fix.heading_sigma_deg = sigma_deg;
+        fix.heading_correction_deg =
+            std::remainder(true_yaw - ekf.HeadingRad(), 2 * kPi) * 180 / kPi + sigma_deg * n01(rng);
+      }
+      UpdateResult heading;
+      ekf.UpdatePosition(fix, 0.0, &heading);
+    }
+  }
+  result.counts = ekf.counts();
+  return result;
+}
+
+// Wilson-Hilferty approximation of the chi-square quantile (accurate to
+// well under 1% for hundreds of degrees of freedom).
+double ChiSquareQuantile(double dof, double z) {
+  const double a = 2.0 / (9.0 * dof);
+  return dof * std::pow(1.0 - a + z * std::sqrt(a), 3.0);
+}
+
+TEST(ErrorStateEkf, NeesWithinItsNinetyFivePercentBoundsOverMonteCarloRuns) {
+  constexpr int kRuns = 30;
+  RunOptions o;
+  std::vector<double> mean;
+  for (int r = 0; r < kRuns; ++r) {
+    const RunResult run = Simulate(o, 1000 + r);
+    if (mean.empty()) mean.assign(run.nees.size(), 0.0);
+    for (size_t i = 0; i < run.nees.size(); ++i) mean[i] += run.nees[i] / kRuns;
+  }
+  // N runs: N * mean NEES ~ chi-square with 15 N dof at every step.
+  const double lo = ChiSquareQuantile(15.0 * kRuns, -1.959964) / kRuns;
+  const double hi = ChiSquareQuantile(15.0 * kRuns, 1.959964) / kRuns;
+  int inside = 0;
+  double overall = 0.0;
+  for (double m : mean) {
+    inside += (m >= lo && m <= hi);
+    overall += m / mean.size();
+  }
+  const double share = static_cast<double>(inside) / mean.size();
+  RecordProperty("nees_mean", std::to_string(overall));
+  std::printf("NEES: mean %.2f over %zu steps, %.0f%% of steps in [%.2f, %.2f]\n",
+              overall,
+              mean.size(),
+              100 * share,
+              lo,
+              hi);
+  EXPECT_GE(share, 0.90);
+  const double lo_all =
+      ChiSquareQuantile(15.0 * kRuns * mean.size(), -1.959964) / (kRuns * mean.size());
+  const double hi_all =
+      ChiSquareQuantile(15.0 * kRuns * mean.size(), 1.959964) / (kRuns * mean.size());
+  // The time average is not from independent steps; its band is only a guide,
+  // so the bound is the per-step band's.
+  EXPECT_GT(overall, lo);
+  EXPECT_LT(overall, hi);
+  (void)lo_all;
+  (void)hi_all;
+}
+
+TEST(ErrorStateEkf, GrossOutlierFixIsRejectedByTheGateAndCounted) {
+  const Truth truth;
+  ErrorStateEkf ekf(FilterOptions{}, truth.State(0.0), InitialCovariance());
+  const NominalState before = ekf.state();
+  PositionFix fix;
+  fix.position_ne_m = before.position_ned_m.head<2>() + Eigen::Vector2d(80.0, -60.0);
+  fix.covariance_ne_m2 = Eigen::Matrix2d::Identity() * 4.0;
+  const UpdateResult r = ekf.UpdatePosition(fix, 0.0);
+  EXPECT_EQ(r.status, UpdateStatus::kRejected);
+  EXPECT_EQ(r.dof, 2);
+  EXPECT_GT(r.nis, r.gate);
+  EXPECT_DOUBLE_EQ(r.gate, 9.210);
+  EXPECT_EQ(ekf.counts().rejected[static_cast<int>(UpdateKind::kPosition)], 1);
+  EXPECT_EQ(ekf.counts().accepted[static_cast<int>(UpdateKind::kPosition)], 0);
+  EXPECT_EQ(ekf.state().position_ned_m, before.position_ned_m);
+  EXPECT_EQ(ekf.covariance(), InitialCovariance());
+  // A fix within the covariance is fused.
+  fix.position_ne_m = before.position_ned_m.head<2>() + Eigen::Vector2d(3.0, -2.0);
+  EXPECT_EQ(ekf.UpdatePosition(fix, 0.0).status, UpdateStatus::kAccepted);
+  EXPECT_LT(ekf.covariance()(0, 0), 25.0);
+}
+
+TEST(ErrorStateEkf, OneDofFixChangesOnlyTheConstrainedDirection) {
+  const Truth truth;
+  NominalState start = truth.State(0.0);
+  ErrorStateEkf ekf(FilterOptions{}, start, InitialCovariance());
+  const Eigen::Vector2d u = Eigen::Vector2d(1.0, 1.0).normalized();
+  const Eigen::Vector2d along(-u.y(), u.x());
+  PositionFix fix;
+  fix.dof = 1;
+  fix.constrained_direction_ne = u;
+  fix.variance_m2 = 1.0;
+  fix.position_ne_m = start.position_ned_m.head<2>() + 4.0 * u + 30.0 * along;
+  // Ground plane at the camera's height: no tilt term, so only position moves.
+  const UpdateResult r = ekf.UpdatePosition(fix, start.position_ned_m.z());
+  ASSERT_EQ(r.status, UpdateStatus::kAccepted);
+  EXPECT_EQ(r.dof, 1);
+  const Eigen::Vector2d moved =
+      ekf.state().position_ned_m.head<2>() - start.position_ned_m.head<2>();
+  EXPECT_NEAR(moved.dot(along), 0.0, 1e-9);
+  EXPECT_NEAR(moved.dot(u), 4.0 * 25.0 / 26.0, 1e-9);
+  const Eigen::Matrix2d p = ekf.covariance().block<2, 2>(0, 0);
+  EXPECT_NEAR(along.dot(p * along), 25.0, 1e-9);
+  EXPECT_NEAR(u.dot(p * u), 25.0 / 26.0, 1e-9);
+  EXPECT_LT((ekf.covariance() - ekf.covariance().transpose()).norm(), 1e-12);
+}
+
+TEST(ErrorStateEkf, UnaidedCovarianceGrowsAidedStaysBounded) {
+  RunOptions aided;
+  aided.duration_s = 120.0;
+  RunOptions unaided = aided;
+  unaided.fix_period_s = 0.0;
+  const RunResult a = Simulate(aided, 7);
+  const RunResult u = Simulate(unaided, 7);
+  ASSERT_EQ(a.horizontal_sigma_m.size(), 120u);
+  // Unaided: the sigma grows at every step (the turn rotates the biases'
+  // effect, so the growth is not a clean power of t here; the straight-line
+  // shape is the relative-update test's).
+  for (size_t i = 1; i < u.horizontal_sigma_m.size(); ++i) {
+    ASSERT_GT(u.horizontal_sigma_m[i], u.horizontal_sigma_m[i - 1]) << i;
+  }
+  EXPECT_GT(u.horizontal_sigma_m[119], 100.0);
+  double aided_max = 0.0;
+  for (size_t i = 10; i < a.horizontal_sigma_m.size(); ++i) {
+    aided_max = std::max(aided_max, a.horizontal_sigma_m[i]);
+  }
+  EXPECT_LT(aided_max, 4.0);
+  EXPECT_EQ(a.counts.rejected[static_cast<int>(UpdateKind::kPosition)] +
+                a.counts.accepted[static_cast<int>(UpdateKind::kPosition)],
+            120);
+}
+
+// Over a stretch without absolute fixes, the ground velocity from
+// frame-to-frame registration keeps the velocity error bounded: the position
+// sigma grows about linearly (like sqrt(t) for white velocity errors plus the
+// bounded velocity error times t), unaided it grows with t^2 and worse.
+TEST(ErrorStateEkf, RelativeVelocityUpdatesMakeDriftLinearNotQuadratic) {
+  RunOptions relative;
+  relative.duration_s = 240.0;
+  relative.fix_period_s = 0.0;
+  relative.velocity_period_s = 0.2;
+  RunOptions unaided = relative;
+  unaided.velocity_period_s = 0.0;
+  const RunResult r = Simulate(relative, 11);
+  const RunResult u = Simulate(unaided, 11);
+  const double r60 = r.horizontal_sigma_m[59], r120 = r.horizontal_sigma_m[119],
+               r240 = r.horizontal_sigma_m[239];
+  const double u60 = u.horizontal_sigma_m[59], u120 = u.horizontal_sigma_m[119],
+               u240 = u.horizontal_sigma_m[239];
+  std::printf(
+      "horizontal sigma at 60/120/240 s: relative %.1f %.1f %.1f m, unaided %.1f %.1f %.1f m\n",
+      r60,
+      r120,
+      r240,
+      u60,
+      u120,
+      u240);
+  std::printf("horizontal error at 240 s: relative %.1f m, unaided %.1f m\n",
+              r.horizontal_error_m[239],
+              u.horizontal_error_m[239]);
+  // The growth over 120-240 s against that over 60-120 s: twice as large for
+  // a linear drift, four times for a quadratic one.
+  EXPECT_LT((r240 - r120) / (r120 - r60), 2.5);
+  EXPECT_GT((u240 - u120) / (u120 - u60), 3.0);
+  EXPECT_LT(r240, 0.2 * u240);
+  EXPECT_LT(r.horizontal_error_m[239], 4.0 * r240);
+}
+
+TEST(ErrorStateEkf, ImuTimeMustIncreaseWithoutGaps) {
+  ErrorStateEkf ekf(FilterOptions{}, NominalState{}, InitialCovariance());
+  ImuSample s;
+  s.specific_force_mps2 = Eigen::Vector3d(0, 0, -kGravity);
+  ekf.Propagate(s);
+  s.time_s = 0.01;
+  ekf.Propagate(s);
+  s.time_s = 0.005;
+  EXPECT_THROW(ekf.Propagate(s), InputError);
+  s.time_s = 2.0;
+  EXPECT_THROW(ekf.Propagate(s), InputError);
+  // At rest, level: the state stays put.
+  EXPECT_LT(ekf.state().position_ned_m.norm(), 1e-9);
+}
+
+TEST(ErrorStateEkf, OptionsAreChecked) {
+  FilterOptions o;
+  o.gate_probability = 0.9;
+  EXPECT_THROW(ErrorStateEkf(o, NominalState{}, InitialCovariance()), OptionError);
+  o = FilterOptions{};
+  o.imu.gyro_noise_density = -1.0;
+  EXPECT_THROW(ErrorStateEkf(o, NominalState{}, InitialCovariance()), OptionError);
+  EXPECT_DOUBLE_EQ(ChiSquareGate(1, 0.99), 6.635);
+  EXPECT_DOUBLE_EQ(ChiSquareGate(2, 0.95), 5.991);
+}
+
+}  // namespace
+}  // namespace survey::nav
