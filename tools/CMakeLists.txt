@@ -6,6 +6,9 @@ add_library(survey_commands STATIC ${SURVEY_TOOL_SOURCES})
 target_include_directories(survey_commands PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(survey_commands PUBLIC survey::survey CLI11::CLI11 PRIVATE survey_warnings
                       GDAL::GDAL)
+# survey navigate finds its report script (nav_report.py) in the source tree.
+target_compile_definitions(survey_commands PRIVATE
+                           SURVEY_TOOLS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_executable(survey_tool main.cc)
 set_target_properties(survey_tool PROPERTIES OUTPUT_NAME survey)

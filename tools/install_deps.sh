@@ -7,7 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config git
   libopencv-dev libopencv-contrib-dev
-  libgdal-dev gdal-bin python3-gdal
+  libgdal-dev gdal-bin python3-gdal python3-matplotlib
   libgeographiclib-dev
   libsqlite3-dev sqlite3
   libeigen3-dev

@@ -11,6 +11,7 @@
 #include "survey/util/error.h"
 
 #include "commands.h"
+#include "navigate_command.h"
 
 int main(int argc, char** argv) {
   using namespace survey::tools;
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
   QueryOptions query;
   ExportGeoJsonOptions export_geojson;
   MergeOptions merge;
+  NavigateOptions navigate;
   std::vector<std::pair<CLI::App*, std::function<int()>>> verbs = {
       {AddSynthCommand(app, &synth), [&] { return RunSynth(synth); }},
       {AddTrainCommand(app, &train), [&] { return RunTrain(train); }},
@@ -43,6 +45,7 @@ int main(int argc, char** argv) {
       {AddExportGeoJsonCommand(app, &export_geojson),
        [&] { return RunExportGeoJson(export_geojson); }},
       {AddMergeCommand(app, &merge), [&] { return RunMerge(merge); }},
+      {AddNavigateCommand(app, &navigate), [&] { return RunNavigate(navigate); }},
   };
 
   try {

@@ -1,0 +1,168 @@
+// The onboard loop: IMU samples and camera frames in time order through the
+// filter (filter.h), the frame feature extractor (frame_features.h) and the
+// matcher (matcher.h).
+//
+// Per IMU sample: propagate; every baro_period_s the barometric height (as a
+// NED down coordinate) is fused. The barometer's offset is not in the state:
+// its 1-sigma (noise and offset together) is fused at a low rate, so the
+// height is not over-trusted.
+// Per frame (at the last IMU sample at or before it):
+//   1. the camera pose predicted from the estimate (geo::CameraPoseFromBody);
+//   2. FrameFeatureExtractor: the frame's road features on the ground plane;
+//   3. relative update (with relative_updates): the features registered onto
+//      the previous frame's (RegisterGroundFeatures below) give the camera's
+//      ground displacement d between the two frames:
+//        d = (p_k - p_{k-1}) - t,
+//      p_k, p_{k-1} the predicted horizontal positions each frame was projected
+//      with and t the shift taking the previous frame's features onto this
+//      one's (both projections see the same ground, so their shift is the
+//      change of the prediction's error). Against the filter's own predicted
+//      displacement D = p_k - p+_{k-1} (p+ after the previous frame's updates)
+//      it measures the velocity error: the ground velocity
+//        z = v_k + (d - D) / dt,  covariance Cov(t) / dt^2,
+//      is fused (UpdateVelocity2, or UpdateVelocity1 along the constrained
+//      direction when the features constrain only one, a straight road);
+//   4. Matcher::Match with the predicted horizontal position and covariance;
+//      a fix goes through UpdatePosition (gated; a rejected fix is logged
+//      with its NIS and never fused).
+// An unaided copy of the filter receives the same IMU and baro, nothing else,
+// for the drift figures.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "survey/classify/model.h"
+#include "survey/features/extract.h"
+#include "survey/geo/camera.h"
+#include "survey/nav/filter.h"
+#include "survey/nav/frame_features.h"
+#include "survey/nav/ground_features.h"
+#include "survey/nav/matcher.h"
+#include "survey/store/store.h"
+
+namespace survey::nav {
+
+// Frame-to-frame registration of two frames' ground features: translation
+// only (the frames are 0.1-0.2 s apart), by a few iterations of nearest
+// neighbours within `gate_m`: intersections point to point, road centreline
+// samples (every sample_spacing_m) point to the other frame's nearest
+// centreline segment (along its normal only, so a straight road constrains
+// only across itself).
+struct RegistrationOptions {
+  double gate_m = 4.0;            // nearest-neighbour gate
+  double sample_spacing_m = 8.0;  // road samples (about independent errors)
+  double point_sigma_m = 0.6;     // 1-sigma of one intersection or road sample
+  int min_pairs = 3;              // intersections + road samples
+  // A direction constrained to worse than this 1-sigma is left out (dof 1).
+  double max_sigma_m = 1.0;
+  void Check() const;  // throws OptionError naming the option
+};
+
+struct Registration {
+  bool ok = false;
+  int dof = 0;                                              // 2, 1, or 0 when !ok
+  Eigen::Vector2d shift_ne_m = Eigen::Vector2d::Zero();     // previous + shift = current
+  Eigen::Matrix2d covariance_m2 = Eigen::Matrix2d::Zero();  // dof 2
+  Eigen::Vector2d direction_ne = Eigen::Vector2d::UnitX();  // dof 1: the constrained one
+  double variance_m2 = 0.0;                                 // dof 1, along direction_ne
+  int pairs = 0;
+};
+
+Registration RegisterGroundFeatures(const GroundFeatures& previous,
+                                    const GroundFeatures& current,
+                                    const RegistrationOptions& options);
+
+struct NavigatorOptions {
+  FilterOptions filter;
+  MatcherOptions matcher;
+  features::ExtractOptions extract;
+  FrameGridOptions grid;
+  RegistrationOptions registration;
+  bool relative_updates = true;
+  bool absolute_updates = true;  // false: the matcher is not called
+  double baro_period_s = 1.0;
+  double baro_sigma_m = 2.0;  // noise and offset together
+  void Check() const;         // throws OptionError naming the option
+};
+
+// Wall time of one frame per module, milliseconds (Table 3).
+struct ModuleTimes {
+  double extraction_ms = 0.0;  // the core on the ground grid
+  double projection_ms = 0.0;  // the grid warp with the predicted pose
+  double matching_ms = 0.0;    // Matcher::Match, region queries included
+  double query_ms = 0.0;       // of which region queries, when the matcher says
+  double registration_ms = 0.0;
+  double update_ms = 0.0;  // the filter updates of the frame
+};
+
+// The estimate and its 1-sigma at one time.
+struct EstimateRow {
+  NominalState state;
+  Eigen::Vector3d position_sigma_m = Eigen::Vector3d::Zero();  // N, E, D
+  double heading_deg = 0.0;                                    // [0, 360)
+  double heading_sigma_deg = 0.0;
+};
+
+struct FrameLog {
+  int index = 0;
+  double time_s = 0.0;
+  EstimateRow aided;    // after the frame's updates
+  EstimateRow unaided;  // IMU and baro only
+  int detected = 0;
+  int matched = 0;
+  MatchThread thread = MatchThread::kNone;
+  MatchStatus match_status = MatchStatus::kNoFeatures;
+  std::string reason;  // the matcher's reason, when no fix
+  bool has_fix = false;
+  PositionFix fix;
+  std::vector<MatchedPair> pairs;
+  UpdateResult fix_update;      // kInvalid when no fix
+  UpdateResult heading_update;  // kInvalid when none
+  UpdateResult velocity_update;
+  Registration registration;
+  Eigen::Vector2d predicted_ne_m = Eigen::Vector2d::Zero();  // before the updates
+  ModuleTimes times;
+  int region_queries = 0;  // the matcher's cache misses so far
+  // "accepted", "no_features", "no_candidates", "ambiguous", "inconsistent",
+  // "rejected_gate", "invalid": the fate of this frame's absolute update.
+  std::string Outcome() const;
+};
+
+// Not thread-safe. `store` must outlive it.
+class Navigator {
+ public:
+  // Throws OptionError for bad options, IncompatibleError for a model of
+  // another band layout than the frames'.
+  Navigator(const store::Store& store,
+            const geo::LocalNed& frame,
+            const classify::Model& model,
+            const geo::PinholeCamera& camera,
+            double ground_down_m,
+            const NominalState& initial,
+            const Matrix15d& initial_covariance,
+            const NavigatorOptions& options);
+  ~Navigator();
+
+  // One IMU sample and the barometric NED down coordinate measured with it.
+  // Throws InputError for time going back or a gap (filter.h).
+  void AddImu(const ImuSample& sample, double baro_down_m);
+
+  // One frame, at the current filter time (the caller feeds the IMU up to
+  // the frame's time first).
+  FrameLog AddFrame(int index, const raster::Image& frame);
+
+  EstimateRow Aided() const;
+  EstimateRow Unaided() const;
+  const ErrorStateEkf& aided_filter() const;
+  const ErrorStateEkf& unaided_filter() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace survey::nav

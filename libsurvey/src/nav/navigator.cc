@@ -1,0 +1,341 @@
+// The loop and the registration of navigator.h; the filter's equations are in
+// filter.h.
+#include "survey/nav/navigator.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "survey/util/error.h"
+
+namespace survey::nav {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+// Road centreline points every `spacing_m` along each road.
+std::vector<Eigen::Vector2d> SampleRoads(const std::vector<GroundRoad>& roads, double spacing_m) {
+  std::vector<Eigen::Vector2d> samples;
+  for (const GroundRoad& road : roads) {
+    const auto& c = road.centreline_ne_m;
+    if (c.size() < 2) continue;
+    double next = 0.5 * spacing_m, walked = 0.0;
+    for (size_t i = 1; i < c.size(); ++i) {
+      const Eigen::Vector2d seg = c[i] - c[i - 1];
+      const double len = seg.norm();
+      while (len > 0.0 && next <= walked + len) {
+        samples.push_back(c[i - 1] + seg * ((next - walked) / len));
+        next += spacing_m;
+      }
+      walked += len;
+    }
+  }
+  return samples;
+}
+
+struct Segment {
+  Eigen::Vector2d a, b;
+};
+
+std::vector<Segment> Segments(const std::vector<GroundRoad>& roads) {
+  std::vector<Segment> segments;
+  for (const GroundRoad& road : roads) {
+    for (size_t i = 1; i < road.centreline_ne_m.size(); ++i) {
+      if ((road.centreline_ne_m[i] - road.centreline_ne_m[i - 1]).squaredNorm() > 1e-12) {
+        segments.push_back({road.centreline_ne_m[i - 1], road.centreline_ne_m[i]});
+      }
+    }
+  }
+  return segments;
+}
+
+EstimateRow Row(const ErrorStateEkf& ekf) {
+  EstimateRow row;
+  row.state = ekf.state();
+  const Matrix15d& p = ekf.covariance();
+  row.position_sigma_m = p.diagonal().segment<3>(kErrP).cwiseMax(0.0).cwiseSqrt();
+  double heading = ekf.HeadingRad() * kRadToDeg;
+  if (heading < 0.0) heading += 360.0;
+  row.heading_deg = heading;
+  row.heading_sigma_deg = std::sqrt(std::max(0.0, p(kErrTheta + 2, kErrTheta + 2))) * kRadToDeg;
+  return row;
+}
+
+}  // namespace
+
+void RegistrationOptions::Check() const {
+  if (!(gate_m > 0.0 && gate_m <= 50.0))
+    throw OptionError("registration gate_m must be in (0, 50]");
+  if (!(sample_spacing_m >= 0.5 && sample_spacing_m <= 100.0)) {
+    throw OptionError("registration sample_spacing_m must be in [0.5, 100]");
+  }
+  if (!(point_sigma_m > 0.0 && point_sigma_m <= 10.0)) {
+    throw OptionError("registration point_sigma_m must be in (0, 10]");
+  }
+  if (min_pairs < 1) throw OptionError("registration min_pairs must be >= 1");
+  if (!(max_sigma_m > 0.0)) throw OptionError("registration max_sigma_m must be > 0");
+}
+
+void NavigatorOptions::Check() const {
+  filter.Check();
+  matcher.Check();
+  grid.Check();
+  registration.Check();
+  if (!(baro_period_s > 0.0)) throw OptionError("navigator baro_period_s must be > 0");
+  if (!(baro_sigma_m > 0.0)) throw OptionError("navigator baro_sigma_m must be > 0");
+}
+
+Registration RegisterGroundFeatures(const GroundFeatures& previous,
+                                    const GroundFeatures& current,
+                                    const RegistrationOptions& options) {
+  Registration out;
+  const std::vector<Eigen::Vector2d> samples =
+      SampleRoads(previous.roads, options.sample_spacing_m);
+  const std::vector<Segment> segments = Segments(current.roads);
+  const double gate2 = options.gate_m * options.gate_m;
+  const double w = 1.0 / (options.point_sigma_m * options.point_sigma_m);
+  Eigen::Vector2d t = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d info = Eigen::Matrix2d::Zero();
+  double chi2 = 0.0;
+  int residuals = 0;
+  for (int iteration = 0; iteration < 6; ++iteration) {
+    info.setZero();
+    Eigen::Vector2d b = Eigen::Vector2d::Zero();
+    chi2 = 0.0;
+    residuals = 0;
+    out.pairs = 0;
+    for (const GroundIntersection& p : previous.intersections) {
+      const Eigen::Vector2d moved = p.position_ne_m + t;
+      double best = gate2;
+      const GroundIntersection* match = nullptr;
+      for (const GroundIntersection& q : current.intersections) {
+        const double d2 = (q.position_ne_m - moved).squaredNorm();
+        if (d2 < best && q.n_branches() == p.n_branches()) best = d2, match = &q;
+      }
+      if (match == nullptr) continue;
+      const Eigen::Vector2d r = match->position_ne_m - moved;
+      info += w * Eigen::Matrix2d::Identity();
+      b += w * r;
+      chi2 += w * r.squaredNorm();
+      residuals += 2;
+      ++out.pairs;
+    }
+    for (const Eigen::Vector2d& s : samples) {
+      const Eigen::Vector2d moved = s + t;
+      double best = gate2;
+      Eigen::Vector2d foot = Eigen::Vector2d::Zero(), dir = Eigen::Vector2d::UnitX();
+      for (const Segment& seg : segments) {
+        const Eigen::Vector2d ab = seg.b - seg.a;
+        const double u = std::clamp((moved - seg.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+        const Eigen::Vector2d q = seg.a + u * ab;
+        const double d2 = (q - moved).squaredNorm();
+        if (d2 < best) best = d2, foot = q, dir = ab;
+      }
+      if (best >= gate2) continue;
+      const Eigen::Vector2d n = Eigen::Vector2d(-dir.y(), dir.x()).normalized();
+      const double r = n.dot(foot - moved);
+      info += w * n * n.transpose();
+      b += w * r * n;
+      chi2 += w * r * r;
+      residuals += 1;
+      ++out.pairs;
+    }
+    if (out.pairs < options.min_pairs) return out;
+    // Pseudo-inverse: an unconstrained direction (a straight road) moves no
+    // shift along it.
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(info);
+    Eigen::Vector2d step = Eigen::Vector2d::Zero();
+    for (int i = 0; i < 2; ++i) {
+      const double lambda = eig.eigenvalues()(i);
+      if (lambda > 1e-6 * eig.eigenvalues()(1) && lambda > 0.0) {
+        const Eigen::Vector2d e = eig.eigenvectors().col(i);
+        step += e * (e.dot(b) / lambda);
+      }
+    }
+    t += step;
+    if (step.norm() < 1e-3) break;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(info);
+  // Scatter beyond the assumed sigma widens the covariance (never narrows it).
+  const int redundancy = residuals - 2;
+  const double scale = redundancy > 0 ? std::max(1.0, chi2 / redundancy) : 1.0;
+  const double max_info = 1.0 / (options.max_sigma_m * options.max_sigma_m);
+  const Eigen::Vector2d lambda = eig.eigenvalues() / scale;
+  if (lambda(0) >= max_info) {
+    out.ok = true;
+    out.dof = 2;
+    out.shift_ne_m = t;
+    out.covariance_m2 = info.inverse() * scale;
+  } else if (lambda(1) >= max_info) {
+    out.ok = true;
+    out.dof = 1;
+    out.direction_ne = eig.eigenvectors().col(1);
+    out.shift_ne_m = out.direction_ne * out.direction_ne.dot(t);
+    out.variance_m2 = 1.0 / lambda(1);
+  }
+  return out;
+}
+
+std::string FrameLog::Outcome() const {
+  if (has_fix) return ToString(fix_update.status);
+  switch (match_status) {
+    case MatchStatus::kFix:
+      return "fix";
+    case MatchStatus::kNoFeatures:
+      return "no_features";
+    case MatchStatus::kNoCandidates:
+      return "no_candidates";
+    case MatchStatus::kAmbiguous:
+      return "ambiguous";
+    case MatchStatus::kInconsistent:
+      return "inconsistent";
+  }
+  return "?";
+}
+
+struct Navigator::Impl {
+  Impl(const store::Store& store,
+       const geo::LocalNed& frame,
+       const classify::Model& model,
+       const geo::PinholeCamera& camera,
+       double ground_down,
+       const NominalState& initial,
+       const Matrix15d& initial_covariance,
+       const NavigatorOptions& navigator_options)
+      : options(navigator_options),
+        ground_down_m(ground_down),
+        aided(options.filter, initial, initial_covariance),
+        unaided(options.filter, initial, initial_covariance),
+        extractor(model, options.extract, camera, options.grid),
+        matcher(store, frame, options.matcher) {}
+
+  NavigatorOptions options;
+  double ground_down_m;
+  ErrorStateEkf aided;
+  ErrorStateEkf unaided;
+  FrameFeatureExtractor extractor;
+  Matcher matcher;
+  double last_baro_s = -std::numeric_limits<double>::infinity();
+  bool have_previous = false;
+  GroundFeatures previous;
+  Eigen::Vector2d previous_projection_ne = Eigen::Vector2d::Zero();
+  Eigen::Vector2d previous_posterior_ne = Eigen::Vector2d::Zero();
+  double previous_time_s = 0.0;
+  bool previous_heading_fused = false;
+};
+
+Navigator::Navigator(const store::Store& store,
+                     const geo::LocalNed& frame,
+                     const classify::Model& model,
+                     const geo::PinholeCamera& camera,
+                     double ground_down_m,
+                     const NominalState& initial,
+                     const Matrix15d& initial_covariance,
+                     const NavigatorOptions& options) {
+  options.Check();
+  impl_ = std::make_unique<Impl>(
+      store, frame, model, camera, ground_down_m, initial, initial_covariance, options);
+}
+
+Navigator::~Navigator() = default;
+
+void Navigator::AddImu(const ImuSample& sample, double baro_down_m) {
+  impl_->aided.Propagate(sample);
+  impl_->unaided.Propagate(sample);
+  if (sample.time_s - impl_->last_baro_s >= impl_->options.baro_period_s - 1e-9) {
+    impl_->last_baro_s = sample.time_s;
+    impl_->aided.UpdateHeight(baro_down_m, impl_->options.baro_sigma_m);
+    impl_->unaided.UpdateHeight(baro_down_m, impl_->options.baro_sigma_m);
+  }
+}
+
+FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
+  Impl& m = *impl_;
+  FrameLog log;
+  log.index = index;
+  const NominalState predicted = m.aided.state();
+  log.time_s = predicted.time_s;
+  log.predicted_ne_m = predicted.position_ned_m.head<2>();
+  const geo::CameraPose pose =
+      geo::CameraPoseFromBody(predicted.position_ned_m, predicted.ned_from_body);
+
+  FrameTimes frame_times;
+  const GroundFeatures features =
+      m.extractor.Extract(frame, predicted.time_s, pose, m.ground_down_m, &frame_times);
+  log.times.extraction_ms = frame_times.extraction.total_ms();
+  log.times.projection_ms = frame_times.projection_ms;
+  log.detected = static_cast<int>(features.intersections.size() + features.roads.size());
+
+  bool heading_fused = false;
+  if (m.options.absolute_updates) {
+    const Matrix15d& p = m.aided.covariance();
+    auto start = Clock::now();
+    MatchResult match = m.matcher.Match(features, log.predicted_ne_m, p.block<2, 2>(kErrP, kErrP));
+    log.times.matching_ms = MsSince(start);
+    log.detected = match.detected;
+    log.matched = match.matched;
+    log.thread = match.thread;
+    log.match_status = match.status;
+    log.reason = match.reason;
+    log.region_queries = static_cast<int>(m.matcher.region_queries());
+    if (match.status == MatchStatus::kFix) {
+      log.has_fix = true;
+      log.fix = match.fix;
+      log.pairs = std::move(match.pairs);
+      start = Clock::now();
+      log.fix_update = m.aided.UpdatePosition(match.fix, m.ground_down_m, &log.heading_update);
+      log.times.update_ms += MsSince(start);
+      heading_fused = log.heading_update.accepted();
+      if (!log.fix_update.accepted()) log.matched = 0;  // not fused
+    }
+  }
+
+  if (m.options.relative_updates && m.have_previous && !m.previous_heading_fused) {
+    auto start = Clock::now();
+    log.registration = RegisterGroundFeatures(m.previous, features, m.options.registration);
+    log.times.registration_ms = MsSince(start);
+    const double dt = predicted.time_s - m.previous_time_s;
+    if (log.registration.ok && dt > 1e-3) {
+      start = Clock::now();
+      // z = v_k + (d - D) / dt with d - D = (p+_{k-1} - p_{k-1}) - t (header).
+      const Eigen::Vector2d velocity_error =
+          (m.previous_posterior_ne - m.previous_projection_ne - log.registration.shift_ne_m) / dt;
+      const Eigen::Vector2d v = m.aided.state().velocity_ned_mps.head<2>();
+      if (log.registration.dof == 2) {
+        log.velocity_update =
+            m.aided.UpdateVelocity2(v + velocity_error, log.registration.covariance_m2 / (dt * dt));
+      } else {
+        const Eigen::Vector2d u = log.registration.direction_ne;
+        log.velocity_update = m.aided.UpdateVelocity1(
+            u, u.dot(v + velocity_error), log.registration.variance_m2 / (dt * dt));
+      }
+      log.times.update_ms += MsSince(start);
+    }
+  }
+
+  m.have_previous = true;
+  m.previous = features;
+  m.previous_projection_ne = log.predicted_ne_m;
+  m.previous_posterior_ne = m.aided.state().position_ned_m.head<2>();
+  m.previous_time_s = predicted.time_s;
+  m.previous_heading_fused = heading_fused;
+  log.aided = Row(m.aided);
+  log.unaided = Row(m.unaided);
+  return log;
+}
+
+EstimateRow Navigator::Aided() const { return Row(impl_->aided); }
+EstimateRow Navigator::Unaided() const { return Row(impl_->unaided); }
+const ErrorStateEkf& Navigator::aided_filter() const { return impl_->aided; }
+const ErrorStateEkf& Navigator::unaided_filter() const { return impl_->unaided; }
+
+}  // namespace survey::nav

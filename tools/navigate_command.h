@@ -1,0 +1,48 @@
+// The onboard verbs: `survey navigate` runs the navigator (nav/navigator.h) on
+// a flight recording (flight/recording.h), `survey fly` simulates a flight
+// into a recording and then navigates it. Both write into --out:
+//   nav.csv       one row per frame (columns in the README)
+//   matches.csv   one row per matched pair of an accepted fix (Fig. 13)
+//   summary.json  the figures of the flight (README)
+//   *.png         the report (tools/nav_report.py), when python3 with
+//                 matplotlib is found
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "survey/features/extract.h"
+#include "survey/nav/navigator.h"
+
+namespace survey::tools {
+
+struct NavigateOptions {
+  std::string db;
+  std::string frames_dir;  // the recording directory (flight.json, frames.csv, frames/)
+  std::string imu;         // "" = DIR/imu.csv (it must be the recording's)
+  std::string camera;      // "" = DIR/camera.json; else a camera JSON of the frames' size
+  std::string out_dir;
+  std::string model;       // "" = the bundled default
+  bool immutable = false;  // open the store with OpenMode::kImmutable (ship files)
+  bool json = false;       // summary on stdout
+  bool quiet = false;
+  bool report = true;    // run tools/nav_report.py
+  int max_frames = 0;    // 0 = all
+  bool relative = true;  // frame-to-frame velocity updates
+  nav::MatcherOptions matcher;
+  features::ExtractOptions extract;
+};
+CLI::App* AddNavigateCommand(CLI::App& app, NavigateOptions* options);
+int RunNavigate(const NavigateOptions& options);
+
+struct FlyOptions {
+  std::string ortho;         // imagery the frames are rendered from
+  std::string plan;          // flight plan JSON
+  std::string camera;        // "" = the plan's camera
+  NavigateOptions navigate;  // db, out_dir, model, json, ...
+};
+CLI::App* AddFlyCommand(CLI::App& app, FlyOptions* options);
+int RunFly(const FlyOptions& options);
+
+}  // namespace survey::tools
