@@ -6,6 +6,8 @@
 #include <random>
 #include <vector>
 
+#include "survey/flight/imu.h"
+#include "survey/flight/trajectory.h"
 #include "survey/util/error.h"
 
 namespace survey::nav {
@@ -371,6 +373,115 @@ TEST(ErrorStateEkf, OptionsAreChecked) {
   EXPECT_THROW(ErrorStateEkf(o, NominalState{}, InitialCovariance()), OptionError);
   EXPECT_DOUBLE_EQ(ChiSquareGate(1, 0.99), 6.635);
   EXPECT_DOUBLE_EQ(ChiSquareGate(2, 0.95), 5.991);
+}
+
+// The flight simulator's truth and IMU (flight/trajectory.h, imu.h) in the
+// filter's mechanisation: the same world model, so a noiseless IMU
+// reproduces the truth, and with the consumer-MEMS noise (scale factors off:
+// they are not in the state) the NEES stays in its band.
+flight::Trajectory SquareFlight() {
+  flight::TrajectoryOptions t;
+  t.speed_mps = 50.0;
+  t.altitude_agl_m = 150.0;
+  t.max_bank_deg = 30.0;
+  return flight::Trajectory::Plan({{0, 0}, {2000, 0}, {2000, 2000}, {0, 2000}}, t);
+}
+
+NominalState FromSample(const flight::TrajectorySample& s) {
+  NominalState n;
+  n.time_s = s.t_s;
+  n.position_ned_m = s.position_ned_m;
+  n.velocity_ned_mps = s.velocity_ned_mps;
+  n.ned_from_body = s.ned_from_body;
+  return n;
+}
+
+TEST(ErrorStateEkf, NoiselessFlightImuReproducesTheFlightTruth) {
+  const flight::Trajectory trajectory = SquareFlight();
+  const auto& samples = trajectory.samples();
+  ErrorStateEkf ekf(FilterOptions{}, FromSample(samples.front()), InitialCovariance());
+  flight::ImuSimulator imu(flight::ImuGrade::Preset("perfect"), 100.0, 1);
+  for (const auto& s : samples) {
+    const flight::ImuSample m =
+        imu.Measure(s.t_s, s.specific_force_mps2, s.angular_rate_radps, -s.position_ned_m.z());
+    ekf.Propagate({m.t_s, m.accel_mps2, m.gyro_radps});
+  }
+  const double error = (ekf.state().position_ned_m - samples.back().position_ned_m).norm();
+  std::printf("noiseless strapdown over %.0f s: %.3f m\n", trajectory.duration_s(), error);
+  EXPECT_LT(error, 2.0);
+}
+
+TEST(ErrorStateEkf, NeesInItsBandOnTheFlightSimulatorsImu) {
+  const flight::Trajectory trajectory = SquareFlight();
+  const auto& samples = trajectory.samples();
+  flight::ImuGrade grade = flight::ImuGrade::Preset("consumer-mems");
+  grade.accel_scale_factor_sigma_ppm = 0.0;
+  grade.gyro_scale_factor_sigma_ppm = 0.0;
+  FilterOptions options;
+  options.imu.accel_noise_density = grade.accel_noise_density_mps2_per_sqrthz;
+  options.imu.gyro_noise_density = grade.gyro_noise_density_radps_per_sqrthz;
+  options.imu.accel_bias_random_walk = grade.accel_bias_random_walk_mps3_per_sqrthz;
+  options.imu.gyro_bias_random_walk = grade.gyro_bias_random_walk_radps2_per_sqrthz;
+  Matrix15d p0 = InitialCovariance();
+  for (int i = 0; i < 3; ++i) {
+    p0(kErrBa + i, kErrBa + i) = grade.accel_bias_sigma_mps2 * grade.accel_bias_sigma_mps2;
+    p0(kErrBg + i, kErrBg + i) = grade.gyro_bias_sigma_radps * grade.gyro_bias_sigma_radps;
+  }
+  constexpr int kRuns = 20;
+  const size_t steps = std::min<size_t>(samples.size(), 12001);  // 120 s
+  std::vector<double> mean;
+  for (int r = 0; r < kRuns; ++r) {
+    std::mt19937_64 rng(500 + r);
+    std::normal_distribution<double> n01(0.0, 1.0);
+    flight::ImuSimulator imu(grade, 100.0, 900 + r);
+    NominalState start = FromSample(samples.front());
+    start.accel_bias_mps2 = imu.errors().accel_bias_mps2;
+    start.gyro_bias_radps = imu.errors().gyro_bias_radps;
+    // Draw the start from P0 (the biases: the simulator's turn-on draw).
+    NominalState guess = PerturbedStart(start, rng);
+    guess.accel_bias_mps2.setZero();
+    guess.gyro_bias_radps.setZero();
+    ErrorStateEkf ekf(options, guess, p0);
+    int k_out = 0;
+    for (size_t k = 0; k < steps; ++k) {
+      const auto& s = samples[k];
+      const flight::ImuSample m =
+          imu.Measure(s.t_s, s.specific_force_mps2, s.angular_rate_radps, -s.position_ned_m.z());
+      ekf.Propagate({m.t_s, m.accel_mps2, m.gyro_radps});
+      if (k == 0 || k % 100 != 0) continue;
+      NominalState now = FromSample(s);
+      now.accel_bias_mps2 = imu.errors().accel_bias_mps2;
+      now.gyro_bias_radps = imu.errors().gyro_bias_radps;
+      const Vector15d dx = ErrorState(ekf.state(), now);
+      if (mean.size() <= static_cast<size_t>(k_out)) mean.push_back(0.0);
+      mean[k_out++] += dx.dot(ekf.covariance().ldlt().solve(dx)) / kRuns;
+      ekf.UpdateHeight(s.position_ned_m.z() + n01(rng), 1.0);
+      if (k % 200 == 0) {
+        const Eigen::Vector3d th = dx.segment<3>(kErrTheta);
+        const double h_agl = -s.position_ned_m.z();
+        PositionFix fix;
+        fix.position_ne_m = s.position_ned_m.head<2>() + h_agl * Eigen::Vector2d(th.y(), -th.x()) +
+                            2.0 * Eigen::Vector2d(n01(rng), n01(rng));
+        fix.covariance_ne_m2 = Eigen::Matrix2d::Identity() * 4.0;
+        ekf.UpdatePosition(fix, 0.0);
+      }
+    }
+  }
+  const double lo = ChiSquareQuantile(15.0 * kRuns, -1.959964) / kRuns;
+  const double hi = ChiSquareQuantile(15.0 * kRuns, 1.959964) / kRuns;
+  int inside = 0;
+  double overall = 0.0;
+  for (double m : mean) {
+    inside += (m >= lo && m <= hi);
+    overall += m / mean.size();
+  }
+  std::printf("flight IMU NEES: mean %.2f over %zu steps, %d in [%.2f, %.2f]\n",
+              overall,
+              mean.size(),
+              inside,
+              lo,
+              hi);
+  EXPECT_GE(inside, static_cast<int>(0.9 * mean.size()));
 }
 
 }  // namespace
