@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   ExportGeoJsonOptions export_geojson;
   MergeOptions merge;
   NavigateOptions navigate;
+  FlyOptions fly;
   FlightSimOptions flight_sim;
   std::vector<std::pair<CLI::App*, std::function<int()>>> verbs = {
       {AddSynthCommand(app, &synth), [&] { return RunSynth(synth); }},
@@ -48,6 +49,7 @@ int main(int argc, char** argv) {
        [&] { return RunExportGeoJson(export_geojson); }},
       {AddMergeCommand(app, &merge), [&] { return RunMerge(merge); }},
       {AddNavigateCommand(app, &navigate), [&] { return RunNavigate(navigate); }},
+      {AddFlyCommand(app, &fly), [&] { return RunFly(fly); }},
       {AddFlightSimCommand(app, &flight_sim), [&] { return RunFlightSim(flight_sim); }},
   };
 

@@ -13,7 +13,9 @@
 #include <sstream>
 
 #include "survey/classify/default_model.h"
+#include "survey/flight/plan.h"
 #include "survey/flight/recording.h"
+#include "survey/flight/simulate.h"
 #include "survey/store/store.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
@@ -428,6 +430,93 @@ int RunNavigate(const NavigateOptions& o) {
   }
   if (o.json) std::printf("%s", summary.c_str());
   return 0;
+}
+
+CLI::App* AddFlyCommand(CLI::App& app, FlyOptions* o) {
+  CLI::App* sub = app.add_subcommand(
+      "fly",
+      "Simulate a flight over --ortho with --plan (as survey flight-sim, into OUT/recording)\n"
+      "and navigate it against the store (as survey navigate): nav.csv, matches.csv,\n"
+      "summary.json and the report plots in --out. A plan with a waypoint outside the\n"
+      "store's extent is refused (exit 3).");
+  NavigateOptions* n = &o->navigate;
+  sub->add_option("--db", n->db, "Feature store (opened read-only)")->required();
+  sub->add_option("--ortho", o->ortho, "Imagery the frames are rendered from")->required();
+  sub->add_option("--plan", o->plan, "Flight plan JSON")->required();
+  sub->add_option("--camera", o->camera, "Camera JSON (default: the plan's camera)");
+  sub->add_option("--out", n->out_dir, "Output directory")->required();
+  sub->add_option("--model", n->model, "Classifier model (default: the bundled one)");
+  sub->add_option("--height-m", o->height_m, "Ground height (flat terrain, WGS84 ellipsoidal)")
+      ->capture_default_str();
+  sub->add_option("--seed", o->seed, "Overrides the plan's seed (< 0: the plan's)");
+  sub->add_flag("--immutable", n->immutable, "Open the store immutable (a ship file)");
+  sub->add_flag("--json", n->json, "Print the summary JSON on stdout");
+  sub->add_flag("--quiet", n->quiet, "No progress on stderr");
+  sub->add_flag("!--no-report", n->report, "Do not run tools/nav_report.py");
+  sub->add_flag("!--no-relative", n->relative, "No frame-to-frame velocity updates");
+  sub->add_option("--max-angle-deg", n->matcher.max_angle_deg, "Matcher branch angle gate")
+      ->capture_default_str();
+  sub->add_option("--max-distance-m", n->matcher.max_distance_m, "Matcher position gate")
+      ->capture_default_str();
+  sub->add_option("--search-sigma", n->matcher.search_sigma, "k of the k-sigma search ellipse")
+      ->capture_default_str();
+  AddExtractionOptions(sub, &n->extract);
+  return sub;
+}
+
+int RunFly(const FlyOptions& o) {
+  const NavigateOptions& n = o.navigate;
+  n.matcher.Check();
+  flight::SimulateOptions s;
+  s.ortho = o.ortho;
+  s.plan_path = o.plan;
+  s.plan = flight::ReadFlightPlan(o.plan);
+  if (!o.camera.empty()) s.camera = flight::ReadCameraJson(o.camera);
+  if (o.seed >= 0) s.seed = static_cast<uint64_t>(o.seed);
+  s.ground_height_m = o.height_m;
+  {
+    const store::Store store(
+        n.db, n.immutable ? store::OpenMode::kImmutable : store::OpenMode::kReadOnly);
+    const store::StoreInfo info = store.Info();
+    if (!info.extent) throw InputError(n.db + ": the store holds no features");
+    const store::LonLatBox& e = *info.extent;
+    const double margin_deg = 0.002;  // about 200 m
+    for (size_t i = 0; i < s.plan.waypoints.size(); ++i) {
+      const flight::Waypoint& w = s.plan.waypoints[i];
+      if (w.lon_deg < e.lon_min_deg - margin_deg || w.lon_deg > e.lon_max_deg + margin_deg ||
+          w.lat_deg < e.lat_min_deg - margin_deg || w.lat_deg > e.lat_max_deg + margin_deg) {
+        throw InputError(o.plan + ": waypoint " + std::to_string(i) + " (lon " + Fmt(w.lon_deg, 6) +
+                         ", lat " + Fmt(w.lat_deg, 6) + ") is outside the extent of " + n.db);
+      }
+    }
+  }
+  std::error_code ec;
+  fs::create_directories(n.out_dir, ec);
+  if (ec) throw OutputError(n.out_dir + ": cannot create: " + ec.message());
+  s.out_dir = (fs::path(n.out_dir) / "recording").string();
+  int last_decile = -1;
+  if (!n.quiet) {
+    s.progress = [&last_decile](double done) {
+      const int decile = static_cast<int>(done * 10.0 + 1e-9);
+      if (decile != last_decile) {
+        last_decile = decile;
+        std::fprintf(stderr, "fly: simulating %d%%\n", 10 * decile);
+      }
+    };
+  }
+  const flight::SimulateSummary r = flight::SimulateFlight(s);
+  if (!n.quiet) {
+    std::fprintf(stderr,
+                 "fly: %.2f km, %d frames, footprint %.0f x %.0f m at %.2f m/px; navigating\n",
+                 r.length_km,
+                 r.frames,
+                 r.footprint_across_m,
+                 r.footprint_along_m,
+                 r.frame_gsd_m);
+  }
+  NavigateOptions nav = n;
+  nav.frames_dir = s.out_dir;
+  return RunNavigate(nav);
 }
 
 }  // namespace survey::tools

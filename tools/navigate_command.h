@@ -40,6 +40,8 @@ struct FlyOptions {
   std::string ortho;         // imagery the frames are rendered from
   std::string plan;          // flight plan JSON
   std::string camera;        // "" = the plan's camera
+  double height_m = 0.0;     // ground height, WGS84 ellipsoidal
+  int64_t seed = -1;         // < 0: the plan's
   NavigateOptions navigate;  // db, out_dir, model, json, ...
 };
 CLI::App* AddFlyCommand(CLI::App& app, FlyOptions* options);

@@ -164,7 +164,11 @@ RunResult Simulate(const RunOptions& o, uint64_t seed) {
       ekf.UpdateHeight(now.position_ned_m.z() + o.baro_sigma_m * n01(rng), o.baro_sigma_m);
     }
     if (per_vel > 0 && k % per_vel == 0) {
-      const Eigen::Vector2d v = now.velocity_ned_mps.head<2>() +
+      // Registration sees the displacement through the predicted heading
+      // (filter.h): rotated by minus the heading error.
+      const Eigen::Vector2d vt = now.velocity_ned_mps.head<2>();
+      const double heading_error = ErrorState(ekf.state(), now)(kErrTheta + 2);
+      const Eigen::Vector2d v = vt - heading_error * Eigen::Vector2d(-vt.y(), vt.x()) +
                                 o.velocity_sigma_mps * Eigen::Vector2d(n01(rng), n01(rng));
       ekf.UpdateVelocity2(
           v, Eigen::Matrix2d::Identity() * o.velocity_sigma_mps * o.velocity_sigma_mps);
@@ -341,11 +345,14 @@ TEST(ErrorStateEkf, RelativeVelocityUpdatesMakeDriftLinearNotQuadratic) {
   std::printf("horizontal error at 240 s: relative %.1f m, unaided %.1f m\n",
               r.horizontal_error_m[239],
               u.horizontal_error_m[239]);
-  // The growth over 120-240 s against that over 60-120 s: twice as large for
-  // a linear drift, four times for a quadratic one.
-  EXPECT_LT((r240 - r120) / (r120 - r60), 2.5);
+  // Unaided, the growth over 120-240 s is more than three times that over
+  // 60-120 s (twice for a linear drift, four times for a quadratic one);
+  // with the relative updates the sigma grows at most linearly from 60 to
+  // 240 s (a power of t <= 1: the heading error, unobserved by a velocity,
+  // turns the velocity into a slowly growing position error).
   EXPECT_GT((u240 - u120) / (u120 - u60), 3.0);
-  EXPECT_LT(r240, 0.2 * u240);
+  EXPECT_LE(std::log(r240 / r60) / std::log(4.0), 1.0);
+  EXPECT_LT(r240, 0.1 * u240);
   EXPECT_LT(r.horizontal_error_m[239], 4.0 * r240);
 }
 

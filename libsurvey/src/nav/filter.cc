@@ -287,6 +287,8 @@ UpdateResult ErrorStateEkf::UpdateVelocity2(const Eigen::Vector2d& velocity_ne_m
                                             const Eigen::Matrix2d& covariance_m2ps2) {
   Eigen::Matrix<double, 2, 15> h = Eigen::Matrix<double, 2, 15>::Zero();
   h.block<2, 2>(0, kErrV).setIdentity();
+  h(0, kErrTheta + 2) = state_.velocity_ned_mps.y();
+  h(1, kErrTheta + 2) = -state_.velocity_ned_mps.x();
   const Eigen::Vector2d y = velocity_ne_mps - state_.velocity_ned_mps.head<2>();
   return Update(UpdateKind::kVelocity, y, h, covariance_m2ps2);
 }
@@ -297,6 +299,8 @@ UpdateResult ErrorStateEkf::UpdateVelocity1(const Eigen::Vector2d& direction_ne,
   const Eigen::Vector2d u = direction_ne.normalized();
   Eigen::Matrix<double, 1, 15> h = Eigen::Matrix<double, 1, 15>::Zero();
   h.block<1, 2>(0, kErrV) = u.transpose();
+  h(0, kErrTheta + 2) =
+      u.dot(Eigen::Vector2d(state_.velocity_ned_mps.y(), -state_.velocity_ned_mps.x()));
   Eigen::VectorXd y(1);
   y(0) = velocity_mps - u.dot(state_.velocity_ned_mps.head<2>());
   Eigen::MatrixXd rm(1, 1);

@@ -93,7 +93,11 @@
 //       H(theta) = [-R_00 R_20 / c, -R_10 R_20 / c, 1], zero elsewhere.
 //   Ground velocity (relative, frame-to-frame registration, dof 2 or 1):
 //     z = v_ne measured (displacement of the camera between two frames over
-//     their interval), h = v_ne, H = [0 | I2 0 | 0 | 0 | 0] (dof 1: u^T).
+//     their interval). Both frames are projected through the predicted
+//     heading, so the measured displacement is the true one rotated by minus
+//     the heading error dtheta_d: z = v_ne - dtheta_d J v_ne, J = [[0 -1],
+//     [1 0]] (tilt errors shift both frames alike and cancel). So h = v_ne,
+//       H = [0 | I2 0 | 0 0 (v_e, -v_n)^T | 0 | 0]   (dof 1: u^T H).
 //     Velocity errors stay bounded, so the position error between absolute
 //     fixes grows like a random walk in time (linearly in its variance's
 //     square root bound) instead of quadratically as unaided.
