@@ -112,6 +112,7 @@ CLI::App* AddNavigateCommand(CLI::App& app, NavigateOptions* o) {
   sub->add_flag("--quiet", o->quiet, "No progress on stderr");
   sub->add_flag("!--no-report", o->report, "Do not run tools/nav_report.py");
   sub->add_flag("!--no-relative", o->relative, "No frame-to-frame velocity updates");
+  sub->add_flag("--spline-fixes", o->spline_fixes, "Fuse the roads-only (spline) fixes too");
   sub->add_option("--max-frames", o->max_frames, "Stop after this many frames (0 = all)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--max-angle-deg", o->matcher.max_angle_deg, "Matcher branch angle gate")
@@ -173,6 +174,7 @@ int RunNavigate(const NavigateOptions& o) {
   options.matcher = o.matcher;
   options.extract = o.extract;
   options.relative_updates = o.relative;
+  options.spline_fixes = o.spline_fixes;
   const flight::ImuGrade& grade = meta.imu_grade;
   options.filter.gravity_mps2 = meta.gravity_mps2;
   // Floors keep the covariance positive for the "perfect" grade; scale-factor
@@ -454,6 +456,7 @@ CLI::App* AddFlyCommand(CLI::App& app, FlyOptions* o) {
   sub->add_flag("--quiet", n->quiet, "No progress on stderr");
   sub->add_flag("!--no-report", n->report, "Do not run tools/nav_report.py");
   sub->add_flag("!--no-relative", n->relative, "No frame-to-frame velocity updates");
+  sub->add_flag("--spline-fixes", n->spline_fixes, "Fuse the roads-only (spline) fixes too");
   sub->add_option("--max-angle-deg", n->matcher.max_angle_deg, "Matcher branch angle gate")
       ->capture_default_str();
   sub->add_option("--max-distance-m", n->matcher.max_distance_m, "Matcher position gate")

@@ -27,9 +27,10 @@ struct NavigateOptions {
   bool immutable = false;  // open the store with OpenMode::kImmutable (ship files)
   bool json = false;       // summary on stdout
   bool quiet = false;
-  bool report = true;    // run tools/nav_report.py
-  int max_frames = 0;    // 0 = all
-  bool relative = true;  // frame-to-frame velocity updates
+  bool report = true;         // run tools/nav_report.py
+  int max_frames = 0;         // 0 = all
+  bool relative = true;       // frame-to-frame velocity updates
+  bool spline_fixes = false;  // fuse the matcher's roads-only fixes too
   nav::MatcherOptions matcher;
   features::ExtractOptions extract;
 };

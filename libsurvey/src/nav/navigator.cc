@@ -91,6 +91,9 @@ void NavigatorOptions::Check() const {
   grid.Check();
   registration.Check();
   if (!(baro_period_s > 0.0)) throw OptionError("navigator baro_period_s must be > 0");
+  if (relative_baseline_frames < 1 || relative_baseline_frames > 50) {
+    throw OptionError("navigator relative_baseline_frames must be in [1, 50]");
+  }
   if (!(baro_sigma_m > 0.0)) throw OptionError("navigator baro_sigma_m must be > 0");
 }
 
@@ -189,7 +192,7 @@ std::string FrameLog::Outcome() const {
   if (has_fix) return ToString(fix_update.status);
   switch (match_status) {
     case MatchStatus::kFix:
-      return "fix";
+      return reason.empty() ? "fix" : reason;
     case MatchStatus::kNoFeatures:
       return "no_features";
     case MatchStatus::kNoCandidates:
@@ -225,12 +228,14 @@ struct Navigator::Impl {
   FrameFeatureExtractor extractor;
   Matcher matcher;
   double last_baro_s = -std::numeric_limits<double>::infinity();
-  bool have_previous = false;
-  GroundFeatures previous;
-  Eigen::Vector2d previous_projection_ne = Eigen::Vector2d::Zero();
-  Eigen::Vector2d previous_posterior_ne = Eigen::Vector2d::Zero();
-  double previous_time_s = 0.0;
-  bool previous_heading_fused = false;
+  // The anchor frame of the next relative update (navigator.h).
+  bool have_anchor = false;
+  int frames_since_anchor = 0;
+  GroundFeatures anchor;
+  Eigen::Vector2d anchor_projection_ne = Eigen::Vector2d::Zero();
+  double anchor_time_s = 0.0;
+  Eigen::Vector2d integrated_since_anchor_ne = Eigen::Vector2d::Zero();
+  bool heading_fused_since_anchor = false;
 };
 
 Navigator::Navigator(const store::Store& store,
@@ -249,7 +254,12 @@ Navigator::Navigator(const store::Store& store,
 Navigator::~Navigator() = default;
 
 void Navigator::AddImu(const ImuSample& sample, double baro_down_m) {
+  const NominalState before = impl_->aided.state();
   impl_->aided.Propagate(sample);
+  const NominalState& after = impl_->aided.state();
+  impl_->integrated_since_anchor_ne +=
+      0.5 * (before.velocity_ned_mps + after.velocity_ned_mps).head<2>() *
+      (after.time_s - before.time_s);
   impl_->unaided.Propagate(sample);
   if (sample.time_s - impl_->last_baro_s >= impl_->options.baro_period_s - 1e-9) {
     impl_->last_baro_s = sample.time_s;
@@ -281,13 +291,18 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
     auto start = Clock::now();
     MatchResult match = m.matcher.Match(features, log.predicted_ne_m, p.block<2, 2>(kErrP, kErrP));
     log.times.matching_ms = MsSince(start);
+    log.times.query_ms = match.query_ms;
     log.detected = match.detected;
     log.matched = match.matched;
     log.thread = match.thread;
     log.match_status = match.status;
     log.reason = match.reason;
     log.region_queries = static_cast<int>(m.matcher.region_queries());
-    if (match.status == MatchStatus::kFix) {
+    if (match.status == MatchStatus::kFix && match.thread == MatchThread::kSpline &&
+        !m.options.spline_fixes) {
+      log.reason = "spline_fix_off";
+      log.matched = 0;
+    } else if (match.status == MatchStatus::kFix) {
       log.has_fix = true;
       log.fix = match.fix;
       log.pairs = std::move(match.pairs);
@@ -299,35 +314,50 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
     }
   }
 
-  if (m.options.relative_updates && m.have_previous && !m.previous_heading_fused) {
-    auto start = Clock::now();
-    log.registration = RegisterGroundFeatures(m.previous, features, m.options.registration);
-    log.times.registration_ms = MsSince(start);
-    const double dt = predicted.time_s - m.previous_time_s;
-    if (log.registration.ok && dt > 1e-3) {
-      start = Clock::now();
-      // z = v_k + (d - D) / dt with d - D = (p+_{k-1} - p_{k-1}) - t (header).
-      const Eigen::Vector2d velocity_error =
-          (m.previous_posterior_ne - m.previous_projection_ne - log.registration.shift_ne_m) / dt;
-      const Eigen::Vector2d v = m.aided.state().velocity_ned_mps.head<2>();
-      if (log.registration.dof == 2) {
-        log.velocity_update =
-            m.aided.UpdateVelocity2(v + velocity_error, log.registration.covariance_m2 / (dt * dt));
-      } else {
-        const Eigen::Vector2d u = log.registration.direction_ne;
-        log.velocity_update = m.aided.UpdateVelocity1(
-            u, u.dot(v + velocity_error), log.registration.variance_m2 / (dt * dt));
+  m.heading_fused_since_anchor = m.heading_fused_since_anchor || heading_fused;
+  bool anchor_here = !m.have_anchor;
+  if (m.options.relative_updates && m.have_anchor &&
+      ++m.frames_since_anchor >= m.options.relative_baseline_frames) {
+    const double dt = predicted.time_s - m.anchor_time_s;
+    if (!m.heading_fused_since_anchor && dt > 1e-3) {
+      auto start = Clock::now();
+      log.registration = RegisterGroundFeatures(m.anchor, features, m.options.registration);
+      log.times.registration_ms = MsSince(start);
+      if (log.registration.ok) {
+        start = Clock::now();
+        // d = (p_k - p_A) - t, against the filter's integrated velocity D.
+        const Eigen::Vector2d d =
+            log.predicted_ne_m - m.anchor_projection_ne - log.registration.shift_ne_m;
+        const Eigen::Vector2d velocity_error = (d - m.integrated_since_anchor_ne) / dt;
+        const Eigen::Vector2d v = m.aided.state().velocity_ned_mps.head<2>();
+        if (log.registration.dof == 2) {
+          log.velocity_update = m.aided.UpdateVelocity2(v + velocity_error,
+                                                        log.registration.covariance_m2 / (dt * dt));
+        } else {
+          const Eigen::Vector2d u = log.registration.direction_ne;
+          log.velocity_update = m.aided.UpdateVelocity1(
+              u, u.dot(v + velocity_error), log.registration.variance_m2 / (dt * dt));
+        }
+        log.times.update_ms += MsSince(start);
       }
-      log.times.update_ms += MsSince(start);
     }
+    // Each frame in one pair only: consecutive pairs sharing a frame would
+    // have correlated errors (the shared frame's extraction noise enters both
+    // with opposite signs).
+    m.have_anchor = false;
+  } else if (!m.have_anchor) {
+    anchor_here = true;
   }
-
-  m.have_previous = true;
-  m.previous = features;
-  m.previous_projection_ne = log.predicted_ne_m;
-  m.previous_posterior_ne = m.aided.state().position_ned_m.head<2>();
-  m.previous_time_s = predicted.time_s;
-  m.previous_heading_fused = heading_fused;
+  if (anchor_here) {
+    m.have_anchor = true;
+    m.frames_since_anchor = 0;
+    m.anchor = features;
+    m.anchor_projection_ne = log.predicted_ne_m;
+    m.anchor_time_s = predicted.time_s;
+    m.heading_fused_since_anchor = heading_fused;
+  }
+  // D integrates the velocity from the anchor's time on (AddImu).
+  if (anchor_here) m.integrated_since_anchor_ne.setZero();
   log.aided = Row(m.aided);
   log.unaided = Row(m.unaided);
   return log;

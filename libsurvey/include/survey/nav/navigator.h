@@ -9,22 +9,28 @@
 // Per frame (at the last IMU sample at or before it):
 //   1. the camera pose predicted from the estimate (geo::CameraPoseFromBody);
 //   2. FrameFeatureExtractor: the frame's road features on the ground plane;
-//   3. relative update (with relative_updates): the features registered onto
-//      the previous frame's (RegisterGroundFeatures below) give the camera's
-//      ground displacement d between the two frames:
-//        d = (p_k - p_{k-1}) - t,
-//      p_k, p_{k-1} the predicted horizontal positions each frame was projected
-//      with and t the shift taking the previous frame's features onto this
-//      one's (both projections see the same ground, so their shift is the
-//      change of the prediction's error). Against the filter's own predicted
-//      displacement D = p_k - p+_{k-1} (p+ after the previous frame's updates)
-//      it measures the velocity error: the ground velocity
+//   3. relative update (with relative_updates), on disjoint pairs of frames
+//      (an anchor A and the frame relative_baseline_frames later; then the
+//      next frame is the new anchor): the features registered onto the
+//      anchor's (RegisterGroundFeatures below) give the camera's true ground
+//      displacement between the two frames
+//        d = (p_k - p_A) - t,
+//      p_k, p_A the predicted horizontal positions each frame was projected
+//      with and t the shift taking the anchor's features onto this frame's
+//      (both see the same ground, so their shift is the change of the
+//      prediction's error, position jumps of fixes in between included).
+//      Against the filter's own displacement D (its velocity integrated from
+//      A to k) it measures the velocity error: the ground velocity
 //        z = v_k + (d - D) / dt,  covariance Cov(t) / dt^2,
 //      is fused (UpdateVelocity2, or UpdateVelocity1 along the constrained
-//      direction when the features constrain only one, a straight road);
+//      direction when the features constrain only one, a straight road).
+//      Pairs share no frame, as pairs that did would have correlated errors
+//      (the shared frame's extraction noise enters both, opposite signs); a
+//      pair across an accepted heading fix is skipped (rotated features);
 //   4. Matcher::Match with the predicted horizontal position and covariance;
 //      a fix goes through UpdatePosition (gated; a rejected fix is logged
-//      with its NIS and never fused).
+//      with its NIS and never fused); kSpline fixes only with spline_fixes
+//      (logged as "spline_fix_off" otherwise).
 // An unaided copy of the filter receives the same IMU and baro, nothing else,
 // for the drift figures.
 #pragma once
@@ -83,7 +89,13 @@ struct NavigatorOptions {
   FrameGridOptions grid;
   RegistrationOptions registration;
   bool relative_updates = true;
-  bool absolute_updates = true;  // false: the matcher is not called
+  int relative_baseline_frames = 2;  // frames from anchor to pair end, >= 1
+  bool absolute_updates = true;      // false: the matcher is not called
+  // Fixes of the kSpline thread (roads only) are fused only with this: on
+  // Joplin their curvature fit, started at the prediction, often settles near
+  // it, so the fix follows the filter's own error (correlated with the state,
+  // it passes the gate and makes the filter overconfident).
+  bool spline_fixes = false;
   double baro_period_s = 1.0;
   double baro_sigma_m = 2.0;  // noise and offset together
   void Check() const;         // throws OptionError naming the option
