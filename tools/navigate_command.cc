@@ -117,7 +117,10 @@ CLI::App* AddNavigateCommand(CLI::App& app, NavigateOptions* o) {
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--max-angle-deg", o->matcher.max_angle_deg, "Matcher branch angle gate")
       ->capture_default_str();
-  sub->add_option("--max-distance-m", o->matcher.max_distance_m, "Matcher position gate")
+  sub->add_option("--max-distance-m",
+                  o->matcher.max_distance_m,
+                  "Matcher position gate (raised to the initial k-sigma radius, bounded by the "
+                  "k-sigma ellipse)")
       ->capture_default_str();
   sub->add_option("--search-sigma", o->matcher.search_sigma, "k of the k-sigma search ellipse")
       ->capture_default_str();
@@ -205,6 +208,11 @@ int RunNavigate(const NavigateOptions& o) {
       Eigen::Vector3d::Constant(std::max(grade.accel_bias_sigma_mps2, 1e-3)),
       Eigen::Vector3d::Constant(std::max(grade.gyro_bias_sigma_radps, 1e-5));
   const nav::Matrix15d p0 = sigma.cwiseAbs2().asDiagonal();
+  // The matcher's distance gate is also bounded by the k-sigma ellipse of the
+  // filter (matcher.h); the paper's 8 m assumes a small prediction error, so
+  // a start after a GNSS loss raises it to the initial k-sigma radius.
+  options.matcher.max_distance_m =
+      std::max(o.matcher.max_distance_m, o.matcher.search_sigma * ps * std::sqrt(2.0));
 
   const classify::Model model =
       classify::LoadModelOrDefault(o.model, raster::BandLayout::kRgb, "the frames");
@@ -459,7 +467,10 @@ CLI::App* AddFlyCommand(CLI::App& app, FlyOptions* o) {
   sub->add_flag("--spline-fixes", n->spline_fixes, "Fuse the roads-only (spline) fixes too");
   sub->add_option("--max-angle-deg", n->matcher.max_angle_deg, "Matcher branch angle gate")
       ->capture_default_str();
-  sub->add_option("--max-distance-m", n->matcher.max_distance_m, "Matcher position gate")
+  sub->add_option("--max-distance-m",
+                  n->matcher.max_distance_m,
+                  "Matcher position gate (raised to the initial k-sigma radius, bounded by the "
+                  "k-sigma ellipse)")
       ->capture_default_str();
   sub->add_option("--search-sigma", n->matcher.search_sigma, "k of the k-sigma search ellipse")
       ->capture_default_str();
