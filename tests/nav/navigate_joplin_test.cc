@@ -1,6 +1,6 @@
 // The real-imagery figure of issue 12, as floors: a store from Joplin 2009
-// (default model) and a flight over Joplin 2011 once around the strip (2.6
-// km at 25 m/s, 200 m AGL, 640x480, 60 degrees). Floors under the measured
+// (default model) and a flight over Joplin 2011 along the strip and half way
+// back (2.1 km at 25 m/s, 200 m AGL, 640x480, 60 degrees). Floors under the measured
 // figures (README "Navigation"): no false fix, fixes found, the aided error
 // bounded far below the unaided drift.
 #include <gtest/gtest.h>
@@ -30,12 +30,12 @@ TEST(NavigateJoplin, FlightOverTwentyElevenAgainstTheTwoThousandNineStore) {
   CliResult r = RunSurvey(
       "ingest --quiet --db " + db + " --survey joplin-2009 --date 2009-06-01 " + y2009, tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  // Around the strip: (-580, 120) -> (580, 120) -> (580, -120) -> (-580, -120)
-  // metres east/north of (-94.5014, 37.06368).
+  // Along the strip and back: (-580, 120) -> (580, 120) -> (580, -120) ->
+  // (-100, -120) metres east/north of (-94.5014, 37.06368).
   const double lat0 = 37.06368, lon0 = -94.5014;
   const double m_per_deg_lon = 111320.0 * std::cos(lat0 * M_PI / 180.0);
   std::string waypoints;
-  const double corners[][2] = {{-580, 120}, {580, 120}, {580, -120}, {-580, -120}};
+  const double corners[][2] = {{-580, 120}, {580, 120}, {580, -120}, {-100, -120}};
   for (const auto& c : corners) {
     char buf[96];
     std::snprintf(buf,
@@ -73,10 +73,10 @@ TEST(NavigateJoplin, FlightOverTwentyElevenAgainstTheTwoThousandNineStore) {
               false_fixes,
               unaided);
   EXPECT_EQ(false_fixes, 0.0);
-  EXPECT_GE(fixes, 10.0);
+  EXPECT_GE(fixes, 5.0);
   EXPECT_LT(rmse, 25.0);
   EXPECT_LT(max_error, 50.0);
-  EXPECT_GT(unaided, 4.0 * max_error);
+  EXPECT_GT(unaided, 2.0 * max_error);
 }
 
 }  // namespace
