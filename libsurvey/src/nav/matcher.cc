@@ -16,6 +16,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
+constexpr size_t kMaxSplineSections = 8;  // tried per frame, by decreasing turning
 
 using Clock = std::chrono::steady_clock;
 double MsBetween(Clock::time_point a, Clock::time_point b) {
@@ -626,6 +627,9 @@ MatchResult Matcher::Impl::Spline(const GroundFeatures& f) {
   std::sort(sections.begin(), sections.end(), [](const Section& a, const Section& b) {
     return a.turn_deg != b.turn_deg ? a.turn_deg > b.turn_deg : a.length_m > b.length_m;
   });
+  // The most promising sections only: ICP from a grid of starts costs about
+  // 0.1-1 ms a section.
+  if (sections.size() > kMaxSplineSections) sections.resize(kMaxSplineSections);
   // Subsample sections to about one point per 2 m (ICP cost).
   for (Section& sec : sections) {
     std::vector<Eigen::Vector2d> sub;
@@ -645,7 +649,9 @@ MatchResult Matcher::Impl::Spline(const GroundFeatures& f) {
   bool any_candidates = false, any_ambiguous = false;
   std::optional<MatchResult> straight;
   const double r = gate_radius_m;
-  const double step = std::max(1.0, 0.75 * options.spline_tolerance_m * 2.0);
+  // Starts every 1.5 tolerances (ICP across a road converges from half a road
+  // spacing), at most 13 x 13 of them when the gate is wide.
+  const double step = std::max({1.0, 1.5 * options.spline_tolerance_m, 2.0 * r / 12.0});
   for (const Section& sec : sections) {
     // Map segments near the section (its box grown by the gate and a margin).
     Eigen::Vector2d lo = sec.points[0], hi = sec.points[0];
