@@ -11,6 +11,7 @@
 #include "survey/util/error.h"
 
 #include "commands.h"
+#include "ship_command.h"
 #include "navigate_command.h"
 #include "flight_sim_command.h"
 
@@ -33,6 +34,8 @@ int main(int argc, char** argv) {
   QueryOptions query;
   ExportGeoJsonOptions export_geojson;
   MergeOptions merge;
+  ShipCommandOptions ship;
+  VerifyOptions verify;
   NavigateOptions navigate;
   FlyOptions fly;
   FlightSimOptions flight_sim;
@@ -48,6 +51,8 @@ int main(int argc, char** argv) {
       {AddExportGeoJsonCommand(app, &export_geojson),
        [&] { return RunExportGeoJson(export_geojson); }},
       {AddMergeCommand(app, &merge), [&] { return RunMerge(merge); }},
+      {AddShipCommand(app, &ship), [&] { return RunShip(ship); }},
+      {AddVerifyCommand(app, &verify), [&] { return RunVerify(verify); }},
       {AddNavigateCommand(app, &navigate), [&] { return RunNavigate(navigate); }},
       {AddFlyCommand(app, &fly), [&] { return RunFly(fly); }},
       {AddFlightSimCommand(app, &flight_sim), [&] { return RunFlightSim(flight_sim); }},
