@@ -13,6 +13,7 @@
 #include "commands.h"
 #include "diff_command.h"
 #include "ship_command.h"
+#include "navigate_command.h"
 #include "flight_sim_command.h"
 
 int main(int argc, char** argv) {
@@ -37,6 +38,8 @@ int main(int argc, char** argv) {
   DiffCommandOptions diff;
   ShipCommandOptions ship;
   VerifyOptions verify;
+  NavigateOptions navigate;
+  FlyOptions fly;
   FlightSimOptions flight_sim;
   std::vector<std::pair<CLI::App*, std::function<int()>>> verbs = {
       {AddSynthCommand(app, &synth), [&] { return RunSynth(synth); }},
@@ -53,6 +56,8 @@ int main(int argc, char** argv) {
       {AddDiffCommand(app, &diff), [&] { return RunDiff(diff); }},
       {AddShipCommand(app, &ship), [&] { return RunShip(ship); }},
       {AddVerifyCommand(app, &verify), [&] { return RunVerify(verify); }},
+      {AddNavigateCommand(app, &navigate), [&] { return RunNavigate(navigate); }},
+      {AddFlyCommand(app, &fly), [&] { return RunFly(fly); }},
       {AddFlightSimCommand(app, &flight_sim), [&] { return RunFlightSim(flight_sim); }},
   };
 
