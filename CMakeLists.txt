@@ -18,6 +18,7 @@ option(SURVEY_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 set(SURVEY_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real imagery for tests (../shared/data); tests that need it skip when absent")
 
+include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake" "/usr/share/cmake/geographiclib")
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs ximgproc)

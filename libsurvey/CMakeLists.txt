@@ -1,9 +1,60 @@
-# libsurvey: one library, split into modules that depend only downstream:
-#   util <- raster <- sim
-#   util <- raster <- classify <- (roads <- features <- store <- diff|export, nav)
-file(GLOB_RECURSE SURVEY_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc")
-file(GLOB_RECURSE SURVEY_HEADERS CONFIGURE_DEPENDS
-     "${CMAKE_CURRENT_SOURCE_DIR}/include/survey/*.h")
+# libsurvey: one static library per module, survey::<module>, each compiled
+# against the headers of itself and of the modules it names in DEPS only, so
+# an include the layer table (README, "Architecture") does not allow fails to
+# build. Headers stay in include/survey/<module>/: a module's include root is
+# a farm of symbolic links, build/module_include/<module>/survey/<m> ->
+# include/survey/<m>, holding itself and its DEPS; the DEPS' own farms come
+# with linking them, so a module sees exactly its transitive dependencies.
+# Consumers (tools, tests, installed users) see the real include root through
+# survey::survey, the umbrella of all modules.
+
+set(SURVEY_MODULE_INCLUDE_ROOT "${CMAKE_BINARY_DIR}/module_include")
+
+# survey_add_module(NAME [DEPS module...] [SOURCES generated.cc...]): the
+# library survey_NAME (survey::NAME) from src/NAME/*.cc, allowed to include
+# survey/NAME/ and survey/<dep>/ for each of DEPS (and, through them, their
+# DEPS). A dependency must be added before its users, so there are no cycles.
+function(survey_add_module name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "DEPS;SOURCES")
+  foreach(dep ${arg_DEPS})
+    if(NOT TARGET survey_${dep})
+      message(FATAL_ERROR "survey_add_module(${name}): module ${dep} must be added first")
+    endif()
+  endforeach()
+  set(module_dir "${CMAKE_CURRENT_SOURCE_DIR}/include/survey/${name}")
+  set(farm "${SURVEY_MODULE_INCLUDE_ROOT}/${name}")
+  file(REMOVE_RECURSE "${farm}")
+  file(MAKE_DIRECTORY "${farm}/survey")
+  foreach(m ${name} ${arg_DEPS})
+    if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/include/survey/${m}")
+      file(CREATE_LINK "${CMAKE_CURRENT_SOURCE_DIR}/include/survey/${m}" "${farm}/survey/${m}"
+           SYMBOLIC)
+    endif()
+  endforeach()
+
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cc")
+  file(GLOB headers CONFIGURE_DEPENDS "${module_dir}/*.h"
+       "${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.h")
+  set(target survey_${name})
+  add_library(${target} STATIC ${sources} ${headers} ${arg_SOURCES})
+  add_library(survey::${name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(${target} PUBLIC "$<BUILD_INTERFACE:${farm}>"
+                                              "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
+  target_compile_definitions(${target} PUBLIC SURVEY_VERSION="${PROJECT_VERSION}")
+  list(TRANSFORM arg_DEPS PREPEND survey_ OUTPUT_VARIABLE dep_targets)
+  # OpenCV and Eigen types appear in the public headers; the rest is private
+  # (for static libraries CMake still passes them on to the final link).
+  target_link_libraries(${target}
+    PUBLIC ${dep_targets} ${OpenCV_LIBS} Eigen3::Eigen
+    PRIVATE GDAL::GDAL ${GeographicLib_LIBRARIES} SQLite::SQLite3 Threads::Threads
+            $<BUILD_INTERFACE:survey_warnings>)
+  target_include_directories(${target} SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+  target_include_directories(${target} SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
+  install(DIRECTORY "${module_dir}" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/survey"
+          FILES_MATCHING PATTERN "*.h")
+  set_property(GLOBAL APPEND PROPERTY SURVEY_MODULES ${name})
+endfunction()
 
 # The store schema (schema/*.sql) is compiled in, so the binary never reads the
 # source tree; CMake re-runs when a schema file changes and rewrites the
@@ -33,24 +84,6 @@ const std::vector<SchemaFile>& SchemaFiles() {
 }  // namespace survey::store::internal
 ")
 
-add_library(survey STATIC ${SURVEY_SOURCES} ${SURVEY_HEADERS} ${SURVEY_SCHEMA_SOURCE})
-add_library(survey::survey ALIAS survey)
-target_include_directories(survey PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
-target_compile_definitions(survey PUBLIC SURVEY_VERSION="${PROJECT_VERSION}")
-target_link_libraries(survey
-  PUBLIC ${OpenCV_LIBS} Eigen3::Eigen
-  PRIVATE GDAL::GDAL ${GeographicLib_LIBRARIES} SQLite::SQLite3 Threads::Threads survey_warnings)
-target_include_directories(survey SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_include_directories(survey SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
-# The per-pixel classification kernels are worth the stronger vectoriser.
-# They use GCC vector types in always-inlined helpers; -Wpsabi only notes
-# that AVX vectors would be passed differently across a call, which never
-# happens there.
-set_source_files_properties(
-  "${CMAKE_CURRENT_SOURCE_DIR}/src/classify/classifier.cc"
-  "${CMAKE_CURRENT_SOURCE_DIR}/src/classify/features.cc"
-  PROPERTIES COMPILE_OPTIONS "-O3;-Wno-psabi")
-
 # The bundled default classifier model (libsurvey/models/default_rgb.yaml,
 # retrained by tools/train_default_model.sh) is compiled in, so the installed
 # binary needs nothing from the source tree; CMake re-runs when the YAML
@@ -68,4 +101,56 @@ const char kDefaultRgbModelYaml[] = R\"survey_model(@SURVEY_DEFAULT_MODEL_TEXT@)
 
 }  // namespace survey::classify::internal
 ")
-target_sources(survey PRIVATE ${SURVEY_DEFAULT_MODEL_SOURCE})
+
+# The modules, upstream first; DEPS are the modules each may include (the
+# layer table of the README's "Architecture" section).
+survey_add_module(util)
+survey_add_module(raster DEPS util)
+survey_add_module(geo DEPS raster util)
+survey_add_module(classify DEPS raster util SOURCES ${SURVEY_DEFAULT_MODEL_SOURCE})
+survey_add_module(sim DEPS raster util)
+survey_add_module(eval DEPS raster util)
+survey_add_module(roads DEPS classify util)
+survey_add_module(features DEPS roads classify raster util)
+survey_add_module(store DEPS util SOURCES ${SURVEY_SCHEMA_SOURCE})
+survey_add_module(ingest DEPS features store geo roads classify raster util)
+
+# The per-pixel classification kernels are worth the stronger vectoriser.
+# They use GCC vector types in always-inlined helpers; -Wpsabi only notes
+# that AVX vectors would be passed differently across a call, which never
+# happens there.
+set_source_files_properties(
+  "${CMAKE_CURRENT_SOURCE_DIR}/src/classify/classifier.cc"
+  "${CMAKE_CURRENT_SOURCE_DIR}/src/classify/features.cc"
+  PROPERTIES COMPILE_OPTIONS "-O3;-Wno-psabi")
+
+# survey::survey: every module, with the real include root, for the tools,
+# the tests and users who want everything.
+add_library(survey INTERFACE)
+add_library(survey::survey ALIAS survey)
+target_include_directories(survey INTERFACE
+  "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
+  "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
+get_property(SURVEY_MODULES GLOBAL PROPERTY SURVEY_MODULES)
+list(TRANSFORM SURVEY_MODULES PREPEND survey_ OUTPUT_VARIABLE SURVEY_MODULE_TARGETS)
+target_link_libraries(survey INTERFACE ${SURVEY_MODULE_TARGETS})
+
+# cmake --install: the libraries, the public headers (per module, above) and
+# a CMake package, so other projects can find_package(survey) and link
+# survey::<module> (tests/consumer builds one against an installed tree).
+include(CMakePackageConfigHelpers)
+install(TARGETS ${SURVEY_MODULE_TARGETS} survey EXPORT surveyTargets
+        ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
+set(SURVEY_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/survey")
+install(EXPORT surveyTargets NAMESPACE survey:: DESTINATION "${SURVEY_CMAKE_DIR}")
+find_file(SURVEY_GEOGRAPHICLIB_FIND_MODULE FindGeographicLib.cmake PATHS ${CMAKE_MODULE_PATH}
+          NO_DEFAULT_PATH)
+get_filename_component(SURVEY_GEOGRAPHICLIB_MODULE_DIR "${SURVEY_GEOGRAPHICLIB_FIND_MODULE}"
+                       DIRECTORY)
+configure_package_config_file("${PROJECT_SOURCE_DIR}/cmake/surveyConfig.cmake.in"
+  "${CMAKE_CURRENT_BINARY_DIR}/surveyConfig.cmake" INSTALL_DESTINATION "${SURVEY_CMAKE_DIR}")
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/surveyConfigVersion.cmake"
+  COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/surveyConfig.cmake"
+              "${CMAKE_CURRENT_BINARY_DIR}/surveyConfigVersion.cmake"
+        DESTINATION "${SURVEY_CMAKE_DIR}")

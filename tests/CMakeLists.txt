@@ -23,3 +23,15 @@ foreach(dir ${SURVEY_TEST_DIRS})
     endif()
   endif()
 endforeach()
+
+# An installed survey works for another project: cmake --install into a
+# temporary prefix, then tests/consumer (find_package(survey), survey::store
+# and survey::features) configured, built and run.
+add_test(NAME consumer.FindPackageBuildsAndRuns
+         COMMAND ${CMAKE_COMMAND} -DSURVEY_BUILD_DIR=${CMAKE_BINARY_DIR}
+                 -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+                 -DCXX_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(consumer.FindPackageBuildsAndRuns PROPERTIES LABELS consumer TIMEOUT 600
+                     PASS_REGULAR_EXPRESSION "consumer ok")

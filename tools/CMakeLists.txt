@@ -21,3 +21,5 @@ if(SURVEY_BUILD_BENCHMARKS)
     target_compile_definitions(${name} PRIVATE SURVEY_BENCH_DATA_DIR="${SURVEY_DATA_DIR}")
   endforeach()
 endif()
+
+install(TARGETS survey_tool RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")

@@ -1,0 +1,27 @@
+# cmake -DSURVEY_BUILD_DIR=... -DCONSUMER_SOURCE_DIR=... -DWORK_DIR=... -P run.cmake
+# Installs the survey build into WORK_DIR/prefix, then configures, builds and
+# runs tests/consumer against it with find_package(survey). Fails on any step.
+file(REMOVE_RECURSE "${WORK_DIR}")
+function(step)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
+  endif()
+  set(step_output "${out}" PARENT_SCOPE)
+endfunction()
+step(${CMAKE_COMMAND} --install "${SURVEY_BUILD_DIR}" --prefix "${WORK_DIR}/prefix")
+foreach(f bin/survey include/survey/store/store.h lib/cmake/survey/surveyConfig.cmake)
+  if(NOT EXISTS "${WORK_DIR}/prefix/${f}")
+    message(FATAL_ERROR "the install has no ${f}")
+  endif()
+endforeach()
+set(launcher "")
+if(CXX_LAUNCHER)
+  set(launcher "-DCMAKE_CXX_COMPILER_LAUNCHER=${CXX_LAUNCHER}")
+endif()
+step(${CMAKE_COMMAND} -S "${CONSUMER_SOURCE_DIR}" -B "${WORK_DIR}/build"
+     "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix" -DCMAKE_BUILD_TYPE=Release ${launcher})
+step(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
+step("${WORK_DIR}/build/consumer" "${WORK_DIR}/consumer.gpkg")
+message(STATUS "${step_output}")
+file(REMOVE_RECURSE "${WORK_DIR}")
