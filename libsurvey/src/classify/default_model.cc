@@ -62,6 +62,8 @@ const Model& DefaultModel(raster::BandLayout layout, const std::string& what) {
   return model;
 }
 
+std::string_view DefaultModelYaml() { return internal::kDefaultRgbModelYaml; }
+
 Model LoadModelOrDefault(const std::string& path,
                          raster::BandLayout layout,
                          const std::string& what) {

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "survey/classify/model.h"
 #include "survey/raster/raster.h"
@@ -27,6 +28,10 @@ bool HasDefaultModel(raster::BandLayout layout);
 // Throws IncompatibleError when no model is bundled for the layout, naming
 // `what` (the image) and saying to pass a model from `survey train`.
 const Model& DefaultModel(raster::BandLayout layout, const std::string& what = "the image");
+
+// The bundled RGB model's YAML text, as compiled in (what DefaultModel
+// parses); the ingest records its SHA-256 as the survey's model hash.
+std::string_view DefaultModelYaml();
 
 // Model::Load(path) when `path` is non-empty, else DefaultModel(layout, what).
 Model LoadModelOrDefault(const std::string& path,
