@@ -9,11 +9,13 @@
 #include <iostream>
 
 #include "survey/util/error.h"
+#include "survey/util/process.h"
 
 #include "commands.h"
 
 int main(int argc, char** argv) {
   using namespace survey::tools;
+  survey::KeepLargeBuffersInTheHeap();  // process-wide: belongs to main, not the library
   CLI::App app{"survey " SURVEY_VERSION
                ": builds road-feature map databases from georeferenced imagery (ARFEM).\n"
                "Exit codes: 0 ok, 1 internal error, 2 usage error, 3 bad input data,\n"

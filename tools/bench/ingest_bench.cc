@@ -17,6 +17,7 @@
 #include "survey/classify/training.h"
 #include "survey/ingest/ingest.h"
 #include "survey/sim/scene.h"
+#include "survey/util/process.h"
 
 namespace {
 
@@ -55,6 +56,7 @@ const Scene& TheScene() {
 }
 
 void BM_Ingest(benchmark::State& state) {
+  KeepLargeBuffersInTheHeap();  // as the survey binary's main() does
   const Scene& scene = TheScene();
   ingest::IngestOptions o;
   o.db_path = scene.dir + "/bench.gpkg";

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
-#include <cstring>
 #include <exception>
 #include <map>
 #include <mutex>
@@ -14,7 +13,6 @@
 #include <utility>
 
 #if defined(__GLIBC__)
-#include <malloc.h>
 #endif
 
 #include "survey/classify/default_model.h"
@@ -24,10 +22,6 @@
 #include "survey/raster/window.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
-
-namespace survey::classify::internal {
-extern const char kDefaultRgbModelYaml[];  // generated from models/default_rgb.yaml
-}
 
 namespace survey::ingest {
 namespace {
@@ -184,28 +178,8 @@ void IngestOptions::Check() const {
   store.Check();
 }
 
-// The extraction allocates and frees tens of MB of cv::Mat buffers per tile.
-// glibc serves blocks above its mmap threshold (128 kB, raised dynamically
-// only up to the largest block freed so far) with fresh mmaps and returns
-// freed heap tops to the kernel, so every tile paid page faults on first
-// touch of its buffers: 31% of an ingest's CPU samples were in the page
-// fault handler. Blocks up to 32 MB now come from the heap and freed memory
-// is kept (up to 512 MB) for the next tile. Process-wide and permanent, once.
-void KeepTileBuffersInTheHeap() {
-#if defined(__GLIBC__)
-  static const bool done = [] {
-    mallopt(M_MMAP_THRESHOLD, 32 << 20);
-    mallopt(M_TRIM_THRESHOLD, 512 << 20);
-    mallopt(M_TOP_PAD, 64 << 20);
-    return true;
-  }();
-  (void)done;
-#endif
-}
-
 IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
   o.Check();
-  KeepTileBuffersInTheHeap();
   const auto start = std::chrono::steady_clock::now();
   auto lap = start;
   // Seconds since the previous call.
@@ -285,8 +259,8 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
     record.crs_wkt = source.georef().crs_wkt;
     record.extraction_parameters_json = parameters;
     if (o.model_path.empty()) {
-      const char* yaml = classify::internal::kDefaultRgbModelYaml;
-      record.model_hash = Sha256Hex(yaml, std::strlen(yaml));
+      const std::string_view yaml = classify::DefaultModelYaml();
+      record.model_hash = Sha256Hex(yaml.data(), yaml.size());
     } else {
       record.model_hash = Sha256OfFile(o.model_path);
     }

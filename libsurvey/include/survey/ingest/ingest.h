@@ -108,9 +108,10 @@ struct IngestSummary {
 // than the survey's), InputError for bad inputs (missing, mixed CRS, ...), an
 // existing survey name without --resume, or --resume of an unknown or
 // complete survey; the store's errors as Store documents.
-// With glibc, the first call tunes malloc for the whole process (blocks up to
-// 32 MB from the heap, freed memory kept up to 512 MB: the tiles' buffers are
-// reused instead of page-faulted in again; see ingest.cc).
+// OpenCV's own thread pool is switched off (cv::setNumThreads(1)) for the
+// duration of the call and restored after: its stripes changed results by a
+// pixel with the thread count. A program ingesting large surveys should call
+// KeepLargeBuffersInTheHeap() (survey/util/process.h) first, as `survey` does.
 IngestSummary Ingest(const IngestOptions& options, const ProgressCallback& progress = {});
 
 }  // namespace survey::ingest
