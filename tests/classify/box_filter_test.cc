@@ -9,12 +9,16 @@
 
 #include "survey/util/error.h"
 
+#include "isa_support.h"
 #include "mat_support.h"
 
 namespace survey::classify {
 namespace {
 
-TEST(BoxFilterReflect, EqualsOpenCv) {
+// Once per kernel version (survey/util/isa.h).
+class BoxFilterKernels : public testing::IsaTest {};
+
+TEST_P(BoxFilterKernels, EqualOpenCv) {
   cv::RNG rng(99);
   int compared = 0;
   const cv::Size sizes[] = {{2, 2}, {5, 40}, {13, 11}, {64, 48}, {129, 97}, {512, 384}};
@@ -35,6 +39,7 @@ TEST(BoxFilterReflect, EqualsOpenCv) {
   }
   EXPECT_EQ(compared, 60);
 }
+SURVEY_ISA_TEST_SUITE(BoxFilterKernels);
 
 TEST(BoxFilterReflect, ReusesTheOutputAndRefusesInPlace) {
   cv::Mat src(30, 40, CV_32FC1);

@@ -400,6 +400,8 @@ TEST(Model, NonFiniteAndCorruptModelsAreRefused) {
 
 #include <Eigen/Cholesky>
 
+#include "isa_support.h"
+
 namespace survey::classify {
 namespace {
 
@@ -408,7 +410,9 @@ namespace {
 // windows of 1-40 pixels at offsets 0-16: the 16- and 8-pixel blocks and the
 // scalar tail at every alignment. Labels may differ only at near ties (the
 // float kernels round differently from double).
-TEST(Classifier, RowKernelsEqualTheRuleInDouble) {
+class ClassifierRowKernels : public testing::IsaTest {};
+
+TEST_P(ClassifierRowKernels, EqualTheRuleInDouble) {
   int compared = 0, near_ties = 0, wrong = 0;
   const Model trained = Train({Stripes(1)}, TrainOptions{});
   ASSERT_EQ(trained.classes.size(), 4u);
@@ -483,6 +487,7 @@ TEST(Classifier, RowKernelsEqualTheRuleInDouble) {
   EXPECT_LT(near_ties, compared / 1000);
   EXPECT_GT(compared, 120000);
 }
+SURVEY_ISA_TEST_SUITE(ClassifierRowKernels);
 
 }  // namespace
 }  // namespace survey::classify

@@ -11,6 +11,8 @@
 
 #include "survey/classify/features.h"
 
+#include "isa_support.h"
+
 namespace survey::classify {
 namespace {
 
@@ -53,7 +55,10 @@ cv::Mat ReferenceEnergy(const cv::Mat& l, double lambda, double theta) {
   return smooth;
 }
 
-TEST(GaborBank, EqualsTheDirectFilters) {
+// Once per kernel version (survey/util/isa.h).
+class GaborKernels : public testing::IsaTest {};
+
+TEST_P(GaborKernels, EqualTheDirectFilters) {
   cv::RNG rng(5);
   int compared = 0;
   for (const cv::Size size : {cv::Size(40, 37), cv::Size(131, 70)}) {
@@ -115,6 +120,7 @@ TEST(GaborBank, EqualsTheDirectFilters) {
   }
   EXPECT_EQ(compared, 28);
 }
+SURVEY_ISA_TEST_SUITE(GaborKernels);
 
 }  // namespace
 }  // namespace survey::classify

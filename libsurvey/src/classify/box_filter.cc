@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "survey/util/error.h"
+#include "survey/util/isa.h"
 
 namespace survey::classify {
 namespace {
@@ -97,28 +98,54 @@ inline __attribute__((always_inline)) void SlideColumnSumsT(
   }
 }
 
-// Versions for AVX-512 (eight lanes), AVX2 and baseline x86-64 (four),
-// chosen at run time (function multiversioning).
-__attribute__((target("arch=x86-64-v4"))) void RowSums(const float* s, int w, int k, double* d) {
+// Versions for AVX-512 (eight lanes), AVX2 and baseline (four), chosen by
+// ActiveIsa().
+#if SURVEY_X86_64
+SURVEY_TARGET_AVX512 void RowSumsAvx512(const float* s, int w, int k, double* d) {
   RowSumsT<true>(s, w, k, d);
 }
-__attribute__((target("arch=x86-64-v3"))) void RowSums(const float* s, int w, int k, double* d) {
+SURVEY_TARGET_AVX2 void RowSumsAvx2(const float* s, int w, int k, double* d) {
   RowSumsT<false>(s, w, k, d);
 }
-__attribute__((target("default"))) void RowSums(const float* s, int w, int k, double* d) {
-  RowSumsT<false>(s, w, k, d);
-}
-__attribute__((target("arch=x86-64-v4"))) void SlideColumnSums(
+SURVEY_TARGET_AVX512 void SlideColumnSumsAvx512(
     const double* plus, const double* minus, double scale, int w, double* sum, float* out) {
   SlideColumnSumsT<true>(plus, minus, scale, w, sum, out);
 }
-__attribute__((target("arch=x86-64-v3"))) void SlideColumnSums(
+SURVEY_TARGET_AVX2 void SlideColumnSumsAvx2(
     const double* plus, const double* minus, double scale, int w, double* sum, float* out) {
   SlideColumnSumsT<false>(plus, minus, scale, w, sum, out);
 }
-__attribute__((target("default"))) void SlideColumnSums(
+#endif
+void RowSumsBaseline(const float* s, int w, int k, double* d) { RowSumsT<false>(s, w, k, d); }
+void SlideColumnSumsBaseline(
     const double* plus, const double* minus, double scale, int w, double* sum, float* out) {
   SlideColumnSumsT<false>(plus, minus, scale, w, sum, out);
+}
+
+void RowSums(const float* s, int w, int k, double* d) {
+  switch (ActiveIsa()) {
+#if SURVEY_X86_64
+    case Isa::kAvx512:
+      return RowSumsAvx512(s, w, k, d);
+    case Isa::kAvx2:
+      return RowSumsAvx2(s, w, k, d);
+#endif
+    default:
+      return RowSumsBaseline(s, w, k, d);
+  }
+}
+void SlideColumnSums(
+    const double* plus, const double* minus, double scale, int w, double* sum, float* out) {
+  switch (ActiveIsa()) {
+#if SURVEY_X86_64
+    case Isa::kAvx512:
+      return SlideColumnSumsAvx512(plus, minus, scale, w, sum, out);
+    case Isa::kAvx2:
+      return SlideColumnSumsAvx2(plus, minus, scale, w, sum, out);
+#endif
+    default:
+      return SlideColumnSumsBaseline(plus, minus, scale, w, sum, out);
+  }
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "survey/util/error.h"
+#include "survey/util/isa.h"
 
 namespace survey::classify {
 namespace {
@@ -225,24 +226,38 @@ inline __attribute__((always_inline)) void ArgminRowAny(
   }
 }
 
-// Versions for AVX-512, AVX2+FMA and baseline x86-64, chosen at run time
-// (function multiversioning: only the AVX-512 one has the 16-pixel blocks).
-__attribute__((target("arch=x86-64-v4"))) void ArgminRow(
+// Versions for AVX-512, AVX2+FMA and baseline, chosen by ActiveIsa() (only
+// the AVX-512 one has the 16-pixel blocks).
+#if SURVEY_X86_64
+SURVEY_TARGET_AVX512 void ArgminRowAvx512(
     const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
   ArgminRowAny<true>(x, n, t, code, d2);
 }
-__attribute__((target("arch=x86-64-v3"))) void ArgminRow(
+SURVEY_TARGET_AVX2 void ArgminRowAvx2(
     const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
   ArgminRowAny<false>(x, n, t, code, d2);
 }
-__attribute__((target("default"))) void ArgminRow(
-    const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
+#endif
+void ArgminRowBaseline(const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
   ArgminRowAny<false>(x, n, t, code, d2);
+}
+
+void ArgminRow(const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
+  switch (ActiveIsa()) {
+#if SURVEY_X86_64
+    case Isa::kAvx512:
+      return ArgminRowAvx512(x, n, t, code, d2);
+    case Isa::kAvx2:
+      return ArgminRowAvx2(x, n, t, code, d2);
+#endif
+    default:
+      return ArgminRowBaseline(x, n, t, code, d2);
+  }
 }
 
 // labels[i] = code[i] if d2[i] <= reject, else kUnclassified (also for NaN
 // distances, never expected: they fail the comparison).
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void DecideRow(
+SURVEY_X86_64_CLONES void DecideRow(
     const int* __restrict code,
     const float* __restrict d2,
     float reject,
@@ -307,7 +322,7 @@ inline __attribute__((always_inline)) V32u MajorityVote32(const uint8_t* a,
 // of them are checked at a time, and blocks with others are voted at once
 // (MajorityVote32). The last block overlaps the one before (the rows are
 // read only); rows under 34 pixels go one pixel at a time.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void MajorityRow(
+SURVEY_X86_64_CLONES void MajorityRow(
     const uint8_t* a, const uint8_t* b, const uint8_t* c, int w, uint8_t* out) {
   typedef uint64_t V4u __attribute__((vector_size(32)));
   if (w < 34) {

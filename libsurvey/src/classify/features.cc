@@ -9,6 +9,7 @@
 
 #include "survey/classify/box_filter.h"
 #include "survey/util/error.h"
+#include "survey/util/isa.h"
 
 namespace survey::classify {
 namespace {
@@ -129,7 +130,7 @@ inline __attribute__((always_inline)) void BgrRowToLabT(
 }
 
 // BgrRowToLabT for the whole of Lab, plus L rounded to 8 bits unless l8 is null.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void BgrRowToLab(
+SURVEY_X86_64_CLONES void BgrRowToLab(
     const uint8_t* bgr, int n, const float* lin, float* pl, float* pa, float* pb, uint8_t* l8) {
   BgrRowToLabT<true>(bgr, n, lin, pl, pa, pb);
   if (l8) RoundToU8(pl, n, l8);
@@ -137,7 +138,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
 
 // L only (the first pass needs 8-bit L for the texture features; a and b
 // come later, row by row); pl receives the float L.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void BgrRowToL8(
+SURVEY_X86_64_CLONES void BgrRowToL8(
     const uint8_t* bgr, int n, const float* lin, float* pl, uint8_t* l8) {
   BgrRowToLabT<false>(bgr, n, lin, pl, nullptr, nullptr);
   RoundToU8(pl, n, l8);
@@ -145,7 +146,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
 
 // Natural log of x >= 1 (finite), in place: Cephes' logf (relative error
 // about 1e-7), which vectorises, unlike std::log.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void LogRow(float* v,
+SURVEY_X86_64_CLONES void LogRow(float* v,
                                                                                           int n) {
   int x = 0;
   const auto log8 = [](V8f t) {
@@ -190,7 +191,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
 // Column sums of the local variance (header) over the window's rows of 8-bit
 // L: s[x] = sum_t L_t[x], s2[x] = sum_t L_t[x]^2, for t in [0, win). Exact in
 // integers for win <= kMaxWindow.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void ColumnSums(
+SURVEY_X86_64_CLONES void ColumnSums(
     const uint8_t* const* rows, int win, int w, uint32_t* __restrict s, uint32_t* __restrict s2) {
   for (int x = 0; x < w; ++x) {
     s[x] = 0;
@@ -207,7 +208,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
 }
 
 // Slides the column sums one row down: adds row `in`, removes row `out`.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void SlideColumnSums(
+SURVEY_X86_64_CLONES void SlideColumnSums(
     const uint8_t* __restrict in,
     const uint8_t* __restrict out,
     int w,
@@ -223,7 +224,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
 // One row of the local variance from column sums s, s2 of w + win - 1 entries
 // (columns reflected at both ends): window sums go to a, b (w entries) and
 // var = max(E[L^2] - E[L]^2, 0) + 1.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void LocalVarianceRow(
+SURVEY_X86_64_CLONES void LocalVarianceRow(
     const uint32_t* __restrict s,
     const uint32_t* __restrict s2,
     int win,
@@ -284,7 +285,7 @@ inline __attribute__((always_inline)) void WidenRowByT(const float* __restrict s
 // dst[x] = (1 - fx[x]) src[x0[x]] + fx[x] src[x0[x] + 1] (the last column
 // clamped). `factor` 2 or 4: the sources repeat with that period away from
 // the ends (WidenRowByT); 0: any sources.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void WidenRow(
+SURVEY_X86_64_CLONES void WidenRow(
     int factor,
     const float* __restrict src,
     int ws,
@@ -331,7 +332,7 @@ void PyramidSource(int i, int m, int factor, int* i0, float* f) {
 }
 
 // out = wa * a + wb * b.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void BlendRows(
+SURVEY_X86_64_CLONES void BlendRows(
     const float* __restrict a,
     const float* __restrict b,
     float wa,
@@ -369,7 +370,7 @@ inline int Reflect101(int i, int n) { return i < 0 ? -i : (i >= n ? 2 * n - 2 - 
 
 // One row of cv::pyrDown's horizontal pass on 8 bits, kept in integers:
 // out[x] = [1 4 6 4 1] . src[2x-2 .. 2x+2] (borders reflected, 101).
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void PyrDownRowU8(
+SURVEY_X86_64_CLONES void PyrDownRowU8(
     const uint8_t* __restrict src, int w, int wd, uint16_t* __restrict out) {
   auto tap = [&](int x) {
     return static_cast<uint16_t>(src[Reflect101(2 * x - 2, w)] + 4 * src[Reflect101(2 * x - 1, w)] +
@@ -386,7 +387,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
 }
 
 // cv::pyrDown's vertical pass over five horizontal-pass rows, scaled to float.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void PyrDownColumns(
+SURVEY_X86_64_CLONES void PyrDownColumns(
     const uint16_t* const* r, int wd, float* __restrict out) {
   const uint16_t* __restrict a = r[0];
   const uint16_t* __restrict b = r[1];
@@ -666,19 +667,35 @@ inline __attribute__((always_inline)) void GaborEnergiesT(const cv::Mat& level,
   }
 }
 
-// Versions for AVX-512 (16 lanes), AVX2+FMA and baseline x86-64 (8), chosen
-// at run time (function multiversioning); every lane computes alike.
-__attribute__((target("arch=x86-64-v4"))) void GaborEnergies(
+// Versions for AVX-512 (16 lanes), AVX2+FMA and baseline (8), chosen by
+// ActiveIsa(); every lane computes alike.
+#if SURVEY_X86_64
+SURVEY_TARGET_AVX512 void GaborEnergiesAvx512(
     const cv::Mat& level, double lambda_px, int orientations, GaborScratch* s, Mats* e) {
   GaborEnergiesT<V16f>(level, lambda_px, orientations, s, e);
 }
-__attribute__((target("arch=x86-64-v3"))) void GaborEnergies(
+SURVEY_TARGET_AVX2 void GaborEnergiesAvx2(
     const cv::Mat& level, double lambda_px, int orientations, GaborScratch* s, Mats* e) {
   GaborEnergiesT<V8f>(level, lambda_px, orientations, s, e);
 }
-__attribute__((target("default"))) void GaborEnergies(
+#endif
+void GaborEnergiesBaseline(
     const cv::Mat& level, double lambda_px, int orientations, GaborScratch* s, Mats* e) {
   GaborEnergiesT<V8f>(level, lambda_px, orientations, s, e);
+}
+
+void GaborEnergies(
+    const cv::Mat& level, double lambda_px, int orientations, GaborScratch* s, Mats* e) {
+  switch (ActiveIsa()) {
+#if SURVEY_X86_64
+    case Isa::kAvx512:
+      return GaborEnergiesAvx512(level, lambda_px, orientations, s, e);
+    case Isa::kAvx2:
+      return GaborEnergiesAvx2(level, lambda_px, orientations, s, e);
+#endif
+    default:
+      return GaborEnergiesBaseline(level, lambda_px, orientations, s, e);
+  }
 }
 
 }  // namespace
