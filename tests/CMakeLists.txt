@@ -35,3 +35,22 @@ add_test(NAME consumer.FindPackageBuildsAndRuns
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer.FindPackageBuildsAndRuns PROPERTIES LABELS consumer TIMEOUT 600
                      PASS_REGULAR_EXPRESSION "consumer ok")
+
+# The layer rule holds: a wrong-way include (store including features) does
+# not compile with the store module's include path, the same file with an
+# allowed one does, and no libsurvey include goes around the include roots.
+set(SURVEY_STORE_INCLUDES "$<TARGET_PROPERTY:survey_store,INCLUDE_DIRECTORIES>")
+foreach(probe features util)
+  add_test(NAME layering.StoreIncludes_${probe}
+           COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only
+                   "-I$<JOIN:${SURVEY_STORE_INCLUDES},;-I>"
+                   ${CMAKE_CURRENT_SOURCE_DIR}/layering/store_includes_${probe}.cc
+           COMMAND_EXPAND_LISTS)
+endforeach()
+set_tests_properties(layering.StoreIncludes_features PROPERTIES LABELS layering
+  PASS_REGULAR_EXPRESSION "survey/features/network.h: No such file or directory")
+set_tests_properties(layering.StoreIncludes_util PROPERTIES LABELS layering)
+add_test(NAME layering.NoIncludeAroundTheModuleRoots
+         COMMAND ${CMAKE_COMMAND} -DLIBSURVEY_DIR=${PROJECT_SOURCE_DIR}/libsurvey
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_includes.cmake)
+set_tests_properties(layering.NoIncludeAroundTheModuleRoots PROPERTIES LABELS layering)
