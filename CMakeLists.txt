@@ -13,6 +13,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 option(SURVEY_NATIVE "Build with -O3 -march=native (not portable)" OFF)
 option(SURVEY_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(SURVEY_WERROR "Treat compiler warnings as errors (CI builds with it)" OFF)
 option(SURVEY_BUILD_TESTS "Build the tests" ON)
 option(SURVEY_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 set(SURVEY_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
@@ -32,6 +33,9 @@ find_package(Threads REQUIRED)
 add_library(survey_warnings INTERFACE)
 target_compile_options(survey_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wnon-virtual-dtor -Wno-deprecated-enum-enum-conversion)
+if(SURVEY_WERROR)
+  target_compile_options(survey_warnings INTERFACE -Werror)
+endif()
 if(SURVEY_NATIVE)
   add_compile_options(-O3 -march=native)
 endif()

@@ -14,6 +14,7 @@ packages=(
   libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   parallel
+  clang-format
 )
 
 missing=()
