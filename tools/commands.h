@@ -32,7 +32,7 @@ struct Window {
 
 struct SynthOptions {
   std::string out_dir;
-  std::string recipe;  // optional YAML recipe (samples/suburb/scene.yml)
+  std::string recipe;  // optional TOML recipe (samples/suburb/scene.toml)
   sim::SceneOptions scene;
 };
 CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* options);

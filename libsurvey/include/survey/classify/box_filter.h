@@ -3,8 +3,8 @@
 // cv::BORDER_REFLECT) on CV_32FC1: OpenCV sums each row's k pixels in double
 // (five or three terms written out for k = 5, 3; a running sum otherwise),
 // keeps a running double sum of k row sums down each column, and scales by
-// 1 / k^2. The same operations here, four columns at a time and with the row
-// and column passes fused: 0.22 against 0.36 ms for k = 5 on 512 x 384.
+// 1 / k^2. The same operations here, four (AVX-512: eight) columns at a time
+// and with the row and column passes fused, which is faster (BENCHMARKS.md).
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -21,8 +21,7 @@ struct ClassifierOptions {
   // pixels wide (tests measure > 99% agreement). It needs random access to
   // the features, so ImageClassifier then computes whole planes instead of
   // working row by row, and on real 0.3 m imagery (Vegas) most pixels border
-  // another class: it is slower (on a 1024x768 frame, classifying whole
-  // planes takes about 6.5 ms with it, 2.8 ms without), so it is off by
+  // another class: it is slower there (BENCHMARKS.md), so it is off by
   // default.
   bool coarse_to_fine = false;
   // Passes of a 3x3 majority (mode) filter over the labels: a pixel takes the

@@ -26,18 +26,16 @@ struct ExtractOptions {
   // 0.9 m): 4-9 times fewer pixels, and the metric thresholds and the
   // model's Gabor wavelengths hold as they are. 0 = always the input's GSD.
   // Off by default: at 1 m the synthetic floors of Extract.SyntheticAccuracy
-  // Floors fail (measured: precision 0.947, median azimuth error up to 2.6
-  // deg on 0.5 m scenes, against 0.978 and 1.2 deg at full resolution).
+  // Floors fail on 0.5 m scenes (junction precision and azimuth error;
+  // BENCHMARKS.md has the figures).
   double work_gsd_m = 0.0;
   roads::FilterOptions filter;
   // End branches reaching less than this beyond the road they leave are
   // pruned, and narrower ones (driveways, footpaths) reaching less than
-  // narrow_spur_length_m (roads::SpurRule). 60 m (was 30) was chosen on the
-  // Joplin street truth (tests/data): driveways under trees trace as long
-  // narrow dead ends; junctions P/R 0.462/0.667 -> 0.607/0.630 in 2009,
-  // 0.548/0.852 -> 0.676/0.852 in 2011; the synthetic floors and Vegas did
-  // not move. A real dead-end street narrower than 4 m and shorter than 60 m
-  // is lost with it.
+  // narrow_spur_length_m (roads::SpurRule). The 60 m was chosen on the
+  // Joplin street truth (tests/data; figures in BENCHMARKS.md): driveways
+  // under trees trace as long narrow dead ends. A real dead-end street
+  // narrower than 4 m and shorter than 60 m is lost with it.
   double spur_length_m = 10.0;
   double min_road_width_m = 4.0;
   double narrow_spur_length_m = 60.0;

@@ -7,7 +7,8 @@
 // computed from a pruned road graph. Positions are kept in pixels and in the
 // map CRS of `map_from_pixel`; azimuths are degrees clockwise from the map
 // CRS's grid north (+y), in [0, 360). True-north correction and geodetic/ECEF
-// coordinates come with georegistration (store).
+// coordinates come with georegistration (geo/georegistration.h), applied by
+// the ingest (ingest/tile_features.h).
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -35,10 +35,9 @@
 // grown by line_m into a square canvas of its diagonal (only the canvas
 // pixels inside the box are visited), running column sums over them, scans
 // of their rows, and a rotation back of the pixels that can take a painted
-// strip. About 3 ms of CPU for a 1024x768 frame at 0.5 m (reduced to 512 x
-// 384 at 1 m, the roi's grown box all of it) on one core of a loaded machine;
-// nothing when there is no roi (the filter calls it only for blobs that are
-// not elongated).
+// strip (BENCHMARKS.md: one of the largest costs of a frame); nothing when
+// there is no roi (the filter calls it only for blobs that are not
+// elongated).
 #pragma once
 
 #include <opencv2/core.hpp>

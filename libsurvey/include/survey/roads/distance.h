@@ -6,8 +6,7 @@
 // rows and columns and 1.3693 diagonally in 16.16 fixed point. The same
 // recurrences here give the same floats, but runs of background pixels are
 // filled rather than visited (most of a frame is not road) and the work
-// buffer is kept per thread (a fresh 1024x768 one is 3 MB of page faults):
-// 0.6 against 1.6 ms for a 1024 x 768 road mask.
+// buffer is kept per thread (a fresh 1024x768 one is 3 MB of page faults).
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -1,8 +1,8 @@
 // Morphology of binary masks, 64 pixels to a machine word.
 //
 // The road filter dilates, erodes, closes and opens 0/255 masks with discs
-// up to 25 pixels across; cv::morphologyEx costs 1.6 ms for the opening of a
-// 512 x 384 mask with a 25 x 25 disc, this 0.22 ms. A structuring element whose rows
+// up to 25 pixels across, several times faster here than cv::morphologyEx
+// (BENCHMARKS.md). A structuring element whose rows
 // are intervals centred on its centre column (cv::MORPH_ELLIPSE,
 // cv::MORPH_RECT, cv::MORPH_CROSS, odd sizes) is an OR (dilation) or an AND
 // (erosion) over its rows of the mask's rows shifted by the row's offset and

@@ -34,8 +34,8 @@ enum class OpenMode {
   kReadOnly,  // the file must exist
   // Read-only, and the caller promises that nothing writes the file while it
   // is open and that it was closed cleanly (no -wal file): SQLite then takes
-  // no locks (immutable=1), which saves ~7 us a query. For shipped stores
-  // and read-only media.
+  // no locks (immutable=1), which makes queries faster (BENCHMARKS.md). For
+  // shipped stores and read-only media.
   kImmutable,
   kReadWrite,  // the file must exist; migrates an older schema
   kCreate,     // creates the store if the file is missing or empty, else as kReadWrite

@@ -7,8 +7,9 @@
 // targets; elsewhere only the baseline exists. ActiveIsa() picks the best the
 // CPU supports, capped by the environment variable SURVEY_ISA
 // (baseline|avx2|avx512), read once, at the first call; tests force a version
-// with ScopedIsa. All versions compute alike (the tests compare each with
-// its reference), so outputs do not depend on the choice.
+// with ScopedIsa. The tests compare each version with its reference and
+// with the others: AVX2 and AVX-512 give the same bits, the baseline
+// (without FMA) differs in the last bits of the Gabor features.
 //
 // SURVEY_X86_64_CLONES(...) marks a function for compiler-generated clones
 // (target_clones) on x86-64, chosen by the CPU alone; elsewhere it is empty.
