@@ -15,8 +15,8 @@ class IsaTest : public ::testing::TestWithParam<Isa> {
  protected:
   void SetUp() override {
     if (static_cast<int>(GetParam()) > static_cast<int>(CpuIsa())) {
-      GTEST_SKIP() << "this CPU has no " << IsaName(GetParam()) << " (best: "
-                   << IsaName(CpuIsa()) << ")";
+      GTEST_SKIP() << "this CPU has no " << IsaName(GetParam()) << " (best: " << IsaName(CpuIsa())
+                   << ")";
     }
     isa_.emplace(GetParam());
   }
@@ -28,11 +28,11 @@ class IsaTest : public ::testing::TestWithParam<Isa> {
 
 }  // namespace survey::testing
 
-#define SURVEY_ISA_TEST_SUITE(suite)                                                          \
-  INSTANTIATE_TEST_SUITE_P(                                                                   \
-      Isa,                                                                                    \
-      suite,                                                                                  \
+#define SURVEY_ISA_TEST_SUITE(suite)                                                             \
+  INSTANTIATE_TEST_SUITE_P(                                                                      \
+      Isa,                                                                                       \
+      suite,                                                                                     \
       ::testing::Values(::survey::Isa::kAvx512, ::survey::Isa::kAvx2, ::survey::Isa::kBaseline), \
-      [](const ::testing::TestParamInfo<::survey::Isa>& param) {                              \
-        return std::string(::survey::IsaName(param.param));                                    \
+      [](const ::testing::TestParamInfo<::survey::Isa>& param) {                                 \
+        return std::string(::survey::IsaName(param.param));                                      \
       })

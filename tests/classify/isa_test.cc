@@ -1,6 +1,8 @@
 // The kernel versions (survey/util/isa.h) against each other on a synthetic
 // scene: features bit for bit and labels equal, whatever the CPU runs; and
 // SURVEY_ISA, read by the binary.
+#include "survey/util/isa.h"
+
 #include <gtest/gtest.h>
 
 #include <map>
@@ -10,7 +12,6 @@
 #include "survey/classify/classifier.h"
 #include "survey/classify/features.h"
 #include "survey/sim/scene.h"
-#include "survey/util/isa.h"
 
 #include "cli_support.h"
 #include "mat_support.h"
@@ -60,14 +61,16 @@ TEST(Isa, KernelVersionsGiveTheSameFeaturesAndLabels) {
       const double diff = cv::norm(got.features.planes[k], base.features.planes[k], cv::NORM_INF);
       EXPECT_LT(diff, 1e-4) << IsaName(v) << " " << got.features.names[k];
       if (v == Isa::kAvx512 && out.count(Isa::kAvx2)) {
-        EXPECT_TRUE(testing::BitIdentical(got.features.planes[k],
-                                          out.at(Isa::kAvx2).features.planes[k]))
+        EXPECT_TRUE(
+            testing::BitIdentical(got.features.planes[k], out.at(Isa::kAvx2).features.planes[k]))
             << got.features.names[k];
       }
     }
     const int changed = cv::countNonZero(got.labels != base.labels);
-    std::printf("[ NOTE     ] %s: %d of %d labels differ from the baseline's\n", IsaName(v),
-                changed, static_cast<int>(got.labels.total()));
+    std::printf("[ NOTE     ] %s: %d of %d labels differ from the baseline's\n",
+                IsaName(v),
+                changed,
+                static_cast<int>(got.labels.total()));
     EXPECT_LE(changed, static_cast<int>(got.labels.total() / 10000)) << IsaName(v);
   }
 }
@@ -87,11 +90,11 @@ TEST(Isa, ScopedIsaRestoresAndRefusesWhatTheCpuLacks) {
 
 TEST(Isa, TheBinaryRefusesAnUnknownSurveyIsa) {
   testing::TempDir tmp;
-  const testing::CliResult r =
-      testing::RunSurvey("synth --out " + tmp.Path("scene") + " --seed 3 --years 1 --width-m 200 --height-m 200", tmp);
+  const testing::CliResult r = testing::RunSurvey(
+      "synth --out " + tmp.Path("scene") + " --seed 3 --years 1 --width-m 200 --height-m 200", tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string args = "classify " + tmp.Path("scene/year1.tif") + " -o " +
-                           tmp.Path("labels.tif");
+  const std::string args =
+      "classify " + tmp.Path("scene/year1.tif") + " -o " + tmp.Path("labels.tif");
   ASSERT_EQ(setenv("SURVEY_ISA", "sse9", 1), 0);
   const testing::CliResult refused = testing::RunSurvey(args, tmp);
   ASSERT_EQ(setenv("SURVEY_ISA", "baseline", 1), 0);

@@ -26,7 +26,8 @@ int main(int argc, char** argv) {
       survey::features::ExtractOptions{});
   survey::features::ExtractResult result;
   extractor.Extract(image, 0.5, &result);
-  std::printf("consumer ok: schema %d, %zu intersections on a blank frame\n", version,
+  std::printf("consumer ok: schema %d, %zu intersections on a blank frame\n",
+              version,
               result.network.intersections.size());
   return version > 0 && result.network.intersections.empty() ? 0 : 1;
 }

@@ -51,8 +51,8 @@ Isa InitActiveIsa() {
     } else if (std::strcmp(env, "avx512") == 0) {
       cap = Isa::kAvx512;
     } else {
-      throw OptionError(
-          std::string("SURVEY_ISA must be baseline, avx2 or avx512, got '") + env + "'");
+      throw OptionError(std::string("SURVEY_ISA must be baseline, avx2 or avx512, got '") + env +
+                        "'");
     }
     if (static_cast<int>(cap) < static_cast<int>(isa)) isa = cap;
   }
