@@ -36,21 +36,29 @@ function(survey_add_module name)
   file(GLOB headers CONFIGURE_DEPENDS "${module_dir}/*.h"
        "${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.h")
   set(target survey_${name})
-  add_library(${target} STATIC ${sources} ${headers} ${arg_SOURCES})
+  if(sources OR arg_SOURCES)
+    add_library(${target} STATIC ${sources} ${headers} ${arg_SOURCES})
+    set(scope PUBLIC)
+  else()
+    # Declarations only, so far: nothing to compile, nothing checked yet.
+    add_library(${target} INTERFACE ${headers})
+    set(scope INTERFACE)
+  endif()
   add_library(survey::${name} ALIAS ${target})
-  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
-  target_include_directories(${target} PUBLIC "$<BUILD_INTERFACE:${farm}>"
-                                              "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
-  target_compile_definitions(${target} PUBLIC SURVEY_VERSION="${PROJECT_VERSION}")
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(${target} ${scope} "$<BUILD_INTERFACE:${farm}>"
+                                                "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
+  target_compile_definitions(${target} ${scope} SURVEY_VERSION="${PROJECT_VERSION}")
   list(TRANSFORM arg_DEPS PREPEND survey_ OUTPUT_VARIABLE dep_targets)
   # OpenCV and Eigen types appear in the public headers; the rest is private
   # (for static libraries CMake still passes them on to the final link).
-  target_link_libraries(${target}
-    PUBLIC ${dep_targets} ${OpenCV_LIBS} Eigen3::Eigen
-    PRIVATE GDAL::GDAL ${GeographicLib_LIBRARIES} SQLite::SQLite3 Threads::Threads
-            $<BUILD_INTERFACE:survey_warnings>)
-  target_include_directories(${target} SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-  target_include_directories(${target} SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
+  target_link_libraries(${target} ${scope} ${dep_targets} ${OpenCV_LIBS} Eigen3::Eigen)
+  target_include_directories(${target} SYSTEM ${scope} ${OpenCV_INCLUDE_DIRS})
+  if(scope STREQUAL "PUBLIC")
+    target_link_libraries(${target} PRIVATE GDAL::GDAL ${GeographicLib_LIBRARIES}
+                          SQLite::SQLite3 Threads::Threads $<BUILD_INTERFACE:survey_warnings>)
+    target_include_directories(${target} SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
+  endif()
   install(DIRECTORY "${module_dir}" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/survey"
           FILES_MATCHING PATTERN "*.h")
   set_property(GLOBAL APPEND PROPERTY SURVEY_MODULES ${name})
@@ -114,6 +122,7 @@ survey_add_module(roads DEPS classify util)
 survey_add_module(features DEPS roads classify raster util)
 survey_add_module(store DEPS util SOURCES ${SURVEY_SCHEMA_SOURCE})
 survey_add_module(ingest DEPS features store geo roads classify raster util)
+survey_add_module(nav DEPS features store geo classify raster util)
 
 # The per-pixel classification kernels are worth the stronger vectoriser.
 # They use GCC vector types in always-inlined helpers; -Wpsabi only notes
