@@ -122,30 +122,10 @@ void SlideColumnSumsBaseline(
   SlideColumnSumsT<false>(plus, minus, scale, w, sum, out);
 }
 
-void RowSums(const float* s, int w, int k, double* d) {
-  switch (ActiveIsa()) {
-#if SURVEY_X86_64
-    case Isa::kAvx512:
-      return RowSumsAvx512(s, w, k, d);
-    case Isa::kAvx2:
-      return RowSumsAvx2(s, w, k, d);
-#endif
-    default:
-      return RowSumsBaseline(s, w, k, d);
-  }
-}
+void RowSums(const float* s, int w, int k, double* d) { SURVEY_ISA_PICK(RowSums)(s, w, k, d); }
 void SlideColumnSums(
     const double* plus, const double* minus, double scale, int w, double* sum, float* out) {
-  switch (ActiveIsa()) {
-#if SURVEY_X86_64
-    case Isa::kAvx512:
-      return SlideColumnSumsAvx512(plus, minus, scale, w, sum, out);
-    case Isa::kAvx2:
-      return SlideColumnSumsAvx2(plus, minus, scale, w, sum, out);
-#endif
-    default:
-      return SlideColumnSumsBaseline(plus, minus, scale, w, sum, out);
-  }
+  SURVEY_ISA_PICK(SlideColumnSums)(plus, minus, scale, w, sum, out);
 }
 
 }  // namespace

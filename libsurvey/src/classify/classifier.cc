@@ -243,26 +243,16 @@ void ArgminRowBaseline(const float* const* x, int n, const PackedTerms& t, int* 
 }
 
 void ArgminRow(const float* const* x, int n, const PackedTerms& t, int* code, float* d2) {
-  switch (ActiveIsa()) {
-#if SURVEY_X86_64
-    case Isa::kAvx512:
-      return ArgminRowAvx512(x, n, t, code, d2);
-    case Isa::kAvx2:
-      return ArgminRowAvx2(x, n, t, code, d2);
-#endif
-    default:
-      return ArgminRowBaseline(x, n, t, code, d2);
-  }
+  SURVEY_ISA_PICK(ArgminRow)(x, n, t, code, d2);
 }
 
 // labels[i] = code[i] if d2[i] <= reject, else kUnclassified (also for NaN
 // distances, never expected: they fail the comparison).
-SURVEY_X86_64_CLONES void DecideRow(
-    const int* __restrict code,
-    const float* __restrict d2,
-    float reject,
-    int n,
-    uint8_t* __restrict labels) {
+SURVEY_X86_64_CLONES void DecideRow(const int* __restrict code,
+                                    const float* __restrict d2,
+                                    float reject,
+                                    int n,
+                                    uint8_t* __restrict labels) {
   for (int i = 0; i < n; ++i) {
     labels[i] =
         d2[i] <= reject ? static_cast<uint8_t>(code[i]) : static_cast<uint8_t>(kUnclassified);

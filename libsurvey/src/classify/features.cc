@@ -146,8 +146,7 @@ SURVEY_X86_64_CLONES void BgrRowToL8(
 
 // Natural log of x >= 1 (finite), in place: Cephes' logf (relative error
 // about 1e-7), which vectorises, unlike std::log.
-SURVEY_X86_64_CLONES void LogRow(float* v,
-                                                                                          int n) {
+SURVEY_X86_64_CLONES void LogRow(float* v, int n) {
   int x = 0;
   const auto log8 = [](V8f t) {
     V8i bits;
@@ -208,12 +207,11 @@ SURVEY_X86_64_CLONES void ColumnSums(
 }
 
 // Slides the column sums one row down: adds row `in`, removes row `out`.
-SURVEY_X86_64_CLONES void SlideColumnSums(
-    const uint8_t* __restrict in,
-    const uint8_t* __restrict out,
-    int w,
-    uint32_t* __restrict s,
-    uint32_t* __restrict s2) {
+SURVEY_X86_64_CLONES void SlideColumnSums(const uint8_t* __restrict in,
+                                          const uint8_t* __restrict out,
+                                          int w,
+                                          uint32_t* __restrict s,
+                                          uint32_t* __restrict s2) {
   for (int x = 0; x < w; ++x) {
     const uint32_t a = in[x], b = out[x];
     s[x] += a - b;
@@ -224,14 +222,13 @@ SURVEY_X86_64_CLONES void SlideColumnSums(
 // One row of the local variance from column sums s, s2 of w + win - 1 entries
 // (columns reflected at both ends): window sums go to a, b (w entries) and
 // var = max(E[L^2] - E[L]^2, 0) + 1.
-SURVEY_X86_64_CLONES void LocalVarianceRow(
-    const uint32_t* __restrict s,
-    const uint32_t* __restrict s2,
-    int win,
-    int w,
-    uint32_t* __restrict a,
-    uint32_t* __restrict b,
-    float* __restrict var) {
+SURVEY_X86_64_CLONES void LocalVarianceRow(const uint32_t* __restrict s,
+                                           const uint32_t* __restrict s2,
+                                           int win,
+                                           int w,
+                                           uint32_t* __restrict a,
+                                           uint32_t* __restrict b,
+                                           float* __restrict var) {
   for (int x = 0; x < w; ++x) {
     a[x] = s[x];
     b[x] = s2[x];
@@ -285,14 +282,13 @@ inline __attribute__((always_inline)) void WidenRowByT(const float* __restrict s
 // dst[x] = (1 - fx[x]) src[x0[x]] + fx[x] src[x0[x] + 1] (the last column
 // clamped). `factor` 2 or 4: the sources repeat with that period away from
 // the ends (WidenRowByT); 0: any sources.
-SURVEY_X86_64_CLONES void WidenRow(
-    int factor,
-    const float* __restrict src,
-    int ws,
-    const int* __restrict x0,
-    const float* __restrict fx,
-    int w,
-    float* __restrict dst) {
+SURVEY_X86_64_CLONES void WidenRow(int factor,
+                                   const float* __restrict src,
+                                   int ws,
+                                   const int* __restrict x0,
+                                   const float* __restrict fx,
+                                   int w,
+                                   float* __restrict dst) {
   if (factor == 2) {
     WidenRowByT<2>(src, ws, x0, fx, w, dst);
     return;
@@ -332,13 +328,12 @@ void PyramidSource(int i, int m, int factor, int* i0, float* f) {
 }
 
 // out = wa * a + wb * b.
-SURVEY_X86_64_CLONES void BlendRows(
-    const float* __restrict a,
-    const float* __restrict b,
-    float wa,
-    float wb,
-    int w,
-    float* __restrict out) {
+SURVEY_X86_64_CLONES void BlendRows(const float* __restrict a,
+                                    const float* __restrict b,
+                                    float wa,
+                                    float wb,
+                                    int w,
+                                    float* __restrict out) {
   for (int x = 0; x < w; ++x) out[x] = a[x] * wa + b[x] * wb;
 }
 
@@ -370,8 +365,10 @@ inline int Reflect101(int i, int n) { return i < 0 ? -i : (i >= n ? 2 * n - 2 - 
 
 // One row of cv::pyrDown's horizontal pass on 8 bits, kept in integers:
 // out[x] = [1 4 6 4 1] . src[2x-2 .. 2x+2] (borders reflected, 101).
-SURVEY_X86_64_CLONES void PyrDownRowU8(
-    const uint8_t* __restrict src, int w, int wd, uint16_t* __restrict out) {
+SURVEY_X86_64_CLONES void PyrDownRowU8(const uint8_t* __restrict src,
+                                       int w,
+                                       int wd,
+                                       uint16_t* __restrict out) {
   auto tap = [&](int x) {
     return static_cast<uint16_t>(src[Reflect101(2 * x - 2, w)] + 4 * src[Reflect101(2 * x - 1, w)] +
                                  6 * src[Reflect101(2 * x, w)] + 4 * src[Reflect101(2 * x + 1, w)] +
@@ -387,8 +384,7 @@ SURVEY_X86_64_CLONES void PyrDownRowU8(
 }
 
 // cv::pyrDown's vertical pass over five horizontal-pass rows, scaled to float.
-SURVEY_X86_64_CLONES void PyrDownColumns(
-    const uint16_t* const* r, int wd, float* __restrict out) {
+SURVEY_X86_64_CLONES void PyrDownColumns(const uint16_t* const* r, int wd, float* __restrict out) {
   const uint16_t* __restrict a = r[0];
   const uint16_t* __restrict b = r[1];
   const uint16_t* __restrict c = r[2];
@@ -686,16 +682,7 @@ void GaborEnergiesBaseline(
 
 void GaborEnergies(
     const cv::Mat& level, double lambda_px, int orientations, GaborScratch* s, Mats* e) {
-  switch (ActiveIsa()) {
-#if SURVEY_X86_64
-    case Isa::kAvx512:
-      return GaborEnergiesAvx512(level, lambda_px, orientations, s, e);
-    case Isa::kAvx2:
-      return GaborEnergiesAvx2(level, lambda_px, orientations, s, e);
-#endif
-    default:
-      return GaborEnergiesBaseline(level, lambda_px, orientations, s, e);
-  }
+  SURVEY_ISA_PICK(GaborEnergies)(level, lambda_px, orientations, s, e);
 }
 
 }  // namespace

@@ -51,6 +51,28 @@ inline Isa ActiveIsa() {
   return v >= 0 ? static_cast<Isa>(v) : internal::InitActiveIsa();
 }
 
+// The version of `kernel` to run now: SURVEY_ISA_PICK(Foo) is FooAvx512,
+// FooAvx2 or FooBaseline as ActiveIsa() says (only FooBaseline off x86-64),
+// so a dispatcher is one line: void Foo(a) { SURVEY_ISA_PICK(Foo)(a); }
+template <typename F>
+inline F* PickForIsa(F* avx512, F* avx2, F* baseline) {
+  switch (ActiveIsa()) {
+    case Isa::kAvx512:
+      return avx512;
+    case Isa::kAvx2:
+      return avx2;
+    case Isa::kBaseline:
+      break;
+  }
+  return baseline;
+}
+#if SURVEY_X86_64
+#define SURVEY_ISA_PICK(kernel) \
+  (::survey::PickForIsa(kernel##Avx512, kernel##Avx2, kernel##Baseline))
+#else
+#define SURVEY_ISA_PICK(kernel) (kernel##Baseline)
+#endif
+
 // For tests: runs the kernels' `isa` version until destroyed, then restores
 // the previous one. Throws OptionError if the CPU does not support `isa`.
 // Process-wide: not for use while other threads run kernels.
