@@ -52,3 +52,15 @@ if(SURVEY_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# cpack -G DEB (in the build folder): a .deb of what cmake --install puts in
+# place, depending on the Debian packages of the shared libraries it links.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME survey)
+set(CPACK_PACKAGE_CONTACT "survey maintainers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "Road-feature map databases from georeferenced satellite imagery (ARFEM)")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+include(CPack)
