@@ -55,8 +55,10 @@ const Scene& TheScene() {
   return s;
 }
 
+// Once at start-up, as the survey binary's main() does.
+const bool kHeapTuned = (KeepLargeBuffersInTheHeap(), true);
+
 void BM_Ingest(benchmark::State& state) {
-  KeepLargeBuffersInTheHeap();  // as the survey binary's main() does
   const Scene& scene = TheScene();
   ingest::IngestOptions o;
   o.db_path = scene.dir + "/bench.gpkg";

@@ -1,5 +1,7 @@
 #include "survey/util/process.h"
 
+#include <cstdlib>  // first, for __GLIBC__ (features.h)
+
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
