@@ -122,6 +122,7 @@ survey_add_module(roads DEPS classify util)
 survey_add_module(features DEPS roads classify raster util)
 survey_add_module(store DEPS util SOURCES ${SURVEY_SCHEMA_SOURCE})
 survey_add_module(ingest DEPS features store geo roads classify raster util)
+survey_add_module(flight DEPS geo raster util)
 survey_add_module(nav DEPS features store geo classify raster util)
 
 # The per-pixel classification kernels are worth the stronger vectoriser.
