@@ -12,7 +12,9 @@
 #include "survey/util/process.h"
 
 #include "commands.h"
+#include "diff_command.h"
 #include "ship_command.h"
+#include "navigate_command.h"
 #include "flight_sim_command.h"
 
 int main(int argc, char** argv) {
@@ -35,8 +37,11 @@ int main(int argc, char** argv) {
   QueryOptions query;
   ExportGeoJsonOptions export_geojson;
   MergeOptions merge;
+  DiffCommandOptions diff;
   ShipCommandOptions ship;
   VerifyOptions verify;
+  NavigateOptions navigate;
+  FlyOptions fly;
   FlightSimOptions flight_sim;
   std::vector<std::pair<CLI::App*, std::function<int()>>> verbs = {
       {AddSynthCommand(app, &synth), [&] { return RunSynth(synth); }},
@@ -50,8 +55,11 @@ int main(int argc, char** argv) {
       {AddExportGeoJsonCommand(app, &export_geojson),
        [&] { return RunExportGeoJson(export_geojson); }},
       {AddMergeCommand(app, &merge), [&] { return RunMerge(merge); }},
+      {AddDiffCommand(app, &diff), [&] { return RunDiff(diff); }},
       {AddShipCommand(app, &ship), [&] { return RunShip(ship); }},
       {AddVerifyCommand(app, &verify), [&] { return RunVerify(verify); }},
+      {AddNavigateCommand(app, &navigate), [&] { return RunNavigate(navigate); }},
+      {AddFlyCommand(app, &fly), [&] { return RunFly(fly); }},
       {AddFlightSimCommand(app, &flight_sim), [&] { return RunFlightSim(flight_sim); }},
   };
 
