@@ -141,6 +141,7 @@ survey_add_module(ingest DEPS features store geo roads classify raster util)
 survey_add_module(flight DEPS geo raster util)
 survey_add_module(nav DEPS features store geo classify raster util)
 survey_add_module(export DEPS store util)
+survey_add_module(diff DEPS ingest eval store raster util)
 
 # The per-pixel classification kernels are worth the stronger vectoriser.
 # They use GCC vector types in always-inlined helpers; -Wpsabi only notes
