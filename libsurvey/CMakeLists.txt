@@ -151,6 +151,11 @@ set_source_files_properties(
   "${CMAKE_CURRENT_SOURCE_DIR}/src/classify/classifier.cc"
   "${CMAKE_CURRENT_SOURCE_DIR}/src/classify/features.cc"
   PROPERTIES COMPILE_OPTIONS "-O3;-Wno-psabi")
+# GCC 12 reports a false -Wstringop-overread inside Eigen::umeyama (an SSE2
+# store of a 2-vector it has inlined); the warning is the compiler's, not
+# about this code, and would stop a SURVEY_WERROR build.
+set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/src/ingest/misregistration.cc"
+                            PROPERTIES COMPILE_OPTIONS "-Wno-stringop-overread")
 
 # survey::survey: every module, with the real include root, for the tools,
 # the tests and users who want everything.
