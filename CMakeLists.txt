@@ -13,11 +13,13 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 option(SURVEY_NATIVE "Build with -O3 -march=native (not portable)" OFF)
 option(SURVEY_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(SURVEY_WERROR "Treat compiler warnings as errors (CI builds with it)" OFF)
 option(SURVEY_BUILD_TESTS "Build the tests" ON)
 option(SURVEY_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 set(SURVEY_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real imagery for tests (../shared/data); tests that need it skip when absent")
 
+include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake" "/usr/share/cmake/geographiclib")
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs ximgproc)
@@ -31,6 +33,9 @@ find_package(Threads REQUIRED)
 add_library(survey_warnings INTERFACE)
 target_compile_options(survey_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wnon-virtual-dtor -Wno-deprecated-enum-enum-conversion)
+if(SURVEY_WERROR)
+  target_compile_options(survey_warnings INTERFACE -Werror)
+endif()
 if(SURVEY_NATIVE)
   add_compile_options(-O3 -march=native)
 endif()
@@ -47,3 +52,15 @@ if(SURVEY_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# cpack -G DEB (in the build folder): a .deb of what cmake --install puts in
+# place, depending on the Debian packages of the shared libraries it links.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME survey)
+set(CPACK_PACKAGE_CONTACT "survey maintainers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "Road-feature map databases from georeferenced satellite imagery (ARFEM)")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+include(CPack)

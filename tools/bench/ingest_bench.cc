@@ -17,6 +17,7 @@
 #include "survey/classify/training.h"
 #include "survey/ingest/ingest.h"
 #include "survey/sim/scene.h"
+#include "survey/util/process.h"
 
 namespace {
 
@@ -53,6 +54,9 @@ const Scene& TheScene() {
   static const Scene s;
   return s;
 }
+
+// Once at start-up, as the survey binary's main() does.
+const bool kHeapTuned = (KeepLargeBuffersInTheHeap(), true);
 
 void BM_Ingest(benchmark::State& state) {
   const Scene& scene = TheScene();
