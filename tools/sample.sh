@@ -4,7 +4,8 @@
 # first year, classifies the second year, prints the accuracy and writes the
 # preview images, extracts the second year's road network and scores it
 # against the truth, then ingests both years into one versioned feature store
-# and writes its ship files (latest survey, and the two-year consensus).
+# and writes its ship files (latest survey, and the two-year consensus), diffs the
+# years, and last flies over year 2's imagery navigating against year 1's ship file.
 # Outputs go to out/sample/ (never into git).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -48,10 +49,30 @@ echo "== survey diff: year1 -> year2 (changes, summary, change map, change layer
 "$survey" diff --db "$out/suburb.gpkg" --from year1 --to year2 --overwrite --write-layer \
   -o "$out/suburb_changes.geojson" --summary "$out/suburb_changes.json" \
   --map "$out/suburb_change.png" --from-image "$out/scene/year1.tif" --to-image "$out/scene/year2.tif"
+echo "== survey ship + survey fly: year 1's ship file for the aircraft, then a 2 km flight over"
+echo "   year 2's imagery navigated against it (camera, IMU, no GNSS; samples/suburb/flight_plan.json)"
+"$survey" ship --db "$out/suburb.gpkg" -o "$out/suburb_ship_year1.gpkg" --overwrite --survey year1 \
+  --bbox -180 -90 180 90
+"$survey" verify --quiet "$out/suburb_ship_year1.gpkg"
+rm -rf "$out/flight"
+"$survey" fly --db "$out/suburb_ship_year1.gpkg" --immutable --ortho "$out/scene/year2.tif" \
+  --plan samples/suburb/flight_plan.json --model "$out/model.yml" --out "$out/flight" --quiet --json \
+  > "$out/flight_summary.json"
+/usr/bin/python3 - "$out/flight_summary.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+print("flight: %.1f km, %d frames; after the first fix horizontal RMSE %.2f m, max %.2f m; "
+      "%d fixes, %d false; features matched/detected %.0f%%; unaided drift up to %.0f m"
+      % (d["flight_length_m"] / 1000, d["frames"], d["horizontal_rmse_m"],
+         d["horizontal_max_error_m"], d["fixes"], d["false_fixes"], 100 * d["matched_ratio"],
+         d["unaided_max_drift_m"]))
+PY
 echo "== outputs in $out: year2_classes.tif (labels), year2_classes.png (colours),"
 echo "   year2_classes_overlay.png (over the image), year2_accuracy.json, model.yml,"
 echo "   year2_features.geojson, year2_stages/*.png (Figs. 8, 5, 6), year2_network_eval.json,"
 echo "   suburb.gpkg (feature store: open it in QGIS), suburb_info.json,"
 echo "   suburb_year2_intersections.geojson, suburb_ship.gpkg and suburb_ship_stable.gpkg"
 echo "   (ship files, each with its .manifest.json), suburb_changes.geojson, suburb_changes.json,"
-echo "   suburb_change.png (added green, removed red, changed orange, not observed purple)"
+echo "   suburb_change.png (added green, removed red, changed orange, not observed purple),"
+echo "   suburb_ship_year1.gpkg, flight/ (nav.csv, summary.json, Tables 2-3 and Figs. 13-15 as PNG,"
+echo "   track.png; flight/recording/ holds the simulated camera frames, IMU and truth)"
