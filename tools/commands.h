@@ -19,8 +19,8 @@
 #include "survey/features/extract.h"
 #include "survey/ingest/ingest.h"
 #include "survey/ingest/merge.h"
-#include "survey/store/store.h"
 #include "survey/sim/scene.h"
+#include "survey/store/store.h"
 
 namespace survey::tools {
 
@@ -57,7 +57,7 @@ int RunTrain(const TrainOptions& options);
 
 struct ClassifyOptions {
   std::string image;
-  std::string model;  // "" = the bundled default (classify/default_model.h)
+  std::string model;         // "" = the bundled default (classify/default_model.h)
   std::string output;        // label GeoTIFF
   std::string preview;       // colour preview PNG; default <output>.png
   std::string truth;         // label raster to evaluate against
@@ -154,7 +154,8 @@ class StopSignals {
   int signal() const;  // the first signal caught (SIGINT if none)
 
  private:
-  struct sigaction old_int_ {}, old_term_ {};
+  struct sigaction old_int_ {
+  }, old_term_{};
 };
 
 // The survey id of `name` in `store` (kAllSurveys for ""); throws InputError

@@ -48,8 +48,8 @@ raster::Image ReadInputImage(const std::string& path,
   const auto& info = reader.info();
   if (gsd_override_m < 0.0)
     throw OptionError(StrCat("--gsd must be positive, got ", gsd_override_m));
-  const cv::Rect rect = raster::ClipWindow(
-      raster::WindowFromValues(window), cv::Size(info.width, info.height), path);
+  const cv::Rect rect =
+      raster::ClipWindow(raster::WindowFromValues(window), cv::Size(info.width, info.height), path);
   raster::Image image = reader.Read(rect);
   if (gsd_override_m > 0.0) image.gsd_m = gsd_override_m;
   if (!(image.gsd_m > 0.0)) {
@@ -91,8 +91,7 @@ cv::Mat RasterizeLabelsFor(const std::string& vector_path,
 }
 
 void AddExtractionOptions(CLI::App* sub, features::ExtractOptions* o) {
-  sub->add_option(
-         "--min-area-m2", o->filter.min_area_m2, "A_thresh: smallest road component")
+  sub->add_option("--min-area-m2", o->filter.min_area_m2, "A_thresh: smallest road component")
       ->capture_default_str();
   sub->add_option("--min-aspect-ratio",
                   o->filter.min_aspect_ratio,

@@ -162,7 +162,10 @@ int RunDiff(const DiffCommandOptions& given) {
               " tiles)"));
   for (const diff::SurveyData* s : {&from, &to}) {
     if (s->survey.status != store::SurveyStatus::kComplete || s->tiles_failed > 0) {
-      note(StrCat("survey ", s->survey.name, " is incomplete (", s->tiles_failed,
+      note(StrCat("survey ",
+                  s->survey.name,
+                  " is incomplete (",
+                  s->tiles_failed,
                   " failed tiles): where it has no tiles it counts as not observed"));
     }
   }

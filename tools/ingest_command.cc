@@ -56,8 +56,7 @@ CLI::App* AddIngestCommand(CLI::App& app, IngestOptions* o) {
       ->capture_default_str();
   sub->add_option("--overlap-m", in.overlap_m, "Tile overlap on each side, metres")
       ->capture_default_str();
-  sub->add_option("--threads", in.threads, "Worker threads (0 = all cores)")
-      ->capture_default_str();
+  sub->add_option("--threads", in.threads, "Worker threads (0 = all cores)")->capture_default_str();
   sub->add_option("--shard",
                   o->shard,
                   "Process only shard K of N (every N-th tile) into its own store; "
@@ -124,8 +123,14 @@ int RunIngest(const IngestOptions& o) {
                  s.skipped_unreadable[0].reason.c_str());
   }
   if (!s.failures.empty()) {
-    throw InputError(StrCat(s.failures.size(), " of ", s.tiles_total, " tiles could not be read",
-                            " (first: ", s.failures[0].tile_key, ": ", s.failures[0].message,
+    throw InputError(StrCat(s.failures.size(),
+                            " of ",
+                            s.tiles_total,
+                            " tiles could not be read",
+                            " (first: ",
+                            s.failures[0].tile_key,
+                            ": ",
+                            s.failures[0].message,
                             "); the others are stored, the failed ones logged in ingest_tiles;",
                             " run again with --resume to retry them"));
   }

@@ -13,9 +13,9 @@
 
 #include "commands.h"
 #include "diff_command.h"
-#include "ship_command.h"
-#include "navigate_command.h"
 #include "flight_sim_command.h"
+#include "navigate_command.h"
+#include "ship_command.h"
 
 int main(int argc, char** argv) {
   using namespace survey::tools;

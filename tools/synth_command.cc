@@ -104,9 +104,8 @@ CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* o) {
                   o->scene.later_shift_east_m,
                   "Exact misregistration of later years instead: shift east, metres [-10, 10]")
       ->capture_default_str();
-  sub->add_option("--later-shift-north-m",
-                  o->scene.later_shift_north_m,
-                  "... shift north, metres [-10, 10]")
+  sub->add_option(
+         "--later-shift-north-m", o->scene.later_shift_north_m, "... shift north, metres [-10, 10]")
       ->capture_default_str();
   sub->add_option("--later-rotation-deg",
                   o->scene.later_rotation_deg,

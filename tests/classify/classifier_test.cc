@@ -262,8 +262,8 @@ TEST(Training, MixtureHoldsAClassOfSeveralMaterials) {
   const TrainingImage test = Materials(2);
   // Scored away from the stripe borders (the variance and Gabor windows mix
   // neighbouring stripes there).
-  const cv::Rect inner_cols[5] = {{8, 0, 34, 120}, {58, 0, 34, 120}, {108, 0, 34, 120},
-                                  {158, 0, 34, 120}, {208, 0, 34, 120}};
+  const cv::Rect inner_cols[5] = {
+      {8, 0, 34, 120}, {58, 0, 34, 120}, {108, 0, 34, 120}, {158, 0, 34, 120}, {208, 0, 34, 120}};
   auto stripe_accuracy = [&](const Model& model, int k) {
     cv::Mat labels;
     ImageClassifier(model).Classify(test.image, test.gsd_m, &labels);

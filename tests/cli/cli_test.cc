@@ -209,10 +209,11 @@ TEST(Cli, QueryGeoJsonIsOneCollection) {
   {
     store::Store st(db, store::OpenMode::kCreate);
     const store::SurveyId s = st.CreateSurvey(testing::SampleSurvey("a"));
-    st.WriteTile(s,
-                 "t0",
-                 {testing::SampleIntersection(10.0, 50.0), testing::SampleIntersection(10.001, 50.0)},
-                 {testing::SampleRoad({9.999, 50.0}, {10.01, 50.0})});
+    st.WriteTile(
+        s,
+        "t0",
+        {testing::SampleIntersection(10.0, 50.0), testing::SampleIntersection(10.001, 50.0)},
+        {testing::SampleRoad({9.999, 50.0}, {10.01, 50.0})});
   }
   auto count = [](const std::string& text, const std::string& what) {
     size_t n = 0;

@@ -45,8 +45,8 @@ TEST(CliDefaultModel, ExtractAndClassifyWithoutModel) {
 TEST(CliDefaultModel, ExtractFindsRoadsOnRealImagery) {
   SURVEY_REQUIRE_DATA(image, "joplin/joplin_2009_utm15n.tif");
   testing::TempDir tmp;
-  const Result r = RunSurvey(
-      "extract " + image + " --window 0,0,1000,1028 -o " + tmp.Path("out.geojson"), tmp);
+  const Result r =
+      RunSurvey("extract " + image + " --window 0,0,1000,1028 -o " + tmp.Path("out.geojson"), tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string json = testing::Slurp(tmp.Path("out.geojson"));
   // The west third of the 2009 mosaic: 5 N-S streets and 2 cross streets.

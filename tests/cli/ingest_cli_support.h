@@ -3,11 +3,11 @@
 // CRS, and a child process that can be signalled.
 #pragma once
 
+#include <fcntl.h>
 #include <gdal_priv.h>
 #include <gtest/gtest.h>
 #include <ogr_spatialref.h>
 #include <signal.h>
-#include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -32,16 +32,12 @@ extern char** environ;
 namespace survey::testing {
 
 // `survey synth` of one year into tmp/<dir>; returns year1.tif's path.
-inline std::string SynthScene(const TempDir& tmp,
-                              const std::string& dir,
-                              double width_m,
-                              double height_m,
-                              int years = 1) {
-  const CliResult r = RunSurvey("synth --out " + tmp.Path(dir) + " --years " +
-                                    std::to_string(years) + " --width-m " +
-                                    std::to_string(width_m) + " --height-m " +
-                                    std::to_string(height_m),
-                                tmp);
+inline std::string SynthScene(
+    const TempDir& tmp, const std::string& dir, double width_m, double height_m, int years = 1) {
+  const CliResult r = RunSurvey(
+      "synth --out " + tmp.Path(dir) + " --years " + std::to_string(years) + " --width-m " +
+          std::to_string(width_m) + " --height-m " + std::to_string(height_m),
+      tmp);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return tmp.Path(dir + "/year1.tif");
 }
@@ -60,8 +56,8 @@ inline std::string TrainSynthModel(const TempDir& tmp, const std::string& dir) {
 
 // A w x h 3-band GeoTIFF at 0.5 m in EPSG `epsg` (a projected CRS in metres),
 // top-left corner at (x0, y0).
-inline void WriteTinyGeoTiff(const std::string& path, int epsg, double x0, double y0,
-                             int w = 64, int h = 64) {
+inline void WriteTinyGeoTiff(
+    const std::string& path, int epsg, double x0, double y0, int w = 64, int h = 64) {
   GDALAllRegister();
   GDALDataset* ds = GetGDALDriverManager()->GetDriverByName("GTiff")->Create(
       path.c_str(), w, h, 3, GDT_Byte, nullptr);
@@ -73,9 +69,9 @@ inline void WriteTinyGeoTiff(const std::string& path, int epsg, double x0, doubl
   ds->SetSpatialRef(&srs);
   std::vector<unsigned char> band(static_cast<size_t>(w) * h, 100);
   for (int b = 1; b <= 3; ++b) {
-    ASSERT_EQ(ds->GetRasterBand(b)->RasterIO(GF_Write, 0, 0, w, h, band.data(), w, h, GDT_Byte,
-                                             0, 0),
-              CE_None);
+    ASSERT_EQ(
+        ds->GetRasterBand(b)->RasterIO(GF_Write, 0, 0, w, h, band.data(), w, h, GDT_Byte, 0, 0),
+        CE_None);
   }
   GDALClose(ds);
 }
@@ -137,10 +133,8 @@ class SurveyChild {
     argv.push_back(nullptr);
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
+    posix_spawn_file_actions_addopen(&actions, 1, out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int rc = posix_spawn(&pid_, SURVEY_BINARY, &actions, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
     EXPECT_EQ(rc, 0) << "posix_spawn " << SURVEY_BINARY;

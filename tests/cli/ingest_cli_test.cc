@@ -17,8 +17,8 @@ namespace survey {
 namespace {
 
 using testing::ExpectOneErrorLine;
-using testing::Slurp;
 using testing::RunSurvey;
+using testing::Slurp;
 using Result = testing::CliResult;
 
 // A small scene (600x400 px) ingested once as survey "a" into tmp/store.gpkg.
@@ -37,7 +37,9 @@ class IngestCliBadInput : public ::testing::Test {
   }
   // Runs `args` and checks: exit code, one error line with `fragment`, and
   // the store file byte-identical, with no WAL left beside it.
-  void ExpectRefused(const std::string& args, int code, const std::string& fragment,
+  void ExpectRefused(const std::string& args,
+                     int code,
+                     const std::string& fragment,
                      const std::string& db) {
     const std::string before = Slurp(db);
     ASSERT_FALSE(before.empty()) << db;
@@ -109,9 +111,10 @@ TEST_F(IngestCliBadInput, MixedCrsExitsThree) {
 }
 
 TEST_F(IngestCliBadInput, ReadOnlyStoreExitsFive) {
-  std::filesystem::permissions(store_, std::filesystem::perms::owner_read |
-                                           std::filesystem::perms::group_read |
-                                           std::filesystem::perms::others_read);
+  std::filesystem::permissions(store_,
+                               std::filesystem::perms::owner_read |
+                                   std::filesystem::perms::group_read |
+                                   std::filesystem::perms::others_read);
   std::string prefix;
   if (geteuid() == 0) {
     // Root writes through file permissions: run the tool as nobody, who can
@@ -126,8 +129,8 @@ TEST_F(IngestCliBadInput, ReadOnlyStoreExitsFive) {
   if (prefix.empty()) {
     r = RunSurvey(Ingest("b") + image_, tmp_);
   } else {
-    const std::string cmd = "setpriv " + prefix + Ingest("b") + image_ + " >" +
-                            tmp_.Path("o.txt") + " 2>" + tmp_.Path("e.txt");
+    const std::string cmd = "setpriv " + prefix + Ingest("b") + image_ + " >" + tmp_.Path("o.txt") +
+                            " 2>" + tmp_.Path("e.txt");
     const int status = std::system(cmd.c_str());
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     r.err = Slurp(tmp_.Path("e.txt"));

@@ -36,7 +36,8 @@ class IngestCrash : public ::testing::Test {
   }
   std::string Args(const std::string& db, bool resume = false) const {
     return "ingest --quiet --threads 1 --tile-size 256 --db " + db +
-           " --survey s --date 2011-06-01 --model " + model_ + " " + (resume ? "--resume " : "") + image_;
+           " --survey s --date 2011-06-01 --model " + model_ + " " + (resume ? "--resume " : "") +
+           image_;
   }
   // Starts the ingest into `db` and sends `sig` once kSignalAfter tiles are
   // committed (some roads are then written, others wait on later tiles);

@@ -2,9 +2,8 @@
 // CLI. `survey info` shows both surveys; the share of 2009 intersections
 // whose lineage continues in 2011 and the estimated offset are reported and
 // floored; ogrinfo lists both layers with their extents.
-#include <gtest/gtest.h>
-
 #include <GeographicLib/LocalCartesian.hpp>
+#include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
 #include <algorithm>
@@ -34,9 +33,8 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
   SURVEY_REQUIRE_DATA(y2011, "joplin/joplin_2011_utm15n.tif");
   testing::TempDir tmp;
   const std::string db = tmp.Path("joplin.gpkg");
-  Result r = RunSurvey("ingest --quiet --db " + db + " --survey joplin-2009 --date 2009-06-01 " +
-                           y2009,
-                       tmp);
+  Result r = RunSurvey(
+      "ingest --quiet --db " + db + " --survey joplin-2009 --date 2009-06-01 " + y2009, tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = RunSurvey("ingest --db " + db + " --survey joplin-2011 --date 2011-06-01 " + y2011, tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -63,10 +61,16 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
   ASSERT_TRUE(alignment.has_value());
   const store::AlignmentRecord& a = *alignment;
   const double share = old_ones.empty() ? 0.0 : double(continuing) / old_ones.size();
-  std::printf("Joplin: %zu intersections in 2009, %zu in 2011; %d of the 2009 ones (%.1f%%) "
-              "continue their lineage in 2011; offset (%.2f, %.2f) m from %d pairs\n",
-              old_ones.size(), new_ones.size(), continuing, 100.0 * share, a.offset_east_m,
-              a.offset_north_m, a.pairs);
+  std::printf(
+      "Joplin: %zu intersections in 2009, %zu in 2011; %d of the 2009 ones (%.1f%%) "
+      "continue their lineage in 2011; offset (%.2f, %.2f) m from %d pairs\n",
+      old_ones.size(),
+      new_ones.size(),
+      continuing,
+      100.0 * share,
+      a.offset_east_m,
+      a.offset_north_m,
+      a.pairs);
   EXPECT_EQ(continuing, a.matched);
   EXPECT_GE(old_ones.size(), 25u);
   // Measured (default model with three Gaussians per class, 1024 px tiles on

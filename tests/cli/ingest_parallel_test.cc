@@ -35,7 +35,8 @@ TEST(IngestParallel, TwoShardsThroughGnuParallelMergeToTheSingleRun) {
                           tmp.Path("parallel.txt") + " 2>&1";
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
-      << cmd << "\n" << testing::Slurp(tmp.Path("parallel.txt"));
+      << cmd << "\n"
+      << testing::Slurp(tmp.Path("parallel.txt"));
   const std::string shard1 = StoreContent(tmp.Path("shard1.gpkg"), "s");
   const std::string shard2 = StoreContent(tmp.Path("shard2.gpkg"), "s");
   EXPECT_NE(shard1, "no survey");

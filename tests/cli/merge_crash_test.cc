@@ -21,8 +21,8 @@
 namespace survey {
 namespace {
 
-using testing::Slurp;
 using testing::RunSurvey;
+using testing::Slurp;
 using testing::StoreContent;
 using Result = testing::CliResult;
 
@@ -57,8 +57,15 @@ class MergeCrash : public ::testing::Test {
   // are in the partial output; returns the wait status.
   int InterruptMerge(const std::string& output, int sig) {
     int seen = -1;
-    const int status = testing::SignalAfterTiles(
-        MergeArgs(output), tmp_, "merge", output + ".partial", "s", kSignalAfter, sig, &seen, &err_);
+    const int status = testing::SignalAfterTiles(MergeArgs(output),
+                                                 tmp_,
+                                                 "merge",
+                                                 output + ".partial",
+                                                 "s",
+                                                 kSignalAfter,
+                                                 sig,
+                                                 &seen,
+                                                 &err_);
     std::printf("signal %d with %d of 208 tiles in the partial output\n", sig, seen);
     return status;
   }

@@ -12,10 +12,9 @@
 // Nothing in the filter or in blob_split.h was tuned on this image beyond
 // what its header says (the strip rule's thresholds were chosen looking at
 // this scene's profiles and checked on the synthetic scenes and Joplin).
-#include <gtest/gtest.h>
-
 #include <gdal_priv.h>
 #include <gdal_utils.h>
+#include <gtest/gtest.h>
 
 #include <cstdio>
 #include <fstream>

@@ -12,6 +12,7 @@
 #include "survey/classify/training.h"
 #include "survey/sim/scene.h"
 #include "survey/store/store.h"
+
 #include "sim_support.h"
 
 namespace survey::testing {
@@ -62,15 +63,28 @@ inline std::string StoreContent(const std::string& path, const std::string& surv
   std::string out;
   char buf[256];
   for (const auto& r : st.Intersections(s->id)) {
-    std::snprintf(buf, sizeof buf, "I%lld %.9f %.9f %d L%lld P%d|", (long long)r.id,
-                  r.position.lon_deg, r.position.lat_deg, r.n_branches(), (long long)r.lineage_id,
+    std::snprintf(buf,
+                  sizeof buf,
+                  "I%lld %.9f %.9f %d L%lld P%d|",
+                  (long long)r.id,
+                  r.position.lon_deg,
+                  r.position.lat_deg,
+                  r.n_branches(),
+                  (long long)r.lineage_id,
                   r.persistence);
     out += buf;
   }
   for (const auto& r : st.Roads(s->id)) {
-    std::snprintf(buf, sizeof buf, "R%lld n%zu %.9f %.9f %.3f %lld %lld|", (long long)r.id,
-                  r.polyline.size(), r.polyline.front().lon_deg, r.polyline.back().lat_deg,
-                  r.length_m, (long long)r.ends[0].stored_id, (long long)r.ends[1].stored_id);
+    std::snprintf(buf,
+                  sizeof buf,
+                  "R%lld n%zu %.9f %.9f %.3f %lld %lld|",
+                  (long long)r.id,
+                  r.polyline.size(),
+                  r.polyline.front().lon_deg,
+                  r.polyline.back().lat_deg,
+                  r.length_m,
+                  (long long)r.ends[0].stored_id,
+                  (long long)r.ends[1].stored_id);
     out += buf;
   }
   return out;

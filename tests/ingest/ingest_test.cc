@@ -1,14 +1,16 @@
 // Ingest of a synthetic scene: tile-size independence, thread determinism,
 // seam stitching, georegistration, lineage across years, shards and merge.
+#include "survey/ingest/ingest.h"
+
 #include <GeographicLib/Geodesic.hpp>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 
-#include "survey/ingest/ingest.h"
 #include "survey/ingest/merge.h"
 #include "survey/ingest/tile_features.h"
+
 #include "ingest/ingest_support.h"
 #include "test_support.h"
 
@@ -58,7 +60,10 @@ TEST(IngestTest, TileSizeDoesNotChangeIntersections) {
   }
   const double rate = double(matched) / std::max(found[0].size(), found[1].size());
   std::printf("tile 512 vs 768: %zu vs %zu intersections, %d within 1 m (rate %.3f)\n",
-              found[0].size(), found[1].size(), matched, rate);
+              found[0].size(),
+              found[1].size(),
+              matched,
+              rate);
   // Measured: 30 vs 30, all within 1 m on this scene.
   EXPECT_GE(rate, 0.95);
 }
@@ -139,8 +144,12 @@ TEST(IngestTest, LineageAcrossYearsRemovesTheMisregistration) {
   // frame; grid convergence here is about -1 degree, negligible at 1 m).
   const auto& e = scene.scene.epochs[1];
   std::printf("offset (%.3f, %.3f) m, truth (%.3f, %.3f); %d of %d matched\n",
-              s.lineage.offset_east_m, s.lineage.offset_north_m, -e.shift_x_m, -e.shift_y_m,
-              s.lineage.matched, s.lineage.survey_intersections);
+              s.lineage.offset_east_m,
+              s.lineage.offset_north_m,
+              -e.shift_x_m,
+              -e.shift_y_m,
+              s.lineage.matched,
+              s.lineage.survey_intersections);
   EXPECT_NEAR(s.lineage.offset_east_m, -e.shift_x_m, 0.35);
   EXPECT_NEAR(s.lineage.offset_north_m, -e.shift_y_m, 0.35);
   // Measured 27 of 30 (the new and removed streets change the others).

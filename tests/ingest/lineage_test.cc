@@ -28,7 +28,8 @@ store::IntersectionRecord At(int i, double east_m, double north_m, std::vector<d
   x.branch_azimuths_deg = azimuths;
   x.angle_gaps_deg.assign(azimuths.size(), 0.0);
   for (size_t k = 0; k < azimuths.size(); ++k) {
-    x.angle_gaps_deg[k] = std::fmod(azimuths[(k + 1) % azimuths.size()] - azimuths[k] + 360.0, 360.0);
+    x.angle_gaps_deg[k] =
+        std::fmod(azimuths[(k + 1) % azimuths.size()] - azimuths[k] + 360.0, 360.0);
   }
   x.branch_widths_m.assign(azimuths.size(), 8.0);
   return x;

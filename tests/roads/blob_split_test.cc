@@ -22,13 +22,13 @@ cv::Mat Frame(double px_m) {
 
 // Fills the rectangle [x0, x1] x [y0, y1] (metres) on `mask`.
 void Fill(cv::Mat* mask, double px_m, double x0, double y0, double x1, double y1) {
-  cv::rectangle(*mask,
-                cv::Point(static_cast<int>(std::lround(x0 / px_m)),
-                          static_cast<int>(std::lround(y0 / px_m))),
-                cv::Point(static_cast<int>(std::lround(x1 / px_m)) - 1,
-                          static_cast<int>(std::lround(y1 / px_m)) - 1),
-                cv::Scalar(255),
-                cv::FILLED);
+  cv::rectangle(
+      *mask,
+      cv::Point(static_cast<int>(std::lround(x0 / px_m)), static_cast<int>(std::lround(y0 / px_m))),
+      cv::Point(static_cast<int>(std::lround(x1 / px_m)) - 1,
+                static_cast<int>(std::lround(y1 / px_m)) - 1),
+      cv::Scalar(255),
+      cv::FILLED);
 }
 
 int Count(const cv::Mat& a, const cv::Mat& b) { return cv::countNonZero(a & b); }

@@ -87,7 +87,8 @@ std::vector<cv::Point2d> ReferenceSamples(const std::vector<cv::Point2d>& chain,
     knots.insert(knots.end(), 4, length);
     auto row = [&](double t) {
       Eigen::RowVectorXd r(n);
-      for (int j = 0; j < n; ++j) r(j) = BasisFunction(knots, j, 3, std::min(t, length * (1 - 1e-12)));
+      for (int j = 0; j < n; ++j)
+        r(j) = BasisFunction(knots, j, 3, std::min(t, length * (1 - 1e-12)));
       return r;
     };
     Eigen::MatrixXd b(m, n), p(m, 2);
@@ -121,7 +122,9 @@ std::vector<cv::Point2d> ReferenceSamples(const std::vector<cv::Point2d>& chain,
     for (int i = 1; i < n_samples; ++i) arc[i] = arc[i - 1] + cv::norm(samples[i] - samples[i - 1]);
     int j = 0;
     for (int i = 0; i < m; ++i) {
-      while (j + 1 < n_samples && cv::norm(chain[i] - samples[j + 1]) <= cv::norm(chain[i] - samples[j])) ++j;
+      while (j + 1 < n_samples &&
+             cv::norm(chain[i] - samples[j + 1]) <= cv::norm(chain[i] - samples[j]))
+        ++j;
       const int k = std::min(j, n_samples - 2);
       const cv::Point2d seg = samples[k + 1] - samples[k];
       const double u = seg.dot(seg) > 0.0

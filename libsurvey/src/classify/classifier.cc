@@ -40,8 +40,8 @@ Classifier::Classifier(const Model& model, const ClassifierOptions& options)
   const int d = model.dims();
   SURVEY_CHECK(d > 0 && d <= kMaxDims) << "feature dimension " << d;
   if (model.classes.empty() || model.classes.size() > kMaxClasses) {
-    throw IncompatibleError(StrCat("a model has 1 to ", kMaxClasses, " class entries, this one ",
-                                   model.classes.size()));
+    throw IncompatibleError(StrCat(
+        "a model has 1 to ", kMaxClasses, " class entries, this one ", model.classes.size()));
   }
   for (const auto& c : model.classes) {
     Eigen::LLT<Eigen::MatrixXd> llt(c.covariance);

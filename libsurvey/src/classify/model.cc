@@ -135,8 +135,8 @@ const ClassModel* Model::Find(ClassCode code) const {
 }
 
 int Model::ComponentCount(ClassCode code) const {
-  return static_cast<int>(
-      std::count_if(classes.begin(), classes.end(), [&](const ClassModel& c) { return c.code == code; }));
+  return static_cast<int>(std::count_if(
+      classes.begin(), classes.end(), [&](const ClassModel& c) { return c.code == code; }));
 }
 
 void Model::CheckCompatible(raster::BandLayout image_layout, const std::string& what) const {

@@ -81,8 +81,8 @@ std::vector<Component> FitMixture(const Eigen::MatrixXd& x,
   for (size_t j = 0; j < init_cols.size(); ++j) {
     const Eigen::VectorXd col = x.col(init_cols[j]);
     const double mu = col.mean();
-    const double sd = std::max(1e-9, std::sqrt((col.array() - mu).square().sum() /
-                                                std::max<int64_t>(1, n - 1)));
+    const double sd =
+        std::max(1e-9, std::sqrt((col.array() - mu).square().sum() / std::max<int64_t>(1, n - 1)));
     z.col(static_cast<Eigen::Index>(j)) = ((col.array() - mu) / sd).max(-3.0).min(3.0);
   }
   std::vector<Component> best;
@@ -139,8 +139,7 @@ std::vector<Component> FitMixture(const Eigen::MatrixXd& x,
         comp.mean = (x.transpose() * resp.col(c)) / nk;
         const Eigen::MatrixXd centred = x.rowwise() - comp.mean.transpose();
         comp.covariance =
-            (centred.transpose() * (centred.array().colwise() * resp.col(c).array()).matrix()) /
-            nk;
+            (centred.transpose() * (centred.array().colwise() * resp.col(c).array()).matrix()) / nk;
         Regularise(&comp.covariance, ridge_relative);
         comps.push_back(std::move(comp));
       }
@@ -154,10 +153,10 @@ std::vector<Component> FitMixture(const Eigen::MatrixXd& x,
         for (int i = 0; i < m; ++i) log_det += 2.0 * std::log(l(i, i));
         const Eigen::MatrixXd centred = (x.rowwise() - comps[c].mean.transpose()).transpose();
         const Eigen::MatrixXd white = l.triangularView<Eigen::Lower>().solve(centred);
-        logp.col(c) = (-0.5 * (white.colwise().squaredNorm().array() + log_det +
-                               m * std::log(2.0 * M_PI)) +
-                       std::log(comps[c].weight))
-                          .transpose();
+        logp.col(c) =
+            (-0.5 * (white.colwise().squaredNorm().array() + log_det + m * std::log(2.0 * M_PI)) +
+             std::log(comps[c].weight))
+                .transpose();
       }
       const Eigen::VectorXd row_max = logp.rowwise().maxCoeff();
       const Eigen::MatrixXd e = (logp.colwise() - row_max).array().exp();

@@ -44,7 +44,10 @@ void WriteOptionsJson(const ExtractOptions& o, JsonWriter* json) {
   const roads::FilterOptions& f = o.filter;
   w.Key("filter").BeginObject();
   w.Key("min_area_m2").Double(f.min_area_m2).Key("min_aspect_ratio").Double(f.min_aspect_ratio);
-  w.Key("max_road_ratio").Double(f.max_road_ratio).Key("max_road_width_m").Double(f.max_road_width_m);
+  w.Key("max_road_ratio")
+      .Double(f.max_road_ratio)
+      .Key("max_road_width_m")
+      .Double(f.max_road_width_m);
   w.Key("close_m").Double(f.close_m).Key("blob_close_m").Double(f.blob_close_m);
   w.Key("blob_margin_m").Double(f.blob_margin_m).Key("glare_ring_m").Double(f.glare_ring_m);
   w.Key("max_hole_m2").Double(f.max_hole_m2);

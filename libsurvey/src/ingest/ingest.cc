@@ -31,8 +31,8 @@ struct Outcome {
   bool ready = false;
   TileFeatures features;
   std::optional<store::TileCoverage> coverage;  // usable pixels and road evidence
-  std::optional<std::string> failure;  // an unreadable tile
-  std::exception_ptr error;            // anything else stops the ingest
+  std::optional<std::string> failure;           // an unreadable tile
+  std::exception_ptr error;                     // anything else stops the ingest
 };
 
 // Extracts tiles on worker threads, handing them out in `order` and keeping
@@ -72,9 +72,13 @@ class TilePipeline {
                 extractor.Extract(image, source.info().gsd_m, &result);
                 out.features = FeaturesOfTile(result.network, tile, grid, geo);
               }
-              out.coverage = CoverageOfTile(tile.core, tile.window.tl(), image.valid,
+              out.coverage = CoverageOfTile(tile.core,
+                                            tile.window.tl(),
+                                            image.valid,
                                             any_valid ? result.labels : cv::Mat(),
-                                            result.scale, source.info().gsd_m, geo);
+                                            result.scale,
+                                            source.info().gsd_m,
+                                            geo);
             } catch (const InputError& e) {
               out.features = TileFeatures();
               out.features.index = order_[k];
@@ -235,13 +239,15 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
       throw InputError(StrCat(o.db_path, ": no survey '", o.survey_name, "' to resume"));
     }
     if (existing->status == store::SurveyStatus::kComplete) {
-      throw InputError(StrCat(o.db_path, ": survey '", o.survey_name,
-                              "' is already complete; nothing to resume"));
+      throw InputError(StrCat(
+          o.db_path, ": survey '", o.survey_name, "' is already complete; nothing to resume"));
     }
     if (existing->extraction_parameters_json != parameters) {
-      throw OptionError(StrCat("--resume of survey '", o.survey_name,
+      throw OptionError(StrCat("--resume of survey '",
+                               o.survey_name,
                                "' with options other than its first run (it used ",
-                               existing->extraction_parameters_json, ")"));
+                               existing->extraction_parameters_json,
+                               ")"));
     }
     summary.survey = existing->id;
     completed = st.CompletedTiles(summary.survey);
@@ -254,12 +260,17 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
     // Before hashing the inputs (seconds for a large survey); CreateSurvey
     // checks again inside its transaction.
     if (const auto existing = st.FindSurvey(o.survey_name)) {
-      throw InputError(StrCat(o.db_path, ": a survey named '", o.survey_name,
-                              "' already exists (id ", existing->id, ", ",
-                              existing->acquisition_date, ", ",
-                              existing->status == store::SurveyStatus::kComplete ? "complete"
-                                                                                 : "ingesting",
-                              "); choose another name, or --resume an interrupted ingest"));
+      throw InputError(
+          StrCat(o.db_path,
+                 ": a survey named '",
+                 o.survey_name,
+                 "' already exists (id ",
+                 existing->id,
+                 ", ",
+                 existing->acquisition_date,
+                 ", ",
+                 existing->status == store::SurveyStatus::kComplete ? "complete" : "ingesting",
+                 "); choose another name, or --resume an interrupted ingest"));
     }
     summary.phases.setup_s += Lap();
     store::SurveyRecord record;
@@ -306,15 +317,20 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
     int n;
     ~RestoreOpenCvThreads() { cv::setNumThreads(n); }
   } restore{opencv_threads};
-  const int threads = o.threads > 0 ? o.threads
-                                    : std::max(1u, std::thread::hardware_concurrency());
+  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
   std::optional<SeamStitcher> stitcher;
   if (!o.sharded()) stitcher.emplace(grid.rows(), grid.cols(), o.stitch);
   // From here the survey exists: a write that fails (a full disk, an I/O
   // error) leaves the tiles committed so far, which --resume keeps.
   try {
     {
-      TilePipeline pipeline(source, grid, window.tl(), geo, model, o, order,
+      TilePipeline pipeline(source,
+                            grid,
+                            window.tl(),
+                            geo,
+                            model,
+                            o,
+                            order,
                             std::min<int>(threads, std::max<size_t>(1, order.size())));
       for (int k = 0; k < static_cast<int>(order.size()); ++k) {
         if (o.stop && o.stop->load()) {
@@ -337,8 +353,8 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
           // in the order WriteTile assigned them.
           const std::vector<store::IntersectionId>& stored = completed_ids[key];
           SURVEY_CHECK(stored.size() == out.features.intersections.size())
-              << key << ": resumed tile disagrees with the stored one (" << stored.size()
-              << " vs " << out.features.intersections.size() << " intersections)";
+              << key << ": resumed tile disagrees with the stored one (" << stored.size() << " vs "
+              << out.features.intersections.size() << " intersections)";
           const std::vector<size_t> write_order =
               store::IntersectionWriteOrder(out.features.intersections);
           ids.resize(stored.size());
@@ -349,7 +365,10 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
           summary.failures.push_back({key, *out.failure});
         } else {
           const store::WriteTileResult written =
-              st.WriteTile(summary.survey, key, out.features.intersections, roads,
+              st.WriteTile(summary.survey,
+                           key,
+                           out.features.intersections,
+                           roads,
                            out.coverage ? &*out.coverage : nullptr);
           ids = written.intersection_ids;
           ++summary.tiles_written;
@@ -376,13 +395,14 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
       summary.complete = true;
     }
   } catch (const OutputError& e) {
-    throw OutputError(StrCat(e.what(), "; the store keeps the ", summary.tiles_written,
+    throw OutputError(StrCat(e.what(),
+                             "; the store keeps the ",
+                             summary.tiles_written,
                              " tiles written by this run: fix the cause (free space) and run",
                              " the same command with --resume"));
   }
   summary.phases.lineage_s += Lap();
-  summary.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }
 

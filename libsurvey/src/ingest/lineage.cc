@@ -13,7 +13,6 @@
 #include "survey/ingest/point_grid.h"
 #include "survey/util/error.h"
 
-
 namespace survey::ingest {
 namespace {
 
@@ -140,8 +139,7 @@ LineageResult MatchLineages(store::Store& store,
       } else if (options.allow_branch_subset && fewer >= 3 &&
                  BranchSubsetMismatchDeg(a, b) <= options.max_azimuth_diff_deg) {
         tier = 1;
-      } else if (options.partial_radius_m > 0 && dist <= options.partial_radius_m &&
-                 fewer >= 3 &&
+      } else if (options.partial_radius_m > 0 && dist <= options.partial_radius_m && fewer >= 3 &&
                  CommonBranchesMismatchDeg(a, b, fewer - 1) <= options.max_azimuth_diff_deg) {
         tier = 2;
       }

@@ -68,7 +68,9 @@ class PartialOutput {
     return !ec && size > 0;
   }
   static std::string InUse(const std::string& path) {
-    return StrCat(path, ": open in another process (", path,
+    return StrCat(path,
+                  ": open in another process (",
+                  path,
                   "-wal holds commits); close it before merging into it");
   }
 
@@ -99,12 +101,20 @@ MergeSummary MergeShards(const MergeOptions& o) {
       throw InputError(StrCat(path, ": a shard store holds one survey, this one ", list.size()));
     }
     if (list[0].status != store::SurveyStatus::kComplete) {
-      throw InputError(StrCat(path, ": shard of survey '", list[0].name,
+      throw InputError(StrCat(path,
+                              ": shard of survey '",
+                              list[0].name,
                               "' is not complete (finish it with survey ingest --resume)"));
     }
     if (!surveys.empty() && list[0].name != surveys[0].name) {
-      throw InputError(StrCat(path, ": holds survey '", list[0].name, "', ", o.shards[0],
-                              " holds '", surveys[0].name, "'"));
+      throw InputError(StrCat(path,
+                              ": holds survey '",
+                              list[0].name,
+                              "', ",
+                              o.shards[0],
+                              " holds '",
+                              surveys[0].name,
+                              "'"));
     }
     surveys.push_back(list[0]);
   }
@@ -116,19 +126,19 @@ MergeSummary MergeShards(const MergeOptions& o) {
       const ParsedTileKey k = ParseTileKey(e.tile_key);
       if (rows == 0) rows = k.rows, cols = k.cols;
       if (k.rows != rows || k.cols != cols) {
-        throw InputError(StrCat(o.shards[s], ": tile grid ", k.rows, "x", k.cols, " differs from ",
-                                rows, "x", cols));
+        throw InputError(StrCat(
+            o.shards[s], ": tile grid ", k.rows, "x", k.cols, " differs from ", rows, "x", cols));
       }
       if (tiles.count(k.index())) {
-        throw InputError(StrCat(o.shards[s], ": tile ", e.tile_key, " is also in ",
-                                o.shards[tiles[k.index()].shard]));
+        throw InputError(StrCat(
+            o.shards[s], ": tile ", e.tile_key, " is also in ", o.shards[tiles[k.index()].shard]));
       }
       tiles[k.index()] = {static_cast<int>(s), e};
     }
   }
   if (rows == 0 || static_cast<int>(tiles.size()) != rows * cols) {
-    throw InputError(StrCat("the shards hold ", tiles.size(), " of ", rows * cols,
-                            " tiles: a shard is missing"));
+    throw InputError(StrCat(
+        "the shards hold ", tiles.size(), " of ", rows * cols, " tiles: a shard is missing"));
   }
   // Features by tile id, per shard, in id order.
   std::vector<std::map<store::TileId, std::vector<store::IntersectionRecord>>> ints(shards.size());
@@ -150,7 +160,9 @@ MergeSummary MergeShards(const MergeOptions& o) {
     // store open (PartialOutput::RenameTo checks).
     const store::Store existing(o.output, store::OpenMode::kReadWrite);
     if (existing.FindSurvey(surveys[0].name)) {
-      throw InputError(StrCat(o.output, ": a survey named '", surveys[0].name,
+      throw InputError(StrCat(o.output,
+                              ": a survey named '",
+                              surveys[0].name,
                               "' already exists; merge into another store"));
     }
     existing.CopyTo(partial.path());
@@ -186,7 +198,11 @@ MergeSummary MergeShards(const MergeOptions& o) {
             if (ref.stored_id == store::kInvalidIntersectionId) continue;
             auto it = local.find(ref.stored_id);
             if (it == local.end()) {
-              throw InputError(StrCat(o.shards[s], ": road ", r.id, " of tile ", e.tile_key,
+              throw InputError(StrCat(o.shards[s],
+                                      ": road ",
+                                      r.id,
+                                      " of tile ",
+                                      e.tile_key,
                                       " ends at an intersection of another tile",
                                       " (not a shard store)"));
             }
@@ -199,9 +215,11 @@ MergeSummary MergeShards(const MergeOptions& o) {
       std::vector<store::IntersectionId> ids;
       if (e.status == store::TileStatus::kDone) {
         const auto cov = coverage[s].find(e.id);
-        const auto written =
-            out.WriteTile(summary.survey, e.tile_key, tf.intersections, ready,
-                          cov == coverage[s].end() ? nullptr : &cov->second);
+        const auto written = out.WriteTile(summary.survey,
+                                           e.tile_key,
+                                           tf.intersections,
+                                           ready,
+                                           cov == coverage[s].end() ? nullptr : &cov->second);
         ids = written.intersection_ids;
         summary.intersections += static_cast<int64_t>(written.intersection_ids.size());
         summary.roads += static_cast<int64_t>(written.road_ids.size());

@@ -21,8 +21,7 @@ double Wrap360(double deg) {
 }
 
 bool Inside(const cv::Rect& core, const cv::Point2d& p) {
-  return p.x >= core.x && p.x < core.x + core.width && p.y >= core.y &&
-         p.y < core.y + core.height;
+  return p.x >= core.x && p.x < core.x + core.width && p.y >= core.y && p.y < core.y + core.height;
 }
 
 // Parameter t in [0, 1] where the segment a -> b leaves the core (a inside,
@@ -180,9 +179,8 @@ TileFeatures FeaturesOfTile(const features::RoadNetwork& network,
       if (i > 0 && inside != inside_prev) {
         const cv::Point2d a = line[i - 1] + offset;
         // The border point, interpolated from the inside end of the segment.
-        const cv::Point2d cut =
-            inside_prev ? a + (p - a) * ExitParameter(tile.core, a, p)
-                        : p + (a - p) * ExitParameter(tile.core, p, a);
+        const cv::Point2d cut = inside_prev ? a + (p - a) * ExitParameter(tile.core, a, p)
+                                            : p + (a - p) * ExitParameter(tile.core, p, a);
         if (inside_prev) {
           current.points.push_back(cut);
           runs.push_back(std::move(current));
@@ -204,8 +202,7 @@ TileFeatures FeaturesOfTile(const features::RoadNetwork& network,
     for (Run& run : runs) {
       // A run of one point plus its cut is a sliver of a segment; keep only
       // pieces with some length so ends have a direction.
-      if (run.points.size() < 2 || cv::norm(run.points.front() - run.points.back()) < 0.5)
-        continue;
+      if (run.points.size() < 2 || cv::norm(run.points.front() - run.points.back()) < 0.5) continue;
       store::RoadRecord piece;
       for (const cv::Point2d& p : run.points) {
         const geo::Geodetic g = geo.GeodeticFromPixel(p);

@@ -40,11 +40,8 @@ Tile TileGrid::At(int index) const {
   // 0 is on it).
   auto down = [this](int v) { return std::max(0, v) / align_px_ * align_px_; };
   const int x0 = down(t.core.x - overlap_px_), y0 = down(t.core.y - overlap_px_);
-  t.window = cv::Rect(x0,
-                      y0,
-                      t.core.br().x + overlap_px_ - x0,
-                      t.core.br().y + overlap_px_ - y0) &
-             raster;
+  t.window =
+      cv::Rect(x0, y0, t.core.br().x + overlap_px_ - x0, t.core.br().y + overlap_px_ - y0) & raster;
   return t;
 }
 

@@ -101,9 +101,7 @@ RoadGraph BuildRoadGraph(const cv::Mat& skeleton) {
   auto on = [state](int q) { return state[q] & Scratch::kOn; };  // 0 or 1
   auto is_junction = [state](int q) { return (state[q] & Scratch::kJunction) != 0; };
   auto visited = [state](int q) { return (state[q] & Scratch::kVisited) != 0; };
-  auto node_of = [state, node_ids](int q) {
-    return state[q] & Scratch::kNode ? node_ids[q] : -1;
-  };
+  auto node_of = [state, node_ids](int q) { return state[q] & Scratch::kNode ? node_ids[q] : -1; };
   auto set_node = [state, node_ids](int q, int id) {
     state[q] |= Scratch::kNode;
     node_ids[q] = id;

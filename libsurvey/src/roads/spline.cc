@@ -17,8 +17,7 @@ constexpr double kRadToDeg = 57.29577951308232;
 // last index k with knots[k] <= t (-1 if none) of the previous call, or any
 // index of `knots` at the first; the search walks from it (parameters come
 // in increasing order) and leaves it there.
-int CubicBasis(
-    const std::vector<double>& knots, int n_ctrl, double t, int* span, double out[4]) {
+int CubicBasis(const std::vector<double>& knots, int n_ctrl, double t, int* span, double out[4]) {
   // Span k: knots[k] <= t < knots[k+1], with k in [3, n_ctrl - 1].
   const int n_knots = static_cast<int>(knots.size());
   int k = std::clamp(*span, 0, n_knots - 1);

@@ -84,14 +84,14 @@ cv::Mat Thin(const cv::Mat& mask) {
       const uint64_t p8 = (c << 1) | (img[i - 1] >> 63);  // W
       const uint64_t p9 = (u[0] << 1) | (u[-1] >> 63);    // NW
       // A == 1: exactly one 0 -> 1 transition around the ring.
-      const uint64_t t[8] = {~p2 & p3, ~p3 & p4, ~p4 & p5, ~p5 & p6,
-                             ~p6 & p7, ~p7 & p8, ~p8 & p9, ~p9 & p2};
+      const uint64_t t[8] = {
+          ~p2 & p3, ~p3 & p4, ~p4 & p5, ~p5 & p6, ~p6 & p7, ~p7 & p8, ~p8 & p9, ~p9 & p2};
       const uint64_t a = AtLeastOne(t) & ~AtLeastTwo(t);
       // With A == 1 the set neighbours are one arc of the ring, so B >= 2
       // exactly when two adjacent ones are set and B <= 6 when two adjacent
       // ones are clear.
-      const uint64_t b_min = (p2 & p3) | (p3 & p4) | (p4 & p5) | (p5 & p6) | (p6 & p7) |
-                             (p7 & p8) | (p8 & p9) | (p9 & p2);
+      const uint64_t b_min = (p2 & p3) | (p3 & p4) | (p4 & p5) | (p5 & p6) | (p6 & p7) | (p7 & p8) |
+                             (p8 & p9) | (p9 & p2);
       const uint64_t b_max = ~((p2 | p3) & (p3 | p4) & (p4 | p5) & (p5 | p6) & (p6 | p7) &
                                (p7 | p8) & (p8 | p9) & (p9 | p2));
       const uint64_t side = sub == 0 ? ~(p4 & p6 & (p2 | p8)) : ~(p2 & p8 & (p4 | p6));

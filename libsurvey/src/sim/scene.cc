@@ -142,7 +142,8 @@ const char* JunctionKindName(JunctionKind kind) {
 cv::Point2d PixelOfMapPoint(const Epoch& epoch, double x_m, double y_m) {
   cv::Point2d px;
   cv::Point2d p(x_m + epoch.shift_x_m, y_m + epoch.shift_y_m);
-  if (epoch.rotation_deg != 0.0) p = internal::RotateAbout(p, epoch.rotation_centre_m, epoch.rotation_deg);
+  if (epoch.rotation_deg != 0.0)
+    p = internal::RotateAbout(p, epoch.rotation_centre_m, epoch.rotation_deg);
   epoch.georef.map_from_pixel.PixelFromMap(p.x, p.y, &px.x, &px.y);
   return px;
 }

@@ -71,9 +71,9 @@ class Classifier {
   Model model_;
   ClassifierOptions options_;
   std::vector<ClassTerms> terms_;
-  float reject_d2_ = 0.0f;                               // +inf when rejection is off
-  std::shared_ptr<const PackedTerms> packed_;            // terms_ for the row kernels
-  std::vector<int> best_code_;                           // ClassifyRow() scratch
+  float reject_d2_ = 0.0f;                     // +inf when rejection is off
+  std::shared_ptr<const PackedTerms> packed_;  // terms_ for the row kernels
+  std::vector<int> best_code_;                 // ClassifyRow() scratch
   std::vector<float> best_d2_;
   cv::Mat coarse_, coarse_min_, coarse_max_, majority_;  // scratch
 };

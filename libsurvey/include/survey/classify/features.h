@@ -108,8 +108,8 @@ class FeatureExtractor {
   // interpolated to the full width (`wide`), then a full-resolution row is
   // the blend of two wide rows.
   struct LowResPlane {
-    cv::Mat low;   // CV_32F at the decimated size
-    cv::Mat wide;  // CV_32F, low.rows x image width
+    cv::Mat low;     // CV_32F at the decimated size
+    cv::Mat wide;    // CV_32F, low.rows x image width
     int factor = 1;  // image pixels per low sample (2^pyramid level)
   };
   void Widen(LowResPlane* p);
@@ -130,9 +130,9 @@ class FeatureExtractor {
   std::vector<cv::Mat> gabor_level_;
   cv::Mat pyramid_rows_;
   cv::Mat aniso_;
-  std::vector<LowResPlane> frequency_;  // wavelengths, then anisotropy
-  std::vector<int> wide_x0_;            // Widen(): left source column ...
-  std::vector<float> wide_fx_;          // ... and weight of the right one
+  std::vector<LowResPlane> frequency_;        // wavelengths, then anisotropy
+  std::vector<int> wide_x0_;                  // Widen(): left source column ...
+  std::vector<float> wide_fx_;                // ... and weight of the right one
   std::vector<uint32_t> col_sum_, col_sum2_;  // ComputeRow() scratch
   std::vector<uint32_t> win_sum_, win_sum2_;
   std::vector<float> row_l_;

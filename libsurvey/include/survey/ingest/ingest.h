@@ -88,9 +88,9 @@ struct TileFailure {
 
 struct IngestSummary {
   store::SurveyId survey = store::kInvalidSurveyId;
-  int tiles_total = 0;    // tiles in the grid
-  int tiles_written = 0;  // by this run
-  int tiles_skipped = 0;  // already done (resume)
+  int tiles_total = 0;                                            // tiles in the grid
+  int tiles_written = 0;                                          // by this run
+  int tiles_skipped = 0;                                          // already done (resume)
   std::vector<raster::SurveySource::Skipped> skipped_unreadable;  // skip_unreadable
   std::vector<TileFailure> failures;
   int64_t intersections = 0;  // written by this run
@@ -104,7 +104,7 @@ struct IngestSummary {
   struct Phases {
     double setup_s = 0.0, hash_s = 0.0, extract_wait_s = 0.0, write_s = 0.0, lineage_s = 0.0;
   } phases;
-  bool complete = false;  // survey marked complete
+  bool complete = false;     // survey marked complete
   bool interrupted = false;  // options.stop was set before the last tile
   bool lineage_matched = false;
   LineageResult lineage;

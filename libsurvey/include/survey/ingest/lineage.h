@@ -7,10 +7,10 @@
 // east/north tangent plane at the extent's centre.
 //  1. Misregistration: the survey's global offset t (reference = new + t) is
 //     estimated robustly by EstimateMisregistration (misregistration.h, the
-//     estimator survey diff shares, translation only here): pairs are nearest references of equal branch count
-//     within search_radius_m of p + t (t = 0 first); t becomes their
-//     component-wise median, then the mean of the pairs within inlier_m of
-//     it, iterated `iterations` times. Fewer than min_pairs pairs: t = 0.
+//     estimator survey diff shares, translation only here): pairs are nearest references of equal
+//     branch count within search_radius_m of p + t (t = 0 first); t becomes their component-wise
+//     median, then the mean of the pairs within inlier_m of it, iterated `iterations` times. Fewer
+//     than min_pairs pairs: t = 0.
 //  2. Matching: pairs (new + t, reference) within match_radius_m with equal
 //     branch count and branch azimuths agreeing within max_azimuth_diff_deg
 //     (best cyclic alignment of the sorted lists) are taken closest first,

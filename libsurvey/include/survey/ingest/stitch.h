@@ -64,7 +64,7 @@ class SeamStitcher {
   int next_tile_ = 0;
   int pending_ = 0;
   std::vector<Piece> pieces_;
-  std::vector<int> open_;  // pieces not yet written
+  std::vector<int> open_;                                       // pieces not yet written
   std::vector<std::vector<store::IntersectionId>> stored_ids_;  // per tile
 };
 

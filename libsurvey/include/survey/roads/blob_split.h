@@ -47,8 +47,8 @@
 namespace survey::roads {
 
 struct StripOptions {
-  int orientations = 16;         // [4, 90]: 11.25 deg steps
-  double line_m = 100.0;         // (0, 2000]: averaging segment along theta
+  int orientations = 16;  // [4, 90]: 11.25 deg steps
+  double line_m = 100.0;  // (0, 2000]: averaging segment along theta
   // Each in (0, 1), highest first: below e, a profile's edge.
   std::vector<double> edge_fractions = {0.9, 0.8, 0.7};
   double clean_fraction = 0.95;  // [max edge fraction, 1]: mean inside a strip

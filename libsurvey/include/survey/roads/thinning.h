@@ -11,9 +11,9 @@
 // until nothing changes. The image is held as bits, 64 pixels to a word, and
 // the conditions are evaluated for a whole word at once with bitwise logic
 // (A as a bit-sliced count; given A = 1 the set neighbours form one arc, so
-// 2 <= B <= 6 is two adjacent neighbours set and two clear); a word is revisited only after a pixel in
-// it or next to it was deleted, so the cost follows the road area rather
-// than the image area. The result equals OpenCV ximgproc's THINNING_ZHANGSUEN.
+// 2 <= B <= 6 is two adjacent neighbours set and two clear); a word is revisited only after a pixel
+// in it or next to it was deleted, so the cost follows the road area rather than the image area.
+// The result equals OpenCV ximgproc's THINNING_ZHANGSUEN.
 #pragma once
 
 #include <opencv2/core.hpp>

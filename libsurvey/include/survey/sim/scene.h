@@ -173,21 +173,21 @@ struct TruthObject {
 };
 
 struct Epoch {
-  std::string name;                      // "year1", "year2", ...
-  std::string date;                      // ISO date, e.g. "2009-08-08"
-  cv::Mat image;                         // CV_8UC3, BGR
-  cv::Mat labels;                        // CV_8UC1, TruthLabel codes
-  raster::GeoRef georef;                 // the nominal georeference (see the convention above)
-  double shift_x_m = 0.0;                // misregistration applied to this epoch (image
-  double shift_y_m = 0.0;                // content is shifted by this in map coordinates)
-  double rotation_deg = 0.0;             // addition: then rotated about centre_m (see options)
-  cv::Point2d rotation_centre_m;         // addition: map coordinates of the scene centre
+  std::string name;                        // "year1", "year2", ...
+  std::string date;                        // ISO date, e.g. "2009-08-08"
+  cv::Mat image;                           // CV_8UC3, BGR
+  cv::Mat labels;                          // CV_8UC1, TruthLabel codes
+  raster::GeoRef georef;                   // the nominal georeference (see the convention above)
+  double shift_x_m = 0.0;                  // misregistration applied to this epoch (image
+  double shift_y_m = 0.0;                  // content is shifted by this in map coordinates)
+  double rotation_deg = 0.0;               // addition: then rotated about centre_m (see options)
+  cv::Point2d rotation_centre_m;           // addition: map coordinates of the scene centre
   std::vector<cv::Rect2d> nodata_areas_m;  // addition: true map coordinates of nodata squares
-  double sun_azimuth_deg = 0.0;          // addition: clockwise from north
-  double sun_elevation_deg = 0.0;        // addition
-  std::vector<TruthRoad> roads;          // in true map coordinates
-  std::vector<TruthJunction> junctions;  // in true map coordinates
-  std::vector<TruthObject> objects;      // parking lots, road-like roofs, glare
+  double sun_azimuth_deg = 0.0;            // addition: clockwise from north
+  double sun_elevation_deg = 0.0;          // addition
+  std::vector<TruthRoad> roads;            // in true map coordinates
+  std::vector<TruthJunction> junctions;    // in true map coordinates
+  std::vector<TruthObject> objects;        // parking lots, road-like roofs, glare
 };
 
 struct Scene {
@@ -238,9 +238,9 @@ void WriteScene(const Scene& scene, const std::string& out_dir);
 // of the newer epoch (by their position, or a road by half its length) are
 // not_observed instead.
 struct TruthChange {
-  std::string kind;     // unchanged, added, removed, changed, not_observed
+  std::string kind;  // unchanged, added, removed, changed, not_observed
   bool road = false;
-  int older_id = -1;    // TruthRoad / TruthJunction id in `older`, -1 none
+  int older_id = -1;  // TruthRoad / TruthJunction id in `older`, -1 none
   int newer_id = -1;
   std::vector<cv::Point2d> geometry_m;  // true map coordinates
 };
