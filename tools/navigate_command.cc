@@ -228,9 +228,9 @@ int RunNavigate(const NavigateOptions& o) {
          "sigma_d_m,true_heading_deg,est_heading_deg,heading_sigma_deg,unaided_n_m,unaided_e_m,"
          "unaided_d_m,unaided_sigma_n_m,unaided_sigma_e_m,unaided_sigma_d_m,true_lon_deg,"
          "true_lat_deg,est_lon_deg,est_lat_deg,unaided_lon_deg,unaided_lat_deg,detected,"
-         "matched,thread,outcome,reason,fix_dof,fix_n_m,fix_e_m,fix_nis,fix_error_m,"
+         "matched,thread,outcome,reason,fix_dof,fix_n_m,fix_e_m,fix_nis,fix_error_m,fix_repeats,"
          "heading_update,velocity_update,velocity_nis,registration_dof,registration_pairs,"
-         "extraction_ms,projection_ms,query_ms,matching_ms,registration_ms,update_ms\n";
+         "registration_error_m,registration_truth_nis,extraction_ms,projection_ms,query_ms,matching_ms,registration_ms,update_ms\n";
   matches << "frame,t_s,map_id,frame_n_m,frame_e_m,map_n_m,map_e_m,distance_m,"
              "heading_correction_deg\n";
 
@@ -335,15 +335,30 @@ int RunNavigate(const NavigateOptions& o) {
     if (log.has_fix) {
       csv << log.fix.dof << "," << Fmt(log.fix.position_ne_m.x()) << ","
           << Fmt(log.fix.position_ne_m.y()) << "," << Fmt(log.fix_update.nis) << ","
-          << Fmt(fix_error) << ",";
+          << Fmt(fix_error) << "," << log.fix_repeats << ",";
     } else {
-      csv << ",,,,,";
+      csv << ",,,,,,";
     }
     csv << (log.heading_update.dof > 0 ? nav::ToString(log.heading_update.status) : "") << ","
         << (log.velocity_update.dof > 0 ? nav::ToString(log.velocity_update.status) : "") << ","
         << (log.velocity_update.dof > 0 ? Fmt(log.velocity_update.nis) : "") << ","
-        << log.registration.dof << "," << log.registration.pairs << ","
-        << Fmt(log.times.extraction_ms, 3) << "," << Fmt(log.times.projection_ms, 3) << ","
+        << log.registration.dof << "," << log.registration.pairs << ",";
+    // The registration against the truth: the error of its displacement and
+    // its NIS under the registration's own covariance (mean dof if honest).
+    const flight::TruthSample* anchor_truth =
+        log.registration.ok ? TruthAt(rec.truth, log.anchor_time_s) : nullptr;
+    if (truth != nullptr && anchor_truth != nullptr) {
+      const Eigen::Vector2d e = log.displacement_ne_m - (truth->position_ned_m.head<2>() -
+                                                         anchor_truth->position_ned_m.head<2>());
+      const nav::Registration& g = log.registration;
+      const double nis = g.dof == 2 ? e.dot(g.covariance_m2.inverse() * e)
+                                    : std::pow(g.direction_ne.dot(e), 2) / g.variance_m2;
+      csv << Fmt(g.dof == 2 ? e.norm() : std::abs(g.direction_ne.dot(e))) << "," << Fmt(nis)
+          << ",";
+    } else {
+      csv << ",,";
+    }
+    csv << Fmt(log.times.extraction_ms, 3) << "," << Fmt(log.times.projection_ms, 3) << ","
         << Fmt(log.times.query_ms, 3) << "," << Fmt(log.times.matching_ms, 3) << ","
         << Fmt(log.times.registration_ms, 3) << "," << Fmt(log.times.update_ms, 3) << "\n";
     t_extract.values.push_back(log.times.extraction_ms);

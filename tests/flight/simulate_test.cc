@@ -130,7 +130,13 @@ TEST(Simulate, FramesAndInitialState) {
   SimulateFlight(o);
   const Recording again = ReadRecording(o.out_dir);
   EXPECT_EQ(again.imu.back().accel_mps2, r.imu.back().accel_mps2);
-  EXPECT_FALSE(fs::exists(o.out_dir + ".partial-" + std::to_string(::getpid())));
+  // Nothing left beside it: no staging folder, no old recording, no
+  // temporary (util/atomic_file.h names them all ".rec.*").
+  for (const auto& entry : fs::directory_iterator(tmp.Path("")))
+    EXPECT_NE(entry.path().filename().string().rfind(".rec", 0), 0u) << entry.path();
+  // No temporary inside it either.
+  for (const auto& entry : fs::recursive_directory_iterator(o.out_dir))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
 }
 
 TEST(Simulate, WaypointOutsideTheImagery) {

@@ -1,5 +1,6 @@
 #include "survey/nav/filter.h"
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -290,6 +291,64 @@ TEST(ErrorStateEkf, OneDofFixChangesOnlyTheConstrainedDirection) {
   EXPECT_NEAR(along.dot(p * along), 25.0, 1e-9);
   EXPECT_NEAR(u.dot(p * u), 25.0 / 26.0, 1e-9);
   EXPECT_LT((ekf.covariance() - ekf.covariance().transpose()).norm(), 1e-12);
+}
+
+TEST(ErrorStateEkf, HeightUpdateMovesOnlyTheVerticalChannel) {
+  // A covariance correlating the height with the north position and the
+  // tilt (as turns make it): the baro moves p_d and v_d only, and the
+  // Joseph form keeps the covariance symmetric positive definite.
+  const Truth truth;
+  const NominalState start = truth.State(0.0);
+  Matrix15d p = InitialCovariance();
+  const double sn = std::sqrt(p(0, 0)), sd = std::sqrt(p(2, 2)), st = std::sqrt(p(6, 6));
+  p(0, 2) = p(2, 0) = 0.6 * sn * sd;
+  p(6, 2) = p(2, 6) = 0.5 * st * sd;
+  ErrorStateEkf ekf(FilterOptions{}, start, p);
+  const UpdateResult r = ekf.UpdateHeight(start.position_ned_m.z() + 3.0, 1.0);
+  ASSERT_TRUE(r.accepted());
+  EXPECT_EQ(ekf.state().position_ned_m.head<2>(), start.position_ned_m.head<2>());
+  EXPECT_TRUE(ekf.state().ned_from_body.isApprox(start.ned_from_body, 1e-15));
+  EXPECT_GT(ekf.state().position_ned_m.z() - start.position_ned_m.z(), 2.0);
+  EXPECT_LT(ekf.covariance()(2, 2), p(2, 2));
+  EXPECT_EQ(ekf.covariance()(0, 0), p(0, 0));  // north not informed either
+  EXPECT_LT((ekf.covariance() - ekf.covariance().transpose()).norm(), 1e-12);
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix15d>(ekf.covariance()).eigenvalues().minCoeff(),
+            0.0);
+}
+
+TEST(ErrorStateEkf, TranslationOnlyFixesObserveTheHeadingThroughTheirLever) {
+  // The true heading is 1.5 degrees more than the estimate's; fixes of one
+  // intersection each (translation only) at levers east and north of the
+  // camera point move by dtheta_d J L (filter.h): fused, they turn the
+  // heading towards the truth and shrink its sigma.
+  const Truth truth;
+  const NominalState start = truth.State(0.0);
+  ErrorStateEkf ekf(FilterOptions{}, start, InitialCovariance());
+  const double dpsi = 1.5 * kPi / 180.0;
+  const double psi0 = ekf.HeadingRad();
+  for (const Eigen::Vector2d& lever :
+       {Eigen::Vector2d(0.0, 120.0), Eigen::Vector2d(120.0, 0.0), Eigen::Vector2d(-80.0, -90.0)}) {
+    PositionFix fix;
+    fix.covariance_ne_m2 = Eigen::Matrix2d::Identity() * 0.5;
+    fix.heading_lever_ne_m = lever;
+    // Each frame is projected through the current estimate's heading.
+    const double error = std::remainder(psi0 + dpsi - ekf.HeadingRad(), 2.0 * kPi);
+    fix.position_ne_m =
+        start.position_ned_m.head<2>() + error * Eigen::Vector2d(-lever.y(), lever.x());
+    // Ground plane at the camera's height: no tilt term.
+    ASSERT_TRUE(ekf.UpdatePosition(fix, ekf.state().position_ned_m.z()).accepted());
+  }
+  const double turned = std::remainder(ekf.HeadingRad() - psi0, 2.0 * kPi);
+  EXPECT_GT(turned, 0.8 * dpsi);
+  EXPECT_LT(turned, 1.2 * dpsi);
+  EXPECT_LT(std::sqrt(ekf.covariance()(kErrTheta + 2, kErrTheta + 2)), 0.5 * kPi / 180.0);
+  // Without the lever the same fixes leave the heading alone.
+  ErrorStateEkf plain(FilterOptions{}, start, InitialCovariance());
+  PositionFix fix;
+  fix.covariance_ne_m2 = Eigen::Matrix2d::Identity() * 0.5;
+  fix.position_ne_m = start.position_ned_m.head<2>() + Eigen::Vector2d(-1.0, 2.0);
+  ASSERT_TRUE(plain.UpdatePosition(fix, plain.state().position_ned_m.z()).accepted());
+  EXPECT_NEAR(plain.HeadingRad(), psi0, 1e-9);
 }
 
 TEST(ErrorStateEkf, UnaidedCovarianceGrowsAidedStaysBounded) {

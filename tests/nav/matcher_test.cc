@@ -316,7 +316,9 @@ TEST(Matcher, AStraightRoadConstrainsOnlyAcrossTrack) {
   const Eigen::Vector2d dir = Eigen::Vector2d(1, 1).normalized(), normal(-dir.y(), dir.x());
   MapStore ms;
   const store::Store& s = ms.Write({}, {Line(-400 * dir, 400 * dir)});
-  Matcher matcher(s, Ned(), MatcherOptions{});
+  MatcherOptions one_section;  // one road: no second section to agree
+  one_section.spline_min_sections = 1;
+  Matcher matcher(s, Ned(), one_section);
   GroundFeatures f;
   const Eigen::Vector2d t = 3.0 * normal + 20.0 * dir;  // map = frame + t
   f.roads.push_back(SeenRoad(Line(-100 * dir, 100 * dir), 0.0, t));
@@ -342,8 +344,11 @@ TEST(Matcher, ACurvedRoadGivesATwoDofFix) {
   }
   for (const auto& p : Line({60, 0}, {60, 150})) curve.push_back(p);
   MapStore ms;
-  const store::Store& s = ms.Write({}, {curve, Line({-150, 40}, {20, 200})});
-  Matcher matcher(s, Ned(), MatcherOptions{});
+  const std::vector<Eigen::Vector2d> other = Line({-150, 40}, {20, 200});
+  const store::Store& s = ms.Write({}, {curve, other});
+  MatcherOptions one_section;
+  one_section.spline_min_sections = 1;
+  Matcher matcher(s, Ned(), one_section);
   const Eigen::Vector2d t(2.5, -1.5);
   GroundFeatures f;
   f.roads.push_back(SeenRoad(curve, 0.0, t));
@@ -352,6 +357,26 @@ TEST(Matcher, ACurvedRoadGivesATwoDofFix) {
   EXPECT_EQ(r.thread, MatchThread::kSpline);
   EXPECT_EQ(r.fix.dof, 2);
   EXPECT_LT((r.fix.position_ne_m - t).norm(), 0.3);
+
+  // By default a second road's section must agree: the curve alone is no
+  // fix; with the other road seen at the same offset it is (both matched);
+  // with the other road 6 m off across itself it is not.
+  Matcher two(s, Ned(), MatcherOptions{});
+  const MatchResult alone = two.Match(f, {0.0, 0.0}, Cov(3.0));
+  EXPECT_EQ(alone.status, MatchStatus::kInconsistent);
+  EXPECT_NE(alone.reason.find("second road section"), std::string::npos) << alone.reason;
+  GroundFeatures both = f;
+  both.roads.push_back(SeenRoad(other, 0.0, t));
+  const MatchResult agreed = two.Match(both, {0.0, 0.0}, Cov(3.0));
+  ASSERT_EQ(agreed.status, MatchStatus::kFix) << agreed.reason;
+  EXPECT_EQ(agreed.fix.dof, 2);
+  EXPECT_EQ(agreed.matched, 2);
+  EXPECT_LT((agreed.fix.position_ne_m - t).norm(), 0.3);
+  const Eigen::Vector2d dir = (other.back() - other.front()).normalized();
+  GroundFeatures apart = f;
+  apart.roads.push_back(SeenRoad(other, 0.0, t + 6.0 * Eigen::Vector2d(-dir.y(), dir.x())));
+  const MatchResult disagreed = two.Match(apart, {0.0, 0.0}, Cov(3.0));
+  EXPECT_NE(disagreed.status, MatchStatus::kFix);
 }
 
 TEST(Matcher, OneIntersectionIsConfirmedByItsRoads) {
@@ -370,6 +395,12 @@ TEST(Matcher, OneIntersectionIsConfirmedByItsRoads) {
   EXPECT_EQ(r.thread, MatchThread::kIntersectionSpline);
   EXPECT_LT((r.fix.position_ne_m - t).norm(), 1e-3);
   EXPECT_EQ(r.matched, 4);
+  // The translation alone: no heading from one intersection's azimuths; the
+  // filter's heading error enters through the lever to the camera point.
+  EXPECT_FALSE(r.fix.has_heading);
+  EXPECT_LT((r.fix.heading_lever_ne_m - (f.intersections[0].position_ne_m - f.camera_ground_ne_m))
+                .norm(),
+            1e-9);
   // Roads that do not lie on the map's (turned 10 degrees about the
   // intersection): not confirmed, and no spline fits either.
   GroundFeatures bent = f;

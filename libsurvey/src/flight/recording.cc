@@ -11,8 +11,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
+#include "survey/util/atomic_file.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
 
@@ -84,41 +86,39 @@ std::string MetaJson(const RecordingMeta& m) {
   return w.str() + "\n";
 }
 
-void WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) throw OutputError(StrCat(path.string(), ": cannot write"));
-}
-
-// A CSV output through stdio with a large buffer.
+// A CSV output through stdio with a large buffer, written to its hidden
+// temporary (util/atomic_file.h) and renamed into place by Close(): a
+// recording that fails half way leaves no truncated CSV under its name.
 class CsvOut {
  public:
   void Open(const fs::path& path, const char* header) {
-    path_ = path.string();
-    file_ = std::fopen(path_.c_str(), "wb");
-    if (!file_) throw OutputError(StrCat(path_, ": cannot write: ", std::strerror(errno)));
-    std::setvbuf(file_, nullptr, _IOFBF, 1 << 20);
-    std::fprintf(file_, "%s\n", header);
+    file_ = std::make_unique<AtomicFile>(path.string());
+    out_ = std::fopen(file_->temp_path().c_str(), "wb");
+    if (!out_) {
+      throw OutputError(StrCat(file_->path(), ": cannot write: ", std::strerror(errno)));
+    }
+    std::setvbuf(out_, nullptr, _IOFBF, 1 << 20);
+    std::fprintf(out_, "%s\n", header);
   }
   FILE* get() {
-    SURVEY_CHECK(file_ != nullptr) << "recording already finished";
-    return file_;
+    SURVEY_CHECK(out_ != nullptr) << "recording already finished";
+    return out_;
   }
   void Close() {
-    if (!file_) return;
-    const bool failed = std::ferror(file_) != 0;
-    const bool close_failed = std::fclose(file_) != 0;
-    file_ = nullptr;
-    if (failed || close_failed) throw OutputError(StrCat(path_, ": cannot write"));
+    if (!out_) return;
+    const bool failed = std::ferror(out_) != 0;
+    const bool close_failed = std::fclose(out_) != 0;
+    out_ = nullptr;
+    if (failed || close_failed) throw OutputError(StrCat(file_->path(), ": cannot write"));
+    file_->Commit();
   }
   ~CsvOut() {
-    if (file_) std::fclose(file_);
+    if (out_) std::fclose(out_);
   }
 
  private:
-  std::string path_;
-  FILE* file_ = nullptr;
+  std::unique_ptr<AtomicFile> file_;  // removes the temporary unless committed
+  FILE* out_ = nullptr;
 };
 
 }  // namespace
@@ -158,8 +158,8 @@ RecordingWriter::RecordingWriter(const std::string& dir,
   }
   fs::create_directories(impl_->dir / "frames", ec);
   if (ec) throw OutputError(StrCat(dir, ": cannot create: ", ec.message()));
-  WriteText(impl_->dir / "flight.json", MetaJson(meta));
-  WriteText(impl_->dir / "camera.json", CameraJson(camera));
+  WriteTextAtomically((impl_->dir / "flight.json").string(), MetaJson(meta));
+  WriteTextAtomically((impl_->dir / "camera.json").string(), CameraJson(camera));
   impl_->truth.Open(impl_->dir / "truth.csv", kTruthHeader);
   impl_->imu.Open(impl_->dir / "imu.csv", kImuHeader);
   impl_->imu_errors.Open(impl_->dir / "imu_errors.csv", kImuErrorsHeader);
@@ -228,14 +228,16 @@ void RecordingWriter::AddFrame(double t_s, const cv::Mat& bgr, const cv::Mat& va
   char name[32];
   std::snprintf(name, sizeof(name), "frames/%06d.png", impl_->next_frame);
   const fs::path path = impl_->dir / name;
-  bool ok = false;
-  try {
-    // Level 1: a fifth of the default's time for 10-20% more bytes.
-    ok = cv::imwrite(path.string(), bgra, {cv::IMWRITE_PNG_COMPRESSION, 1});
-  } catch (const cv::Exception&) {
-    ok = false;
-  }
-  if (!ok) throw OutputError(StrCat(path.string(), ": cannot write"));
+  // Level 1: a fifth of the default's time for 10-20% more bytes.
+  WriteFileAtomically(path.string(), [&](const std::string& temp_path) {
+    bool ok = false;
+    try {
+      ok = cv::imwrite(temp_path, bgra, {cv::IMWRITE_PNG_COMPRESSION, 1});
+    } catch (const cv::Exception&) {
+      ok = false;
+    }
+    if (!ok) throw OutputError(StrCat(path.string(), ": cannot write"));
+  });
   std::fprintf(impl_->frames.get(), "%d,%.6f,%s\n", impl_->next_frame, t_s, name);
   ++impl_->next_frame;
 }

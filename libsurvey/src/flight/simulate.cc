@@ -12,6 +12,7 @@
 #include "survey/flight/trajectory.h"
 #include "survey/geo/georegistration.h"
 #include "survey/raster/raster.h"
+#include "survey/util/atomic_file.h"
 #include "survey/util/error.h"
 
 #include "random.h"
@@ -48,24 +49,40 @@ InitialState PerturbedStart(const TrajectorySample& truth, const FlightPlan& pla
   return s;
 }
 
-// Replaces `target` by the complete recording `staged`.
-void Publish(const fs::path& staged, const fs::path& target) {
+// Refuses to replace `target` unless it is absent, an empty folder or a
+// flight recording.
+void CheckReplaceable(const fs::path& target) {
+  std::error_code ec;
+  if (!fs::exists(target, ec)) return;
+  const bool recording = fs::is_regular_file(target / "flight.json", ec);
+  const bool empty = fs::is_directory(target, ec) && fs::is_empty(target, ec);
+  if (!recording && !empty) {
+    throw OutputError(
+        StrCat(target.string(), ": exists and is not a flight recording (not replaced)"));
+  }
+}
+
+// Replaces `target` by the complete recording staged in `staged`
+// (util/atomic_file.h: every file fsynced, the folder renamed into place as
+// one). An existing recording is moved aside (a hidden folder beside it)
+// for the rename and put back if the commit fails.
+void Publish(StagedDirectory& staged, const fs::path& target) {
+  CheckReplaceable(target);
   std::error_code ec;
   fs::path old;
-  if (fs::exists(target, ec)) {
-    const bool recording = fs::is_regular_file(target / "flight.json", ec);
-    const bool empty = fs::is_directory(target, ec) && fs::is_empty(target, ec);
-    if (!recording && !empty) {
-      throw OutputError(
-          StrCat(target.string(), ": exists and is not a flight recording (not replaced)"));
-    }
-    old = target.string() + ".old-" + std::to_string(::getpid());
+  if (fs::exists(target, ec) && !fs::is_empty(target, ec)) {
+    old = target.parent_path() /
+          ("." + target.filename().string() + ".old-" + std::to_string(::getpid()));
     fs::remove_all(old, ec);
     fs::rename(target, old, ec);
     if (ec) throw OutputError(StrCat(target.string(), ": cannot replace: ", ec.message()));
   }
-  fs::rename(staged, target, ec);
-  if (ec) throw OutputError(StrCat(target.string(), ": cannot write: ", ec.message()));
+  try {
+    staged.Commit();
+  } catch (...) {
+    if (!old.empty()) fs::rename(old, target, ec);
+    throw;
+  }
   if (!old.empty()) fs::remove_all(old, ec);
 }
 
@@ -151,14 +168,13 @@ SimulateSummary SimulateFlight(const SimulateOptions& o) {
   meta.initial_state = PerturbedStart(truth.front(), plan, seed);
 
   const fs::path target = fs::absolute(o.out_dir).lexically_normal();
-  const fs::path staged = target.string() + ".partial-" + std::to_string(::getpid());
-  std::error_code ec;
-  fs::remove_all(staged, ec);
-  fs::create_directories(target.parent_path(), ec);
+  // Before the flight is simulated: a folder that would not be replaced.
+  CheckReplaceable(target);
 
   SimulateSummary summary;
-  try {
-    RecordingWriter writer(staged.string(), meta, camera);
+  {
+    StagedDirectory staged(target.string());  // removed unless committed
+    RecordingWriter writer(staged.path(), meta, camera);
     std::unique_ptr<FrameRenderer> renderer;
     if (o.frames) {
       renderer = std::make_unique<FrameRenderer>(
@@ -198,9 +214,6 @@ SimulateSummary SimulateFlight(const SimulateOptions& o) {
     summary.render_ms_per_frame = summary.frames ? 1000.0 * render_s / summary.frames : 0.0;
     summary.mean_valid_fraction = summary.frames ? valid_sum / summary.frames : 0.0;
     Publish(staged, target);
-  } catch (...) {
-    fs::remove_all(staged, ec);
-    throw;
   }
   if (o.progress) o.progress(1.0);
 

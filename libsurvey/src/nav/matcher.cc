@@ -17,6 +17,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 constexpr size_t kMaxSplineSections = 8;  // tried per frame, by decreasing turning
+// Straight sections within 30 degrees of each other are parallel.
+const double kParallelCos = std::cos(30.0 * kDeg);
 
 using Clock = std::chrono::steady_clock;
 double MsBetween(Clock::time_point a, Clock::time_point b) {
@@ -150,6 +152,10 @@ void MatcherOptions::Check() const {
   in(straight_ratio, 0.0, 1.0, true, "straight_ratio");
   in(min_confirm_length_m, 0.0, 1000.0, false, "min_confirm_length_m");
   in(cache_margin_m, 0.0, 20000.0, false, "cache_margin_m");
+  if (spline_min_sections < 1 || spline_min_sections > 8) {
+    throw OptionError(StrCat("matcher spline_min_sections must be in [1, 8], got ",
+                             spline_min_sections));
+  }
 }
 
 const char* ToString(MatchThread thread) {
@@ -566,15 +572,11 @@ bool Matcher::Impl::OneIntersection(const GroundFeatures& f,
   PositionFix& fix = out->fix;
   const double s2 = options.detection_sigma_m * options.detection_sigma_m;
   const double g3 = 3.0;  // g = 1 + 2 / N for N = 1
-  const double heading_sigma_deg = std::max(1.0, c.spread) / std::sqrt(g.n_branches());
-  const Eigen::Vector2d rho = Perp(f.camera_ground_ne_m - g.position_ne_m);
-  const double st = heading_sigma_deg * kDeg;
   fix.dof = 2;
-  fix.position_ne_m = c.x(f.camera_ground_ne_m);
-  fix.covariance_ne_m2 = g3 * s2 * Eigen::Matrix2d::Identity() + st * st * rho * rho.transpose();
-  fix.has_heading = true;
-  fix.heading_correction_deg = c.mean_signed;
-  fix.heading_sigma_deg = heading_sigma_deg;
+  fix.position_ne_m = f.camera_ground_ne_m + (mi.ne - g.position_ne_m);
+  fix.covariance_ne_m2 = g3 * s2 * Eigen::Matrix2d::Identity();
+  fix.has_heading = false;
+  fix.heading_lever_ne_m = g.position_ne_m - f.camera_ground_ne_m;
   return true;
 }
 
@@ -647,7 +649,14 @@ MatchResult Matcher::Impl::Spline(const GroundFeatures& f) {
     double rms;
   };
   bool any_candidates = false, any_ambiguous = false;
-  std::optional<MatchResult> straight;
+  // Each section's unique solution (sections are one per road).
+  struct SectionFit {
+    MatchResult m;
+    Eigen::Vector2d t;
+    bool straight;
+    Eigen::Vector2d normal;  // straight: the constrained direction
+  };
+  std::vector<SectionFit> fits;
   const double r = gate_radius_m;
   // Starts every 1.5 tolerances (ICP across a road converges from half a road
   // spacing), at most 13 x 13 of them when the gate is wide.
@@ -755,19 +764,67 @@ MatchResult Matcher::Impl::Spline(const GroundFeatures& f) {
       // the prediction.
       fix.position_ne_m = f.camera_ground_ne_m + normal * normal.dot(best->t);
       fix.covariance_ne_m2 = Eigen::Matrix2d::Identity() * fix.variance_m2;
-      if (!straight || straight->fix.variance_m2 > fix.variance_m2) straight = m;
-      continue;
+    } else {
+      fix.dof = 2;
+      fix.position_ne_m = f.camera_ground_ne_m + best->t;
+      fix.covariance_ne_m2 = g * s2 * (best->a * n_indep / n).inverse();
     }
-    fix.dof = 2;
-    fix.position_ne_m = f.camera_ground_ne_m + best->t;
-    fix.covariance_ne_m2 = g * s2 * (best->a * n_indep / n).inverse();
+    fits.push_back({std::move(m), best->t, is_straight, normal});
+  }
+  // Agreement: a section's solution counts only when another road's section
+  // puts the frame at the same place (within pattern_distance_m; along a
+  // straight section's normal only), so a fit that settled near the
+  // prediction on a wrong road is not fused alone.
+  const double tol = options.pattern_distance_m;
+  auto agree = [&](const SectionFit& a, const SectionFit& b) {
+    const Eigen::Vector2d d = a.t - b.t;
+    if (a.straight && b.straight) {
+      // Crossing straight sections say nothing about each other (each
+      // solution's along-road component is arbitrary); parallel ones must
+      // have the same across offset.
+      return std::abs(a.normal.dot(b.normal)) >= kParallelCos && std::abs(a.normal.dot(d)) <= tol;
+    }
+    if (a.straight) return std::abs(a.normal.dot(d)) <= tol;
+    if (b.straight) return std::abs(b.normal.dot(d)) <= tol;
+    return d.norm() <= tol;
+  };
+  auto supporters = [&](size_t i) {
+    int n = 1;
+    for (size_t j = 0; j < fits.size(); ++j)
+      if (j != i && agree(fits[i], fits[j])) ++n;
+    return n;
+  };
+  const int need = std::max(1, options.spline_min_sections);
+  // A curved section first (by turning, as sorted); then the straight one
+  // of least variance.
+  for (size_t i = 0; i < fits.size(); ++i) {
+    if (fits[i].straight) continue;
+    const int n = supporters(i);
+    if (n >= need) {
+      fits[i].m.matched = n;
+      return fits[i].m;
+    }
+  }
+  const SectionFit* straight = nullptr;
+  int straight_support = 0;
+  for (size_t i = 0; i < fits.size(); ++i) {
+    if (!fits[i].straight) continue;
+    const int n = supporters(i);
+    if (n >= need && (!straight || fits[i].m.fix.variance_m2 < straight->m.fix.variance_m2)) {
+      straight = &fits[i];
+      straight_support = n;
+    }
+  }
+  if (straight) {
+    MatchResult m = straight->m;
+    m.matched = straight_support;
     return m;
   }
-  if (straight) return *straight;
   out.status = any_ambiguous    ? MatchStatus::kAmbiguous
                : any_candidates ? MatchStatus::kInconsistent
                                 : MatchStatus::kNoCandidates;
   out.reason = any_ambiguous    ? "a road section fits the map in more than one place"
+               : !fits.empty()  ? "no second road section agrees with the fit"
                : any_candidates ? "no road section fits a map centreline"
                                 : "no map road near the frame's roads";
   return out;

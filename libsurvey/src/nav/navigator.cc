@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <limits>
 
 #include "survey/util/error.h"
@@ -95,6 +96,9 @@ void NavigatorOptions::Check() const {
     throw OptionError("navigator relative_baseline_frames must be in [1, 50]");
   }
   if (!(baro_sigma_m > 0.0)) throw OptionError("navigator baro_sigma_m must be > 0");
+  if (!(fix_correlation_s >= 0.0 && fix_correlation_s <= 600.0)) {
+    throw OptionError("navigator fix_correlation_s must be in [0, 600]");
+  }
 }
 
 Registration RegisterGroundFeatures(const GroundFeatures& previous,
@@ -236,6 +240,35 @@ struct Navigator::Impl {
   double anchor_time_s = 0.0;
   Eigen::Vector2d integrated_since_anchor_ne = Eigen::Vector2d::Zero();
   bool heading_fused_since_anchor = false;
+  // Fused fixes of the last fix_correlation_s: time and map ids (empty for
+  // roads-only fixes).
+  struct RecentFix {
+    double time_s;
+    std::vector<int64_t> ids;
+  };
+  std::deque<RecentFix> recent_fixes;
+  // k of fix_correlation_s for a fix at `time_s` with these pairs.
+  int Repeats(double time_s, const std::vector<MatchedPair>& pairs) {
+    while (!recent_fixes.empty() &&
+           recent_fixes.front().time_s < time_s - options.fix_correlation_s - 1e-9)
+      recent_fixes.pop_front();
+    std::vector<int64_t> ids;
+    for (const MatchedPair& p : pairs)
+      if (p.map_id != 0) ids.push_back(p.map_id);
+    int k = 0;
+    for (const RecentFix& r : recent_fixes) {
+      bool shared = ids.empty() && r.ids.empty();
+      for (int64_t id : ids) shared = shared || std::find(r.ids.begin(), r.ids.end(), id) != r.ids.end();
+      if (shared) ++k;
+    }
+    return k;
+  }
+  void Remember(double time_s, const std::vector<MatchedPair>& pairs) {
+    RecentFix r{time_s, {}};
+    for (const MatchedPair& p : pairs)
+      if (p.map_id != 0) r.ids.push_back(p.map_id);
+    recent_fixes.push_back(std::move(r));
+  }
 };
 
 Navigator::Navigator(const store::Store& store,
@@ -306,8 +339,17 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
       log.has_fix = true;
       log.fix = match.fix;
       log.pairs = std::move(match.pairs);
+      if (m.options.fix_correlation_s > 0.0) {
+        log.fix_repeats = m.Repeats(predicted.time_s, log.pairs);
+        const double inflate = 1.0 + log.fix_repeats;
+        log.fix.covariance_ne_m2 *= inflate;
+        log.fix.variance_m2 *= inflate;
+        log.fix.heading_sigma_deg *= std::sqrt(inflate);
+      }
       start = Clock::now();
-      log.fix_update = m.aided.UpdatePosition(match.fix, m.ground_down_m, &log.heading_update);
+      log.fix_update = m.aided.UpdatePosition(log.fix, m.ground_down_m, &log.heading_update);
+      if (log.fix_update.accepted() && m.options.fix_correlation_s > 0.0)
+        m.Remember(predicted.time_s, log.pairs);
       log.times.update_ms += MsSince(start);
       heading_fused = log.heading_update.accepted();
       if (!log.fix_update.accepted()) log.matched = 0;  // not fused
@@ -328,6 +370,8 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
         // d = (p_k - p_A) - t, against the filter's integrated velocity D.
         const Eigen::Vector2d d =
             log.predicted_ne_m - m.anchor_projection_ne - log.registration.shift_ne_m;
+        log.displacement_ne_m = d;
+        log.anchor_time_s = m.anchor_time_s;
         const Eigen::Vector2d velocity_error = (d - m.integrated_since_anchor_ne) / dt;
         const Eigen::Vector2d v = m.aided.state().velocity_ned_mps.head<2>();
         if (log.registration.dof == 2) {

@@ -76,7 +76,13 @@
 //
 // THE UPDATES
 //   Height (baro, 1 dof): z = down coordinate measured, h = p_d,
-//     H = [0 0 1 | 0 | 0 | 0 | 0].
+//     H = [0 0 1 | 0 | 0 | 0 | 0], with the gain restricted to the vertical
+//     channel (p_d, v_d, b_a,z; the other rows of K zero, a Schmidt "consider"
+//     update: the Joseph form above stays exact for any K). The baro's
+//     offset is not in the state, so its information about the tilt (through
+//     the turns' coupling of tilt into v_d) is spurious: the full gain moved
+//     the horizontal position by up to 5 m at every 1 Hz baro update of the
+//     unaided solution (the zig-zag of its track over 400 m of drift).
 //   Position fix (matcher, dof 2): the fix is the map position of the
 //     predicted camera ground point, so a tilt error shifts it like the
 //     features it came from: with h_agl = ground_down - p_d (camera height
@@ -86,6 +92,13 @@
 //     it, so the fix is z = p_true,ne + h_agl (dtheta_e, -dtheta_n) + noise:
 //       h = p_ne,  H = [I2 0 | 0 | h_agl [[0 1 0], [-1 0 0]] | 0 | 0],
 //       Rm = the fix's covariance.
+//     A fix without a rotation (one intersection, its translation alone;
+//     PositionFix::heading_lever_ne_m = L, the feature minus the camera
+//     ground point, both as projected) also moves with the heading error:
+//     the frame was projected through the predicted heading, so the feature
+//     sits at c + R(-dtheta_d) (G - c) and the fix c + G - g is
+//     z = p_true + ... + dtheta_d J L, J = [[0 -1], [1 0]]: H gets the
+//     column (-L_e, L_n)^T at dtheta_d (zero for L = 0).
 //   Position fix, dof 1 (a straight road): z = u^T z_ne with u the unit
 //     constrained direction, H = u^T H(dof 2), Rm = variance.
 //   Heading (from a fix with has_heading): z = psi + correction, psi =
@@ -230,6 +243,13 @@ class ErrorStateEkf {
                       const Eigen::VectorXd& innovation,
                       const Eigen::MatrixXd& h,
                       const Eigen::MatrixXd& measurement_covariance);
+  // The same with the gain's rows multiplied by `gain_mask` (1 = the state
+  // may change, 0 = it is only considered), the Joseph form kept exact.
+  UpdateResult Update(UpdateKind kind,
+                      const Eigen::VectorXd& innovation,
+                      const Eigen::MatrixXd& h,
+                      const Eigen::MatrixXd& measurement_covariance,
+                      const Vector15d& gain_mask);
 
   const NominalState& state() const { return state_; }
   const Matrix15d& covariance() const { return covariance_; }

@@ -47,6 +47,11 @@
 //                        (>= min_confirm_length_m, at least two of them, or
 //                        the one there is) lie on map roads: RMS distance to
 //                        the nearest map centreline <= spline_tolerance_m.
+//                        The fix is the translation alone (no heading): the
+//                        branch azimuths were 1-1.3 deg off on the synthetic
+//                        town, which over a 150 m lever moved fixes 5-12 m;
+//                        the filter's own heading error enters through
+//                        PositionFix::heading_lever_ne_m instead.
 //   kSpline              roads only (or no intersection matched): curvature
 //                        matching. Each frame road >= min_spline_length_m is
 //                        cut to its section of largest turning over
@@ -60,10 +65,16 @@
 //                        sum n n^T of the matched normals decides the dof: lambda_min / lambda_max
 //                        < straight_ratio is a straight section, a 1-dof fix along the road normal
 //                        (PositionFix::dof = 1, constrained_direction_ne =
-//                        the normal), else a 2-dof fix. The first curved
-//                        section with a unique solution gives the fix; else
-//                        the longest straight one with a unique across-track
-//                        solution.
+//                        the normal), else a 2-dof fix. A section's unique
+//                        solution counts only when spline_min_sections
+//                        sections (of different roads) agree on it: within
+//                        pattern_distance_m, along a straight section's
+//                        normal only (a fit that settled near the
+//                        prediction on the wrong road does not repeat on a
+//                        second road; two straight sections agree only when
+//                        parallel within 30 deg). Then the first curved
+//                        section so supported gives the fix; else the
+//                        supported straight one of least variance.
 //
 // Ambiguity rule (the paper: "If multiple possible matches cannot be
 // discriminated, none of them will be used"): kAmbiguous, no fix, when
@@ -78,7 +89,8 @@
 //   kIntersectionSpline: more than one candidate is confirmed and their fixes
 //     differ by more than pattern_distance_m;
 //   kSpline: a section's solutions form more than one cluster (1-dof: more
-//     than one across-track offset), e.g. parallel roads within the gate.
+//     than one across-track offset), e.g. parallel roads within the gate;
+//     a section no second one agrees with: kInconsistent.
 // When intersections are ambiguous the spline thread is not tried.
 //
 // The transform map_from_frame (x -> R x + t) between matched point sets comes
@@ -93,9 +105,9 @@
 //   covariance = g s^2 (I / N + rho rho^T / S),  heading sigma^2 = g s^2 / S,
 // rho = the perpendicular of (camera ground point - centroid of the frame
 // points), S = sum |frame point - centroid|^2: the translation's uncertainty
-// plus the lever arm of the rotation's. One intersection: g = 3, S replaced
-// by the azimuth spread (heading sigma = max(1 deg, std of the per-branch
-// differences) / sqrt(n_b)). Splines: s^2 = max(detection_sigma_m^2, RMS^2),
+// plus the lever arm of the rotation's. One intersection: covariance
+// g s^2 I with g = 3, no heading, the lever to the camera ground point in
+// heading_lever_ne_m. Splines: s^2 = max(detection_sigma_m^2, RMS^2),
 // covariance = g s^2 (A n_indep / N)^-1 with n_indep = section length / 10 m
 // (the centreline's points are correlated over about that); 1 dof: variance
 // = g s^2 / n_indep along the normal; no heading.
@@ -136,6 +148,7 @@ struct MatcherOptions {
   double straight_ratio = 0.02;        // lambda_min / lambda_max below: straight
   double min_confirm_length_m = 15.0;  // roads confirming one intersection
   double cache_margin_m = 200.0;       // cached region beyond the needed one, >= 0
+  int spline_min_sections = 2;         // road sections that must agree on a spline fix, [1, 8]
   void Check() const;                  // throws OptionError naming the option
 };
 
@@ -165,6 +178,11 @@ struct PositionFix {
   bool has_heading = false;
   double heading_correction_deg = 0.0;  // true heading = predicted + this
   double heading_sigma_deg = 0.0;
+  // A fix that did not estimate the rotation (one intersection: its
+  // translation alone) moves with the filter's heading error: by
+  // dtheta_d J lever (filter.h), lever = the matched frame feature minus the
+  // camera ground point. Zero when the rotation was estimated and applied.
+  Eigen::Vector2d heading_lever_ne_m = Eigen::Vector2d::Zero();
 };
 
 struct MatchedPair {

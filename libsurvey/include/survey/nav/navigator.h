@@ -29,8 +29,10 @@
 //      pair across an accepted heading fix is skipped (rotated features);
 //   4. Matcher::Match with the predicted horizontal position and covariance;
 //      a fix goes through UpdatePosition (gated; a rejected fix is logged
-//      with its NIS and never fused); kSpline fixes only with spline_fixes
-//      (logged as "spline_fix_off" otherwise).
+//      with its NIS and never fused), its covariance first inflated for the
+//      fixes of the last seconds that saw the same map features
+//      (fix_correlation_s); kSpline fixes only with spline_fixes (logged as
+//      "spline_fix_off" otherwise).
 // An unaided copy of the filter receives the same IMU and baro, nothing else,
 // for the drift figures.
 #pragma once
@@ -96,6 +98,13 @@ struct NavigatorOptions {
   // it, so the fix follows the filter's own error (correlated with the state,
   // it passes the gate and makes the filter overconfident).
   bool spline_fixes = false;
+  // Fixes of consecutive frames see the same map features with the same
+  // extraction error (an intersection stays in view for 4-7 s, 20-35
+  // frames), so they are not independent: a fix sharing a map feature with
+  // k fixes fused within the last fix_correlation_s (roads-only fixes: any
+  // roads-only fix) is fused with its covariance times (1 + k). The
+  // information of n repeats then grows like ln n, not n. 0 disables.
+  double fix_correlation_s = 4.0;
   double baro_period_s = 1.0;
   double baro_sigma_m = 2.0;  // noise and offset together
   void Check() const;         // throws OptionError naming the option
@@ -130,12 +139,17 @@ struct FrameLog {
   MatchStatus match_status = MatchStatus::kNoFeatures;
   std::string reason;  // the matcher's reason, when no fix
   bool has_fix = false;
-  PositionFix fix;
+  PositionFix fix;  // as fused: the covariance inflated (fix_correlation_s)
+  int fix_repeats = 0;  // k of fix_correlation_s
   std::vector<MatchedPair> pairs;
   UpdateResult fix_update;      // kInvalid when no fix
   UpdateResult heading_update;  // kInvalid when none
   UpdateResult velocity_update;
   Registration registration;
+  // With registration.ok: the camera's ground displacement it measured, d
+  // above, from the anchor frame at anchor_time_s to this one.
+  Eigen::Vector2d displacement_ne_m = Eigen::Vector2d::Zero();
+  double anchor_time_s = 0.0;
   Eigen::Vector2d predicted_ne_m = Eigen::Vector2d::Zero();  // before the updates
   ModuleTimes times;
   int region_queries = 0;  // the matcher's cache misses so far
