@@ -230,7 +230,8 @@ int RunNavigate(const NavigateOptions& o) {
          "true_lat_deg,est_lon_deg,est_lat_deg,unaided_lon_deg,unaided_lat_deg,detected,"
          "matched,thread,outcome,reason,fix_dof,fix_n_m,fix_e_m,fix_nis,fix_error_m,fix_repeats,"
          "heading_update,velocity_update,velocity_nis,registration_dof,registration_pairs,"
-         "registration_error_m,registration_truth_nis,extraction_ms,projection_ms,query_ms,matching_ms,registration_ms,update_ms\n";
+         "registration_error_m,registration_truth_nis,extraction_ms,projection_ms,query_ms,"
+         "matching_ms,registration_ms,update_ms\n";
   matches << "frame,t_s,map_id,frame_n_m,frame_e_m,map_n_m,map_e_m,distance_m,"
              "heading_correction_deg\n";
 
@@ -353,8 +354,7 @@ int RunNavigate(const NavigateOptions& o) {
       const nav::Registration& g = log.registration;
       const double nis = g.dof == 2 ? e.dot(g.covariance_m2.inverse() * e)
                                     : std::pow(g.direction_ne.dot(e), 2) / g.variance_m2;
-      csv << Fmt(g.dof == 2 ? e.norm() : std::abs(g.direction_ne.dot(e))) << "," << Fmt(nis)
-          << ",";
+      csv << Fmt(g.dof == 2 ? e.norm() : std::abs(g.direction_ne.dot(e))) << "," << Fmt(nis) << ",";
     } else {
       csv << ",,";
     }

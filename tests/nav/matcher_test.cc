@@ -395,12 +395,13 @@ TEST(Matcher, OneIntersectionIsConfirmedByItsRoads) {
   EXPECT_EQ(r.thread, MatchThread::kIntersectionSpline);
   EXPECT_LT((r.fix.position_ne_m - t).norm(), 1e-3);
   EXPECT_EQ(r.matched, 4);
-  // The translation alone: no heading from one intersection's azimuths; the
-  // filter's heading error enters through the lever to the camera point.
-  EXPECT_FALSE(r.fix.has_heading);
-  EXPECT_LT((r.fix.heading_lever_ne_m - (f.intersections[0].position_ne_m - f.camera_ground_ne_m))
-                .norm(),
-            1e-9);
+  // The translation alone; the filter's heading error enters through the
+  // lever to the camera point, the azimuths' heading is a loose measurement.
+  EXPECT_TRUE(r.fix.has_heading);
+  EXPECT_GE(r.fix.heading_sigma_deg, 2.0 / std::sqrt(3.0) - 1e-9);
+  EXPECT_LT(
+      (r.fix.heading_lever_ne_m - (f.intersections[0].position_ne_m - f.camera_ground_ne_m)).norm(),
+      1e-9);
   // Roads that do not lie on the map's (turned 10 degrees about the
   // intersection): not confirmed, and no spline fits either.
   GroundFeatures bent = f;

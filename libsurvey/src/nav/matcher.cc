@@ -17,6 +17,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 constexpr size_t kMaxSplineSections = 8;  // tried per frame, by decreasing turning
+// One intersection's heading from its branch azimuths, 1-sigma before the
+// sqrt(n_b) (the town's errors were 1-1.3 deg).
+constexpr double kMinBranchHeadingSigmaDeg = 2.0;
 // Straight sections within 30 degrees of each other are parallel.
 const double kParallelCos = std::cos(30.0 * kDeg);
 
@@ -153,8 +156,8 @@ void MatcherOptions::Check() const {
   in(min_confirm_length_m, 0.0, 1000.0, false, "min_confirm_length_m");
   in(cache_margin_m, 0.0, 20000.0, false, "cache_margin_m");
   if (spline_min_sections < 1 || spline_min_sections > 8) {
-    throw OptionError(StrCat("matcher spline_min_sections must be in [1, 8], got ",
-                             spline_min_sections));
+    throw OptionError(
+        StrCat("matcher spline_min_sections must be in [1, 8], got ", spline_min_sections));
   }
 }
 
@@ -575,8 +578,13 @@ bool Matcher::Impl::OneIntersection(const GroundFeatures& f,
   fix.dof = 2;
   fix.position_ne_m = f.camera_ground_ne_m + (mi.ne - g.position_ne_m);
   fix.covariance_ne_m2 = g3 * s2 * Eigen::Matrix2d::Identity();
-  fix.has_heading = false;
   fix.heading_lever_ne_m = g.position_ne_m - f.camera_ground_ne_m;
+  // The branch azimuths' heading, a measurement of its own (not applied to
+  // the position): 1-1.3 deg off on the synthetic town, so at least 2 deg
+  // before the sqrt(n_b).
+  fix.has_heading = true;
+  fix.heading_correction_deg = c.mean_signed;
+  fix.heading_sigma_deg = std::max(kMinBranchHeadingSigmaDeg, c.spread) / std::sqrt(g.n_branches());
   return true;
 }
 

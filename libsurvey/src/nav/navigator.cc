@@ -84,6 +84,9 @@ void RegistrationOptions::Check() const {
   }
   if (min_pairs < 1) throw OptionError("registration min_pairs must be >= 1");
   if (!(max_sigma_m > 0.0)) throw OptionError("registration max_sigma_m must be > 0");
+  if (!(floor_sigma_m >= 0.0 && floor_sigma_m <= 10.0)) {
+    throw OptionError("registration floor_sigma_m must be in [0, 10]");
+  }
 }
 
 void NavigatorOptions::Check() const {
@@ -108,13 +111,18 @@ Registration RegisterGroundFeatures(const GroundFeatures& previous,
   const std::vector<Eigen::Vector2d> samples =
       SampleRoads(previous.roads, options.sample_spacing_m);
   const std::vector<Segment> segments = Segments(current.roads);
-  const double gate2 = options.gate_m * options.gate_m;
   const double w = 1.0 / (options.point_sigma_m * options.point_sigma_m);
   Eigen::Vector2d t = Eigen::Vector2d::Zero();
   Eigen::Matrix2d info = Eigen::Matrix2d::Zero();
   double chi2 = 0.0;
   int residuals = 0;
   for (int iteration = 0; iteration < 6; ++iteration) {
+    // The last iterations associate within 3 point sigmas only: a road
+    // sample taken by a neighbouring road or an intersection by its
+    // neighbour within gate_m is dropped once the shift has converged.
+    const double g =
+        iteration < 3 ? options.gate_m : std::min(options.gate_m, 3.0 * options.point_sigma_m);
+    const double gate2 = g * g;
     info.setZero();
     Eigen::Vector2d b = Eigen::Vector2d::Zero();
     chi2 = 0.0;
@@ -177,17 +185,21 @@ Registration RegisterGroundFeatures(const GroundFeatures& previous,
   const double scale = redundancy > 0 ? std::max(1.0, chi2 / redundancy) : 1.0;
   const double max_info = 1.0 / (options.max_sigma_m * options.max_sigma_m);
   const Eigen::Vector2d lambda = eig.eigenvalues() / scale;
+  // The part of the error common to all pairs (the frames' projection and
+  // extraction errors do not average out over samples): floor_sigma_m added
+  // in quadrature.
+  const double floor2 = options.floor_sigma_m * options.floor_sigma_m;
   if (lambda(0) >= max_info) {
     out.ok = true;
     out.dof = 2;
     out.shift_ne_m = t;
-    out.covariance_m2 = info.inverse() * scale;
+    out.covariance_m2 = info.inverse() * scale + floor2 * Eigen::Matrix2d::Identity();
   } else if (lambda(1) >= max_info) {
     out.ok = true;
     out.dof = 1;
     out.direction_ne = eig.eigenvectors().col(1);
     out.shift_ne_m = out.direction_ne * out.direction_ne.dot(t);
-    out.variance_m2 = 1.0 / lambda(1);
+    out.variance_m2 = 1.0 / lambda(1) + floor2;
   }
   return out;
 }
@@ -258,7 +270,8 @@ struct Navigator::Impl {
     int k = 0;
     for (const RecentFix& r : recent_fixes) {
       bool shared = ids.empty() && r.ids.empty();
-      for (int64_t id : ids) shared = shared || std::find(r.ids.begin(), r.ids.end(), id) != r.ids.end();
+      for (int64_t id : ids)
+        shared = shared || std::find(r.ids.begin(), r.ids.end(), id) != r.ids.end();
       if (shared) ++k;
     }
     return k;

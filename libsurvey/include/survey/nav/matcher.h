@@ -47,11 +47,12 @@
 //                        (>= min_confirm_length_m, at least two of them, or
 //                        the one there is) lie on map roads: RMS distance to
 //                        the nearest map centreline <= spline_tolerance_m.
-//                        The fix is the translation alone (no heading): the
-//                        branch azimuths were 1-1.3 deg off on the synthetic
-//                        town, which over a 150 m lever moved fixes 5-12 m;
-//                        the filter's own heading error enters through
-//                        PositionFix::heading_lever_ne_m instead.
+//                        The fix is the translation alone: the branch
+//                        azimuths were 1-1.3 deg off on the synthetic town,
+//                        which over a 150 m lever moved fixes 5-12 m; the
+//                        filter's heading error enters through
+//                        PositionFix::heading_lever_ne_m instead, and the
+//                        azimuths' heading is a separate measurement.
 //   kSpline              roads only (or no intersection matched): curvature
 //                        matching. Each frame road >= min_spline_length_m is
 //                        cut to its section of largest turning over
@@ -106,8 +107,9 @@
 // rho = the perpendicular of (camera ground point - centroid of the frame
 // points), S = sum |frame point - centroid|^2: the translation's uncertainty
 // plus the lever arm of the rotation's. One intersection: covariance
-// g s^2 I with g = 3, no heading, the lever to the camera ground point in
-// heading_lever_ne_m. Splines: s^2 = max(detection_sigma_m^2, RMS^2),
+// g s^2 I with g = 3, the lever to the camera ground point in
+// heading_lever_ne_m, heading sigma = max(2 deg, std of the per-branch
+// differences) / sqrt(n_b). Splines: s^2 = max(detection_sigma_m^2, RMS^2),
 // covariance = g s^2 (A n_indep / N)^-1 with n_indep = section length / 10 m
 // (the centreline's points are correlated over about that); 1 dof: variance
 // = g s^2 / n_indep along the normal; no heading.

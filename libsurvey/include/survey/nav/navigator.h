@@ -56,10 +56,9 @@ namespace survey::nav {
 
 // Frame-to-frame registration of two frames' ground features: translation
 // only (the frames are 0.1-0.2 s apart), by a few iterations of nearest
-// neighbours within `gate_m`: intersections point to point, road centreline
-// samples (every sample_spacing_m) point to the other frame's nearest
-// centreline segment (along its normal only, so a straight road constrains
-// only across itself).
+// neighbours within `gate_m` (the last three within 3 point_sigma_m): intersections point to point,
+// road centreline samples (every sample_spacing_m) point to the other frame's nearest centreline
+// segment (along its normal only, so a straight road constrains only across itself).
 struct RegistrationOptions {
   double gate_m = 4.0;            // nearest-neighbour gate
   double sample_spacing_m = 8.0;  // road samples (about independent errors)
@@ -67,6 +66,11 @@ struct RegistrationOptions {
   int min_pairs = 3;              // intersections + road samples
   // A direction constrained to worse than this 1-sigma is left out (dof 1).
   double max_sigma_m = 1.0;
+  // 1-sigma per axis common to all pairs, added in quadrature to the
+  // covariance: measured against the truth on the synthetic town (tuning
+  // data), the displacement error of registrations with 40-80 pairs was
+  // 0.38 m RMS (2-D) where the pairs alone claimed about 0.1 m.
+  double floor_sigma_m = 0.25;
   void Check() const;  // throws OptionError naming the option
 };
 
@@ -139,7 +143,7 @@ struct FrameLog {
   MatchStatus match_status = MatchStatus::kNoFeatures;
   std::string reason;  // the matcher's reason, when no fix
   bool has_fix = false;
-  PositionFix fix;  // as fused: the covariance inflated (fix_correlation_s)
+  PositionFix fix;      // as fused: the covariance inflated (fix_correlation_s)
   int fix_repeats = 0;  // k of fix_correlation_s
   std::vector<MatchedPair> pairs;
   UpdateResult fix_update;      // kInvalid when no fix
