@@ -1,6 +1,5 @@
 #include "survey/nav/filter.h"
 
-#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -291,29 +290,6 @@ TEST(ErrorStateEkf, OneDofFixChangesOnlyTheConstrainedDirection) {
   EXPECT_NEAR(along.dot(p * along), 25.0, 1e-9);
   EXPECT_NEAR(u.dot(p * u), 25.0 / 26.0, 1e-9);
   EXPECT_LT((ekf.covariance() - ekf.covariance().transpose()).norm(), 1e-12);
-}
-
-TEST(ErrorStateEkf, HeightUpdateMovesOnlyTheVerticalChannel) {
-  // A covariance correlating the height with the north position and the
-  // tilt (as turns make it): the baro moves p_d and v_d only, and the
-  // Joseph form keeps the covariance symmetric positive definite.
-  const Truth truth;
-  const NominalState start = truth.State(0.0);
-  Matrix15d p = InitialCovariance();
-  const double sn = std::sqrt(p(0, 0)), sd = std::sqrt(p(2, 2)), st = std::sqrt(p(6, 6));
-  p(0, 2) = p(2, 0) = 0.6 * sn * sd;
-  p(6, 2) = p(2, 6) = 0.5 * st * sd;
-  ErrorStateEkf ekf(FilterOptions{}, start, p);
-  const UpdateResult r = ekf.UpdateHeight(start.position_ned_m.z() + 3.0, 1.0);
-  ASSERT_TRUE(r.accepted());
-  EXPECT_EQ(ekf.state().position_ned_m.head<2>(), start.position_ned_m.head<2>());
-  EXPECT_TRUE(ekf.state().ned_from_body.isApprox(start.ned_from_body, 1e-15));
-  EXPECT_GT(ekf.state().position_ned_m.z() - start.position_ned_m.z(), 2.0);
-  EXPECT_LT(ekf.covariance()(2, 2), p(2, 2));
-  EXPECT_EQ(ekf.covariance()(0, 0), p(0, 0));  // north not informed either
-  EXPECT_LT((ekf.covariance() - ekf.covariance().transpose()).norm(), 1e-12);
-  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix15d>(ekf.covariance()).eigenvalues().minCoeff(),
-            0.0);
 }
 
 TEST(ErrorStateEkf, TranslationOnlyFixesObserveTheHeadingThroughTheirLever) {

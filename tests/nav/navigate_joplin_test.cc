@@ -73,7 +73,7 @@ TEST(NavigateJoplin, FlightOverTwentyElevenAgainstTheTwoThousandNineStore) {
               false_fixes,
               unaided);
   EXPECT_EQ(false_fixes, 0.0);
-  EXPECT_GE(fixes, 5.0);
+  EXPECT_GE(fixes, 15.0);  // measured 19 (2026-12-21, branch nav)
   EXPECT_LT(rmse, 25.0);
   EXPECT_LT(max_error, 50.0);
   EXPECT_GT(unaided, 2.0 * max_error);

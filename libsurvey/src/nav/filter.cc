@@ -178,14 +178,6 @@ UpdateResult ErrorStateEkf::Update(UpdateKind kind,
                                    const Eigen::VectorXd& innovation,
                                    const Eigen::MatrixXd& h,
                                    const Eigen::MatrixXd& measurement_covariance) {
-  return Update(kind, innovation, h, measurement_covariance, Vector15d::Ones());
-}
-
-UpdateResult ErrorStateEkf::Update(UpdateKind kind,
-                                   const Eigen::VectorXd& innovation,
-                                   const Eigen::MatrixXd& h,
-                                   const Eigen::MatrixXd& measurement_covariance,
-                                   const Vector15d& gain_mask) {
   UpdateResult result;
   result.kind = kind;
   result.dof = static_cast<int>(innovation.size());
@@ -214,8 +206,7 @@ UpdateResult ErrorStateEkf::Update(UpdateKind kind,
     ++counts_.rejected[k];
     return result;
   }
-  // P H^T S^-1, rows of states the update must not change zeroed.
-  const Eigen::MatrixXd gain = gain_mask.asDiagonal() * llt.solve(ph.transpose()).transpose();
+  const Eigen::MatrixXd gain = llt.solve(ph.transpose()).transpose();  // P H^T S^-1
   const Vector15d dx = gain * innovation;
   Matrix15d i_kh = Matrix15d::Identity() - gain * h;
   covariance_ = i_kh * covariance_ * i_kh.transpose() + gain * rm * gain.transpose();
@@ -238,12 +229,7 @@ UpdateResult ErrorStateEkf::UpdateHeight(double down_m, double sigma_m) {
   y(0) = down_m - state_.position_ned_m.z();
   Eigen::MatrixXd rm(1, 1);
   rm(0, 0) = sigma_m * sigma_m;
-  // The vertical channel only (header: THE UPDATES, height).
-  Vector15d mask = Vector15d::Zero();
-  mask(kErrP + 2) = 1.0;
-  mask(kErrV + 2) = 1.0;
-  mask(kErrBa + 2) = 1.0;
-  return Update(UpdateKind::kHeight, y, h, rm, mask);
+  return Update(UpdateKind::kHeight, y, h, rm);
 }
 
 UpdateResult ErrorStateEkf::UpdatePosition(const PositionFix& fix,

@@ -76,13 +76,15 @@
 //
 // THE UPDATES
 //   Height (baro, 1 dof): z = down coordinate measured, h = p_d,
-//     H = [0 0 1 | 0 | 0 | 0 | 0], with the gain restricted to the vertical
-//     channel (p_d, v_d, b_a,z; the other rows of K zero, a Schmidt "consider"
-//     update: the Joseph form above stays exact for any K). The baro's
-//     offset is not in the state, so its information about the tilt (through
-//     the turns' coupling of tilt into v_d) is spurious: the full gain moved
-//     the horizontal position by up to 5 m at every 1 Hz baro update of the
-//     unaided solution (the zig-zag of its track over 400 m of drift).
+//     H = [0 0 1 | 0 | 0 | 0 | 0]. In turns the tilt couples into v_d
+//     (the specific force has a horizontal part), so the baro also informs
+//     the tilt and, through it, the horizontal position: the unaided
+//     solution's track steps by up to 5 m at each 1 Hz baro update (the
+//     zig-zag of track.png, not a plotting error). That information is real
+//     (restricting the gain to p_d, v_d, b_a,z let the unaided drift reach
+//     15 km instead of 444 m on the town flight), but the baro's offset is
+//     not in the state and is fused as white noise, so part of it is
+//     over-trusted.
 //   Position fix (matcher, dof 2): the fix is the map position of the
 //     predicted camera ground point, so a tilt error shifts it like the
 //     features it came from: with h_agl = ground_down - p_d (camera height
@@ -243,13 +245,6 @@ class ErrorStateEkf {
                       const Eigen::VectorXd& innovation,
                       const Eigen::MatrixXd& h,
                       const Eigen::MatrixXd& measurement_covariance);
-  // The same with the gain's rows multiplied by `gain_mask` (1 = the state
-  // may change, 0 = it is only considered), the Joseph form kept exact.
-  UpdateResult Update(UpdateKind kind,
-                      const Eigen::VectorXd& innovation,
-                      const Eigen::MatrixXd& h,
-                      const Eigen::MatrixXd& measurement_covariance,
-                      const Vector15d& gain_mask);
 
   const NominalState& state() const { return state_; }
   const Matrix15d& covariance() const { return covariance_; }
