@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <string>
 
 #include "survey/eval/evaluate.h"
 #include "survey/util/atomic_file.h"
@@ -46,6 +48,10 @@ CLI::App* AddEvalCommand(CLI::App& app, EvalOptions* o) {
       "    0 if either is unsnapped or no path exists; gt_to_prop and prop_to_gt are the\n"
       "    means over pairs, apls their harmonic mean (0 if either is 0). More than\n"
       "    --apls-max-points control points per graph are subsampled deterministically.\n"
+      "    Edges of identical geometry (two lines through the same vertices): with\n"
+      "    --apls-duplicates remove-all (default) every copy is removed, cutting the road,\n"
+      "    as apls.py's create_edge_linestrings does (published APLS figures); keep-one\n"
+      "    removes only the extra copies (the corrected behaviour); keep-all keeps them.\n"
       "Undefined values (0/0) are null. Exit 3 if a file is missing or unreadable or the\n"
       "truth has no centrelines.");
   sub->add_option("--pred,-p", o->pred, "Predicted features (junction points and centrelines)")
@@ -82,6 +88,17 @@ CLI::App* AddEvalCommand(CLI::App& app, EvalOptions* o) {
                   e.apls.max_control_points,
                   "APLS control points per graph before subsampling [2, 100000]")
       ->capture_default_str();
+  sub->add_option("--apls-duplicates",
+                  e.apls.duplicates,
+                  "APLS: edges of identical geometry: remove-all (as the CosmiQ reference), "
+                  "keep-one (corrected), keep-all")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, eval::DuplicateEdges>{
+              {"remove-all", eval::DuplicateEdges::kRemoveAll},
+              {"keep-one", eval::DuplicateEdges::kKeepOne},
+              {"keep-all", eval::DuplicateEdges::kKeepAll}},
+          CLI::ignore_case))
+      ->default_str("remove-all");
   sub->add_option("--graph-snap-m",
                   e.graph_snap_m,
                   "Line ends and vertices closer than this are one graph node, metres (0, 10]")

@@ -162,5 +162,34 @@ TEST(Apls, SamplingIsDeterministic) {
   EXPECT_THROW(ComputeApls(truth, prop, o), OptionError);
 }
 
+// The reference's duplicate handling (apls.h): a truth whose two lines share
+// the segment (100, 0) -> (103, 0) scores, with every copy removed, exactly
+// as the truth cut there; with one copy kept, as the clean network.
+TEST(Apls, DuplicateSegmentCutsTheTruthAsTheReferenceDoes) {
+  const std::vector<Polyline> truth_lines = {{Vec2(0, 0), Vec2(100, 0), Vec2(103, 0), Vec2(200, 0)},
+                                             {Vec2(100, 100), Vec2(100, 0), Vec2(103, 0)}};
+  const std::vector<Polyline> cut_lines = {
+      {Vec2(0, 0), Vec2(100, 0)}, {Vec2(103, 0), Vec2(200, 0)}, {Vec2(100, 100), Vec2(100, 0)}};
+  const std::vector<Polyline> prop_lines = {{Vec2(0, 0), Vec2(200, 0)},
+                                            {Vec2(100, 100), Vec2(100, 0)}};
+  AplsOptions o;
+  ASSERT_EQ(o.duplicates, DuplicateEdges::kRemoveAll);  // the reference's, by default
+  const RoadGraph prop = BuildRoadGraph(prop_lines, 1.0, o.duplicates);
+  const AplsScores reference = ComputeApls(BuildRoadGraph(truth_lines, 1.0, o.duplicates), prop, o);
+  const AplsScores cut = ComputeApls(BuildRoadGraph(cut_lines, 1.0, o.duplicates), prop, o);
+  EXPECT_NEAR(reference.apls, cut.apls, 1e-12);
+  EXPECT_NEAR(reference.gt_to_prop.score, cut.gt_to_prop.score, 1e-12);
+  EXPECT_NEAR(reference.prop_to_gt.score, cut.prop_to_gt.score, 1e-12);
+  // Truth pairs across the gap are not connected in the truth, so not scored:
+  // what is left matches. Proposal pairs across it find no truth path.
+  EXPECT_NEAR(reference.gt_to_prop.score, 1.0, 1e-9);
+  EXPECT_LT(reference.prop_to_gt.score, 0.7);
+
+  o.duplicates = DuplicateEdges::kKeepOne;
+  const AplsScores fixed = ComputeApls(
+      BuildRoadGraph(truth_lines, 1.0, o.duplicates), BuildRoadGraph(prop_lines, 1.0), o);
+  EXPECT_NEAR(fixed.apls, 1.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace survey::eval

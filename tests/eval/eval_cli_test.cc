@@ -130,6 +130,35 @@ TEST(EvalCli, ErrorsExitWithOneLine) {
   ExpectOneErrorLine(r, "r.json: cannot write");
 }
 
+// --apls-duplicates: a truth whose two lines share a segment (the T's stem
+// doubles back along the through road for 2 vertices) is cut there by
+// default, as the CosmiQ reference does, and whole with keep-one.
+TEST(EvalCli, AplsDuplicates) {
+  testing::TempDir tmp;
+  WriteInputs(tmp);
+  std::ofstream(tmp.Path("dup.geojson")) << R"({"type": "FeatureCollection", "features": [
+{"type": "Feature", "properties": {}, "geometry": {"type": "LineString",
+ "coordinates": [[-94.5500, 37.0700], [-94.5480, 37.0700], [-94.5470, 37.0700],
+                 [-94.5460, 37.0700]]}},
+{"type": "Feature", "properties": {}, "geometry": {"type": "LineString",
+ "coordinates": [[-94.5470, 37.0700], [-94.5480, 37.0700], [-94.5480, 37.0720]]}}]})";
+  const std::string args =
+      "eval -q --pred " + tmp.Path("pred.geojson") + " --truth " + tmp.Path("dup.geojson");
+  Result reference = RunSurvey(args, tmp);
+  ASSERT_EQ(reference.exit_code, 0) << reference.err;
+  EXPECT_NE(reference.out.find("\"apls_duplicates\": \"remove-all\""), std::string::npos);
+  EXPECT_EQ(Number(reference.out, "removed_duplicates_gt"), 2.0);
+  Result fixed = RunSurvey(args + " --apls-duplicates keep-one", tmp);
+  ASSERT_EQ(fixed.exit_code, 0) << fixed.err;
+  EXPECT_EQ(Number(fixed.out, "removed_duplicates_gt"), 1.0);
+  EXPECT_GT(Number(fixed.out, "apls"), 0.9);
+  EXPECT_LT(Number(reference.out, "apls"), Number(fixed.out, "apls") - 0.1);
+
+  Result bad = RunSurvey(args + " --apls-duplicates some", tmp);
+  EXPECT_EQ(bad.exit_code, 2);
+  ExpectOneErrorLine(bad, "--apls-duplicates");
+}
+
 TEST(EvalCli, HelpStatesTheDefinitions) {
   testing::TempDir tmp;
   const Result r = RunSurvey("eval --help", tmp);

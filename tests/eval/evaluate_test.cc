@@ -198,5 +198,35 @@ TEST(EvaluateFiles, VegasTruthAgainstItself) {
   EXPECT_NEAR(r.junctions.median_azimuth_error_deg, 0.0, 1e-9);
 }
 
+// CosmiQ/apls's own Vegas img0 proposal (its sample WKT submission, in
+// tests/data) against the SpaceNet truth, whose features 7 and 20 share a
+// 2.55 m segment. The reference's duplicate handling cuts it out of the
+// truth (2 edges removed) and costs 0.094 APLS; with one copy kept the score
+// is that of keeping both. Figures measured here (the reference itself could
+// not be run on this machine), asserted to +-0.002.
+TEST(EvaluateFiles, VegasProposalDuplicateTruthSegment) {
+  SURVEY_REQUIRE_DATA(roads, "vegas/vegas_img0_roads.geojson");
+  const std::string prop =
+      std::string(SURVEY_SOURCE_DIR) + "/tests/data/vegas_img0_albu_proposal.geojson";
+  EvaluationOptions o;
+  const EvaluationReport reference = EvaluateFiles({prop, roads, ""}, o);
+  EXPECT_EQ(reference.truth_removed_duplicates, 2);
+  EXPECT_EQ(reference.pred_removed_duplicates, 0);
+  EXPECT_NEAR(reference.apls.gt_to_prop.score, 0.777, 0.002);
+  EXPECT_NEAR(reference.apls.prop_to_gt.score, 0.687, 0.002);
+  EXPECT_NEAR(reference.apls.apls, 0.730, 0.002);
+  o.apls.duplicates = DuplicateEdges::kKeepOne;
+  const EvaluationReport one = EvaluateFiles({prop, roads, ""}, o);
+  EXPECT_EQ(one.truth_removed_duplicates, 1);
+  EXPECT_NEAR(one.apls.gt_to_prop.score, 0.850, 0.002);
+  EXPECT_NEAR(one.apls.prop_to_gt.score, 0.800, 0.002);
+  EXPECT_NEAR(one.apls.apls, 0.824, 0.002);
+  o.apls.duplicates = DuplicateEdges::kKeepAll;
+  EXPECT_NEAR(EvaluateFiles({prop, roads, ""}, o).apls.apls, one.apls.apls, 1e-9);
+  // The truth against itself loses the same segment on both sides: 1.
+  o.apls.duplicates = DuplicateEdges::kRemoveAll;
+  EXPECT_NEAR(EvaluateFiles({roads, roads, ""}, o).apls.apls, 1.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace survey::eval

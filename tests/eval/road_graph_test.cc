@@ -117,3 +117,73 @@ TEST(RoadGraph, LollipopJunction) {
 
 }  // namespace
 }  // namespace survey::eval
+
+namespace survey::eval {
+namespace {
+
+// Two lines running through the same two vertices (100, 0) -> (103, 0), as
+// SpaceNet Vegas img0's features 7 and 20 do over 2.55 m.
+const std::vector<Polyline> kSharedSegment = {
+    {Vec2(0, 0), Vec2(100, 0), Vec2(103, 0), Vec2(200, 0)},
+    {Vec2(100, 100), Vec2(100, 0), Vec2(103, 0)}};
+
+int EdgesBetween(const RoadGraph& g, const Vec2& a, const Vec2& b) {
+  int n = 0;
+  for (const RoadGraph::Edge& e : g.edges) {
+    const Vec2& p = g.nodes_m[e.from];
+    const Vec2& q = g.nodes_m[e.to];
+    if (((p - a).norm() < 1e-9 && (q - b).norm() < 1e-9) ||
+        ((p - b).norm() < 1e-9 && (q - a).norm() < 1e-9)) {
+      ++n;
+    }
+  }
+  return n;
+}
+
+TEST(RoadGraph, DuplicateEdgesKeptOneOrRemoved) {
+  const Vec2 a(100, 0), b(103, 0);
+  const RoadGraph all = BuildRoadGraph(kSharedSegment, 1.0, DuplicateEdges::kKeepAll);
+  EXPECT_EQ(EdgesBetween(all, a, b), 2);
+  EXPECT_EQ(all.removed_duplicates, 0);
+  EXPECT_NEAR(all.TotalLengthM(), 200.0 + 100.0 + 3.0, 1e-9);
+
+  const RoadGraph one = BuildRoadGraph(kSharedSegment, 1.0, DuplicateEdges::kKeepOne);
+  EXPECT_EQ(EdgesBetween(one, a, b), 1);
+  EXPECT_EQ(one.removed_duplicates, 1);
+  EXPECT_NEAR(one.TotalLengthM(), 300.0, 1e-9);
+  // (103, 0) keeps its node although it now joins only two edges.
+  EXPECT_EQ(one.nodes_m.size(), all.nodes_m.size());
+
+  const RoadGraph none = BuildRoadGraph(kSharedSegment, 1.0, DuplicateEdges::kRemoveAll);
+  EXPECT_EQ(EdgesBetween(none, a, b), 0);
+  EXPECT_EQ(none.removed_duplicates, 2);
+  EXPECT_NEAR(none.TotalLengthM(), 297.0, 1e-9);
+  EXPECT_EQ(none.nodes_m.size(), all.nodes_m.size());
+  // The junction derivation's graph (the default) keeps both copies.
+  EXPECT_EQ(BuildRoadGraph(kSharedSegment, 1.0).edges.size(), all.edges.size());
+}
+
+TEST(RoadGraph, OnlyExactCopiesAreDuplicates) {
+  // The second line's vertices are 0.3 m off: joined into the same nodes by
+  // the 1 m snap, but not identical input geometry, so not a duplicate (the
+  // reference would not even connect them).
+  const std::vector<Polyline> near = {{Vec2(0, 0), Vec2(100, 0), Vec2(103, 0), Vec2(200, 0)},
+                                      {Vec2(100, 100), Vec2(100, 0.3), Vec2(103, 0.3)}};
+  const RoadGraph g = BuildRoadGraph(near, 1.0, DuplicateEdges::kRemoveAll);
+  EXPECT_EQ(g.removed_duplicates, 0);
+  // Reversed copies are duplicates, segment by segment: (50, 10) is a shared
+  // vertex, so each line is two edges, and it stays a node.
+  const std::vector<Polyline> reversed = {{Vec2(0, 0), Vec2(50, 10), Vec2(100, 0)},
+                                          {Vec2(100, 0), Vec2(50, 10), Vec2(0, 0)}};
+  const RoadGraph one = BuildRoadGraph(reversed, 1.0, DuplicateEdges::kKeepOne);
+  EXPECT_EQ(one.removed_duplicates, 2);
+  ASSERT_EQ(one.edges.size(), 2u);
+  for (const RoadGraph::Edge& e : one.edges) EXPECT_NE(e.from, e.to);  // no loop of copies
+  EXPECT_NEAR(one.TotalLengthM(), PolylineLength(reversed[0]), 1e-9);
+  const RoadGraph none = BuildRoadGraph(reversed, 1.0, DuplicateEdges::kRemoveAll);
+  EXPECT_TRUE(none.edges.empty());
+  EXPECT_TRUE(none.nodes_m.empty());  // nodes left without edges are dropped
+}
+
+}  // namespace
+}  // namespace survey::eval

@@ -28,12 +28,25 @@ EvaluationReport Evaluate(const EvaluationInputs& in, const EvaluationOptions& o
   if (!(truth_length > 0.0)) throw InputError("the truth has no centreline of positive length");
 
   EvaluationReport r;
+  // Junctions are derived from graphs with every edge; APLS scores graphs
+  // whose duplicate edges are handled as options.apls.duplicates says.
   const RoadGraph truth_graph = BuildRoadGraph(in.truth_lines, options.graph_snap_m);
   const RoadGraph pred_graph = BuildRoadGraph(in.pred_lines, options.graph_snap_m);
-  r.truth_graph_nodes = static_cast<int>(truth_graph.nodes_m.size());
-  r.truth_graph_edges = static_cast<int>(truth_graph.edges.size());
-  r.pred_graph_nodes = static_cast<int>(pred_graph.nodes_m.size());
-  r.pred_graph_edges = static_cast<int>(pred_graph.edges.size());
+  const bool same_graphs = options.apls.duplicates == DuplicateEdges::kKeepAll;
+  const RoadGraph truth_apls =
+      same_graphs ? RoadGraph{}
+                  : BuildRoadGraph(in.truth_lines, options.graph_snap_m, options.apls.duplicates);
+  const RoadGraph pred_apls =
+      same_graphs ? RoadGraph{}
+                  : BuildRoadGraph(in.pred_lines, options.graph_snap_m, options.apls.duplicates);
+  const RoadGraph& truth_scored = same_graphs ? truth_graph : truth_apls;
+  const RoadGraph& pred_scored = same_graphs ? pred_graph : pred_apls;
+  r.truth_graph_nodes = static_cast<int>(truth_scored.nodes_m.size());
+  r.truth_graph_edges = static_cast<int>(truth_scored.edges.size());
+  r.pred_graph_nodes = static_cast<int>(pred_scored.nodes_m.size());
+  r.pred_graph_edges = static_cast<int>(pred_scored.edges.size());
+  r.truth_removed_duplicates = truth_scored.removed_duplicates;
+  r.pred_removed_duplicates = pred_scored.removed_duplicates;
 
   std::vector<Junction> derived_truth, derived_pred;
   if (!in.truth_junctions_given)
@@ -47,7 +60,7 @@ EvaluationReport Evaluate(const EvaluationInputs& in, const EvaluationOptions& o
                                options.pred_junctions_from_lines ? derived_pred : in.pred_junctions,
                                options.junctions);
   r.centrelines = ScoreCentrelines(in.truth_lines, in.pred_lines, options.centrelines);
-  r.apls = ComputeApls(truth_graph, pred_graph, options.apls);
+  r.apls = ComputeApls(truth_scored, pred_scored, options.apls);
   return r;
 }
 
@@ -178,6 +191,8 @@ std::string EvaluationReport::ToJson(const EvaluationOptions& o, int indent) con
   w.Key("graph_edges_gt").Int(truth_graph_edges);
   w.Key("graph_nodes_prop").Int(pred_graph_nodes);
   w.Key("graph_edges_prop").Int(pred_graph_edges);
+  w.Key("removed_duplicates_gt").Int(truth_removed_duplicates);
+  w.Key("removed_duplicates_prop").Int(pred_removed_duplicates);
   w.EndObject();
 
   w.Key("parameters").BeginObject();
@@ -191,6 +206,7 @@ std::string EvaluationReport::ToJson(const EvaluationOptions& o, int indent) con
   w.Key("apls_snap_m").Double(o.apls.snap_m);
   w.Key("apls_min_path_m").Double(o.apls.min_path_m);
   w.Key("apls_max_points").Int(o.apls.max_control_points);
+  w.Key("apls_duplicates").String(DuplicateEdgesName(o.apls.duplicates));
   w.EndObject();
 
   w.Key("inputs").BeginObject();

@@ -80,8 +80,9 @@ std::vector<std::vector<std::pair<int, int>>> Incidence(const RoadGraph& g) {
   return inc;
 }
 
-// Merges chains through degree-2 nodes (road_graph.h, step 4).
-RoadGraph Simplify(const RoadGraph& g) {
+// Merges chains through degree-2 nodes that are not `pinned` (road_graph.h,
+// step 5).
+RoadGraph Simplify(const RoadGraph& g, const std::vector<char>& pinned) {
   const auto inc = Incidence(g);
   const size_t n_nodes = g.nodes_m.size();
   std::vector<char> edge_done(g.edges.size(), 0);
@@ -111,7 +112,7 @@ RoadGraph Simplify(const RoadGraph& g) {
         merged.points_m.insert(merged.points_m.end(), ge.points_m.rbegin() + 1, ge.points_m.rend());
       }
       cur = forward ? ge.to : ge.from;
-      if (cur == start || inc[cur].size() != 2) break;
+      if (cur == start || inc[cur].size() != 2 || pinned[cur]) break;
       // The other edge end at this degree-2 node.
       const auto& ends = inc[cur];
       const auto& next = (ends[0].first == edge && ends[0].second != at_end) ? ends[1] : ends[0];
@@ -125,7 +126,7 @@ RoadGraph Simplify(const RoadGraph& g) {
     out.edges.push_back(std::move(merged));
   };
   for (size_t n = 0; n < n_nodes; ++n) {
-    if (inc[n].size() == 2 || inc[n].empty()) continue;
+    if ((inc[n].size() == 2 && !pinned[n]) || inc[n].empty()) continue;
     for (const auto& [e, end] : inc[n]) {
       if (!edge_done[e]) walk(static_cast<int>(n), e, end);
     }
@@ -139,6 +140,18 @@ RoadGraph Simplify(const RoadGraph& g) {
 }
 
 }  // namespace
+
+const char* DuplicateEdgesName(DuplicateEdges d) {
+  switch (d) {
+    case DuplicateEdges::kKeepAll:
+      return "keep-all";
+    case DuplicateEdges::kKeepOne:
+      return "keep-one";
+    case DuplicateEdges::kRemoveAll:
+      return "remove-all";
+  }
+  return "?";
+}
 
 int RoadGraph::Degree(int node) const {
   int d = 0;
@@ -166,7 +179,59 @@ Vec2 PointAlong(const Polyline& line, double s_m) {
   return line.back();
 }
 
-RoadGraph BuildRoadGraph(const std::vector<Polyline>& input, double snap_m) {
+// Removes edges of identical `sources` (either direction) as `mode` says
+// (road_graph.h, step 4); marks the end nodes of every duplicated edge in
+// `pinned`. Returns the number removed.
+int RemoveDuplicateEdges(DuplicateEdges mode,
+                         const std::vector<Polyline>& sources,
+                         RoadGraph* g,
+                         std::vector<char>* pinned) {
+  if (mode == DuplicateEdges::kKeepAll) return 0;
+  auto same = [](const Polyline& a, const Polyline& b) {
+    if (a.size() != b.size()) return false;
+    return std::equal(a.begin(), a.end(), b.begin()) || std::equal(a.begin(), a.end(), b.rbegin());
+  };
+  // Copies join the same two nodes: group by node pair first.
+  std::unordered_map<int64_t, std::vector<int>> by_pair;
+  for (size_t e = 0; e < g->edges.size(); ++e) {
+    const int a = std::min(g->edges[e].from, g->edges[e].to);
+    const int b = std::max(g->edges[e].from, g->edges[e].to);
+    by_pair[(static_cast<int64_t>(a) << 32) | static_cast<uint32_t>(b)].push_back(
+        static_cast<int>(e));
+  }
+  std::vector<char> drop(g->edges.size(), 0);
+  for (const auto& [pair, ids] : by_pair) {
+    for (size_t i = 0; i < ids.size(); ++i) {
+      if (drop[ids[i]]) continue;
+      bool duplicated = false;
+      for (size_t j = i + 1; j < ids.size(); ++j) {
+        if (!drop[ids[j]] && same(sources[ids[i]], sources[ids[j]])) {
+          drop[ids[j]] = 1;
+          duplicated = true;
+        }
+      }
+      if (!duplicated) continue;
+      if (mode == DuplicateEdges::kRemoveAll) drop[ids[i]] = 1;
+      (*pinned)[g->edges[ids[i]].from] = 1;
+      (*pinned)[g->edges[ids[i]].to] = 1;
+    }
+  }
+  std::vector<RoadGraph::Edge> kept;
+  int removed = 0;
+  for (size_t e = 0; e < g->edges.size(); ++e) {
+    if (drop[e]) {
+      ++removed;
+    } else {
+      kept.push_back(std::move(g->edges[e]));
+    }
+  }
+  g->edges = std::move(kept);
+  return removed;
+}
+
+RoadGraph BuildRoadGraph(const std::vector<Polyline>& input,
+                         double snap_m,
+                         DuplicateEdges duplicates) {
   SURVEY_CHECK(snap_m > 0.0 && snap_m <= 10.0) << "snap distance " << snap_m;
   // Drop repeated points and degenerate lines.
   std::vector<Polyline> lines;
@@ -290,6 +355,9 @@ RoadGraph BuildRoadGraph(const std::vector<Polyline>& input, double snap_m) {
   for (size_t n = 0; n < raw.nodes_m.size(); ++n) raw.nodes_m[n] /= members[n];
 
   // Step 3: split every line at its candidates.
+  // Per edge, its input geometry (before the ends were moved onto their
+  // nodes), for step 4.
+  std::vector<Polyline> sources;
   std::vector<std::vector<int>> by_line(lines.size());
   for (size_t c = 0; c < cands.size(); ++c) by_line[cands[c].line].push_back(static_cast<int>(c));
   for (size_t l = 0; l < lines.size(); ++l) {
@@ -311,12 +379,20 @@ RoadGraph BuildRoadGraph(const std::vector<Polyline>& input, double snap_m) {
       e.length_m = PolylineLength(e.points_m);
       if (e.length_m <= 1e-9) continue;
       if (e.from == e.to && e.length_m <= 2.0 * snap_m) continue;
+      Polyline source(e.points_m.begin(), e.points_m.end());
+      source.front() = a.p;
+      source.back() = b.p;
+      sources.push_back(std::move(source));
       raw.edges.push_back(std::move(e));
     }
   }
 
-  // Step 4.
-  return Simplify(raw);
+  // Steps 4 and 5.
+  std::vector<char> pinned(raw.nodes_m.size(), 0);
+  const int removed = RemoveDuplicateEdges(duplicates, sources, &raw, &pinned);
+  RoadGraph out = Simplify(raw, pinned);
+  out.removed_duplicates = removed;
+  return out;
 }
 
 std::vector<Junction> DeriveJunctions(const RoadGraph& graph, double branch_length_m) {

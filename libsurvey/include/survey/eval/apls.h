@@ -23,29 +23,51 @@
 //  gt_to_prop is this with A = truth, prop_to_gt with A = prediction;
 //  apls = harmonic mean of the two, 0 if either is 0.
 //
-// Differences from the reference, all deliberate:
-//  - Defaults are the SpaceNet challenge's (50 m spacing, 4 m snap, 10 m
-//    minimum path), not apls.py's command-line defaults (200 m, 4 m,
-//    0.001 m).
+// Duplicate edges (AplsOptions::duplicates). apls.py builds both graphs
+// through create_edge_linestrings(remove_redundant=True), whose intent is
+// "if identical edges exist, remove extras", but it records an edge as
+// redundant once for every stored geometry it equals, and every first-seen
+// edge stores both directions; so two identical copies are flagged twice and
+// remove_edge(u, v) runs twice: every copy goes and the road is cut there.
+// (SpaceNet Vegas img0's features 7 and 20 share 2.55 m of identical vertices;
+// the reference cuts them out of the truth.) kRemoveAll, the default, does
+// the same, so scores are those of published APLS figures; kKeepOne keeps one
+// copy, the corrected behaviour; kKeepAll keeps parallel copies (they add
+// control points, no path length). The one case not reproduced: when a
+// duplicated edge is the first edge networkx iterates, apls.py stores only
+// its forward geometry and removes one copy. Graphs must be built with
+// BuildRoadGraph(lines, snap, options.duplicates) (Evaluate does).
+//
+// The reference's defaults (CosmiQ/apls apls.py) and ours:
+//  - Spacing (linestring_delta): 50 m in make_graphs, execute and
+//    create_graph_midpoints (the SpaceNet value, used here); apls.py's command
+//    line (main) passes 200 m.
+//  - Snap (max_snap_dist): 4 m everywhere, as here.
+//  - Minimum path (min_path_length): 10 m in execute, compute_apls_metric and
+//    path_sim_metric, as here; the command line passes 0.001 m.
+//  - Curvature test (is_curved_eps): apls.py inserts edge points only on edges
+//    whose (length - bounding-box diagonal) / length is at least is_curved_eps:
+//    0.012 in make_graphs, 10^3 in execute (no edge points at all), 0.12 on
+//    the command line (so straight edges get none). Here every edge of
+//    0.75 spacing or more gets them, as with is_curved_eps < 0.
+//  - allow_renaming: False in make_graphs and insert_point_into_G, True in
+//    execute and on the command line. With True, several control points
+//    snapping to the same node of B rename it each time, so only the last one
+//    is found; here every one keeps it.
 //  - path_sim_metric skips the minimum-length test for pairs whose start
 //    point is unmatched (so it also zeroes their short paths); here every
 //    pair shorter than min_path_m is skipped.
-//  - Several control points snapping to the same node of B all keep it (with
-//    allow_renaming=True, its command-line default, the reference renames
-//    the node each time, so only the last one is found).
 //  - Graphs come from BuildRoadGraph (road_graph.h): line vertices and ends
-//    within graph_snap_m are joined, where the reference's GeoJSON reader
-//    joins only identical coordinates. Duplicate edges are kept (the
-//    reference drops edges of identical geometry); they add control points
-//    but change no path length.
+//    within graph_snap_m are joined, where the reference's GeoJSON and WKT
+//    readers join only identical coordinates.
 //  - Node ids of the two graphs are separate (the reference silently skips a
 //    control point whose id collides with a node id of the other graph).
 //  - No subgraph cleaning (_clean_sub_graphs drops components whose longest
-//    path is under 5 m in the truth, 10 m in the proposal): their own pairs
-//    are below the minimum path and skipped anyway; they can only catch a
-//    snap of the other graph's control point.
-//  - With more than 500 truth nodes the reference (make_graphs_yuge) drops
-//    the edge points and samples 500 nodes at random. Here all control points
+//    path is under 5 m in a GeoJSON graph, 10 pixels in a WKT proposal):
+//    their own pairs are below the minimum path and skipped anyway; they can
+//    only catch a snap of the other graph's control point.
+//  - With 500 truth nodes or more the reference (make_graphs_yuge) drops the
+//    edge points and samples 500 nodes at random. Here all control points
 //    are kept up to max_control_points per graph; above it the points
 //    floor(k n / max), k = 0 .. max - 1, of the ordered list (nodes, then
 //    edge points in edge order) are kept, so results are reproducible.
@@ -65,7 +87,9 @@ struct AplsOptions {
   double snap_m = 4.0;            // (0, 100]
   double min_path_m = 10.0;       // [0, 10000]
   int max_control_points = 2000;  // per graph, [2, 100000]
-  void Check() const;             // throws OptionError
+  // Edges of identical geometry (see above); the default is the reference's.
+  DuplicateEdges duplicates = DuplicateEdges::kRemoveAll;
+  void Check() const;  // throws OptionError
 };
 
 // A point on a graph: a node, or a point s_m along an edge (from its start).
@@ -97,9 +121,9 @@ std::vector<GraphPoint> ControlPoints(const RoadGraph& graph, double spacing_m);
 // One direction (steps 1-3) with A = source, B = target.
 AplsDirection AplsOneWay(const RoadGraph& source, const RoadGraph& target, const AplsOptions& o);
 
-// Both directions and their harmonic mean. Throws OptionError on bad
-// options. Cost: one Dijkstra per control point in each of the four graphs
-// involved, O(n_cp (V + E) log V).
+// Both directions and their harmonic mean, of graphs built with
+// options.duplicates. Throws OptionError on bad options. Cost: one Dijkstra per control point in
+// each of the four graphs involved, O(n_cp (V + E) log V).
 AplsScores ComputeApls(const RoadGraph& truth, const RoadGraph& pred, const AplsOptions& options);
 
 }  // namespace survey::eval

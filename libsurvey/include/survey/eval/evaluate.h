@@ -54,7 +54,8 @@ struct EvaluationReport {
   std::string truth_junction_source;  // "file" or "derived"
   std::string pred_junction_source;   // "file" or "derived"
   int truth_graph_nodes = 0, truth_graph_edges = 0;
-  int pred_graph_nodes = 0, pred_graph_edges = 0;
+  int pred_graph_nodes = 0, pred_graph_edges = 0;  // the graphs APLS scored
+  int truth_removed_duplicates = 0, pred_removed_duplicates = 0;
   // Set by EvaluateFiles.
   std::string truth_path, pred_path, truth_junctions_path;
   int truth_lines = 0, pred_lines = 0;

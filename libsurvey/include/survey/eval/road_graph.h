@@ -15,9 +15,15 @@
 //  3. Every polyline is split at its candidates into edges whose end points
 //     are moved onto their nodes. Zero-length edges, and loops no longer than
 //     2 snap_m (artefacts of merging), are dropped.
-//  4. Chains through nodes of degree 2 are merged into one edge (as osmnx's
+//  4. Edges of identical geometry (two input lines running through the same
+//     vertices, coordinates equal to the last bit, either direction) are
+//     handled as `duplicates` says: all kept as parallel edges (the default),
+//     one kept, or all removed. The end nodes of such edges stay nodes in
+//     step 5, as the reference's graph had them when it removed the copies.
+//  5. Chains through nodes of degree 2 are merged into one edge (as osmnx's
 //     simplify_graph does for the APLS reference), so nodes have degree 1 or
-//     >= 3, except one node kept on each isolated cycle.
+//     >= 3, except one node kept on each isolated cycle and the nodes kept in
+//     step 4. Nodes left without edges are dropped.
 // Segments that cross without a shared vertex are not connected: they are
 // taken as bridges or tunnels, as in the SpaceNet truth and in APLS.
 #pragma once
@@ -29,6 +35,17 @@
 
 namespace survey::eval {
 
+// What BuildRoadGraph does with edges of identical geometry (step 4).
+enum class DuplicateEdges {
+  kKeepAll,    // every copy, as parallel edges
+  kKeepOne,    // the first copy in input order
+  kRemoveAll,  // none: what CosmiQ apls.py's create_edge_linestrings(
+               // remove_redundant=True) does (see apls.h)
+};
+
+// "keep-all", "keep-one", "remove-all" (the `survey eval` spellings).
+const char* DuplicateEdgesName(DuplicateEdges d);
+
 struct RoadGraph {
   struct Edge {
     int from = -1;
@@ -39,6 +56,8 @@ struct RoadGraph {
   };
   std::vector<Vec2> nodes_m;
   std::vector<Edge> edges;
+  // Edges of identical geometry removed in step 4 (not counting the kept one).
+  int removed_duplicates = 0;
 
   // Number of edge ends at `node` (a loop counts twice).
   int Degree(int node) const;
@@ -48,7 +67,9 @@ struct RoadGraph {
 // Builds the graph of `lines` (see the file comment). snap_m in (0, 10];
 // throws CheckError otherwise. Polylines with fewer than two distinct points
 // are ignored.
-RoadGraph BuildRoadGraph(const std::vector<Polyline>& lines, double snap_m);
+RoadGraph BuildRoadGraph(const std::vector<Polyline>& lines,
+                         double snap_m,
+                         DuplicateEdges duplicates = DuplicateEdges::kKeepAll);
 
 // Junctions of a graph: nodes of degree >= 3. Each branch's azimuth is that of
 // the chord from the node to the point branch_length_m along the incident edge
