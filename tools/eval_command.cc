@@ -52,8 +52,10 @@ CLI::App* AddEvalCommand(CLI::App& app, EvalOptions* o) {
       "    --apls-duplicates remove-all (default) every copy is removed, cutting the road,\n"
       "    as apls.py's create_edge_linestrings does (published APLS figures); keep-one\n"
       "    removes only the extra copies (the corrected behaviour); keep-all keeps them.\n"
-      "Undefined values (0/0) are null. Exit 3 if a file is missing or unreadable or the\n"
-      "truth has no centrelines.");
+      "Undefined values (0/0) are null. Exit 3 if a file is missing or unreadable, the\n"
+      "truth has no centrelines, or a coordinate lies more than 100 km from the centre of\n"
+      "the inputs (one tangent plane holds one region; data across the antimeridian is\n"
+      "fine).");
   sub->add_option("--pred,-p", o->pred, "Predicted features (junction points and centrelines)")
       ->required();
   sub->add_option("--truth,-t", o->truth, "Truth centrelines")->required();

@@ -159,6 +159,27 @@ TEST(EvalCli, AplsDuplicates) {
   ExpectOneErrorLine(bad, "--apls-duplicates");
 }
 
+// One far-away feature (here a line across the antimeridian) would move the
+// tangent plane away from everything else: refused with exit 3, naming the
+// file and the feature, and no report written.
+TEST(EvalCli, FarAwayFeatureIsRefused) {
+  testing::TempDir tmp;
+  WriteInputs(tmp);
+  std::ofstream(tmp.Path("far.geojson")) << R"({"type": "FeatureCollection", "features": [
+{"type": "Feature", "properties": {}, "geometry": {"type": "MultiLineString",
+ "coordinates": [[[-94.54999, 37.07001], [-94.54599, 37.07001]],
+                 [[-94.54799, 37.07001], [-94.54799, 37.07201]]]}},
+{"type": "Feature", "properties": {}, "geometry": {"type": "LineString",
+ "coordinates": [[179.99, -16.5], [-179.99, -16.5]]}}]})";
+  const Result r = RunSurvey("eval --pred " + tmp.Path("far.geojson") + " --truth " +
+                                 tmp.Path("truth.geojson") + " --report " + tmp.Path("report.json"),
+                             tmp);
+  EXPECT_EQ(r.exit_code, 3);
+  ExpectOneErrorLine(r, "far.geojson: feature 1 at (179.99, -16.5)");
+  EXPECT_NE(r.err.find("within 100 km"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::ifstream(tmp.Path("report.json")).good());
+}
+
 TEST(EvalCli, HelpStatesTheDefinitions) {
   testing::TempDir tmp;
   const Result r = RunSurvey("eval --help", tmp);

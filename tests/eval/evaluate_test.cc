@@ -12,20 +12,25 @@
 #include "survey/eval/vector_io.h"
 #include "survey/util/error.h"
 
+#include "cli_support.h"
 #include "test_support.h"
 
 namespace survey::eval {
 namespace {
 
-// Features given in a local frame about (-94.55, 37.07), written as WGS84.
+// Features given in a local frame about (-94.55, 37.07) unless another
+// origin is given, written as WGS84.
 struct TestFeature {
   Polyline line;              // a LineString if non-empty, else
   Vec2 point = Vec2::Zero();  // a Point
   std::string properties = "{}";
 };
 
-void WriteGeoJson(const std::string& path, const std::vector<TestFeature>& features) {
-  const LocalFrame frame(-94.55, 37.07);
+void WriteGeoJson(const std::string& path,
+                  const std::vector<TestFeature>& features,
+                  double lon0_deg = -94.55,
+                  double lat0_deg = 37.07) {
+  const LocalFrame frame(lon0_deg, lat0_deg);
   auto coord = [&](const Vec2& p) {
     double lon = 0.0, lat = 0.0;
     frame.LonLatFromEnu(p, &lon, &lat);
@@ -154,6 +159,57 @@ TEST(EvaluateFiles, ErrorsNameTheFile) {
   EvaluationOptions o;
   o.apls.snap_m = -1.0;
   EXPECT_THROW(EvaluateFiles(files, o), OptionError);
+}
+
+// The same + and prediction (moved 1.5 m east) near Joplin and astride the
+// antimeridian (lon 180, Fiji's latitude) score the same; one stray line
+// 1,000 km away is refused, naming its file and feature.
+TEST(EvaluateFiles, AntimeridianAndFarAwayFeatures) {
+  testing::TempDir tmp;
+  // Arms of 104 m: no edge length near a multiple of the 50 m APLS spacing,
+  // where the control point count jumps.
+  const std::vector<TestFeature> truth = {{{Vec2(-104, 0), Vec2(0, 0), Vec2(104, 0)}},
+                                          {{Vec2(0, -104), Vec2(0, 0), Vec2(0, 104)}}};
+  std::vector<TestFeature> pred = truth;
+  for (TestFeature& f : pred) {
+    for (Vec2& p : f.line) p.x() += 1.5;
+  }
+  EvaluationFiles files{tmp.Path("pred.geojson"), tmp.Path("truth.geojson"), ""};
+  EvaluationOptions o;
+  o.pred_junctions_from_lines = true;
+  WriteGeoJson(files.truth, truth);
+  WriteGeoJson(files.pred, pred);
+  const EvaluationReport joplin = EvaluateFiles(files, o);
+  WriteGeoJson(files.truth, truth, 180.0, -16.5);
+  WriteGeoJson(files.pred, pred, 180.0, -16.5);
+  ASSERT_NE(testing::Slurp(files.truth).find("[-179.99"), std::string::npos);  // it does cross
+  const EvaluationReport fiji = EvaluateFiles(files, o);
+  EXPECT_NEAR(std::abs(fiji.frame_origin_lon_deg), 180.0, 1e-4);
+  EXPECT_NEAR(fiji.frame_origin_lat_deg, -16.5, 1e-4);
+  EXPECT_NEAR(fiji.centrelines.truth_length_m, 416.0, 0.01);
+  EXPECT_NEAR(
+      fiji.centrelines.matched_truth_length_m, joplin.centrelines.matched_truth_length_m, 0.01);
+  EXPECT_NEAR(fiji.apls.apls, joplin.apls.apls, 1e-6);
+  EXPECT_LT(fiji.apls.apls, 1.0);
+  EXPECT_EQ(fiji.junctions.matched, 1);
+  EXPECT_NEAR(fiji.junctions.median_position_error_m, 1.5, 1e-3);
+
+  // A stray line 1,000 km north of the + (near Joplin) in the prediction.
+  pred.push_back({{Vec2(0, 1e6), Vec2(100, 1e6)}});
+  WriteGeoJson(files.truth, truth);
+  WriteGeoJson(files.pred, pred);
+  try {
+    EvaluateFiles(files, o);
+    ADD_FAILURE() << "a feature 1,000 km away was accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(files.pred + ": feature 2 at ("), std::string::npos) << what;
+    EXPECT_NE(what.find(" km from the median"), std::string::npos) << what;
+  }
+  // 90 km away is within the frame.
+  pred.back() = {{Vec2(0, 9e4), Vec2(100, 9e4)}};
+  WriteGeoJson(files.pred, pred);
+  EXPECT_EQ(EvaluateFiles(files, o).pred_lines, 3);
 }
 
 TEST(Evaluate, EmptyTruthIsAnInputError) {

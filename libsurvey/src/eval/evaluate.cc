@@ -1,6 +1,10 @@
 #include "survey/eval/evaluate.h"
 
+#include <GeographicLib/Geodesic.hpp>
+
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "survey/eval/vector_io.h"
@@ -8,6 +12,86 @@
 #include "survey/util/json_writer.h"
 
 namespace survey::eval {
+namespace {
+
+// A coordinate of an input with the file and feature it came from.
+struct InputPoint {
+  const std::string* path;
+  int64_t fid;
+  LonLat lonlat_deg;
+};
+
+// `lon` moved by a multiple of 360 into [ref - 180, ref + 180].
+double Unwrap(double lon, double ref) { return ref + std::remainder(lon - ref, 360.0); }
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+double DistanceM(double lon1, double lat1, double lon2, double lat2) {
+  double s12 = 0.0;
+  GeographicLib::Geodesic::WGS84().Inverse(lat1, lon1, lat2, lon2, s12);
+  return s12;
+}
+
+// The frame origin (evaluate.h): the centre of the bounding box of `points`
+// with longitudes taken within 180 deg of their median, so that data across
+// the antimeridian has a box around it, not around the globe. Throws
+// InputError naming the outlying feature if a point lies farther than
+// kMaxFrameRadiusM from the origin.
+LonLat FrameOrigin(const std::vector<InputPoint>& points) {
+  SURVEY_CHECK(!points.empty());
+  const double ref = points.front().lonlat_deg.x();
+  std::vector<double> lons, lats;
+  for (const InputPoint& p : points) {
+    lons.push_back(Unwrap(p.lonlat_deg.x(), ref));
+    lats.push_back(p.lonlat_deg.y());
+  }
+  const double lon_median = Median(lons), lat_median = Median(lats);
+  double lon0 = std::numeric_limits<double>::infinity(), lon1 = -lon0;
+  double lat0 = lon0, lat1 = -lon0;
+  for (const InputPoint& p : points) {
+    const double lon = Unwrap(p.lonlat_deg.x(), lon_median);
+    lon0 = std::min(lon0, lon);
+    lon1 = std::max(lon1, lon);
+    lat0 = std::min(lat0, p.lonlat_deg.y());
+    lat1 = std::max(lat1, p.lonlat_deg.y());
+  }
+  const LonLat origin(std::remainder(0.5 * (lon0 + lon1), 360.0), 0.5 * (lat0 + lat1));
+  double farthest = 0.0;
+  for (const InputPoint& p : points) {
+    farthest =
+        std::max(farthest, DistanceM(origin.x(), origin.y(), p.lonlat_deg.x(), p.lonlat_deg.y()));
+  }
+  if (farthest <= kMaxFrameRadiusM) return origin;
+  // Name the point farthest from the median: with one stray feature, that is
+  // the stray one.
+  const InputPoint* stray = &points.front();
+  double stray_m = -1.0;
+  for (const InputPoint& p : points) {
+    const double d = DistanceM(lon_median, lat_median, p.lonlat_deg.x(), p.lonlat_deg.y());
+    if (d > stray_m) {
+      stray_m = d;
+      stray = &p;
+    }
+  }
+  throw InputError(StrCat(*stray->path,
+                          ": feature ",
+                          stray->fid,
+                          " at (",
+                          stray->lonlat_deg.x(),
+                          ", ",
+                          stray->lonlat_deg.y(),
+                          ") is ",
+                          std::llround(stray_m / 1000.0),
+                          " km from the median of the inputs: eval scores in one tangent plane, "
+                          "so all inputs must lie within ",
+                          kMaxFrameRadiusM / 1000.0,
+                          " km of its centre (evaluate each region on its own)"));
+}
+
+}  // namespace
 
 void EvaluationOptions::Check() const {
   junctions.Check();
@@ -81,20 +165,19 @@ EvaluationReport EvaluateFiles(const EvaluationFiles& files, const EvaluationOpt
 
   // Frame origin: centre of the bounding box of all centreline and junction
   // coordinates.
-  double lon0 = std::numeric_limits<double>::infinity(), lon1 = -lon0;
-  double lat0 = lon0, lat1 = -lon0;
-  auto extend = [&](const LonLat& p) {
-    lon0 = std::min(lon0, p.x());
-    lon1 = std::max(lon1, p.x());
-    lat0 = std::min(lat0, p.y());
-    lat1 = std::max(lat1, p.y());
-  };
-  const VectorFeatures* const all[] = {&truth, &pred, &junctions};
-  for (const VectorFeatures* f : all) {
-    for (const auto& line : f->lines) std::for_each(line.begin(), line.end(), extend);
-    for (const auto& point : f->points) extend(point.lonlat_deg);
+  std::vector<InputPoint> points;
+  const std::pair<const VectorFeatures*, const std::string*> all[] = {
+      {&truth, &files.truth}, {&pred, &files.pred}, {&junctions, &files.truth_junctions}};
+  for (const auto& [f, path] : all) {
+    for (size_t i = 0; i < f->lines.size(); ++i) {
+      for (const LonLat& p : f->lines[i]) points.push_back({path, f->line_fids[i], p});
+    }
+    for (size_t i = 0; i < f->points.size(); ++i) {
+      points.push_back({path, f->point_fids[i], f->points[i].lonlat_deg});
+    }
   }
-  const LocalFrame frame(0.5 * (lon0 + lon1), 0.5 * (lat0 + lat1));
+  const LonLat origin = FrameOrigin(points);
+  const LocalFrame frame(origin.x(), origin.y());
 
   auto project_lines = [&](const VectorFeatures& f) {
     std::vector<Polyline> out;
@@ -135,8 +218,8 @@ EvaluationReport EvaluateFiles(const EvaluationFiles& files, const EvaluationOpt
   r.truth_lines = static_cast<int>(truth.lines.size());
   r.pred_lines = static_cast<int>(pred.lines.size());
   r.ignored_features = truth.ignored_features + pred.ignored_features + junctions.ignored_features;
-  r.frame_origin_lon_deg = 0.5 * (lon0 + lon1);
-  r.frame_origin_lat_deg = 0.5 * (lat0 + lat1);
+  r.frame_origin_lon_deg = origin.x();
+  r.frame_origin_lat_deg = origin.y();
   return r;
 }
 

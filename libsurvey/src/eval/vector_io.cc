@@ -68,6 +68,7 @@ bool Collect(const OGRGeometry* g,
       JunctionRecord r = attributes;
       r.lonlat_deg = ToLonLat(ctx, p->getX(), p->getY());
       out->points.push_back(std::move(r));
+      out->point_fids.push_back(ctx.fid);
       return true;
     }
     case wkbLineString: {
@@ -75,7 +76,10 @@ bool Collect(const OGRGeometry* g,
       std::vector<LonLat> line;
       for (int i = 0; i < l->getNumPoints(); ++i)
         line.push_back(ToLonLat(ctx, l->getX(i), l->getY(i)));
-      if (!line.empty()) out->lines.push_back(std::move(line));
+      if (!line.empty()) {
+        out->lines.push_back(std::move(line));
+        out->line_fids.push_back(ctx.fid);
+      }
       return true;
     }
     case wkbMultiPoint:

@@ -4,8 +4,12 @@
 //
 // Inputs are read as WGS84 (vector_io.h) and projected into one local ENU
 // frame (geometry.h) whose origin is the centre of the longitude/latitude
-// bounding box of all truth and predicted coordinates (data crossing the
-// antimeridian is not supported). Truth junctions come from a junction file,
+// bounding box of all truth and predicted coordinates, longitudes taken
+// within 180 deg of their median (so data across the antimeridian is boxed
+// where it is). One tangent plane holds only a region: every coordinate must
+// lie within kMaxFrameRadiusM of the origin (there the plane's scale error
+// is 1.2e-4, 12 cm per km), else EvaluateFiles refuses the input, naming the
+// feature farthest from the median. Truth junctions come from a junction file,
 // or are derived from the truth centrelines (road_graph.h: graph snapped at
 // graph_snap_m, nodes of degree >= 3, branch azimuths over branch_length_m).
 // Azimuths of a junction file are compared as given; derived ones are from
@@ -24,6 +28,9 @@
 #include "survey/eval/road_graph.h"
 
 namespace survey::eval {
+
+// Largest distance of an input coordinate from the frame origin, metres.
+inline constexpr double kMaxFrameRadiusM = 100e3;
 
 struct EvaluationOptions {
   JunctionMatchOptions junctions;
@@ -78,7 +85,8 @@ struct EvaluationFiles {
 };
 
 // Reads, projects and evaluates. Throws InputError for a missing or unreadable
-// file, a truth file without lines, or a junction file without points;
+// file, a truth file without lines, a junction file without points, or inputs
+// farther than kMaxFrameRadiusM from the frame origin;
 // OptionError on bad options.
 EvaluationReport EvaluateFiles(const EvaluationFiles& files, const EvaluationOptions& options);
 

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,8 @@ struct JunctionRecord {
 struct VectorFeatures {
   std::vector<std::vector<LonLat>> lines;
   std::vector<JunctionRecord> points;
+  // The OGR feature id of each line and point (for messages).
+  std::vector<int64_t> line_fids, point_fids;
   int ignored_features = 0;  // features with no geometry or another type
 };
 
