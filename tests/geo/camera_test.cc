@@ -5,12 +5,11 @@
 
 #include <cmath>
 
+#include "survey/util/angles.h"
 #include "survey/util/error.h"
 
 namespace survey::geo {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 Eigen::Quaterniond YawPitchRoll(double yaw_deg, double pitch_deg, double roll_deg) {
   const double d = kPi / 180.0;

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "survey/classify/box_filter.h"
+#include "survey/util/angles.h"
 #include "survey/util/error.h"
 #include "survey/util/isa.h"
 
@@ -16,7 +17,6 @@ namespace {
 
 using GaborScratch = FeatureExtractor::GaborScratch;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxFeatures = 16;
 // Local variance window, pixels: integer window sums of squares stay exact
 // in 32 bits (255^2 * 255^2 < 2^32).

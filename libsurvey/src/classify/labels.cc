@@ -7,11 +7,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <filesystem>
 #include <vector>
 
 #include "survey/classify/classes.h"
-#include "survey/raster/gdal.h"
+#include "survey/raster/vector.h"
 #include "survey/util/error.h"
 
 namespace survey::classify {
@@ -154,29 +153,13 @@ cv::Mat RasterizeVectorLabels(const std::string& path,
     throw InputError("vector labels need a georeferenced image (no geotransform or CRS)");
   }
   SURVEY_CHECK(gsd_m > 0.0);
-  raster::EnsureGdalRegistered();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such file"));
-  GDALDataset* ds = static_cast<GDALDataset*>(
-      GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
-  if (ds == nullptr) throw InputError(StrCat(path, ": not a vector file OGR can read"));
-  struct Closer {
-    GDALDataset* d;
-    ~Closer() { GDALClose(d); }
-  } closer{ds};
+  const raster::VectorDataset ds = raster::OpenVectorFile(path);
 
   std::array<cv::Mat, kNumClasses> masks;
   for (auto& m : masks) m = cv::Mat::zeros(size, CV_8UC1);
   int count = 0;
   for (OGRLayer* layer : ds->GetLayers()) {
-    Painter painter{georef, nullptr};
-    if (const OGRSpatialReference* srs = layer->GetSpatialRef()) {
-      char* wkt = nullptr;
-      srs->exportToWkt(&wkt);
-      std::string layer_wkt = wkt ? wkt : "";
-      CPLFree(wkt);
-      painter.to_image = std::make_unique<raster::CrsTransform>(layer_wkt, georef.crs_wkt);
-    }
+    Painter painter{georef, raster::TransformFromLayer(*layer, georef.crs_wkt)};
     layer->ResetReading();
     const int class_field = layer->GetLayerDefn()->GetFieldIndex("class");
     const int width_field = layer->GetLayerDefn()->GetFieldIndex("width_m");

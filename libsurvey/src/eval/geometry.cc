@@ -47,18 +47,6 @@ double PointSegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b, double*
   return (a + u * d - p).norm();
 }
 
-double AzimuthDeg(const Vec2& d) {
-  double az = std::atan2(d.x(), d.y()) * (180.0 / 3.14159265358979323846);
-  if (az < 0.0) az += 360.0;
-  if (az >= 360.0) az -= 360.0;
-  return az;
-}
-
-double AngleDifferenceDeg(double a_deg, double b_deg) {
-  double d = std::fmod(std::abs(a_deg - b_deg), 360.0);
-  return d > 180.0 ? 360.0 - d : d;
-}
-
 SegmentIndex::SegmentIndex(std::vector<Polyline> polylines, double cell_m)
     : polylines_(std::move(polylines)), cell_m_(cell_m) {
   SURVEY_CHECK(cell_m > 0.0 && std::isfinite(cell_m)) << "cell size " << cell_m;

@@ -142,15 +142,8 @@ RoadGraph Simplify(const RoadGraph& g, const std::vector<char>& pinned) {
 }  // namespace
 
 const char* DuplicateEdgesName(DuplicateEdges d) {
-  switch (d) {
-    case DuplicateEdges::kKeepAll:
-      return "keep-all";
-    case DuplicateEdges::kKeepOne:
-      return "keep-one";
-    case DuplicateEdges::kRemoveAll:
-      return "remove-all";
-  }
-  return "?";
+  static const char* const kNames[] = {"keep-all", "keep-one", "remove-all"};  // enum order
+  return kNames[static_cast<int>(d)];
 }
 
 int RoadGraph::Degree(int node) const {

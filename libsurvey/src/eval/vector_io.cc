@@ -1,24 +1,19 @@
 #include "survey/eval/vector_io.h"
 
-#include <cpl_error.h>
 #include <gdal_priv.h>
 #include <ogrsf_frmts.h>
 
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
-#include <filesystem>
 #include <memory>
-#include <mutex>
 
-#include "survey/raster/gdal.h"
 #include "survey/raster/georef.h"
+#include "survey/raster/vector.h"
 #include "survey/util/error.h"
 
 namespace survey::eval {
 namespace {
-
-using raster::LastGdalError;
 
 bool IsWgs84(const OGRSpatialReference& srs) {
   OGRSpatialReference wgs84;
@@ -191,35 +186,17 @@ std::vector<double> ParseNumberList(const std::string& text) {
 }
 
 VectorFeatures ReadVectorFeatures(const std::string& path) {
-  raster::EnsureGdalRegistered();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such file"));
-  if (std::filesystem::is_directory(path, ec)) {
-    throw InputError(StrCat(path, ": is a folder, not a vector file"));
-  }
-  CPLErrorReset();
-  GDALDataset* ds = static_cast<GDALDataset*>(
-      GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
-  if (ds == nullptr) {
-    throw InputError(StrCat(path, ": not a vector file OGR can read", LastGdalError()));
-  }
-  std::unique_ptr<GDALDataset, void (*)(GDALDataset*)> closer(ds,
-                                                              [](GDALDataset* d) { GDALClose(d); });
+  const raster::VectorDataset ds = raster::OpenVectorFile(path);
 
   VectorFeatures out;
   for (OGRLayer* layer : ds->GetLayers()) {
     std::unique_ptr<raster::CrsTransform> to_wgs84;
-    if (const OGRSpatialReference* srs = layer->GetSpatialRef()) {
-      if (!IsWgs84(*srs)) {
-        char* wkt = nullptr;
-        srs->exportToWkt(&wkt);
-        const std::string layer_wkt = wkt ? wkt : "";
-        CPLFree(wkt);
-        try {
-          to_wgs84 = std::make_unique<raster::CrsTransform>(layer_wkt, raster::Wgs84Wkt());
-        } catch (const InputError& e) {
-          throw InputError(StrCat(path, ": layer ", layer->GetName(), ": ", e.what()));
-        }
+    const OGRSpatialReference* srs = layer->GetSpatialRef();
+    if (srs != nullptr && !IsWgs84(*srs)) {
+      try {
+        to_wgs84 = raster::TransformFromLayer(*layer, raster::Wgs84Wkt());
+      } catch (const InputError& e) {
+        throw InputError(StrCat(path, ": layer ", layer->GetName(), ": ", e.what()));
       }
     }
     OGRFeatureDefn* defn = layer->GetLayerDefn();

@@ -6,12 +6,11 @@
 #include <cmath>
 #include <numeric>
 
+#include "survey/util/angles.h"
 #include "survey/util/error.h"
 
 namespace survey::features {
 namespace {
-
-constexpr double kRadToDeg = 57.29577951308232;
 
 cv::Point2d ToMap(const raster::GeoTransform& t, const cv::Point2d& px) {
   double x = 0.0, y = 0.0;
@@ -46,7 +45,7 @@ struct BranchLine {
 // as one line over both windows, which averages out the skeleton's wobble
 // on either side; the other branches keep their own lines.
 std::vector<BranchLine> ThroughLines(const std::vector<BranchLine>& lines) {
-  const double kOpposite = -std::cos(15.0 * M_PI / 180.0);
+  const double kOpposite = -std::cos(15.0 * kPi / 180.0);
   std::vector<BranchLine> out;
   std::vector<uint8_t> used(lines.size(), 0);
   while (true) {
@@ -86,13 +85,6 @@ void DescribeOptions::Check() const {
   }
   spline.Check();
   if (!(max_correction_m >= 0.0)) throw OptionError("max_correction_m must be >= 0");
-}
-
-double AzimuthDeg(double dx, double dy) {
-  double a = std::atan2(dx, dy) * kRadToDeg;
-  if (a < 0.0) a += 360.0;
-  if (a >= 360.0) a -= 360.0;
-  return a;
 }
 
 RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,
@@ -237,7 +229,7 @@ RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,
     for (const auto& l : lines) {
       const cv::Point2d a0 = ToMap(map_from_pixel, l.mean_px);
       const cv::Point2d a1 = ToMap(map_from_pixel, l.mean_px + l.dir_px);
-      const double east_scale = map_is_geographic ? std::cos(a0.y * M_PI / 180.0) : 1.0;
+      const double east_scale = map_is_geographic ? std::cos(a0.y * kPi / 180.0) : 1.0;
       dirs.push_back({AzimuthDeg((a1.x - a0.x) * east_scale, a1.y - a0.y), l.width_m, l.road});
     }
     std::sort(dirs.begin(), dirs.end(), [](const BranchDir& x, const BranchDir& y) {

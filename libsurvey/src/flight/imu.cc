@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "survey/util/angles.h"
 #include "survey/util/error.h"
 
 #include "random.h"
@@ -9,7 +10,6 @@
 namespace survey::flight {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 constexpr double kG = 9.80665;
 

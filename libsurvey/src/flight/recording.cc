@@ -13,6 +13,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "survey/util/angles.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
 
@@ -22,7 +23,6 @@ namespace survey::flight {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = 180.0 / kPi;
 
 constexpr const char* kTruthHeader =

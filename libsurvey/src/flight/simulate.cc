@@ -12,6 +12,7 @@
 #include "survey/flight/trajectory.h"
 #include "survey/geo/georegistration.h"
 #include "survey/raster/raster.h"
+#include "survey/util/angles.h"
 #include "survey/util/error.h"
 
 #include "random.h"
@@ -20,7 +21,6 @@ namespace survey::flight {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 
 // The filter's start: the truth perturbed (north, east, velocity, attitude;

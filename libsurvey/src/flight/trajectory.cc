@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "survey/util/angles.h"
 #include "survey/util/error.h"
 
 namespace survey::flight {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 
 double WrapPi(double a) {

@@ -4,12 +4,12 @@
 
 #include <cmath>
 
+#include "survey/util/angles.h"
 #include "survey/util/error.h"
 
 namespace survey::geo {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kMaxFovDeg = 170.0;
 
 double FovDeg(int size_px, double focal_px) {

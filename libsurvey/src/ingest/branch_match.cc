@@ -23,11 +23,6 @@ void ForEachSubset(const std::vector<double>& v, size_t k, std::vector<double>* 
 
 }  // namespace
 
-double AngleDiffDeg(double a, double b) {
-  const double d = std::fmod(std::abs(a - b), 360.0);
-  return std::min(d, 360.0 - d);
-}
-
 // Largest branch azimuth difference under the best cyclic alignment.
 double BranchMismatchDeg(const std::vector<double>& a, const std::vector<double>& b) {
   const size_t n = a.size();

@@ -9,16 +9,11 @@
 #include <numeric>
 
 #include "survey/roads/spline.h"
+#include "survey/util/angles.h"
 #include "survey/util/error.h"
 
 namespace survey::ingest {
 namespace {
-
-double Wrap360(double deg) {
-  double a = std::fmod(deg, 360.0);
-  if (a < 0.0) a += 360.0;
-  return a >= 360.0 ? 0.0 : a;
-}
 
 bool Inside(const cv::Rect& core, const cv::Point2d& p) {
   return p.x >= core.x && p.x < core.x + core.width && p.y >= core.y && p.y < core.y + core.height;
@@ -50,7 +45,7 @@ store::IntersectionRecord RecordOf(const features::Intersection& in,
   std::vector<std::pair<double, double>> branches;  // (true azimuth, width)
   for (size_t i = 0; i < in.branch_azimuths_deg.size(); ++i) {
     const double width = i < in.branch_widths_m.size() ? in.branch_widths_m[i] : 0.0;
-    branches.emplace_back(Wrap360(in.branch_azimuths_deg[i] + convergence_deg), width);
+    branches.emplace_back(Wrap360Deg(in.branch_azimuths_deg[i] + convergence_deg), width);
   }
   std::sort(branches.begin(), branches.end());
   for (const auto& [azimuth, width] : branches) {
@@ -60,7 +55,7 @@ store::IntersectionRecord RecordOf(const features::Intersection& in,
   const size_t n = branches.size();
   for (size_t i = 0; i < n; ++i) {
     const double next = branches[(i + 1) % n].first;
-    r.angle_gaps_deg.push_back(n == 1 ? 360.0 : Wrap360(next - branches[i].first));
+    r.angle_gaps_deg.push_back(n == 1 ? 360.0 : Wrap360Deg(next - branches[i].first));
   }
   return r;
 }

@@ -10,13 +10,15 @@
 #include <random>
 #include <vector>
 
+#include "survey/util/angles.h"
+
 namespace survey::sim::internal {
 
 using Vec2 = cv::Point2d;
 using Polyline = std::vector<Vec2>;
 using Polygon = std::vector<Vec2>;  // simple polygon, implicitly closed
 
-constexpr double kPi = 3.14159265358979323846;
+using survey::kPi;
 
 inline double Dot(const Vec2& a, const Vec2& b) { return a.x * b.x + a.y * b.y; }
 inline double Cross(const Vec2& a, const Vec2& b) { return a.x * b.y - a.y * b.x; }

@@ -10,7 +10,6 @@
 namespace survey::sim::internal {
 namespace {
 
-constexpr double kDeg = kPi / 180.0;
 constexpr float kFar = 1e6f;
 
 inline float Clamp01(double v) { return static_cast<float>(std::min(1.0, std::max(0.0, v))); }
@@ -200,7 +199,7 @@ class Renderer {
         frame_(o, sx, sy),
         rng_(look.noise_seed),
         cvrng_(look.noise_seed) {
-    const double az = look.sun_azimuth_deg * kDeg;
+    const double az = look.sun_azimuth_deg * kRadPerDeg;
     sun_map_ = Vec2(std::sin(az), std::cos(az));
     sun_px_ = Frame::Dir(sun_map_);
   }
@@ -555,7 +554,7 @@ void Renderer::Markings(const DistanceField& road_field) {
 void Renderer::Shadows() {
   if (!o_.shadows) return;
   cv::Mat1b mask = cv::Mat1b::zeros(frame_.size());
-  const double el = std::max(15.0, look_.sun_elevation_deg) * kDeg;
+  const double el = std::max(15.0, look_.sun_elevation_deg) * kRadPerDeg;
   const Vec2 away = -sun_map_;  // shadows fall away from the sun
   auto draw = [&](const std::vector<Vec2>& local) {
     std::vector<cv::Point> pts;

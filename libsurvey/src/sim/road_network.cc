@@ -9,8 +9,6 @@
 namespace survey::sim::internal {
 namespace {
 
-constexpr double kDeg = kPi / 180.0;
-
 struct Builder {
   Network net;
 
@@ -78,17 +76,7 @@ Vec2 EndDirection(const Polyline& line, bool from_start) {
   return Normalized(PointAt(line, len - s) - line.back());
 }
 
-double AzimuthDeg(const Vec2& d) {
-  double a = std::atan2(d.x, d.y) / kDeg;
-  if (a < 0.0) a += 360.0;
-  if (a >= 360.0) a -= 360.0;
-  return a;
-}
-
-double AngleBetweenDeg(double a, double b) {
-  double d = std::fmod(std::abs(a - b), 360.0);
-  return d > 180.0 ? 360.0 - d : d;
-}
+double AzimuthDeg(const Vec2& d) { return survey::AzimuthDeg(d.x, d.y); }
 
 Street MakeStreet(Rng& rng, double width_m, int built_epoch) {
   Street s;
@@ -457,7 +445,7 @@ bool LayoutAttempt::TryCurvedQuarter(int variant) {
     const Vec2 at = PointAt(arc, best_s);
     Vec2 dir = LeftNormal(TangentAt(arc, best_s));
     if (Dot(dir, nodes[bulge_corner] - at) < 0.0) dir = -dir;
-    dir = Rotate(dir, rng_.Uniform(-12.0, 12.0) * kDeg);
+    dir = Rotate(dir, rng_.Uniform(-12.0, 12.0) * kRadPerDeg);
     const int node_a = b_.SplitEdge(crescent, node_p, best_s);
     const Vec2 end = b_.net.nodes_m[node_a] + rng_.Uniform(38.0, 55.0) * dir;
     const int node_end = b_.AddNode(end);
@@ -479,7 +467,7 @@ bool LayoutAttempt::TryCurvedQuarter(int variant) {
     const int node_f = b_.AddNode(fork);
     b_.AddEdge(node_s, node_f, {}, fork_street);
     for (int k = 0; k < 2; ++k) {
-      const double angle = (k == 0 ? 1.0 : -1.0) * rng_.Uniform(36.0, 48.0) * kDeg;
+      const double angle = (k == 0 ? 1.0 : -1.0) * rng_.Uniform(36.0, 48.0) * kRadPerDeg;
       const Vec2 tip = fork + rng_.Uniform(28.0, 42.0) * Rotate(ns, angle);
       const int node_t = b_.AddNode(tip);
       const int eb = b_.AddEdge(node_f, node_t, {}, fork_street);
@@ -695,7 +683,7 @@ void LayoutAttempt::CompactEdges() {
 Network LayoutAttempt::Run() {
   block_ = o_.block_size_m;
   centre_ = Vec2(0.5 * o_.width_m, -0.5 * o_.height_m);
-  theta_ = rng_.Uniform(-1.0, 1.0) * o_.max_grid_rotation_deg * kDeg;
+  theta_ = rng_.Uniform(-1.0, 1.0) * o_.max_grid_rotation_deg * kRadPerDeg;
   if (rng_.Chance(0.5)) theta_ += 0.5 * kPi;  // dual carriageway east-west or north-south
   const double reach =
       0.5 * std::hypot(o_.width_m + 2.0 * kOutsideMargin_m, o_.height_m + 2.0 * kOutsideMargin_m) +
@@ -743,7 +731,8 @@ JunctionKind ClassifyJunction(const std::vector<double>& az) {
   if (az.size() != 3) return JunctionKind::kOther;
   for (int a = 0; a < 3; ++a) {
     for (int b = a + 1; b < 3; ++b) {
-      if (AngleBetweenDeg(az[a], az[b]) >= 180.0 - kCollinearTolerance_deg) return JunctionKind::kT;
+      if (AngleDifferenceDeg(az[a], az[b]) >= 180.0 - kCollinearTolerance_deg)
+        return JunctionKind::kT;
     }
   }
   return JunctionKind::kY;
@@ -827,7 +816,7 @@ std::string CheckNetwork(const Network& net, int epochs) {
       }
       for (size_t a = 0; a < az.size(); ++a) {
         for (size_t b = a + 1; b < az.size(); ++b) {
-          if (AngleBetweenDeg(az[a], az[b]) < kMinBranchSeparation_deg) {
+          if (AngleDifferenceDeg(az[a], az[b]) < kMinBranchSeparation_deg) {
             return StrCat("node ", n, ": branches too close in angle");
           }
         }

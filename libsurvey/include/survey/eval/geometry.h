@@ -18,6 +18,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "survey/util/angles.h"
+
 namespace survey::eval {
 
 // A point of the local frame: x east, y north, metres.
@@ -52,11 +54,12 @@ double PolylineLength(const Polyline& line);
 // the closest point a + t (b - a) (0 for a degenerate segment).
 double PointSegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b, double* t = nullptr);
 
-// Azimuth of direction d, degrees clockwise from +y (north) in [0, 360).
-double AzimuthDeg(const Vec2& d);
+// Azimuth of direction d, degrees clockwise from +y (north) in [0, 360)
+// (util/angles.h).
+inline double AzimuthDeg(const Vec2& d) { return survey::AzimuthDeg(d.x(), d.y()); }
 
 // Absolute difference of two azimuths on the circle, degrees in [0, 180].
-double AngleDifferenceDeg(double a_deg, double b_deg);
+using survey::AngleDifferenceDeg;
 
 // Result of SegmentIndex::Nearest.
 struct NearestSegment {

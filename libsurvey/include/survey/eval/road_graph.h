@@ -26,6 +26,14 @@
 //     step 4. Nodes left without edges are dropped.
 // Segments that cross without a shared vertex are not connected: they are
 // taken as bridges or tunnels, as in the SpaceNet truth and in APLS.
+//
+// Not roads::RoadGraph (roads/graph.h), deliberately: that one is traced
+// from a one-pixel skeleton (pixel chains between junction-pixel clusters,
+// spur pruning on the road mask's distance transform), this one from vector
+// polylines in metres (vertices and ends merged within snap_m, T ends
+// projected, duplicate edges handled as APLS needs). Their inputs, node rules
+// and simplification differ, and one graph serving both would change either
+// the extraction or the metrics.
 #pragma once
 
 #include <vector>

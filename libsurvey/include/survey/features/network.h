@@ -18,6 +18,7 @@
 #include "survey/raster/georef.h"
 #include "survey/roads/graph.h"
 #include "survey/roads/spline.h"
+#include "survey/util/angles.h"
 
 namespace survey::features {
 
@@ -81,7 +82,7 @@ RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,
                             bool map_is_geographic = false);
 
 // Azimuth, degrees clockwise from grid north in [0, 360), of the map-frame
-// direction (dx east, dy north).
-double AzimuthDeg(double dx, double dy);
+// direction (dx east, dy north): util/angles.h's.
+using survey::AzimuthDeg;
 
 }  // namespace survey::features

@@ -6,10 +6,12 @@
 #include <cstddef>
 #include <vector>
 
+#include "survey/util/angles.h"
+
 namespace survey::ingest {
 
-// |a - b| on the circle, degrees in [0, 180].
-double AngleDiffDeg(double a, double b);
+// |a - b| on the circle, degrees in [0, 180] (util/angles.h).
+inline double AngleDiffDeg(double a, double b) { return AngleDifferenceDeg(a, b); }
 
 // Largest branch azimuth difference under the best cyclic alignment of two
 // lists of equal length (360 for empty lists).

@@ -11,6 +11,9 @@
 // centroid. Branches are traced from node to node preferring 4-neighbours, so
 // the staircases Zhang-Suen leaves are walked pixel by pixel. Closed loops
 // without any node get one node of kind kLoop.
+//
+// eval::RoadGraph (eval/road_graph.h) is a different graph on purpose: built
+// from vector centrelines in metres for the metrics, see there.
 #pragma once
 
 #include <opencv2/core.hpp>
