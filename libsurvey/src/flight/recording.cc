@@ -14,6 +14,7 @@
 #include <memory>
 #include <sstream>
 
+#include "survey/util/angles.h"
 #include "survey/util/atomic_file.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
@@ -24,7 +25,6 @@ namespace survey::flight {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = 180.0 / kPi;
 
 constexpr const char* kTruthHeader =

@@ -12,6 +12,7 @@
 #include "survey/flight/trajectory.h"
 #include "survey/geo/georegistration.h"
 #include "survey/raster/raster.h"
+#include "survey/util/angles.h"
 #include "survey/util/atomic_file.h"
 #include "survey/util/error.h"
 
@@ -21,7 +22,6 @@ namespace survey::flight {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 
 // The filter's start: the truth perturbed (north, east, velocity, attitude;
