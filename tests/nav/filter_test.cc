@@ -292,6 +292,41 @@ TEST(ErrorStateEkf, OneDofFixChangesOnlyTheConstrainedDirection) {
   EXPECT_LT((ekf.covariance() - ekf.covariance().transpose()).norm(), 1e-12);
 }
 
+TEST(ErrorStateEkf, TranslationOnlyFixesObserveTheHeadingThroughTheirLever) {
+  // The true heading is 1.5 degrees more than the estimate's; fixes of one
+  // intersection each (translation only) at levers east and north of the
+  // camera point move by dtheta_d J L (filter.h): fused, they turn the
+  // heading towards the truth and shrink its sigma.
+  const Truth truth;
+  const NominalState start = truth.State(0.0);
+  ErrorStateEkf ekf(FilterOptions{}, start, InitialCovariance());
+  const double dpsi = 1.5 * kPi / 180.0;
+  const double psi0 = ekf.HeadingRad();
+  for (const Eigen::Vector2d& lever :
+       {Eigen::Vector2d(0.0, 120.0), Eigen::Vector2d(120.0, 0.0), Eigen::Vector2d(-80.0, -90.0)}) {
+    PositionFix fix;
+    fix.covariance_ne_m2 = Eigen::Matrix2d::Identity() * 0.5;
+    fix.heading_lever_ne_m = lever;
+    // Each frame is projected through the current estimate's heading.
+    const double error = std::remainder(psi0 + dpsi - ekf.HeadingRad(), 2.0 * kPi);
+    fix.position_ne_m =
+        start.position_ned_m.head<2>() + error * Eigen::Vector2d(-lever.y(), lever.x());
+    // Ground plane at the camera's height: no tilt term.
+    ASSERT_TRUE(ekf.UpdatePosition(fix, ekf.state().position_ned_m.z()).accepted());
+  }
+  const double turned = std::remainder(ekf.HeadingRad() - psi0, 2.0 * kPi);
+  EXPECT_GT(turned, 0.8 * dpsi);
+  EXPECT_LT(turned, 1.2 * dpsi);
+  EXPECT_LT(std::sqrt(ekf.covariance()(kErrTheta + 2, kErrTheta + 2)), 0.5 * kPi / 180.0);
+  // Without the lever the same fixes leave the heading alone.
+  ErrorStateEkf plain(FilterOptions{}, start, InitialCovariance());
+  PositionFix fix;
+  fix.covariance_ne_m2 = Eigen::Matrix2d::Identity() * 0.5;
+  fix.position_ne_m = start.position_ned_m.head<2>() + Eigen::Vector2d(-1.0, 2.0);
+  ASSERT_TRUE(plain.UpdatePosition(fix, plain.state().position_ned_m.z()).accepted());
+  EXPECT_NEAR(plain.HeadingRad(), psi0, 1e-9);
+}
+
 TEST(ErrorStateEkf, UnaidedCovarianceGrowsAidedStaysBounded) {
   RunOptions aided;
   aided.duration_s = 120.0;

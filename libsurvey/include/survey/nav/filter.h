@@ -76,7 +76,15 @@
 //
 // THE UPDATES
 //   Height (baro, 1 dof): z = down coordinate measured, h = p_d,
-//     H = [0 0 1 | 0 | 0 | 0 | 0].
+//     H = [0 0 1 | 0 | 0 | 0 | 0]. In turns the tilt couples into v_d
+//     (the specific force has a horizontal part), so the baro also informs
+//     the tilt and, through it, the horizontal position: the unaided
+//     solution's track steps by up to 5 m at each 1 Hz baro update (the
+//     zig-zag of track.png, not a plotting error). That information is real
+//     (restricting the gain to p_d, v_d, b_a,z let the unaided drift reach
+//     15 km instead of 444 m on the town flight), but the baro's offset is
+//     not in the state and is fused as white noise, so part of it is
+//     over-trusted.
 //   Position fix (matcher, dof 2): the fix is the map position of the
 //     predicted camera ground point, so a tilt error shifts it like the
 //     features it came from: with h_agl = ground_down - p_d (camera height
@@ -86,6 +94,13 @@
 //     it, so the fix is z = p_true,ne + h_agl (dtheta_e, -dtheta_n) + noise:
 //       h = p_ne,  H = [I2 0 | 0 | h_agl [[0 1 0], [-1 0 0]] | 0 | 0],
 //       Rm = the fix's covariance.
+//     A fix without a rotation (one intersection, its translation alone;
+//     PositionFix::heading_lever_ne_m = L, the feature minus the camera
+//     ground point, both as projected) also moves with the heading error:
+//     the frame was projected through the predicted heading, so the feature
+//     sits at c + R(-dtheta_d) (G - c) and the fix c + G - g is
+//     z = p_true + ... + dtheta_d J L, J = [[0 -1], [1 0]]: H gets the
+//     column (-L_e, L_n)^T at dtheta_d (zero for L = 0).
 //   Position fix, dof 1 (a straight road): z = u^T z_ne with u the unit
 //     constrained direction, H = u^T H(dof 2), Rm = variance.
 //   Heading (from a fix with has_heading): z = psi + correction, psi =
