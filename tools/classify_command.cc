@@ -95,8 +95,10 @@ int RunClassify(const ClassifyOptions& o) {
   if (!o.model.empty()) model = classify::Model::Load(o.model);
   ReadWindow window;
   raster::Image image = ReadInputImage(o.image, o.window, o.gsd_m, &window);
-  if (o.model.empty()) model = classify::DefaultModel(image.layout, o.image);
-  model.CheckCompatible(image.layout, o.image);
+  // Without --model, the bundled model of the image's band layout and GSD.
+  if (o.model.empty()) model = classify::DefaultModel(image.layout, image.gsd_m, o.image);
+  const std::string mapping = model.FitImage(&image, o.image);
+  if (!mapping.empty() && !o.quiet) std::fprintf(stderr, "classify: %s\n", mapping.c_str());
   const auto t0 = std::chrono::steady_clock::now();
   classify::ImageClassifier classifier(model, o.classifier);
   cv::Mat labels;

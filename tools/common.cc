@@ -51,6 +51,12 @@ raster::Image ReadInputImage(const std::string& path,
   const cv::Rect rect =
       raster::ClipWindow(raster::WindowFromValues(window), cv::Size(info.width, info.height), path);
   raster::Image image = reader.Read(rect);
+  // The ground scale at the window's centre (geodesic, GeoRef::GsdMetres):
+  // in a geographic or Web Mercator CRS it changes with latitude, so a window
+  // of a large raster has its own.
+  if (image.gsd_m > 0.0 && rect != cv::Rect(0, 0, info.width, info.height)) {
+    image.gsd_m = image.georef.GsdMetres(image.width(), image.height());
+  }
   if (gsd_override_m > 0.0) image.gsd_m = gsd_override_m;
   if (!(image.gsd_m > 0.0)) {
     throw InputError(StrCat(path, ": not georeferenced, so its pixel size is unknown: pass --gsd"));

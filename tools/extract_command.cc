@@ -164,8 +164,10 @@ int RunExtract(const ExtractOptions& o) {
   classify::Model model;
   if (!o.model.empty()) model = classify::Model::Load(o.model);
   raster::Image image = ReadInputImage(o.image, o.window, o.gsd_m);
-  if (o.model.empty()) model = classify::DefaultModel(image.layout, o.image);
-  model.CheckCompatible(image.layout, o.image);
+  // Without --model, the bundled model of the image's band layout and GSD.
+  if (o.model.empty()) model = classify::DefaultModel(image.layout, image.gsd_m, o.image);
+  const std::string mapping = model.FitImage(&image, o.image);
+  if (!mapping.empty() && !o.quiet) std::fprintf(stderr, "extract: %s\n", mapping.c_str());
   features::NetworkExtractor extractor(model, o.extract);
   features::ExtractResult result;
   extractor.Extract(image, image.gsd_m, &result);

@@ -21,7 +21,7 @@ namespace {
 
 const std::string kLabelsDir = std::string(SURVEY_SOURCE_DIR) + "/libsurvey/models/labels/";
 
-TEST(DefaultModel, LoadsAndSuitsRgbOnly) {
+TEST(DefaultModel, LoadsAndSuitsRgb) {
   ASSERT_TRUE(HasDefaultModel(raster::BandLayout::kRgb));
   const Model& model = DefaultModel(raster::BandLayout::kRgb);
   EXPECT_EQ(model.layout, raster::BandLayout::kRgb);
@@ -40,18 +40,92 @@ TEST(DefaultModel, LoadsAndSuitsRgbOnly) {
   constexpr double kCoarsestGsdM = 1.0;
   for (double w : model.features.gabor_wavelengths_m) EXPECT_GE(w / kCoarsestGsdM, 2.5);
 
-  EXPECT_FALSE(HasDefaultModel(raster::BandLayout::kRgbNir));
-  EXPECT_FALSE(HasDefaultModel(raster::BandLayout::kGray));
-  try {
-    DefaultModel(raster::BandLayout::kRgbNir, "naip.tif");
-    FAIL() << "no RGB+NIR default";
-  } catch (const IncompatibleError& e) {
-    EXPECT_NE(std::string(e.what()).find("naip.tif"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("--model"), std::string::npos) << e.what();
-  }
-  EXPECT_THROW(DefaultModel(raster::BandLayout::kGray), IncompatibleError);
+  // Gray and RGB+NIR imagery have bundled models of their own.
+  EXPECT_TRUE(HasDefaultModel(raster::BandLayout::kRgbNir));
+  EXPECT_TRUE(HasDefaultModel(raster::BandLayout::kGray));
   EXPECT_THROW(LoadModelOrDefault("/nonexistent/model.yml", raster::BandLayout::kRgb), InputError);
   EXPECT_EQ(LoadModelOrDefault("", raster::BandLayout::kRgb).dims(), model.dims());
+}
+
+// One bundled model per band layout, the gray one per GSD range: each is
+// of its layout, its features suit the GSDs it is picked for (Gabor
+// wavelengths >= 2.5 px at the coarsest, features.h), and it is parsed once.
+TEST(DefaultModel, OnePerBandLayoutAndGsd) {
+  struct Case {
+    raster::BandLayout layout;
+    double gsd_m;
+    const char* file;
+  };
+  const Case cases[] = {{raster::BandLayout::kRgb, 0.3, "default_rgb.yaml"},
+                        {raster::BandLayout::kGray, 0.5, "default_gray.yaml"},
+                        {raster::BandLayout::kGray, 1.0, "default_gray.yaml"},
+                        {raster::BandLayout::kGray, 5.0, "default_gray_coarse.yaml"},
+                        {raster::BandLayout::kGray, 10.0, "default_gray_coarse.yaml"},
+                        {raster::BandLayout::kRgbNir, 5.0, "default_rgbn.yaml"}};
+  for (const Case& c : cases) {
+    const Model& m = DefaultModel(c.layout, c.gsd_m, "image");
+    EXPECT_EQ(m.layout, c.layout) << c.file;
+    EXPECT_EQ(m.feature_names, FeatureNames(m.features, c.layout)) << c.file;
+    for (double w : m.features.gabor_wavelengths_m) EXPECT_GE(w / c.gsd_m, 2.5) << c.file;
+    EXPECT_EQ(&m, &DefaultModel(c.layout, c.gsd_m)) << "parsed once";
+    const std::string_view yaml = DefaultModelYaml(c.layout, c.gsd_m);
+    EXPECT_NE(yaml.find(std::string("band_layout: ") + raster::BandLayoutName(c.layout)),
+              std::string_view::npos)
+        << c.file;
+    int named = 0;
+    for (const BundledModel& b : BundledModels())
+      named += yaml == b.yaml && b.file == std::string(c.file);
+    EXPECT_EQ(named, 1) << c.file;
+  }
+  EXPECT_NE(&DefaultModel(raster::BandLayout::kGray, 0.5),
+            &DefaultModel(raster::BandLayout::kGray, 10.0));
+  EXPECT_EQ(&DefaultModel(raster::BandLayout::kGray), &DefaultModel(raster::BandLayout::kGray, 0.5))
+      << "GSD unknown: the finest";
+}
+
+// A model of another band layout: the documented mappings apply (rgbn image,
+// rgb model: bands 1-3; colour image, gray model: the luma), the rest is a
+// one-line error naming both layouts.
+TEST(DefaultModel, BandLayoutMappingsAndErrors) {
+  raster::Image rgbn;
+  rgbn.layout = raster::BandLayout::kRgbNir;
+  rgbn.colour = cv::Mat(4, 4, CV_8UC3, cv::Scalar(60, 90, 120));
+  rgbn.nir = cv::Mat(4, 4, CV_8UC1, cv::Scalar(200));
+  rgbn.valid = cv::Mat(4, 4, CV_8UC1, cv::Scalar(255));
+  const Model& rgb_model = DefaultModel(raster::BandLayout::kRgb);
+  raster::Image image = rgbn;
+  const std::string note = rgb_model.FitImage(&image, "naip.tif");
+  EXPECT_EQ(image.layout, raster::BandLayout::kRgb);
+  EXPECT_NE(note.find("bands 1-3"), std::string::npos) << note;
+  EXPECT_NE(note.find("naip.tif"), std::string::npos) << note;
+  EXPECT_EQ(rgb_model.FitImage(&image, "naip.tif"), "") << "nothing to map";
+  EXPECT_THROW(rgb_model.CheckCompatible(raster::BandLayout::kRgbNir, "naip.tif"),
+               IncompatibleError)
+      << "the classifier itself takes only its own layout";
+
+  const Model& gray_model = DefaultModel(raster::BandLayout::kGray, 0.5);
+  image = rgbn;
+  EXPECT_NE(gray_model.FitImage(&image, "naip.tif").find("luma"), std::string::npos);
+  EXPECT_EQ(image.layout, raster::BandLayout::kGray);
+
+  // Gray imagery, RGB+NIR model: nothing to map from.
+  const Model& rgbn_model = DefaultModel(raster::BandLayout::kRgbNir);
+  for (const raster::BandLayout from : {raster::BandLayout::kGray, raster::BandLayout::kRgb}) {
+    try {
+      rgbn_model.CheckCanFit(from, "pan.tif");
+      FAIL() << "no mapping to rgbn";
+    } catch (const IncompatibleError& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+      EXPECT_NE(m.find("pan.tif"), std::string::npos) << m;
+      EXPECT_NE(m.find(std::string("'") + raster::BandLayoutName(from) + "'"), std::string::npos)
+          << m;
+      EXPECT_NE(m.find("'rgbn'"), std::string::npos) << m;
+    }
+  }
+  image = rgbn;
+  raster::MapToLayout(&image, raster::BandLayout::kGray);
+  EXPECT_THROW(rgb_model.FitImage(&image, "pan.tif"), IncompatibleError);
 }
 
 // Road precision, recall and IoU of the default model in a window of an

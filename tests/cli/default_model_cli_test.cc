@@ -4,8 +4,11 @@
 #include <gtest/gtest.h>
 #include <ogr_spatialref.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <vector>
+
+#include "survey/classify/default_model.h"
 
 #include "cli_support.h"
 #include "test_support.h"
@@ -59,34 +62,70 @@ TEST(CliDefaultModel, ExtractFindsRoadsOnRealImagery) {
   EXPECT_GE(points, 8u) << "intersections";
 }
 
-TEST(CliDefaultModel, FourBandImageWithoutModelIsRefused) {
-  testing::TempDir tmp;
-  // A georeferenced 4-band (R, G, B, NIR) GeoTIFF at 0.5 m.
+// A georeferenced `bands`-band Byte GeoTIFF (R, G, B, NIR or gray) of
+// `size` px at `gsd` m, each band a flat value with a brighter cross.
+void WriteBands(const std::string& path, int bands, int size, double gsd) {
   GDALAllRegister();
-  // PHOTOMETRIC=MINISBLACK: GDAL's default would make the fourth band alpha.
+  // PHOTOMETRIC=MINISBLACK: GDAL's default would make a fourth band alpha.
   char* options[] = {const_cast<char*>("PHOTOMETRIC=MINISBLACK"), nullptr};
   GDALDataset* ds = GetGDALDriverManager()->GetDriverByName("GTiff")->Create(
-      tmp.Path("rgbn.tif").c_str(), 64, 64, 4, GDT_Byte, options);
+      path.c_str(), size, size, bands, GDT_Byte, options);
   ASSERT_NE(ds, nullptr);
-  double gt[6] = {362000.0, 0.5, 0.0, 4105000.0, 0.0, -0.5};
+  double gt[6] = {362000.0, gsd, 0.0, 4105000.0, 0.0, -gsd};
   ds->SetGeoTransform(gt);
   OGRSpatialReference srs;
   srs.importFromEPSG(32615);
   ds->SetSpatialRef(&srs);
-  std::vector<unsigned char> band(64 * 64);
-  for (int b = 1; b <= 4; ++b) {
-    std::fill(band.begin(), band.end(), static_cast<unsigned char>(80 + 10 * b));
-    ASSERT_EQ(
-        ds->GetRasterBand(b)->RasterIO(GF_Write, 0, 0, 64, 64, band.data(), 64, 64, GDT_Byte, 0, 0),
-        CE_None);
+  std::vector<unsigned char> band(static_cast<size_t>(size) * size);
+  for (int b = 1; b <= bands; ++b) {
+    for (int y = 0; y < size; ++y) {
+      for (int x = 0; x < size; ++x) {
+        const bool cross = std::abs(x - size / 2) < 3 || std::abs(y - size / 2) < 3;
+        band[static_cast<size_t>(y) * size + x] =
+            static_cast<unsigned char>((cross ? 140 : 70) + 10 * b);
+      }
+    }
+    ASSERT_EQ(ds->GetRasterBand(b)->RasterIO(
+                  GF_Write, 0, 0, size, size, band.data(), size, size, GDT_Byte, 0, 0),
+              CE_None);
   }
   GDALClose(ds);
+}
+
+// Every band layout has a bundled default; a given model of another layout
+// is used through the documented band mapping (rgbn image, rgb model: bands
+// 1-3), or refused in one line naming both layouts, writing nothing.
+TEST(CliDefaultModel, EveryBandLayoutAndModelsOfAnotherLayout) {
+  testing::TempDir tmp;
+  WriteBands(tmp.Path("rgbn_5m.tif"), 4, 256, 5.0);
+  WriteBands(tmp.Path("rgbn.tif"), 4, 128, 0.5);
+  WriteBands(tmp.Path("gray.tif"), 1, 128, 0.5);
+  WriteBands(tmp.Path("gray_10m.tif"), 1, 256, 10.0);
+  for (const char* image : {"rgbn_5m.tif", "gray.tif", "gray_10m.tif"}) {
+    for (const char* verb : {"extract", "classify"}) {
+      const std::string out = std::string(verb) == "extract" ? "out.geojson" : "out.tif";
+      Result r = RunSurvey(std::string(verb) + " " + tmp.Path(image) + " -o " + tmp.Path(out), tmp);
+      EXPECT_EQ(r.exit_code, 0) << verb << " " << image << ": " << r.err;
+    }
+  }
+  // The bundled RGB model as a model file.
+  {
+    const std::string_view yaml = classify::DefaultModelYaml(raster::BandLayout::kRgb, 0.5);
+    std::ofstream(tmp.Path("rgb.yml")) << yaml;
+  }
+  Result mapped = RunSurvey("extract " + tmp.Path("rgbn.tif") + " -m " + tmp.Path("rgb.yml") +
+                                " -o " + tmp.Path("mapped.geojson"),
+                            tmp);
+  EXPECT_EQ(mapped.exit_code, 0) << mapped.err;
+  EXPECT_NE(mapped.err.find("classified on bands 1-3 (R, G, B)"), std::string::npos) << mapped.err;
   for (const char* verb : {"extract", "classify"}) {
-    const std::string out = std::string(verb) == "extract" ? "out.geojson" : "out.tif";
-    Result r =
-        RunSurvey(std::string(verb) + " " + tmp.Path("rgbn.tif") + " -o " + tmp.Path(out), tmp);
+    const std::string out = std::string(verb) == "extract" ? "refused.geojson" : "refused.tif";
+    Result r = RunSurvey(std::string(verb) + " " + tmp.Path("gray.tif") + " -m " +
+                             tmp.Path("rgb.yml") + " -o " + tmp.Path(out),
+                         tmp);
     EXPECT_EQ(r.exit_code, 4) << verb << ": " << r.err;
-    ExpectOneErrorLine(r, "bundled default model is for 'rgb'");
+    ExpectOneErrorLine(
+        r, "has band layout 'gray' (1 colour bands) but the model was trained on 'rgb'");
     std::ifstream written(tmp.Path(out));
     EXPECT_FALSE(written.good()) << verb << " wrote " << out;
   }

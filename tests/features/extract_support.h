@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -13,14 +14,19 @@
 
 namespace survey::testing {
 
-// Reads all of `path`, extracts with default options at its geodesic GSD;
-// the image read is left in `image` when given.
-inline features::ExtractResult ExtractWithDefaultModel(const std::string& path,
-                                                       raster::Image* image = nullptr) {
+// Reads all of `path`, extracts with default options at its geodesic GSD
+// with the bundled model of its band layout and GSD (or, with `as_layout`,
+// mapped to that layout first: raster::MapToLayout); the image read is left
+// in `image` when given.
+inline features::ExtractResult ExtractWithDefaultModel(
+    const std::string& path,
+    raster::Image* image = nullptr,
+    std::optional<raster::BandLayout> as_layout = std::nullopt) {
   raster::RasterReader reader(path);
   raster::Image read = reader.ReadAll();
+  if (as_layout) raster::MapToLayout(&read, *as_layout);
   const double gsd = read.georef.GsdMetres(read.colour.cols, read.colour.rows);
-  features::NetworkExtractor extractor(classify::DefaultModel(read.layout, path),
+  features::NetworkExtractor extractor(classify::DefaultModel(read.layout, gsd, path),
                                        features::ExtractOptions{});
   features::ExtractResult r;
   extractor.Extract(read, gsd, &r);

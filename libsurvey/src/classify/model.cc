@@ -139,19 +139,49 @@ int Model::ComponentCount(ClassCode code) const {
       classes.begin(), classes.end(), [&](const ClassModel& c) { return c.code == code; }));
 }
 
+namespace {
+
+std::string LayoutMismatch(raster::BandLayout image_layout,
+                           raster::BandLayout model_layout,
+                           const std::string& what) {
+  return StrCat(what,
+                " has band layout '",
+                raster::BandLayoutName(image_layout),
+                "' (",
+                raster::ColourBandCount(image_layout),
+                " colour bands) but the model was trained on '",
+                raster::BandLayoutName(model_layout),
+                "' (",
+                raster::ColourBandCount(model_layout),
+                " colour bands) and no band mapping applies (only rgbn -> rgb and rgb/rgbn -> "
+                "gray): train a model for this imagery");
+}
+
+}  // namespace
+
 void Model::CheckCompatible(raster::BandLayout image_layout, const std::string& what) const {
-  if (image_layout != layout) {
-    throw IncompatibleError(StrCat(what,
-                                   " has band layout '",
-                                   raster::BandLayoutName(image_layout),
-                                   "' (",
-                                   raster::ColourBandCount(image_layout),
-                                   " colour bands) but the model was trained on '",
-                                   raster::BandLayoutName(layout),
-                                   "' (",
-                                   raster::ColourBandCount(layout),
-                                   " colour bands): train a model for this imagery"));
+  if (image_layout != layout) throw IncompatibleError(LayoutMismatch(image_layout, layout, what));
+}
+
+void Model::CheckCanFit(raster::BandLayout image_layout, const std::string& what) const {
+  if (!raster::CanMapLayout(image_layout, layout)) {
+    throw IncompatibleError(LayoutMismatch(image_layout, layout, what));
   }
+}
+
+std::string Model::FitImage(raster::Image* image, const std::string& what) const {
+  const raster::BandLayout from = image->layout;
+  if (from == layout) return "";
+  CheckCanFit(from, what);
+  raster::MapToLayout(image, layout);
+  return StrCat(what,
+                " is '",
+                raster::BandLayoutName(from),
+                "' and the model '",
+                raster::BandLayoutName(layout),
+                "': ",
+                layout == raster::BandLayout::kGray ? "classified on its luma (Rec. 601)"
+                                                    : "classified on bands 1-3 (R, G, B)");
 }
 
 void Model::Save(const std::string& path) const {

@@ -66,6 +66,7 @@ class TilePipeline {
             try {
               const raster::Tile tile = grid.At(order_[k]);
               raster::Image image = reader->Read(tile.window + origin);
+              model.FitImage(&image, "the tile");
               out.features.index = tile.index;
               const bool any_valid = cv::countNonZero(image.valid) > 0;
               if (any_valid) {
@@ -214,9 +215,11 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
   raster::CheckPlausibleGsd(gsd_m, source.files().front());
   const cv::Rect window = raster::ClipWindow(
       o.window, cv::Size(source.width(), source.height()), source.files().front());
-  const classify::Model model =
-      classify::LoadModelOrDefault(o.model_path, source.info().layout, source.files().front());
-  model.CheckCompatible(source.info().layout, source.files().front());
+  const classify::Model model = classify::LoadModelOrDefault(
+      o.model_path, source.info().layout, gsd_m, source.files().front());
+  // The tiles are mapped to the model's band layout if they need it
+  // (classify::Model::FitImage).
+  model.CheckCanFit(source.info().layout, source.files().front());
   const int overlap_px = static_cast<int>(std::ceil(o.overlap_m / gsd_m));
   const raster::TileGrid grid(window.width,
                               window.height,
@@ -287,7 +290,7 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
     record.crs_wkt = source.georef().crs_wkt;
     record.extraction_parameters_json = parameters;
     if (o.model_path.empty()) {
-      const std::string_view yaml = classify::DefaultModelYaml();
+      const std::string_view yaml = classify::DefaultModelYaml(source.info().layout, gsd_m);
       record.model_hash = Sha256Hex(yaml.data(), yaml.size());
     } else {
       record.model_hash = Sha256OfFile(o.model_path);

@@ -59,6 +59,38 @@ int ColourBandCount(BandLayout layout) {
   return 0;
 }
 
+bool CanMapLayout(BandLayout from, BandLayout to) {
+  return from == to || (from == BandLayout::kRgbNir && to == BandLayout::kRgb) ||
+         to == BandLayout::kGray;
+}
+
+void MapToLayout(Image* image, BandLayout to) {
+  if (image->layout == to) return;
+  if (!CanMapLayout(image->layout, to)) {
+    throw IncompatibleError(StrCat("no band mapping from '",
+                                   BandLayoutName(image->layout),
+                                   "' to '",
+                                   BandLayoutName(to),
+                                   "'"));
+  }
+  if (to == BandLayout::kGray) {
+    // Rec. 601 luma of the BGR planes, rounded (the bundled gray model's
+    // training pan, libsurvey/models/labels/drawing/pan.py).
+    cv::Mat gray(image->colour.size(), CV_8UC1);
+    for (int y = 0; y < gray.rows; ++y) {
+      const uint8_t* c = image->colour.ptr<uint8_t>(y);
+      uint8_t* g = gray.ptr<uint8_t>(y);
+      for (int x = 0; x < gray.cols; ++x, c += 3) {
+        const double luma = 0.114 * c[0] + 0.587 * c[1] + 0.299 * c[2];
+        g[x] = static_cast<uint8_t>(std::min(255.0, std::floor(luma + 0.5)));
+      }
+    }
+    image->colour = gray;
+  }
+  image->nir.release();
+  image->layout = to;
+}
+
 struct RasterReader::Impl {
   GDALDataset* dataset = nullptr;
   std::vector<int> colour_bands;  // GDAL band indices in R, G, B(, NIR) or gray order

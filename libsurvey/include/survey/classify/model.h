@@ -63,8 +63,17 @@ struct Model {
   // Entries of a class: 1, or K for a mixture.
   int ComponentCount(ClassCode code) const;
 
-  // Throws IncompatibleError if an image's band layout is not the model's.
+  // Throws IncompatibleError if an image's band layout is not the model's;
+  // the one-line message names `what` and both layouts.
   void CheckCompatible(raster::BandLayout image_layout, const std::string& what) const;
+  // The same, but passes when a band mapping (raster::CanMapLayout) makes
+  // the image fit (FitImage), for a reader that applies it to every tile.
+  void CheckCanFit(raster::BandLayout image_layout, const std::string& what) const;
+  // Makes `image` fit the model: nothing when it has the model's layout,
+  // else the documented band mapping (raster::MapToLayout: rgbn -> rgb drops
+  // NIR, rgb/rgbn -> gray takes the luma). Returns a one-line note saying
+  // which mapping was applied ("" when none); throws as CheckCompatible.
+  std::string FitImage(raster::Image* image, const std::string& what) const;
 
   // Writes the YAML model atomically (util/atomic_file.h): a failure, a
   // full disk included, leaves an existing file as it was. Throws

@@ -88,6 +88,18 @@ class RasterReader {
   std::vector<double> scale_max_;
 };
 
+// The band mappings that let an image be classified by a model of another
+// layout (documented in the README's band layout section):
+//   rgbn -> rgb    the first three bands (R, G, B); near infrared dropped
+//   rgb, rgbn -> gray   Rec. 601 luma Y = 0.299 R + 0.587 G + 0.114 B, rounded
+//                  (how the bundled gray model's training pan was made)
+// None from gray to colour, nor to rgbn (colour or near infrared cannot be
+// made up): those need a model trained for the imagery.
+bool CanMapLayout(BandLayout from, BandLayout to);
+// Maps `image` in place to layout `to` (nothing when it has it already).
+// Throws IncompatibleError naming both layouts if !CanMapLayout.
+void MapToLayout(Image* image, BandLayout to);
+
 // Convenience: opens and reads the whole raster.
 Image ReadImage(const std::string& path);
 
