@@ -18,11 +18,12 @@ extern const char kDefaultRgbNirModelYaml[];
 }  // namespace internal
 
 const char* const kDefaultModelSummary =
-    "the bundled model for the image's band layout and GSD (libsurvey/models/default_*.yaml): "
-    "rgb trained with `survey train` on hand-drawn labels over real 0.3-0.45 m imagery "
-    "(Joplin 2009/2011, Puerto Rico 2017, Las Vegas west half); gray on pan synthesised "
-    "from the same images (under 2.5 m) or from NAIP (2.5 m and coarser); rgbn on "
-    "hand-drawn labels over three NAIP years at 5 m";
+    "the bundled model of the image's band layout and GSD, libsurvey/models/: "
+    "default_rgb.yaml (trained with `survey train` on hand-drawn labels over real 0.3-0.45 m "
+    "imagery: Joplin 2009/2011, Puerto Rico 2017, Las Vegas west half), default_gray.yaml "
+    "(gray under 2.5 m: pan synthesised from the same images), default_gray_coarse.yaml "
+    "(gray from 2.5 m: NAIP pan and Chicago SPOT), default_rgbn.yaml (R, G, B, NIR: three "
+    "NAIP years at 5 m)";
 
 namespace {
 

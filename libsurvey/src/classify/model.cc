@@ -153,8 +153,10 @@ std::string LayoutMismatch(raster::BandLayout image_layout,
                 raster::BandLayoutName(model_layout),
                 "' (",
                 raster::ColourBandCount(model_layout),
-                " colour bands) and no band mapping applies (only rgbn -> rgb and rgb/rgbn -> "
-                "gray): train a model for this imagery");
+                raster::CanMapLayout(image_layout, model_layout)
+                    ? " colour bands): map its bands first (Model::FitImage)"
+                    : " colour bands) and no band mapping applies (only rgbn -> rgb and "
+                      "rgb/rgbn -> gray): train a model for this imagery");
 }
 
 }  // namespace
