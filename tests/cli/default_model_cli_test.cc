@@ -129,6 +129,20 @@ TEST(CliDefaultModel, EveryBandLayoutAndModelsOfAnotherLayout) {
     std::ifstream written(tmp.Path(out));
     EXPECT_FALSE(written.good()) << verb << " wrote " << out;
   }
+  // Ingest maps every tile the same way, and refuses before it creates the
+  // store.
+  Result ingested =
+      RunSurvey("ingest " + tmp.Path("rgbn.tif") + " -m " + tmp.Path("rgb.yml") + " --db " +
+                    tmp.Path("mapped.gpkg") + " --survey a --date 2020-01-01 --threads 1 -q",
+                tmp);
+  EXPECT_EQ(ingested.exit_code, 0) << ingested.err;
+  Result refused =
+      RunSurvey("ingest " + tmp.Path("gray.tif") + " -m " + tmp.Path("rgb.yml") + " --db " +
+                    tmp.Path("refused.gpkg") + " --survey a --date 2020-01-01 --threads 1 -q",
+                tmp);
+  EXPECT_EQ(refused.exit_code, 4) << refused.err;
+  ExpectOneErrorLine(refused, "but the model was trained on 'rgb'");
+  EXPECT_FALSE(std::ifstream(tmp.Path("refused.gpkg")).good()) << "no store left behind";
 }
 
 }  // namespace
