@@ -14,12 +14,17 @@
 //                                                     images' luma
 //   gray    default_gray_coarse.yaml      >= 2.5      pan synthesised from the
 //                                                     NAIP images (5 and 10 m)
-//                                                     and their hand labels
+//                                                     and their hand labels,
+//                                                     and hand labels over the
+//                                                     south of the Chicago SPOT
+//                                                     tile (10 m)
 //   rgbn    default_rgbn.yaml             any         hand-drawn labels over
 //                                                     three NAIP years (5 m)
 //
 // Their features are in metres (features.h): the RGB and fine gray models
-// suit 0.3-1 m imagery, the coarse gray and RGB+NIR ones 2.5-12 m.
+// suit 0.3-1 m imagery, the coarse gray one 2.5-12 m and the RGB+NIR one up
+// to 6 m (their shortest Gabor wavelengths, 30 and 15 m, need >= 2.5 px);
+// coarser imagery is refused by the feature extraction (IncompatibleError).
 #pragma once
 
 #include <string>
