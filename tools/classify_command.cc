@@ -56,6 +56,7 @@ CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* o) {
                 o->classifier.coarse_to_fine,
                 "Classify even pixels first, re-classify only class borders (faster on smooth "
                 "label maps)");
+  AddAdaptOptions(sub, &o->adapt, &o->adapt_options);
   sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
   return sub;
 }
@@ -97,6 +98,8 @@ int RunClassify(const ClassifyOptions& o) {
   raster::Image image = ReadInputImage(o.image, o.window, o.gsd_m, &window);
   if (o.model.empty()) model = classify::DefaultModel(image.layout, o.image);
   model.CheckCompatible(image.layout, o.image);
+  if (o.adapt) o.adapt_options.Check();
+  model = AdaptIfAsked(model, o.adapt, o.adapt_options, image, image.gsd_m, "classify", o.quiet);
   const auto t0 = std::chrono::steady_clock::now();
   classify::ImageClassifier classifier(model, o.classifier);
   cv::Mat labels;

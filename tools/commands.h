@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "survey/classify/adapt.h"
 #include "survey/classify/classifier.h"
 #include "survey/classify/features.h"
 #include "survey/classify/labels.h"
@@ -67,6 +68,8 @@ struct ClassifyOptions {
   std::vector<int> window;
   double gsd_m = 0.0;
   classify::ClassifierOptions classifier;
+  bool adapt = false;  // classify/adapt.h, per image
+  classify::AdaptOptions adapt_options;
   bool quiet = false;
 };
 CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* options);
@@ -80,6 +83,8 @@ struct ExtractOptions {
   std::vector<int> window;
   double gsd_m = 0.0;
   features::ExtractOptions extract;
+  bool adapt = false;  // classify/adapt.h, per image
+  classify::AdaptOptions adapt_options;
   bool quiet = false;
 };
 CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* options);
@@ -182,6 +187,23 @@ struct ReadWindow {
 // The extraction core's thresholds as flags (survey extract and ingest):
 // filter, spur pruning and working resolution, defaults shown in --help.
 void AddExtractionOptions(CLI::App* sub, features::ExtractOptions* options);
+
+// --adapt and its tuning flags (classify/adapt.h), for classify, extract
+// and ingest.
+void AddAdaptOptions(CLI::App* sub, bool* adapt, classify::AdaptOptions* options);
+
+// The model adapted to `image` (at the resolution it will be classified at)
+// when `adapt`, else `model`; prints the adaptation's one-line summary, or
+// its warning when it falls back to `model`, on stderr (`verb` prefixes it;
+// the warning is printed even when quiet). Also returns the report.
+classify::Model AdaptIfAsked(const classify::Model& model,
+                             bool adapt,
+                             const classify::AdaptOptions& options,
+                             const raster::Image& image,
+                             double gsd_m,
+                             const char* verb,
+                             bool quiet,
+                             classify::AdaptReport* report = nullptr);
 
 // Reads an image (optionally a window) and its GSD (override > georef);
 // throws InputError if no GSD is known.

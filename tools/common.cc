@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 
 #include "survey/raster/window.h"
@@ -88,6 +89,50 @@ cv::Mat RasterizeLabelsFor(const std::string& vector_path,
       vector_path, image.georef, image.colour.size(), image.gsd_m, options, &count);
   if (count == 0) throw InputError(StrCat(vector_path, ": empty label set (no features)"));
   return labels;
+}
+
+void AddAdaptOptions(CLI::App* sub, bool* adapt, classify::AdaptOptions* o) {
+  sub->add_flag("--adapt",
+                *adapt,
+                "Adapt the model to this imagery first: MAP re-estimation of the class means, "
+                "covariances and priors by EM on a pixel sample, with the model as the prior "
+                "(classify/adapt.h); falls back to the model with a warning when it does not "
+                "converge or collapses a class");
+  sub->add_option("--adapt-relevance",
+                  o->relevance,
+                  "Prior weight of each class entry as a fraction of the sample: larger keeps "
+                  "the adapted model nearer the given one (0, 1]")
+      ->capture_default_str();
+  sub->add_option("--adapt-max-shift",
+                  o->max_shift,
+                  "Largest class-mean shift, Mahalanobis units of the model's covariance "
+                  "(0, 100]")
+      ->capture_default_str();
+  sub->add_option("--adapt-samples", o->max_samples, "Pixels sampled for adaptation [1000, 1e7]")
+      ->capture_default_str();
+}
+
+classify::Model AdaptIfAsked(const classify::Model& model,
+                             bool adapt,
+                             const classify::AdaptOptions& options,
+                             const raster::Image& image,
+                             double gsd_m,
+                             const char* verb,
+                             bool quiet,
+                             classify::AdaptReport* report) {
+  if (!adapt) return model;
+  classify::AdaptReport local;
+  classify::AdaptReport& r = report ? *report : local;
+  classify::Model adapted = classify::AdaptToImage(model, image, gsd_m, options, &r);
+  if (!r.applied) {
+    std::fprintf(stderr,
+                 "survey: warning: %s: %s; classifying with the unadapted model\n",
+                 verb,
+                 r.warning.c_str());
+  } else if (!quiet) {
+    std::fprintf(stderr, "%s: %s\n", verb, r.Summary().c_str());
+  }
+  return adapted;
 }
 
 void AddExtractionOptions(CLI::App* sub, features::ExtractOptions* o) {

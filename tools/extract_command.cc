@@ -147,6 +147,7 @@ CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* o) {
       ->expected(4);
   sub->add_option("--gsd", o->gsd_m, "Metres per pixel (overrides the georeferencing)");
   AddExtractionOptions(sub, &o->extract);
+  AddAdaptOptions(sub, &o->adapt, &o->adapt_options);
   sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
   return sub;
 }
@@ -166,6 +167,18 @@ int RunExtract(const ExtractOptions& o) {
   raster::Image image = ReadInputImage(o.image, o.window, o.gsd_m);
   if (o.model.empty()) model = classify::DefaultModel(image.layout, o.image);
   model.CheckCompatible(image.layout, o.image);
+  if (o.adapt) {
+    o.adapt_options.Check();
+    // Sampled at the working resolution the extractor classifies at.
+    const int scale = features::WorkingScale(o.extract, image.gsd_m);
+    model = AdaptIfAsked(model,
+                         true,
+                         o.adapt_options,
+                         scale > 1 ? raster::ReduceImage(image, scale) : image,
+                         image.gsd_m * scale,
+                         "extract",
+                         o.quiet);
+  }
   features::NetworkExtractor extractor(model, o.extract);
   features::ExtractResult result;
   extractor.Extract(image, image.gsd_m, &result);

@@ -74,6 +74,11 @@ CLI::App* AddIngestCommand(CLI::App& app, IngestOptions* o) {
       ->delimiter(',')
       ->expected(4);
   AddExtractionOptions(sub, &in.extract);
+  AddAdaptOptions(sub, &in.adapt, &in.adapt_options);
+  sub->add_option("--adapt-tiles",
+                  in.adapt_tiles,
+                  "Tiles (evenly spaced in tiling order) the survey's adaptation samples [1, 1024]")
+      ->capture_default_str();
   sub->add_flag("--quiet,-q", o->quiet, "No progress or summary on stderr");
   return sub;
 }
@@ -98,6 +103,17 @@ int RunIngest(const IngestOptions& o) {
     // main's error line goes on a line of its own.
     if (g_progress_open) std::fputc('\n', stderr);
     throw;
+  }
+  if (s.adapted && !s.adaptation.applied) {
+    if (g_progress_open) std::fputc('\n', stderr);
+    g_progress_open = false;
+    std::fprintf(stderr,
+                 "survey: warning: ingest: %s; the survey used the unadapted model\n",
+                 s.adaptation.warning.c_str());
+  } else if (s.adapted && !o.quiet) {
+    if (g_progress_open) std::fputc('\n', stderr);
+    g_progress_open = false;
+    std::fprintf(stderr, "ingest: %s\n", s.adaptation.Summary().c_str());
   }
   if (s.interrupted) {
     if (g_progress_open) std::fputc('\n', stderr);

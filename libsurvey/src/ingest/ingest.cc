@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <exception>
 #include <map>
 #include <mutex>
@@ -19,6 +20,7 @@
 #include "survey/ingest/sha256.h"
 #include "survey/ingest/tile_coverage.h"
 #include "survey/ingest/tile_features.h"
+#include "survey/raster/reduce.h"
 #include "survey/raster/survey_source.h"
 #include "survey/raster/window.h"
 #include "survey/util/error.h"
@@ -148,10 +150,62 @@ class TilePipeline {
   std::vector<std::thread> workers_;
 };
 
+// The model adapted to the survey (IngestOptions::adapt): a sample spread
+// over up to adapt_tiles tiles evenly spaced in tiling order, read at the
+// working resolution the extractor classifies at. Unreadable tiles are left
+// out of the sample (the pipeline reports them).
+classify::Model AdaptToSurvey(const raster::SurveySource& source,
+                              const raster::TileGrid& grid,
+                              const cv::Point& origin,
+                              const classify::Model& model,
+                              const IngestOptions& o,
+                              classify::AdaptReport* report) {
+  const int m = std::max(1, std::min(grid.size(), o.adapt_tiles));
+  const double gsd_m = source.info().gsd_m;
+  const int scale = features::WorkingScale(o.extract, gsd_m);
+  const int64_t per_tile = std::max<int64_t>(1000, o.adapt_options.max_samples / m);
+  auto reader = source.OpenReader();
+  classify::AdaptSample sample;
+  for (int i = 0; i < m; ++i) {
+    const int t = static_cast<int>((2 * static_cast<int64_t>(i) + 1) * grid.size() / (2 * m));
+    raster::Image image;
+    try {
+      image = reader->Read(grid.At(t).window + origin);
+    } catch (const InputError&) {
+      continue;
+    }
+    if (cv::countNonZero(image.valid) == 0) continue;
+    const raster::Image work = scale > 1 ? raster::ReduceImage(image, scale) : image;
+    classify::SampleFeatures(model, work, gsd_m * scale, per_tile, &sample);
+  }
+  return classify::Adapt(model, sample, o.adapt_options, report);
+}
+
+// SHA-256 of a model's class parameters (codes, priors, means, covariances
+// to 17 significant digits).
+std::string ClassParametersHash(const classify::Model& model) {
+  std::string text;
+  char buf[32];
+  for (const auto& c : model.classes) {
+    text += StrCat(static_cast<int>(c.code), ":");
+    auto put = [&](double v) {
+      std::snprintf(buf, sizeof(buf), "%.17g,", v);
+      text += buf;
+    };
+    put(c.prior);
+    for (Eigen::Index i = 0; i < c.mean.size(); ++i) put(c.mean[i]);
+    for (Eigen::Index i = 0; i < c.covariance.size(); ++i) put(c.covariance.data()[i]);
+    text += ";";
+  }
+  return Sha256Hex(text.data(), text.size());
+}
+
 std::string ParametersJson(const IngestOptions& o,
                            int overlap_px,
                            const cv::Rect& window,
-                           const raster::SurveySource& source) {
+                           const raster::SurveySource& source,
+                           const classify::Model& model,
+                           const classify::AdaptReport& adaptation) {
   JsonWriter w;
   w.BeginObject();
   w.Key("tile_size_px").Int(o.tile_size_px).Key("overlap_m").Double(o.overlap_m);
@@ -163,6 +217,21 @@ std::string ParametersJson(const IngestOptions& o,
   w.Key("model").String(o.model_path.empty() ? "default" : o.model_path);
   w.Key("extract");
   features::WriteOptionsJson(o.extract, &w);
+  // Only when asked, so earlier surveys' parameters stay as they were.
+  if (o.adapt) {
+    const classify::AdaptOptions& a = o.adapt_options;
+    w.Key("adapt").BeginObject();
+    w.Key("relevance").Double(a.relevance).Key("max_shift").Double(a.max_shift);
+    w.Key("max_variance_ratio").Double(a.max_variance_ratio);
+    w.Key("max_prior_ratio").Double(a.max_prior_ratio);
+    w.Key("max_iterations").Int(a.max_iterations).Key("tolerance").Double(a.tolerance);
+    w.Key("adapt_covariances").Bool(a.adapt_covariances);
+    w.Key("adapt_priors").Bool(a.adapt_priors);
+    w.Key("max_samples").Int(a.max_samples).Key("tiles").Int(o.adapt_tiles);
+    w.Key("samples").Int(adaptation.samples).Key("applied").Bool(adaptation.applied);
+    w.Key("adapted_model_sha256").String(ClassParametersHash(model));
+    w.EndObject();
+  }
   w.Key("stitch_max_gap_m").Double(o.stitch.max_gap_m);
   w.Key("stitch_max_turn_deg").Double(o.stitch.max_turn_deg);
   // Only when there are some, so earlier surveys' parameters stay as they were.
@@ -193,6 +262,9 @@ void IngestOptions::Check() const {
     throw OptionError("--window takes COL,ROW,WIDTH,HEIGHT with non-negative values");
   terrain.Check();
   extract.Check();
+  if (adapt) adapt_options.Check();
+  if (adapt_tiles < 1 || adapt_tiles > 1024)
+    throw OptionError(StrCat("--adapt-tiles must be in [1, 1024], not ", adapt_tiles));
   stitch.Check();
   lineage.Check();
   store.Check();
@@ -214,7 +286,7 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
   raster::CheckPlausibleGsd(gsd_m, source.files().front());
   const cv::Rect window = raster::ClipWindow(
       o.window, cv::Size(source.width(), source.height()), source.files().front());
-  const classify::Model model =
+  classify::Model model =
       classify::LoadModelOrDefault(o.model_path, source.info().layout, source.files().front());
   model.CheckCompatible(source.info().layout, source.files().front());
   const int overlap_px = static_cast<int>(std::ceil(o.overlap_m / gsd_m));
@@ -225,10 +297,15 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
                               features::TileAlignment(o.extract, gsd_m));
   // Pixels are relative to the window from here on.
   const geo::Georegistration geo(source.georef().OfWindow(window.x, window.y), o.terrain);
-  const std::string parameters = ParametersJson(o, overlap_px, window, source);
+  IngestSummary summary;
+  if (o.adapt) {
+    model = AdaptToSurvey(source, grid, window.tl(), model, o, &summary.adaptation);
+    summary.adapted = true;
+  }
+  const std::string parameters =
+      ParametersJson(o, overlap_px, window, source, model, summary.adaptation);
 
   store::Store st(o.db_path, store::OpenMode::kCreate, o.store);
-  IngestSummary summary;
   summary.tiles_total = grid.size();
   summary.skipped_unreadable = source.skipped();
   std::set<std::string> completed;

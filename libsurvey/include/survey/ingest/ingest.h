@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "survey/classify/adapt.h"
 #include "survey/features/extract.h"
 #include "survey/geo/georegistration.h"
 #include "survey/ingest/lineage.h"
@@ -60,6 +61,17 @@ struct IngestOptions {
   // all. Tiles are anchored at its top-left corner.
   cv::Rect window;
   features::ExtractOptions extract;
+  // Per-survey adaptation of the model (classify/adapt.h): estimated once,
+  // before the first tile, on adapt_options.max_samples pixels spread over
+  // up to adapt_tiles tiles evenly spaced in tiling order (the same tiles
+  // for every shard and run), then fixed for all tiles, so tiling, shards
+  // and --resume stay deterministic. The survey's parameters record it
+  // ("adapt": options, samples, whether it applied and the SHA-256 of the
+  // adapted class parameters); a fallback to the given model is reported in
+  // IngestSummary::adaptation.
+  bool adapt = false;
+  classify::AdaptOptions adapt_options;
+  int adapt_tiles = 16;  // [1, 1024]
   StitchOptions stitch;
   LineageOptions lineage;
   store::StoreOptions store;
@@ -108,6 +120,8 @@ struct IngestSummary {
   bool interrupted = false;  // options.stop was set before the last tile
   bool lineage_matched = false;
   LineageResult lineage;
+  bool adapted = false;  // options.adapt was set: `adaptation` holds its report
+  classify::AdaptReport adaptation;
 };
 
 // Throws OptionError for bad options (also: --resume with options other

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# Leave-one-region-out measurement of the classifier's adaptation (README
+# "Adaptation to new imagery"). For each real region with street truth
+# (Joplin: both mosaics against tests/data/joplin_roads.geojson; Las Vegas:
+# the SpaceNet centrelines), a model is trained as tools/train_default_model.sh
+# trains the bundled one but without that region's labels, then `survey
+# extract` runs on the region without and with --adapt, and `survey eval`
+# scores it (junction P/R/F1 within 8 m, completeness/correctness within 3 m,
+# APLS). The in-region row is the bundled model (trained with the region).
+# Prints a Markdown table. Not run in CI. Usage, from anywhere:
+#   bash tools/loro.sh [path/to/survey] [work-dir]
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+survey="${1:-build/tools/survey}"
+work="${2:-$(mktemp -d)}"
+data="${SURVEY_DATA_DIR:-../shared/data}"
+labels=libsurvey/models/labels
+[[ -x "$survey" ]] || { echo "no survey binary at $survey (pass its path)" >&2; exit 2; }
+[[ -d "$data/joplin" ]] || { echo "no imagery at $data (set SURVEY_DATA_DIR)" >&2; exit 3; }
+mkdir -p "$work"
+
+j09="$data/joplin/joplin_2009_utm15n.tif"
+j11="$data/joplin/joplin_2011_utm15n.tif"
+pr="$data/puerto_rico/pr_2017_pre_utm19n.tif"
+vegas="$data/vegas/vegas_img0_rgb.tif"
+joplin_truth=tests/data/joplin_roads.geojson
+vegas_truth="$data/vegas/vegas_img0_roads.geojson"
+
+# The bundled model's options (tools/train_default_model.sh).
+[[ -f "$work/no_joplin.yml" ]] || "$survey" train -q --components 3 \
+  -i "$pr" --vector-labels "$labels/puerto_rico_2017_pre.geojson" \
+  -i "$vegas" --vector-labels "$labels/vegas_west.geojson" \
+  -o "$work/no_joplin.yml"
+[[ -f "$work/no_vegas.yml" ]] || "$survey" train -q --components 3 \
+  -i "$j09" --vector-labels "$labels/joplin_2009_west.geojson" \
+  -i "$j11" --vector-labels "$labels/joplin_2011_east.geojson" \
+  -i "$pr" --vector-labels "$labels/puerto_rico_2017_pre.geojson" \
+  -o "$work/no_vegas.yml"
+
+# row NAME IMAGE TRUTH MODEL-ARGS...: extract, eval, one table row.
+row() {
+  local name="$1" image="$2" truth="$3"
+  shift 3
+  local out="$work/$(echo "$name" | tr -c 'A-Za-z0-9\n' '_')"
+  "$survey" extract "$image" "$@" -o "$out.geojson" -q 2> "$out.log" || { cat "$out.log" >&2; exit 1; }
+  "$survey" eval --pred "$out.geojson" --truth "$truth" -q --report "$out.json"
+  /usr/bin/python3 - "$name" "$out.json" "$out.log" <<'EOF'
+import json, sys
+r = json.load(open(sys.argv[2]))
+j, c, a = r["junctions"], r["centrelines"], r["apls"]
+note = " (fell back)" if "warning" in open(sys.argv[3]).read() else ""
+print("| %s%s | %d/%d/%d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |" % (
+    sys.argv[1], note, j["matched"], j["pred_count"], j["truth_count"], j["precision"],
+    j["recall"], j["f1"], c["completeness"], c["correctness"], a["apls"]))
+EOF
+}
+
+echo "| region, model | matched/pred/truth | P | R | F1 | compl. 3 m | corr. 3 m | APLS |"
+echo "|---|---|---|---|---|---|---|---|"
+for year in 2009 2011; do
+  img="$data/joplin/joplin_${year}_utm15n.tif"
+  row "Joplin $year, bundled (trained with Joplin)" "$img" "$joplin_truth"
+  row "Joplin $year, bundled --adapt" "$img" "$joplin_truth" --adapt
+  row "Joplin $year, without Joplin" "$img" "$joplin_truth" -m "$work/no_joplin.yml"
+  row "Joplin $year, without Joplin --adapt" "$img" "$joplin_truth" -m "$work/no_joplin.yml" --adapt
+done
+row "Vegas, bundled (trained with Vegas west)" "$vegas" "$vegas_truth"
+row "Vegas, bundled --adapt" "$vegas" "$vegas_truth" --adapt
+row "Vegas, without Vegas" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml"
+row "Vegas, without Vegas --adapt" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml" --adapt
