@@ -43,7 +43,12 @@ CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* o) {
                   o->truth_vector,
                   "Truth vector labels to evaluate against (rasterised as in training)");
   AddVectorLabelOptions(sub, &o->vector);
-  sub->add_option("--report", o->report, "Write the accuracy JSON here ('-' = stdout, default)");
+  sub->add_option("--report",
+                  o->report,
+                  "Write the report JSON here ('-' = stdout, the default with truth): accuracy "
+                  "with truth, and always the diagnostics: class fractions, per class the median "
+                  "squared Mahalanobis distance of its pixels over the chi-square median "
+                  "(domain_ratio: about 1 in the model's domain), the adaptation's report");
   sub->add_option("--window", o->window, "Classify only this pixel window: COL,ROW,WIDTH,HEIGHT")
       ->delimiter(',')
       ->expected(4);
@@ -72,7 +77,7 @@ int RunClassify(const ClassifyOptions& o) {
   std::filesystem::path pp(preview);
   const std::string overlay = (pp.parent_path() / pp.stem()).string() + "_overlay.png";
   const bool evaluate = !o.truth.empty() || !o.truth_vector.empty();
-  const bool report_to_file = evaluate && !o.report.empty() && o.report != "-";
+  const bool report_to_file = !o.report.empty() && o.report != "-";
   CheckOutputsAreNotInputs({{"-o", o.output},
                             {"--preview", preview},
                             {"--preview (overlay)", overlay},
@@ -99,7 +104,9 @@ int RunClassify(const ClassifyOptions& o) {
   if (o.model.empty()) model = classify::DefaultModel(image.layout, o.image);
   model.CheckCompatible(image.layout, o.image);
   if (o.adapt) o.adapt_options.Check();
-  model = AdaptIfAsked(model, o.adapt, o.adapt_options, image, image.gsd_m, "classify", o.quiet);
+  classify::AdaptReport adaptation;
+  model = AdaptIfAsked(
+      model, o.adapt, o.adapt_options, image, image.gsd_m, "classify", o.quiet, &adaptation);
   const auto t0 = std::chrono::steady_clock::now();
   classify::ImageClassifier classifier(model, o.classifier);
   cv::Mat labels;
@@ -118,13 +125,26 @@ int RunClassify(const ClassifyOptions& o) {
 
   std::optional<classify::ClassificationReport> report;
   std::string json;
+  // Diagnostics (class fractions, out-of-domain figures, the adaptation)
+  // go into the report, which --report alone also asks for.
+  const bool diagnose = evaluate || !o.report.empty() || o.adapt;
+  std::optional<Diagnostics> diagnostics;
+  if (diagnose) {
+    diagnostics = Diagnose(model, image, image.gsd_m, labels, o.adapt ? &adaptation : nullptr);
+  }
   if (evaluate) {
     const cv::Mat truth = !o.truth.empty() ? ReadAlignedLabels(o.truth, o.image, window)
                                            : RasterizeLabelsFor(o.truth_vector, image, o.vector);
     report = classify::EvaluateClassification(labels, truth);
-    json = report->ToJson(2) + "\n";
-    if (report_file) report_file->Write(json);
+    // The accuracy object with the diagnostics as one more member.
+    json = report->ToJson(2);
+    const size_t end = json.find_last_of('}');
+    SURVEY_CHECK(end != std::string::npos);
+    json = json.substr(0, end) + ",\n\"diagnostics\": " + diagnostics->Json() + "\n}\n";
+  } else if (!o.report.empty()) {
+    json = diagnostics->Json() + "\n";
   }
+  if (report_file) report_file->Write(json);
   outputs.Commit();
 
   if (!o.quiet) {
@@ -137,6 +157,14 @@ int RunClassify(const ClassifyOptions& o) {
                  o.output.c_str(),
                  preview.c_str(),
                  overlay.c_str());
+  }
+  if (diagnostics && !o.quiet) {
+    std::fprintf(stderr, "classify: %s\n", diagnostics->Summary().c_str());
+  }
+  if (!report && o.report == "-") {
+    std::fwrite(json.data(), 1, json.size(), stdout);
+    std::fflush(stdout);
+    if (std::ferror(stdout)) throw OutputError("cannot write the report to stdout");
   }
   if (report) {
     if (!report_to_file) {

@@ -5,6 +5,7 @@
 
 #include "survey/raster/window.h"
 #include "survey/util/error.h"
+#include "survey/util/json_writer.h"
 
 #include "commands.h"
 
@@ -133,6 +134,108 @@ classify::Model AdaptIfAsked(const classify::Model& model,
     std::fprintf(stderr, "%s: %s\n", verb, r.Summary().c_str());
   }
   return adapted;
+}
+
+Diagnostics Diagnose(const classify::Model& model,
+                     const raster::Image& image,
+                     double gsd_m,
+                     const cv::Mat& labels,
+                     const classify::AdaptReport* adaptation) {
+  Diagnostics d;
+  d.adaptation = adaptation;
+  int64_t counts[256] = {0};
+  for (int r = 0; r < labels.rows; ++r) {
+    const uint8_t* p = labels.ptr<uint8_t>(r);
+    for (int c = 0; c < labels.cols; ++c) ++counts[p[c]];
+  }
+  const int64_t valid = static_cast<int64_t>(labels.total()) - counts[classify::kNodata];
+  const double den = valid > 0 ? static_cast<double>(valid) : 1.0;
+  for (classify::ClassCode c : classify::kClasses) d.fractions.emplace_back(c, counts[c] / den);
+  d.unclassified = counts[classify::kUnclassified] / den;
+  if (adaptation && adaptation->applied) {
+    d.domain = adaptation->domain_after;
+  } else if (adaptation) {
+    d.domain = adaptation->domain_before;
+  } else {
+    // A small sample: the whole-image Gabor work again, then 8192 pixels.
+    classify::AdaptSample sample;
+    classify::SampleFeatures(model, image, gsd_m, 8192, &sample);
+    d.domain = classify::DiagnoseDomain(model, sample);
+  }
+  return d;
+}
+
+std::string Diagnostics::Json() const {
+  JsonWriter w(2);
+  w.BeginObject();
+  w.Key("class_fractions").BeginObject();
+  for (const auto& [c, f] : fractions) w.Key(classify::ClassName(c)).Double(f, 4);
+  w.Key("unclassified").Double(unclassified, 4);
+  w.EndObject();
+  w.Key("domain");
+  domain.WriteJson(&w);
+  if (adaptation) {
+    w.Key("adaptation");
+    adaptation->WriteJson(&w);
+  }
+  w.EndObject();
+  return w.str();
+}
+
+std::string Diagnostics::Summary() const {
+  std::string s = "classes";
+  for (const auto& [c, f] : fractions) {
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), " %s %.1f%%", classify::ClassName(c), 100.0 * f);
+    s += buf;
+  }
+  char buf[160];
+  std::snprintf(buf,
+                sizeof(buf),
+                ", unclassified %.1f%%; out of domain (median d2 / chi-square median):",
+                100.0 * unclassified);
+  s += buf;
+  for (const auto& c : domain.classes) {
+    std::snprintf(buf, sizeof(buf), " %s x%.1f", classify::ClassName(c.code), c.domain_ratio);
+    s += buf;
+  }
+  return s;
+}
+
+std::string NothingFoundWarning(const Diagnostics& d, cv::Size working_size, bool adapted) {
+  if (working_size.width < 512 || working_size.height < 512) return "";
+  double road = 0.0;
+  for (const auto& [c, f] : d.fractions) {
+    if (c == classify::kRoad) road = f;
+  }
+  const double worst = d.domain.WorstRatio();
+  std::string cause;
+  char buf[200];
+  if (road < 0.02) {
+    std::snprintf(buf, sizeof(buf), "only %.1f%% of the pixels are road", 100.0 * road);
+    cause = buf;
+  } else if (road > 0.5) {
+    std::snprintf(buf, sizeof(buf), "%.0f%% of the pixels are road", 100.0 * road);
+    cause = buf;
+  } else {
+    std::snprintf(buf, sizeof(buf), "road is %.1f%% of the pixels", 100.0 * road);
+    cause = buf;
+  }
+  if (worst > 2.0) {
+    std::snprintf(
+        buf, sizeof(buf), ", and the classes lie up to x%.1f outside the model's domain", worst);
+    cause += buf;
+  }
+  return StrCat("no intersections found in ",
+                working_size.width,
+                "x",
+                working_size.height,
+                " px: ",
+                cause,
+                ": the model likely does not suit this imagery; ",
+                adapted ? "" : "try --adapt, or ",
+                "train a model for it with `survey train` (road centrelines as --vector-labels "
+                "lines with a few polygons of the other classes are enough)");
 }
 
 void AddExtractionOptions(CLI::App* sub, features::ExtractOptions* o) {

@@ -167,21 +167,25 @@ int RunExtract(const ExtractOptions& o) {
   raster::Image image = ReadInputImage(o.image, o.window, o.gsd_m);
   if (o.model.empty()) model = classify::DefaultModel(image.layout, o.image);
   model.CheckCompatible(image.layout, o.image);
+  // Adaptation and diagnostics see the image at the working resolution the
+  // extractor classifies at.
+  const int scale = features::WorkingScale(o.extract, image.gsd_m);
+  const raster::Image work = scale > 1 ? raster::ReduceImage(image, scale) : image;
+  classify::AdaptReport adaptation;
   if (o.adapt) {
     o.adapt_options.Check();
-    // Sampled at the working resolution the extractor classifies at.
-    const int scale = features::WorkingScale(o.extract, image.gsd_m);
-    model = AdaptIfAsked(model,
-                         true,
-                         o.adapt_options,
-                         scale > 1 ? raster::ReduceImage(image, scale) : image,
-                         image.gsd_m * scale,
-                         "extract",
-                         o.quiet);
+    model = AdaptIfAsked(
+        model, true, o.adapt_options, work, image.gsd_m * scale, "extract", o.quiet, &adaptation);
   }
   features::NetworkExtractor extractor(model, o.extract);
   features::ExtractResult result;
   extractor.Extract(image, image.gsd_m, &result);
+  const bool none = result.network.intersections.empty();
+  std::optional<Diagnostics> diagnostics;
+  if (!o.quiet || none) {
+    diagnostics =
+        Diagnose(model, work, image.gsd_m * scale, result.labels, o.adapt ? &adaptation : nullptr);
+  }
   geojson.Write(features::NetworkToGeoJson(result.network, image.georef));
   if (stages) WriteDebugImages(stages->path(), image, result);
   geojson.Sync();
@@ -201,6 +205,12 @@ int RunExtract(const ExtractOptions& o) {
                  t.graph_ms,
                  t.describe_ms,
                  o.output.c_str());
+    std::fprintf(stderr, "extract: %s\n", diagnostics->Summary().c_str());
+  }
+  if (none) {
+    const std::string warning =
+        NothingFoundWarning(*diagnostics, result.labels.size(), o.adapt && adaptation.applied);
+    if (!warning.empty()) std::fprintf(stderr, "survey: warning: extract: %s\n", warning.c_str());
   }
   return 0;
 }

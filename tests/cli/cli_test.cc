@@ -96,6 +96,59 @@ TEST(Cli, TrainClassifyRoundTrip) {
   EXPECT_FALSE(cv::imread(tmp.Path("out_overlay.png")).empty());
 }
 
+// --adapt and the diagnostics: the report holds the class fractions, the
+// out-of-domain figures and the adaptation's report; a brighter copy of the
+// image (another sensor) is out of the model's domain, and adapting brings
+// the road stripe back.
+TEST(Cli, ClassifyAdaptAndDiagnostics) {
+  testing::TempDir tmp;
+  WriteStripes(tmp);
+  ASSERT_EQ(TrainStripes(tmp).exit_code, 0);
+  Result r = RunSurvey("classify " + tmp.Path("rgb.tif") + " -m " + tmp.Path("m.yml") + " -o " +
+                           tmp.Path("out.tif") + " --report " + tmp.Path("report.json"),
+                       tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string report = testing::Slurp(tmp.Path("report.json"));
+  EXPECT_NE(report.find("\"class_fractions\""), std::string::npos) << report;
+  EXPECT_NE(report.find("\"domain_ratio\""), std::string::npos) << report;
+  EXPECT_NE(r.err.find("out of domain"), std::string::npos) << r.err;
+
+  raster::GeoRef ref;
+  const raster::Image image = raster::ReadImage(tmp.Path("rgb.tif"));
+  cv::Mat bright;
+  image.colour.convertTo(bright, CV_8U, 1.0, 25.0);
+  raster::WriteGeoTiff(tmp.Path("bright.tif"), bright, image.georef);
+  r = RunSurvey("classify " + tmp.Path("bright.tif") + " -m " + tmp.Path("m.yml") + " -o " +
+                    tmp.Path("plain.tif") + " -q --majority-passes 0",
+                tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunSurvey("classify " + tmp.Path("bright.tif") + " -m " + tmp.Path("m.yml") + " -o " +
+                    tmp.Path("adapted.tif") + " --majority-passes 0 --adapt --report " +
+                    tmp.Path("adapted.json"),
+                tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("adapted ("), std::string::npos) << r.err;
+  EXPECT_NE(testing::Slurp(tmp.Path("adapted.json")).find("\"adaptation\""), std::string::npos);
+  const cv::Mat plain = raster::ReadLabelRaster(tmp.Path("plain.tif"), &ref);
+  const cv::Mat adapted = raster::ReadLabelRaster(tmp.Path("adapted.tif"), &ref);
+  const cv::Rect road(8, 8, 48, 112);  // inside the first stripe
+  const int plain_road = cv::countNonZero(plain(road) == classify::kRoad);
+  const int adapted_road = cv::countNonZero(adapted(road) == classify::kRoad);
+  std::printf("road pixels of the road stripe: %d unadapted, %d adapted (of %d)\n",
+              plain_road,
+              adapted_road,
+              road.area());
+  EXPECT_GT(adapted_road, plain_road);
+  EXPECT_GT(adapted_road, road.area() * 7 / 10);  // measured 77%
+
+  // Bad adaptation options are usage errors naming the option.
+  r = RunSurvey("classify " + tmp.Path("rgb.tif") + " -m " + tmp.Path("m.yml") + " -o " +
+                    tmp.Path("x.tif") + " --adapt --adapt-relevance 0",
+                tmp);
+  EXPECT_NE(r.exit_code, 0);
+  ExpectOneErrorLine(r, "relevance");
+}
+
 TEST(Cli, BadInputGetsOneLineAndExitThree) {
   testing::TempDir tmp;
   WriteStripes(tmp);

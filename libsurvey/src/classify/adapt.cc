@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <limits>
 
 #include "survey/classify/features.h"
@@ -158,10 +157,9 @@ void SampleFeatures(const Model& model,
       image.valid.empty() ? static_cast<int64_t>(w) * h : cv::countNonZero(image.valid);
   if (valid == 0) return;
   // A square grid of step s with about valid / s^2 <= max_samples points.
-  const int step = std::max(
-      1,
-      static_cast<int>(std::ceil(std::sqrt(static_cast<double>(valid) /
-                                           static_cast<double>(max_samples)))));
+  const int step = std::max(1,
+                            static_cast<int>(std::ceil(std::sqrt(
+                                static_cast<double>(valid) / static_cast<double>(max_samples)))));
   FeatureExtractor extractor(model.features);
   extractor.Prepare(image, gsd_m);
   SURVEY_CHECK(extractor.names() == model.feature_names)
@@ -226,12 +224,8 @@ std::string DomainReport::Summary() const {
   for (const auto& c : classes) {
     if (!s.empty()) s += ", ";
     char buf[96];
-    std::snprintf(buf,
-                  sizeof(buf),
-                  "%s %.1f%% (x%.1f)",
-                  ClassName(c.code),
-                  100.0 * c.mass,
-                  c.domain_ratio);
+    std::snprintf(
+        buf, sizeof(buf), "%s %.1f%% (x%.1f)", ClassName(c.code), 100.0 * c.mass, c.domain_ratio);
     s += buf;
   }
   char buf[64];
@@ -337,12 +331,7 @@ Model Adapt(const Model& model,
             const AdaptSample& sample,
             const AdaptOptions& options_in,
             AdaptReport* report) {
-  AdaptOptions options = options_in;
-  if (const char* e = std::getenv("SURVEY_ADAPT_COV")) options.adapt_covariances = atoi(e);
-  if (const char* e = std::getenv("SURVEY_ADAPT_W")) options.adapt_priors = atoi(e);
-  if (const char* e = std::getenv("SURVEY_ADAPT_R")) options.relevance = atof(e);
-  if (const char* e = std::getenv("SURVEY_ADAPT_SHIFT")) options.max_shift = atof(e);
-  if (const char* e = std::getenv("SURVEY_ADAPT_FREQ")) options.adapt_road_frequency = atoi(e);
+  const AdaptOptions& options = options_in;
   options.Check();
   AdaptReport local;
   AdaptReport& rep = report ? *report : local;
@@ -354,7 +343,8 @@ Model Adapt(const Model& model,
   const size_t kn = prior.size();
   const std::vector<ClassCode> codes = CodesOf(model);
   rep.domain_before = DiagnoseDomain(model, sample);
-  auto fill_classes = [&](const Model& adapted, const std::vector<double>& shift,
+  auto fill_classes = [&](const Model& adapted,
+                          const std::vector<double>& shift,
                           const std::vector<uint8_t>& clamped) {
     rep.classes.clear();
     for (ClassCode code : codes) {
@@ -380,8 +370,8 @@ Model Adapt(const Model& model,
     return model;
   };
   if (n < 20 * d) {
-    return refuse(StrCat("adaptation needs at least ", 20 * d, " valid samples, the image gave ",
-                         n));
+    return refuse(
+        StrCat("adaptation needs at least ", 20 * d, " valid samples, the image gave ", n));
   }
 
   // The prior entries' factors, and which entries keep a frequency block.
@@ -414,9 +404,8 @@ Model Adapt(const Model& model,
     }
     Eigen::MatrixXd logp(n, static_cast<Eigen::Index>(kn));
     for (size_t k = 0; k < kn; ++k) {
-      logp.col(k) = (-0.5 * (d2.col(k).array() + terms[k].log_det + d * log_2pi) +
-                     terms[k].log_w)
-                        .matrix();
+      logp.col(k) =
+          (-0.5 * (d2.col(k).array() + terms[k].log_det + d * log_2pi) + terms[k].log_w).matrix();
     }
     const Eigen::VectorXd row_max = logp.rowwise().maxCoeff();
     resp = (logp.colwise() - row_max).array().exp();
@@ -469,8 +458,8 @@ Model Adapt(const Model& model,
       if (!options.adapt_covariances) s = s0;
       s = 0.5 * (s + s.transpose());
       // Bounded covariance change along the prior's whitened axes.
-      const Eigen::MatrixXd l0inv = l0.triangularView<Eigen::Lower>().solve(
-          Eigen::MatrixXd::Identity(f, f));
+      const Eigen::MatrixXd l0inv =
+          l0.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(f, f));
       const Eigen::MatrixXd white = l0inv * s * l0inv.transpose();
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (white + white.transpose()));
       Eigen::VectorXd ev = eig.eigenvalues();
@@ -496,10 +485,6 @@ Model Adapt(const Model& model,
     }
     for (auto& c : current.classes) c.prior /= weight_sum;
     BoundClassPriors(prior, options.max_prior_ratio, &current.classes);
-    if (std::getenv("SURVEY_ADAPT_DEBUG")) {
-      const DomainReport dr = DiagnoseDomain(current, sample);
-      std::fprintf(stderr, "adapt it %d ll %.5f: %s\n", it, ll, dr.Summary().c_str());
-    }
   }
 
   for (const auto& c : current.classes) {
@@ -510,8 +495,8 @@ Model Adapt(const Model& model,
   rep.domain_after = DiagnoseDomain(current, sample);
   fill_classes(current, shift, clamped);
   if (!rep.converged) {
-    return refuse(StrCat("adaptation did not converge in ", options.max_iterations,
-                         " EM iterations"));
+    return refuse(
+        StrCat("adaptation did not converge in ", options.max_iterations, " EM iterations"));
   }
   for (const auto& c : rep.classes) {
     if (c.mass_before >= options.min_class_mass && c.mass_after < 0.5 * options.min_class_mass) {

@@ -1,0 +1,54 @@
+// The classifier's adaptation (classify/adapt.h) on real imagery: the Joplin
+// 2011 mosaic extracted with the bundled model adapted to it, scored against
+// the hand-drawn streets (tests/data/joplin_roads.geojson) as
+// joplin_test.cc scores the unadapted model. tools/loro.sh measures the
+// leave-one-region-out case (a model trained without Joplin; README
+// "Adaptation to new imagery").
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "survey/classify/adapt.h"
+#include "survey/classify/default_model.h"
+#include "survey/eval/evaluate.h"
+#include "survey/features/extract.h"
+#include "survey/raster/raster.h"
+
+#include "extract_support.h"
+#include "test_support.h"
+
+namespace survey::features {
+namespace {
+
+TEST(AdaptJoplin, AdaptedBundledModelOn2011) {
+  SURVEY_REQUIRE_DATA(path, "joplin/joplin_2011_utm15n.tif");
+  raster::RasterReader reader(path);
+  const raster::Image image = reader.ReadAll();
+  const double gsd = image.georef.GsdMetres(image.colour.cols, image.colour.rows);
+  classify::AdaptReport report;
+  const classify::Model model = classify::AdaptToImage(
+      classify::DefaultModel(image.layout, path), image, gsd, classify::AdaptOptions{}, &report);
+  std::printf("Joplin 2011: %s\n", report.Summary().c_str());
+  ASSERT_TRUE(report.applied) << report.warning;
+  NetworkExtractor extractor(model, ExtractOptions{});
+  ExtractResult r;
+  extractor.Extract(image, gsd, &r);
+  testing::TempDir dir;
+  const std::string pred = dir.Path("adapted.geojson");
+  std::ofstream(pred) << NetworkToGeoJson(r.network, image.georef);
+  const eval::EvaluationReport e = eval::EvaluateFiles(
+      {pred, std::string(SURVEY_SOURCE_DIR) + "/tests/data/joplin_roads.geojson", ""},
+      eval::EvaluationOptions{});
+  testing::PrintEvaluation("Joplin 2011, bundled model adapted", e);
+  // Measured 2026-12-21 (tools/loro.sh): 18 of 27 matched, P 0.720 R 0.667
+  // F1 0.692, completeness 0.745, correctness 0.738, APLS 0.426 (unadapted:
+  // F1 0.754). Floors a little under.
+  EXPECT_GE(e.junctions.f1, 0.62);
+  EXPECT_GE(e.centrelines.completeness, 0.68);
+  EXPECT_GE(e.centrelines.correctness, 0.66);
+  EXPECT_GE(e.apls.apls, 0.36);
+}
+
+}  // namespace
+}  // namespace survey::features
