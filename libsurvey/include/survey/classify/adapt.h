@@ -64,7 +64,7 @@ struct AdaptOptions {
   double min_separation = 1.0;    // Mahalanobis units, [0, 10]
   // Samples taken from one image (AdaptToImage); a survey takes
   // samples_per_tile from each sampled tile. [1000, 10^7]
-  int64_t max_samples = 32768;
+  int64_t max_samples = 8192;
 
   void Check() const;  // throws OptionError naming the option
 };
