@@ -1,9 +1,11 @@
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 
 #include "survey/raster/window.h"
 #include "survey/util/error.h"
+#include "survey/util/json_writer.h"
 
 #include "commands.h"
 
@@ -94,6 +96,152 @@ cv::Mat RasterizeLabelsFor(const std::string& vector_path,
       vector_path, image.georef, image.colour.size(), image.gsd_m, options, &count);
   if (count == 0) throw InputError(StrCat(vector_path, ": empty label set (no features)"));
   return labels;
+}
+
+void AddAdaptOptions(CLI::App* sub, bool* adapt, classify::AdaptOptions* o) {
+  sub->add_flag("--adapt",
+                *adapt,
+                "Adapt the model to this imagery first: MAP re-estimation of the class means, "
+                "covariances and priors by EM on a pixel sample, with the model as the prior "
+                "(classify/adapt.h); falls back to the model with a warning when it does not "
+                "converge or collapses a class");
+  sub->add_option("--adapt-relevance",
+                  o->relevance,
+                  "Prior weight of each class entry as a fraction of the sample: larger keeps "
+                  "the adapted model nearer the given one (0, 1]")
+      ->capture_default_str();
+  sub->add_option("--adapt-max-shift",
+                  o->max_shift,
+                  "Largest class-mean shift, Mahalanobis units of the model's covariance "
+                  "(0, 100]")
+      ->capture_default_str();
+  sub->add_option("--adapt-samples", o->max_samples, "Pixels sampled for adaptation [1000, 1e7]")
+      ->capture_default_str();
+}
+
+classify::Model AdaptIfAsked(const classify::Model& model,
+                             bool adapt,
+                             const classify::AdaptOptions& options,
+                             const raster::Image& image,
+                             double gsd_m,
+                             const char* verb,
+                             bool quiet,
+                             classify::AdaptReport* report) {
+  if (!adapt) return model;
+  classify::AdaptReport local;
+  classify::AdaptReport& r = report ? *report : local;
+  classify::Model adapted = classify::AdaptToImage(model, image, gsd_m, options, &r);
+  if (!r.applied) {
+    std::fprintf(stderr,
+                 "survey: warning: %s: %s; classifying with the unadapted model\n",
+                 verb,
+                 r.warning.c_str());
+  } else if (!quiet) {
+    std::fprintf(stderr, "%s: %s\n", verb, r.Summary().c_str());
+  }
+  return adapted;
+}
+
+Diagnostics Diagnose(const classify::Model& model,
+                     const raster::Image& image,
+                     double gsd_m,
+                     const cv::Mat& labels,
+                     const classify::AdaptReport* adaptation) {
+  Diagnostics d;
+  d.adaptation = adaptation;
+  int64_t counts[256] = {0};
+  for (int r = 0; r < labels.rows; ++r) {
+    const uint8_t* p = labels.ptr<uint8_t>(r);
+    for (int c = 0; c < labels.cols; ++c) ++counts[p[c]];
+  }
+  const int64_t valid = static_cast<int64_t>(labels.total()) - counts[classify::kNodata];
+  const double den = valid > 0 ? static_cast<double>(valid) : 1.0;
+  for (classify::ClassCode c : classify::kClasses) d.fractions.emplace_back(c, counts[c] / den);
+  d.unclassified = counts[classify::kUnclassified] / den;
+  if (adaptation && adaptation->applied) {
+    d.domain = adaptation->domain_after;
+  } else if (adaptation) {
+    d.domain = adaptation->domain_before;
+  } else {
+    // A small sample: the whole-image Gabor work again, then 8192 pixels.
+    classify::AdaptSample sample;
+    classify::SampleFeatures(model, image, gsd_m, 8192, &sample);
+    d.domain = classify::DiagnoseDomain(model, sample);
+  }
+  return d;
+}
+
+std::string Diagnostics::Json() const {
+  JsonWriter w(2);
+  w.BeginObject();
+  w.Key("class_fractions").BeginObject();
+  for (const auto& [c, f] : fractions) w.Key(classify::ClassName(c)).Double(f, 4);
+  w.Key("unclassified").Double(unclassified, 4);
+  w.EndObject();
+  w.Key("domain");
+  domain.WriteJson(&w);
+  if (adaptation) {
+    w.Key("adaptation");
+    adaptation->WriteJson(&w);
+  }
+  w.EndObject();
+  return w.str();
+}
+
+std::string Diagnostics::Summary() const {
+  std::string s = "classes";
+  for (const auto& [c, f] : fractions) {
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), " %s %.1f%%", classify::ClassName(c), 100.0 * f);
+    s += buf;
+  }
+  char buf[160];
+  std::snprintf(buf,
+                sizeof(buf),
+                ", unclassified %.1f%%; out of domain (median d2 / chi-square median):",
+                100.0 * unclassified);
+  s += buf;
+  for (const auto& c : domain.classes) {
+    std::snprintf(buf, sizeof(buf), " %s x%.1f", classify::ClassName(c.code), c.domain_ratio);
+    s += buf;
+  }
+  return s;
+}
+
+std::string NothingFoundWarning(const Diagnostics& d, cv::Size working_size, bool adapted) {
+  if (working_size.width < 512 || working_size.height < 512) return "";
+  double road = 0.0;
+  for (const auto& [c, f] : d.fractions) {
+    if (c == classify::kRoad) road = f;
+  }
+  const double worst = d.domain.WorstRatio();
+  std::string cause;
+  char buf[200];
+  if (road < 0.02) {
+    std::snprintf(buf, sizeof(buf), "only %.1f%% of the pixels are road", 100.0 * road);
+    cause = buf;
+  } else if (road > 0.5) {
+    std::snprintf(buf, sizeof(buf), "%.0f%% of the pixels are road", 100.0 * road);
+    cause = buf;
+  } else {
+    std::snprintf(buf, sizeof(buf), "road is %.1f%% of the pixels", 100.0 * road);
+    cause = buf;
+  }
+  if (worst > 2.0) {
+    std::snprintf(
+        buf, sizeof(buf), ", and the classes lie up to x%.1f outside the model's domain", worst);
+    cause += buf;
+  }
+  return StrCat("no intersections found in ",
+                working_size.width,
+                "x",
+                working_size.height,
+                " px: ",
+                cause,
+                ": the model likely does not suit this imagery; ",
+                adapted ? "" : "try --adapt, or ",
+                "train a model for it with `survey train` (road centrelines as --vector-labels "
+                "lines with a few polygons of the other classes are enough)");
 }
 
 void AddExtractionOptions(CLI::App* sub, features::ExtractOptions* o) {
