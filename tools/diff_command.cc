@@ -174,14 +174,16 @@ int RunDiff(const DiffCommandOptions& given) {
   char buf[256];
   std::snprintf(buf,
                 sizeof buf,
-                "misregistration (%.2f, %.2f) m +- %.2f, rotation %.3f deg +- %.3f, %d inliers",
+                "misregistration (%.2f, %.2f) m +- %.2f, rotation %.3f deg +- %.3f, %d inliers (%s)",
                 m.offset_m.x,
                 m.offset_m.y,
                 m.offset_sigma_m,
                 m.rotation_deg(),
                 m.rotation_sigma_rad * 180.0 / CV_PI,
-                m.pairs);
+                m.pairs,
+                m.method.empty() ? "none" : m.method.c_str());
   note(buf);
+  if (!m.note.empty()) note("misregistration " + m.note);
   std::string counts;
   for (int k = 0; k < diff::kKinds; ++k) {
     counts += StrCat(k ? ", " : "",

@@ -80,5 +80,115 @@ TEST(Misregistration, TranslationOnlyAndTooFewPairs) {
   EXPECT_THROW(EstimateMisregistration(fresh, reference, bad), OptionError);
 }
 
+// Winding streets (reference) and the newer survey seeing them through
+// truth^-1 with 0.3 m noise, every fifth street missing and two extra ones.
+void MakeLines(const Misregistration& truth,
+               int streets,
+               std::vector<AlignmentLine>* fresh,
+               std::vector<AlignmentLine>* reference,
+               uint32_t seed = 5) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < streets + 2; ++k) {
+    // A gently curving street of 60-160 m in a random direction.
+    const double heading = u(rng) * CV_PI, bend = (u(rng) - 0.5) * 0.02;
+    cv::Point2d p(-80 + 160 * u(rng), -80 + 160 * u(rng));
+    AlignmentLine line;
+    double a = heading;
+    const int vertices = 12 + static_cast<int>(20 * u(rng));
+    for (int i = 0; i < vertices; ++i) {
+      line.push_back(p);
+      p += 5.0 * cv::Point2d(std::cos(a), std::sin(a));
+      a += bend * 5.0;
+    }
+    if (k < streets) reference->push_back(line);
+    if (k % 5 == 4) continue;
+    AlignmentLine seen;
+    for (const cv::Point2d& q : line)
+      seen.push_back(truth.Invert(q) + cv::Point2d(noise(rng), noise(rng)));
+    fresh->push_back(seen);
+  }
+}
+
+double WorstOver(const Misregistration& m,
+                 const Misregistration& truth,
+                 const std::vector<AlignmentLine>& reference) {
+  double worst = 0.0;
+  for (const AlignmentLine& l : reference)
+    for (const cv::Point2d& p : l) worst = std::max(worst, cv::norm(m.Apply(truth.Invert(p)) - p));
+  return worst;
+}
+
+TEST(MisregistrationCentrelines, RecoversShiftsAndRotationFromFewStreets) {
+  // Shifts up to 12 m in every direction, with 0.3 deg of rotation, from 6
+  // streets (a scene with one or two intersections).
+  int trials = 0, estimated = 0;
+  for (const cv::Point2d shift : {cv::Point2d(0.0, 5.0),
+                                  cv::Point2d(0.0, -5.0),
+                                  cv::Point2d(3.0, 4.0),
+                                  cv::Point2d(-8.0, 9.0),
+                                  cv::Point2d(12.0, 0.0)}) {
+    for (uint32_t seed : {1u, 2u, 3u}) {
+      Misregistration truth;
+      truth.centre_m = {5, -5};
+      truth.offset_m = shift;
+      truth.rotation_rad = 0.3 * CV_PI / 180.0;
+      std::vector<AlignmentLine> fresh, reference;
+      MakeLines(truth, 6, &fresh, &reference, seed);
+      MisregistrationOptions o;
+      o.estimate_rotation = true;
+      const Misregistration m = EstimateMisregistrationFromCentrelines(fresh, reference, o);
+      ++trials;
+      if (m.pairs == 0) {
+        // Only when the streets happen to run one way.
+        EXPECT_NE(m.note.find("one way"), std::string::npos) << m.note;
+        continue;
+      }
+      EXPECT_EQ(m.method, "centrelines");
+      ++estimated;
+      EXPECT_LT(WorstOver(m, truth, reference), 0.5)
+          << "shift " << shift << " seed " << seed << ": got (" << m.offset_m.x << ", "
+          << m.offset_m.y << ") " << m.rotation_deg() << " deg";
+      // The noise's level, an honest (non-zero, small) uncertainty.
+      EXPECT_NEAR(m.sigma_m, 0.3, 0.15);
+      EXPECT_GT(m.offset_sigma_m, 0.0);
+      EXPECT_LT(m.offset_sigma_m, 0.3);
+      EXPECT_GT(m.rotation_sigma_rad, 0.0);
+    }
+  }
+  EXPECT_EQ(trials, 15);
+  EXPECT_GE(estimated, 13);
+}
+
+TEST(MisregistrationCentrelines, TranslationOnlyParallelStreetsAndTooFew) {
+  Misregistration truth;
+  truth.offset_m = {-2.0, 4.0};
+  std::vector<AlignmentLine> fresh, reference;
+  MakeLines(truth, 8, &fresh, &reference);
+  const Misregistration m = EstimateMisregistrationFromCentrelines(fresh, reference, {});
+  EXPECT_EQ(m.rotation_rad, 0.0);
+  EXPECT_NEAR(m.offset_m.x, -2.0, 0.2);
+  EXPECT_NEAR(m.offset_m.y, 4.0, 0.2);
+  // Parallel streets: the shift along them cannot be seen.
+  std::vector<AlignmentLine> along, along_ref;
+  for (int k = 0; k < 5; ++k) {
+    AlignmentLine l;
+    for (int i = 0; i < 40; ++i) l.push_back({-100.0 + 5 * i, 30.0 * k});
+    along_ref.push_back(l);
+    for (auto& p : l) p = truth.Invert(p);
+    along.push_back(l);
+  }
+  const Misregistration parallel = EstimateMisregistrationFromCentrelines(along, along_ref, {});
+  EXPECT_EQ(parallel.pairs, 0);
+  EXPECT_NE(parallel.note.find("one way"), std::string::npos) << parallel.note;
+  // A stub: too few samples.
+  const Misregistration none =
+      EstimateMisregistrationFromCentrelines({{{0, 0}, {10, 0}}}, along_ref, {});
+  EXPECT_EQ(none.pairs, 0);
+  EXPECT_EQ(none.offset_m, cv::Point2d(0, 0));
+  EXPECT_FALSE(none.note.empty());
+}
+
 }  // namespace
 }  // namespace survey::ingest

@@ -233,6 +233,7 @@ void DiffOptions::Check() const {
   };
   positive(search_radius_m, "search radius");
   positive(inlier_m, "inlier distance");
+  if (min_intersection_pairs < 1) throw OptionError("diff: min_intersection_pairs must be >= 1");
   positive(intersection_radius_m, "--intersection-radius-m");
   positive(road_buffer_m, "--road-buffer-m");
   positive(sample_step_m, "sample step");
@@ -388,7 +389,23 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     fresh.push_back({Cv(to_own[k]), to.intersections[k].n_branches()});
   for (size_t k = 0; k < from_pts.size(); ++k)
     reference.push_back({Cv(from_pts[k]), from.intersections[k].n_branches()});
-  const ingest::Misregistration a = ingest::EstimateMisregistration(fresh, reference, mo);
+  ingest::Misregistration a = ingest::EstimateMisregistration(fresh, reference, mo);
+  if (a.pairs < o.min_intersection_pairs) {
+    // Few intersections (winding streets, a small scene): the centrelines.
+    std::vector<ingest::AlignmentLine> fresh_lines, reference_lines;
+    for (const auto& l : to_own_lines) {
+      fresh_lines.emplace_back();
+      for (const Vec2& p : l) fresh_lines.back().push_back(Cv(p));
+    }
+    for (const auto& l : from_lines) {
+      reference_lines.emplace_back();
+      for (const Vec2& p : l) reference_lines.back().push_back(Cv(p));
+    }
+    const std::string few = StrCat(a.pairs, " intersection pairs");
+    a = ingest::EstimateMisregistrationFromCentrelines(fresh_lines, reference_lines, mo);
+    a.note = a.pairs > 0 ? StrCat("from centrelines: only ", few)
+                         : StrCat("none: only ", few, "; centrelines: ", a.note);
+  }
   result.misregistration = a;
   auto align = [&](const Vec2& p) { return Eig(a.Apply(Cv(p))); };
   std::vector<Vec2> to_pts;
@@ -772,7 +789,15 @@ std::string SummaryJson(const DiffResult& r) {
   w.Key("rotation_deg").Double(m.rotation_deg(), 5);
   w.Key("rotation_sigma_deg").Double(m.rotation_sigma_rad * 180.0 / CV_PI, 4);
   w.Key("scale").Double(m.scale, 8);
+  w.Key("offset_covariance_m2")
+      .BeginArray()
+      .Double(m.offset_cov_m2[0], 5)
+      .Double(m.offset_cov_m2[1], 5)
+      .Double(m.offset_cov_m2[2], 5)
+      .EndArray();
   w.Key("inliers").Int(m.pairs).Key("residual_rms_m").Double(m.rms_m, 4);
+  w.Key("method").String(m.method.empty() ? "none" : m.method);
+  if (!m.note.empty()) w.Key("note").String(m.note);
   w.EndObject();
   w.Key("from_intersections").Int(r.from_intersections);
   w.Key("to_intersections").Int(r.to_intersections);

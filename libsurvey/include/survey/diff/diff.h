@@ -7,6 +7,9 @@
 //     estimator lineage matching uses) of the newer ("to") survey's
 //     intersections onto the older's, with rotation (and optionally scale):
 //     A(to) ~ from. Everything of the newer survey is compared through A.
+//     With fewer than min_intersection_pairs inlier pairs, A comes from the
+//     roads' centrelines (EstimateMisregistrationFromCentrelines) instead;
+//     the summary's misregistration.method says which.
 //  2. Intersections: pairs within intersection_radius_m after A, closest
 //     first and one to one; equal branch counts whose azimuths (rotated by A)
 //     agree within max_azimuth_diff_deg under the best cyclic alignment are
@@ -62,6 +65,9 @@ struct DiffOptions {
   bool estimate_scale = false;
   double search_radius_m = 20.0;  // misregistration pair search
   double inlier_m = 3.0;
+  // Fewer intersection inlier pairs than this: the misregistration from the
+  // road centrelines instead (EstimateMisregistrationFromCentrelines).
+  int min_intersection_pairs = 8;
   double intersection_radius_m = 8.0;
   double max_azimuth_diff_deg = 30.0;
   double road_buffer_m = 5.0;

@@ -21,10 +21,33 @@
 // Uncertainty: sigma^2 = sum |residual|^2 / (2n - dof) over the n inlier
 // pairs (dof 2, 3 or 4); t's standard deviation per axis is sigma / sqrt(n),
 // theta's sigma / sqrt(sum |p_i - c|^2).
+//
+// From road centrelines (EstimateMisregistrationFromCentrelines), for scenes
+// with too few intersections (a hillside suburb of winding streets):
+//  1. Coarse: a truncated oriented chamfer score of the newer survey's
+//     centreline samples (every sample_step_m) against distance transforms of
+//     the reference centrelines (grid_m cells, one per direction band of
+//     22.5 deg, each holding the segments within 30 deg of it), over every
+//     translation within search_radius_m on a grid_m lattice; the best one
+//     (ties: the smallest shift).
+//  2. Fine: point-to-line ICP from there: each sample's nearest reference
+//     centreline point within inlier_m in a direction within direction_deg
+//     gives a residual along that centreline's normal; translation (and with
+//     estimate_rotation the rotation about c) by iteratively reweighted
+//     least squares (Huber, k = huber_m), `icp_iterations` times.
+// Uncertainty: sigma^2 = sum w r^2 / (n - dof) over the n matched samples,
+// covariance sigma^2 (J^T W J)^-1, samples taken as independent (the step
+// of 5 m keeps them roughly so; closer samples would understate it).
+// offset_sigma_m is the larger axis of the translation's covariance;
+// pairs counts the matched samples. The translation along a direction no
+// centreline crosses is unobservable: when the smaller eigenvalue of the
+// translation's information is under 1/25 of the larger (every road runs
+// one way), the result is the identity with pairs = 0 and `note` says why.
 #pragma once
 
 #include <opencv2/core.hpp>
 
+#include <string>
 #include <vector>
 
 namespace survey::ingest {
@@ -34,6 +57,9 @@ struct AlignmentPoint {
   int n_branches = 0;
 };
 
+// A centreline (road) in the same plane, vertices in order.
+using AlignmentLine = std::vector<cv::Point2d>;
+
 struct MisregistrationOptions {
   double search_radius_m = 20.0;
   double inlier_m = 3.0;
@@ -42,6 +68,13 @@ struct MisregistrationOptions {
   bool estimate_rotation = false;
   bool estimate_scale = false;  // only with estimate_rotation
   double max_rotation_deg = 5.0;
+  // Centrelines only.
+  double sample_step_m = 5.0;
+  double grid_m = 1.0;
+  double direction_deg = 30.0;
+  double huber_m = 1.0;
+  int icp_iterations = 15;
+  int min_samples = 20;
   void Check() const;  // throws OptionError
 };
 
@@ -55,6 +88,11 @@ struct Misregistration {
   double offset_sigma_m = 0.0;  // per axis
   double rotation_sigma_rad = 0.0;
   double rms_m = 0.0;  // of the inlier residuals
+  // "intersections", "centrelines" or "" (none: the identity).
+  std::string method;
+  std::string note;  // why there is no estimate, when there is none
+  // The translation's covariance, m^2: east-east, east-north, north-north.
+  double offset_cov_m2[3] = {0, 0, 0};
 
   double rotation_deg() const { return rotation_rad * 180.0 / CV_PI; }
   cv::Point2d Apply(const cv::Point2d& p) const;   // A(p)
@@ -68,5 +106,12 @@ struct Misregistration {
 Misregistration EstimateMisregistration(const std::vector<AlignmentPoint>& fresh,
                                         const std::vector<AlignmentPoint>& reference,
                                         const MisregistrationOptions& options);
+
+// The same transform from centrelines (see above). Scale is not estimated
+// (options.estimate_scale is ignored). Throws OptionError for bad options;
+// empty inputs or too few matched samples give the identity.
+Misregistration EstimateMisregistrationFromCentrelines(const std::vector<AlignmentLine>& fresh,
+                                                       const std::vector<AlignmentLine>& reference,
+                                                       const MisregistrationOptions& options);
 
 }  // namespace survey::ingest
