@@ -45,6 +45,23 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+// Files beside `path` that are its temporaries (util/atomic_file.h names
+// them `.<name>.*`) or its old-style `<path>.partial*`: what a failed or
+// killed write may leave behind.
+inline int TemporariesOf(const std::string& path) {
+  const std::filesystem::path p(path);
+  const std::string hidden = "." + p.filename().string() + ".";
+  const std::string partial = p.filename().string() + ".partial";
+  int n = 0;
+  std::error_code ec;
+  const std::filesystem::path folder = p.has_parent_path() ? p.parent_path() : ".";
+  for (const auto& e : std::filesystem::directory_iterator(folder, ec)) {
+    const std::string name = e.path().filename().string();
+    n += name.rfind(hidden, 0) == 0 || name.rfind(partial, 0) == 0;
+  }
+  return n;
+}
+
 }  // namespace survey::testing
 
 // Skips the test with a message when a real-data file is missing.

@@ -6,39 +6,14 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <optional>
 
 #include "survey/store/store.h"
+#include "survey/util/atomic_file.h"
 #include "survey/util/error.h"
 
 namespace survey::tools {
-namespace {
-
-// Writes `content` to path.partial and renames it over `path`.
-// TODO(lead): swap for the shared util atomic-write helper.
-void WriteFileAtomic(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".partial";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw OutputError(StrCat(path, ": cannot write"));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw OutputError(StrCat(path, ": cannot write (", ec.message(), ")"));
-  }
-}
-
-}  // namespace
 
 void DiffCommandOptions::Check() const {
   const bool one = !db.empty(), two = !from_db.empty() || !to_db.empty();
@@ -196,14 +171,17 @@ int RunDiff(const DiffCommandOptions& given) {
   note(StrCat("intersections/roads: ", counts));
   if (result.coverage_source != "tile_coverage") note(result.coverage_source);
 
+  // The files as one group: all written to temporaries first, renamed only
+  // after the layer (if asked) is committed; a failure leaves none.
   const std::string summary = diff::SummaryJson(result);
-  if (!o.output.empty()) WriteFileAtomic(o.output, diff::ChangesGeoJson(result));
-  if (!o.summary.empty()) WriteFileAtomic(o.summary, summary);
+  AtomicFileGroup files;
+  if (!o.output.empty()) files.WriteText(o.output, diff::ChangesGeoJson(result));
+  if (!o.summary.empty()) files.WriteText(o.summary, summary);
   if (!o.map.empty()) {
     const cv::Mat map = diff::DrawChangeMap(result, from, to, o.map_options);
     std::vector<uchar> png;
     if (!cv::imencode(".png", map, png)) throw OutputError(StrCat(o.map, ": cannot encode"));
-    WriteFileAtomic(o.map, std::string(png.begin(), png.end()));
+    files.WriteText(o.map, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
   }
   if (o.write_layer) {
     to_store.WriteChanges(
@@ -214,6 +192,7 @@ int RunDiff(const DiffCommandOptions& given) {
                 to_path,
                 " (layers change_intersections, change_roads)"));
   }
+  files.Commit();
   if (o.json) std::cout << summary;
   return 0;
 }

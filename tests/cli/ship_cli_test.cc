@@ -1,7 +1,13 @@
 // survey ship and survey verify as processes: exit codes, one error line,
 // nothing left behind, the source store unchanged.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -45,7 +51,7 @@ class ShipCli : public ::testing::Test {
   }
   void ExpectNothing(const std::string& output) const {
     EXPECT_FALSE(std::filesystem::exists(output));
-    EXPECT_FALSE(std::filesystem::exists(output + ".partial"));
+    EXPECT_EQ(testing::TemporariesOf(output), 0);
     EXPECT_FALSE(std::filesystem::exists(store::ShipManifestPath(output)));
   }
 
@@ -155,6 +161,87 @@ TEST_F(ShipCli, BadInputsExitWithTheirCodesAndLeaveNothing) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_EQ(RunSurvey("verify -q " + out, tmp_).exit_code, 0);
+}
+
+// Seeded SIGKILL trials of the `survey ship` process (issue 15: 20 of 20):
+// each kill, at a pseudo-random moment over 1.6 times an uninterrupted run,
+// leaves the target absent or one that verifies (never a partial file under
+// its name), the source store byte-identical, and at most the killed run's
+// hidden temporaries, which the next run removes.
+TEST_F(ShipCli, TwentySigkillTrialsLeaveNoPartialFileAndTheStoreUnchanged) {
+  const std::string output = tmp_.Path("killed.gpkg");
+  const std::string args = Ship(output, "--corridor " + track_ + " --buffer-m 120 --latest");
+  auto spawn = [&](bool overwrite) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      const std::string cmd =
+          std::string("exec ") + SURVEY_BINARY + " " + args + (overwrite ? " --overwrite" : "");
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    return pid;
+  };
+  const auto start = std::chrono::steady_clock::now();
+  int status = 0;
+  waitpid(spawn(false), &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "uninterrupted run failed";
+  const auto run_us = std::chrono::duration_cast<std::chrono::microseconds>(
+                          std::chrono::steady_clock::now() - start)
+                          .count();
+  const std::string first_manifest = Slurp(store::ShipManifestPath(output));
+  const unsigned range_us = static_cast<unsigned>(1.6 * static_cast<double>(run_us)) + 1;
+  unsigned seed = 20;
+  int complete = 0, absent = 0, left_temporaries = 0, killed = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    // Half the trials replace an existing file (--overwrite), half ship anew.
+    const bool overwrite = trial % 2 == 0;
+    if (!overwrite) {
+      std::filesystem::remove(output);
+      std::filesystem::remove(store::ShipManifestPath(output));
+    }
+    seed = seed * 1103515245u + 12345u;
+    const int delay_us = static_cast<int>((seed >> 8) % range_us);
+    const pid_t pid = spawn(overwrite);
+    ASSERT_GT(pid, 0);
+    usleep(static_cast<useconds_t>(delay_us));
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    killed += WIFSIGNALED(status);
+    EXPECT_EQ(Sha256OfFile(store_), store_sha256_) << "trial " << trial;
+    if (std::filesystem::exists(output)) {
+      store::ShipManifest manifest;
+      std::string error;
+      try {
+        store::OpenShipFile(output, &manifest);
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
+      EXPECT_EQ(error, "") << "trial " << trial << ", " << delay_us << " us";
+      ++complete;
+    } else {
+      ++absent;
+    }
+    left_temporaries += TemporariesOf(output) + TemporariesOf(store::ShipManifestPath(output)) > 0;
+  }
+  // The next run removes what the kills left and ships.
+  CliResult r = RunSurvey(args + " --overwrite", tmp_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(TemporariesOf(output), 0);
+  EXPECT_EQ(TemporariesOf(store::ShipManifestPath(output)), 0);
+  EXPECT_EQ(RunSurvey("verify -q " + output, tmp_).exit_code, 0);
+  std::printf(
+      "ship kill trials (uninterrupted run %lld us): %d killed, %d complete, %d without a target, "
+      "%d left hidden temporaries (removed by the next run)\n",
+      static_cast<long long>(run_us),
+      killed,
+      complete,
+      absent,
+      left_temporaries);
+  EXPECT_GE(killed, 10);  // the trials must interrupt, not just watch runs finish
+  EXPECT_FALSE(first_manifest.empty());
 }
 
 }  // namespace

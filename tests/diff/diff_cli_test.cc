@@ -112,7 +112,7 @@ TEST(DiffCli, SelfDiffBadInputAndOutputs) {
   EXPECT_EQ(r.exit_code, 3);
   testing::ExpectOneErrorLine(r, "no survey named 'nope'");
   EXPECT_FALSE(std::filesystem::exists(none));
-  EXPECT_FALSE(std::filesystem::exists(none + ".partial"));
+  EXPECT_EQ(testing::TemporariesOf(none), 0);
 
   // Ambiguous: a store of two surveys without a name: exit 2.
   r = RunSurvey("diff --from-db " + db + " --to-db " + far + " -o " + none, tmp);
@@ -149,13 +149,39 @@ TEST(DiffCli, SelfDiffBadInputAndOutputs) {
       "2");
 
   // A store without tile coverage (surveys ingested before schema version
-  // 5): covered within the feature extent, and the summary says so.
+  // 5): unknown, so nothing removed or added, and the summary says so.
   const std::string old_store = tmp.Path("old.gpkg");
   std::filesystem::copy_file(db, old_store);
   testing::ExecSql(old_store, "DELETE FROM tile_coverage");
   r = RunSurvey("diff --quiet --db " + old_store + " --from a-year1 --to a-year2 --json", tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("\"coverage_source\": \"assumed:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"coverage_source\": \"unknown:"), std::string::npos) << r.out;
+  EXPECT_EQ(Count(r.out, "\"removed\": 0"), 3) << r.out;  // intersections, roads, lengths
+  EXPECT_EQ(Count(r.out, "\"added\": 0"), 3) << r.out;
+
+  // A version-4 store (no tile_coverage, no change layers) diffs read-only,
+  // without a migration: the file is unchanged.
+  const std::string v4 = tmp.Path("v4.gpkg");
+  std::filesystem::copy_file(db, v4);
+  testing::ExecSql(v4,
+                   "DROP TABLE tile_coverage; DROP TABLE change_intersections; "
+                   "DROP TABLE change_roads; DROP TABLE rtree_change_intersections_geom; "
+                   "DROP TABLE rtree_change_roads_geom; "
+                   "DELETE FROM gpkg_contents WHERE table_name LIKE 'change_%'; "
+                   "DELETE FROM gpkg_geometry_columns WHERE table_name LIKE 'change_%'; "
+                   "DELETE FROM gpkg_extensions WHERE table_name LIKE 'change_%'; "
+                   "DELETE FROM layer_styles WHERE f_table_name LIKE 'change_%'; "
+                   "UPDATE survey_schema SET version = 4; PRAGMA wal_checkpoint(TRUNCATE);");
+  const std::string v4_hash = Hash(v4);
+  const std::string v4_changes = tmp.Path("v4.geojson");
+  r = RunSurvey("diff --db " + v4 + " --from a-year1 --to a-year2 --json -o " + v4_changes, tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"coverage_source\": \"unknown:"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("unknown:"), std::string::npos) << r.err;  // said on stderr too
+  EXPECT_EQ(Count(r.out, "\"removed\": 0"), 3) << r.out;
+  EXPECT_NE(testing::Slurp(v4_changes).find("no tile coverage stored"), std::string::npos);
+  EXPECT_EQ(Hash(v4), v4_hash);
+  EXPECT_EQ(testing::QuerySql(v4, "SELECT version FROM survey_schema"), "4");
 }
 
 }  // namespace

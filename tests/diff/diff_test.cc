@@ -47,6 +47,8 @@ Case RunCase(uint64_t seed, const testing::TempDir& tmp) {
   o.later_rotation_deg = 0.2;
   o.later_nodata_m = 100.0;
   o.later_reroute = true;
+  o.later_branch = true;
+  o.later_cloud_m = 80.0;
   c.scene = sim::GenerateScene(o);
   const std::string dir = tmp.Path("scene" + std::to_string(seed));
   sim::WriteScene(c.scene, dir);
@@ -156,17 +158,24 @@ bool PartMatches(const Scorer& s, const diff::Change& d, const sim::TruthChange&
   return false;
 }
 
-TEST(Diff, SyntheticChangesFoundAndMisregistrationRecovered) {
-  testing::TempDir tmp;
+struct Scores {
   std::map<std::string, Tally> tally;  // by kind
-  int unobserved_called_removed = 0, nodata_features = 0;
+  int unobserved_called_removed = 0, nodata_features = 0, cloud_features = 0;
+  int cloud_intersections = 0, cloud_not_observed = 0, branch_gains = 0, branch_gains_found = 0;
   double worst_alignment_m = 0.0;
-  for (uint64_t seed : {3, 7, 11, 13}) {
+};
+
+Scores ScoreSeeds(const std::vector<uint64_t>& seeds, const testing::TempDir& tmp) {
+  Scores r;
+  std::map<std::string, Tally>& tally = r.tally;
+  double& worst_alignment_m = r.worst_alignment_m;
+  for (uint64_t seed : seeds) {
     const Case c = RunCase(seed, tmp);
     const Scorer s(c);
     const sim::Epoch& e0 = c.scene.epochs[0];
     const sim::Epoch& e1 = c.scene.epochs[1];
-    ASSERT_EQ(e1.nodata_areas_m.size(), 1u);
+    EXPECT_EQ(e1.nodata_areas_m.size(), 1u);
+    if (e1.nodata_areas_m.size() != 1u) continue;
     // Misregistration: a true point x appears in year 2 at
     // c + R (x + shift - c); A of that must land on x.
     for (const sim::TruthJunction& j : e1.junctions) {
@@ -247,34 +256,67 @@ TEST(Diff, SyntheticChangesFoundAndMisregistrationRecovered) {
         }
       }
     }
-    // Nothing in the nodata square is called removed.
-    const cv::Rect2d area = e1.nodata_areas_m[0];
-    const eval::Polyline square = {s.FromMap(area.tl()),
-                                   s.FromMap({area.x + area.width, area.y}),
-                                   s.FromMap(area.br()),
-                                   s.FromMap({area.x, area.y + area.height}),
-                                   s.FromMap(area.tl())};
-    auto inside = [&](const Vec2& p) {
-      return cv::pointPolygonTest(
-                 std::vector<cv::Point2f>{{float(square[0].x()), float(square[0].y())},
-                                          {float(square[1].x()), float(square[1].y())},
-                                          {float(square[2].x()), float(square[2].y())},
-                                          {float(square[3].x()), float(square[3].y())}},
-                 cv::Point2f(float(p.x()), float(p.y())),
-                 false) >= 0;
-    };
-    for (const diff::Change& d : c.result.changes) {
-      if (!d.from_id) continue;
-      int in = 0;
-      const eval::Polyline l = s.Line(d);
-      for (const auto& p : l) in += inside(p);
-      if (2 * in <= static_cast<int>(l.size())) continue;
-      ++nodata_features;
-      if (d.kind == diff::Kind::kRemoved) ++unobserved_called_removed;
+    // Nothing in the nodata or the cloud square is called removed.
+    EXPECT_EQ(e1.cloud_areas_m.size(), 1u);
+    if (e1.cloud_areas_m.size() != 1u) continue;
+    for (const auto& [area, cloud] : {std::make_pair(e1.nodata_areas_m[0], false),
+                                      std::make_pair(e1.cloud_areas_m[0], true)}) {
+      const eval::Polyline square = {s.FromMap(area.tl()),
+                                     s.FromMap({area.x + area.width, area.y}),
+                                     s.FromMap(area.br()),
+                                     s.FromMap({area.x, area.y + area.height}),
+                                     s.FromMap(area.tl())};
+      auto inside = [&](const Vec2& p) {
+        return cv::pointPolygonTest(
+                   std::vector<cv::Point2f>{{float(square[0].x()), float(square[0].y())},
+                                            {float(square[1].x()), float(square[1].y())},
+                                            {float(square[2].x()), float(square[2].y())},
+                                            {float(square[3].x()), float(square[3].y())}},
+                   cv::Point2f(float(p.x()), float(p.y())),
+                   false) >= 0;
+      };
+      for (const diff::Change& d : c.result.changes) {
+        if (!d.from_id) continue;
+        int in = 0;
+        const eval::Polyline l = s.Line(d);
+        for (const auto& p : l) in += inside(p);
+        if (2 * in <= static_cast<int>(l.size())) continue;
+        ++(cloud ? r.cloud_features : r.nodata_features);
+        if (d.kind == diff::Kind::kRemoved) ++r.unobserved_called_removed;
+        if (cloud && !d.road) {
+          ++r.cloud_intersections;
+          r.cloud_not_observed += d.kind == diff::Kind::kNotObserved;
+        }
+      }
+    }
+    // The junction that gained a branch: truth changed (count up), found as
+    // changed.
+    for (const auto& tc : truth) {
+      if (tc.road || tc.kind != "changed") continue;
+      const sim::TruthJunction* older = nullptr;
+      const sim::TruthJunction* newer = nullptr;
+      for (const auto& j : e0.junctions) older = j.id == tc.older_id ? &j : older;
+      for (const auto& j : e1.junctions) newer = j.id == tc.newer_id ? &j : newer;
+      if (!older || !newer ||
+          newer->branch_azimuths_deg.size() <= older->branch_azimuths_deg.size())
+        continue;
+      ++r.branch_gains;
+      for (const diff::Change& d : c.result.changes) {
+        if (!d.road && d.kind == diff::Kind::kChanged && Same(s, d, tc) &&
+            d.change == "branch_added") {
+          ++r.branch_gains_found;
+          break;
+        }
+      }
     }
   }
-  for (const auto& [kind, t] : tally) {
-    std::printf("%s: precision %.3f (%d of %d), recall %.3f (%d of %d)\n",
+  return r;
+}
+
+void Print(const char* label, const Scores& r) {
+  for (const auto& [kind, t] : r.tally) {
+    std::printf("%s %s: precision %.3f (%d of %d), recall %.3f (%d of %d)\n",
+                label,
                 kind.c_str(),
                 t.precision(),
                 t.tp_pred,
@@ -284,30 +326,47 @@ TEST(Diff, SyntheticChangesFoundAndMisregistrationRecovered) {
                 t.truth);
   }
   std::printf(
-      "worst alignment error over the truth junctions %.3f m; %d older features in the "
-      "nodata squares, %d called removed\n",
-      worst_alignment_m,
-      nodata_features,
-      unobserved_called_removed);
-  EXPECT_LE(worst_alignment_m, 0.5);
-  // The issue asks for precision and recall >= 0.9 of each kind. Measured
-  // (2026-12-21, seeds 3, 7, 11, 13, a street re-routed in each): added 0.83
-  // (10 of 12) / 1.00 (9 of 9), removed 0.57 (4 of 7) / 1.00 (4 of 4),
-  // changed 1.00 (13 of 13) / 0.75 (12 of 16). The misses are the
-  // extraction's: junctions of year 1 with no junction within 8 m in year 2
-  // (one at the scene's edge whose fourth branch runs off the image: truth
-  // changed, diff removed), changed junctions not extracted in year 2, an
-  // extra junction and stub in year 2.
-  // Floors under the measured figures, the 0.9 target where it is met.
+      "%s: worst alignment error over the truth junctions %.3f m; older features: %d in the "
+      "nodata squares, %d in the cloud squares (%d of %d intersections there not_observed), %d of all these called "
+      "removed; junctions gaining a branch %d of %d found\n",
+      label,
+      r.worst_alignment_m,
+      r.nodata_features,
+      r.cloud_features,
+      r.cloud_not_observed,
+      r.cloud_intersections,
+      r.unobserved_called_removed,
+      r.branch_gains_found,
+      r.branch_gains);
+}
+
+// Seeds 3, 7, 11, 13, 17 and 19 are the ones the rules were developed on;
+// 23 and 29 are held out (not looked at while changing the rules): the
+// figure to report.
+TEST(Diff, SyntheticChangesFoundAndMisregistrationRecovered) {
+  testing::TempDir tmp;
+  const Scores tuned = ScoreSeeds({3, 7, 11, 13, 17, 19}, tmp);
+  const Scores held_out = ScoreSeeds({23, 29}, tmp);
+  Print("tuning seeds", tuned);
+  Print("held-out seeds", held_out);
+  for (const Scores* r : {&tuned, &held_out}) {
+    EXPECT_LE(r->worst_alignment_m, 0.5);
+    EXPECT_GT(r->nodata_features, 0);
+    EXPECT_GT(r->cloud_features, 0);
+    EXPECT_EQ(r->unobserved_called_removed, 0);
+    EXPECT_GT(r->cloud_intersections, 0);
+    EXPECT_EQ(r->cloud_not_observed, r->cloud_intersections);
+    EXPECT_GT(r->branch_gains, 0);
+  }
+  // The issue asks for precision and recall >= 0.9 of each kind. Floors a
+  // little under what was measured (see the README's diff section).
   const std::map<std::string, std::pair<double, double>> floors = {
       {"added", {0.8, 0.9}}, {"removed", {0.55, 0.9}}, {"changed", {0.9, 0.7}}};
-  for (const auto& [kind, t] : tally) {
+  for (const auto& [kind, t] : tuned.tally) {
     EXPECT_GT(t.truth, 0) << kind;
     EXPECT_GE(t.precision(), floors.at(kind).first) << kind;
     EXPECT_GE(t.recall(), floors.at(kind).second) << kind;
   }
-  EXPECT_GT(nodata_features, 0);
-  EXPECT_EQ(unobserved_called_removed, 0);
 }
 
 }  // namespace

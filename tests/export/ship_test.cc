@@ -95,7 +95,7 @@ TEST_F(ShipTest, CorridorOpensThroughTheAircraftPathAndMatchesTheStore) {
   const std::string ship = tmp_.Path("corridor.gpkg");
   const exports::ShipSummary summary = exports::Ship(Corridor(ship));
   ASSERT_FALSE(summary.interrupted);
-  EXPECT_FALSE(std::filesystem::exists(ship + ".partial"));
+  EXPECT_EQ(testing::TemporariesOf(ship), 0);
   EXPECT_TRUE(std::filesystem::exists(store::ShipManifestPath(ship)));
   EXPECT_GT(summary.region_intersections, 20);
   EXPECT_LT(summary.region_intersections, kGrid * kGrid);
@@ -428,7 +428,7 @@ TEST_F(ShipTest, BoxAndPolygonRegionsGiveTheStoresFeatures) {
 TEST_F(ShipTest, BadInputsLeaveNothingBehind) {
   auto expect_nothing = [&](const std::string& output) {
     EXPECT_FALSE(std::filesystem::exists(output));
-    EXPECT_FALSE(std::filesystem::exists(output + ".partial"));
+    EXPECT_EQ(testing::TemporariesOf(output), 0);
     EXPECT_FALSE(std::filesystem::exists(store::ShipManifestPath(output)));
   };
   // An empty region (between the streets, off the grid).

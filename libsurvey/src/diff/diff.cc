@@ -67,10 +67,8 @@ class CoverageLookup {
   // unseen; road pixels from the cell itself.
   Seen At(const Vec2& own) const {
     Seen seen;
-    if (assumed()) {
-      seen.covered = feature_box_.Contains(own);
-      return seen;
-    }
+    // No coverage stored: unknown, so never "seen without the feature".
+    if (assumed()) return seen;
     seen = Cell(own);
     const double step = ingest::kCoverageCellM;
     for (int dx = -1; dx <= 1 && seen.covered; ++dx) {
@@ -129,6 +127,43 @@ BranchView LookAlong(const Vec2& p,
   }
   v.road = road >= min_road_samples;
   return v;
+}
+
+// The road arms a survey's pixels show around a point: every 10 deg a
+// direction is road when the coverage cells at 15 and 22 m both show road
+// pixels; arms are the runs of road directions around the circle (a 7 m
+// street at 15-22 m spans one to three directions; branches of a junction
+// are further apart). Directions the survey did not see count as not road.
+template <typename SeenFn>
+int RoadArms(const Vec2& p, SeenFn seen, double road_evidence_pct) {
+  constexpr int kDirections = 36;
+  bool road[kDirections];
+  for (int k = 0; k < kDirections; ++k) {
+    road[k] = true;
+    for (double d : {15.0, 22.0}) {
+      const Seen s = seen(Vec2(p + Direction(k * 10.0) * d));
+      road[k] = road[k] && s.covered && s.road_pct >= road_evidence_pct;
+    }
+  }
+  int arms = 0, on = 0;
+  for (int k = 0; k < kDirections; ++k) {
+    on += road[k];
+    arms += road[k] && !road[(k + kDirections - 1) % kDirections];
+  }
+  return on == kDirections ? 1 : arms;  // all road: a square, a parking lot
+}
+
+// A branch clearly gone in a survey: at least three of its four samples
+// seen, at most one of them with road pixels.
+template <typename SeenFn>
+bool BranchGone(const Vec2& p, double azimuth_deg, SeenFn seen, double road_evidence_pct) {
+  int seen_samples = 0, road = 0;
+  for (double d : kBranchSamplesM) {
+    const Seen s = seen(Vec2(p + Direction(azimuth_deg) * d));
+    seen_samples += s.covered;
+    road += s.covered && s.road_pct >= road_evidence_pct;
+  }
+  return seen_samples >= 3 && road <= 1;
 }
 
 struct Sample {
@@ -421,8 +456,9 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
   auto seen_old = [&](const Vec2& q) { return from_seen.At(q); };
   if (to_seen_own.assumed() || from_seen.assumed()) {
     result.coverage_source =
-        "assumed: a survey without tile_coverage (ingested before schema version 5) counts as "
-        "covered within its feature extent, without road evidence";
+        "unknown: a survey without tile_coverage (ingested before schema version 5, or a "
+        "version-4 store read without migrating) counts as not observed everywhere: nothing is "
+        "called removed or added against it, and the covered area is 0";
   } else {
     result.coverage_source = "tile_coverage";
   }
@@ -518,10 +554,12 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
       };
       weigh(fr.branch_azimuths_deg, to_az[k], from_pts[i], seen_new);
       weigh(to_az[k], fr.branch_azimuths_deg, to_pts[k], seen_old);
-      if (c.change != "branch_angles" && confirmed == 0) {
+      if (confirmed == 0) {
         c.kind = unseen > 0 ? Kind::kNotObserved : Kind::kUnchanged;
-        c.reason = unseen > 0 ? "a branch runs where the other survey has no usable pixels"
-                              : "the branch counts differ but the other survey shows road pixels "
+        c.reason = unseen > 0 && (to_seen_own.assumed() || from_seen.assumed())
+                       ? "no tile coverage stored: the unpaired branches cannot be judged"
+                   : unseen > 0 ? "a branch runs where the other survey has no usable pixels"
+                              : "the branches differ but the other survey shows road pixels "
                                 "along the unpaired branches: not extracted there";
       }
     }
@@ -548,6 +586,32 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
         }
         return true;
       };
+  // An intersection of one survey without a counterpart where the other
+  // survey's pixels still show a junction (`arms` >= 3 road arms): not
+  // extracted there. Changed when one of its branches is clearly gone in the
+  // other survey (the kind of change from the arm count), else not observed.
+  auto JudgeUnextracted = [&](const std::vector<double>& az,
+                              const Vec2& p,
+                              auto seen,
+                              int arms,
+                              const char* other,
+                              Change* c) {
+    int gone = 0;
+    for (double b : az) gone += BranchGone(p, b, seen, o.road_evidence_pct);
+    const int n = static_cast<int>(az.size());
+    if (gone == 0) {
+      c->kind = Kind::kNotObserved;
+      c->reason = StrCat("the ", other, " survey's road pixels show a junction of ", arms,
+                         " arms here; not extracted there");
+      return;
+    }
+    c->kind = Kind::kChanged;
+    const bool older = std::string(other) == "newer";  // c is the older survey's feature
+    const int from_n = older ? n : arms, to_n = older ? arms : n;
+    c->change = to_n > from_n ? "branch_added" : to_n < from_n ? "branch_lost" : "branch_angles";
+    c->reason = StrCat("not extracted in the ", other, " survey, whose road pixels show ", arms,
+                       " arms here with ", gone, " of the ", n, " branches gone");
+  };
   for (size_t i = 0; i < from_pts.size(); ++i) {
     if (from_used[i]) continue;
     const auto& fr = from.intersections[i];
@@ -557,17 +621,24 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     c.from_branches = fr.n_branches();
     if (!seen_new(from_pts[i]).covered) {
       c.kind = Kind::kNotObserved;
-      c.reason = "no usable pixels in the newer survey";
-    } else if (branch_off(from_pts[i], fr.branch_azimuths_deg, seen_new)) {
-      c.kind = Kind::kNotObserved;
-      c.reason = "a branch runs off the newer survey's usable pixels";
-    } else if (branches_seen(from_pts[i], fr.branch_azimuths_deg, seen_new)) {
+      c.reason = to_seen_own.assumed() ? "no tile coverage stored for the newer survey"
+                                       : "no usable pixels in the newer survey";
+    } else if (branches_seen(from_pts[i], fr.branch_azimuths_deg, seen_new) &&
+               !branch_off(from_pts[i], fr.branch_azimuths_deg, seen_new)) {
       c.kind = Kind::kNotObserved;
       c.reason = "road pixels along every branch in the newer survey; not extracted there";
     } else if (!from_seen.assumed() &&
                !branches_seen(from_pts[i], fr.branch_azimuths_deg, seen_old, 2)) {
       c.kind = Kind::kNotObserved;
       c.reason = "a branch without road pixels in the older survey itself: an extraction artefact";
+    } else if (const int arms = RoadArms(from_pts[i], seen_new, o.road_evidence_pct); arms >= 3) {
+      // A junction is still there in the newer survey's pixels, not
+      // extracted: changed where one of its branches is clearly gone, else
+      // not observed.
+      JudgeUnextracted(fr.branch_azimuths_deg, from_pts[i], seen_new, arms, "newer", &c);
+    } else if (branch_off(from_pts[i], fr.branch_azimuths_deg, seen_new)) {
+      c.kind = Kind::kNotObserved;
+      c.reason = "a branch runs off the newer survey's usable pixels";
     } else {
       c.kind = Kind::kRemoved;
     }
@@ -582,16 +653,20 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     c.to_branches = tr.n_branches();
     if (!seen_old(to_pts[k]).covered) {
       c.kind = Kind::kNotObserved;
-      c.reason = "no usable pixels in the older survey";
-    } else if (branch_off(to_pts[k], to_az[k], seen_old)) {
-      c.kind = Kind::kNotObserved;
-      c.reason = "a branch runs off the older survey's usable pixels";
-    } else if (branches_seen(to_pts[k], to_az[k], seen_old)) {
+      c.reason = from_seen.assumed() ? "no tile coverage stored for the older survey"
+                                     : "no usable pixels in the older survey";
+    } else if (branches_seen(to_pts[k], to_az[k], seen_old) &&
+               !branch_off(to_pts[k], to_az[k], seen_old)) {
       c.kind = Kind::kNotObserved;
       c.reason = "road pixels along every branch in the older survey; not extracted there";
     } else if (!to_seen_own.assumed() && !branches_seen(to_pts[k], to_az[k], seen_new, 2)) {
       c.kind = Kind::kNotObserved;
       c.reason = "a branch without road pixels in the newer survey itself: an extraction artefact";
+    } else if (const int arms = RoadArms(to_pts[k], seen_old, o.road_evidence_pct); arms >= 3) {
+      JudgeUnextracted(to_az[k], to_pts[k], seen_old, arms, "older", &c);
+    } else if (branch_off(to_pts[k], to_az[k], seen_old)) {
+      c.kind = Kind::kNotObserved;
+      c.reason = "a branch runs off the older survey's usable pixels";
     } else {
       c.kind = Kind::kAdded;
     }
@@ -630,7 +705,9 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     if (m.gone_m < o.min_change_length_m) {
       if (c->overlap <= o.vanished_overlap && m.kept_unmatched_m > 0) {
         c->kind = Kind::kNotObserved;
-        c->reason = m.unobserved_m >= m.evidence_m
+        const bool no_coverage = (older ? to_seen_own : from_seen).assumed();
+        c->reason = no_coverage ? StrCat("no tile coverage stored for the ", other, " survey")
+                    : m.unobserved_m >= m.evidence_m
                         ? StrCat("no usable pixels in the ", other, " survey")
                         : StrCat("road pixels in the ", other, " survey; not extracted there");
         return true;
@@ -684,7 +761,7 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
 
   // Covered area: the newer survey's usable cells where the older one saw too.
   double area_m2 = 0.0;
-  if (!to.coverage.empty()) {
+  if (!to.coverage.empty() && !from.coverage.empty()) {
     for (const store::TileCoverage& t : to.coverage) {
       for (int r = 0; r < t.rows; ++r) {
         for (int c = 0; c < t.cols; ++c) {
@@ -696,12 +773,6 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
         }
       }
     }
-  } else if (!to_box.empty() && !from_box.empty()) {
-    const double w =
-        std::min(to_box.max_x, from_box.max_x) - std::max(to_box.min_x, from_box.min_x);
-    const double h =
-        std::min(to_box.max_y, from_box.max_y) - std::max(to_box.min_y, from_box.min_y);
-    area_m2 = std::max(0.0, w) * std::max(0.0, h);
   }
   result.covered_km2 = area_m2 * 1e-6;
   return result;

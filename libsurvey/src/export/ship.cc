@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include <map>
 #include <set>
 
+#include "survey/util/atomic_file.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
 #include "survey/util/sha256.h"
@@ -171,50 +173,16 @@ std::string UtcNow() {
   return buffer;
 }
 
-void Sync(const std::string& path, const std::string& what) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  const bool ok = fd >= 0 && ::fsync(fd) == 0;
-  if (fd >= 0) ::close(fd);
-  if (!ok) throw OutputError(StrCat(what, ": cannot sync ", path, " to disk"));
-}
-
-void Rename(const std::string& from, const std::string& to) {
-  std::error_code ec;
-  std::filesystem::rename(from, to, ec);
-  if (ec) throw OutputError(StrCat(to, ": cannot rename ", from, " to it: ", ec.message()));
-}
-
 void RemoveFile(const std::string& path) {
   std::error_code ec;
   std::filesystem::remove(path, ec);
 }
 
-// Temporary files that are removed unless released.
-class TempFiles {
- public:
-  ~TempFiles() {
-    for (const std::string& path : paths_) RemoveFile(path);
-  }
-  const std::string& Add(const std::string& path) {
-    RemoveFile(path);  // a killed run's leftover
-    paths_.push_back(path);
-    return paths_.back();
-  }
-  void Release(const std::string& path) {
-    paths_.erase(std::remove(paths_.begin(), paths_.end(), path), paths_.end());
-  }
-
- private:
-  std::vector<std::string> paths_;
-};
-
-void WriteFileSynced(const std::string& path, const std::string& text) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) throw OutputError(StrCat(path, ": cannot create"));
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size() &&
-                  std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
-  const bool closed = std::fclose(f) == 0;
-  if (!ok || !closed) throw OutputError(StrCat(path, ": cannot write (disk full?)"));
+void SyncFolder(const std::string& dir, const std::string& what) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_CLOEXEC | O_DIRECTORY);
+  const bool ok = fd >= 0 && (::fsync(fd) == 0 || errno == EINVAL);
+  if (fd >= 0) ::close(fd);
+  if (!ok) throw OutputError(StrCat(what, ": cannot sync ", dir, " to disk"));
 }
 
 bool Stopped(const ShipOptions& o) { return o.stop != nullptr && o.stop->load(); }
@@ -483,6 +451,9 @@ ShipSummary Ship(const ShipOptions& o) {
   if (!o.overwrite && std::filesystem::exists(o.output)) {
     throw OutputError(StrCat(o.output, ": exists; pass --overwrite to replace it"));
   }
+  // What a killed earlier run left (no live writer holds them).
+  RemoveStaleTemporaries(o.output);
+  RemoveStaleTemporaries(manifest_path);
   const store::Store source(o.store_path, store::OpenMode::kReadOnly);
   if (source.is_ship_file()) {
     throw InputError(StrCat(o.store_path, ": a ship file; ship from the full store"));
@@ -636,11 +607,17 @@ ShipSummary Ship(const ShipOptions& o) {
   if (Stopped(o)) return Interrupted();
 
   // --- Build, verify, publish ------------------------------------------------
-  TempFiles temps;
-  const std::string partial = temps.Add(o.output + ".partial");
-  temps.Add(partial + "-journal");
+  // One group (util/atomic_file.h): the manifest and the file are written to
+  // hidden temporaries beside the target and renamed only when both are
+  // complete and synced, the manifest first: a kill between the two renames
+  // leaves no target file (a new file without its manifest would be refused
+  // anyway). Any failure before that removes both temporaries.
+  AtomicFileGroup files;
+  AtomicFile& manifest_file = files.Add(manifest_path);
+  AtomicFile& ship_file = files.Add(o.output);
+  const std::string& partial = ship_file.temp_path();  // empty: WriteShipDatabase fills it
   store::WriteShipDatabase(partial, content, o.write);
-  Sync(partial, o.output);
+  ship_file.Sync();
   if (Stopped(o)) return Interrupted();
   {
     const store::Store written(partial, store::OpenMode::kReadOnly);
@@ -671,26 +648,18 @@ ShipSummary Ship(const ShipOptions& o) {
   }
   m.sha256 = Sha256OfFile(partial, &m.size_bytes);
   if (Stopped(o)) return Interrupted();
-
-  // The manifest goes first: a kill between the two renames leaves no
-  // target file (a new file without its manifest would be refused anyway).
-  const std::string manifest_partial = temps.Add(manifest_path + ".partial");
-  WriteFileSynced(manifest_partial, store::ShipManifestJson(m));
-  const std::string dir = std::filesystem::absolute(o.output).parent_path().string();
+  manifest_file.Write(store::ShipManifestJson(m));
   if (o.overwrite) {
-    RemoveFile(o.output);  // the old file must not meet the new manifest
-    Sync(dir, o.output);
+    // The old file must not meet the new manifest.
+    RemoveFile(o.output);
+    SyncFolder(std::filesystem::absolute(o.output).parent_path().string(), o.output);
   }
-  Rename(manifest_partial, manifest_path);
-  temps.Release(manifest_partial);
   try {
-    Rename(partial, o.output);
+    files.Commit();
   } catch (const Error&) {
-    RemoveFile(manifest_path);
+    if (!std::filesystem::exists(o.output)) RemoveFile(manifest_path);
     throw;
   }
-  temps.Release(partial);
-  Sync(dir, o.output);
   summary.manifest_path = manifest_path;
   return summary;
 }

@@ -75,14 +75,10 @@ void ApplyLaterEpochEdits(const SceneOptions& o, const Epoch& first, Epoch* e) {
     e->image = image;
     e->labels = labels;
   }
-  if (o.later_nodata_m > 0.0) {
-    // A junction unchanged since the first epoch, away from the border,
-    // nearest to the point at 30% of the width and height.
-    const double half = 0.5 * o.later_nodata_m;
-    const cv::Point2d aim(o.origin_easting_m + 0.3 * o.width_m,
-                          o.origin_northing_m - 0.3 * o.height_m);
-    // Away from the changes (with 20 m to spare), so none hides under it.
-    std::vector<cv::Point2d> changed;
+  // Places are chosen away from the changes (with 20 m to spare), so none
+  // hides under them.
+  std::vector<cv::Point2d> changed;
+  if (o.later_nodata_m > 0.0 || o.later_cloud_m > 0.0) {
     for (const TruthChange& c : TruthChanges(first, *e)) {
       if (c.kind == "unchanged") continue;
       for (size_t k = 0; k < c.geometry_m.size(); ++k) {
@@ -94,11 +90,18 @@ void ApplyLaterEpochEdits(const SceneOptions& o, const Epoch& first, Epoch* e) {
         }
       }
     }
+  }
+  // A square of side `side` centred on a junction unchanged since the first
+  // epoch, away from the border, the changes and `avoid`, nearest to `aim`.
+  auto place = [&](double side, const cv::Point2d& aim, const std::vector<cv::Rect2d>& avoid) {
+    const double half = 0.5 * side;
     const TruthJunction* best = nullptr;
     for (const TruthJunction& j : first.junctions) {
       bool clear = true;
       for (const auto& p : changed)
         clear = clear && (std::abs(p.x - j.x_m) > half + 20 || std::abs(p.y - j.y_m) > half + 20);
+      const cv::Rect2d area(j.x_m - half - 20, j.y_m - half - 20, side + 40, side + 40);
+      for (const cv::Rect2d& a : avoid) clear = clear && (area & a).area() <= 0;
       if (!clear) continue;
       const bool inside = j.x_m - half > o.origin_easting_m + 20 &&
                           j.x_m + half < o.origin_easting_m + o.width_m - 20 &&
@@ -116,22 +119,49 @@ void ApplyLaterEpochEdits(const SceneOptions& o, const Epoch& first, Epoch* e) {
         best = &j;
       }
     }
-    if (best) {
-      const cv::Rect2d area(best->x_m - half, best->y_m - half, 2 * half, 2 * half);
+    std::vector<cv::Point> corners;
+    if (!best) return std::make_pair(cv::Rect2d(), corners);
+    const cv::Rect2d area(best->x_m - half, best->y_m - half, 2 * half, 2 * half);
+    for (const cv::Point2d c : {area.tl(),
+                                cv::Point2d(area.x + area.width, area.y),
+                                area.br(),
+                                cv::Point2d(area.x, area.y + area.height)}) {
+      const cv::Point2d px = PixelOfMapPoint(*e, c.x, c.y);
+      corners.emplace_back(static_cast<int>(std::lround(px.x)),
+                           static_cast<int>(std::lround(px.y)));
+    }
+    return std::make_pair(area, corners);
+  };
+  if (o.later_nodata_m > 0.0) {
+    // Nearest to the point at 30% of the width and height.
+    const auto [area, corners] = place(o.later_nodata_m,
+                                       {o.origin_easting_m + 0.3 * o.width_m,
+                                        o.origin_northing_m - 0.3 * o.height_m},
+                                       {});
+    if (!corners.empty()) {
       e->nodata_areas_m.push_back(area);
       // Keep 0 for nodata only: the GeoTIFF declares it.
       cv::max(e->image, cv::Scalar(1, 1, 1), e->image);
-      std::vector<cv::Point> corners;
-      for (const cv::Point2d c : {area.tl(),
-                                  cv::Point2d(area.x + area.width, area.y),
-                                  area.br(),
-                                  cv::Point2d(area.x, area.y + area.height)}) {
-        const cv::Point2d px = PixelOfMapPoint(*e, c.x, c.y);
-        corners.emplace_back(static_cast<int>(std::lround(px.x)),
-                             static_cast<int>(std::lround(px.y)));
-      }
       cv::fillConvexPoly(e->image, corners, cv::Scalar(0, 0, 0));
       cv::fillConvexPoly(e->labels, corners, cv::Scalar(kTruthNodata));
+    }
+  }
+  if (o.later_cloud_m > 0.0) {
+    // Nearest to the point at 70% of the width, 30% of the height.
+    const auto [area, corners] = place(o.later_cloud_m,
+                                       {o.origin_easting_m + 0.7 * o.width_m,
+                                        o.origin_northing_m - 0.3 * o.height_m},
+                                       e->nodata_areas_m);
+    if (!corners.empty()) {
+      e->cloud_areas_m.push_back(area);
+      // Valid pixels, near white with a faint haze of noise (deterministic).
+      cv::Mat mask = cv::Mat::zeros(e->image.size(), CV_8UC1);
+      cv::fillConvexPoly(mask, corners, cv::Scalar(255));
+      cv::Mat cloud(e->image.size(), CV_8UC3);
+      cv::RNG rng(static_cast<uint64_t>(o.seed) * 7919u + 17u);
+      rng.fill(cloud, cv::RNG::UNIFORM, cv::Scalar(238, 240, 242), cv::Scalar(250, 252, 254));
+      cloud.copyTo(e->image, mask);
+      e->labels.setTo(cv::Scalar(kTruthNodata), mask);
     }
   }
 }
@@ -191,6 +221,88 @@ void AddReroute(const SceneOptions& o, Network* net) {
   detour.first_epoch = 1;
   net->edges[best].last_epoch = 0;
   net->edges.push_back(detour);
+}
+
+void AddBranch(const SceneOptions& o, Network* net) {
+  // Degrees and incident edges over the edges of every epoch.
+  std::vector<std::vector<int>> incident(net->nodes_m.size());
+  for (int k = 0; k < static_cast<int>(net->edges.size()); ++k) {
+    const Edge& e = net->edges[k];
+    if (e.removed) continue;
+    incident[e.from].push_back(k);
+    incident[e.to].push_back(k);
+  }
+  std::set<int> changing(net->removed_edges.begin(), net->removed_edges.end());
+  // The aim: 30% across, 70% down (the nodata square aims at 30%/30%, the
+  // re-route at 70%/70%, the cloud at 70%/30%).
+  const Vec2 aim(0.3 * o.width_m, -0.7 * o.height_m);
+  constexpr double kLengthM = 40.0;
+  int best_node = -1, best_street = -1;
+  Vec2 best_dir(0, 0);
+  double best_d = 1e300;
+  for (int node = 0; node < static_cast<int>(net->nodes_m.size()); ++node) {
+    if (incident[node].size() != 3) continue;
+    std::vector<Vec2> dirs;
+    bool plain = true;
+    for (int k : incident[node]) {
+      const Edge& e = net->edges[k];
+      plain = plain && e.first_epoch == 0 && e.last_epoch == kForever && !changing.count(k) &&
+              e.bulb_radius_m == 0 && !net->streets[e.street].dual_carriageway;
+      const Polyline& p = e.points_m;
+      const Vec2 next = e.from == node ? p[1] : p[p.size() - 2];
+      dirs.push_back((next - net->nodes_m[node]) * (1.0 / Norm(next - net->nodes_m[node])));
+    }
+    if (!plain) continue;
+    // The widest gap between the three branches, if at least 150 degrees
+    // (a T's or a wide Y's open side): the new branch bisects it.
+    std::vector<std::pair<double, int>> angles;
+    for (int k = 0; k < 3; ++k) angles.push_back({std::atan2(dirs[k].y, dirs[k].x), k});
+    std::sort(angles.begin(), angles.end());
+    for (int k = 0; k < 3; ++k) {
+      const double a0 = angles[k].first;
+      double a1 = angles[(k + 1) % 3].first;
+      if (a1 <= a0) a1 += 2 * CV_PI;
+      if (a1 - a0 < 150.0 * CV_PI / 180.0) continue;
+      const double mid_angle = 0.5 * (a0 + a1);
+      const Vec2 dir(std::cos(mid_angle), std::sin(mid_angle));
+      const Vec2 start = net->nodes_m[node];
+      const Vec2 end = start + dir * kLengthM;
+      bool clear = end.x > 30 && end.x < o.width_m - 30 && end.y < -30 && end.y > -o.height_m + 30;
+      const Vec2 mid = start + dir * (0.5 * kLengthM);
+      for (const Vec2& q : {mid, end}) {
+        if (!net->water_area.empty()) clear = clear && !PointInPolygon(q, net->water_area);
+        for (const Polygon& p : net->special_areas) clear = clear && !PointInPolygon(q, p);
+      }
+      // No other road within 25 m of the stub beyond the junction's own.
+      const Vec2 from = start + dir * 12.0;
+      for (int e = 0; e < static_cast<int>(net->edges.size()) && clear; ++e) {
+        const Edge& other = net->edges[e];
+        if (other.removed || other.from == node || other.to == node) continue;
+        for (size_t i = 0; i + 1 < other.points_m.size() && clear; ++i) {
+          clear = SegmentSegmentDistance(from, end, other.points_m[i], other.points_m[i + 1]) > 25.0;
+        }
+      }
+      if (!clear) continue;
+      const double dist = Norm(mid - aim);
+      if (dist < best_d) {
+        best_d = dist, best_node = node, best_dir = dir;
+        best_street = net->edges[incident[node][angles[k].second]].street;
+      }
+    }
+  }
+  if (best_node < 0) return;
+  Street street = net->streets[best_street];
+  street.curved = false;
+  street.built_epoch = 1;
+  net->streets.push_back(street);
+  net->nodes_m.push_back(net->nodes_m[best_node] + best_dir * kLengthM);
+  Edge stub;
+  stub.from = best_node;
+  stub.to = static_cast<int>(net->nodes_m.size()) - 1;
+  stub.points_m = {net->nodes_m[best_node], net->nodes_m.back()};
+  stub.street = static_cast<int>(net->streets.size()) - 1;
+  stub.first_epoch = 1;
+  net->edges.push_back(stub);
 }
 
 }  // namespace internal
@@ -266,7 +378,8 @@ double ShareInAreas(const std::vector<cv::Point2d>& line, const std::vector<cv::
 
 std::vector<TruthChange> TruthChanges(const Epoch& older, const Epoch& newer) {
   std::vector<TruthChange> out;
-  const auto& areas = newer.nodata_areas_m;
+  std::vector<cv::Rect2d> areas = newer.nodata_areas_m;
+  areas.insert(areas.end(), newer.cloud_areas_m.begin(), newer.cloud_areas_m.end());
   for (const TruthRoad& r : older.roads) {
     const auto [share, kept] = RoadShare(r.centreline_m, newer.roads);
     TruthChange c;

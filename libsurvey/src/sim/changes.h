@@ -27,4 +27,8 @@ void ApplyLaterEpochEdits(const SceneOptions& options, const Epoch& first, Epoch
 // changes when no edge fits.
 void AddReroute(const SceneOptions& options, Network* network);
 
+// SceneOptions::later_branch: a 40 m dead-end edge (epochs >= 1) opposite
+// the stem of one T junction. Nothing changes when no junction fits.
+void AddBranch(const SceneOptions& options, Network* network);
+
 }  // namespace survey::sim::internal

@@ -100,6 +100,7 @@ void SceneOptions::Check() const {
   RequireRange("later_shift_north_m", later_shift_north_m, -10.0, 10.0);
   RequireRange("later_rotation_deg", later_rotation_deg, -2.0, 2.0);
   if (later_nodata_m != 0.0) RequireRange("later_nodata_m", later_nodata_m, 40.0, 200.0);
+  if (later_cloud_m != 0.0) RequireRange("later_cloud_m", later_cloud_m, 40.0, 200.0);
   RequireRange("max_grid_rotation_deg", max_grid_rotation_deg, 0.0, 45.0);
   RequireRange("first_year", first_year, 1950, 2100);
   if (!std::isfinite(origin_easting_m) || !std::isfinite(origin_northing_m)) {
@@ -172,6 +173,7 @@ Scene internal::GenerateEditedScene(const SceneOptions& options, const SiteEdit&
   internal::Network network =
       internal::GenerateNetwork(options, MixSeed(options.seed, kStreamNetwork));
   if (options.later_reroute && options.years >= 2) internal::AddReroute(options, &network);
+  if (options.later_branch && options.years >= 2) internal::AddBranch(options, &network);
   internal::SitePlan plan =
       internal::PlanSite(network, options, MixSeed(options.seed, kStreamSite));
   if (edit) edit(&network, &plan, MixSeed(options.seed, kStreamEdit));

@@ -78,6 +78,7 @@ void WriteTileCoverage(Database& db, SurveyId survey, TileId tile, const TileCov
 
 std::vector<TileCoverage> Store::Coverage(SurveyId survey) const {
   std::vector<TileCoverage> out;
+  if (schema_version() < 5) return out;  // read-only open of an older store
   internal::Statement s(impl_->db,
                         "SELECT tile_id, survey_id, cols, rows, cell_m, origin_lon_deg, "
                         "origin_lat_deg, col_dlon_deg, col_dlat_deg, row_dlon_deg, row_dlat_deg, "

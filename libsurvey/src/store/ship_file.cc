@@ -306,7 +306,8 @@ void WriteShipDatabase(const std::string& path,
                        const ShipWriteOptions& options) {
   options.Check();
   CheckContent(content);
-  if (std::filesystem::exists(path)) {
+  std::error_code size_ec;
+  if (std::filesystem::exists(path) && std::filesystem::file_size(path, size_ec) != 0) {
     throw OutputError(StrCat(path, ": exists; a ship database is written into a new file"));
   }
   try {

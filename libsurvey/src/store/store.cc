@@ -131,6 +131,8 @@ std::optional<std::pair<int, int>> ShipVersions(Database& db) {
   return std::make_pair(static_cast<int>(c.Int(0)), static_cast<int>(c.Int(1)));
 }
 
+constexpr int kOldestReadOnlySchemaVersion = 4;
+
 void CheckVersion(const Database& db, int version, OpenMode mode) {
   const int current = CurrentSchemaVersion();
   if (version > current) {
@@ -141,13 +143,18 @@ void CheckVersion(const Database& db, int version, OpenMode mode) {
                                    current,
                                    "); use a newer survey"));
   }
-  if (version < current && !Writable(mode)) {
+  // A read-only open does not migrate. Version 4 lacks only what version 5
+  // added (tile_coverage, the change layers): it reads as it is, with
+  // Coverage() empty (callers check schema_version()).
+  if (version < current && !Writable(mode) && version < kOldestReadOnlySchemaVersion) {
     throw IncompatibleError(StrCat(db.path(),
                                    ": store schema version ",
                                    version,
                                    " is older than ",
-                                   current,
-                                   "; open it once for writing to migrate it"));
+                                   kOldestReadOnlySchemaVersion,
+                                   ", the oldest read without migrating; open it once for "
+                                   "writing to migrate it to ",
+                                   current));
   }
 }
 

@@ -1,6 +1,7 @@
 #include "survey/util/atomic_file.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <stdlib.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -108,15 +109,22 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   const mode_t mode =
       ::stat(path_.c_str(), &existing) == 0 ? (existing.st_mode & 07777) : (0666 & ~Umask());
   ::fchmod(fd, mode);
-  ::close(fd);
+  // Held until commit or discard (RemoveStaleTemporaries); advisory, so
+  // writers opening the temporary by name are not affected.
+  ::flock(fd, LOCK_EX | LOCK_NB);
+  lock_fd_ = fd;
   temp_ = pattern;
 }
 
 AtomicFile::~AtomicFile() { Discard(); }
 
 AtomicFile::AtomicFile(AtomicFile&& other) noexcept
-    : path_(std::move(other.path_)), temp_(std::move(other.temp_)), synced_(other.synced_) {
+    : path_(std::move(other.path_)),
+      temp_(std::move(other.temp_)),
+      lock_fd_(other.lock_fd_),
+      synced_(other.synced_) {
   other.temp_.clear();
+  other.lock_fd_ = -1;
 }
 
 AtomicFile& AtomicFile::operator=(AtomicFile&& other) noexcept {
@@ -124,8 +132,10 @@ AtomicFile& AtomicFile::operator=(AtomicFile&& other) noexcept {
     Discard();
     path_ = std::move(other.path_);
     temp_ = std::move(other.temp_);
+    lock_fd_ = other.lock_fd_;
     synced_ = other.synced_;
     other.temp_.clear();
+    other.lock_fd_ = -1;
   }
   return *this;
 }
@@ -167,13 +177,41 @@ void AtomicFile::Commit() {
     throw;
   }
   temp_.clear();
+  if (lock_fd_ >= 0) ::close(lock_fd_);
+  lock_fd_ = -1;
   SyncPath(FolderOf(path_).string(), true, path_);
 }
 
 void AtomicFile::Discard() noexcept {
-  if (temp_.empty()) return;
-  ::unlink(temp_.c_str());
+  if (!temp_.empty()) ::unlink(temp_.c_str());
   temp_.clear();
+  if (lock_fd_ >= 0) ::close(lock_fd_);
+  lock_fd_ = -1;
+}
+
+int RemoveStaleTemporaries(const std::string& path) noexcept {
+  int removed = 0;
+  try {
+    const fs::path target(path);
+    const std::string prefix = "." + target.filename().string() + ".";
+    std::error_code ec;
+    for (const fs::directory_entry& e : fs::directory_iterator(FolderOf(target), ec)) {
+      const std::string name = e.path().filename().string();
+      // .<name>.XXXXXX.tmp<ext>: six random characters, then ".tmp".
+      if (name.size() < prefix.size() + 10 || name.rfind(prefix, 0) != 0 ||
+          name.compare(prefix.size() + 6, 4, ".tmp") != 0) {
+        continue;
+      }
+      if (!e.is_regular_file(ec)) continue;
+      const int fd = ::open(e.path().c_str(), O_RDONLY | O_CLOEXEC);
+      if (fd < 0) continue;
+      if (::flock(fd, LOCK_EX | LOCK_NB) == 0 && ::unlink(e.path().c_str()) == 0) ++removed;
+      ::close(fd);
+    }
+  } catch (...) {
+    // Best effort: a leftover stays.
+  }
+  return removed;
 }
 
 void WriteFileAtomically(const std::string& path,

@@ -46,9 +46,11 @@
 //     road likewise added or changed ("extended"); "re-routed" when a
 //     shortened road and an extended one overlap each other. Unchanged roads
 //     are reported once, from the older survey.
-// Coverage: surveys ingested before schema version 5 have no tile_coverage;
-// then the survey's feature extent counts as covered, without road
-// evidence, and DiffResult::coverage_source says so.
+// Coverage: surveys ingested before schema version 5 (or a version-4 store
+// opened read-only) have no tile_coverage; then nothing counts as seen by
+// that survey: a feature without a counterpart is not_observed (never
+// removed or added), the covered area is 0, and DiffResult::coverage_source
+// says so.
 #pragma once
 
 #include <array>
@@ -131,7 +133,7 @@ struct DiffResult {
   std::array<double, kKinds> road_length_m_by_kind{};
   int from_intersections = 0, to_intersections = 0, from_roads = 0, to_roads = 0;
   double covered_km2 = 0.0;     // the newer survey's usable area over the older's extent
-  std::string coverage_source;  // "tile_coverage" or "assumed: ..."
+  std::string coverage_source;  // "tile_coverage" or "unknown: ..."
 };
 
 // Throws InputError when the surveys do not overlap (disjoint extents).

@@ -116,6 +116,16 @@ struct SceneOptions {
   // middle 40% leaves the line for a 20 m detour into the block (away from
   // the lake and the parks); the old middle becomes lawn.
   bool later_reroute = false;
+  // A T junction gains a fourth branch from epoch 1 on: a 40 m dead-end
+  // street opposite its stem (the junction's truth change is "changed", the
+  // stub's "added").
+  bool later_branch = false;
+  // A square of cloud of this side, metres, in every later epoch: bright,
+  // textureless white over a junction unchanged between the first two
+  // epochs, away from the changes and the nodata square; the pixels are
+  // valid, the truth labels nodata (nothing is visible). 0 = none, else
+  // [40, 200].
+  double later_cloud_m = 0.0;
 
   // Throws OptionError naming the option and its allowed range: gsd_m
   // [0.3, 1.0]; width_m, height_m [200, 5000] and at most 16384 pixels;
@@ -183,6 +193,7 @@ struct Epoch {
   double rotation_deg = 0.0;               // addition: then rotated about centre_m (see options)
   cv::Point2d rotation_centre_m;           // addition: map coordinates of the scene centre
   std::vector<cv::Rect2d> nodata_areas_m;  // addition: true map coordinates of nodata squares
+  std::vector<cv::Rect2d> cloud_areas_m;   // addition: true map coordinates of cloud squares
   double sun_azimuth_deg = 0.0;            // addition: clockwise from north
   double sun_elevation_deg = 0.0;          // addition
   std::vector<TruthRoad> roads;            // in true map coordinates
@@ -234,9 +245,9 @@ void WriteScene(const Scene& scene, const std::string& out_dir);
 // ignored; an older road with no stretch left is unchanged, with under 20%
 // matched removed, else changed (shortened); a newer one added or changed
 // (extended). Junctions: within 3 m and equal branch count unchanged,
-// another count changed, else removed / added. Features inside a nodata area
-// of the newer epoch (by their position, or a road by half its length) are
-// not_observed instead.
+// another count changed, else removed / added. Features inside a nodata or
+// cloud area of the newer epoch (by their position, or a road by half its
+// length) are not_observed instead.
 struct TruthChange {
   std::string kind;  // unchanged, added, removed, changed, not_observed
   bool road = false;

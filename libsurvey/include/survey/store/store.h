@@ -31,6 +31,9 @@
 
 namespace survey::store {
 
+// The read-only modes never migrate: they open the current schema version
+// and version 4 (read as it is: no tile coverage, no change layers); older
+// versions are refused with IncompatibleError (open once for writing).
 enum class OpenMode {
   kReadOnly,  // the file must exist
   // Read-only, and the caller promises that nothing writes the file while it
@@ -138,7 +141,8 @@ class Store {
   std::vector<TileLogEntry> TileLog(SurveyId survey) const;  // by id
 
   // The coverage of the survey's tiles (written by WriteTile; empty for
-  // surveys ingested before schema version 5), by tile id.
+  // surveys ingested before schema version 5, and for a version-4 store
+  // opened read-only), by tile id.
   std::vector<TileCoverage> Coverage(SurveyId survey) const;
 
   // --- Changes (survey diff) -------------------------------------------------

@@ -7,7 +7,10 @@
 // exception from the writer, a short write, a full disk, a failed fsync or
 // rename) the temporary is removed. Temporaries are hidden files named
 // `.<name>.<random>.tmp<ext>` (the target's extension kept, for writers that
-// pick a format by it); a SIGKILL can leave one, nothing else does.
+// pick a format by it); a SIGKILL can leave one, nothing else does. While
+// an AtomicFile lives it holds an flock(2) on its temporary, so
+// RemoveStaleTemporaries can tell a killed writer's leftover (no lock: the
+// kernel dropped it with the process) from a live one.
 //
 // Multi-file outputs: AtomicFileGroup writes every file of a group before it
 // renames any; StagedDirectory stages a folder next to its target and renames
@@ -52,8 +55,16 @@ class AtomicFile {
 
  private:
   std::string path_, temp_;
+  int lock_fd_ = -1;  // the temporary, flock'ed until committed or discarded
   bool synced_ = false;
 };
+
+// Removes the temporaries of `path` (`.<name>.XXXXXX.tmp<ext>` beside it)
+// that no live AtomicFile holds: what a SIGKILL left. A writer that replaced
+// its temporary by a new file (write callbacks may) holds no lock on it:
+// call this only where no other process writes the same target. Returns the
+// number removed; never throws.
+int RemoveStaleTemporaries(const std::string& path) noexcept;
 
 // `write(temp_path)` creates the content at temp_path (it may replace the
 // empty file there), then the file is committed as AtomicFile::Commit does.
