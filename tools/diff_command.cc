@@ -147,16 +147,17 @@ int RunDiff(const DiffCommandOptions& given) {
   const diff::DiffResult result = diff::Diff(from, to, o.diff);
   const ingest::Misregistration& m = result.misregistration;
   char buf[256];
-  std::snprintf(buf,
-                sizeof buf,
-                "misregistration (%.2f, %.2f) m +- %.2f, rotation %.3f deg +- %.3f, %d inliers (%s)",
-                m.offset_m.x,
-                m.offset_m.y,
-                m.offset_sigma_m,
-                m.rotation_deg(),
-                m.rotation_sigma_rad * 180.0 / CV_PI,
-                m.pairs,
-                m.method.empty() ? "none" : m.method.c_str());
+  std::snprintf(
+      buf,
+      sizeof buf,
+      "misregistration (%.2f, %.2f) m +- %.2f, rotation %.3f deg +- %.3f, %d inliers (%s)",
+      m.offset_m.x,
+      m.offset_m.y,
+      m.offset_sigma_m,
+      m.rotation_deg(),
+      m.rotation_sigma_rad * 180.0 / CV_PI,
+      m.pairs,
+      m.method.empty() ? "none" : m.method.c_str());
   note(buf);
   if (!m.note.empty()) note("misregistration " + m.note);
   std::string counts;

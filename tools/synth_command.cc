@@ -122,10 +122,11 @@ CLI::App* AddSynthCommand(CLI::App& app, SynthOptions* o) {
   sub->add_flag("--later-branch",
                 o->scene.later_branch,
                 "Later years: a T junction gains a fourth branch (a 40 m dead-end street)");
-  sub->add_option("--later-cloud-m",
-                  o->scene.later_cloud_m,
-                  "A cloud square of this side (metres, [40, 200]; 0 none) in later years, over an\n"
-                  "unchanged junction: valid white pixels, truth labels nodata")
+  sub->add_option(
+         "--later-cloud-m",
+         o->scene.later_cloud_m,
+         "A cloud square of this side (metres, [40, 200]; 0 none) in later years, over an\n"
+         "unchanged junction: valid white pixels, truth labels nodata")
       ->capture_default_str();
   sub->add_option("--world",
                   o->world,

@@ -164,7 +164,7 @@ TEST_F(ShipCli, BadInputsExitWithTheirCodesAndLeaveNothing) {
 }
 
 // Seeded SIGKILL trials of the `survey ship` process (issue 15: 20 of 20):
-// each kill, at a pseudo-random moment over 1.6 times an uninterrupted run,
+// each kill, at a pseudo-random moment over 1.1 times an uninterrupted run,
 // leaves the target absent or one that verifies (never a partial file under
 // its name), the source store byte-identical, and at most the killed run's
 // hidden temporaries, which the next run removes.
@@ -192,7 +192,7 @@ TEST_F(ShipCli, TwentySigkillTrialsLeaveNoPartialFileAndTheStoreUnchanged) {
                           std::chrono::steady_clock::now() - start)
                           .count();
   const std::string first_manifest = Slurp(store::ShipManifestPath(output));
-  const unsigned range_us = static_cast<unsigned>(1.6 * static_cast<double>(run_us)) + 1;
+  const unsigned range_us = static_cast<unsigned>(1.1 * static_cast<double>(run_us)) + 1;
   unsigned seed = 20;
   int complete = 0, absent = 0, left_temporaries = 0, killed = 0;
   for (int trial = 0; trial < 20; ++trial) {

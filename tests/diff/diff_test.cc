@@ -259,8 +259,8 @@ Scores ScoreSeeds(const std::vector<uint64_t>& seeds, const testing::TempDir& tm
     // Nothing in the nodata or the cloud square is called removed.
     EXPECT_EQ(e1.cloud_areas_m.size(), 1u);
     if (e1.cloud_areas_m.size() != 1u) continue;
-    for (const auto& [area, cloud] : {std::make_pair(e1.nodata_areas_m[0], false),
-                                      std::make_pair(e1.cloud_areas_m[0], true)}) {
+    for (const auto& [area, cloud] :
+         {std::make_pair(e1.nodata_areas_m[0], false), std::make_pair(e1.cloud_areas_m[0], true)}) {
       const eval::Polyline square = {s.FromMap(area.tl()),
                                      s.FromMap({area.x + area.width, area.y}),
                                      s.FromMap(area.br()),
@@ -327,7 +327,8 @@ void Print(const char* label, const Scores& r) {
   }
   std::printf(
       "%s: worst alignment error over the truth junctions %.3f m; older features: %d in the "
-      "nodata squares, %d in the cloud squares (%d of %d intersections there not_observed), %d of all these called "
+      "nodata squares, %d in the cloud squares (%d of %d intersections there not_observed), %d of "
+      "all these called "
       "removed; junctions gaining a branch %d of %d found\n",
       label,
       r.worst_alignment_m,
@@ -340,13 +341,13 @@ void Print(const char* label, const Scores& r) {
       r.branch_gains);
 }
 
-// Seeds 3, 7, 11, 13, 17 and 19 are the ones the rules were developed on;
-// 23 and 29 are held out (not looked at while changing the rules): the
-// figure to report.
+// Seeds 3-29 are the ones the rules were developed on (23 and 29 were held
+// out once, then seen); 31 and 37 are held out (not looked at while
+// changing the rules): the figure to report.
 TEST(Diff, SyntheticChangesFoundAndMisregistrationRecovered) {
   testing::TempDir tmp;
-  const Scores tuned = ScoreSeeds({3, 7, 11, 13, 17, 19}, tmp);
-  const Scores held_out = ScoreSeeds({23, 29}, tmp);
+  const Scores tuned = ScoreSeeds({3, 7, 11, 13, 17, 19, 23, 29}, tmp);
+  const Scores held_out = ScoreSeeds({31, 37}, tmp);
   Print("tuning seeds", tuned);
   Print("held-out seeds", held_out);
   for (const Scores* r : {&tuned, &held_out}) {
@@ -358,14 +359,23 @@ TEST(Diff, SyntheticChangesFoundAndMisregistrationRecovered) {
     EXPECT_EQ(r->cloud_not_observed, r->cloud_intersections);
     EXPECT_GT(r->branch_gains, 0);
   }
-  // The issue asks for precision and recall >= 0.9 of each kind. Floors a
-  // little under what was measured (see the README's diff section).
-  const std::map<std::string, std::pair<double, double>> floors = {
-      {"added", {0.8, 0.9}}, {"removed", {0.55, 0.9}}, {"changed", {0.9, 0.7}}};
+  // The issue asks for precision and recall >= 0.9 of each kind. Measured
+  // (2026-12-21), tuning seeds: added 0.97 (28 of 29) / 1.00 (28 of 28),
+  // changed 0.89 (39 of 44) / 0.93 (37 of 40), removed 0.88 (7 of 8) / 1.00
+  // (8 of 8); held-out seeds 31, 37: added 0.88 (7 of 8) / 1.00 (7 of 7),
+  // changed 0.82 (9 of 11) / 0.90 (9 of 10), removed 1.00 (2 of 2) / 1.00
+  // (2 of 2). Floors a little under those.
+  const std::map<std::string, std::pair<double, double>> tuned_floors = {
+      {"added", {0.9, 0.95}}, {"removed", {0.85, 0.95}}, {"changed", {0.85, 0.9}}};
   for (const auto& [kind, t] : tuned.tally) {
     EXPECT_GT(t.truth, 0) << kind;
-    EXPECT_GE(t.precision(), floors.at(kind).first) << kind;
-    EXPECT_GE(t.recall(), floors.at(kind).second) << kind;
+    EXPECT_GE(t.precision(), tuned_floors.at(kind).first) << kind;
+    EXPECT_GE(t.recall(), tuned_floors.at(kind).second) << kind;
+  }
+  for (const auto& [kind, t] : held_out.tally) {
+    EXPECT_GT(t.truth, 0) << kind;
+    EXPECT_GE(t.precision(), 0.75) << kind;
+    EXPECT_GE(t.recall(), 0.85) << kind;
   }
 }
 

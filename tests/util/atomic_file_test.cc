@@ -1,8 +1,11 @@
 #include "survey/util/atomic_file.h"
 
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -231,6 +234,48 @@ TEST(SameFile, ByInodeNotBySpelling) {
   }
   EXPECT_NO_THROW(CheckOutputsAreNotInputs({{"-o", tmp.Path("b.txt")}, {"-o", tmp.Path("new")}},
                                            {{"--db", a}, {"--x", ""}}));
+}
+
+// A killed writer's temporary (no flock held any more) is removed; a live
+// writer's is kept, and other files beside the target too.
+TEST(AtomicFile, RemoveStaleTemporariesKeepsLiveOnes) {
+  testing::TempDir tmp;
+  const std::string path = tmp.Path("out.gpkg");
+  const std::string other = tmp.Path(".out.gpkg.notes");
+  std::ofstream(other) << "not a temporary";
+  int pipe_fds[2];
+  ASSERT_EQ(pipe(pipe_fds), 0);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    AtomicFile file(path);
+    file.Write("half");
+    const char c = 'x';
+    if (write(pipe_fds[1], &c, 1) != 1) _exit(1);
+    pause();  // killed here, the temporary left behind
+    _exit(0);
+  }
+  char c = 0;
+  ASSERT_EQ(read(pipe_fds[0], &c, 1), 1);
+  {
+    AtomicFile live(path);
+    EXPECT_EQ(testing::TemporariesOf(path), 3);  // with the notes
+    // The child's temporary is locked while it lives: nothing removed.
+    EXPECT_EQ(RemoveStaleTemporaries(path), 0);
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    EXPECT_EQ(testing::TemporariesOf(path), 3);  // with the notes
+    EXPECT_EQ(RemoveStaleTemporaries(path), 1);  // the killed one's
+    EXPECT_EQ(testing::TemporariesOf(path), 2);  // ours and the notes
+    EXPECT_TRUE(fs::exists(live.temp_path()));
+    live.Write("whole");
+    live.Commit();
+  }
+  EXPECT_EQ(testing::TemporariesOf(path), 1);  // the notes, kept
+  EXPECT_TRUE(fs::exists(other));
+  EXPECT_EQ(testing::Slurp(path), "whole");
+  close(pipe_fds[0]);
+  close(pipe_fds[1]);
 }
 
 }  // namespace

@@ -559,8 +559,8 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
         c.reason = unseen > 0 && (to_seen_own.assumed() || from_seen.assumed())
                        ? "no tile coverage stored: the unpaired branches cannot be judged"
                    : unseen > 0 ? "a branch runs where the other survey has no usable pixels"
-                              : "the branches differ but the other survey shows road pixels "
-                                "along the unpaired branches: not extracted there";
+                                : "the branches differ but the other survey shows road pixels "
+                                  "along the unpaired branches: not extracted there";
       }
     }
     result.changes.push_back(std::move(c));
@@ -590,6 +590,8 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
   // survey's pixels still show a junction (`arms` >= 3 road arms): not
   // extracted there. Changed when one of its branches is clearly gone in the
   // other survey (the kind of change from the arm count), else not observed.
+  // Returns false when the evidence does not decide (a branch gone but no
+  // fewer arms than branches): the caller's other rules then apply.
   auto JudgeUnextracted = [&](const std::vector<double>& az,
                               const Vec2& p,
                               auto seen,
@@ -601,16 +603,27 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     const int n = static_cast<int>(az.size());
     if (gone == 0) {
       c->kind = Kind::kNotObserved;
-      c->reason = StrCat("the ", other, " survey's road pixels show a junction of ", arms,
+      c->reason = StrCat("the ",
+                         other,
+                         " survey's road pixels show a junction of ",
+                         arms,
                          " arms here; not extracted there");
-      return;
+      return true;
     }
+    if (arms >= n) return false;
     c->kind = Kind::kChanged;
     const bool older = std::string(other) == "newer";  // c is the older survey's feature
-    const int from_n = older ? n : arms, to_n = older ? arms : n;
-    c->change = to_n > from_n ? "branch_added" : to_n < from_n ? "branch_lost" : "branch_angles";
-    c->reason = StrCat("not extracted in the ", other, " survey, whose road pixels show ", arms,
-                       " arms here with ", gone, " of the ", n, " branches gone");
+    c->change = older ? "branch_lost" : "branch_added";
+    c->reason = StrCat("not extracted in the ",
+                       other,
+                       " survey, whose road pixels show ",
+                       arms,
+                       " arms here with ",
+                       gone,
+                       " of the ",
+                       n,
+                       " branches gone");
+    return true;
   };
   for (size_t i = 0; i < from_pts.size(); ++i) {
     if (from_used[i]) continue;
@@ -631,11 +644,12 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
                !branches_seen(from_pts[i], fr.branch_azimuths_deg, seen_old, 2)) {
       c.kind = Kind::kNotObserved;
       c.reason = "a branch without road pixels in the older survey itself: an extraction artefact";
-    } else if (const int arms = RoadArms(from_pts[i], seen_new, o.road_evidence_pct); arms >= 3) {
+    } else if (const int arms = RoadArms(from_pts[i], seen_new, o.road_evidence_pct);
+               arms >= 3 &&
+               JudgeUnextracted(fr.branch_azimuths_deg, from_pts[i], seen_new, arms, "newer", &c)) {
       // A junction is still there in the newer survey's pixels, not
-      // extracted: changed where one of its branches is clearly gone, else
-      // not observed.
-      JudgeUnextracted(fr.branch_azimuths_deg, from_pts[i], seen_new, arms, "newer", &c);
+      // extracted: changed where it shows fewer arms, one of its branches
+      // clearly gone, else not observed.
     } else if (branch_off(from_pts[i], fr.branch_azimuths_deg, seen_new)) {
       c.kind = Kind::kNotObserved;
       c.reason = "a branch runs off the newer survey's usable pixels";
@@ -662,8 +676,8 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     } else if (!to_seen_own.assumed() && !branches_seen(to_pts[k], to_az[k], seen_new, 2)) {
       c.kind = Kind::kNotObserved;
       c.reason = "a branch without road pixels in the newer survey itself: an extraction artefact";
-    } else if (const int arms = RoadArms(to_pts[k], seen_old, o.road_evidence_pct); arms >= 3) {
-      JudgeUnextracted(to_az[k], to_pts[k], seen_old, arms, "older", &c);
+    } else if (const int arms = RoadArms(to_pts[k], seen_old, o.road_evidence_pct);
+               arms >= 3 && JudgeUnextracted(to_az[k], to_pts[k], seen_old, arms, "older", &c)) {
     } else if (branch_off(to_pts[k], to_az[k], seen_old)) {
       c.kind = Kind::kNotObserved;
       c.reason = "a branch runs off the older survey's usable pixels";

@@ -261,7 +261,8 @@ cv::Point2d CoarseTranslation(const std::vector<LineSample>& fresh,
   const size_t stride = std::max<size_t>(1, fresh.size() / 4000);
   std::vector<std::pair<cv::Point2d, int>> samples;
   for (size_t k = 0; k < fresh.size(); k += stride) {
-    const int band = static_cast<int>(std::lround(AxisDeg(fresh[k].dir) / (180.0 / kBands))) % kBands;
+    const int band =
+        static_cast<int>(std::lround(AxisDeg(fresh[k].dir) / (180.0 / kBands))) % kBands;
     samples.push_back({pixel(fresh[k].p), band});
   }
   const int reach = static_cast<int>(std::floor(o.search_radius_m / cell));

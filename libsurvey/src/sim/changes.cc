@@ -134,10 +134,10 @@ void ApplyLaterEpochEdits(const SceneOptions& o, const Epoch& first, Epoch* e) {
   };
   if (o.later_nodata_m > 0.0) {
     // Nearest to the point at 30% of the width and height.
-    const auto [area, corners] = place(o.later_nodata_m,
-                                       {o.origin_easting_m + 0.3 * o.width_m,
-                                        o.origin_northing_m - 0.3 * o.height_m},
-                                       {});
+    const auto [area, corners] =
+        place(o.later_nodata_m,
+              {o.origin_easting_m + 0.3 * o.width_m, o.origin_northing_m - 0.3 * o.height_m},
+              {});
     if (!corners.empty()) {
       e->nodata_areas_m.push_back(area);
       // Keep 0 for nodata only: the GeoTIFF declares it.
@@ -148,10 +148,10 @@ void ApplyLaterEpochEdits(const SceneOptions& o, const Epoch& first, Epoch* e) {
   }
   if (o.later_cloud_m > 0.0) {
     // Nearest to the point at 70% of the width, 30% of the height.
-    const auto [area, corners] = place(o.later_cloud_m,
-                                       {o.origin_easting_m + 0.7 * o.width_m,
-                                        o.origin_northing_m - 0.3 * o.height_m},
-                                       e->nodata_areas_m);
+    const auto [area, corners] =
+        place(o.later_cloud_m,
+              {o.origin_easting_m + 0.7 * o.width_m, o.origin_northing_m - 0.3 * o.height_m},
+              e->nodata_areas_m);
     if (!corners.empty()) {
       e->cloud_areas_m.push_back(area);
       // Valid pixels, near white with a faint haze of noise (deterministic).
@@ -279,7 +279,8 @@ void AddBranch(const SceneOptions& o, Network* net) {
         const Edge& other = net->edges[e];
         if (other.removed || other.from == node || other.to == node) continue;
         for (size_t i = 0; i + 1 < other.points_m.size() && clear; ++i) {
-          clear = SegmentSegmentDistance(from, end, other.points_m[i], other.points_m[i + 1]) > 25.0;
+          clear =
+              SegmentSegmentDistance(from, end, other.points_m[i], other.points_m[i + 1]) > 25.0;
         }
       }
       if (!clear) continue;

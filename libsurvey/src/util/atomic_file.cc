@@ -1,8 +1,8 @@
 #include "survey/util/atomic_file.h"
 
 #include <fcntl.h>
-#include <sys/file.h>
 #include <stdlib.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 

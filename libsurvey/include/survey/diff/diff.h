@@ -28,15 +28,23 @@
 //     were road. Along a branch: samples 12, 18, 24 and 30 m out; road when
 //     three of the four show road pixels.
 //     An older intersection without a counterpart is not_observed when the
-//     newer survey did not see its position or one of its branch samples, or
-//     shows road pixels along every branch (debris and shadow over a street
-//     break the extraction, not the street), or when the older survey itself
-//     shows no road pixels along one of its branches (two of four samples:
-//     an extraction artefact); else removed. A newer one without a
-//     counterpart: the same tests with the surveys swapped, else added.
-//     A changed pair whose unpaired branches all still show road pixels in
-//     the other survey is unchanged (not extracted there), and one with an
-//     unpaired branch the other survey did not see is not_observed.
+//     newer survey did not see its position, or sees road pixels along every
+//     branch (debris and shadow over a street break the extraction, not the
+//     street), or when the older survey itself shows no road pixels along one
+//     of its branches (two of four samples: an extraction artefact). Else the
+//     newer survey's road arms there are counted (RoadArms: every 10 deg,
+//     road pixels at 15 and 22 m; runs of road directions): with at least
+//     three arms a junction is still there, not extracted: not_observed when
+//     none of its branches is clearly gone (three samples seen, at most one
+//     with road pixels), changed ("branch_lost") when one is and the arms
+//     are fewer than its branches. Otherwise not_observed when a branch
+//     sample runs off the newer survey's pixels, else removed. A newer one
+//     without a counterpart: the same tests with the surveys swapped
+//     ("branch_added"), else added.
+//     A changed pair (branch counts or angles) whose unpaired branches all
+//     still show road pixels in the other survey is unchanged (not extracted
+//     there), and one with an unpaired branch the other survey did not see
+//     is not_observed.
 //     Roads: overlap >= unchanged_overlap unchanged; unmatched stretches
 //     (>= min_change_length_m) are split into not seen, road pixels present
 //     and gone; an older road with less than min_change_length_m gone is

@@ -54,10 +54,10 @@ struct ShipWriteOptions {
 // Writes `content` as a new ship database at `path`, which must not exist
 // (or be an empty file, as AtomicFile makes its temporary),
 // in one transaction, then VACUUMs it (rollback-journal mode, no free
-// pages). Does not sync it. Throws OutputError if `path` exists (other than as an empty file) or cannot be
-// written (the partial file is then removed), CheckError for content that
-// breaks the contract above or the format's ranges (widths under 655.35 m,
-// |height| under 2000 km, under 65536 knots).
+// pages). Does not sync it. Throws OutputError if `path` exists (other than as an empty file) or
+// cannot be written (the partial file is then removed), CheckError for content that breaks the
+// contract above or the format's ranges (widths under 655.35 m, |height| under 2000 km, under 65536
+// knots).
 void WriteShipDatabase(const std::string& path,
                        const ShipContent& content,
                        const ShipWriteOptions& options = {});
