@@ -7,6 +7,9 @@
 //     estimator lineage matching uses) of the newer ("to") survey's
 //     intersections onto the older's, with rotation (and optionally scale):
 //     A(to) ~ from. Everything of the newer survey is compared through A.
+//     With fewer than min_intersection_pairs inlier pairs, A comes from the
+//     roads' centrelines (EstimateMisregistrationFromCentrelines) instead;
+//     the summary's misregistration.method says which.
 //  2. Intersections: pairs within intersection_radius_m after A, closest
 //     first and one to one; equal branch counts whose azimuths (rotated by A)
 //     agree within max_azimuth_diff_deg under the best cyclic alignment are
@@ -25,15 +28,23 @@
 //     were road. Along a branch: samples 12, 18, 24 and 30 m out; road when
 //     three of the four show road pixels.
 //     An older intersection without a counterpart is not_observed when the
-//     newer survey did not see its position or one of its branch samples, or
-//     shows road pixels along every branch (debris and shadow over a street
-//     break the extraction, not the street), or when the older survey itself
-//     shows no road pixels along one of its branches (two of four samples:
-//     an extraction artefact); else removed. A newer one without a
-//     counterpart: the same tests with the surveys swapped, else added.
-//     A changed pair whose unpaired branches all still show road pixels in
-//     the other survey is unchanged (not extracted there), and one with an
-//     unpaired branch the other survey did not see is not_observed.
+//     newer survey did not see its position, or sees road pixels along every
+//     branch (debris and shadow over a street break the extraction, not the
+//     street), or when the older survey itself shows no road pixels along one
+//     of its branches (two of four samples: an extraction artefact). Else the
+//     newer survey's road arms there are counted (RoadArms: every 10 deg,
+//     road pixels at 15 and 22 m; runs of road directions): with at least
+//     three arms a junction is still there, not extracted: not_observed when
+//     none of its branches is clearly gone (three samples seen, at most one
+//     with road pixels), changed ("branch_lost") when one is and the arms
+//     are fewer than its branches. Otherwise not_observed when a branch
+//     sample runs off the newer survey's pixels, else removed. A newer one
+//     without a counterpart: the same tests with the surveys swapped
+//     ("branch_added"), else added.
+//     A changed pair (branch counts or angles) whose unpaired branches all
+//     still show road pixels in the other survey is unchanged (not extracted
+//     there), and one with an unpaired branch the other survey did not see
+//     is not_observed.
 //     Roads: overlap >= unchanged_overlap unchanged; unmatched stretches
 //     (>= min_change_length_m) are split into not seen, road pixels present
 //     and gone; an older road with less than min_change_length_m gone is
@@ -43,9 +54,11 @@
 //     road likewise added or changed ("extended"); "re-routed" when a
 //     shortened road and an extended one overlap each other. Unchanged roads
 //     are reported once, from the older survey.
-// Coverage: surveys ingested before schema version 5 have no tile_coverage;
-// then the survey's feature extent counts as covered, without road
-// evidence, and DiffResult::coverage_source says so.
+// Coverage: surveys ingested before schema version 5 (or a version-4 store
+// opened read-only) have no tile_coverage; then nothing counts as seen by
+// that survey: a feature without a counterpart is not_observed (never
+// removed or added), the covered area is 0, and DiffResult::coverage_source
+// says so.
 #pragma once
 
 #include <array>
@@ -62,6 +75,9 @@ struct DiffOptions {
   bool estimate_scale = false;
   double search_radius_m = 20.0;  // misregistration pair search
   double inlier_m = 3.0;
+  // Fewer intersection inlier pairs than this: the misregistration from the
+  // road centrelines instead (EstimateMisregistrationFromCentrelines).
+  int min_intersection_pairs = 8;
   double intersection_radius_m = 8.0;
   double max_azimuth_diff_deg = 30.0;
   double road_buffer_m = 5.0;
@@ -125,7 +141,7 @@ struct DiffResult {
   std::array<double, kKinds> road_length_m_by_kind{};
   int from_intersections = 0, to_intersections = 0, from_roads = 0, to_roads = 0;
   double covered_km2 = 0.0;     // the newer survey's usable area over the older's extent
-  std::string coverage_source;  // "tile_coverage" or "assumed: ..."
+  std::string coverage_source;  // "tile_coverage" or "unknown: ..."
 };
 
 // Throws InputError when the surveys do not overlap (disjoint extents).
