@@ -13,6 +13,8 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 option(SURVEY_NATIVE "Build with -O3 -march=native (not portable)" OFF)
 option(SURVEY_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(SURVEY_FUZZ "Build tests/fuzz as libFuzzer targets, everything with ASan, UBSan and \
+coverage (clang only; tools/fuzz.sh)" OFF)
 option(SURVEY_WERROR "Treat compiler warnings as errors (CI builds with it)" OFF)
 option(SURVEY_BUILD_TESTS "Build the tests" ON)
 option(SURVEY_BUILD_BENCHMARKS "Build the benchmark programs" ON)
@@ -41,6 +43,17 @@ if(SURVEY_NATIVE)
 endif()
 if(SURVEY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SURVEY_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SURVEY_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++ (tools/fuzz.sh)")
+  endif()
+  # Coverage for libFuzzer in every library; a UBSan report stops the run so
+  # the fuzzer keeps the input. The fuzzer's own main is linked into the
+  # targets only (tests/fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -gline-tables-only)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -54,3 +54,6 @@ add_test(NAME layering.NoIncludeAroundTheModuleRoots
          COMMAND ${CMAKE_COMMAND} -DLIBSURVEY_DIR=${PROJECT_SOURCE_DIR}/libsurvey
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_includes.cmake)
 set_tests_properties(layering.NoIncludeAroundTheModuleRoots PROPERTIES LABELS layering)
+
+# The fuzz targets, replaying their corpora (tests/fuzz/README.md).
+add_subdirectory(fuzz)

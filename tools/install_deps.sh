@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   parallel
   clang-format
+  clang libclang-rt-14-dev  # tools/fuzz.sh: clang with libFuzzer and the sanitizer runtimes
 )
 
 missing=()

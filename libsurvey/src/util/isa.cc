@@ -28,8 +28,22 @@ const char* IsaName(Isa isa) {
 Isa CpuIsa() {
 #if SURVEY_X86_64
   __builtin_cpu_init();
+#if defined(__clang__)
+  // Clang 14 knows no level names here (the fuzz build, tests/fuzz): the
+  // features that make them, as far as it names them.
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+      __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512vl")) {
+    return Isa::kAvx512;
+  }
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+      __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2")) {
+    return Isa::kAvx2;
+  }
+#else
   if (__builtin_cpu_supports("x86-64-v4")) return Isa::kAvx512;
   if (__builtin_cpu_supports("x86-64-v3")) return Isa::kAvx2;
+#endif
 #endif
   return Isa::kBaseline;
 }

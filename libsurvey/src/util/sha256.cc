@@ -6,6 +6,7 @@
 #include "survey/util/sha256.h"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <cpuid.h>
 #include <immintrin.h>
 #define SURVEY_SHA_NI 1
 #endif
@@ -35,7 +36,13 @@ uint32_t Rotr(uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
 
 #ifdef SURVEY_SHA_NI
 bool HaveShaNi() {
-  static const bool have = __builtin_cpu_supports("sha") && __builtin_cpu_supports("sse4.1");
+  // CPUID rather than __builtin_cpu_supports("sha"), which clang 14 lacks:
+  // leaf 1 ECX bit 19 is SSE4.1, leaf 7 EBX bit 29 SHA.
+  static const bool have = [] {
+    unsigned a = 0, b = 0, c = 0, d = 0;
+    if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & (1u << 19))) return false;
+    return __get_cpuid_count(7, 0, &a, &b, &c, &d) && (b & (1u << 29)) != 0;
+  }();
   return have;
 }
 
