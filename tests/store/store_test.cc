@@ -266,6 +266,54 @@ TEST(Store, InvalidRecordsRefused) {
   EXPECT_TRUE(store.TileLog(survey).empty());
 }
 
+// Found by tests/fuzz/spline_blob: the spline decoders took blobs that
+// CheckRoad never lets a writer store (a NaN knot, decreasing knots, degree
+// 0); a reader must refuse them as malformed, naming the road's spline.
+TEST(Store, SplineBlobsBreakingTheRecordRulesRefused) {
+  testing::TempDir tmp;
+  const std::string path = tmp.Path("s.gpkg");
+  SurveyId survey = 0;
+  {
+    Store store(path, OpenMode::kCreate);
+    survey = store.CreateSurvey(SampleSurvey("a"));
+    store.WriteTile(survey, "t", {}, {SampleRoad({10.0, 50.0}, {10.01, 50.0})});
+  }
+  // Format 1, degree, knot count, control count; origin (10, 50, 290 m);
+  // the knots; control points (0, 0) and (25, 0).
+  const std::string origin = "000000000000244000000000000049400000000000207240";
+  const std::string controls = "0000000000000000000000000000000000000000000039400000000000000000";
+  const std::string blobs[] = {
+      // degree 1, knots (0, 0, NaN, 25)
+      "01010400000002000000" + origin +
+          "00000000000000000000000000000000000000000000F87F0000000000003940" + controls,
+      // degree 1, knots (0, 0, 25, 20)
+      "01010400000002000000" + origin +
+          "0000000000000000000000000000000000000000000039400000000000003440" + controls,
+      // degree 0, knots (0, 25)
+      "01000200000002000000" + origin + "00000000000000000000000000003940" + controls,
+  };
+  {
+    // The first blob as written here reads (so the layout above is right)
+    // once its NaN is a 12.5.
+    std::string good = blobs[0];
+    good.replace(20 + 48 + 32, 16, "0000000000002940");
+    testing::ExecSql(path, "UPDATE roads SET spline = X'" + good + "'");
+    Store store(path, OpenMode::kReadOnly);
+    EXPECT_EQ(store.Roads(survey).at(0).spline.knots_m, (std::vector<double>{0, 0, 12.5, 25}));
+  }
+  for (const std::string& blob : blobs) {
+    SCOPED_TRACE(blob);
+    testing::ExecSql(path, "UPDATE roads SET spline = X'" + blob + "'");
+    Store store(path, OpenMode::kReadOnly);
+    try {
+      store.Roads(survey);
+      ADD_FAILURE() << "read a malformed spline";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("spline"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Store, LineageUpdates) {
   testing::TempDir tmp;
   Store store(tmp.Path("s.gpkg"), OpenMode::kCreate);

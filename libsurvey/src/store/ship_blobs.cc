@@ -7,6 +7,7 @@
 #include "survey/util/error.h"
 
 #include "coding.h"
+#include "validate.h"
 
 namespace survey::store::internal {
 
@@ -106,7 +107,7 @@ bool DecodeShipSpline(const uint8_t* data, size_t size, SplineRecord* spline) {
     c[0] = r.F32();
     c[1] = r.F32();
   }
-  return r.ok();
+  return r.ok() && IsValidSpline(*spline);
 }
 
 }  // namespace survey::store::internal

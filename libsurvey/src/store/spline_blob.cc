@@ -1,6 +1,7 @@
 #include "spline_blob.h"
 
 #include "coding.h"
+#include "validate.h"
 
 namespace survey::store::internal {
 
@@ -42,7 +43,7 @@ bool ReadSplineBlob(const uint8_t* data, size_t size, SplineRecord* spline) {
     c[0] = r.F64();
     c[1] = r.F64();
   }
-  return r.ok();
+  return r.ok() && IsValidSpline(*spline);
 }
 
 }  // namespace survey::store::internal

@@ -123,6 +123,21 @@ void CheckIntersection(const IntersectionRecord& x, size_t index) {
       << x.lineage_id;
 }
 
+bool IsValidSpline(const SplineRecord& s) {
+  if (!(s.degree >= 1 && s.degree <= 255 && !s.control_en_m.empty() &&
+        s.knots_m.size() == s.control_en_m.size() + s.degree + 1 && ValidLonLat(s.origin) &&
+        std::isfinite(s.origin_height_m) && AllFinite(s.knots_m))) {
+    return false;
+  }
+  for (size_t k = 1; k < s.knots_m.size(); ++k) {
+    if (!(s.knots_m[k] >= s.knots_m[k - 1])) return false;
+  }
+  for (const auto& c : s.control_en_m) {
+    if (!std::isfinite(c[0]) || !std::isfinite(c[1])) return false;
+  }
+  return true;
+}
+
 void CheckRoad(const RoadRecord& r, size_t index, size_t n_tile_intersections) {
   SURVEY_CHECK(r.polyline.size() >= 2)
       << "road " << index << ": " << r.polyline.size() << " polyline points, want >= 2";
@@ -136,20 +151,10 @@ void CheckRoad(const RoadRecord& r, size_t index, size_t n_tile_intersections) {
   SURVEY_CHECK(r.persistence >= 1 && r.lineage_id >= 0)
       << "road " << index << ": persistence " << r.persistence << ", lineage " << r.lineage_id;
   const SplineRecord& s = r.spline;
-  if (!s.control_en_m.empty()) {
-    SURVEY_CHECK(s.degree >= 1 && s.degree <= 255 &&
-                 s.knots_m.size() == s.control_en_m.size() + s.degree + 1 &&
-                 ValidLonLat(s.origin) && std::isfinite(s.origin_height_m) && AllFinite(s.knots_m))
-        << "road " << index << ": spline of degree " << s.degree << " with " << s.knots_m.size()
-        << " knots and " << s.control_en_m.size() << " control points";
-    for (size_t k = 1; k < s.knots_m.size(); ++k) {
-      SURVEY_CHECK(s.knots_m[k] >= s.knots_m[k - 1]) << "road " << index << ": knots decrease";
-    }
-    for (const auto& c : s.control_en_m) {
-      SURVEY_CHECK(std::isfinite(c[0]) && std::isfinite(c[1]))
-          << "road " << index << ": non-finite control point";
-    }
-  }
+  SURVEY_CHECK(s.control_en_m.empty() || IsValidSpline(s))
+      << "road " << index << ": spline of degree " << s.degree << " with " << s.knots_m.size()
+      << " knots and " << s.control_en_m.size()
+      << " control points (or a non-finite value, or decreasing knots)";
   for (const IntersectionRef& end : r.ends) {
     SURVEY_CHECK(end.tile_index < 0 || end.stored_id == kInvalidIntersectionId)
         << "road " << index << ": an end refers to both a tile index and a stored id";
