@@ -290,11 +290,11 @@ inline __attribute__((always_inline)) void Sort2(V32u& p, V32u& q) {
 
 // MajorityVote of 32 consecutive pixels from x. A code held by 5 of the 9 is
 // their median, so the median (Devillard's 19-exchange network) and the
-// count of its copies give the vote without looking for candidates.
-inline __attribute__((always_inline)) V32u MajorityVote32(const uint8_t* a,
-                                                          const uint8_t* b,
-                                                          const uint8_t* c,
-                                                          int x) {
+// count of its copies give the vote without looking for candidates. The
+// vote goes to out[0, 32): clang refuses a 32-byte vector return in the
+// baseline clone (an ABI change without AVX), even inlined.
+inline __attribute__((always_inline)) void MajorityVote32(
+    const uint8_t* a, const uint8_t* b, const uint8_t* c, int x, uint8_t* out) {
   V32u p[9];
   const uint8_t* rows[3] = {a, b, c};
   for (int i = 0; i < 9; ++i) std::memcpy(&p[i], rows[i / 3] + x + i % 3 - 1, 32);
@@ -311,7 +311,8 @@ inline __attribute__((always_inline)) V32u MajorityVote32(const uint8_t* a,
   const V32u median = s[4];
   V32s count = V32s{};
   for (int i = 0; i < 9; ++i) count -= (V32s)(p[i] == median);  // true is -1
-  return count >= 5 ? median : centre;
+  const V32u vote = count >= 5 ? median : centre;
+  std::memcpy(out, &vote, 32);
 }
 
 // Columns [1, w - 1) of one majority-filter row into out. Pixels agreeing
@@ -338,8 +339,7 @@ SURVEY_X86_64_CLONES void MajorityRow(
     V4u words;
     std::memcpy(&words, &same, 32);
     if ((words[0] & words[1] & words[2] & words[3]) == ~uint64_t{0}) continue;
-    const V32u vote = MajorityVote32(a, b, c, x);
-    std::memcpy(out + x, &vote, 32);
+    MajorityVote32(a, b, c, x, out + x);
   }
 }
 
