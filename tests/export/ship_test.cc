@@ -335,6 +335,40 @@ TEST_F(ShipTest, EveryCorruptionIsRefusedWithOneClearLine) {
   EXPECT_EQ(OpenError(ship), "opened");
 }
 
+// Found by tests/fuzz/ship_manifest: an empty or non-JSON manifest stopped
+// on an internal check (SQLite's json_type() raising "malformed JSON"), and
+// an integer beyond int64 read as its first digit. Both are InputErrors
+// naming the manifest.
+TEST(ShipManifest, NotJsonOrIntegersOutOfRangeAreInputErrors) {
+  TempDir tmp;
+  const std::string path = tmp.Path("town.gpkg.manifest.json");
+  const auto manifest = [](const std::string& size_bytes) {
+    return R"({"format": "survey-ship-manifest", "format_version": 1, "file": "town.gpkg",)"
+           R"( "size_bytes": )" +
+           size_bytes + R"(, "sha256": ")" + std::string(64, '0') +
+           R"(", "ship_format_version": 1, "store_schema_version": 5,)"
+           R"( "software_version": "0.1.0", "created_utc": "2026-01-01T00:00:00Z",)"
+           R"( "source_store": "s.gpkg", "counts": {"intersections": 3, "roads": 2,)"
+           R"( "road_ends": 4}, "surveys": []})";
+  };
+  std::ofstream(path) << manifest("65536");
+  EXPECT_EQ(store::ReadShipManifest(path).size_bytes, 65536);
+  for (const std::string& text : {std::string(),
+                                  std::string("not json"),
+                                  std::string("[1]"),
+                                  manifest("123456789012345678901234"),
+                                  manifest("1e3")}) {
+    SCOPED_TRACE(text);
+    std::ofstream(path, std::ios::trunc) << text;
+    try {
+      store::ReadShipManifest(path);
+      ADD_FAILURE() << "read";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(path, 0), 0u) << e.what();
+    }
+  }
+}
+
 TEST_F(ShipTest, StableKeepsTheFeaturesSeenInAtLeastKSurveys) {
   const std::string all = tmp_.Path("all.gpkg"), stable = tmp_.Path("stable.gpkg");
   ShipOptions o = Box(all, -1, -1, kGrid, kGrid);

@@ -3,6 +3,7 @@
 #include "survey/store/ship_file.h"
 
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -205,7 +206,8 @@ class JsonFields {
       : path_(path),
         text_(std::move(text)),
         db_(path, ":memory:", SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) {
-    Statement s(db_, "SELECT json_valid(?1) AND json_type(?1) = 'object'");
+    // CASE, not AND: json_type() raises an error on text that is not JSON.
+    Statement s(db_, "SELECT CASE WHEN json_valid(?1) THEN json_type(?1) = 'object' ELSE 0 END");
     Cursor c(s);
     c.Bind(1, text_);
     if (!c.Step() || c.Int(0) != 1) throw InputError(StrCat(path_, ": not a JSON object"));
@@ -229,7 +231,13 @@ class JsonFields {
   }
   int64_t Int(const std::string& key) {
     Require(key, "integer");
-    return std::stoll(Extract(key).first);
+    // JSON integers have no range: one beyond int64 is refused, not thrown
+    // as std::out_of_range.
+    const std::string text = Extract(key).first;
+    int64_t value = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (ec != std::errc() || end != text.data() + text.size()) Missing(key, "64-bit integer");
+    return value;
   }
   double Real(const std::string& key) {
     const std::string type = Type(key);
