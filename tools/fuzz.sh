@@ -38,13 +38,14 @@ for t in "${targets[@]}"; do
 done
 
 build=build-fuzz
+mkdir -p "$build"
 launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 if ! cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ \
-    -DSURVEY_FUZZ=ON -DSURVEY_BUILD_BENCHMARKS=OFF "${launcher[@]}" >"$build.configure.log" 2>&1 ||
-   ! cmake --build "$build" -j"$jobs" --target "${targets[@]/%/_fuzz}" >"$build.build.log" 2>&1; then
-  tail -20 "$build.configure.log" "$build.build.log" 2>/dev/null >&2
-  echo "fuzz.sh: build failed (logs: $build.configure.log, $build.build.log)" >&2
+    -DSURVEY_FUZZ=ON -DSURVEY_BUILD_BENCHMARKS=OFF "${launcher[@]}" >"$build/configure.log" 2>&1 ||
+   ! cmake --build "$build" -j"$jobs" --target "${targets[@]/%/_fuzz}" >"$build/build.log" 2>&1; then
+  tail -20 "$build/configure.log" "$build/build.log" 2>/dev/null >&2
+  echo "fuzz.sh: build failed (logs: $build/configure.log, $build/build.log)" >&2
   exit 3
 fi
 

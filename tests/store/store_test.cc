@@ -2,11 +2,13 @@
 #include "survey/store/store.h"
 
 #include <GeographicLib/Geocentric.hpp>
+#include <gdal_priv.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <random>
 
 #include "survey/util/error.h"
@@ -269,6 +271,17 @@ TEST(Store, InvalidRecordsRefused) {
 // Found by tests/fuzz/spline_blob: the spline decoders took blobs that
 // CheckRoad never lets a writer store (a NaN knot, decreasing knots, degree
 // 0); a reader must refuse them as malformed, naming the road's spline.
+// Runs `sql` through GDAL's GeoPackage driver, which has the ST_ functions
+// the R-tree triggers call (plain sqlite3 has not).
+void ExecGeoPackageSql(const std::string& path, const std::string& sql) {
+  std::unique_ptr<GDALDataset> ds(
+      GDALDataset::Open(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_UPDATE, nullptr, nullptr, nullptr));
+  ASSERT_TRUE(ds) << path;
+  CPLErrorReset();
+  ds->ExecuteSQL(sql.c_str(), nullptr, nullptr);
+  ASSERT_EQ(CPLGetLastErrorType(), CE_None) << CPLGetLastErrorMsg() << " in " << sql;
+}
+
 TEST(Store, SplineBlobsBreakingTheRecordRulesRefused) {
   testing::TempDir tmp;
   const std::string path = tmp.Path("s.gpkg");
@@ -297,13 +310,13 @@ TEST(Store, SplineBlobsBreakingTheRecordRulesRefused) {
     // once its NaN is a 12.5.
     std::string good = blobs[0];
     good.replace(20 + 48 + 32, 16, "0000000000002940");
-    testing::ExecSql(path, "UPDATE roads SET spline = X'" + good + "'");
+    ExecGeoPackageSql(path, "UPDATE roads SET spline = X'" + good + "'");
     Store store(path, OpenMode::kReadOnly);
     EXPECT_EQ(store.Roads(survey).at(0).spline.knots_m, (std::vector<double>{0, 0, 12.5, 25}));
   }
   for (const std::string& blob : blobs) {
     SCOPED_TRACE(blob);
-    testing::ExecSql(path, "UPDATE roads SET spline = X'" + blob + "'");
+    ExecGeoPackageSql(path, "UPDATE roads SET spline = X'" + blob + "'");
     Store store(path, OpenMode::kReadOnly);
     try {
       store.Roads(survey);

@@ -148,7 +148,9 @@ SURVEY_X86_64_CLONES void BgrRowToL8(
 // about 1e-7), which vectorises, unlike std::log.
 SURVEY_X86_64_CLONES void LogRow(float* v, int n) {
   int x = 0;
-  const auto log8 = [](V8f t) {
+  // In place: clang refuses a 32-byte vector argument or return in the
+  // baseline clone (an ABI change without AVX).
+  const auto log8 = [](V8f& t) {
     V8i bits;
     std::memcpy(&bits, &t, sizeof(bits));
     V8i e = ((bits >> 23) & 0xff) - 126;
@@ -171,18 +173,18 @@ SURVEY_X86_64_CLONES void LogRow(float* v, int n) {
     V8f ef = __builtin_convertvector(e, V8f);
     y += -2.12194440e-4f * ef;
     y += -0.5f * z;
-    return m + y + 0.693359375f * ef;
+    t = m + y + 0.693359375f * ef;
   };
   for (; x + 8 <= n; x += 8) {
     V8f t;
     std::memcpy(&t, v + x, sizeof(t));
-    t = log8(t);
+    log8(t);
     std::memcpy(v + x, &t, sizeof(t));
   }
   if (x < n) {
     V8f t = V8f{} + 1.0f;
     for (int k = 0; x + k < n; ++k) t[k] = v[x + k];
-    t = log8(t);
+    log8(t);
     for (int k = 0; x + k < n; ++k) v[x + k] = t[k];
   }
 }
