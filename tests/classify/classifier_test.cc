@@ -438,6 +438,22 @@ TEST(Model, NonFiniteAndCorruptModelsAreRefused) {
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "one line: " << e.what();
   }
+  // Found by tests/fuzz/model_yaml: a sample count beyond int64 (undefined
+  // in the conversion), negative or NaN is refused, naming the file.
+  const size_t at = text.find("samples: ");
+  ASSERT_NE(at, std::string::npos);
+  const size_t end = text.find('\n', at);
+  for (const char* samples : {"1.7976931348623157e+308", "-3.", ".nan"}) {
+    SCOPED_TRACE(samples);
+    std::string bad = text;
+    bad.replace(at, end - at, std::string("samples: ") + samples);
+    try {
+      Model::Parse(bad, "bad.yml");
+      ADD_FAILURE() << "parsed";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("bad.yml: ", 0), 0u) << e.what();
+    }
+  }
 }
 
 }  // namespace

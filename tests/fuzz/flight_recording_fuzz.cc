@@ -2,7 +2,7 @@
 // input is the recording's text files in the order truth.csv, imu.csv,
 // imu_errors.csv, frames.csv, flight.json, camera.json, separated by lines
 // "%%"; files it leaves out are those of a small valid recording written by
-// RecordingWriter at start-up (two 16 x 12 frames). A recording that reads
+// RecordingWriter at start-up (two 32 x 24 frames). A recording that reads
 // must have its frames read as well.
 #include <cstdlib>
 #include <filesystem>
@@ -45,7 +45,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   meta.name = "fuzz";
   meta.origin = {-94.5, 37.0, 300.0};
   meta.imu_grade = flight::ImuGrade::Preset("consumer-mems");
-  const auto camera = survey::geo::PinholeCamera::FromHfov(16, 12, 60.0);
+  const auto camera = survey::geo::PinholeCamera::FromHfov(32, 24, 60.0);
   {
     flight::RecordingWriter writer(dir.string(), meta, camera);
     for (int i = 0; i < 3; ++i) {
@@ -59,8 +59,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
       e.t_s = t.t_s;
       writer.AddImu(s, e);
     }
-    const cv::Mat bgr(12, 16, CV_8UC3, cv::Scalar(90, 120, 150));
-    const cv::Mat valid(12, 16, CV_8UC1, cv::Scalar(255));
+    const cv::Mat bgr(24, 32, CV_8UC3, cv::Scalar(90, 120, 150));
+    const cv::Mat valid(24, 32, CV_8UC1, cv::Scalar(255));
     writer.AddFrame(0.0, bgr, valid);
     writer.AddFrame(0.02, bgr, valid);
     writer.Finish();

@@ -10,7 +10,8 @@
 namespace survey::fuzz {
 
 const std::string& ScratchDir() {
-  static const std::string dir = [] {
+  // Never destroyed, so the exit handler that removes it can still read it.
+  static const std::string* const dir = [] {
     const char* tmp = std::getenv("TMPDIR");
     std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/survey-fuzz-XXXXXX";
     if (mkdtemp(pattern.data()) == nullptr) Finding("cannot make a scratch folder");
@@ -18,9 +19,9 @@ const std::string& ScratchDir() {
       std::error_code ec;
       std::filesystem::remove_all(ScratchDir(), ec);
     });
-    return pattern;
+    return new std::string(pattern);
   }();
-  return dir;
+  return *dir;
 }
 
 std::string WriteScratchFile(const std::string& name, const uint8_t* data, size_t size) {

@@ -261,6 +261,10 @@ Model Model::Parse(const std::string& text, const std::string& path) {
       c.code = ClassFromName(std::to_string(code));
       double samples = 0;
       node["samples"] >> samples;
+      // Checked before the conversion, which is undefined beyond int64.
+      if (!(samples >= 0.0 && samples <= 9e15)) {
+        throw InputError(StrCat("class ", code, ": samples ", samples, " is not a count"));
+      }
       c.sample_count = static_cast<int64_t>(samples);
       node["prior"] >> c.prior;
       cv::Mat mean, cov;
