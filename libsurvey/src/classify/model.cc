@@ -285,6 +285,13 @@ Model Model::Parse(const std::string& text, const std::string& path) {
   } catch (const InputError& e) {
     if (std::string(e.what()).rfind(path, 0) == 0) throw;
     throw InputError(StrCat(path, ": ", e.what()));
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenCV's YAML reader also fails with standard exceptions on some
+    // malformed text (std::length_error for NUL bytes in keys, found by
+    // tests/fuzz/model_yaml).
+    throw InputError(StrCat(path, ": not a valid model file (", e.what(), ")"));
   }
   try {
     m.features.Check();
