@@ -268,6 +268,15 @@ Model Model::Parse(const std::string& text, const std::string& path) {
       c.sample_count = static_cast<int64_t>(samples);
       node["prior"] >> c.prior;
       cv::Mat mean, cov;
+      // The matrix header's size before OpenCV allocates it (a model has a
+      // few dozen features; found by tests/fuzz/model_yaml: 120 GB asked).
+      for (const char* key : {"mean", "covariance"}) {
+        const cv::FileNode matrix = node[key];
+        if (matrix.isMap() &&
+            (static_cast<int>(matrix["rows"]) > 1024 || static_cast<int>(matrix["cols"]) > 1024)) {
+          throw InputError(StrCat("class ", code, ": ", key, " larger than 1024 x 1024"));
+        }
+      }
       node["mean"] >> mean;
       node["covariance"] >> cov;
       if (mean.empty() || cov.empty()) throw InputError("class without mean or covariance");
