@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "survey/classify/adapt.h"
 #include "survey/classify/classifier.h"
 #include "survey/classify/features.h"
 #include "survey/classify/labels.h"
@@ -67,6 +68,8 @@ struct ClassifyOptions {
   std::vector<int> window;
   double gsd_m = 0.0;
   classify::ClassifierOptions classifier;
+  bool adapt = false;  // classify/adapt.h, per image
+  classify::AdaptOptions adapt_options;
   bool quiet = false;
 };
 CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* options);
@@ -80,6 +83,8 @@ struct ExtractOptions {
   std::vector<int> window;
   double gsd_m = 0.0;
   features::ExtractOptions extract;
+  bool adapt = false;  // classify/adapt.h, per image
+  classify::AdaptOptions adapt_options;
   bool quiet = false;
 };
 CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* options);
@@ -182,6 +187,46 @@ struct ReadWindow {
 // The extraction core's thresholds as flags (survey extract and ingest):
 // filter, spur pruning and working resolution, defaults shown in --help.
 void AddExtractionOptions(CLI::App* sub, features::ExtractOptions* options);
+
+// --adapt and its tuning flags (classify/adapt.h), for classify, extract
+// and ingest.
+void AddAdaptOptions(CLI::App* sub, bool* adapt, classify::AdaptOptions* options);
+
+// The model adapted to `image` (at the resolution it will be classified at)
+// when `adapt`, else `model`; prints the adaptation's one-line summary, or
+// its warning when it falls back to `model`, on stderr (`verb` prefixes it;
+// the warning is printed even when quiet). Also returns the report.
+classify::Model AdaptIfAsked(const classify::Model& model,
+                             bool adapt,
+                             const classify::AdaptOptions& options,
+                             const raster::Image& image,
+                             double gsd_m,
+                             const char* verb,
+                             bool quiet,
+                             classify::AdaptReport* report = nullptr);
+
+// Diagnostics of a classification (classify --report, the extract log):
+// the label fractions, and how far each class's pixels lie from the model
+// (classify/adapt.h DomainReport, on a pixel sample). `model` is the one
+// that classified (adapted or not); `adaptation` is null without --adapt.
+struct Diagnostics {
+  std::vector<std::pair<classify::ClassCode, double>> fractions;  // of valid pixels
+  double unclassified = 0.0;
+  classify::DomainReport domain;
+  const classify::AdaptReport* adaptation = nullptr;
+  std::string Json() const;     // one JSON object
+  std::string Summary() const;  // one line
+};
+Diagnostics Diagnose(const classify::Model& model,
+                     const raster::Image& image,
+                     double gsd_m,
+                     const cv::Mat& labels,
+                     const classify::AdaptReport* adaptation);
+// The warning for an image of at least 512 x 512 working pixels in which
+// the extraction found no intersection: the likely cause (the model does
+// not suit the imagery, from the diagnostics) and the fixes. Empty if it
+// does not apply.
+std::string NothingFoundWarning(const Diagnostics& d, cv::Size working_size, bool adapted);
 
 // Reads an image (optionally a window) and its GSD (override > georef);
 // throws InputError if no GSD is known.

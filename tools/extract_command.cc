@@ -147,6 +147,7 @@ CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* o) {
       ->expected(4);
   sub->add_option("--gsd", o->gsd_m, "Metres per pixel (overrides the georeferencing)");
   AddExtractionOptions(sub, &o->extract);
+  AddAdaptOptions(sub, &o->adapt, &o->adapt_options);
   sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
   return sub;
 }
@@ -164,11 +165,29 @@ int RunExtract(const ExtractOptions& o) {
   classify::Model model;
   if (!o.model.empty()) model = classify::Model::Load(o.model);
   raster::Image image = ReadInputImage(o.image, o.window, o.gsd_m);
-  if (o.model.empty()) model = classify::DefaultModel(image.layout, o.image);
-  model.CheckCompatible(image.layout, o.image);
+  // Without --model, the bundled model of the image's band layout and GSD.
+  if (o.model.empty()) model = classify::DefaultModel(image.layout, image.gsd_m, o.image);
+  const std::string mapping = model.FitImage(&image, o.image);
+  if (!mapping.empty() && !o.quiet) std::fprintf(stderr, "extract: %s\n", mapping.c_str());
+  // Adaptation and diagnostics see the image at the working resolution the
+  // extractor classifies at.
+  const int scale = features::WorkingScale(o.extract, image.gsd_m);
+  const raster::Image work = scale > 1 ? raster::ReduceImage(image, scale) : image;
+  classify::AdaptReport adaptation;
+  if (o.adapt) {
+    o.adapt_options.Check();
+    model = AdaptIfAsked(
+        model, true, o.adapt_options, work, image.gsd_m * scale, "extract", o.quiet, &adaptation);
+  }
   features::NetworkExtractor extractor(model, o.extract);
   features::ExtractResult result;
   extractor.Extract(image, image.gsd_m, &result);
+  const bool none = result.network.intersections.empty();
+  std::optional<Diagnostics> diagnostics;
+  if (!o.quiet || none) {
+    diagnostics =
+        Diagnose(model, work, image.gsd_m * scale, result.labels, o.adapt ? &adaptation : nullptr);
+  }
   geojson.Write(features::NetworkToGeoJson(result.network, image.georef));
   if (stages) WriteDebugImages(stages->path(), image, result);
   geojson.Sync();
@@ -188,6 +207,12 @@ int RunExtract(const ExtractOptions& o) {
                  t.graph_ms,
                  t.describe_ms,
                  o.output.c_str());
+    std::fprintf(stderr, "extract: %s\n", diagnostics->Summary().c_str());
+  }
+  if (none) {
+    const std::string warning =
+        NothingFoundWarning(*diagnostics, result.labels.size(), o.adapt && adaptation.applied);
+    if (!warning.empty()) std::fprintf(stderr, "survey: warning: extract: %s\n", warning.c_str());
   }
   return 0;
 }

@@ -241,6 +241,9 @@ UpdateResult ErrorStateEkf::UpdatePosition(const PositionFix& fix,
   const double h_agl = ground_down_m - state_.position_ned_m.z();
   h2(0, kErrTheta + 1) = h_agl;
   h2(1, kErrTheta + 0) = -h_agl;
+  // A translation-only fix moves with the heading error: dtheta_d J lever.
+  h2(0, kErrTheta + 2) = -fix.heading_lever_ne_m.y();
+  h2(1, kErrTheta + 2) = fix.heading_lever_ne_m.x();
   const Eigen::Vector2d y2 = fix.position_ne_m - state_.position_ned_m.head<2>();
   UpdateResult result;
   if (fix.dof == 2) {

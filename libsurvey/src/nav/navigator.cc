@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <limits>
 
 #include "survey/util/error.h"
@@ -83,6 +84,9 @@ void RegistrationOptions::Check() const {
   }
   if (min_pairs < 1) throw OptionError("registration min_pairs must be >= 1");
   if (!(max_sigma_m > 0.0)) throw OptionError("registration max_sigma_m must be > 0");
+  if (!(floor_sigma_m >= 0.0 && floor_sigma_m <= 10.0)) {
+    throw OptionError("registration floor_sigma_m must be in [0, 10]");
+  }
 }
 
 void NavigatorOptions::Check() const {
@@ -95,6 +99,9 @@ void NavigatorOptions::Check() const {
     throw OptionError("navigator relative_baseline_frames must be in [1, 50]");
   }
   if (!(baro_sigma_m > 0.0)) throw OptionError("navigator baro_sigma_m must be > 0");
+  if (!(fix_correlation_s >= 0.0 && fix_correlation_s <= 600.0)) {
+    throw OptionError("navigator fix_correlation_s must be in [0, 600]");
+  }
 }
 
 Registration RegisterGroundFeatures(const GroundFeatures& previous,
@@ -104,13 +111,18 @@ Registration RegisterGroundFeatures(const GroundFeatures& previous,
   const std::vector<Eigen::Vector2d> samples =
       SampleRoads(previous.roads, options.sample_spacing_m);
   const std::vector<Segment> segments = Segments(current.roads);
-  const double gate2 = options.gate_m * options.gate_m;
   const double w = 1.0 / (options.point_sigma_m * options.point_sigma_m);
   Eigen::Vector2d t = Eigen::Vector2d::Zero();
   Eigen::Matrix2d info = Eigen::Matrix2d::Zero();
   double chi2 = 0.0;
   int residuals = 0;
   for (int iteration = 0; iteration < 6; ++iteration) {
+    // The last iterations associate within 3 point sigmas only: a road
+    // sample taken by a neighbouring road or an intersection by its
+    // neighbour within gate_m is dropped once the shift has converged.
+    const double g =
+        iteration < 3 ? options.gate_m : std::min(options.gate_m, 3.0 * options.point_sigma_m);
+    const double gate2 = g * g;
     info.setZero();
     Eigen::Vector2d b = Eigen::Vector2d::Zero();
     chi2 = 0.0;
@@ -173,17 +185,21 @@ Registration RegisterGroundFeatures(const GroundFeatures& previous,
   const double scale = redundancy > 0 ? std::max(1.0, chi2 / redundancy) : 1.0;
   const double max_info = 1.0 / (options.max_sigma_m * options.max_sigma_m);
   const Eigen::Vector2d lambda = eig.eigenvalues() / scale;
+  // The part of the error common to all pairs (the frames' projection and
+  // extraction errors do not average out over samples): floor_sigma_m added
+  // in quadrature.
+  const double floor2 = options.floor_sigma_m * options.floor_sigma_m;
   if (lambda(0) >= max_info) {
     out.ok = true;
     out.dof = 2;
     out.shift_ne_m = t;
-    out.covariance_m2 = info.inverse() * scale;
+    out.covariance_m2 = info.inverse() * scale + floor2 * Eigen::Matrix2d::Identity();
   } else if (lambda(1) >= max_info) {
     out.ok = true;
     out.dof = 1;
     out.direction_ne = eig.eigenvectors().col(1);
     out.shift_ne_m = out.direction_ne * out.direction_ne.dot(t);
-    out.variance_m2 = 1.0 / lambda(1);
+    out.variance_m2 = 1.0 / lambda(1) + floor2;
   }
   return out;
 }
@@ -236,6 +252,36 @@ struct Navigator::Impl {
   double anchor_time_s = 0.0;
   Eigen::Vector2d integrated_since_anchor_ne = Eigen::Vector2d::Zero();
   bool heading_fused_since_anchor = false;
+  // Fused fixes of the last fix_correlation_s: time and map ids (empty for
+  // roads-only fixes).
+  struct RecentFix {
+    double time_s;
+    std::vector<int64_t> ids;
+  };
+  std::deque<RecentFix> recent_fixes;
+  // k of fix_correlation_s for a fix at `time_s` with these pairs.
+  int Repeats(double time_s, const std::vector<MatchedPair>& pairs) {
+    while (!recent_fixes.empty() &&
+           recent_fixes.front().time_s < time_s - options.fix_correlation_s - 1e-9)
+      recent_fixes.pop_front();
+    std::vector<int64_t> ids;
+    for (const MatchedPair& p : pairs)
+      if (p.map_id != 0) ids.push_back(p.map_id);
+    int k = 0;
+    for (const RecentFix& r : recent_fixes) {
+      bool shared = ids.empty() && r.ids.empty();
+      for (int64_t id : ids)
+        shared = shared || std::find(r.ids.begin(), r.ids.end(), id) != r.ids.end();
+      if (shared) ++k;
+    }
+    return k;
+  }
+  void Remember(double time_s, const std::vector<MatchedPair>& pairs) {
+    RecentFix r{time_s, {}};
+    for (const MatchedPair& p : pairs)
+      if (p.map_id != 0) r.ids.push_back(p.map_id);
+    recent_fixes.push_back(std::move(r));
+  }
 };
 
 Navigator::Navigator(const store::Store& store,
@@ -306,8 +352,17 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
       log.has_fix = true;
       log.fix = match.fix;
       log.pairs = std::move(match.pairs);
+      if (m.options.fix_correlation_s > 0.0) {
+        log.fix_repeats = m.Repeats(predicted.time_s, log.pairs);
+        const double inflate = 1.0 + log.fix_repeats;
+        log.fix.covariance_ne_m2 *= inflate;
+        log.fix.variance_m2 *= inflate;
+        log.fix.heading_sigma_deg *= std::sqrt(inflate);
+      }
       start = Clock::now();
-      log.fix_update = m.aided.UpdatePosition(match.fix, m.ground_down_m, &log.heading_update);
+      log.fix_update = m.aided.UpdatePosition(log.fix, m.ground_down_m, &log.heading_update);
+      if (log.fix_update.accepted() && m.options.fix_correlation_s > 0.0)
+        m.Remember(predicted.time_s, log.pairs);
       log.times.update_ms += MsSince(start);
       heading_fused = log.heading_update.accepted();
       if (!log.fix_update.accepted()) log.matched = 0;  // not fused
@@ -328,6 +383,8 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
         // d = (p_k - p_A) - t, against the filter's integrated velocity D.
         const Eigen::Vector2d d =
             log.predicted_ne_m - m.anchor_projection_ne - log.registration.shift_ne_m;
+        log.displacement_ne_m = d;
+        log.anchor_time_s = m.anchor_time_s;
         const Eigen::Vector2d velocity_error = (d - m.integrated_since_anchor_ne) / dt;
         const Eigen::Vector2d v = m.aided.state().velocity_ned_mps.head<2>();
         if (log.registration.dof == 2) {
