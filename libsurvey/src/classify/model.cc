@@ -293,9 +293,22 @@ Model Model::Parse(const std::string& text, const std::string& path) {
       c.code = ClassFromName(std::to_string(code));
       double samples = 0;
       node["samples"] >> samples;
+      // Checked before the conversion, which is undefined beyond int64.
+      if (!(samples >= 0.0 && samples <= 9e15)) {
+        throw InputError(StrCat("class ", code, ": samples ", samples, " is not a count"));
+      }
       c.sample_count = static_cast<int64_t>(samples);
       node["prior"] >> c.prior;
       cv::Mat mean, cov;
+      // The matrix header's size before OpenCV allocates it (a model has a
+      // few dozen features; found by tests/fuzz/model_yaml: 120 GB asked).
+      for (const char* key : {"mean", "covariance"}) {
+        const cv::FileNode matrix = node[key];
+        if (matrix.isMap() &&
+            (static_cast<int>(matrix["rows"]) > 1024 || static_cast<int>(matrix["cols"]) > 1024)) {
+          throw InputError(StrCat("class ", code, ": ", key, " larger than 1024 x 1024"));
+        }
+      }
       node["mean"] >> mean;
       node["covariance"] >> cov;
       if (mean.empty() || cov.empty()) throw InputError("class without mean or covariance");
@@ -313,6 +326,13 @@ Model Model::Parse(const std::string& text, const std::string& path) {
   } catch (const InputError& e) {
     if (std::string(e.what()).rfind(path, 0) == 0) throw;
     throw InputError(StrCat(path, ": ", e.what()));
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenCV's YAML reader also fails with standard exceptions on some
+    // malformed text (std::length_error for NUL bytes in keys, found by
+    // tests/fuzz/model_yaml).
+    throw InputError(StrCat(path, ": not a valid model file (", e.what(), ")"));
   }
   try {
     m.features.Check();
