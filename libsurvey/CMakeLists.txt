@@ -159,7 +159,7 @@ survey_add_module(diff DEPS ingest eval store raster util)
 set_source_files_properties(
   "${CMAKE_CURRENT_SOURCE_DIR}/src/classify/classifier.cc"
   "${CMAKE_CURRENT_SOURCE_DIR}/src/classify/features.cc"
-  PROPERTIES COMPILE_OPTIONS "-O3;-Wno-psabi")
+  PROPERTIES COMPILE_OPTIONS "$<IF:$<BOOL:${SURVEY_FUZZ}>,-O1,-O3>;-Wno-psabi")
 # GCC 12 reports a false -Wstringop-overread inside Eigen::umeyama (an SSE2
 # store of a 2-vector it has inlined); the warning is the compiler's, not
 # about this code, and would stop a SURVEY_WERROR build.
