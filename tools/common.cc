@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 
@@ -44,12 +45,16 @@ raster::Image ReadInputImage(const std::string& path,
                              const std::vector<int>& window,
                              double gsd_override_m,
                              ReadWindow* read_window) {
+  // 0 is the default: unset. NaN compares false to everything, so test
+  // for the valid values.
+  if (!(gsd_override_m >= 0.0 && std::isfinite(gsd_override_m)))
+    throw OptionError(
+        StrCat("--gsd must be a positive number of metres per pixel, not ", gsd_override_m));
   raster::RasterReader reader(path);
   const auto& info = reader.info();
-  if (gsd_override_m < 0.0)
-    throw OptionError(StrCat("--gsd must be positive, got ", gsd_override_m));
   const cv::Rect rect =
       raster::ClipWindow(raster::WindowFromValues(window), cv::Size(info.width, info.height), path);
+  raster::CheckFitsInMemory(path, rect.size());
   raster::Image image = reader.Read(rect);
   if (gsd_override_m > 0.0) image.gsd_m = gsd_override_m;
   if (!(image.gsd_m > 0.0)) {

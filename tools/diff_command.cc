@@ -12,6 +12,7 @@
 
 #include "survey/store/store.h"
 #include "survey/util/error.h"
+#include "survey/util/same_file.h"
 
 namespace survey::tools {
 namespace {
@@ -121,6 +122,12 @@ int RunDiff(const DiffCommandOptions& given) {
   DiffCommandOptions o = given;
   o.diff.estimate_rotation = !o.no_rotation;
   o.Check();
+  CheckOutputsAreNotInputs({{"-o", o.output}, {"--summary", o.summary}, {"--map", o.map}},
+                           {{"--db", o.db},
+                            {"--from-db", o.from_db},
+                            {"--to-db", o.to_db},
+                            {"--from-image", o.map_options.from_image},
+                            {"--to-image", o.map_options.to_image}});
   auto note = [&](const std::string& s) {
     if (!o.quiet) std::fprintf(stderr, "diff: %s\n", s.c_str());
   };

@@ -20,7 +20,7 @@ CLI::App* AddMergeCommand(CLI::App& app, MergeOptions* o) {
   sub->add_option("shards", o->merge.shards, "Shard stores")->required();
   sub->add_option("--output,-o", o->merge.output, "Store to create or add the survey to")
       ->required();
-  sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
+  sub->add_flag("--quiet,-q", o->quiet, "No progress or summary on stderr");
   return sub;
 }
 
@@ -33,7 +33,23 @@ int RunMerge(const MergeOptions& o) {
   CheckOutputsAreNotInputs({{"-o", o.merge.output}}, shards);
   ingest::MergeOptions merge = o.merge;
   merge.stop = signals.flag();
-  const ingest::MergeSummary s = ingest::MergeShards(merge);
+  bool progress_open = false;  // a progress line without its newline
+  if (!o.quiet) {
+    merge.progress = [&progress_open](int done, int total) {
+      std::fprintf(stderr, "\rmerge: %d/%d tiles", done, total);
+      progress_open = done != total;
+      if (!progress_open) std::fputc('\n', stderr);
+      std::fflush(stderr);
+    };
+  }
+  ingest::MergeSummary s;
+  try {
+    s = ingest::MergeShards(merge);
+  } catch (...) {
+    if (progress_open) std::fputc('\n', stderr);  // main's error line on a line of its own
+    throw;
+  }
+  if (progress_open) std::fputc('\n', stderr);
   if (s.interrupted) {
     const int sig = signals.signal();
     std::fprintf(stderr,

@@ -504,6 +504,16 @@ int RunFly(const FlyOptions& o) {
       }
     }
   }
+  // A failure from here on (an unreadable --ortho, a full disk) removes the
+  // output folder if this run made it: nothing is left behind.
+  struct RemoveIfMade {
+    std::string dir;
+    bool made = false, done = false;
+    ~RemoveIfMade() {
+      std::error_code ignored;
+      if (made && !done) fs::remove_all(dir, ignored);
+    }
+  } cleanup{n.out_dir, !fs::exists(n.out_dir)};
   std::error_code ec;
   fs::create_directories(n.out_dir, ec);
   if (ec) throw OutputError(n.out_dir + ": cannot create: " + ec.message());
@@ -530,7 +540,9 @@ int RunFly(const FlyOptions& o) {
   }
   NavigateOptions nav = n;
   nav.frames_dir = s.out_dir;
-  return RunNavigate(nav);
+  const int code = RunNavigate(nav);
+  cleanup.done = true;
+  return code;
 }
 
 }  // namespace survey::tools

@@ -11,6 +11,7 @@
 #include "survey/store/ship_file.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
+#include "survey/util/same_file.h"
 
 #include "commands.h"
 
@@ -137,6 +138,10 @@ CLI::App* AddShipCommand(CLI::App& app, ShipCommandOptions* o) {
 
 int RunShip(const ShipCommandOptions& c) {
   exports::ShipOptions o = c.ship;
+  // -o --overwrite naming the store replaced it with the ship file (exit 0).
+  CheckOutputsAreNotInputs(
+      {{"-o", o.output}, {"-o's manifest", o.output + ".manifest.json"}},
+      {{"--db", o.store_path}, {"--polygon", c.polygon}, {"--corridor", c.corridor}});
   const int regions = !c.bbox.empty() + !c.polygon.empty() + !c.corridor.empty();
   if (regions != 1) throw OptionError("ship needs one region: --bbox, --polygon or --corridor");
   if (!c.bbox.empty()) {

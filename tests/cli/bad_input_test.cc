@@ -4,6 +4,7 @@
 // naming the bad file, leave nothing in the output folder, and leave the
 // good inputs (a store among them) byte-identical.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <filesystem>
 #include <fstream>
@@ -35,6 +36,32 @@ std::string Replace(std::string s, const std::string& from, const std::string& t
   return s;
 }
 
+// Copies the store `from` to `to` and overwrites the header of its
+// intersections table's root page: the store opens (its schema is intact) but a b-tree
+// page is damaged, as quick_check reports.
+void DamageIntersectionsPage(const std::string& from, const std::string& to) {
+  fs::copy_file(from, to);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(from.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* stmt = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db,
+                               "SELECT rootpage, (SELECT page_size FROM pragma_page_size) FROM "
+                               "sqlite_master WHERE name = 'intersections'",
+                               -1,
+                               &stmt,
+                               nullptr),
+            SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(stmt), SQLITE_ROW);
+  const int64_t page = sqlite3_column_int64(stmt, 0), page_size = sqlite3_column_int64(stmt, 1);
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+  std::fstream f(to, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp((page - 1) * page_size);
+  const std::string garbage(16, '\x7f');
+  f.write(garbage.data(), static_cast<std::streamsize>(garbage.size()));
+  ASSERT_TRUE(f.good()) << to;
+}
+
 TEST(BadInput, EveryCaseGetsItsExitCodeOneLineAndLeavesNothing) {
   testing::TempDir tmp;
   const std::string corpus = tmp.Path("bad");
@@ -58,7 +85,7 @@ TEST(BadInput, EveryCaseGetsItsExitCodeOneLineAndLeavesNothing) {
       cases.push_back(c);
     }
   }
-  ASSERT_GE(cases.size(), 60u);
+  ASSERT_GE(cases.size(), 190u);
 
   const std::string image = testing::SynthScene(tmp, "scene", 240, 240);
   const std::string model = testing::TrainSynthModel(tmp, "scene");
@@ -70,7 +97,10 @@ TEST(BadInput, EveryCaseGetsItsExitCodeOneLineAndLeavesNothing) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = RunSurvey("extract -q " + image + " -m " + model + " -o " + pred, tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::vector<std::string> good = {image, model, db, pred};
+  const std::string damaged = tmp.Path("damaged.gpkg");
+  DamageIntersectionsPage(db, damaged);
+  const std::string plan = std::string(SURVEY_SOURCE_DIR) + "/samples/suburb/flight_plan.json";
+  const std::vector<std::string> good = {image, model, db, pred, damaged};
   std::vector<std::string> good_bytes;
   for (const auto& f : good) good_bytes.push_back(Slurp(f));
   const std::string out = tmp.Path("out");
@@ -87,6 +117,8 @@ TEST(BadInput, EveryCaseGetsItsExitCodeOneLineAndLeavesNothing) {
         {"{model}", model},
         {"{roads}", tmp.Path("scene/year1_roads.geojson")},
         {"{pred}", pred},
+        {"{damaged}", damaged},
+        {"{plan}", plan},
         {"{db}", db}};
     for (const auto& [slot, value] : slots) args = Replace(args, slot, value);
     r = RunSurvey(args, tmp);
@@ -99,7 +131,11 @@ TEST(BadInput, EveryCaseGetsItsExitCodeOneLineAndLeavesNothing) {
     for (size_t i = 0; i < good.size(); ++i) {
       EXPECT_TRUE(Slurp(good[i]) == good_bytes[i]) << good[i] << " changed";
     }
-    EXPECT_FALSE(fs::exists(db + "-wal")) << db << "-wal left behind";
+    for (const std::string& store : {db, damaged}) {
+      for (const char* suffix : {"-wal", "-shm", ".lock"}) {
+        EXPECT_FALSE(fs::exists(store + suffix)) << store << suffix << " left behind";
+      }
+    }
     if (::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count() ==
         failures_before) {
       ++passed;

@@ -12,7 +12,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -121,11 +124,16 @@ inline int ExpectWholeTiles(const std::string& db, const std::string& survey) {
   return done;
 }
 
-// `survey ARGS` as a child process, stdout and stderr to files in `tmp`.
-class SurveyChild {
+// `survey ARGS` as a child process with its stderr on a pipe, for a verb
+// printing "\rVERB: DONE/TOTAL tiles" progress after each committed tile (as
+// ingest and merge do without --quiet). WaitForTiles blocks until the child
+// reports a number of tiles: an event from the child, so no reader opens the
+// store it writes (such a reader races with the writer's locks, issue 15).
+class ProgressChild {
  public:
-  SurveyChild(const std::string& args, const TempDir& tmp, const std::string& tag)
-      : out_(tmp.Path(tag + "_stdout.txt")), err_(tmp.Path(tag + "_stderr.txt")) {
+  explicit ProgressChild(const std::string& args) : args_(args) {
+    int pipe_fds[2];
+    EXPECT_EQ(::pipe(pipe_fds), 0);
     std::vector<std::string> argv_s = SplitArgs(args);
     argv_s.insert(argv_s.begin(), SURVEY_BINARY);
     std::vector<char*> argv;
@@ -133,93 +141,109 @@ class SurveyChild {
     argv.push_back(nullptr);
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], 2);
+    posix_spawn_file_actions_addclose(&actions, pipe_fds[0]);
     const int rc = posix_spawn(&pid_, SURVEY_BINARY, &actions, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
+    ::close(pipe_fds[1]);
+    read_fd_ = pipe_fds[0];
     EXPECT_EQ(rc, 0) << "posix_spawn " << SURVEY_BINARY;
     if (rc != 0) pid_ = -1;
+    // The watchdog kills a child that hangs, which ends any read.
+    watchdog_ = std::thread([this] {
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+      while (!finished_.load() && std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      if (!finished_.load() && pid_ > 0) ::kill(pid_, SIGKILL);
+    });
   }
-  ~SurveyChild() {
-    if (pid_ > 0 && !waited_) {
-      kill(pid_, SIGKILL);
+  ~ProgressChild() {
+    if (!waited_) {
+      Signal(SIGKILL);
       Wait();
     }
   }
+  ProgressChild(const ProgressChild&) = delete;
+  ProgressChild& operator=(const ProgressChild&) = delete;
+
   pid_t pid() const { return pid_; }
-  // True while the child has not exited (reaps it when it has).
-  bool Running() {
-    if (pid_ <= 0 || waited_) return false;
-    int status = 0;
-    if (waitpid(pid_, &status, WNOHANG) == pid_) {
-      waited_ = true;
-      status_ = status;
-      return false;
+  // Reads stderr until a progress line `prefix`DONE/ with DONE >= tiles;
+  // returns DONE, or -1 if the child closed stderr (ended) first.
+  int WaitForTiles(const std::string& prefix, int tiles) {
+    char buffer[4096];
+    for (;;) {
+      for (size_t at; (at = err_.find(prefix, scanned_)) != std::string::npos;) {
+        const size_t slash = err_.find('/', at);
+        if (slash == std::string::npos) break;  // the rest of the line is still coming
+        scanned_ = slash;
+        const int done = std::atoi(err_.c_str() + at + prefix.size());
+        if (done >= tiles) return done;
+      }
+      const ssize_t n = ::read(read_fd_, buffer, sizeof(buffer));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return -1;
+      err_.append(buffer, static_cast<size_t>(n));
     }
-    return true;
   }
   void Signal(int sig) {
-    if (pid_ > 0 && !waited_) kill(pid_, sig);
+    if (pid_ > 0 && !waited_) ::kill(pid_, sig);
   }
+  // Reads the rest of stderr and reaps the child; returns the wait status.
   int Wait() {
-    if (pid_ > 0 && !waited_) {
-      waitpid(pid_, &status_, 0);
-      waited_ = true;
+    if (waited_) return status_;
+    char buffer[4096];
+    for (;;) {
+      const ssize_t n = ::read(read_fd_, buffer, sizeof(buffer));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      err_.append(buffer, static_cast<size_t>(n));
     }
+    ::close(read_fd_);
+    if (pid_ > 0) ::waitpid(pid_, &status_, 0);
+    waited_ = true;
+    finished_.store(true);
+    watchdog_.join();
     return status_;
   }
-  std::string err() const { return Slurp(err_); }
+  const std::string& err() const { return err_; }
 
  private:
-  std::string out_, err_;
+  std::string args_, err_;
   pid_t pid_ = -1;
+  int read_fd_ = -1;
+  size_t scanned_ = 0;
   bool waited_ = false;
   int status_ = 0;
+  std::atomic<bool> finished_{false};
+  std::thread watchdog_;
 };
 
-// Done tiles of `survey` in the store at `db` as a reader sees them while a
-// writer runs (-1 while the file or the survey does not exist yet or cannot
-// be read).
-inline int DoneTilesSeen(const std::string& db, const std::string& survey) {
-  if (!std::filesystem::exists(db)) return -1;
-  try {
-    store::Store st(db, store::OpenMode::kReadOnly);
-    const auto s = st.FindSurvey(survey);
-    return s ? static_cast<int>(st.CompletedTiles(s->id).size()) : -1;
-  } catch (const Error&) {
-    return -1;
-  }
-}
-
-// Runs `survey ARGS` as a child (tag `tag` for its output files) and sends
-// it `sig` once DoneTilesSeen(db, survey) reaches `tiles`; returns the wait
-// status, with the count seen at the signal in *seen and the child's stderr
-// in *err. Fails the test if the child ends first (or within 120 s).
+// Runs `survey ARGS` as a ProgressChild and sends it `sig` as soon as it
+// reports `tiles` tiles (progress prefix `prefix`, "ingest: " or "merge: ").
+// Returns the wait status, with the count at the signal in *seen and the
+// child's whole stderr in *err. Fails the test if the child ends first.
 inline int SignalAfterTiles(const std::string& args,
-                            const TempDir& tmp,
-                            const std::string& tag,
-                            const std::string& db,
-                            const std::string& survey,
+                            const std::string& prefix,
                             int tiles,
                             int sig,
                             int* seen,
                             std::string* err) {
-  SurveyChild child(args, tmp, tag);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  *seen = -1;
-  while (child.Running() && std::chrono::steady_clock::now() < deadline) {
-    const int done = DoneTilesSeen(db, survey);
-    if (done >= tiles) {
-      child.Signal(sig);
-      *seen = done;
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  EXPECT_GE(*seen, tiles) << "`survey " << args << "` ended before the signal: " << child.err();
+  ProgressChild child(args);
+  *seen = child.WaitForTiles(prefix, tiles);
+  if (*seen >= 0) child.Signal(sig);
   const int status = child.Wait();
   *err = child.err();
+  EXPECT_GE(*seen, tiles) << "`survey " << args << "` ended before the signal: " << *err;
   return status;
+}
+
+// The part of a child's stderr from its first error line on (progress lines
+// before it are not errors).
+inline std::string FromErrorLine(const std::string& err) {
+  const size_t at = err.find("survey: error:");
+  return at == std::string::npos ? err : err.substr(at);
 }
 
 }  // namespace survey::testing

@@ -34,17 +34,17 @@ class IngestCrash : public ::testing::Test {
     reference_ = StoreContent(tmp_.Path("reference.gpkg"), "s");
     ASSERT_GT(reference_.size(), 1000u) << reference_;
   }
-  std::string Args(const std::string& db, bool resume = false) const {
-    return "ingest --quiet --threads 1 --tile-size 256 --db " + db +
-           " --survey s --date 2011-06-01 --model " + model_ + " " + (resume ? "--resume " : "") +
-           image_;
+  std::string Args(const std::string& db, bool resume = false, bool quiet = true) const {
+    return std::string("ingest ") + (quiet ? "--quiet " : "") +
+           "--threads 1 --tile-size 256 --db " + db + " --survey s --date 2011-06-01 --model " +
+           model_ + " " + (resume ? "--resume " : "") + image_;
   }
   // Starts the ingest into `db` and sends `sig` once kSignalAfter tiles are
   // committed (some roads are then written, others wait on later tiles);
   // returns the wait status. Fails if the ingest ended first.
   int InterruptAfterFirstTile(const std::string& db, int sig, int* done_at_signal) {
     return testing::SignalAfterTiles(
-        Args(db), tmp_, "child", db, "s", kSignalAfter, sig, done_at_signal, &err_);
+        Args(db, false, /*quiet=*/false), "ingest: ", kSignalAfter, sig, done_at_signal, &err_);
   }
   static constexpr int kSignalAfter = 6;
   testing::TempDir tmp_;
@@ -75,7 +75,7 @@ TEST_F(IngestCrash, SigintStopsCleanlyWithExit130ThenResumes) {
   ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping: " << status;
   EXPECT_EQ(WEXITSTATUS(status), 130) << err_;
   testing::CliResult r;
-  r.err = err_;
+  r.err = testing::FromErrorLine(err_);
   testing::ExpectOneErrorLine(r, "interrupted by SIGINT");
   testing::ExpectOneErrorLine(r, "--resume");
   EXPECT_FALSE(std::filesystem::exists(db + "-wal")) << "the store was not closed cleanly";

@@ -47,8 +47,8 @@ class MergeCrash : public ::testing::Test {
     return "ingest --quiet --threads 1 --tile-size 128 --overlap-m 20 --db " + db + " --survey " +
            survey + " --date 2011-06-01 --model " + model_;
   }
-  std::string MergeArgs(const std::string& output) const {
-    return "merge --quiet -o " + output + shards_;
+  std::string MergeArgs(const std::string& output, bool quiet = true) const {
+    return std::string("merge ") + (quiet ? "--quiet" : "") + " -o " + output + shards_;
   }
   std::string ShardBytes() const {
     return Slurp(tmp_.Path("shard1.gpkg")) + Slurp(tmp_.Path("shard2.gpkg"));
@@ -57,15 +57,8 @@ class MergeCrash : public ::testing::Test {
   // are in the partial output; returns the wait status.
   int InterruptMerge(const std::string& output, int sig) {
     int seen = -1;
-    const int status = testing::SignalAfterTiles(MergeArgs(output),
-                                                 tmp_,
-                                                 "merge",
-                                                 output + ".partial",
-                                                 "s",
-                                                 kSignalAfter,
-                                                 sig,
-                                                 &seen,
-                                                 &err_);
+    const int status = testing::SignalAfterTiles(
+        MergeArgs(output, /*quiet=*/false), "merge: ", kSignalAfter, sig, &seen, &err_);
     std::printf("signal %d with %d of 208 tiles in the partial output\n", sig, seen);
     return status;
   }
@@ -97,7 +90,7 @@ TEST_F(MergeCrash, SigintLeavesNoOutputAndExits130ThenRerunCompletes) {
   const int status = InterruptMerge(output, SIGINT);
   ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping: " << status;
   EXPECT_EQ(WEXITSTATUS(status), 130) << err_;
-  r.err = err_;
+  r.err = testing::FromErrorLine(err_);
   testing::ExpectOneErrorLine(r, "merge interrupted by SIGINT");
   testing::ExpectOneErrorLine(r, "run the same command again");
   for (const char* suffix : {"", "-wal", "-shm", ".partial", ".partial-wal", ".partial-shm"}) {

@@ -214,6 +214,40 @@ TEST(IngestTest, TrueNorthAzimuthsIncludeGridConvergence) {
   EXPECT_FALSE(j.empty());
 }
 
+// --resume with options other than the first run's names the option and
+// both values (it printed the 1,200-character parameters JSON), and the
+// acquisition date counts (it was not compared).
+TEST(IngestTest, ResumeWithOtherOptionsNamesTheOption) {
+  TempDir tmp;
+  const std::string db = tmp.Path("resume.gpkg");
+  IngestOptions o = Options(db, "s", SharedIngestScene().image);
+  const std::atomic<bool> stop{true};  // stops before the first tile: survey left ingesting
+  o.stop = &stop;
+  ASSERT_TRUE(Ingest(o).interrupted);
+  o.stop = nullptr;
+  o.resume = true;
+  const auto expect_refused = [&](const IngestOptions& changed, const std::string& fragment) {
+    try {
+      Ingest(changed);
+      ADD_FAILURE() << "resumed with other options";
+    } catch (const OptionError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+      EXPECT_LT(std::string(e.what()).size(), 200u) << e.what();
+    }
+  };
+  IngestOptions other = o;
+  other.acquisition_date = "2010-06-01";
+  expect_refused(other, "--date 2010-06-01 but its first run had 2009-06-01");
+  other = o;
+  other.tile_size_px = o.tile_size_px * 2;
+  expect_refused(
+      other, StrCat("--tile-size ", other.tile_size_px, " but its first run had ", o.tile_size_px));
+  other = o;
+  other.extract.filter.min_area_m2 = 77;
+  expect_refused(other, "--min-area-m2 77 but its first run had ");
+  EXPECT_TRUE(Ingest(o).complete) << "the same options resume";
+}
+
 TEST(IngestTest, TileKeysRoundTrip) {
   const raster::TileGrid grid(1000, 700, 256, 10);
   const raster::Tile t = grid.At(5);

@@ -245,5 +245,57 @@ TEST(Raster, NanNodataIsMaskedAndKeptOutOfTheStretch) {
   EXPECT_EQ(im.colour.at<cv::Vec3b>(5, 20), cv::Vec3b(255, 170, 85));  // B, G, R of 300/200/100
 }
 
+// Float rasters full of NaN (no nodata declared) or with infinities: no
+// measurement, so invalid, never black pixels that classify as road.
+TEST(Raster, NanAndInfinityInFloatBandsAreNodataWithoutADeclaredValue) {
+  testing::TempDir tmp;
+  const std::string p = tmp.Path("nan_undeclared.tif");
+  WriteRaw(
+      p,
+      40,
+      40,
+      3,
+      GDT_Float32,
+      [](int b, int x, int y) {
+        if (x < 10) return std::nan("");
+        if (x < 15 && b == 1) return y < 20 ? HUGE_VAL : -HUGE_VAL;  // one band only
+        return 100.0 * (b + 1);
+      },
+      false,
+      std::nullopt,
+      kUtmGt,
+      32615);
+  Image im = RasterReader(p).ReadAll();
+  EXPECT_EQ(cv::countNonZero(im.valid == 0), 15 * 40) << "NaN columns and infinite ones";
+  EXPECT_EQ(im.valid.at<uint8_t>(5, 20), 255);
+}
+
+TEST(Raster, ComplexBandsAreRefusedNamingTheFile) {
+  testing::TempDir tmp;
+  const std::string p = tmp.Path("complex.tif");
+  GDALDataset* ds = GetGDALDriverManager()->GetDriverByName("GTiff")->Create(
+      p.c_str(), 16, 16, 3, GDT_CFloat32, nullptr);
+  ASSERT_NE(ds, nullptr);
+  GDALClose(ds);
+  try {
+    RasterReader r(p);
+    FAIL() << "a complex raster was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("complex"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Raster, ImagesLargerThanMemoryAreRefusedUpFront) {
+  EXPECT_NO_THROW(CheckFitsInMemory("small.tif", cv::Size(2000, 1600)));
+  try {
+    CheckFitsInMemory("huge.tif", cv::Size(100000, 100000));
+    FAIL() << "100000 x 100000 px accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("huge.tif: 100000x100000 px"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace survey::raster

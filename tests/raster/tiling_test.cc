@@ -86,7 +86,20 @@ TEST(Shard, ParsesAndPartitionsTheTiles) {
   const Shard s = Shard::Parse("2/3");
   EXPECT_EQ(s.index, 2);
   EXPECT_EQ(s.count, 3);
-  for (const char* bad : {"", "3", "0/2", "3/2", "1/0", "a/b", "1/2x", "-1/2"}) {
+  // 1/99999999999 overflowed sscanf's %d to 1/1215752191 (issue 15).
+  for (const char* bad : {"",
+                          "3",
+                          "0/2",
+                          "3/2",
+                          "1/0",
+                          "a/b",
+                          "1/2x",
+                          "-1/2",
+                          "1/99999999999",
+                          "99999999999/99999999999",
+                          " 1/2",
+                          "1/",
+                          "/2"}) {
     EXPECT_THROW(Shard::Parse(bad), OptionError) << bad;
   }
   const TileGrid grid(1000, 700, 128, 32);  // 8 x 6 tiles

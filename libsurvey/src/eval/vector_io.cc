@@ -101,8 +101,16 @@ int ReadBranchCount(const std::string& path, OGRFeature& f, int index) {
   const OGRFieldType type = f.GetFieldDefnRef(index)->GetType();
   if (type == OFTInteger || type == OFTInteger64)
     return static_cast<int>(f.GetFieldAsInteger64(index));
-  const std::vector<double> v = type == OFTReal ? std::vector<double>{f.GetFieldAsDouble(index)}
-                                                : ParseNumberList(f.GetFieldAsString(index));
+  std::vector<double> v;
+  if (type == OFTReal) {
+    v = {f.GetFieldAsDouble(index)};
+  } else {
+    try {
+      v = ParseNumberList(f.GetFieldAsString(index));
+    } catch (const InputError&) {
+      v.clear();  // the message below names the file and the feature
+    }
+  }
   if (v.size() != 1 || v[0] < 0.0 || v[0] > 1000.0 || v[0] != std::floor(v[0])) {
     throw InputError(Describe(path, f.GetFID(), "n_branches") +
                      StrCat(" '", f.GetFieldAsString(index), "' is not a branch count"));

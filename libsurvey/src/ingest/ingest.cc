@@ -21,6 +21,7 @@
 #include "survey/ingest/tile_features.h"
 #include "survey/raster/survey_source.h"
 #include "survey/raster/window.h"
+#include "survey/util/date.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
 
@@ -175,13 +176,110 @@ std::string ParametersJson(const IngestOptions& o,
   return w.str();
 }
 
+// The members of a JSON object as JsonWriter writes it (no whitespace):
+// key -> the value's text, nested objects and arrays whole.
+std::map<std::string, std::string> JsonMembers(const std::string& json) {
+  std::map<std::string, std::string> members;
+  size_t i = json.find('{');
+  if (i == std::string::npos) return members;
+  ++i;
+  // The end of the JSON string starting at `at` (its closing quote + 1).
+  const auto string_end = [&json](size_t at) {
+    for (++at; at < json.size() && json[at] != '"'; ++at) {
+      if (json[at] == '\\') ++at;
+    }
+    return at + 1;
+  };
+  while (i < json.size() && json[i] == '"') {
+    const size_t key_end = string_end(i);
+    const std::string key = json.substr(i + 1, key_end - i - 2);
+    size_t at = key_end + 1;  // after the ':'
+    const size_t value_start = at;
+    for (int depth = 0; at < json.size(); ++at) {
+      const char c = json[at];
+      if (c == '"') {
+        at = string_end(at) - 1;
+      } else if (c == '{' || c == '[') {
+        ++depth;
+      } else if (c == '}' || c == ']') {
+        if (depth == 0) break;
+        --depth;
+      } else if (c == ',' && depth == 0) {
+        break;
+      }
+    }
+    members[key] = json.substr(value_start, at - value_start);
+    i = at + 1;
+  }
+  return members;
+}
+
+// The option that sets a member of ParametersJson (or of its "extract"
+// object, whose keys are the extraction options' names).
+std::string OptionOfParameter(const std::string& key) {
+  static const std::map<std::string, std::string> kOptions = {
+      {"tile_size_px", "--tile-size"},
+      {"overlap_m", "--overlap-m"},
+      {"overlap_px", "--overlap-m"},
+      {"window", "--window"},
+      {"shard", "--shard"},
+      {"terrain_height_m", "--height-m"},
+      {"dem", "--dem"},
+      {"model", "--model"},
+      {"skipped_unreadable", "--skip-unreadable"}};
+  const auto it = kOptions.find(key);
+  if (it != kOptions.end()) return it->second;
+  std::string option = "--" + key;
+  for (char& c : option) c = c == '_' ? '-' : c;
+  return option;
+}
+
+// Throws OptionError naming the first option whose value differs between
+// the survey's first run (`stored`, its parameters JSON) and this one.
+void RequireSameParameters(const std::string& survey,
+                           const std::string& stored,
+                           const std::string& current) {
+  if (stored == current) return;
+  // The first differing member, descending into nested objects ("extract",
+  // its "filter"), whose keys are the extraction options' names.
+  const auto first_difference = [](std::map<std::string, std::string>& a,
+                                   std::map<std::string, std::string>& b) {
+    for (const auto& [k, v] : b) {
+      if (a[k] != v) return k;
+    }
+    for (const auto& [k, v] : a) {
+      if (b[k] != v) return k;
+    }
+    return std::string();
+  };
+  auto before = JsonMembers(stored), now = JsonMembers(current);
+  std::string key = first_difference(before, now);
+  while (!key.empty() && now[key].size() > 1 && now[key][0] == '{' && !before[key].empty()) {
+    auto inner_before = JsonMembers(before[key]), inner_now = JsonMembers(now[key]);
+    const std::string inner = first_difference(inner_before, inner_now);
+    if (inner.empty()) break;
+    before = std::move(inner_before), now = std::move(inner_now), key = inner;
+  }
+  const std::string option = key.empty() ? "the options" : OptionOfParameter(key);
+  throw OptionError(
+      StrCat("--resume of survey '",
+             survey,
+             "' with ",
+             option,
+             key.empty() ? "" : StrCat(" ", now[key].empty() ? "unset" : now[key]),
+             " but its first run had ",
+             key.empty() ? "other ones" : (before[key].empty() ? "unset" : before[key]),
+             ": resume with the first run's options"));
+}
+
 }  // namespace
 
 void IngestOptions::Check() const {
   if (db_path.empty()) throw OptionError("--db is required");
   if (survey_name.empty()) throw OptionError("--survey must not be empty");
-  if (acquisition_date.size() != 10 || acquisition_date[4] != '-' || acquisition_date[7] != '-')
-    throw OptionError(StrCat("--date must be YYYY-MM-DD, not '", acquisition_date, "'"));
+  if (!IsCalendarDate(acquisition_date))
+    throw OptionError(
+        StrCat("--date must be a calendar date YYYY-MM-DD, not '", acquisition_date, "'"));
   if (inputs.empty()) throw OptionError("ingest needs at least one input raster");
   if (tile_size_px < 64 || tile_size_px > 16384)
     throw OptionError(StrCat("--tile-size must be in [64, 16384] pixels, not ", tile_size_px));
@@ -209,7 +307,8 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
     lap = now;
     return s;
   };
-  raster::SurveySource source(o.inputs, o.skip_unreadable);
+  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  raster::SurveySource source(o.inputs, o.skip_unreadable, threads);
   const double gsd_m = source.info().gsd_m;
   raster::CheckPlausibleGsd(gsd_m, source.files().front());
   const cv::Rect window = raster::ClipWindow(
@@ -242,13 +341,16 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
       throw InputError(StrCat(
           o.db_path, ": survey '", o.survey_name, "' is already complete; nothing to resume"));
     }
-    if (existing->extraction_parameters_json != parameters) {
+    if (existing->acquisition_date != o.acquisition_date) {
       throw OptionError(StrCat("--resume of survey '",
                                o.survey_name,
-                               "' with options other than its first run (it used ",
-                               existing->extraction_parameters_json,
-                               ")"));
+                               "' with --date ",
+                               o.acquisition_date,
+                               " but its first run had ",
+                               existing->acquisition_date,
+                               ": resume with the first run's options"));
     }
+    RequireSameParameters(o.survey_name, existing->extraction_parameters_json, parameters);
     summary.survey = existing->id;
     completed = st.CompletedTiles(summary.survey);
     std::map<store::TileId, std::string> key_of;
@@ -317,7 +419,6 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
     int n;
     ~RestoreOpenCvThreads() { cv::setNumThreads(n); }
   } restore{opencv_threads};
-  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
   std::optional<SeamStitcher> stitcher;
   if (!o.sharded()) stitcher.emplace(grid.rows(), grid.cols(), o.stitch);
   // From here the survey exists: a write that fails (a full disk, an I/O

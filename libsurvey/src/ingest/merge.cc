@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "survey/ingest/tile_features.h"
+#include "survey/store/writer_lock.h"
 #include "survey/util/error.h"
 
 namespace survey::ingest {
@@ -92,6 +93,7 @@ void MergeOptions::Check() const {
 
 MergeSummary MergeShards(const MergeOptions& o) {
   o.Check();
+  const store::WriterLock output_lock(o.output);
   std::vector<store::Store> shards;
   std::vector<store::SurveyRecord> surveys;
   for (const std::string& path : o.shards) {
@@ -229,6 +231,7 @@ MergeSummary MergeShards(const MergeOptions& o) {
       }
       stitcher.SetStoredIds(index, ids);
       ++summary.tiles;
+      if (o.progress) o.progress(summary.tiles, rows * cols);
     }
     if (summary.tiles_failed == 0) {
       summary.lineage = MatchLineages(out, summary.survey, o.lineage);

@@ -4,9 +4,11 @@
 #include <cpl_error.h>
 #include <gdal_priv.h>
 #include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <mutex>
 
@@ -121,6 +123,17 @@ RasterReader::RasterReader(const std::string& path) : impl_(std::make_unique<Imp
   GDALRasterBand* first = ds->GetRasterBand(colour[0]);
   info_.data_type = GDALGetDataTypeName(first->GetRasterDataType());
   for (int b : colour) {
+    const GDALDataType type = ds->GetRasterBand(b)->GetRasterDataType();
+    if (GDALDataTypeIsComplex(type)) {
+      throw InputError(StrCat(path,
+                              ": band ",
+                              b,
+                              " holds complex numbers (",
+                              GDALGetDataTypeName(type),
+                              "), not imagery; survey reads integer or real bands"));
+    }
+  }
+  for (int b : colour) {
     int has = 0;
     double v = ds->GetRasterBand(b)->GetNoDataValue(&has);
     info_.nodata.push_back(has ? std::optional<double>(v) : std::nullopt);
@@ -194,6 +207,8 @@ Image RasterReader::Read(const cv::Rect& requested) const {
   std::vector<cv::Mat> planes(n);  // R, G, B, (NIR) or gray; 8-bit
   cv::Mat nodata_count(h, w, CV_8UC1, cv::Scalar(0));
   cv::Mat raw(h, w, CV_32FC1);
+  const bool real = info_.data_type == "Float32" || info_.data_type == "Float64";
+  cv::Mat not_finite(h, w, CV_8UC1, cv::Scalar(0));
   for (int i = 0; i < n; ++i) {
     GDALRasterBand* band = ds->GetRasterBand(impl_->colour_bands[i]);
     CPLErrorReset();
@@ -213,26 +228,28 @@ Image RasterReader::Read(const cv::Rect& requested) const {
                               impl_->colour_bands[i],
                               LastGdalError()));
     }
-    if (info_.nodata[i]) {
-      // NaN nodata never compares equal: test it with a self-comparison.
-      if (std::isnan(*info_.nodata[i])) {
-        for (int y = 0; y < h; ++y) {
-          const float* v = raw.ptr<float>(y);
-          uint8_t* c = nodata_count.ptr<uint8_t>(y);
-          for (int x = 0; x < w; ++x) c[x] += std::isnan(v[x]) ? 1 : 0;
+    if (info_.nodata[i] && !std::isnan(*info_.nodata[i])) {
+      nodata_count += (raw == static_cast<float>(*info_.nodata[i])) / 255;
+    }
+    if (real) {
+      // NaN and infinite samples are no measurement, declared nodata or not
+      // (a NaN never compares equal, so test each sample): the pixel is
+      // invalid when any of its bands holds one.
+      for (int y = 0; y < h; ++y) {
+        float* v = raw.ptr<float>(y);
+        uint8_t* m = not_finite.ptr<uint8_t>(y);
+        for (int x = 0; x < w; ++x) {
+          if (!std::isfinite(v[x])) m[x] = 255, v[x] = 0.0f;
         }
-      } else {
-        nodata_count += (raw == static_cast<float>(*info_.nodata[i])) / 255;
       }
     }
-    // Other NaN samples (no NaN nodata declared) read as 0.
-    cv::patchNaNs(raw, 0.0);
     raw.convertTo(planes[i], CV_8U, 255.0 / scale_max_[i]);
   }
   image.valid = cv::Mat(h, w, CV_8UC1, cv::Scalar(255));
   if (std::any_of(info_.nodata.begin(), info_.nodata.end(), [](auto v) { return v.has_value(); })) {
     image.valid.setTo(0, nodata_count == n);
   }
+  if (real) image.valid.setTo(0, not_finite);
   if (info_.alpha_band > 0) {
     cv::Mat alpha(h, w, CV_8UC1);
     CPLErrorReset();
@@ -253,6 +270,27 @@ Image RasterReader::Read(const cv::Rect& requested) const {
   image.georef = info_.georef.valid ? info_.georef.OfWindow(window.x, window.y) : info_.georef;
   image.gsd_m = info_.gsd_m;
   return image;
+}
+
+void CheckFitsInMemory(const std::string& path, const cv::Size& size) {
+  const double pages = static_cast<double>(sysconf(_SC_PHYS_PAGES));
+  const double page_size = static_cast<double>(sysconf(_SC_PAGESIZE));
+  if (pages <= 0 || page_size <= 0) return;  // unknown: let the allocation decide
+  const double physical = pages * page_size;
+  const double needed = static_cast<double>(size.width) * size.height * kBytesPerPixelInOnePiece;
+  if (needed <= physical) return;
+  char text[64];
+  std::snprintf(
+      text, sizeof text, "%.0f GB, more than this machine's %.0f GB", needed / 1e9, physical / 1e9);
+  throw InputError(StrCat(path,
+                          ": ",
+                          size.width,
+                          "x",
+                          size.height,
+                          " px needs about ",
+                          text,
+                          " to process in one piece: pass --window, or use survey ingest, "
+                          "which works in tiles"));
 }
 
 Image ReadImage(const std::string& path) { return RasterReader(path).ReadAll(); }

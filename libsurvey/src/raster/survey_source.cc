@@ -12,8 +12,10 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <set>
+#include <string>
 
 #include "survey/raster/gdal.h"
 #include "survey/util/error.h"
@@ -309,8 +311,24 @@ std::string NewVsimemDir() {
 
 }  // namespace
 
-SurveySource::SurveySource(const std::vector<std::string>& inputs, bool skip_unreadable) {
+SurveySource::SurveySource(const std::vector<std::string>& inputs,
+                           bool skip_unreadable,
+                           int parallel_readers) {
   EnsureGdalRegistered();
+  // GDAL reads the pool size when the pool is created, here (the mosaic's
+  // first source opened) or by the first reader: set for this thread only
+  // and for this constructor only, so nothing else in the process changes.
+  const int pool_size = std::min(1000, 2 * std::max(1, parallel_readers) + 16);
+  const int configured = std::atoi(CPLGetConfigOption("GDAL_MAX_DATASET_POOL_SIZE", "100"));
+  struct PoolSize {
+    bool set;
+    ~PoolSize() {
+      if (set) CPLSetThreadLocalConfigOption("GDAL_MAX_DATASET_POOL_SIZE", nullptr);
+    }
+  } pool{pool_size > configured};
+  if (pool.set) {
+    CPLSetThreadLocalConfigOption("GDAL_MAX_DATASET_POOL_SIZE", std::to_string(pool_size).c_str());
+  }
   files_ = ExpandInputs(inputs, skip_unreadable, &skipped_);
   try {
     if (files_.size() == 1) {

@@ -1,6 +1,7 @@
 #include "survey/raster/tiling.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -54,9 +55,14 @@ int TileGrid::OwnerOf(const cv::Point2d& pixel) const {
 
 Shard Shard::Parse(const std::string& text) {
   Shard s;
-  char tail = '\0';
-  if (std::sscanf(text.c_str(), "%d/%d%c", &s.index, &s.count, &tail) != 2 || s.count < 1 ||
-      s.index < 1 || s.index > s.count) {
+  // from_chars, not sscanf's %d, whose overflow is undefined (1/99999999999
+  // became 1/1215752191): out-of-range numbers fail here.
+  const char* const end = text.data() + text.size();
+  const auto k = std::from_chars(text.data(), end, s.index);
+  const bool slash = k.ec == std::errc() && k.ptr != end && *k.ptr == '/';
+  const auto n = slash ? std::from_chars(k.ptr + 1, end, s.count) : k;
+  if (!slash || n.ec != std::errc() || n.ptr != end || s.count < 1 || s.index < 1 ||
+      s.index > s.count) {
     throw OptionError(StrCat("--shard must be K/N with 1 <= K <= N (e.g. 2/8), not '", text, "'"));
   }
   return s;

@@ -5,6 +5,22 @@
 namespace survey::store::internal {
 
 Database::Database(const std::string& path, const std::string& filename, int flags) : path_(path) {
+  Open(filename, flags);
+}
+
+void Database::Reopen(const std::string& filename, int flags) {
+  sqlite3_close_v2(db_);
+  db_ = nullptr;
+  query_only_ = false;
+  Open(filename, flags);
+}
+
+void Database::SetQueryOnly() {
+  Exec("PRAGMA query_only = ON", "configuring the connection");
+  query_only_ = true;
+}
+
+void Database::Open(const std::string& filename, int flags) {
   const int rc = sqlite3_open_v2(filename.c_str(), &db_, flags | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
     // The handle is allocated even on failure; it carries the message.
@@ -12,23 +28,38 @@ Database::Database(const std::string& path, const std::string& filename, int fla
     sqlite3_close(db_);
     db_ = nullptr;
     const bool writing = (flags & SQLITE_OPEN_READWRITE) != 0;
-    if (writing) throw OutputError(StrCat(path, ": cannot open the store for writing: ", message));
-    throw InputError(StrCat(path, ": cannot open the store: ", message));
+    if (writing) throw OutputError(StrCat(path_, ": cannot open the store for writing: ", message));
+    throw InputError(StrCat(path_, ": cannot open the store: ", message));
   }
   sqlite3_extended_result_codes(db_, 1);
+  // Readers and writers of one store meet on SQLite's locks for moments (a
+  // writer's commit or checkpoint, a reader's snapshot while a copy is
+  // made): wait for them instead of failing with "database is locked" at
+  // once. Long-running writers are kept apart by the writer lock
+  // (writer_lock.h), not by this.
+  sqlite3_busy_timeout(db_, kBusyTimeoutMs);
 }
 
 Database::~Database() { sqlite3_close_v2(db_); }
 
-bool Database::read_only() const { return sqlite3_db_readonly(db_, "main") == 1; }
+bool Database::read_only() const { return query_only_ || sqlite3_db_readonly(db_, "main") == 1; }
 
 void Database::Check(int rc, const std::string& what) const {
   if (rc == SQLITE_OK || rc == SQLITE_ROW || rc == SQLITE_DONE) return;
   // The code's own text only when it adds to the message ("database or
   // disk is full" is both).
   const std::string detail = sqlite3_errmsg(db_), code = sqlite3_errstr(rc);
-  const std::string message =
-      StrCat(path_, ": ", what, ": ", detail, detail == code ? "" : StrCat(" (", code, ")"));
+  // The statement's SQL ("running SELECT ...") helps with a bug, not with a
+  // damaged file or a full disk: users get what was being done.
+  const bool sql = what.rfind("running ", 0) == 0 || what.rfind("preparing ", 0) == 0;
+  const bool bug = (rc & 0xff) == SQLITE_ERROR || (rc & 0xff) == SQLITE_CONSTRAINT ||
+                   (rc & 0xff) == SQLITE_MISUSE || (rc & 0xff) == SQLITE_RANGE;
+  const std::string message = StrCat(path_,
+                                     ": ",
+                                     sql && !bug ? "reading or writing the store" : what,
+                                     ": ",
+                                     detail,
+                                     detail == code ? "" : StrCat(" (", code, ")"));
   switch (rc & 0xff) {
     case SQLITE_NOTADB:
     case SQLITE_CORRUPT:

@@ -12,6 +12,9 @@
 
 namespace survey::store::internal {
 
+// How long a connection waits on another's lock before SQLITE_BUSY.
+constexpr int kBusyTimeoutMs = 10000;
+
 class Database {
  public:
   // Opens `filename` (the path, or a file: URI of it) with sqlite3_open_v2
@@ -31,13 +34,23 @@ class Database {
   // Runs one or more statements without results.
   void Exec(const std::string& sql, const std::string& what);
 
+  // Closes the connection and opens `filename` with `flags` instead.
+  void Reopen(const std::string& filename, int flags);
+  // PRAGMA query_only: the connection (opened read-write so that SQLite can
+  // tidy a WAL store's -wal and -shm away when it closes) takes no writes.
+  void SetQueryOnly();
+
   sqlite3* get() const { return db_; }
   const std::string& path() const { return path_; }
+  // Opened read-only, or set query-only.
   bool read_only() const;
 
  private:
+  void Open(const std::string& filename, int flags);
+
   sqlite3* db_ = nullptr;
   std::string path_;
+  bool query_only_ = false;
 };
 
 // A statement prepared once (sqlite3_prepare_v3 with SQLITE_PREPARE_PERSISTENT).

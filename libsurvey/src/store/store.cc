@@ -30,7 +30,7 @@ bool Writable(OpenMode mode) { return mode == OpenMode::kReadWrite || mode == Op
 int OpenFlags(OpenMode mode) {
   switch (mode) {
     case OpenMode::kReadOnly:
-      return SQLITE_OPEN_READONLY;
+      return SQLITE_OPEN_READWRITE;  // and query-only: see OpenForReading
     case OpenMode::kImmutable:
       return SQLITE_OPEN_READONLY | SQLITE_OPEN_URI;
     case OpenMode::kReadWrite:
@@ -45,6 +45,12 @@ int OpenFlags(OpenMode mode) {
 const std::string& RequireFile(const std::string& path, OpenMode mode) {
   if (mode != OpenMode::kCreate && !std::filesystem::exists(path)) {
     throw InputError(StrCat(path, ": no such store"));
+  }
+  // SQLite says "disk I/O error" for a folder.
+  if (std::filesystem::is_directory(path)) {
+    const std::string message = StrCat(path, ": is a folder, not a store file");
+    if (Writable(mode)) throw OutputError(message);
+    throw InputError(message);
   }
   return path;
 }
@@ -65,6 +71,46 @@ std::string SqliteFilename(const std::string& path, OpenMode mode) {
     }
   }
   return uri + "?immutable=1";
+}
+
+// kReadOnly opens read-write and sets the connection query-only, so that
+// the connection closing last checkpoints a WAL store and removes its -wal
+// and -shm (a read-only connection cannot, and left both behind after every
+// read). In a folder this process cannot write, SQLite cannot make them:
+// then a store closed cleanly (no -wal) opens immutable, which needs
+// neither, and one with a -wal read-only through an existing -shm.
+// Returns true when the connection ends up immutable.
+bool OpenForReading(Database& db, const std::string& path) {
+  db.SetQueryOnly();
+  // The first read, which opens a WAL store's -wal and -shm.
+  const auto first_read = [&db] {
+    return sqlite3_exec(db.get(), "PRAGMA schema_version", nullptr, nullptr, nullptr);
+  };
+  int rc = first_read();
+  const auto cannot_make_files = [](int code) {
+    const int primary = code & 0xff;
+    return primary == SQLITE_CANTOPEN || primary == SQLITE_READONLY || primary == SQLITE_IOERR;
+  };
+  if (!cannot_make_files(rc)) {
+    db.Check(rc, "reading the store");
+    return false;
+  }
+  if (std::filesystem::exists(path + "-wal")) {
+    db.Reopen(path, SQLITE_OPEN_READONLY);
+    rc = first_read();
+    if (!cannot_make_files(rc)) {
+      db.Check(rc, "reading the store");
+      return false;
+    }
+    throw InputError(StrCat(path,
+                            ": holds changes in ",
+                            path,
+                            "-wal that need its folder to be writable to be read (",
+                            sqlite3_errmsg(db.get()),
+                            "); open it once with write access, or copy the store and its -wal"));
+  }
+  db.Reopen(SqliteFilename(path, OpenMode::kImmutable), OpenFlags(OpenMode::kImmutable));
+  return true;
 }
 
 int64_t PragmaInt(Database& db, const std::string& pragma) {
@@ -315,8 +361,11 @@ Statements::Statements(Database& db, bool ship_file, bool writable)
                           " FROM roads AS r WHERE r.survey_id = ?1 ORDER BY r.fid")) {}
 
 Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& options)
-    : db(RequireFile(path, mode), SqliteFilename(path, mode), OpenFlags(mode)) {
+    : writer_lock(Writable(mode) ? std::make_unique<WriterLock>(path) : nullptr),
+      db(RequireFile(path, mode), SqliteFilename(path, mode), OpenFlags(mode)) {
   options.Check();
+  const bool immutable =
+      mode == OpenMode::kImmutable || (mode == OpenMode::kReadOnly && OpenForReading(db, path));
   if (Writable(mode) && db.read_only()) {
     throw OutputError(StrCat(path,
                              ": the store is read-only (file permissions or medium); "
@@ -334,7 +383,7 @@ Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& op
   // larger cache keeps the R-tree's inner nodes for writers. Both only
   // reserve: the cache grows as pages are used, the map is address space.
   db.Exec("PRAGMA cache_size = -65536; PRAGMA mmap_size = 2147418112", "configuring the cache");
-  if (mode == OpenMode::kImmutable) {
+  if (immutable) {
     // Read-only media and shipped files: nothing the file's schema names is
     // trusted to run, and every cell's size is checked as its page is read
     // (a damaged page fails its query instead of being misread).
@@ -368,6 +417,24 @@ Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& op
     throw InputError(StrCat(path, ": empty file, not a survey store"));
   }
   CheckVersion(db, schema_version, mode);
+  if (Writable(mode) && schema_version > 0) {
+    // A damaged store must not take new writes on top of the damage (SQLite
+    // notices a bad page only when a statement reads it, maybe after a
+    // survey is half written): quick_check reads every page first.
+    Statement check(db, "PRAGMA quick_check(1)");
+    Cursor c(check);
+    std::string result = c.Step() ? c.Text(0) : "no result";
+    // One line: SQLite's report starts "*** in database main ***\n".
+    const std::string header = "*** in database main ***\n";
+    if (result.rfind(header, 0) == 0) result.erase(0, header.size());
+    for (char& ch : result) ch = ch == '\n' ? ' ' : ch;
+    if (result != "ok") {
+      throw InputError(StrCat(path,
+                              ": the store is damaged (quick_check: ",
+                              result,
+                              "); it takes no writes: restore it from a copy"));
+    }
+  }
   if (Writable(mode)) {
     // WAL: readers query while an ingest writes, and a crash leaves the last
     // committed tile. synchronous=NORMAL keeps that after a process crash
@@ -393,7 +460,7 @@ Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& op
     }
     if (schema_version < CurrentSchemaVersion()) schema_version = Migrate(db);
   }
-  statements = std::make_unique<Statements>(db, /*ship_file=*/false, mode != OpenMode::kImmutable);
+  statements = std::make_unique<Statements>(db, /*ship_file=*/false, !immutable);
 }
 
 SurveyStatus Store::Impl::RequireSurvey(SurveyId survey) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "survey/store/store.h"
+#include "survey/store/writer_lock.h"
 
 #include "sqlite.h"
 
@@ -54,6 +55,9 @@ struct Store::Impl {
   // Throws CheckError unless the survey exists; returns its status.
   SurveyStatus RequireSurvey(SurveyId survey);
 
+  // Taken before the file is opened (or created) by a writable open: one
+  // writing process per store (writer_lock.h).
+  std::unique_ptr<WriterLock> writer_lock;
   internal::Database db;
   int schema_version = 0;
   // A ship file (survey ship, ship_file.h): read-only, its own layout;

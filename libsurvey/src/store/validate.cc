@@ -7,6 +7,7 @@
 
 #include "survey/store/query.h"
 #include "survey/store/store.h"
+#include "survey/util/date.h"
 #include "survey/util/error.h"
 
 namespace survey::store {
@@ -22,17 +23,6 @@ bool AllFinite(const std::vector<double>& values) {
     if (!std::isfinite(v)) return false;
   }
   return true;
-}
-
-// YYYY-MM-DD with a plausible month and day (the GeoPackage DATE format).
-bool ValidDate(const std::string& date) {
-  if (date.size() != 10 || date[4] != '-' || date[7] != '-') return false;
-  for (size_t i : {0, 1, 2, 3, 5, 6, 8, 9}) {
-    if (!std::isdigit(static_cast<unsigned char>(date[i]))) return false;
-  }
-  const int month = std::stoi(date.substr(5, 2));
-  const int day = std::stoi(date.substr(8, 2));
-  return month >= 1 && month <= 12 && day >= 1 && day <= 31;
 }
 
 }  // namespace
@@ -96,7 +86,7 @@ namespace internal {
 
 void CheckSurvey(const SurveyRecord& survey) {
   SURVEY_CHECK(!survey.name.empty()) << "survey name is empty";
-  SURVEY_CHECK(ValidDate(survey.acquisition_date))
+  SURVEY_CHECK(IsCalendarDate(survey.acquisition_date))
       << "survey '" << survey.name << "': acquisition date '" << survey.acquisition_date
       << "' is not YYYY-MM-DD";
   SURVEY_CHECK(survey.gsd_m > 0.0 && std::isfinite(survey.gsd_m))

@@ -11,7 +11,10 @@ hold (the bad file's name unless said otherwise). In the arguments
   {out}    an empty folder the outputs go to (it must stay empty),
   {image} {labels} {model} {roads} {pred} {db}   good inputs the test makes
            (a synthetic scene, its labels, a model trained on it, its truth
-           roads, an extraction of it, a store holding it).
+           roads, an extraction of it, a store holding it),
+  {damaged}  a copy of {db} with its intersections' b-tree root page
+           overwritten (the test makes it: it needs a real store),
+  {plan}   the sample's flight plan.
 Nothing here is copied data: every case is made from scratch, rasters with
 GDAL's Python bindings (python3-gdal, as tools/install_deps.sh installs).
 """
@@ -171,6 +174,129 @@ def main():
              "--model {model} --height-m " + value + " {image}", 2, "--height-m")
     case("majority_9/classify", "classify {image} -m {model} -o {out}/c.tif --majority-passes 9",
          2, "--majority-passes")
+
+    # --- option values (issue 15: validation) -------------------------------
+    ingest = "ingest -q --db {db} --survey bad --model {model} "
+    for date in ["2011-02-30", "2011-02-29", "2011-13-01", "2011-00-10", "2011-04-31",
+                 "2011-6-1", "20110601"]:
+        case("date_" + date + "/ingest", ingest + "--date " + date + " {image}", 2, "--date")
+    for shard in ["1/99999999999", "99999999999/2", "0/2", "3/2", "1/2x", "1/"]:
+        case("shard_" + shard.replace("/", "_of_") + "/ingest",
+             ingest + "--date 2011-06-01 --shard " + shard + " {image}", 2, "--shard")
+    case("threads_999/ingest", ingest + "--date 2011-06-01 --threads 999 {image}", 2, "--threads")
+    for gsd in ["nan", "inf", "-1"]:
+        case("gsd_" + gsd + "/classify", "classify {image} -m {model} -o {out}/c.tif --gsd " + gsd,
+             2, "--gsd")
+        case("gsd_" + gsd + "/extract", "extract {image} -m {model} -o {out}/f.geojson --gsd " +
+             gsd, 2, "--gsd")
+        case("gsd_" + gsd + "/train", "train -i {image} -l {labels} -o {out}/m.yml --gsd " + gsd,
+             2, "--gsd")
+
+    # --- rasters too large to process whole, complex bands ------------------
+    # 100000 x 100000 x 3 bytes (30 GB of pixels) in a sparse tiled GeoTIFF
+    # of a few kB: classify, extract and train process an image in one piece
+    # and must refuse it up front.
+    ds = gdal.GetDriverByName("GTiff").Create(os.path.join(out, "raster_huge.tif"), 100000,
+                                              100000, 3, gdal.GDT_Byte,
+                                              ["SPARSE_OK=TRUE", "TILED=YES"])
+    ds.SetGeoTransform([362000.0, 0.5, 0.0, 4105000.0, 0.0, -0.5])
+    srs = osr.SpatialReference()
+    srs.ImportFromEPSG(32615)
+    ds.SetProjection(srs.ExportToWkt())
+    ds = None
+    case("raster_huge.tif/classify", "classify {case} -m {model} -o {out}/c.tif", 3)
+    case("raster_huge.tif/extract", "extract {case} -m {model} -o {out}/f.geojson", 3)
+    case("raster_huge.tif/train", "train -i {case} -l {labels} -o {out}/m.yml", 3)
+    geotiff(os.path.join(out, "raster_complex.tif"), dtype=gdal.GDT_CFloat32)
+    case("raster_complex.tif/classify", "classify {case} -m {model} -o {out}/c.tif", 3)
+    case("raster_complex.tif/extract", "extract {case} -m {model} -o {out}/f.geojson", 3)
+    case("raster_complex.tif/ingest", ingest + "--date 2011-06-01 {case}", 3)
+
+    # --- a folder where a file is expected ----------------------------------
+    for verb, args, code in [
+        ("info", "info --db {out}", 3),
+        ("query", "query --db {out} --bbox -180 -90 180 90 -o {out}/q.geojson", 3),
+        ("export", "export-geojson --db {out} -o {out}/e.geojson", 3),
+        ("ingest", "ingest -q --db {out} --survey bad --date 2011-06-01 --model {model} {image}",
+         5),
+        ("ship", "ship -q --latest --db {out} --bbox -180 -90 180 90 -o {out}/s.gpkg", 3),
+        ("diff", "diff --quiet --db {out} --from s --to s -o {out}/d.geojson", 3),
+        ("train", "train -i {image} -l {labels} -o {out}", 5),
+    ]:
+        case("folder_as_file/" + verb, args, code, "is a folder")
+
+    # --- a damaged store: nothing is written into it ------------------------
+    for verb, args in [
+        ("ingest", "ingest -q --db {damaged} --survey bad --model {model} --date 2011-06-01 "
+         "{image}"),
+        ("info", "info --db {damaged}"),
+        ("export", "export-geojson --db {damaged} -o {out}/e.geojson"),
+        ("ship", "ship -q --latest --db {damaged} --bbox -180 -90 180 90 -o {out}/s.gpkg"),
+    ]:
+        case("damaged_store/" + verb, args, 3, "damaged.gpkg")
+
+    # --- the newer verbs: diff, ship, verify, fly, navigate, flight-sim -----
+    for name in ["store_empty.gpkg", "store_text.gpkg", "store_sqlite_header_only.gpkg",
+                 "store_missing.gpkg"]:
+        case(name + "/diff", "diff --quiet --db {case} --from s --to s -o {out}/d.geojson", 3)
+        case(name + "/ship", "ship -q --latest --db {case} --bbox -180 -90 180 90 -o {out}/s.gpkg", 3)
+        case(name + "/verify", "verify -q {case}", 3)
+        case(name + "/fly", "fly --quiet --no-report --db {case} --ortho {image} --plan {plan} "
+             "--out {out}/fly", 3)
+        case(name + "/navigate", "navigate --quiet --no-report --db {case} --frames {out} "
+             "--out {out}/nav", 3)
+    case("diff_unknown_survey/diff", "diff --quiet --db {db} --from s --to nosuch "
+         "-o {out}/d.geojson", 3, "nosuch")
+    case("ship_unknown_survey/ship", "ship -q --db {db} --survey nosuch --bbox -180 -90 180 90 "
+         "-o {out}/s.gpkg", 3, "nosuch")
+    case("ship_inverted_bbox/ship", "ship -q --latest --db {db} --bbox 10 10 0 0 -o {out}/s.gpkg",
+         2, "(10, 10, 0, 0)")
+    case("same_file/ship", "ship -q --latest --overwrite --db {db} --bbox -180 -90 180 90 -o {db}", 2,
+         "is the same file as")
+    case("same_file/diff", "diff --quiet --overwrite --db {db} --from s --to s -o {db}", 2,
+         "is the same file as")
+    case("same_file/diff-summary", "diff --quiet --overwrite --db {db} --from s --to s "
+         "--summary {db}", 2, "is the same file as")
+    case("store_not_shipped/verify", "verify -q {db}", 3, "not a verified ship file")
+    plans = {
+        "plan_empty.json": "",
+        "plan_not_json.json": "not json\n",
+        "plan_truncated.json": '{"name": "x", "waypoints": [{"lon": -94.55',
+        "plan_binary.json": bytes(range(256)),
+        "plan_no_waypoints.json": '{"name": "x"}\n',
+        "plan_one_waypoint.json": '{"name": "x", "waypoints": [{"lon": -94.55, "lat": 37.08}]}\n',
+        "plan_nan_speed.json": '{"name": "x", "speed_m_s": NaN, "waypoints": [{"lon": -94.55, '
+                               '"lat": 37.08}, {"lon": -94.54, "lat": 37.08}]}\n',
+    }
+    for name, data in plans.items():
+        write(os.path.join(out, name), data)
+        case(name + "/flight-sim", "flight-sim -q --ortho {image} --plan {case} -o {out}/rec", 3)
+        case(name + "/fly", "fly --quiet --no-report --db {db} --ortho {image} --plan {case} "
+             "--out {out}/fly", 3)
+    case("plan_missing.json/flight-sim", "flight-sim -q --ortho {image} --plan {case} "
+         "-o {out}/rec", 3)
+    for name, data in {"camera_empty.json": "", "camera_not_json.json": "[1, 2\n",
+                       "camera_binary.json": bytes(range(256))}.items():
+        write(os.path.join(out, name), data)
+        case(name + "/flight-sim", "flight-sim -q --ortho {image} --plan {plan} --camera {case} "
+             "-o {out}/rec", 3)
+    case("raster_text.tif/flight-sim", "flight-sim -q --ortho {case} --plan {plan} -o {out}/rec",
+         3)
+    case("raster_text.tif/fly", "fly --quiet --no-report --db {db} --ortho {case} --plan {plan} "
+         "--out {out}/fly", 3)
+    os.makedirs(os.path.join(out, "recording_empty"), exist_ok=True)
+    case("recording_empty/navigate", "navigate --quiet --no-report --db {db} --frames {case} "
+         "--out {out}/nav", 3)
+    case("recording_missing/navigate", "navigate --quiet --no-report --db {db} --frames {case} "
+         "--out {out}/nav", 3)
+
+    # --- eval inputs with bad properties -------------------------------------
+    write(os.path.join(out, "vector_many_branches.geojson"),
+          '{"type":"FeatureCollection","features":[{"type":"Feature","id":7,'
+          '"properties":{"n_branches":"many"},"geometry":{"type":"Point",'
+          '"coordinates":[-94.55,37.08]}}]}\n')
+    case("vector_many_branches.geojson/eval-pred",
+         "eval --pred {case} --truth {roads} --report {out}/r.json", 3)
 
     with open(os.path.join(out, "cases.tsv"), "w") as f:
         for name, args, code, fragment in cases:

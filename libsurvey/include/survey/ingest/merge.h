@@ -13,10 +13,13 @@
 // exists, Store::CopyTo) and renames it over OUTPUT only once the survey is
 // complete and synced, so an interrupted, killed or failed merge leaves
 // OUTPUT as it was (or absent) and the shards untouched; a rerun replaces
-// the leftover OUTPUT.partial. Nothing may write OUTPUT during a merge, and
-// only one merge may run per output at a time.
+// the leftover OUTPUT.partial. The merge holds OUTPUT's writer lock
+// (store/writer_lock.h) throughout, so no other survey writer (ingest, merge,
+// diff) changes OUTPUT meanwhile; a reader of OUTPUT (a QGIS window) may stay
+// open and keeps seeing the old file until it reopens it.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -33,6 +36,9 @@ struct MergeOptions {
   // is removed and MergeShards returns with `interrupted` set, OUTPUT as it
   // was.
   const std::atomic<bool>* stop = nullptr;
+  // Called after each tile is committed to the partial output, with the
+  // tiles done and the grid's total.
+  std::function<void(int done, int total)> progress;
   void Check() const;  // throws OptionError
 };
 
@@ -48,7 +54,8 @@ struct MergeSummary {
 // Throws InputError when the shards disagree (survey name, tile grid), a
 // shard is incomplete or not a shard store, a tile is missing or appears in
 // two shards, or the survey already exists in the output; OutputError when
-// OUTPUT is open in another process (its -wal file stays after closing it);
+// another writer has OUTPUT (writer_lock.h) or a reader holds a snapshot of
+// it that keeps its -wal from being checkpointed;
 // store errors as Store documents. OUTPUT is unchanged after any of them.
 MergeSummary MergeShards(const MergeOptions& options);
 

@@ -11,8 +11,10 @@
 // 16-bit (and other wider) bands are scaled to 8 bits linearly from 0 to one
 // maximum shared by the colour bands (the largest of their 99.5th
 // percentiles over a subsample), so one scaling holds for all windows of a
-// raster and colour balance is kept. NaN nodata is honoured; other
-// non-finite samples read as 0.
+// raster and colour balance is kept. Real (Float32/Float64) bands scale the
+// same way; a NaN or infinite sample in any colour band makes its pixel
+// invalid, with or without a declared nodata value. Complex bands are
+// refused (InputError).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -87,6 +89,18 @@ class RasterReader {
   RasterInfo info_;
   std::vector<double> scale_max_;
 };
+
+// Memory an image processed in one piece (survey classify, extract, train:
+// read whole, then classified and extracted) needs per pixel, about:
+// measured 2026-12-21 as peak RSS over pixels on a 2000x1600 synthetic
+// scene, 70 bytes for extract and 56 for classify.
+constexpr double kBytesPerPixelInOnePiece = 72.0;
+
+// Throws InputError naming `path` when processing `size` pixels of it in one
+// piece would need more than the machine's physical memory
+// (kBytesPerPixelInOnePiece a pixel): a 100000 x 100000 raster is refused at
+// once instead of failing in an allocation minutes later.
+void CheckFitsInMemory(const std::string& path, const cv::Size& size);
 
 // Convenience: opens and reads the whole raster.
 Image ReadImage(const std::string& path);

@@ -40,7 +40,21 @@ class SurveySource {
   // skipped()), a file is listed twice, an input is not a georeferenced
   // raster RasterReader supports, or the inputs differ in CRS, band count or
   // data type (the message names both files).
-  explicit SurveySource(const std::vector<std::string>& inputs, bool skip_unreadable = false);
+  //
+  // `parallel_readers`: how many OpenReader() readers will read at once. A
+  // mosaic's inputs are opened through GDAL's dataset pool, shared by the
+  // process and sized by GDAL_MAX_DATASET_POOL_SIZE (default 100) when it is
+  // created; each reader of a mosaic holds up to two of its datasets while
+  // it reads (a warped input and its file), and readers that find the pool
+  // full wait on each other (measured: --threads 256 on a 256-file folder
+  // stalled after one tile). So the pool is made with room for
+  // 2 x parallel_readers + 16 datasets (GDAL caps it at 1000, enough for
+  // 492 readers) unless GDAL_MAX_DATASET_POOL_SIZE asks for more; a pool
+  // that already exists in the process (another SurveySource alive) keeps
+  // its size.
+  explicit SurveySource(const std::vector<std::string>& inputs,
+                        bool skip_unreadable = false,
+                        int parallel_readers = 1);
   ~SurveySource();
   SurveySource(const SurveySource&) = delete;
   SurveySource& operator=(const SurveySource&) = delete;

@@ -38,6 +38,8 @@ enum class OpenMode {
   // no locks (immutable=1), which makes queries faster (BENCHMARKS.md). For
   // shipped stores and read-only media.
   kImmutable,
+  // The writable modes take the store's writer lock first (writer_lock.h):
+  // while another process writes the store they throw OutputError naming it.
   kReadWrite,  // the file must exist; migrates an older schema
   kCreate,     // creates the store if the file is missing or empty, else as kReadWrite
 };
