@@ -7,11 +7,14 @@
 #include <signal.h>
 #include <sys/mount.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
 #include "survey/store/store.h"
 #include "survey/store/writer_lock.h"
+#include "survey/util/error.h"
 
 #include "cli/full_disk_support.h"
 #include "cli/ingest_cli_support.h"
@@ -79,7 +82,9 @@ TEST_F(Concurrency, AKilledWritersLockIsTakenOver) {
 }
 
 // A reader holding the output open (a QGIS window) while a merge adds a
-// survey to it: the merge completes, and the output then holds both surveys.
+// survey to it: the merge completes, and the reader, still open, reads the
+// merged store (a rename over the file left it reading the replaced one,
+// sharing -wal and -shm by name with the new file's connections).
 TEST_F(Concurrency, MergeCompletesWithAReaderOnTheOutput) {
   const std::string output = tmp_.Path("out.gpkg");
   ASSERT_EQ(RunSurvey(Ingest(output, "earlier"), tmp_).exit_code, 0);
@@ -95,11 +100,90 @@ TEST_F(Concurrency, MergeCompletesWithAReaderOnTheOutput) {
     ASSERT_EQ(reader.Surveys().size(), 1u);
     const Result r = RunSurvey("merge --quiet -o " + output + shards, tmp_);
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_EQ(reader.Surveys().size(), 1u) << "the reader keeps its file";
+    // The merge wrote into the file the reader has open (one transaction),
+    // not a new file renamed over it: the reader sees the merged store.
+    EXPECT_EQ(reader.Surveys().size(), 2u);
+    EXPECT_TRUE(reader.CheckIntegrity().empty());
   }
   store::Store st(output, store::OpenMode::kReadOnly);
   EXPECT_EQ(st.Surveys().size(), 2u);
   EXPECT_TRUE(st.CheckIntegrity().empty());
+}
+
+// The read-only verbs leave no -wal or -shm beside a store (a read-only
+// SQLite connection cannot remove them, so every `survey info` left both).
+TEST_F(Concurrency, ReadVerbsLeaveNoWalOrShm) {
+  const std::string db = tmp_.Path("read.gpkg");
+  ASSERT_EQ(RunSurvey(Ingest(db, "a"), tmp_).exit_code, 0);
+  const std::string before = Slurp(db);
+  for (const std::string& args :
+       {"info --db " + db,
+        "query --db " + db + " --bbox -180 -90 180 90 -o " + tmp_.Path("q.geojson"),
+        "export-geojson --db " + db + " -o " + tmp_.Path("e.geojson")}) {
+    const Result r = RunSurvey(args, tmp_);
+    EXPECT_EQ(r.exit_code, 0) << args << ": " << r.err;
+    for (const char* suffix : {"-wal", "-shm", ".lock"}) {
+      EXPECT_FALSE(fs::exists(db + suffix)) << args << " left " << db << suffix;
+    }
+    EXPECT_TRUE(Slurp(db) == before) << args << " changed the store";
+  }
+}
+
+// A store on a read-only file system (a DVD, a read-only share, a folder
+// this user cannot write): the read-only verbs read it; WAL mode needed a
+// -shm there ("attempt to write a readonly database").
+TEST_F(Concurrency, ReadVerbsReadAStoreInAFolderTheyCannotWrite) {
+  const std::string db = tmp_.Path("source.gpkg");
+  ASSERT_EQ(RunSurvey(Ingest(db, "a"), tmp_).exit_code, 0);
+  const Result reference = RunSurvey("info --db " + db, tmp_);
+  ASSERT_EQ(reference.exit_code, 0) << reference.err;
+  testing::TmpfsDisk disk(tmp_.Path("ro"), 16 << 20);
+  if (!disk.mounted()) GTEST_SKIP() << disk.reason();
+  const std::string ro = disk.dir() + "/source.gpkg";
+  fs::copy_file(db, ro);
+  ASSERT_EQ(::mount(nullptr, disk.dir().c_str(), nullptr, MS_REMOUNT | MS_RDONLY, nullptr), 0)
+      << std::strerror(errno);
+  Result r = RunSurvey("info --db " + ro, tmp_);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const auto surveys = [](const std::string& info) {
+    return info.substr(info.find("\"surveys\""));
+  };
+  EXPECT_EQ(surveys(r.out), surveys(reference.out));
+  r = RunSurvey("query --db " + ro + " --bbox -180 -90 180 90 -o " + tmp_.Path("q.geojson"), tmp_);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_GT(Slurp(tmp_.Path("q.geojson")).size(), 100u);
+  r = RunSurvey("export-geojson --db " + ro + " -o " + tmp_.Path("e.geojson"), tmp_);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = RunSurvey(Ingest(ro, "b"), tmp_);
+  EXPECT_EQ(r.exit_code, 5) << "writing is refused: " << r.err;
+  testing::ExpectOneErrorLine(r, ro);
+}
+
+// --threads 256 over a mosaic of 256 files: each worker's VRT holds its
+// inputs through GDAL's dataset pool (100 by default), and the ingest
+// failed 60-74 of the 256 tiles on the pool's limit (or stalled);
+// SurveySource sizes the pool for the readers.
+TEST_F(Concurrency, TwoHundredFiftySixThreadsOverAFolderMosaic) {
+  const std::string folder = tmp_.Path("tiles");
+  fs::create_directories(folder);
+  for (int row = 0; row < 16; ++row) {
+    for (int col = 0; col < 16; ++col) {
+      testing::WriteTinyGeoTiff(StrCat(folder, "/t_", row, "_", col, ".tif"),
+                                32615,
+                                362000.0 + 32.0 * col,
+                                4105000.0 - 32.0 * row);
+    }
+  }
+  const std::string db = tmp_.Path("vrt.gpkg");
+  const Result r = RunSurvey("ingest --quiet --threads 256 --tile-size 64 --overlap-m 0 --db " +
+                                 db + " --survey s --date 2011-06-01 " + folder,
+                             tmp_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  store::Store st(db, store::OpenMode::kReadOnly);
+  const auto s = st.FindSurvey("s");
+  ASSERT_TRUE(s.has_value());
+  EXPECT_EQ(s->status, store::SurveyStatus::kComplete);
+  EXPECT_EQ(st.CompletedTiles(s->id).size(), 256u);
 }
 
 }  // namespace

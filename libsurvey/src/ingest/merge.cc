@@ -46,12 +46,12 @@ class PartialOutput {
   PartialOutput& operator=(const PartialOutput&) = delete;
   const std::string& path() const { return path_; }
 
-  // Syncs the closed partial store and renames it to `output` atomically.
+  // Syncs the closed partial store and renames it to `output` (which does
+  // not exist) atomically.
   void RenameTo(const std::string& output) {
     // A -wal with frames holds commits not yet in the file (the partial
-    // store), or would be replayed onto the new file (OUTPUT's); either stays
-    // only while another process has the store open. Read-only connections
-    // leave an empty one.
+    // store), or would be replayed onto the new file (a leftover OUTPUT-wal);
+    // either stays only while another process has the store open.
     if (HasWalFrames(path_)) throw OutputError(InUse(path_));
     if (HasWalFrames(output)) throw OutputError(InUse(output));
     Sync(path_, output);
@@ -156,10 +156,8 @@ MergeSummary MergeShards(const MergeOptions& o) {
   }
 
   PartialOutput partial(o.output + ".partial");
-  if (std::filesystem::exists(o.output)) {
-    // Through a writable connection: closing it checkpoints and removes the
-    // -wal (also one a crashed writer left), unless another process has the
-    // store open (PartialOutput::RenameTo checks).
+  const bool output_exists = std::filesystem::exists(o.output);
+  if (output_exists) {
     const store::Store existing(o.output, store::OpenMode::kReadWrite);
     if (existing.FindSurvey(surveys[0].name)) {
       throw InputError(StrCat(o.output,
@@ -239,7 +237,14 @@ MergeSummary MergeShards(const MergeOptions& o) {
       summary.complete = true;
     }
   }
-  partial.RenameTo(o.output);
+  if (output_exists) {
+    // Into the existing file, in one transaction, not by a rename: a reader
+    // with OUTPUT open (a QGIS window) keeps a consistent view, and its
+    // -wal and -shm, named after the path, never meet a new file.
+    store::Store(o.output, store::OpenMode::kReadWrite).ReplaceContentWith(partial.path());
+  } else {
+    partial.RenameTo(o.output);
+  }
   return summary;
 }
 

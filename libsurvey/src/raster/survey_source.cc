@@ -315,19 +315,15 @@ SurveySource::SurveySource(const std::vector<std::string>& inputs,
                            bool skip_unreadable,
                            int parallel_readers) {
   EnsureGdalRegistered();
-  // GDAL reads the pool size when the pool is created, here (the mosaic's
-  // first source opened) or by the first reader: set for this thread only
-  // and for this constructor only, so nothing else in the process changes.
+  // GDAL reads the pool size when the pool is created, which VRTs do when
+  // they first read a source: in a worker thread. So the option is set for
+  // the process while this source lives (restored by the destructor).
   const int pool_size = std::min(1000, 2 * std::max(1, parallel_readers) + 16);
-  const int configured = std::atoi(CPLGetConfigOption("GDAL_MAX_DATASET_POOL_SIZE", "100"));
-  struct PoolSize {
-    bool set;
-    ~PoolSize() {
-      if (set) CPLSetThreadLocalConfigOption("GDAL_MAX_DATASET_POOL_SIZE", nullptr);
-    }
-  } pool{pool_size > configured};
-  if (pool.set) {
-    CPLSetThreadLocalConfigOption("GDAL_MAX_DATASET_POOL_SIZE", std::to_string(pool_size).c_str());
+  const char* configured = CPLGetConfigOption("GDAL_MAX_DATASET_POOL_SIZE", nullptr);
+  if (pool_size > (configured ? std::atoi(configured) : 100)) {
+    pool_option_set_ = true;
+    if (configured) previous_pool_size_ = configured;
+    CPLSetConfigOption("GDAL_MAX_DATASET_POOL_SIZE", std::to_string(pool_size).c_str());
   }
   files_ = ExpandInputs(inputs, skip_unreadable, &skipped_);
   try {
@@ -346,6 +342,7 @@ SurveySource::SurveySource(const std::vector<std::string>& inputs,
   } catch (...) {
     // The destructor does not run for a constructor that throws.
     if (!vsimem_dir_.empty()) VSIRmdirRecursive(vsimem_dir_.c_str());
+    RestorePoolSize();
     throw;
   }
 }
@@ -353,6 +350,14 @@ SurveySource::SurveySource(const std::vector<std::string>& inputs,
 SurveySource::~SurveySource() {
   reader_.reset();
   if (!vsimem_dir_.empty()) VSIRmdirRecursive(vsimem_dir_.c_str());
+  RestorePoolSize();
+}
+
+void SurveySource::RestorePoolSize() {
+  if (!pool_option_set_) return;
+  CPLSetConfigOption("GDAL_MAX_DATASET_POOL_SIZE",
+                     previous_pool_size_.empty() ? nullptr : previous_pool_size_.c_str());
+  pool_option_set_ = false;
 }
 
 void SurveySource::BuildMosaic() {

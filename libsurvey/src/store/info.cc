@@ -1,6 +1,8 @@
 // The store summary, its consistency check and copies.
+#include <chrono>
 #include <filesystem>
 #include <map>
+#include <thread>
 
 #include "survey/store/store.h"
 #include "survey/util/error.h"
@@ -86,6 +88,26 @@ void Store::CopyTo(const std::string& path) const {
     // A read-only source reports the target's open failures as input errors.
     throw OutputError(e.what());
   }
+}
+
+void Store::ReplaceContentWith(const std::string& source_path) {
+  internal::Database& db = impl_->db;
+  if (db.read_only()) throw OutputError(StrCat(db.path(), ": opened read-only"));
+  internal::Database source(source_path, source_path, SQLITE_OPEN_READONLY);
+  sqlite3_backup* backup = sqlite3_backup_init(db.get(), "main", source.get(), "main");
+  if (backup == nullptr) {
+    db.Check(sqlite3_extended_errcode(db.get()), StrCat("starting to copy ", source_path));
+  }
+  // The destination's busy handler waits on its readers; a lock on the
+  // source (nothing should hold one) is retried for as long.
+  int rc = SQLITE_OK;
+  for (int attempt = 0; attempt < internal::kBusyTimeoutMs / 10; ++attempt) {
+    rc = sqlite3_backup_step(backup, -1);
+    if ((rc & 0xff) != SQLITE_BUSY && (rc & 0xff) != SQLITE_LOCKED) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const int finished = sqlite3_backup_finish(backup);
+  db.Check(rc == SQLITE_DONE ? finished : rc, StrCat("replacing the content with ", source_path));
 }
 
 std::vector<std::string> Store::CheckIntegrity() const {

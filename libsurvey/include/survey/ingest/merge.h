@@ -10,13 +10,15 @@
 // surveys (earlier years); the survey's name must be new there.
 //
 // All or nothing: the merge writes OUTPUT.partial (a copy of OUTPUT when it
-// exists, Store::CopyTo) and renames it over OUTPUT only once the survey is
-// complete and synced, so an interrupted, killed or failed merge leaves
-// OUTPUT as it was (or absent) and the shards untouched; a rerun replaces
-// the leftover OUTPUT.partial. The merge holds OUTPUT's writer lock
+// exists, Store::CopyTo) and, once the survey is complete, renames it to a
+// new OUTPUT (synced), or copies it into an existing OUTPUT in one
+// transaction (Store::ReplaceContentWith, so that readers of OUTPUT keep a
+// consistent view), so an interrupted, killed or failed merge leaves OUTPUT
+// as it was (or absent) and the shards untouched; a rerun replaces the
+// leftover OUTPUT.partial. The merge holds OUTPUT's writer lock
 // (store/writer_lock.h) throughout, so no other survey writer (ingest, merge,
 // diff) changes OUTPUT meanwhile; a reader of OUTPUT (a QGIS window) may stay
-// open and keeps seeing the old file until it reopens it.
+// open throughout.
 #pragma once
 
 #include <functional>
@@ -54,8 +56,7 @@ struct MergeSummary {
 // Throws InputError when the shards disagree (survey name, tile grid), a
 // shard is incomplete or not a shard store, a tile is missing or appears in
 // two shards, or the survey already exists in the output; OutputError when
-// another writer has OUTPUT (writer_lock.h) or a reader holds a snapshot of
-// it that keeps its -wal from being checkpointed;
+// another writer has OUTPUT (writer_lock.h);
 // store errors as Store documents. OUTPUT is unchanged after any of them.
 MergeSummary MergeShards(const MergeOptions& options);
 

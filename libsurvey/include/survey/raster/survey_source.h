@@ -46,12 +46,12 @@ class SurveySource {
   // process and sized by GDAL_MAX_DATASET_POOL_SIZE (default 100) when it is
   // created; each reader of a mosaic holds up to two of its datasets while
   // it reads (a warped input and its file), and readers that find the pool
-  // full wait on each other (measured: --threads 256 on a 256-file folder
-  // stalled after one tile). So the pool is made with room for
-  // 2 x parallel_readers + 16 datasets (GDAL caps it at 1000, enough for
-  // 492 readers) unless GDAL_MAX_DATASET_POOL_SIZE asks for more; a pool
-  // that already exists in the process (another SurveySource alive) keeps
-  // its size.
+  // full fail their reads (measured: --threads 256 on a 256-file folder
+  // failed 60-74 of 256 tiles, or stalled). So while this source lives it
+  // sets GDAL_MAX_DATASET_POOL_SIZE for the process to 2 x parallel_readers
+  // + 16 (GDAL caps the pool at 1000, enough for 492 readers) unless it asks
+  // for more; a pool that already exists in the process (another mosaic
+  // being read) keeps its size.
   explicit SurveySource(const std::vector<std::string>& inputs,
                         bool skip_unreadable = false,
                         int parallel_readers = 1);
@@ -83,6 +83,7 @@ class SurveySource {
 
  private:
   void BuildMosaic();
+  void RestorePoolSize();
 
   std::vector<std::string> files_;
   std::vector<Skipped> skipped_;
@@ -90,6 +91,9 @@ class SurveySource {
   std::string vsimem_dir_;  // empty for kSingle
   std::string mosaic_path_;
   std::unique_ptr<RasterReader> reader_;
+  // GDAL_MAX_DATASET_POOL_SIZE as it was before this source raised it.
+  bool pool_option_set_ = false;
+  std::string previous_pool_size_;
 };
 
 }  // namespace survey::raster

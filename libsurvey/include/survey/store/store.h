@@ -191,6 +191,14 @@ class Store {
   // and not yet synced to disk. Throws OutputError if `path` exists or
   // cannot be written.
   void CopyTo(const std::string& path) const;
+  // Replaces this store's whole content with the store at `source_path`
+  // (SQLite's online backup of every page) in one write transaction:
+  // readers of this store (other processes, a QGIS window) keep their
+  // snapshot and see the new content at their next read, and a crash leaves
+  // the store as it was (its -wal then holds the uncommitted copy, which the
+  // next open discards). Both stores must have the same page size. Throws
+  // OutputError when it cannot be written, InputError for a bad source.
+  void ReplaceContentWith(const std::string& source_path);
   // PRAGMA integrity_check, foreign_key_check and rtreecheck() of both
   // R-trees; returns the problems found (empty when the store is sound).
   std::vector<std::string> CheckIntegrity() const;
