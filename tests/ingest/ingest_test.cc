@@ -220,7 +220,7 @@ TEST(IngestTest, TrueNorthAzimuthsIncludeGridConvergence) {
 TEST(IngestTest, ResumeWithOtherOptionsNamesTheOption) {
   TempDir tmp;
   const std::string db = tmp.Path("resume.gpkg");
-  IngestOptions o = Options(db, "s", SharedIngestScene().image);
+  IngestOptions o = Options(db, "s", SharedIngestScene().year1);
   const std::atomic<bool> stop{true};  // stops before the first tile: survey left ingesting
   o.stop = &stop;
   ASSERT_TRUE(Ingest(o).interrupted);

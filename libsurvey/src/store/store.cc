@@ -1,6 +1,8 @@
 // Opening a store (checks, WAL, migrations) and the surveys table.
 #include "survey/store/store.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <filesystem>
 #include <thread>
@@ -71,6 +73,18 @@ std::string SqliteFilename(const std::string& path, OpenMode mode) {
     }
   }
   return uri + "?immutable=1";
+}
+
+// The writer lock of a writable open (writer_lock.h), after the check that
+// the file itself can be written, which names the cause better than a lock
+// file that cannot be made beside it.
+std::unique_ptr<WriterLock> LockForWriting(const std::string& path) {
+  if (std::filesystem::exists(path) && ::access(path.c_str(), W_OK) != 0) {
+    throw OutputError(StrCat(path,
+                             ": the store is read-only (file permissions or medium); "
+                             "cannot open it for writing"));
+  }
+  return std::make_unique<WriterLock>(path);
 }
 
 // kReadOnly opens read-write and sets the connection query-only, so that
@@ -361,7 +375,7 @@ Statements::Statements(Database& db, bool ship_file, bool writable)
                           " FROM roads AS r WHERE r.survey_id = ?1 ORDER BY r.fid")) {}
 
 Store::Impl::Impl(const std::string& path, OpenMode mode, const StoreOptions& options)
-    : writer_lock(Writable(mode) ? std::make_unique<WriterLock>(path) : nullptr),
+    : writer_lock(Writable(mode) ? LockForWriting(path) : nullptr),
       db(RequireFile(path, mode), SqliteFilename(path, mode), OpenFlags(mode)) {
   options.Check();
   const bool immutable =
