@@ -42,7 +42,12 @@ std::string Replace(std::string s, const std::string& from, const std::string& t
 void DamageIntersectionsPage(const std::string& from, const std::string& to) {
   fs::copy_file(from, to);
   sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open_v2(from.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  // Immutable: a plain read-only connection would leave -wal and -shm.
+  ASSERT_EQ(sqlite3_open_v2(("file:" + from + "?immutable=1").c_str(),
+                            &db,
+                            SQLITE_OPEN_READONLY | SQLITE_OPEN_URI,
+                            nullptr),
+            SQLITE_OK);
   sqlite3_stmt* stmt = nullptr;
   ASSERT_EQ(sqlite3_prepare_v2(db,
                                "SELECT rootpage, (SELECT page_size FROM pragma_page_size) FROM "
