@@ -81,7 +81,7 @@ TEST_F(KillTrials, IngestKilledAtRandomThenResumedGivesTheUninterruptedStore) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string reference = StoreContent(reference_db, "s");
   std::mt19937 random(15);
-  int survived = 0, killed = 0;
+  int survived = 0, killed = 0, late = 0;
   for (int trial = 0; trial < Trials(); ++trial) {
     SCOPED_TRACE(StrCat("trial ", trial));
     const int failures = Failures();
@@ -90,10 +90,16 @@ TEST_F(KillTrials, IngestKilledAtRandomThenResumedGivesTheUninterruptedStore) {
     const int delay_ms = std::uniform_int_distribution<int>(0, 40)(random);
     if (KillAfter(Ingest(db), "ingest: ", tiles, delay_ms)) {
       ++killed;
-      testing::ExpectWholeTiles(db, "s");
+      // A kill after the last tile may find the survey complete already.
+      const bool complete = store::Store(db, store::OpenMode::kReadOnly).FindSurvey("s")->status ==
+                            store::SurveyStatus::kComplete;
       ExpectSound(db);
-      const Result resumed = RunSurvey(Ingest(db, "--quiet --resume "), tmp_);
-      EXPECT_EQ(resumed.exit_code, 0) << resumed.err;
+      late += complete ? 1 : 0;
+      if (!complete) {
+        testing::ExpectWholeTiles(db, "s");
+        const Result resumed = RunSurvey(Ingest(db, "--quiet --resume "), tmp_);
+        EXPECT_EQ(resumed.exit_code, 0) << resumed.err;
+      }
     }
     EXPECT_EQ(StoreContent(db, "s"), reference);
     ExpectSound(db);
@@ -101,7 +107,12 @@ TEST_F(KillTrials, IngestKilledAtRandomThenResumedGivesTheUninterruptedStore) {
     fs::remove(db);
   }
   std::printf(
-      "ingest kill trials: %d of %d survived (%d killed mid-run)\n", survived, Trials(), killed);
+      "ingest kill trials: %d of %d survived (%d killed, %d of them after the survey was "
+      "complete)\n",
+      survived,
+      Trials(),
+      killed,
+      late);
 }
 
 TEST_F(KillTrials, MergeKilledAtRandomLeavesTheOutputAsItWasThenRerunCompletes) {
@@ -126,7 +137,7 @@ TEST_F(KillTrials, MergeKilledAtRandomLeavesTheOutputAsItWasThenRerunCompletes) 
   const std::string reference = StoreContent(reference_db, "s");
   const std::string base_bytes = testing::Slurp(base);
   std::mt19937 random(15);
-  int survived = 0, killed = 0;
+  int survived = 0, killed = 0, late = 0;
   for (int trial = 0; trial < Trials(); ++trial) {
     SCOPED_TRACE(StrCat("trial ", trial));
     const int failures = Failures();
@@ -134,14 +145,23 @@ TEST_F(KillTrials, MergeKilledAtRandomLeavesTheOutputAsItWasThenRerunCompletes) 
     fs::copy_file(base, out);
     const int tiles = std::uniform_int_distribution<int>(1, 56)(random);
     const int delay_ms = std::uniform_int_distribution<int>(0, 40)(random);
+    bool merged = false;  // a kill after the final commit finds the merge done
     if (KillAfter("merge -o " + out + shards, "merge: ", tiles, delay_ms)) {
       ++killed;
       ExpectSound(out);
-      store::Store st(out, store::OpenMode::kReadOnly);
-      EXPECT_FALSE(st.FindSurvey("s").has_value()) << "a half-merged survey";
+      const auto s = store::Store(out, store::OpenMode::kReadOnly).FindSurvey("s");
+      merged = s.has_value();
+      if (merged) {
+        ++late;
+        EXPECT_EQ(s->status, store::SurveyStatus::kComplete) << "a half-merged survey";
+      }
+    } else {
+      merged = true;
     }
-    r = RunSurvey("merge --quiet -o " + out + shards, tmp_);
-    EXPECT_EQ(r.exit_code, 0) << r.err;
+    if (!merged) {
+      r = RunSurvey("merge --quiet -o " + out + shards, tmp_);
+      EXPECT_EQ(r.exit_code, 0) << r.err;
+    }
     EXPECT_EQ(StoreContent(out, "s"), reference);
     ExpectSound(out);
     EXPECT_FALSE(fs::exists(out + ".partial"));
@@ -149,7 +169,11 @@ TEST_F(KillTrials, MergeKilledAtRandomLeavesTheOutputAsItWasThenRerunCompletes) 
   }
   EXPECT_EQ(testing::Slurp(base), base_bytes);
   std::printf(
-      "merge kill trials: %d of %d survived (%d killed mid-run)\n", survived, Trials(), killed);
+      "merge kill trials: %d of %d survived (%d killed, %d of them after the final commit)\n",
+      survived,
+      Trials(),
+      killed,
+      late);
 }
 
 }  // namespace
