@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "survey/ingest/tile_features.h"
+#include "survey/store/writer_lock.h"
 #include "survey/util/error.h"
 
 namespace survey::ingest {
@@ -45,12 +46,12 @@ class PartialOutput {
   PartialOutput& operator=(const PartialOutput&) = delete;
   const std::string& path() const { return path_; }
 
-  // Syncs the closed partial store and renames it to `output` atomically.
+  // Syncs the closed partial store and renames it to `output` (which does
+  // not exist) atomically.
   void RenameTo(const std::string& output) {
     // A -wal with frames holds commits not yet in the file (the partial
-    // store), or would be replayed onto the new file (OUTPUT's); either stays
-    // only while another process has the store open. Read-only connections
-    // leave an empty one.
+    // store), or would be replayed onto the new file (a leftover OUTPUT-wal);
+    // either stays only while another process has the store open.
     if (HasWalFrames(path_)) throw OutputError(InUse(path_));
     if (HasWalFrames(output)) throw OutputError(InUse(output));
     Sync(path_, output);
@@ -92,6 +93,7 @@ void MergeOptions::Check() const {
 
 MergeSummary MergeShards(const MergeOptions& o) {
   o.Check();
+  const store::WriterLock output_lock(o.output);
   std::vector<store::Store> shards;
   std::vector<store::SurveyRecord> surveys;
   for (const std::string& path : o.shards) {
@@ -154,10 +156,8 @@ MergeSummary MergeShards(const MergeOptions& o) {
   }
 
   PartialOutput partial(o.output + ".partial");
-  if (std::filesystem::exists(o.output)) {
-    // Through a writable connection: closing it checkpoints and removes the
-    // -wal (also one a crashed writer left), unless another process has the
-    // store open (PartialOutput::RenameTo checks).
+  const bool output_exists = std::filesystem::exists(o.output);
+  if (output_exists) {
     const store::Store existing(o.output, store::OpenMode::kReadWrite);
     if (existing.FindSurvey(surveys[0].name)) {
       throw InputError(StrCat(o.output,
@@ -229,6 +229,7 @@ MergeSummary MergeShards(const MergeOptions& o) {
       }
       stitcher.SetStoredIds(index, ids);
       ++summary.tiles;
+      if (o.progress) o.progress(summary.tiles, rows * cols);
     }
     if (summary.tiles_failed == 0) {
       summary.lineage = MatchLineages(out, summary.survey, o.lineage);
@@ -236,7 +237,14 @@ MergeSummary MergeShards(const MergeOptions& o) {
       summary.complete = true;
     }
   }
-  partial.RenameTo(o.output);
+  if (output_exists) {
+    // Into the existing file, in one transaction, not by a rename: a reader
+    // with OUTPUT open (a QGIS window) keeps a consistent view, and its
+    // -wal and -shm, named after the path, never meet a new file.
+    store::Store(o.output, store::OpenMode::kReadWrite).ReplaceContentWith(partial.path());
+  } else {
+    partial.RenameTo(o.output);
+  }
   return summary;
 }
 

@@ -12,8 +12,10 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <set>
+#include <string>
 
 #include "survey/raster/gdal.h"
 #include "survey/util/error.h"
@@ -309,8 +311,20 @@ std::string NewVsimemDir() {
 
 }  // namespace
 
-SurveySource::SurveySource(const std::vector<std::string>& inputs, bool skip_unreadable) {
+SurveySource::SurveySource(const std::vector<std::string>& inputs,
+                           bool skip_unreadable,
+                           int parallel_readers) {
   EnsureGdalRegistered();
+  // GDAL reads the pool size when the pool is created, which VRTs do when
+  // they first read a source: in a worker thread. So the option is set for
+  // the process while this source lives (restored by the destructor).
+  const int pool_size = std::min(1000, 2 * std::max(1, parallel_readers) + 16);
+  const char* configured = CPLGetConfigOption("GDAL_MAX_DATASET_POOL_SIZE", nullptr);
+  if (pool_size > (configured ? std::atoi(configured) : 100)) {
+    pool_option_set_ = true;
+    if (configured) previous_pool_size_ = configured;
+    CPLSetConfigOption("GDAL_MAX_DATASET_POOL_SIZE", std::to_string(pool_size).c_str());
+  }
   files_ = ExpandInputs(inputs, skip_unreadable, &skipped_);
   try {
     if (files_.size() == 1) {
@@ -328,6 +342,7 @@ SurveySource::SurveySource(const std::vector<std::string>& inputs, bool skip_unr
   } catch (...) {
     // The destructor does not run for a constructor that throws.
     if (!vsimem_dir_.empty()) VSIRmdirRecursive(vsimem_dir_.c_str());
+    RestorePoolSize();
     throw;
   }
 }
@@ -335,6 +350,14 @@ SurveySource::SurveySource(const std::vector<std::string>& inputs, bool skip_unr
 SurveySource::~SurveySource() {
   reader_.reset();
   if (!vsimem_dir_.empty()) VSIRmdirRecursive(vsimem_dir_.c_str());
+  RestorePoolSize();
+}
+
+void SurveySource::RestorePoolSize() {
+  if (!pool_option_set_) return;
+  CPLSetConfigOption("GDAL_MAX_DATASET_POOL_SIZE",
+                     previous_pool_size_.empty() ? nullptr : previous_pool_size_.c_str());
+  pool_option_set_ = false;
 }
 
 void SurveySource::BuildMosaic() {

@@ -10,13 +10,18 @@
 // surveys (earlier years); the survey's name must be new there.
 //
 // All or nothing: the merge writes OUTPUT.partial (a copy of OUTPUT when it
-// exists, Store::CopyTo) and renames it over OUTPUT only once the survey is
-// complete and synced, so an interrupted, killed or failed merge leaves
-// OUTPUT as it was (or absent) and the shards untouched; a rerun replaces
-// the leftover OUTPUT.partial. Nothing may write OUTPUT during a merge, and
-// only one merge may run per output at a time.
+// exists, Store::CopyTo) and, once the survey is complete, renames it to a
+// new OUTPUT (synced), or copies it into an existing OUTPUT in one
+// transaction (Store::ReplaceContentWith, so that readers of OUTPUT keep a
+// consistent view), so an interrupted, killed or failed merge leaves OUTPUT
+// as it was (or absent) and the shards untouched; a rerun replaces the
+// leftover OUTPUT.partial. The merge holds OUTPUT's writer lock
+// (store/writer_lock.h) throughout, so no other survey writer (ingest, merge,
+// diff) changes OUTPUT meanwhile; a reader of OUTPUT (a QGIS window) may stay
+// open throughout.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -33,6 +38,9 @@ struct MergeOptions {
   // is removed and MergeShards returns with `interrupted` set, OUTPUT as it
   // was.
   const std::atomic<bool>* stop = nullptr;
+  // Called after each tile is committed to the partial output, with the
+  // tiles done and the grid's total.
+  std::function<void(int done, int total)> progress;
   void Check() const;  // throws OptionError
 };
 
@@ -48,7 +56,7 @@ struct MergeSummary {
 // Throws InputError when the shards disagree (survey name, tile grid), a
 // shard is incomplete or not a shard store, a tile is missing or appears in
 // two shards, or the survey already exists in the output; OutputError when
-// OUTPUT is open in another process (its -wal file stays after closing it);
+// another writer has OUTPUT (writer_lock.h);
 // store errors as Store documents. OUTPUT is unchanged after any of them.
 MergeSummary MergeShards(const MergeOptions& options);
 
