@@ -146,6 +146,7 @@ TEST_F(KillTrials, MergeKilledAtRandomLeavesTheOutputAsItWasThenRerunCompletes) 
     const int tiles = std::uniform_int_distribution<int>(1, 56)(random);
     const int delay_ms = std::uniform_int_distribution<int>(0, 40)(random);
     bool merged = false;  // a kill after the final commit finds the merge done
+    bool killed_late = false;
     if (KillAfter("merge -o " + out + shards, "merge: ", tiles, delay_ms)) {
       ++killed;
       ExpectSound(out);
@@ -153,6 +154,7 @@ TEST_F(KillTrials, MergeKilledAtRandomLeavesTheOutputAsItWasThenRerunCompletes) 
       merged = s.has_value();
       if (merged) {
         ++late;
+        killed_late = true;
         EXPECT_EQ(s->status, store::SurveyStatus::kComplete) << "a half-merged survey";
       }
     } else {
@@ -164,7 +166,12 @@ TEST_F(KillTrials, MergeKilledAtRandomLeavesTheOutputAsItWasThenRerunCompletes) 
     }
     EXPECT_EQ(StoreContent(out, "s"), reference);
     ExpectSound(out);
-    EXPECT_FALSE(fs::exists(out + ".partial"));
+    // A kill between the final commit and the cleanup leaves the staging
+    // copy (no destructor runs under SIGKILL); the next merge into that
+    // output removes it. Any other path must leave none.
+    if (!killed_late) {
+      EXPECT_FALSE(fs::exists(out + ".partial"));
+    }
     if (Failures() == failures) ++survived;
   }
   EXPECT_EQ(testing::Slurp(base), base_bytes);
