@@ -1,13 +1,10 @@
 // survey extract: road network (intersections, centrelines) of an image.
-#include <opencv2/imgproc.hpp>
-
 #include <cstdio>
-#include <filesystem>
 #include <optional>
 
-#include "survey/classify/classes.h"
 #include "survey/classify/default_model.h"
 #include "survey/features/extract.h"
+#include "survey/features/stage_images.h"
 #include "survey/raster/reduce.h"
 #include "survey/util/atomic_file.h"
 #include "survey/util/error.h"
@@ -16,111 +13,6 @@
 #include "commands.h"
 
 namespace survey::tools {
-namespace {
-
-// Debug images as the paper's Fig. 8: (a) segmentation, (b) road components
-// over the image, (c) skeleton, (d) network with centrelines and
-// intersections.
-void WriteDebugImages(const std::string& dir,
-                      const raster::Image& image,
-                      const features::ExtractResult& r) {
-  const std::filesystem::path d(dir);
-  raster::WritePng((d / "a_segmentation.png").string(), classify::ColourizeLabels(r.labels));
-  // The stage rasters are at the working resolution: draw on the image
-  // reduced to it, the network's (input) pixel coordinates scaled down.
-  const raster::Image work = raster::ReduceImage(image, r.scale);
-  auto at = [&](const cv::Point2d& p) {
-    return cv::Point(cvRound((p.x + 0.5) / r.scale - 0.5), cvRound((p.y + 0.5) / r.scale - 0.5));
-  };
-  cv::Mat base;
-  if (work.colour.channels() == 1) {
-    cv::cvtColor(work.colour, base, cv::COLOR_GRAY2BGR);
-  } else {
-    base = work.colour.clone();
-  }
-  // (b): kept road components yellow, rejected compact ones magenta, too
-  // small grey, blobs cut as too wide orange, glare moved to water cyan.
-  cv::Mat comps = base.clone();
-  std::vector<cv::Vec3b> colour_of(r.filter.components.size() + 1, cv::Vec3b(0, 0, 0));
-  for (const auto& c : r.filter.components) {
-    switch (c.verdict) {
-      case roads::ComponentVerdict::kRoad:
-        colour_of[c.label] = {0, 230, 255};
-        break;
-      case roads::ComponentVerdict::kCompact:
-        colour_of[c.label] = {255, 0, 255};
-        break;
-      default:
-        colour_of[c.label] = {128, 128, 128};
-    }
-  }
-  for (int y = 0; y < comps.rows; ++y) {
-    const int* cc = r.filter.components_image.ptr<int>(y);
-    for (int x = 0; x < comps.cols; ++x) {
-      cv::Vec3b& px = comps.at<cv::Vec3b>(y, x);
-      if (cc[x] > 0) px = px * 0.4 + colour_of[cc[x]] * 0.6;
-      if (r.filter.blob_mask.at<uint8_t>(y, x)) px = px * 0.4 + cv::Vec3b(0, 140, 255) * 0.6;
-      if (r.filter.labels.at<uint8_t>(y, x) == classify::kWater &&
-          r.labels.at<uint8_t>(y, x) == classify::kRoad) {
-        px = cv::Vec3b(255, 255, 0);
-      }
-    }
-  }
-  raster::WritePng((d / "b_components.png").string(), comps);
-  raster::WritePng((d / "c_skeleton.png").string(), r.skeleton);
-  cv::Mat net = base.clone();
-  for (const auto& road : r.network.roads) {
-    std::vector<cv::Point> pts;
-    for (const auto& p : road.centreline_px) pts.push_back(at(p));
-    cv::polylines(net, std::vector<std::vector<cv::Point>>{pts}, false, cv::Scalar(0, 255, 255), 2);
-  }
-  for (const auto& in : r.network.intersections) {
-    const cv::Point c = at(in.position_px);
-    cv::circle(net, c, 6, cv::Scalar(0, 0, 255), 2);
-    for (double az : in.branch_azimuths_deg) {
-      // Branch direction in the image (north up for north-up rasters).
-      const double a = az * CV_PI / 180.0;
-      cv::line(net,
-               c,
-               c + cv::Point(cvRound(18 * std::sin(a)), cvRound(-18 * std::cos(a))),
-               cv::Scalar(0, 0, 255),
-               1);
-    }
-  }
-  raster::WritePng((d / "d_network.png").string(), net);
-  // Fig. 5: joining search regions (red) and the bridges made (green).
-  cv::Mat join = base.clone();
-  for (const auto& b : r.graph.branches) {
-    for (const auto& p : b.pixels) join.at<cv::Vec3b>(p) = cv::Vec3b(0, 255, 255);
-  }
-  for (const auto& region : r.join.regions) {
-    std::vector<cv::Point> poly;
-    for (const auto& c : region.corners) poly.emplace_back(cvRound(c.x), cvRound(c.y));
-    cv::polylines(join, std::vector<std::vector<cv::Point>>{poly}, true, cv::Scalar(0, 0, 255), 1);
-  }
-  for (const auto& [a, b] : r.join.bridges) {
-    cv::line(join,
-             cv::Point(cvRound(a.x), cvRound(a.y)),
-             cv::Point(cvRound(b.x), cvRound(b.y)),
-             cv::Scalar(0, 255, 0),
-             2);
-  }
-  raster::WritePng((d / "e_joining.png").string(), join);
-  // Fig. 6: spline centrelines (yellow) and their curvature-based nodes (red).
-  cv::Mat nodes = base.clone();
-  for (const auto& road : r.network.roads) {
-    std::vector<cv::Point> pts;
-    for (const auto& p : road.centreline_px) pts.push_back(at(p));
-    cv::polylines(
-        nodes, std::vector<std::vector<cv::Point>>{pts}, false, cv::Scalar(0, 255, 255), 1);
-    for (const auto& p : road.nodes_px) {
-      cv::circle(nodes, at(p), 3, cv::Scalar(0, 0, 255), -1);
-    }
-  }
-  raster::WritePng((d / "f_spline_nodes.png").string(), nodes);
-}
-
-}  // namespace
 
 CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* o) {
   CLI::App* sub = app.add_subcommand(
@@ -189,7 +81,7 @@ int RunExtract(const ExtractOptions& o) {
         Diagnose(model, work, image.gsd_m * scale, result.labels, o.adapt ? &adaptation : nullptr);
   }
   geojson.Write(features::NetworkToGeoJson(result.network, image.georef));
-  if (stages) WriteDebugImages(stages->path(), image, result);
+  if (stages) features::WriteStageImages(stages->path(), image, result);
   geojson.Sync();
   if (stages) stages->Commit();
   geojson.Commit();
