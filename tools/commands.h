@@ -167,13 +167,6 @@ class StopSignals {
 // naming the store when there is no such survey.
 store::SurveyId SurveyIdOf(const store::Store& store, const std::string& name);
 
-// One RFC 7946 FeatureCollection of store records, intersections first, then
-// roads (properties as the layers' columns; survey names looked up in
-// `store`), written with JsonWriter.
-std::string FeaturesGeoJson(const store::Store& store,
-                            const std::vector<store::IntersectionRecord>& intersections,
-                            const std::vector<store::RoadRecord>& roads);
-
 // Writes `text` to `path` atomically (util/atomic_file.h; "" or "-":
 // stdout). Throws OutputError.
 void WriteTextOutput(const std::string& path, const std::string& text);

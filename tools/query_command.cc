@@ -1,7 +1,7 @@
 // survey query: features of the store in a box or an uncertainty ellipse
 // (the onboard matcher's region query, store/query.h).
+#include "survey/store/json.h"
 #include "survey/util/error.h"
-#include "survey/util/json_writer.h"
 #include "survey/util/same_file.h"
 
 #include "commands.h"
@@ -49,25 +49,10 @@ int RunQuery(const QueryOptions& o) {
     found = store.QueryEllipse(e, survey);
   }
   if (o.format == "geojson") {
-    WriteTextOutput(o.output, FeaturesGeoJson(store, found, roads));
+    WriteTextOutput(o.output, store::FeaturesGeoJson(store::SurveyNames(store), found, roads));
     return 0;
   }
-  JsonWriter w(2);
-  w.BeginObject().Key("count").Int(static_cast<int64_t>(found.size()));
-  w.Key("intersections").BeginArray();
-  for (const auto& r : found) {
-    w.BeginObject().Key("id").Int(r.id).Key("survey_id").Int(r.survey_id);
-    w.Key("lineage_id").Int(r.lineage_id).Key("persistence").Int(r.persistence);
-    w.Key("lon_deg").Double(r.position.lon_deg, 12).Key("lat_deg").Double(r.position.lat_deg, 12);
-    w.Key("height_m").Double(r.height_m);
-    w.Key("ecef_m").DoubleArray({r.ecef_m[0], r.ecef_m[1], r.ecef_m[2]}, 12);
-    w.Key("branch_azimuths_deg").DoubleArray(r.branch_azimuths_deg);
-    w.Key("angle_gaps_deg").DoubleArray(r.angle_gaps_deg);
-    w.Key("branch_widths_m").DoubleArray(r.branch_widths_m);
-    w.EndObject();
-  }
-  w.EndArray().EndObject();
-  WriteTextOutput(o.output, w.str() + "\n");
+  WriteTextOutput(o.output, store::IntersectionsJson(found));
   return 0;
 }
 
