@@ -46,6 +46,26 @@ void ReadNumbers(const Cursor& row,
   if (!ParseJsonNumbers(row.TextView(col), values)) Malformed(db, "intersection", fid, what);
 }
 
+// A road's nullable spline in column `col`, decoded by `decode` (the store's
+// or the ship file's encoding), and its two nullable end intersections in
+// the two columns after it.
+void ReadSplineAndEnds(const Cursor& row,
+                       const Database& db,
+                       int col,
+                       bool (*decode)(const uint8_t*, size_t, SplineRecord*),
+                       RoadRecord* record) {
+  record->spline = SplineRecord();
+  if (!row.IsNull(col)) {
+    size_t size = 0;
+    const uint8_t* blob = row.Blob(col, &size);
+    if (!decode(blob, size, &record->spline)) Malformed(db, "road", record->id, "spline");
+  }
+  for (int end = 0; end < 2; ++end) {
+    record->ends[end] = IntersectionRef();
+    if (!row.IsNull(col + 1 + end)) record->ends[end].stored_id = row.Int(col + 1 + end);
+  }
+}
+
 }  // namespace
 
 LonLat ReadIntersectionPosition(const Cursor& row, const Database& db) {
@@ -92,15 +112,7 @@ void ReadRoadRow(const Cursor& row, const Database& db, RoadRecord* record) {
   record->persistence = static_cast<int>(row.Int(5));
   record->width_m = row.Double(6);
   record->length_m = row.Double(7);
-  record->spline = SplineRecord();
-  if (!row.IsNull(8)) {
-    blob = row.Blob(8, &size);
-    if (!ReadSplineBlob(blob, size, &record->spline)) Malformed(db, "road", record->id, "spline");
-  }
-  for (int end = 0; end < 2; ++end) {
-    record->ends[end] = IntersectionRef();
-    if (!row.IsNull(9 + end)) record->ends[end].stored_id = row.Int(9 + end);
-  }
+  ReadSplineAndEnds(row, db, 8, ReadSplineBlob, record);
 }
 
 void ReadShipIntersectionRow(const Cursor& row,
@@ -141,15 +153,7 @@ void ReadShipRoadRow(const Cursor& row, const Database& db, RoadRecord* record) 
   record->persistence = static_cast<int>(row.Int(4));
   record->width_m = 1e-2 * static_cast<double>(row.Int(5));
   record->length_m = 1e-2 * static_cast<double>(row.Int(6));
-  record->spline = SplineRecord();
-  if (!row.IsNull(7)) {
-    blob = row.Blob(7, &size);
-    if (!DecodeShipSpline(blob, size, &record->spline)) Malformed(db, "road", record->id, "spline");
-  }
-  for (int end = 0; end < 2; ++end) {
-    record->ends[end] = IntersectionRef();
-    if (!row.IsNull(8 + end)) record->ends[end].stored_id = row.Int(8 + end);
-  }
+  ReadSplineAndEnds(row, db, 7, DecodeShipSpline, record);
 }
 
 std::string SourceFilesJson(const std::vector<SourceFile>& files) {
