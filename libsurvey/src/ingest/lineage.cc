@@ -36,41 +36,70 @@ void RecordAlignment(store::Store& store,
   store.RecordAlignment(a, updates);
 }
 
-}  // namespace
-
-void LineageOptions::Check() const {
-  if (!(search_radius_m > 0 && inlier_m > 0 && match_radius_m > 0))
-    throw OptionError("lineage radii must be > 0");
-  if (iterations < 1 || min_pairs < 1) throw OptionError("lineage iterations, min_pairs >= 1");
-  if (!(max_azimuth_diff_deg > 0 && max_azimuth_diff_deg <= 180))
-    throw OptionError("lineage max_azimuth_diff_deg must be in (0, 180]");
-  if (!(partial_radius_m >= 0 && partial_radius_m <= match_radius_m))
-    throw OptionError("lineage partial_radius_m must be in [0, match_radius_m]");
-}
-
-LineageResult MatchLineages(store::Store& store,
-                            store::SurveyId survey,
-                            const LineageOptions& options) {
-  options.Check();
-  LineageResult result;
-  const std::vector<store::IntersectionRecord> fresh = store.Intersections(survey);
-  result.survey_intersections = static_cast<int>(fresh.size());
-  if (fresh.empty()) {
-    RecordAlignment(store, survey, result);
-    return result;
-  }
-  store::LonLatBox box{fresh[0].position.lon_deg,
-                       fresh[0].position.lat_deg,
-                       fresh[0].position.lon_deg,
-                       fresh[0].position.lat_deg};
-  for (const auto& r : fresh) {
+// The lon/lat extent of `records` (not empty).
+store::LonLatBox Extent(const std::vector<store::IntersectionRecord>& records) {
+  store::LonLatBox box{records[0].position.lon_deg,
+                       records[0].position.lat_deg,
+                       records[0].position.lon_deg,
+                       records[0].position.lat_deg};
+  for (const auto& r : records) {
     box.lon_min_deg = std::min(box.lon_min_deg, r.position.lon_deg);
     box.lon_max_deg = std::max(box.lon_max_deg, r.position.lon_deg);
     box.lat_min_deg = std::min(box.lat_min_deg, r.position.lat_deg);
     box.lat_max_deg = std::max(box.lat_max_deg, r.position.lat_deg);
   }
+  return box;
+}
+
+// The tier of a candidate pair at `dist` metres (after the offset), -1 if
+// none; tiers are taken in order: 0 equal counts, 1 branch subset, 2 all
+// but one branch in common, close by.
+int MatchTier(const std::vector<double>& a,
+              const std::vector<double>& b,
+              double dist,
+              const LineageOptions& options) {
+  const size_t fewer = std::min(a.size(), b.size());
+  if (a.size() == b.size() && BranchMismatchDeg(a, b) <= options.max_azimuth_diff_deg) return 0;
+  if (options.allow_branch_subset && fewer >= 3 &&
+      BranchSubsetMismatchDeg(a, b) <= options.max_azimuth_diff_deg) {
+    return 1;
+  }
+  if (options.partial_radius_m > 0 && dist <= options.partial_radius_m && fewer >= 3 &&
+      CommonBranchesMismatchDeg(a, b, fewer - 1) <= options.max_azimuth_diff_deg) {
+    return 2;
+  }
+  return -1;
+}
+
+}  // namespace
+
+void LineageOptions::Check() const {
+  auto positive = [](const char* name, double v) {
+    if (!(v > 0)) throw OptionError(StrCat("lineage ", name, " must be > 0, got ", v));
+  };
+  positive("search_radius_m", search_radius_m);
+  positive("inlier_m", inlier_m);
+  positive("match_radius_m", match_radius_m);
+  if (iterations < 1)
+    throw OptionError(StrCat("lineage iterations must be >= 1, got ", iterations));
+  if (min_pairs < 1) throw OptionError(StrCat("lineage min_pairs must be >= 1, got ", min_pairs));
+  if (!(max_azimuth_diff_deg > 0 && max_azimuth_diff_deg <= 180)) {
+    throw OptionError(
+        StrCat("lineage max_azimuth_diff_deg must be in (0, 180], got ", max_azimuth_diff_deg));
+  }
+  if (!(partial_radius_m >= 0 && partial_radius_m <= match_radius_m)) {
+    throw OptionError(StrCat("lineage partial_radius_m must be in [0, match_radius_m = ",
+                             match_radius_m,
+                             "], got ",
+                             partial_radius_m));
+  }
+}
+
+store::LonLatBox LineageSearchBox(const std::vector<store::IntersectionRecord>& fresh,
+                                  const LineageOptions& options) {
+  SURVEY_CHECK(!fresh.empty());
+  store::LonLatBox box = Extent(fresh);
   const double centre_lat = 0.5 * (box.lat_min_deg + box.lat_max_deg);
-  const double centre_lon = 0.5 * (box.lon_min_deg + box.lon_max_deg);
   // Grow by the search radius (plus slack) so edge intersections find theirs.
   const double margin_deg = (options.search_radius_m + options.match_radius_m) * 2.0 / 111000.0;
   const double margin_lon = margin_deg / std::max(0.01, std::cos(centre_lat * CV_PI / 180.0));
@@ -78,27 +107,50 @@ LineageResult MatchLineages(store::Store& store,
   box.lon_max_deg = std::min(180.0, box.lon_max_deg + margin_lon);
   box.lat_min_deg = std::max(-90.0, box.lat_min_deg - margin_deg);
   box.lat_max_deg = std::min(90.0, box.lat_max_deg + margin_deg);
+  return box;
+}
 
-  // Lineage heads: the latest earlier member of each lineage.
+std::vector<store::IntersectionRecord> LineageHeads(
+    std::vector<store::IntersectionRecord> candidates, store::SurveyId survey) {
   std::map<store::LineageId, store::IntersectionRecord> heads;
-  for (store::IntersectionRecord& r : store.QueryBox(box)) {
+  for (store::IntersectionRecord& r : candidates) {
     if (r.survey_id >= survey) continue;
     auto it = heads.find(r.lineage_id);
     if (it == heads.end() || r.survey_id > it->second.survey_id) heads[r.lineage_id] = std::move(r);
   }
-  result.reference_intersections = static_cast<int>(heads.size());
-  if (heads.empty()) {
-    RecordAlignment(store, survey, result);
-    return result;
-  }
+  std::vector<store::IntersectionRecord> out;
+  out.reserve(heads.size());
+  for (auto& [lineage, r] : heads) out.push_back(std::move(r));
+  return out;
+}
+
+LineageMatch MatchIntersections(const std::vector<store::IntersectionRecord>& fresh,
+                                const std::vector<store::IntersectionRecord>& references,
+                                const LineageOptions& options) {
+  options.Check();
+  LineageMatch match;
+  LineageResult& result = match.result;
+  result.survey_intersections = static_cast<int>(fresh.size());
+  result.reference_intersections = static_cast<int>(references.size());
+  if (fresh.empty() || references.empty()) return match;
+  const store::LonLatBox extent = Extent(fresh);
+  const double centre_lat = 0.5 * (extent.lat_min_deg + extent.lat_max_deg);
+  const double centre_lon = 0.5 * (extent.lon_min_deg + extent.lon_max_deg);
   const GeographicLib::LocalCartesian plane(centre_lat, centre_lon, 0.0);
   auto en_of = [&](const store::IntersectionRecord& r) {
     double e = 0, n = 0, u = 0;
     plane.Forward(r.position.lat_deg, r.position.lon_deg, 0.0, e, n, u);
     return cv::Point2d(e, n);
   };
+  // References by lineage id, so that ties are broken the same whatever
+  // order they came in.
+  std::vector<const store::IntersectionRecord*> by_lineage;
+  for (const auto& r : references) by_lineage.push_back(&r);
+  std::stable_sort(by_lineage.begin(), by_lineage.end(), [](const auto* a, const auto* b) {
+    return a->lineage_id < b->lineage_id;
+  });
   std::vector<Point> refs, news;
-  for (const auto& [lineage, r] : heads) refs.push_back({en_of(r), &r});
+  for (const store::IntersectionRecord* r : by_lineage) refs.push_back({en_of(*r), r});
   for (const auto& r : fresh) news.push_back({en_of(r), &r});
   std::vector<cv::Point2d> ref_points;
   for (const Point& r : refs) ref_points.push_back(r.en);
@@ -121,35 +173,21 @@ LineageResult MatchLineages(store::Store& store,
   result.offset_north_m = t.y;
 
   // 2. One-to-one matches, closest first.
-  // (branch counts differ, distance, new, reference): equal counts first.
+  // (tier, distance, new, reference): lower tiers first.
   std::vector<std::tuple<int, double, int, int>> pairs;
   for (int k = 0; k < static_cast<int>(news.size()); ++k) {
     const Point& p = news[k];
     for (int i : grid.Near(p.en + t, options.match_radius_m)) {
-      const auto& ref = *refs[i].record;
-      const auto& a = ref.branch_azimuths_deg;
-      const auto& b = p.record->branch_azimuths_deg;
       const double dist = cv::norm(refs[i].en - (p.en + t));
-      const size_t fewer = std::min(a.size(), b.size());
-      // Tiers, taken in order: 0 equal counts, 1 branch subset, 2 all but
-      // one branch in common, close by.
-      int tier = -1;
-      if (a.size() == b.size() && BranchMismatchDeg(a, b) <= options.max_azimuth_diff_deg) {
-        tier = 0;
-      } else if (options.allow_branch_subset && fewer >= 3 &&
-                 BranchSubsetMismatchDeg(a, b) <= options.max_azimuth_diff_deg) {
-        tier = 1;
-      } else if (options.partial_radius_m > 0 && dist <= options.partial_radius_m && fewer >= 3 &&
-                 CommonBranchesMismatchDeg(a, b, fewer - 1) <= options.max_azimuth_diff_deg) {
-        tier = 2;
-      }
+      const int tier = MatchTier(
+          refs[i].record->branch_azimuths_deg, p.record->branch_azimuths_deg, dist, options);
       if (tier < 0) continue;
       pairs.emplace_back(tier, dist, k, i);
     }
   }
   std::sort(pairs.begin(), pairs.end());
   std::vector<bool> new_used(news.size()), ref_used(refs.size());
-  std::vector<store::LineageUpdate> updates;
+  std::vector<store::LineageUpdate>& updates = match.updates;
   for (const auto& [tier, dist, k, i] : pairs) {
     if (new_used[k] || ref_used[i]) continue;
     new_used[k] = ref_used[i] = true;
@@ -160,8 +198,20 @@ LineageResult MatchLineages(store::Store& store,
     return a.feature_id < b.feature_id;
   });
   result.matched = static_cast<int>(updates.size());
-  RecordAlignment(store, survey, result, updates);
-  return result;
+  return match;
+}
+
+LineageResult MatchLineages(store::Store& store,
+                            store::SurveyId survey,
+                            const LineageOptions& options) {
+  options.Check();
+  const std::vector<store::IntersectionRecord> fresh = store.Intersections(survey);
+  std::vector<store::IntersectionRecord> heads;
+  if (!fresh.empty())
+    heads = LineageHeads(store.QueryBox(LineageSearchBox(fresh, options)), survey);
+  const LineageMatch match = MatchIntersections(fresh, heads, options);
+  RecordAlignment(store, survey, match.result, match.updates);
+  return match.result;
 }
 
 }  // namespace survey::ingest

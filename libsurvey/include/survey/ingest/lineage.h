@@ -28,6 +28,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "survey/store/store.h"
 
@@ -70,11 +71,38 @@ struct LineageResult {
   int survey_intersections = 0;
 };
 
-// Matches `survey` (already written) to the earlier surveys, updates its
-// intersections' lineages and records the result in the survey_alignments
-// table, all in one transaction (Store::RecordAlignment; read it back with
-// Store::Alignment). No earlier survey: nothing changes and a
-// zero result is returned (and recorded). Throws as Store does.
+// The matcher itself, without a store: the intersections of a new survey
+// (`fresh`) against the lineage heads of the earlier surveys (`references`,
+// one record per lineage, e.g. LineageHeads; their order does not matter).
+// Steps 1 and 2 above in the tangent plane at the centre of `fresh`'s
+// extent. `updates` are the matched fresh records' new lineage ids and
+// persistences, sorted by feature id.
+struct LineageMatch {
+  LineageResult result;
+  std::vector<store::LineageUpdate> updates;
+};
+LineageMatch MatchIntersections(const std::vector<store::IntersectionRecord>& fresh,
+                                const std::vector<store::IntersectionRecord>& references,
+                                const LineageOptions& options = {});
+
+// Where the references of `fresh` are looked for: its lon/lat extent grown by
+// twice (search_radius_m + match_radius_m), clamped to the globe. `fresh`
+// must not be empty.
+store::LonLatBox LineageSearchBox(const std::vector<store::IntersectionRecord>& fresh,
+                                  const LineageOptions& options);
+
+// The lineage heads before `survey` among `candidates`: per lineage its
+// member of the highest survey id below `survey`, ordered by lineage id.
+std::vector<store::IntersectionRecord> LineageHeads(
+    std::vector<store::IntersectionRecord> candidates, store::SurveyId survey);
+
+// The store adapter: matches `survey` (already written) to the earlier
+// surveys (MatchIntersections on its intersections and the LineageHeads in
+// its LineageSearchBox), updates its intersections' lineages and records the
+// result in the survey_alignments table, all in one transaction
+// (Store::RecordAlignment; read it back with Store::Alignment). No earlier
+// survey: nothing changes and a zero result is returned (and recorded).
+// Throws as Store does.
 LineageResult MatchLineages(store::Store& store,
                             store::SurveyId survey,
                             const LineageOptions& options = {});
