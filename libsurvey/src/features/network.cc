@@ -81,10 +81,16 @@ std::vector<BranchLine> ThroughLines(const std::vector<BranchLine>& lines) {
 
 void DescribeOptions::Check() const {
   if (!(azimuth_from_m >= 0.0 && azimuth_to_m > azimuth_from_m)) {
-    throw OptionError("branch azimuth window must satisfy 0 <= from < to (metres)");
+    throw OptionError(
+        StrCat("azimuth_from_m, azimuth_to_m must satisfy 0 <= from < to (metres), got ",
+               azimuth_from_m,
+               ", ",
+               azimuth_to_m));
   }
   spline.Check();
-  if (!(max_correction_m >= 0.0)) throw OptionError("max_correction_m must be >= 0");
+  if (!(max_correction_m >= 0.0)) {
+    throw OptionError(StrCat("max_correction_m must be >= 0, got ", max_correction_m));
+  }
 }
 
 RoadNetwork DescribeNetwork(const roads::RoadGraph& graph,

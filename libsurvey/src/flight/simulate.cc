@@ -88,12 +88,18 @@ void Publish(StagedDirectory& staged, const fs::path& target) {
 
 }  // namespace
 
+void SimulateOptions::Check() const {
+  if (out_dir.empty()) throw OptionError("--out: the recording directory is required");
+  if (!std::isfinite(ground_height_m)) {
+    throw OptionError(StrCat("--height-m (ground_height_m) must be finite, not ", ground_height_m));
+  }
+}
+
 SimulateSummary SimulateFlight(const SimulateOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
   const FlightPlan& plan = o.plan;
   const std::string plan_name = o.plan_path.empty() ? std::string("plan") : o.plan_path;
-  if (o.out_dir.empty()) throw OptionError("--out: the recording directory is required");
-  if (!std::isfinite(o.ground_height_m)) throw OptionError("ground height must be finite");
+  o.Check();
   const geo::PinholeCamera camera =
       o.camera ? *o.camera
                : (plan.camera ? *plan.camera : geo::PinholeCamera::FromHfov(640, 480, 60.0));

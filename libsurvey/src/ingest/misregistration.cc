@@ -38,20 +38,36 @@ int NearestEqual(const PointGrid& grid,
 }  // namespace
 
 void MisregistrationOptions::Check() const {
-  if (!(search_radius_m > 0 && inlier_m > 0))
-    throw OptionError("misregistration search and inlier radii must be > 0");
-  if (iterations < 1 || min_pairs < 1)
-    throw OptionError("misregistration iterations and min_pairs must be >= 1");
+  auto positive = [](const char* name, double v) {
+    if (!(v > 0)) throw OptionError(StrCat("misregistration ", name, " must be > 0, got ", v));
+  };
+  positive("search_radius_m", search_radius_m);
+  positive("inlier_m", inlier_m);
+  if (iterations < 1) {
+    throw OptionError(StrCat("misregistration iterations must be >= 1, got ", iterations));
+  }
+  if (min_pairs < 1) {
+    throw OptionError(StrCat("misregistration min_pairs must be >= 1, got ", min_pairs));
+  }
   if (estimate_scale && !estimate_rotation)
-    throw OptionError("misregistration: scale is estimated only with the rotation");
-  if (!(max_rotation_deg > 0 && max_rotation_deg <= 45))
-    throw OptionError("misregistration max_rotation_deg must be in (0, 45]");
-  if (!(sample_step_m > 0 && grid_m > 0 && huber_m > 0))
-    throw OptionError("misregistration sample step, grid and Huber k must be > 0");
-  if (!(direction_deg > 0 && direction_deg < 90))
-    throw OptionError("misregistration direction_deg must be in (0, 90)");
-  if (icp_iterations < 1 || min_samples < 3)
-    throw OptionError("misregistration icp_iterations must be >= 1 and min_samples >= 3");
+    throw OptionError("misregistration estimate_scale needs estimate_rotation");
+  if (!(max_rotation_deg > 0 && max_rotation_deg <= 45)) {
+    throw OptionError(
+        StrCat("misregistration max_rotation_deg must be in (0, 45], got ", max_rotation_deg));
+  }
+  positive("sample_step_m", sample_step_m);
+  positive("grid_m", grid_m);
+  positive("huber_m", huber_m);
+  if (!(direction_deg > 0 && direction_deg < 90)) {
+    throw OptionError(
+        StrCat("misregistration direction_deg must be in (0, 90), got ", direction_deg));
+  }
+  if (icp_iterations < 1) {
+    throw OptionError(StrCat("misregistration icp_iterations must be >= 1, got ", icp_iterations));
+  }
+  if (min_samples < 3) {
+    throw OptionError(StrCat("misregistration min_samples must be >= 3, got ", min_samples));
+  }
 }
 
 cv::Point2d Misregistration::Apply(const cv::Point2d& p) const {

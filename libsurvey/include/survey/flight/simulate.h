@@ -26,6 +26,8 @@ struct SimulateOptions {
   double ground_height_m = 0.0;  // flat terrain, WGS84 ellipsoidal height
   // Called with the fraction done (0..1) now and then; may be empty.
   std::function<void(double)> progress;
+
+  void Check() const;  // throws OptionError naming the option
 };
 
 struct SimulateSummary {
@@ -51,7 +53,7 @@ struct SimulateSummary {
 // non-empty directory is refused). The NED origin is the first waypoint on
 // the ground (ground_height_m). Throws InputError (exit 3) for unreadable or
 // ungeoreferenced imagery and for a waypoint outside the imagery (naming
-// it), OptionError for invalid options, OutputError when the recording
+// it), OptionError for invalid options (Check), OutputError when the recording
 // cannot be written.
 SimulateSummary SimulateFlight(const SimulateOptions& options);
 
