@@ -17,6 +17,7 @@
 #endif
 
 #include "survey/classify/default_model.h"
+#include "survey/ingest/ingest_steps.h"
 #include "survey/ingest/sha256.h"
 #include "survey/ingest/tile_coverage.h"
 #include "survey/ingest/tile_features.h"
@@ -370,6 +371,109 @@ void IngestOptions::Check() const {
   store.Check();
 }
 
+StartPoint ResumePoint(const store::Store& st,
+                       const IngestOptions& o,
+                       const std::string& parameters) {
+  const auto existing = st.FindSurvey(o.survey_name);
+  if (!existing) {
+    throw InputError(StrCat(o.db_path, ": no survey '", o.survey_name, "' to resume"));
+  }
+  if (existing->status == store::SurveyStatus::kComplete) {
+    throw InputError(
+        StrCat(o.db_path, ": survey '", o.survey_name, "' is already complete; nothing to resume"));
+  }
+  if (existing->acquisition_date != o.acquisition_date) {
+    throw OptionError(StrCat("--resume of survey '",
+                             o.survey_name,
+                             "' with --date ",
+                             o.acquisition_date,
+                             " but its first run had ",
+                             existing->acquisition_date,
+                             ": resume with the first run's options"));
+  }
+  RequireSameParameters(o.survey_name, existing->extraction_parameters_json, parameters);
+  StartPoint start;
+  start.survey = existing->id;
+  start.completed = st.CompletedTiles(start.survey);
+  std::map<store::TileId, std::string> key_of;
+  for (const auto& e : st.TileLog(start.survey)) key_of[e.id] = e.tile_key;
+  for (const auto& r : st.Intersections(start.survey)) {
+    start.completed_ids[key_of[r.tile_id]].push_back(r.id);
+  }
+  return start;
+}
+
+void RefuseExistingSurvey(const store::Store& st, const IngestOptions& o) {
+  if (const auto existing = st.FindSurvey(o.survey_name)) {
+    throw InputError(
+        StrCat(o.db_path,
+               ": a survey named '",
+               o.survey_name,
+               "' already exists (id ",
+               existing->id,
+               ", ",
+               existing->acquisition_date,
+               ", ",
+               existing->status == store::SurveyStatus::kComplete ? "complete" : "ingesting",
+               "); choose another name, or --resume an interrupted ingest"));
+  }
+}
+
+store::SurveyRecord NewSurveyRecord(const IngestOptions& o,
+                                    const raster::SurveySource& source,
+                                    const std::string& parameters) {
+  const double gsd_m = source.info().gsd_m;
+  store::SurveyRecord record;
+  record.name = o.survey_name;
+  record.acquisition_date = o.acquisition_date;
+  record.sensor = o.sensor;
+  for (const std::string& file : source.files()) {
+    store::SourceFile f;
+    f.path = file;
+    f.sha256 = Sha256OfFile(file, &f.size_bytes);
+    record.source_files.push_back(f);
+  }
+  record.gsd_m = gsd_m;
+  record.crs_wkt = source.georef().crs_wkt;
+  record.extraction_parameters_json = parameters;
+  if (o.model_path.empty()) {
+    const std::string_view yaml = classify::DefaultModelYaml(source.info().layout, gsd_m);
+    record.model_hash = Sha256Hex(yaml.data(), yaml.size());
+  } else {
+    record.model_hash = Sha256OfFile(o.model_path);
+  }
+  record.software_version = SURVEY_VERSION;
+  return record;
+}
+
+std::vector<int> TilesToExtract(const IngestOptions& o,
+                                const raster::TileGrid& grid,
+                                const std::set<std::string>& completed,
+                                int* skipped) {
+  std::vector<int> order;
+  for (int t : o.shard.Tiles(grid)) {
+    if (o.sharded() && completed.count(TileKey(grid.At(t), grid))) {
+      ++*skipped;
+      continue;
+    }
+    order.push_back(t);
+  }
+  return order;
+}
+
+std::vector<store::IntersectionId> ResumedTileIds(
+    const std::vector<store::IntersectionId>& stored,
+    const std::vector<store::IntersectionRecord>& intersections,
+    const std::string& key) {
+  SURVEY_CHECK(stored.size() == intersections.size())
+      << key << ": resumed tile disagrees with the stored one (" << stored.size() << " vs "
+      << intersections.size() << " intersections)";
+  const std::vector<size_t> write_order = store::IntersectionWriteOrder(intersections);
+  std::vector<store::IntersectionId> ids(stored.size());
+  for (size_t i = 0; i < stored.size(); ++i) ids[write_order[i]] = stored[i];
+  return ids;
+}
+
 IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
   o.Check();
   const auto start = std::chrono::steady_clock::now();
@@ -411,85 +515,21 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
   store::Store st(o.db_path, store::OpenMode::kCreate, o.store);
   summary.tiles_total = grid.size();
   summary.skipped_unreadable = source.skipped();
-  std::set<std::string> completed;
-  std::map<std::string, std::vector<store::IntersectionId>> completed_ids;
+  StartPoint start_point;
   if (o.resume) {
-    const auto existing = st.FindSurvey(o.survey_name);
-    if (!existing) {
-      throw InputError(StrCat(o.db_path, ": no survey '", o.survey_name, "' to resume"));
-    }
-    if (existing->status == store::SurveyStatus::kComplete) {
-      throw InputError(StrCat(
-          o.db_path, ": survey '", o.survey_name, "' is already complete; nothing to resume"));
-    }
-    if (existing->acquisition_date != o.acquisition_date) {
-      throw OptionError(StrCat("--resume of survey '",
-                               o.survey_name,
-                               "' with --date ",
-                               o.acquisition_date,
-                               " but its first run had ",
-                               existing->acquisition_date,
-                               ": resume with the first run's options"));
-    }
-    RequireSameParameters(o.survey_name, existing->extraction_parameters_json, parameters);
-    summary.survey = existing->id;
-    completed = st.CompletedTiles(summary.survey);
-    std::map<store::TileId, std::string> key_of;
-    for (const auto& e : st.TileLog(summary.survey)) key_of[e.id] = e.tile_key;
-    for (const auto& r : st.Intersections(summary.survey)) {
-      completed_ids[key_of[r.tile_id]].push_back(r.id);
-    }
+    start_point = ResumePoint(st, o, parameters);
   } else {
-    // Before hashing the inputs (seconds for a large survey); CreateSurvey
-    // checks again inside its transaction.
-    if (const auto existing = st.FindSurvey(o.survey_name)) {
-      throw InputError(
-          StrCat(o.db_path,
-                 ": a survey named '",
-                 o.survey_name,
-                 "' already exists (id ",
-                 existing->id,
-                 ", ",
-                 existing->acquisition_date,
-                 ", ",
-                 existing->status == store::SurveyStatus::kComplete ? "complete" : "ingesting",
-                 "); choose another name, or --resume an interrupted ingest"));
-    }
+    RefuseExistingSurvey(st, o);
     summary.phases.setup_s += Lap();
-    store::SurveyRecord record;
-    record.name = o.survey_name;
-    record.acquisition_date = o.acquisition_date;
-    record.sensor = o.sensor;
-    for (const std::string& file : source.files()) {
-      store::SourceFile f;
-      f.path = file;
-      f.sha256 = Sha256OfFile(file, &f.size_bytes);
-      record.source_files.push_back(f);
-    }
-    record.gsd_m = gsd_m;
-    record.crs_wkt = source.georef().crs_wkt;
-    record.extraction_parameters_json = parameters;
-    if (o.model_path.empty()) {
-      const std::string_view yaml = classify::DefaultModelYaml(source.info().layout, gsd_m);
-      record.model_hash = Sha256Hex(yaml.data(), yaml.size());
-    } else {
-      record.model_hash = Sha256OfFile(o.model_path);
-    }
-    record.software_version = SURVEY_VERSION;
+    const store::SurveyRecord record = NewSurveyRecord(o, source, parameters);
     summary.phases.hash_s += Lap();
-    summary.survey = st.CreateSurvey(record);  // InputError if the name exists
+    start_point.survey = st.CreateSurvey(record);  // InputError if the name exists
   }
+  summary.survey = start_point.survey;
+  const std::set<std::string>& completed = start_point.completed;
 
-  // Tiles to extract, in tiling order: unsharded, all (see the header); a
-  // shard, its own that are not done yet.
-  std::vector<int> order;
-  for (int t : o.shard.Tiles(grid)) {
-    if (o.sharded() && completed.count(TileKey(grid.At(t), grid))) {
-      ++summary.tiles_skipped;
-      continue;
-    }
-    order.push_back(t);
-  }
+  // Unsharded, all tiles (see the header); a shard, its own not done yet.
+  const std::vector<int> order = TilesToExtract(o, grid, completed, &summary.tiles_skipped);
   // Parallelism is over tiles. OpenCV's own parallel_for_ splits an image
   // into stripes by the threads it finds free, and some stages' results
   // differ by a pixel with the split (measured: 1 vs 2 workers moved two
@@ -531,16 +571,7 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
             stitcher ? stitcher->Add(out.features) : std::move(out.features.pieces);
         std::vector<store::IntersectionId> ids;
         if (done_before) {
-          // The stored ids in id order, given back to the tile's intersections
-          // in the order WriteTile assigned them.
-          const std::vector<store::IntersectionId>& stored = completed_ids[key];
-          SURVEY_CHECK(stored.size() == out.features.intersections.size())
-              << key << ": resumed tile disagrees with the stored one (" << stored.size() << " vs "
-              << out.features.intersections.size() << " intersections)";
-          const std::vector<size_t> write_order =
-              store::IntersectionWriteOrder(out.features.intersections);
-          ids.resize(stored.size());
-          for (size_t i = 0; i < stored.size(); ++i) ids[write_order[i]] = stored[i];
+          ids = ResumedTileIds(start_point.completed_ids[key], out.features.intersections, key);
           ++summary.tiles_skipped;
         } else if (out.failure) {
           st.RecordFailedTile(summary.survey, key, *out.failure);
