@@ -78,16 +78,8 @@ void FilterOptions::Check() const {
   strips.Check();
 }
 
-FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOptions& o) {
-  o.Check();
-  SURVEY_CHECK(labels.type() == CV_8UC1);
-  if (!(gsd_m > 0.0)) throw OptionError(StrCat("GSD must be positive, got ", gsd_m));
-  FilterResult result;
-  result.labels = labels.clone();
-  cv::Mat road = labels == classify::kRoad;
-
-  // Clean-up closing, then cut blobs wider than a road.
-  if (o.close_m > 0.0) MorphologyBinary(road, cv::MORPH_CLOSE, Disc(o.close_m / gsd_m), &road);
+cv::Mat CutWideBlobs(double gsd_m, const FilterOptions& o, cv::Mat* road_mask) {
+  cv::Mat& road = *road_mask;
   // Blobs are found on a mask closed over car-sized holes (parked cars break
   // a lot's asphalt into aisles), but cut from the real mask.
   // Blobs are tens of metres across, so the test runs on the mask reduced to
@@ -149,42 +141,90 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   // Back at full resolution each pixel takes its block's verdict (the
   // nearest neighbour of the f-fold enlargement), on road pixels only, and
   // those leave the road mask: one pass.
-  result.blob_mask.create(road.size(), CV_8UC1);
+  cv::Mat blob_mask(road.size(), CV_8UC1);
   std::vector<int> block_x(road.cols);
   for (int x = 0; x < road.cols; ++x) block_x[x] = x / f;
   for (int y = 0; y < road.rows; ++y) {
     const uint8_t* s = small.ptr<uint8_t>(y / f);
     uint8_t* r = road.ptr<uint8_t>(y);
-    uint8_t* b = result.blob_mask.ptr<uint8_t>(y);
+    uint8_t* b = blob_mask.ptr<uint8_t>(y);
     for (int x = 0; x < road.cols; ++x) {
       const uint8_t v = s[block_x[x]] & r[x];
       b[x] = v;
       r[x] = static_cast<uint8_t>(r[x] & ~v);
     }
   }
+  return blob_mask;
+}
+
+void FillSmallHoles(double gsd_m,
+                    double max_hole_m2,
+                    const cv::Mat& blob_mask,
+                    cv::Mat* road_mask) {
   // Holes up to max_hole_m2 (crossings' zebra stripes, cars, the islands of
   // cul-de-sac bulbs) are road: thinning would ring each one. A hole is a
   // 4-connected component of non-road that does not touch the frame.
-  if (o.max_hole_m2 > 0.0) {
-    LabelRuns(road, false, 4, &runs);
-    const double max_px = o.max_hole_m2 / (gsd_m * gsd_m);
-    std::vector<int64_t> area(runs.count + 1, 0);
-    std::vector<uint8_t> fill(runs.count + 1, 1);
-    fill[0] = 0;
-    for (size_t k = 0; k < runs.runs.size(); ++k) {
-      const PixelRun& r = runs.runs[k];
-      const int i = runs.label[k];
-      area[i] += r.x_end - r.x_begin;
-      if (r.y == 0 || r.y + 1 == road.rows || r.x_begin == 0 || r.x_end == road.cols) fill[i] = 0;
-    }
-    for (int i = 1; i <= runs.count; ++i) fill[i] = fill[i] && area[i] <= max_px;
-    PaintRuns(runs, fill, 255, &road);
-    // What was cut stays cut (a divided road's median, blob_split.h).
-    if (!result.blob_mask.empty()) road.setTo(0, result.blob_mask);
+  if (!(max_hole_m2 > 0.0)) return;
+  cv::Mat& road = *road_mask;
+  RunComponents runs;
+  LabelRuns(road, false, 4, &runs);
+  const double max_px = max_hole_m2 / (gsd_m * gsd_m);
+  std::vector<int64_t> area(runs.count + 1, 0);
+  std::vector<uint8_t> fill(runs.count + 1, 1);
+  fill[0] = 0;
+  for (size_t k = 0; k < runs.runs.size(); ++k) {
+    const PixelRun& r = runs.runs[k];
+    const int i = runs.label[k];
+    area[i] += r.x_end - r.x_begin;
+    if (r.y == 0 || r.y + 1 == road.rows || r.x_begin == 0 || r.x_end == road.cols) fill[i] = 0;
   }
+  for (int i = 1; i <= runs.count; ++i) fill[i] = fill[i] && area[i] <= max_px;
+  PaintRuns(runs, fill, 255, &road);
+  // What was cut stays cut (a divided road's median, blob_split.h).
+  if (!blob_mask.empty()) road.setTo(0, blob_mask);
+}
+
+void DropUnkeptRoadLabels(const cv::Mat& road_mask, cv::Mat* labels) {
+  // Sixteen pixels at a time (GCC/Clang vector extensions).
+  typedef uint8_t V16u8 __attribute__((vector_size(16)));
+  const V16u8 road_code = V16u8{} + static_cast<uint8_t>(classify::kRoad);
+  const V16u8 background = V16u8{} + static_cast<uint8_t>(classify::kBackground);
+  for (int y = 0; y < road_mask.rows; ++y) {
+    const uint8_t* out = road_mask.ptr<uint8_t>(y);
+    uint8_t* l = labels->ptr<uint8_t>(y);
+    int x = 0;
+    for (; x + 16 <= road_mask.cols; x += 16) {
+      V16u8 lv, ov;
+      std::memcpy(&lv, l + x, sizeof(lv));
+      std::memcpy(&ov, out + x, sizeof(ov));
+      const V16u8 dropped =
+          reinterpret_cast<V16u8>(lv == road_code) & reinterpret_cast<V16u8>(ov == V16u8{});
+      lv = (lv & ~dropped) | (background & dropped);
+      std::memcpy(l + x, &lv, sizeof(lv));
+    }
+    for (; x < road_mask.cols; ++x) {
+      const bool dropped = l[x] == classify::kRoad && !out[x];
+      l[x] = dropped ? static_cast<uint8_t>(classify::kBackground) : l[x];
+    }
+  }
+}
+
+FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOptions& o) {
+  o.Check();
+  SURVEY_CHECK(labels.type() == CV_8UC1);
+  if (!(gsd_m > 0.0)) throw OptionError(StrCat("GSD must be positive, got ", gsd_m));
+  FilterResult result;
+  result.labels = labels.clone();
+  cv::Mat road = labels == classify::kRoad;
+
+  // Clean-up closing, then cut blobs wider than a road.
+  if (o.close_m > 0.0) MorphologyBinary(road, cv::MORPH_CLOSE, Disc(o.close_m / gsd_m), &road);
+  result.blob_mask = CutWideBlobs(gsd_m, o, &road);
+  FillSmallHoles(gsd_m, o.max_hole_m2, result.blob_mask, &road);
 
   // 8-connected road components, their bounding boxes and second moments
   // from their runs in closed form.
+  RunComponents runs;
   LabelRuns(road, true, 8, &runs);
   const int n = runs.count + 1;
   // Glare candidates: components that come within the ring of some water
@@ -247,28 +287,7 @@ FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOption
   // The kept mask; road-class pixels not kept become background.
   result.road_mask = cv::Mat::zeros(road.size(), CV_8UC1);
   PaintRuns(runs, keep, 255, &result.road_mask);
-  // Sixteen pixels at a time (GCC/Clang vector extensions).
-  typedef uint8_t V16u8 __attribute__((vector_size(16)));
-  const V16u8 road_code = V16u8{} + static_cast<uint8_t>(classify::kRoad);
-  const V16u8 background = V16u8{} + static_cast<uint8_t>(classify::kBackground);
-  for (int y = 0; y < road.rows; ++y) {
-    const uint8_t* out = result.road_mask.ptr<uint8_t>(y);
-    uint8_t* l = result.labels.ptr<uint8_t>(y);
-    int x = 0;
-    for (; x + 16 <= road.cols; x += 16) {
-      V16u8 lv, ov;
-      std::memcpy(&lv, l + x, sizeof(lv));
-      std::memcpy(&ov, out + x, sizeof(ov));
-      const V16u8 dropped =
-          reinterpret_cast<V16u8>(lv == road_code) & reinterpret_cast<V16u8>(ov == V16u8{});
-      lv = (lv & ~dropped) | (background & dropped);
-      std::memcpy(l + x, &lv, sizeof(lv));
-    }
-    for (; x < road.cols; ++x) {
-      const bool dropped = l[x] == classify::kRoad && !out[x];
-      l[x] = dropped ? static_cast<uint8_t>(classify::kBackground) : l[x];
-    }
-  }
+  DropUnkeptRoadLabels(result.road_mask, &result.labels);
   return result;
 }
 

@@ -81,4 +81,21 @@ struct FilterResult {
 // `labels`: CV_8UC1 classifier codes (classify/classes.h). `gsd_m` > 0.
 FilterResult FilterRoads(const cv::Mat& labels, double gsd_m, const FilterOptions& options);
 
+// The steps of FilterRoads after its clean-up closing, in order; masks are
+// CV_8UC1 (255 = road) at `gsd_m` metres per pixel.
+//
+// The blob test: road regions wider than max_road_width_m (on a mask of about
+// 1 m pixels, after a blob_close_m closing), unless elongated (aspect ratio
+// >= min_aspect_ratio) or a road strip (blob_split.h), grown by
+// blob_margin_m. They are removed from *road_mask and returned as a mask.
+cv::Mat CutWideBlobs(double gsd_m, const FilterOptions& options, cv::Mat* road_mask);
+
+// Holes of *road_mask up to max_hole_m2 (4-connected non-road not touching
+// the frame) become road, except the pixels of `blob_mask` (may be empty).
+// max_hole_m2 = 0: nothing changes.
+void FillSmallHoles(double gsd_m, double max_hole_m2, const cv::Mat& blob_mask, cv::Mat* road_mask);
+
+// Road-class pixels of *labels outside `road_mask` become background.
+void DropUnkeptRoadLabels(const cv::Mat& road_mask, cv::Mat* labels);
+
 }  // namespace survey::roads
