@@ -39,25 +39,23 @@ struct LineageOptions {
   double inlier_m = 3.0;
   int iterations = 5;
   int min_pairs = 5;
-  // The same junction extracted from two years moved by up to 9.7-11 m on
-  // Joplin 2009/2011 (a road mask shifted onto the verge, a junction pulled
-  // by a driveway); distinct junctions with the same branch structure are
-  // farther apart (staggered T's, 15 m and more, have opposite stems). 10 m
-  // was chosen from those pairs (8 m: 21 of 39 continued, 10 m: 22).
+  // Above how far one junction moves between two extractions (a road mask
+  // shifted onto the verge, a junction pulled by a driveway: about 10 m on
+  // Joplin 2009/2011) and below the spacing of distinct junctions with the
+  // same branch structure (staggered T's, 15 m and more apart, have opposite
+  // stems). The tuning figures are in BENCHMARKS.md.
   double match_radius_m = 10.0;
   // Branch azimuths of one road junction extracted from two imagery years
-  // differ more than the synthetic truth suggests (~1 deg there): on Joplin
-  // 2009/2011 the same junctions (within 8 m) differed by a worst branch of
-  // 2-18 deg for 11 pairs and 23-27 deg for 4 more (curved or tree-covered
-  // branches), different roads by 35 deg and more. 30 deg was chosen from
-  // those Joplin figures (20 before: 13 of 45 continued, 30: 17).
+  // differ more than the synthetic truth suggests (~1 deg there): on real
+  // imagery up to the mid 20s of degrees for curved or tree-covered branches,
+  // while different roads differ by 35 deg and more (BENCHMARKS.md).
   double max_azimuth_diff_deg = 30.0;
   bool allow_branch_subset = true;
   // Last, intersections of 3 or more branches within this distance that
   // have all but one of the smaller one's branches in common (one branch
-  // missed in each year, or one false branch): on Joplin 2009/2011 a T seen
-  // with its stem and a different third branch each year, 1.2 m apart
-  // (without this tier 18 of 39 continued, with it 22). 0 = off.
+  // missed in each year, or one false branch: a T seen with its stem and a
+  // different third branch each year). Close, because sharing all but one
+  // branch is weak evidence farther out. 0 = off.
   double partial_radius_m = 4.0;
   void Check() const;  // throws OptionError
 };

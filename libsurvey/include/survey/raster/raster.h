@@ -91,9 +91,9 @@ class RasterReader {
 };
 
 // Memory an image processed in one piece (survey classify, extract, train:
-// read whole, then classified and extracted) needs per pixel, about:
-// measured 2026-12-21 as peak RSS over pixels on a 2000x1600 synthetic
-// scene, 70 bytes for extract and 56 for classify.
+// read whole, then classified and extracted) needs per pixel: the peak RSS
+// per pixel of `survey extract`, the hungrier verb, rounded up
+// (BENCHMARKS.md has the measurement).
 constexpr double kBytesPerPixelInOnePiece = 72.0;
 
 // Throws InputError naming `path` when processing `size` pixels of it in one
