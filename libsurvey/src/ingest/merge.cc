@@ -14,11 +14,6 @@
 namespace survey::ingest {
 namespace {
 
-struct ShardTile {
-  int shard = -1;
-  store::TileLogEntry entry;
-};
-
 // Removes a store file and SQLite's companions (a killed merge's leftover).
 void RemoveStoreFiles(const std::string& path) {
   std::error_code ec;
@@ -91,6 +86,70 @@ void MergeOptions::Check() const {
   lineage.Check();
 }
 
+ShardGrid CollectShardTiles(const std::vector<std::vector<store::TileLogEntry>>& tile_logs,
+                            const std::vector<std::string>& paths) {
+  ShardGrid grid;
+  int& rows = grid.rows;
+  int& cols = grid.cols;
+  std::map<int, ShardTile>& tiles = grid.tiles;
+  for (size_t s = 0; s < tile_logs.size(); ++s) {
+    for (const store::TileLogEntry& e : tile_logs[s]) {
+      const ParsedTileKey k = ParseTileKey(e.tile_key);
+      if (rows == 0) rows = k.rows, cols = k.cols;
+      if (k.rows != rows || k.cols != cols) {
+        throw InputError(StrCat(
+            paths[s], ": tile grid ", k.rows, "x", k.cols, " differs from ", rows, "x", cols));
+      }
+      if (tiles.count(k.index())) {
+        throw InputError(
+            StrCat(paths[s], ": tile ", e.tile_key, " is also in ", paths[tiles[k.index()].shard]));
+      }
+      tiles[k.index()] = {static_cast<int>(s), e};
+    }
+  }
+  if (rows == 0 || static_cast<int>(tiles.size()) != rows * cols) {
+    throw InputError(StrCat(
+        "the shards hold ", tiles.size(), " of ", rows * cols, " tiles: a shard is missing"));
+  }
+  return grid;
+}
+
+TileFeatures ReplayShardTile(int index,
+                             std::vector<store::IntersectionRecord> intersections,
+                             std::vector<store::RoadRecord> roads,
+                             const std::string& shard_path,
+                             const std::string& tile_key) {
+  TileFeatures tf;
+  tf.index = index;
+  tf.intersections = std::move(intersections);
+  // A shard's features started their own lineages; the merged survey
+  // starts fresh ones and is matched after the last tile.
+  for (auto& r : tf.intersections) r.lineage_id = store::kInvalidLineageId, r.persistence = 1;
+  std::map<store::IntersectionId, int> local;
+  for (size_t i = 0; i < tf.intersections.size(); ++i) local[tf.intersections[i].id] = i;
+  tf.pieces = std::move(roads);
+  for (store::RoadRecord& r : tf.pieces) {
+    r.lineage_id = store::kInvalidLineageId;
+    r.persistence = 1;
+    for (store::IntersectionRef& ref : r.ends) {
+      if (ref.stored_id == store::kInvalidIntersectionId) continue;
+      auto it = local.find(ref.stored_id);
+      if (it == local.end()) {
+        throw InputError(StrCat(shard_path,
+                                ": road ",
+                                r.id,
+                                " of tile ",
+                                tile_key,
+                                " ends at an intersection of another tile",
+                                " (not a shard store)"));
+      }
+      ref = store::IntersectionRef();
+      ref.tile_index = it->second;
+    }
+  }
+  return tf;
+}
+
 MergeSummary MergeShards(const MergeOptions& o) {
   o.Check();
   const store::WriterLock output_lock(o.output);
@@ -121,27 +180,11 @@ MergeSummary MergeShards(const MergeOptions& o) {
     surveys.push_back(list[0]);
   }
   // Every tile of the grid exactly once.
-  int rows = 0, cols = 0;
-  std::map<int, ShardTile> tiles;
-  for (size_t s = 0; s < shards.size(); ++s) {
-    for (const store::TileLogEntry& e : shards[s].TileLog(surveys[s].id)) {
-      const ParsedTileKey k = ParseTileKey(e.tile_key);
-      if (rows == 0) rows = k.rows, cols = k.cols;
-      if (k.rows != rows || k.cols != cols) {
-        throw InputError(StrCat(
-            o.shards[s], ": tile grid ", k.rows, "x", k.cols, " differs from ", rows, "x", cols));
-      }
-      if (tiles.count(k.index())) {
-        throw InputError(StrCat(
-            o.shards[s], ": tile ", e.tile_key, " is also in ", o.shards[tiles[k.index()].shard]));
-      }
-      tiles[k.index()] = {static_cast<int>(s), e};
-    }
-  }
-  if (rows == 0 || static_cast<int>(tiles.size()) != rows * cols) {
-    throw InputError(StrCat(
-        "the shards hold ", tiles.size(), " of ", rows * cols, " tiles: a shard is missing"));
-  }
+  std::vector<std::vector<store::TileLogEntry>> tile_logs;
+  for (size_t s = 0; s < shards.size(); ++s) tile_logs.push_back(shards[s].TileLog(surveys[s].id));
+  const ShardGrid grid = CollectShardTiles(tile_logs, o.shards);
+  const int rows = grid.rows, cols = grid.cols;
+  const std::map<int, ShardTile>& tiles = grid.tiles;
   // Features by tile id, per shard, in id order.
   std::vector<std::map<store::TileId, std::vector<store::IntersectionRecord>>> ints(shards.size());
   std::vector<std::map<store::TileId, std::vector<store::RoadRecord>>> roads(shards.size());
@@ -184,32 +227,9 @@ MergeSummary MergeShards(const MergeOptions& o) {
       TileFeatures tf;
       tf.index = index;
       if (e.status == store::TileStatus::kDone) {
-        tf.intersections = std::move(ints[s][e.id]);  // each tile is replayed once
-        // A shard's features started their own lineages; the merged survey
-        // starts fresh ones and is matched below.
-        for (auto& r : tf.intersections) r.lineage_id = store::kInvalidLineageId, r.persistence = 1;
-        std::map<store::IntersectionId, int> local;
-        for (size_t i = 0; i < tf.intersections.size(); ++i) local[tf.intersections[i].id] = i;
-        tf.pieces = std::move(roads[s][e.id]);
-        for (store::RoadRecord& r : tf.pieces) {
-          r.lineage_id = store::kInvalidLineageId;
-          r.persistence = 1;
-          for (store::IntersectionRef& ref : r.ends) {
-            if (ref.stored_id == store::kInvalidIntersectionId) continue;
-            auto it = local.find(ref.stored_id);
-            if (it == local.end()) {
-              throw InputError(StrCat(o.shards[s],
-                                      ": road ",
-                                      r.id,
-                                      " of tile ",
-                                      e.tile_key,
-                                      " ends at an intersection of another tile",
-                                      " (not a shard store)"));
-            }
-            ref = store::IntersectionRef();
-            ref.tile_index = it->second;
-          }
-        }
+        // Each tile is replayed once: its records are moved out.
+        tf = ReplayShardTile(
+            index, std::move(ints[s][e.id]), std::move(roads[s][e.id]), o.shards[s], e.tile_key);
       }
       std::vector<store::RoadRecord> ready = stitcher.Add(tf);
       std::vector<store::IntersectionId> ids;

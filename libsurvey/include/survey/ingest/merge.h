@@ -22,10 +22,12 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "survey/ingest/ingest.h"
+#include "survey/ingest/tile_features.h"
 
 namespace survey::ingest {
 
@@ -59,5 +61,37 @@ struct MergeSummary {
 // another writer has OUTPUT (writer_lock.h);
 // store errors as Store documents. OUTPUT is unchanged after any of them.
 MergeSummary MergeShards(const MergeOptions& options);
+
+// The steps of MergeShards between opening the shards and writing, each
+// testable on its own.
+
+// Where each tile of the grid is: the shard (index into the shard list) and
+// its log entry there.
+struct ShardTile {
+  int shard = -1;
+  store::TileLogEntry entry;
+};
+struct ShardGrid {
+  int rows = 0, cols = 0;
+  std::map<int, ShardTile> tiles;  // by raster::Tile::index, every tile once
+};
+// The grid of the shards' tile logs (`tile_logs[s]` read from the shard named
+// `paths[s]`). InputError naming the shard when its grid differs from the
+// first one's or a tile is also in another shard, and when a tile of the
+// grid is in none ("a shard is missing").
+ShardGrid CollectShardTiles(const std::vector<std::vector<store::TileLogEntry>>& tile_logs,
+                            const std::vector<std::string>& paths);
+
+// A shard's written tile `tile_key` (grid index `index`) as the stitcher
+// takes it (tile_features.h): its intersections and road pieces with fresh
+// lineages (none, persistence 1; the merged survey is matched afterwards),
+// road ends turned from stored intersection ids into indices into the
+// tile's intersections. InputError naming `shard_path` and the tile when a
+// road ends at another tile's intersection (not a shard store).
+TileFeatures ReplayShardTile(int index,
+                             std::vector<store::IntersectionRecord> intersections,
+                             std::vector<store::RoadRecord> roads,
+                             const std::string& shard_path,
+                             const std::string& tile_key);
 
 }  // namespace survey::ingest
