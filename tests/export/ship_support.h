@@ -4,6 +4,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <cmath>
 #include <string>
@@ -107,6 +108,28 @@ inline std::vector<store::IntersectionId> WriteGridSurvey(store::Store& store,
   const store::WriteTileResult written = store.WriteTile(id, "r0c0/1x1", xs, roads);
   store.FinishSurvey(id);
   return written.intersection_ids;
+}
+
+// The GeoPackage R-tree triggers name ST_* functions that a plain sqlite3
+// connection lacks; stubs let an edit compile (the triggers that call them
+// do not fire for the edits made here).
+inline void StubFunction(sqlite3_context* context, int, sqlite3_value**) {
+  sqlite3_result_int(context, 0);
+}
+
+// Writes through a raw connection (outside the Store API), as sqlite3 would.
+inline void Sql(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  for (const char* name : {"ST_IsEmpty", "ST_MinX", "ST_MaxX", "ST_MinY", "ST_MaxY"}) {
+    sqlite3_create_function(db, name, 1, SQLITE_UTF8, nullptr, StubFunction, nullptr, nullptr);
+  }
+  char* error = nullptr;
+  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error);
+  const std::string message = error ? error : "";
+  sqlite3_free(error);
+  sqlite3_close(db);
+  ASSERT_EQ(rc, SQLITE_OK) << message;
 }
 
 // year1 (2009) and year2 (2011, 0.4 m shifted): year2's intersections

@@ -12,12 +12,14 @@
 // 1024 px cores, 461 m on the ground, one WriteTile each, row by row; the
 // scattered one spreads every tile over the whole area, the worst case for
 // page locality. The ship files (survey ship of the whole tiled store, 1 kB
-// and 4 kB pages) go to $TMPDIR/survey_store_bench_ship_*.gpkg the same way.
+// and 4 kB pages) go to $TMPDIR/survey_store_bench_ship_*.gpkg the same way;
+// each open prints its time and the memory of its intersection index.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -123,10 +125,22 @@ Store& BenchStore(bool scattered) {
 
 // The ship file of the whole tiled store with `page_size` byte pages, made
 // by survey ship's library call on first use, opened by the aircraft's
-// verified path (store::OpenShipFile).
-Store& ShipStore(int page_size) {
-  static std::map<int, Store*> stores;
-  Store*& store = stores[page_size];
+// verified path (store::OpenShipFile) with the intersection index `index`.
+const char* IndexName(ShipIndex index) {
+  switch (index) {
+    case ShipIndex::kNone:
+      return "none (R-tree)";
+    case ShipIndex::kPositions:
+      return "positions";
+    case ShipIndex::kDescriptors:
+      return "descriptors";
+  }
+  return "?";
+}
+
+Store& ShipStore(int page_size, ShipIndex index) {
+  static std::map<std::pair<int, ShipIndex>, Store*> stores;
+  Store*& store = stores[{page_size, index}];
   if (store == nullptr) {
     const std::string path =
         TempPath(("survey_store_bench_ship_" + std::to_string(page_size) + ".gpkg").c_str());
@@ -156,13 +170,22 @@ Store& ShipStore(int page_size) {
                    static_cast<double>(s.manifest.size_bytes) / s.manifest.intersections,
                    path.c_str());
     }
+    ShipOpenOptions options;
+    options.index = index;
     const auto start = std::chrono::steady_clock::now();
-    store = new Store(OpenShipFile(path));
+    const std::clock_t cpu_start = std::clock();
+    store = new Store(OpenShipFile(path, nullptr, options));
+    const ShipIndexInfo info = ShipIndexOf(*store);
     std::fprintf(
         stderr,
-        "store_bench: verified and opened %s in %.0f ms\n",
+        "store_bench: verified and opened %s with index %s in %.0f ms (%.0f ms CPU); the index "
+        "holds %lld intersections in %.1f MB\n",
         path.c_str(),
-        1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        IndexName(info.kind),
+        1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+        1e3 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC,
+        static_cast<long long>(info.intersections),
+        1e-6 * static_cast<double>(info.memory_bytes));
   }
   return *store;
 }
@@ -251,17 +274,29 @@ void BM_QueryEllipseCircle100mReadOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_QueryEllipseCircle100mReadOnly)->Unit(benchmark::kMicrosecond);
 
-// Through the aircraft's open path: the ship file of the tiled store
-// (argument: its page size), verified and opened immutable.
-void BM_QueryEllipseCircle100mShip(benchmark::State& state) {
-  RunEllipsesOn(state, ShipStore(static_cast<int>(state.range(0))), kCircle100m, Centres());
+// Through the aircraft's open path: the ship file of the tiled store,
+// verified and opened immutable (arguments: its page size, and the
+// intersection index, store::ShipIndex: 0 none, the file's R-tree, as
+// before the index; 1 positions; 2 descriptors, OpenShipFile's default).
+Store& ShipStoreOf(const benchmark::State& state) {
+  return ShipStore(static_cast<int>(state.range(0)), static_cast<ShipIndex>(state.range(1)));
 }
-BENCHMARK(BM_QueryEllipseCircle100mShip)->Arg(1024)->Arg(4096)->Unit(benchmark::kMicrosecond);
+
+void ShipArgs(benchmark::internal::Benchmark* b) {
+  for (const int page : {1024, 4096}) {
+    for (const int index : {0, 1, 2}) b->Args({page, index});
+  }
+}
+
+void BM_QueryEllipseCircle100mShip(benchmark::State& state) {
+  RunEllipsesOn(state, ShipStoreOf(state), kCircle100m, Centres());
+}
+BENCHMARK(BM_QueryEllipseCircle100mShip)->Apply(ShipArgs)->Unit(benchmark::kMicrosecond);
 
 void BM_QueryEllipseCircle100mShipTrack(benchmark::State& state) {
-  RunEllipsesOn(state, ShipStore(static_cast<int>(state.range(0))), kCircle100m, Track());
+  RunEllipsesOn(state, ShipStoreOf(state), kCircle100m, Track());
 }
-BENCHMARK(BM_QueryEllipseCircle100mShipTrack)->Arg(1024)->Arg(4096)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_QueryEllipseCircle100mShipTrack)->Apply(ShipArgs)->Unit(benchmark::kMicrosecond);
 
 void BM_QueryEllipseCircle100mTrack(benchmark::State& state) {
   RunEllipses(state, kCircle100m, Track());

@@ -156,6 +156,7 @@ std::vector<RoadRecord> Store::Roads(SurveyId survey) const {
 
 std::vector<IntersectionRecord> Store::QueryBox(const LonLatBox& box, SurveyId survey) const {
   box.Check();
+  if (impl_->ship_index) return impl_->ship_index->QueryBox(box, survey);
   return IntersectionsIn(
       *impl_, box, nullptr, survey, [&](const LonLat& p) { return box.Contains(p); });
 }
@@ -163,6 +164,7 @@ std::vector<IntersectionRecord> Store::QueryBox(const LonLatBox& box, SurveyId s
 std::vector<IntersectionRecord> Store::QueryEllipse(const UncertaintyEllipse& ellipse,
                                                     SurveyId survey) const {
   const internal::EllipseRegion region(ellipse);
+  if (impl_->ship_index) return impl_->ship_index->QueryEllipse(region, survey);
   return IntersectionsIn(*impl_, region.bounding_box(), &region, survey, [&](const LonLat& p) {
     return region.Contains(p);
   });

@@ -103,20 +103,31 @@ void ReadRoadRow(const Cursor& row, const Database& db, RoadRecord* record) {
   }
 }
 
-void ReadShipIntersectionRow(const Cursor& row,
-                             const Database& db,
-                             const LonLat& position,
-                             IntersectionRecord* record) {
+ShipIntersectionValues ShipIntersectionValuesOf(const Cursor& row) {
+  ShipIntersectionValues v;
+  v.id = row.Int(1);
+  v.survey_id = row.Int(2);
+  v.lineage_id = row.Int(3);
+  v.persistence = static_cast<int>(row.Int(4));
+  v.height_mm = row.Int(5);
+  v.n_branches = row.Int(6);
+  v.branches = row.Blob(7, &v.branches_size);
+  return v;
+}
+
+void DecodeShipIntersection(const ShipIntersectionValues& values,
+                            const Database& db,
+                            const LonLat& position,
+                            IntersectionRecord* record) {
   record->position = position;
-  record->id = row.Int(1);
-  record->survey_id = row.Int(2);
+  record->id = values.id;
+  record->survey_id = values.survey_id;
   record->tile_id = kInvalidTileId;
-  record->lineage_id = row.Int(3);
-  record->persistence = static_cast<int>(row.Int(4));
-  record->height_m = 1e-3 * static_cast<double>(row.Int(5));
-  size_t size = 0;
-  const uint8_t* blob = row.Blob(7, &size);
-  if (!DecodeShipBranches(blob, size, record) || record->n_branches() != row.Int(6)) {
+  record->lineage_id = values.lineage_id;
+  record->persistence = values.persistence;
+  record->height_m = 1e-3 * static_cast<double>(values.height_mm);
+  if (!DecodeShipBranches(values.branches, values.branches_size, record) ||
+      record->n_branches() != values.n_branches) {
     Malformed(db, "intersection", record->id, "branches");
   }
   const GeographicLib::Geocentric& earth = GeographicLib::Geocentric::WGS84();
@@ -126,6 +137,13 @@ void ReadShipIntersectionRow(const Cursor& row,
                 record->ecef_m[0],
                 record->ecef_m[1],
                 record->ecef_m[2]);
+}
+
+void ReadShipIntersectionRow(const Cursor& row,
+                             const Database& db,
+                             const LonLat& position,
+                             IntersectionRecord* record) {
+  DecodeShipIntersection(ShipIntersectionValuesOf(row), db, position, record);
 }
 
 void ReadShipRoadRow(const Cursor& row, const Database& db, RoadRecord* record) {

@@ -31,6 +31,25 @@ void ReadIntersectionRow(const Cursor& row,
 void ReadRoadRow(const Cursor& row, const Database& db, RoadRecord* record);
 // Ship file rows (the position is read by ReadIntersectionPosition: the
 // geometry is column 0 in both layouts). ECEF is computed from the position.
+// The values of a ship file's intersection row: what
+// ReadShipIntersectionRow reads, and ShipIntersectionIndex keeps.
+struct ShipIntersectionValues {
+  int64_t id = 0;
+  int64_t survey_id = 0;
+  int64_t lineage_id = 0;
+  int persistence = 0;
+  int64_t height_mm = 0;
+  int64_t n_branches = 0;
+  const uint8_t* branches = nullptr;  // the blob
+  size_t branches_size = 0;
+};
+ShipIntersectionValues ShipIntersectionValuesOf(const Cursor& row);
+// The record of those values (the one decoding of a ship intersection);
+// throws InputError naming the feature for a malformed branch blob.
+void DecodeShipIntersection(const ShipIntersectionValues& values,
+                            const Database& db,
+                            const LonLat& position,
+                            IntersectionRecord* record);
 void ReadShipIntersectionRow(const Cursor& row,
                              const Database& db,
                              const LonLat& position,

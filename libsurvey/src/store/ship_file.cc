@@ -16,6 +16,7 @@
 #include "geometry_blob.h"
 #include "rows.h"
 #include "ship_blobs.h"
+#include "ship_index.h"
 #include "sql_functions.h"
 #include "sqlite.h"
 #include "store_impl.h"
@@ -463,7 +464,30 @@ ShipManifest ReadShipManifest(const std::string& manifest_path) {
   return m;
 }
 
-Store OpenShipFile(const std::string& path, ShipManifest* manifest_out) {
+void ShipOpenOptions::Check() const {
+  if (index != ShipIndex::kNone && index != ShipIndex::kPositions &&
+      index != ShipIndex::kDescriptors) {
+    throw OptionError(StrCat("ship index ", static_cast<int>(index), ": not a ShipIndex"));
+  }
+  if (max_index_memory_bytes < 0) {
+    throw OptionError(StrCat("ship index memory ", max_index_memory_bytes, " bytes: want >= 0"));
+  }
+}
+
+ShipIndexInfo ShipIndexOf(const Store& store) {
+  ShipIndexInfo info;
+  if (const auto& index = store.impl_->ship_index) {
+    info.kind = index->kind();
+    info.intersections = static_cast<int64_t>(index->size());
+    info.memory_bytes = static_cast<int64_t>(index->memory_bytes());
+  }
+  return info;
+}
+
+Store OpenShipFile(const std::string& path,
+                   ShipManifest* manifest_out,
+                   const ShipOpenOptions& options) {
+  options.Check();
   const std::string manifest_path = ShipManifestPath(path);
   if (!std::filesystem::exists(path)) throw InputError(StrCat(path, ": no such ship file"));
   if (!std::filesystem::exists(manifest_path)) {
@@ -535,13 +559,21 @@ Store OpenShipFile(const std::string& path, ShipManifest* manifest_out) {
                             m.roads,
                             ": refused"));
   }
+  // The largest index that fits the budget; the file's own R-tree otherwise.
+  for (ShipIndex kind = options.index; kind != ShipIndex::kNone && !impl.ship_index;
+       kind = kind == ShipIndex::kDescriptors ? ShipIndex::kPositions : ShipIndex::kNone) {
+    impl.ship_index =
+        internal::ShipIntersectionIndex::Build(impl.db, kind, options.max_index_memory_bytes);
+  }
   if (manifest_out != nullptr) *manifest_out = m;
   return store;
 }
 
 ShipManifest VerifyShipFile(const std::string& path) {
   ShipManifest m;
-  OpenShipFile(path, &m);
+  ShipOpenOptions options;
+  options.index = ShipIndex::kNone;  // the checks only
+  OpenShipFile(path, &m, options);
   return m;
 }
 

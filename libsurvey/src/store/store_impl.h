@@ -10,6 +10,7 @@
 #include "survey/store/store.h"
 #include "survey/store/writer_lock.h"
 
+#include "ship_index.h"
 #include "sqlite.h"
 
 namespace survey::store {
@@ -65,6 +66,9 @@ struct Store::Impl {
   bool ship_file = false;
   int ship_format_version = 0;
   std::unique_ptr<Statements> statements;  // after the schema is current
+  // A ship file opened by OpenShipFile: its intersections in memory
+  // (ship_index.h), or null (the R-tree path).
+  std::unique_ptr<internal::ShipIntersectionIndex> ship_index;
   // Reused encoding buffers: no allocation per feature.
   std::vector<uint8_t> geometry_buffer;
   std::vector<uint8_t> spline_buffer;

@@ -98,6 +98,37 @@ std::string ShipManifestJson(const ShipManifest& manifest);
 // the field), IncompatibleError for a newer manifest format.
 ShipManifest ReadShipManifest(const std::string& manifest_path);
 
+// The in-memory index of the intersections that OpenShipFile builds once the
+// file is verified (the file is immutable while open): its queries then run
+// without SQLite's R-tree. Either gives exactly the records of the R-tree
+// path (same candidates, same exact test, same decoding).
+enum class ShipIndex {
+  kNone,         // no index: QueryEllipse and QueryBox use the file's R-tree
+  kPositions,    // positions, ids and surveys in memory (32 B an intersection);
+                 // each hit's row read from the file by rowid
+  kDescriptors,  // the whole intersection rows in memory (56 B plus the
+                 // 2 + 4 x branches B blob an intersection: ~74 B with 4
+                 // branches, 74 MB for 1M); queries read nothing from the file
+};
+
+struct ShipOpenOptions {
+  // The index to build; when it would take more than max_index_memory_bytes
+  // the next smaller one that fits is built instead (kDescriptors ->
+  // kPositions -> kNone).
+  ShipIndex index = ShipIndex::kDescriptors;
+  // 512 MiB: kDescriptors up to about 7M intersections, kPositions up to 16M.
+  int64_t max_index_memory_bytes = int64_t{512} << 20;
+  void Check() const;  // throws OptionError
+};
+
+// The index a Store opened by OpenShipFile has (kNone, 0 for any other Store).
+struct ShipIndexInfo {
+  ShipIndex kind = ShipIndex::kNone;
+  int64_t intersections = 0;
+  int64_t memory_bytes = 0;  // held by the index
+};
+ShipIndexInfo ShipIndexOf(const Store& store);
+
 // Verifies a ship file against its manifest and opens it for the matcher.
 //
 // Contract (the aircraft's open path):
@@ -114,15 +145,23 @@ ShipManifest ReadShipManifest(const std::string& manifest_path);
 //    (InputError); PRAGMA quick_check passes (with cell_size_check on,
 //    trusted_schema off); the feature counts equal the manifest's.
 //    The `survey` tool maps InputError to exit 3, IncompatibleError to 4.
-//  - Cost: one read of the whole file for the hash (SHA-NI: ~1.5 GB/s) and
-//    one for quick_check; then queries are as on any Store.
+//  - Then builds the intersection index of `options` (ShipIndex), reading
+//    every intersection row once; a malformed row (possible only in a file
+//    whose manifest was rewritten to match it) fails the open with
+//    InputError naming the feature.
+//  - Cost: one read of the whole file for the hash (SHA-NI: ~1.5 GB/s), one
+//    for quick_check and one of the intersections for the index
+//    (BENCHMARKS.md has the figures for 1M intersections).
 //  - Returns a read-only Store (OpenMode::kImmutable): QueryEllipse,
 //    QueryBox, QueryRoadsBox, Intersections, Roads, IntersectionsById work as
 //    on a full store and give the ship file's features with the precision
 //    above. The Store is one connection: use it from one thread at a time;
-//    open one per thread to query in parallel. Writes throw OutputError.
+//    open one per thread to query in parallel (each builds its own index).
+//    Writes throw OutputError.
 //  - `manifest` (optional) gets the verified manifest.
-Store OpenShipFile(const std::string& path, ShipManifest* manifest = nullptr);
+Store OpenShipFile(const std::string& path,
+                   ShipManifest* manifest = nullptr,
+                   const ShipOpenOptions& options = {});
 
 // The same checks without keeping the Store: returns the verified manifest.
 ShipManifest VerifyShipFile(const std::string& path);

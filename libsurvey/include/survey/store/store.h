@@ -87,9 +87,12 @@ struct WriteTileResult {
 std::vector<size_t> IntersectionWriteOrder(const std::vector<IntersectionRecord>& intersections);
 
 struct ShipManifest;
+struct ShipOpenOptions;
+struct ShipIndexInfo;
 class Store;
 // ship_file.h: the aircraft's verified open path.
-Store OpenShipFile(const std::string& path, ShipManifest* manifest);
+Store OpenShipFile(const std::string& path, ShipManifest* manifest, const ShipOpenOptions& options);
+ShipIndexInfo ShipIndexOf(const Store& store);
 
 class Store {
  public:
@@ -210,7 +213,10 @@ class Store {
   struct Impl;
 
  private:
-  friend Store OpenShipFile(const std::string& path, ShipManifest* manifest);
+  friend Store OpenShipFile(const std::string& path,
+                            ShipManifest* manifest,
+                            const ShipOpenOptions& options);
+  friend ShipIndexInfo ShipIndexOf(const Store& store);
   std::unique_ptr<Impl> impl_;
 };
 
