@@ -16,6 +16,7 @@
 // each open prints its time and the memory of its intersection index.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -212,6 +213,12 @@ std::vector<LonLat> Track() {
   return centres;
 }
 
+double ThreadCpuUs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e6 * static_cast<double>(t.tv_sec) + 1e-3 * static_cast<double>(t.tv_nsec);
+}
+
 // One untimed query per centre: the benchmarks time a long-lived
 // connection (the matcher's), not the first touch of each page of the
 // store's memory map, a minor page fault of several microseconds on this VM
@@ -233,13 +240,25 @@ void RunEllipsesOn(benchmark::State& state,
   e.sigma = 3.0;
   WarmUp(store, e, centres);
   size_t k = 0, found = 0;
+  // Each query's thread CPU time (clock_gettime, ~20 ns a call here), for
+  // the median the target is stated in: the benchmark's own figure
+  // is the mean, which the rare slow query (a page fault, an interrupt)
+  // pulls up.
+  std::vector<double> cpu_us;
+  cpu_us.reserve(1 << 20);
   for (auto _ : state) {
     e.centre = centres[k++ % centres.size()];
+    const double before = ThreadCpuUs();
     const std::vector<IntersectionRecord> hits = store.QueryEllipse(e);
+    if (cpu_us.size() < cpu_us.capacity()) cpu_us.push_back(ThreadCpuUs() - before);
     found += hits.size();
     benchmark::DoNotOptimize(hits.data());
   }
   state.counters["hits"] = benchmark::Counter(static_cast<double>(found) / state.iterations());
+  if (!cpu_us.empty()) {
+    std::nth_element(cpu_us.begin(), cpu_us.begin() + cpu_us.size() / 2, cpu_us.end());
+    state.counters["median_cpu_us"] = cpu_us[cpu_us.size() / 2];
+  }
 }
 
 void RunEllipses(benchmark::State& state,

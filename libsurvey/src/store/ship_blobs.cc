@@ -1,6 +1,7 @@
 #include "ship_blobs.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <utility>
 
@@ -47,7 +48,7 @@ bool DecodeShipBranches(const uint8_t* data, size_t size, IntersectionRecord* x)
   x->branch_widths_m.resize(n);
   x->angle_gaps_deg.resize(n);
   int previous = -1;
-  std::vector<int> centi(n);
+  std::array<int, 255> centi{};  // n is a byte: no allocation per record
   for (size_t k = 0; k < n; ++k) {
     centi[k] = r.U16();
     const int width = r.U16();
