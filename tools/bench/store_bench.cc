@@ -20,6 +20,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <map>
@@ -139,6 +141,20 @@ const char* IndexName(ShipIndex index) {
   return "?";
 }
 
+// A line of /proc/self/status ("VmRSS:", "VmHWM:") in MB; 0 if absent.
+double ResidentMb(const char* field) {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (f == nullptr) return 0.0;
+  char line[256];
+  double kb = 0.0;
+  const size_t n = std::strlen(field);
+  while (std::fgets(line, sizeof line, f) != nullptr) {
+    if (std::strncmp(line, field, n) == 0) kb = std::atof(line + n);
+  }
+  std::fclose(f);
+  return kb / 1024.0;
+}
+
 Store& ShipStore(int page_size, ShipIndex index) {
   static std::map<std::pair<int, ShipIndex>, Store*> stores;
   Store*& store = stores[{page_size, index}];
@@ -173,6 +189,7 @@ Store& ShipStore(int page_size, ShipIndex index) {
     }
     ShipOpenOptions options;
     options.index = index;
+    const double rss_before_mb = ResidentMb("VmRSS:");
     const auto start = std::chrono::steady_clock::now();
     const std::clock_t cpu_start = std::clock();
     store = new Store(OpenShipFile(path, nullptr, options));
@@ -180,13 +197,16 @@ Store& ShipStore(int page_size, ShipIndex index) {
     std::fprintf(
         stderr,
         "store_bench: verified and opened %s with index %s in %.0f ms (%.0f ms CPU); the index "
-        "holds %lld intersections in %.1f MB\n",
+        "holds %lld intersections in %.1f MB; resident memory +%.1f MB (the file's pages read "
+        "for the hash and checks count too), process peak %.1f MB\n",
         path.c_str(),
         IndexName(info.kind),
         1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
         1e3 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC,
         static_cast<long long>(info.intersections),
-        1e-6 * static_cast<double>(info.memory_bytes));
+        1e-6 * static_cast<double>(info.memory_bytes),
+        ResidentMb("VmRSS:") - rss_before_mb,
+        ResidentMb("VmHWM:"));
   }
   return *store;
 }
@@ -311,6 +331,46 @@ void BM_QueryEllipseCircle100mShip(benchmark::State& state) {
   RunEllipsesOn(state, ShipStoreOf(state), kCircle100m, Centres());
 }
 BENCHMARK(BM_QueryEllipseCircle100mShip)->Apply(ShipArgs)->Unit(benchmark::kMicrosecond);
+
+// Not a timing: every random and track centre's +-100 m query on the 1M
+// ship file through each index against the R-tree path (record ids and
+// positions), so a change of the index is checked at full size too. Fails
+// (SkipWithError) on the first difference.
+void BM_ShipIndexAgreesWithRTree(benchmark::State& state) {
+  const int page = static_cast<int>(state.range(0));
+  const Store& rtree = ShipStore(page, ShipIndex::kNone);
+  std::vector<LonLat> centres = Centres();
+  const std::vector<LonLat> track = Track();
+  centres.insert(centres.end(), track.begin(), track.end());
+  UncertaintyEllipse e;
+  e.covariance_en_m2 = kCircle100m;
+  size_t queries = 0, hits = 0;
+  for (auto _ : state) {
+    for (const ShipIndex index : {ShipIndex::kPositions, ShipIndex::kDescriptors}) {
+      const Store& indexed = ShipStore(page, index);
+      for (const LonLat& c : centres) {
+        e.centre = c;
+        const std::vector<IntersectionRecord> want = rtree.QueryEllipse(e);
+        const std::vector<IntersectionRecord> got = indexed.QueryEllipse(e);
+        bool same = got.size() == want.size();
+        for (size_t k = 0; same && k < got.size(); ++k) {
+          same = got[k].id == want[k].id && got[k].position == want[k].position &&
+                 got[k].ecef_m == want[k].ecef_m &&
+                 got[k].branch_azimuths_deg == want[k].branch_azimuths_deg;
+        }
+        if (!same) {
+          state.SkipWithError("an index query differs from the R-tree path's");
+          return;
+        }
+        ++queries;
+        hits += want.size();
+      }
+    }
+  }
+  state.counters["queries"] = static_cast<double>(queries);
+  state.counters["hits"] = static_cast<double>(hits);
+}
+BENCHMARK(BM_ShipIndexAgreesWithRTree)->Arg(1024)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_QueryEllipseCircle100mShipTrack(benchmark::State& state) {
   RunEllipsesOn(state, ShipStoreOf(state), kCircle100m, Track());
