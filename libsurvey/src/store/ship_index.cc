@@ -1,6 +1,7 @@
 #include "ship_index.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <limits>
 #include <utility>
@@ -43,8 +44,13 @@ std::unique_ptr<ShipIntersectionIndex> ShipIntersectionIndex::Build(Database& db
   Statement s(db, StrCat("SELECT ", kShipIntersectionColumns, " FROM intersections AS i"));
   Cursor c(s);
   IntersectionRecord scratch;
+  int64_t rows = 0;
   while (c.Step()) {
+    ++rows;
     const LonLat p = ReadIntersectionPosition(c, db);
+    // No box holds a non-finite position (and the R-tree none at all); in
+    // the tree it would break the medians' ordering.
+    if (!std::isfinite(p.lon_deg) || !std::isfinite(p.lat_deg)) continue;
     const ShipIntersectionValues v = ShipIntersectionValuesOf(c);
     index->points_.push_back({p.lon_deg, p.lat_deg, v.id, v.survey_id});
     if (!descriptors) continue;
@@ -60,9 +66,8 @@ std::unique_ptr<ShipIntersectionIndex> ShipIntersectionIndex::Build(Database& db
         {v.lineage_id, v.height_mm, v.persistence, static_cast<uint32_t>(offset)});
     index->branches_.insert(index->branches_.end(), v.branches, v.branches + v.branches_size);
   }
-  SURVEY_CHECK(static_cast<int64_t>(index->points_.size()) == count &&
-               index->points_.size() <= std::numeric_limits<uint32_t>::max())
-      << db.path() << ": intersections counted " << count << ", read " << index->points_.size();
+  SURVEY_CHECK(rows == count && index->points_.size() <= std::numeric_limits<uint32_t>::max())
+      << db.path() << ": intersections counted " << count << ", read " << rows;
   index->branches_.shrink_to_fit();
   index->BuildTree();
   if (!descriptors) {
