@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <string>
 #include <utility>
 
 #include "survey/util/error.h"
@@ -71,9 +72,11 @@ std::unique_ptr<ShipIntersectionIndex> ShipIntersectionIndex::Build(Database& db
   index->branches_.shrink_to_fit();
   index->BuildTree();
   if (!descriptors) {
-    index->by_id_ = std::make_unique<Statement>(
+    index->by_ids_ = std::make_unique<Statement>(
         db,
-        StrCat("SELECT ", kShipIntersectionColumns, " FROM intersections AS i WHERE i.fid = ?1"));
+        StrCat("SELECT ",
+               kShipIntersectionColumns,
+               " FROM intersections AS i WHERE i.fid IN (SELECT value FROM json_each(?1))"));
   }
   return index;
 }
@@ -160,13 +163,6 @@ void ShipIntersectionIndex::ForEachInBox(const LonLatBox& box, const Visit& visi
 void ShipIntersectionIndex::Decode(size_t k, IntersectionRecord* record) {
   const Point& p = points_[k];
   const LonLat position{p.lon_deg, p.lat_deg};
-  if (kind_ == ShipIndex::kPositions) {
-    Cursor c(*by_id_);
-    c.Bind(1, p.id);
-    SURVEY_CHECK(c.Step()) << db_.path() << ": intersection " << p.id << " not found";
-    ReadShipIntersectionRow(c, db_, position, record);
-    return;
-  }
   const Descriptor& d = descriptors_[k];
   ShipIntersectionValues v;
   v.id = p.id;
@@ -194,8 +190,37 @@ std::vector<IntersectionRecord> ShipIntersectionIndex::Query(const LonLatBox& bo
   std::sort(
       hits.begin(), hits.end(), [&](size_t a, size_t b) { return points_[a].id < points_[b].id; });
   std::vector<IntersectionRecord> out(hits.size());
+  if (kind_ == ShipIndex::kPositions) {
+    if (!hits.empty()) ReadRows(hits, &out);
+    return out;
+  }
   for (size_t k = 0; k < hits.size(); ++k) Decode(hits[k], &out[k]);
   return out;
+}
+
+// The hits' rows in one statement, the ids bound as one JSON array: one
+// statement step per row instead of a bind, step and reset per row (29 us
+// against 43 us a query of ~20 hits, BENCHMARKS.md).
+void ShipIntersectionIndex::ReadRows(const std::vector<size_t>& hits,
+                                     std::vector<IntersectionRecord>* out) {
+  std::string ids = "[";
+  for (size_t k = 0; k < hits.size(); ++k) {
+    if (k > 0) ids += ',';
+    ids += std::to_string(points_[hits[k]].id);
+  }
+  ids += ']';
+  Cursor c(*by_ids_);
+  c.Bind(1, ids);
+  size_t n = 0;
+  while (c.Step()) {
+    SURVEY_CHECK(n < out->size()) << db_.path() << ": more rows than ids";
+    ReadShipIntersectionRow(c, db_, ReadIntersectionPosition(c, db_), &(*out)[n++]);
+  }
+  SURVEY_CHECK(n == out->size()) << db_.path() << ": " << out->size() - n
+                                 << " intersections of the index not found";
+  std::sort(out->begin(), out->end(), [](const IntersectionRecord& a, const IntersectionRecord& b) {
+    return a.id < b.id;
+  });
 }
 
 std::vector<IntersectionRecord> ShipIntersectionIndex::QueryEllipse(const EllipseRegion& region,

@@ -5,8 +5,8 @@
 // recursive medians, alternately on longitude and latitude) and queried
 // without SQLite's R-tree:
 //  - kPositions keeps position, id and survey of each intersection
-//    (kPositionBytes each) and reads each hit's row by rowid with one
-//    prepared statement;
+//    (kPositionBytes each) and reads the hits' rows by rowid with one
+//    prepared statement per query;
 //  - kDescriptors also keeps the rest of the row (ids, height, the branch
 //    blob as stored: kDescriptorBytes plus the blob each), so a query reads
 //    nothing from the file.
@@ -82,14 +82,16 @@ class ShipIntersectionIndex {
   void ForEachInBox(const LonLatBox& box, const Visit& visit) const;
   template <typename Keep>
   std::vector<IntersectionRecord> Query(const LonLatBox& box, SurveyId survey, const Keep& keep);
-  void Decode(size_t k, IntersectionRecord* record);
+  void Decode(size_t k, IntersectionRecord* record);  // kDescriptors
+  // kPositions: the rows of points `hits`, decoded into `out` (as many), by id.
+  void ReadRows(const std::vector<size_t>& hits, std::vector<IntersectionRecord>* out);
 
   Database& db_;
   ShipIndex kind_;
   std::vector<Point> points_;            // in k-d order
   std::vector<Descriptor> descriptors_;  // kDescriptors: same order
   std::vector<uint8_t> branches_;        // kDescriptors: the branch blobs
-  std::unique_ptr<Statement> by_id_;     // kPositions: one row by fid
+  std::unique_ptr<Statement> by_ids_;    // kPositions: the rows of a JSON array of fids
 };
 
 }  // namespace survey::store::internal

@@ -105,7 +105,7 @@ ShipManifest ReadShipManifest(const std::string& manifest_path);
 enum class ShipIndex {
   kNone,         // no index: QueryEllipse and QueryBox use the file's R-tree
   kPositions,    // positions, ids and surveys in memory (32 B an intersection);
-                 // each hit's row read from the file by rowid
+                 // the hits' rows read from the file by rowid, one statement a query
   kDescriptors,  // the whole intersection rows in memory (56 B plus the
                  // 2 + 4 x branches B blob an intersection: ~74 B with 4
                  // branches, 74 MB for 1M); queries read nothing from the file
