@@ -12,12 +12,17 @@
 // 1024 px cores, 461 m on the ground, one WriteTile each, row by row; the
 // scattered one spreads every tile over the whole area, the worst case for
 // page locality. The ship files (survey ship of the whole tiled store, 1 kB
-// and 4 kB pages) go to $TMPDIR/survey_store_bench_ship_*.gpkg the same way.
+// and 4 kB pages) go to $TMPDIR/survey_store_bench_ship_*.gpkg the same way;
+// each open prints its time and the memory of its intersection index.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -123,10 +128,36 @@ Store& BenchStore(bool scattered) {
 
 // The ship file of the whole tiled store with `page_size` byte pages, made
 // by survey ship's library call on first use, opened by the aircraft's
-// verified path (store::OpenShipFile).
-Store& ShipStore(int page_size) {
-  static std::map<int, Store*> stores;
-  Store*& store = stores[page_size];
+// verified path (store::OpenShipFile) with the intersection index `index`.
+const char* IndexName(ShipIndex index) {
+  switch (index) {
+    case ShipIndex::kNone:
+      return "none (R-tree)";
+    case ShipIndex::kPositions:
+      return "positions";
+    case ShipIndex::kDescriptors:
+      return "descriptors";
+  }
+  return "?";
+}
+
+// A line of /proc/self/status ("VmRSS:", "VmHWM:") in MB; 0 if absent.
+double ResidentMb(const char* field) {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (f == nullptr) return 0.0;
+  char line[256];
+  double kb = 0.0;
+  const size_t n = std::strlen(field);
+  while (std::fgets(line, sizeof line, f) != nullptr) {
+    if (std::strncmp(line, field, n) == 0) kb = std::atof(line + n);
+  }
+  std::fclose(f);
+  return kb / 1024.0;
+}
+
+Store& ShipStore(int page_size, ShipIndex index) {
+  static std::map<std::pair<int, ShipIndex>, Store*> stores;
+  Store*& store = stores[{page_size, index}];
   if (store == nullptr) {
     const std::string path =
         TempPath(("survey_store_bench_ship_" + std::to_string(page_size) + ".gpkg").c_str());
@@ -156,13 +187,26 @@ Store& ShipStore(int page_size) {
                    static_cast<double>(s.manifest.size_bytes) / s.manifest.intersections,
                    path.c_str());
     }
+    ShipOpenOptions options;
+    options.index = index;
+    const double rss_before_mb = ResidentMb("VmRSS:");
     const auto start = std::chrono::steady_clock::now();
-    store = new Store(OpenShipFile(path));
+    const std::clock_t cpu_start = std::clock();
+    store = new Store(OpenShipFile(path, nullptr, options));
+    const ShipIndexInfo info = ShipIndexOf(*store);
     std::fprintf(
         stderr,
-        "store_bench: verified and opened %s in %.0f ms\n",
+        "store_bench: verified and opened %s with index %s in %.0f ms (%.0f ms CPU); the index "
+        "holds %lld intersections in %.1f MB; resident memory +%.1f MB (the file's pages read "
+        "for the hash and checks count too), process peak %.1f MB\n",
         path.c_str(),
-        1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        IndexName(info.kind),
+        1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+        1e3 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC,
+        static_cast<long long>(info.intersections),
+        1e-6 * static_cast<double>(info.memory_bytes),
+        ResidentMb("VmRSS:") - rss_before_mb,
+        ResidentMb("VmHWM:"));
   }
   return *store;
 }
@@ -189,6 +233,12 @@ std::vector<LonLat> Track() {
   return centres;
 }
 
+double ThreadCpuUs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e6 * static_cast<double>(t.tv_sec) + 1e-3 * static_cast<double>(t.tv_nsec);
+}
+
 // One untimed query per centre: the benchmarks time a long-lived
 // connection (the matcher's), not the first touch of each page of the
 // store's memory map, a minor page fault of several microseconds on this VM
@@ -210,13 +260,25 @@ void RunEllipsesOn(benchmark::State& state,
   e.sigma = 3.0;
   WarmUp(store, e, centres);
   size_t k = 0, found = 0;
+  // Each query's thread CPU time (clock_gettime, ~20 ns a call here), for
+  // the median the target is stated in: the benchmark's own figure
+  // is the mean, which the rare slow query (a page fault, an interrupt)
+  // pulls up.
+  std::vector<double> cpu_us;
+  cpu_us.reserve(1 << 20);
   for (auto _ : state) {
     e.centre = centres[k++ % centres.size()];
+    const double before = ThreadCpuUs();
     const std::vector<IntersectionRecord> hits = store.QueryEllipse(e);
+    if (cpu_us.size() < cpu_us.capacity()) cpu_us.push_back(ThreadCpuUs() - before);
     found += hits.size();
     benchmark::DoNotOptimize(hits.data());
   }
   state.counters["hits"] = benchmark::Counter(static_cast<double>(found) / state.iterations());
+  if (!cpu_us.empty()) {
+    std::nth_element(cpu_us.begin(), cpu_us.begin() + cpu_us.size() / 2, cpu_us.end());
+    state.counters["median_cpu_us"] = cpu_us[cpu_us.size() / 2];
+  }
 }
 
 void RunEllipses(benchmark::State& state,
@@ -251,17 +313,69 @@ void BM_QueryEllipseCircle100mReadOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_QueryEllipseCircle100mReadOnly)->Unit(benchmark::kMicrosecond);
 
-// Through the aircraft's open path: the ship file of the tiled store
-// (argument: its page size), verified and opened immutable.
-void BM_QueryEllipseCircle100mShip(benchmark::State& state) {
-  RunEllipsesOn(state, ShipStore(static_cast<int>(state.range(0))), kCircle100m, Centres());
+// Through the aircraft's open path: the ship file of the tiled store,
+// verified and opened immutable (arguments: its page size, and the
+// intersection index, store::ShipIndex: 0 none, the file's R-tree, as
+// before the index; 1 positions; 2 descriptors, OpenShipFile's default).
+Store& ShipStoreOf(const benchmark::State& state) {
+  return ShipStore(static_cast<int>(state.range(0)), static_cast<ShipIndex>(state.range(1)));
 }
-BENCHMARK(BM_QueryEllipseCircle100mShip)->Arg(1024)->Arg(4096)->Unit(benchmark::kMicrosecond);
+
+void ShipArgs(benchmark::internal::Benchmark* b) {
+  for (const int page : {1024, 4096}) {
+    for (const int index : {0, 1, 2}) b->Args({page, index});
+  }
+}
+
+void BM_QueryEllipseCircle100mShip(benchmark::State& state) {
+  RunEllipsesOn(state, ShipStoreOf(state), kCircle100m, Centres());
+}
+BENCHMARK(BM_QueryEllipseCircle100mShip)->Apply(ShipArgs)->Unit(benchmark::kMicrosecond);
+
+// Not a timing: every random and track centre's +-100 m query on the 1M
+// ship file through each index against the R-tree path (record ids and
+// positions), so a change of the index is checked at full size too. Fails
+// (SkipWithError) on the first difference.
+void BM_ShipIndexAgreesWithRTree(benchmark::State& state) {
+  const int page = static_cast<int>(state.range(0));
+  const Store& rtree = ShipStore(page, ShipIndex::kNone);
+  std::vector<LonLat> centres = Centres();
+  const std::vector<LonLat> track = Track();
+  centres.insert(centres.end(), track.begin(), track.end());
+  UncertaintyEllipse e;
+  e.covariance_en_m2 = kCircle100m;
+  size_t queries = 0, hits = 0;
+  for (auto _ : state) {
+    for (const ShipIndex index : {ShipIndex::kPositions, ShipIndex::kDescriptors}) {
+      const Store& indexed = ShipStore(page, index);
+      for (const LonLat& c : centres) {
+        e.centre = c;
+        const std::vector<IntersectionRecord> want = rtree.QueryEllipse(e);
+        const std::vector<IntersectionRecord> got = indexed.QueryEllipse(e);
+        bool same = got.size() == want.size();
+        for (size_t k = 0; same && k < got.size(); ++k) {
+          same = got[k].id == want[k].id && got[k].position == want[k].position &&
+                 got[k].ecef_m == want[k].ecef_m &&
+                 got[k].branch_azimuths_deg == want[k].branch_azimuths_deg;
+        }
+        if (!same) {
+          state.SkipWithError("an index query differs from the R-tree path's");
+          return;
+        }
+        ++queries;
+        hits += want.size();
+      }
+    }
+  }
+  state.counters["queries"] = static_cast<double>(queries);
+  state.counters["hits"] = static_cast<double>(hits);
+}
+BENCHMARK(BM_ShipIndexAgreesWithRTree)->Arg(1024)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_QueryEllipseCircle100mShipTrack(benchmark::State& state) {
-  RunEllipsesOn(state, ShipStore(static_cast<int>(state.range(0))), kCircle100m, Track());
+  RunEllipsesOn(state, ShipStoreOf(state), kCircle100m, Track());
 }
-BENCHMARK(BM_QueryEllipseCircle100mShipTrack)->Arg(1024)->Arg(4096)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_QueryEllipseCircle100mShipTrack)->Apply(ShipArgs)->Unit(benchmark::kMicrosecond);
 
 void BM_QueryEllipseCircle100mTrack(benchmark::State& state) {
   RunEllipses(state, kCircle100m, Track());
