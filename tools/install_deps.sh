@@ -16,6 +16,7 @@ packages=(
   parallel
   clang-format
   clang libclang-rt-14-dev  # tools/fuzz.sh: clang with libFuzzer and the sanitizer runtimes
+  slurmctld slurmd slurm-client munge  # tests/slurm: the README's Slurm recipe on a local node
 )
 
 missing=()
