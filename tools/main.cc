@@ -4,10 +4,12 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <functional>
 #include <iostream>
 
+#include "survey/raster/diagnostics.h"
 #include "survey/util/error.h"
 #include "survey/util/process.h"
 
@@ -20,6 +22,11 @@
 int main(int argc, char** argv) {
   using namespace survey::tools;
   survey::KeepLargeBuffersInTheHeap();  // process-wide: belongs to main, not the library
+  // GDAL, PROJ and OpenCV say nothing on stderr: each failure is the one
+  // "survey: error:" line below (SURVEY_LIBRARY_DIAGNOSTICS=1 shows theirs).
+  survey::raster::RouteLibraryDiagnostics(std::getenv("SURVEY_LIBRARY_DIAGNOSTICS")
+                                              ? survey::raster::LibraryDiagnostics::kStderr
+                                              : survey::raster::LibraryDiagnostics::kQuiet);
   CLI::App app{"survey " SURVEY_VERSION
                ": builds road-feature map databases from georeferenced imagery (ARFEM).\n"
                "Exit codes: 0 ok, 1 internal error, 2 usage error, 3 bad input data,\n"

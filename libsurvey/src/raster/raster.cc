@@ -19,9 +19,8 @@ namespace survey::raster {
 void EnsureGdalRegistered() {
   static std::once_flag once;
   std::call_once(once, [] {
+    // Where GDAL's messages go is the program's choice (raster/diagnostics.h).
     GDALAllRegister();
-    // Quiet GDAL's own stderr output: survey reports errors itself.
-    CPLSetErrorHandler(CPLQuietErrorHandler);
   });
 }
 
@@ -327,7 +326,10 @@ void CheckFitsInMemory(const std::string& path, const cv::Size& size) {
 
 Image ReadImage(const std::string& path) { return RasterReader(path).ReadAll(); }
 
-cv::Mat ReadLabelRaster(const std::string& path, GeoRef* georef) {
+cv::Mat ReadLabelRaster(const std::string& path,
+                        GeoRef* georef,
+                        const std::optional<cv::Size>& expected_size,
+                        const std::string& expected_what) {
   EnsureGdalRegistered();
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(StrCat(path, ": no such file"));
@@ -346,6 +348,9 @@ cv::Mat ReadLabelRaster(const std::string& path, GeoRef* georef) {
   }
   const int w = ds->GetRasterXSize();
   const int h = ds->GetRasterYSize();
+  if (expected_size && *expected_size != cv::Size(w, h)) {
+    throw InputError(StrCat(path, ": ", w, "x", h, " labels do not match the ", expected_what));
+  }
   cv::Mat labels(h, w, CV_8UC1);
   CPLErrorReset();
   if (ds->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, w, h, labels.data, w, h, GDT_Byte, 0, 0) !=

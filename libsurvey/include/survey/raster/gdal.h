@@ -5,8 +5,8 @@
 
 namespace survey::raster {
 
-// Registers GDAL's drivers once per process and silences GDAL's own stderr
-// messages (survey reports errors itself). Thread-safe.
+// Registers GDAL's drivers once per process. Thread-safe. Where GDAL's own
+// messages go is the program's choice: raster/diagnostics.h.
 void EnsureGdalRegistered();
 
 // ": <GDAL's last error message>", or "" when there is none; for appending
