@@ -56,6 +56,19 @@ void ForEachGeometry(const std::string& path, const Take& take) {
       if (to_wgs84 && copy->transform(to_wgs84.get()) != OGRERR_NONE) {
         throw InputError(StrCat(path, ": cannot transform a geometry to WGS84"));
       }
+      OGREnvelope box;
+      copy->getEnvelope(&box);
+      if (!(box.MinX >= -180.0 && box.MaxX <= 180.0 && box.MinY >= -90.0 && box.MaxY <= 90.0)) {
+        throw InputError(StrCat(path,
+                                ": feature ",
+                                feature->GetFID(),
+                                ": coordinates (",
+                                box.MinX,
+                                ", ",
+                                box.MinY,
+                                ") are not longitude/latitude: the file names no CRS, or one "
+                                "GDAL cannot read"));
+      }
       take(*copy);
     }
   }

@@ -90,7 +90,7 @@ TEST(BadInput, EveryCaseGetsItsExitCodeOneLineAndLeavesNothing) {
       cases.push_back(c);
     }
   }
-  ASSERT_GE(cases.size(), 190u);
+  ASSERT_GE(cases.size(), 210u);
 
   const std::string image = testing::SynthScene(tmp, "scene", 240, 240);
   const std::string model = testing::TrainSynthModel(tmp, "scene");
@@ -105,6 +105,32 @@ TEST(BadInput, EveryCaseGetsItsExitCodeOneLineAndLeavesNothing) {
   const std::string damaged = tmp.Path("damaged.gpkg");
   DamageIntersectionsPage(db, damaged);
   const std::string plan = std::string(SURVEY_SOURCE_DIR) + "/samples/suburb/flight_plan.json";
+  // A 9-frame recording over the scene, then two copies with a bad first frame.
+  {
+    std::ofstream small(tmp.Path("small_plan.json"));
+    small << R"({"name": "tiny", "seed": 1, "waypoints": [{"lon": -94.55188, "lat": 37.08006},
+      {"lon": -94.55053, "lat": 37.08008}], "altitude_agl_m": 100, "speed_mps": 30,
+      "max_bank_deg": 45, "initial_position_sigma_m": 15, "initial_heading_sigma_deg": 2,
+      "imu": "consumer-mems", "imu_rate_hz": 100, "frame_rate_hz": 2,
+      "camera": {"width_px": 64, "height_px": 48, "hfov_deg": 60, "mount": "nadir"}})";
+  }
+  r = RunSurvey("flight-sim -q --ortho " + image + " --plan " + tmp.Path("small_plan.json") +
+                    " -o " + tmp.Path("recording"),
+                tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string truncated_frame = tmp.Path("frame_truncated"),
+                    garbage_frame = tmp.Path("frame_garbage");
+  for (const std::string& copy : {truncated_frame, garbage_frame}) {
+    fs::copy(tmp.Path("recording"), copy, fs::copy_options::recursive);
+  }
+  {
+    const std::string frame = Slurp(truncated_frame + "/frames/000000.png");
+    ASSERT_GT(frame.size(), 200u);
+    std::ofstream(truncated_frame + "/frames/000000.png", std::ios::binary | std::ios::trunc)
+        << frame.substr(0, 100);
+    std::ofstream(garbage_frame + "/frames/000000.png", std::ios::binary | std::ios::trunc)
+        << "\x89PNG\r\n\x1a\n garbage after the signature";
+  }
   const std::vector<std::string> good = {image, model, db, pred, damaged};
   std::vector<std::string> good_bytes;
   for (const auto& f : good) good_bytes.push_back(Slurp(f));
@@ -124,6 +150,8 @@ TEST(BadInput, EveryCaseGetsItsExitCodeOneLineAndLeavesNothing) {
         {"{pred}", pred},
         {"{damaged}", damaged},
         {"{plan}", plan},
+        {"{truncated_frame}", truncated_frame},
+        {"{garbage_frame}", garbage_frame},
         {"{db}", db}};
     for (const auto& [slot, value] : slots) args = Replace(args, slot, value);
     r = RunSurvey(args, tmp);

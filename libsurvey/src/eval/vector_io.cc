@@ -98,10 +98,11 @@ std::string Describe(const std::string& path, GIntBig fid, const char* field) {
 
 int ReadBranchCount(const std::string& path, OGRFeature& f, int index) {
   const OGRFieldType type = f.GetFieldDefnRef(index)->GetType();
-  if (type == OFTInteger || type == OFTInteger64)
-    return static_cast<int>(f.GetFieldAsInteger64(index));
   std::vector<double> v;
-  if (type == OFTReal) {
+  if (type == OFTInteger || type == OFTInteger64) {
+    // As a double: 1e11 stays out of range rather than wrapping in an int.
+    v = {static_cast<double>(f.GetFieldAsInteger64(index))};
+  } else if (type == OFTReal) {
     v = {f.GetFieldAsDouble(index)};
   } else {
     try {

@@ -518,42 +518,29 @@ Recording ReadRecording(const std::string& dir_name) {
 raster::Image ReadFrame(const Recording& recording, size_t i) {
   SURVEY_CHECK(i < recording.frames.size()) << "frame " << i;
   const std::string path = (fs::path(recording.dir) / recording.frames[i].file).string();
-  cv::Mat pixels;
-  try {
-    pixels = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception&) {
-    pixels.release();
-  }
-  if (pixels.empty()) throw InputError(StrCat(path, ": cannot read the frame (not a PNG?)"));
-  if (pixels.depth() != CV_8U || (pixels.channels() != 4 && pixels.channels() != 3)) {
+  // Through GDAL rather than cv::imread: libpng, called by OpenCV, prints
+  // its own messages about a damaged PNG on stderr; GDAL's PNG driver passes
+  // them to the one diagnostics handler (raster/diagnostics.h). RGBA: the
+  // alpha band is the valid mask (alpha 0 = nodata).
+  raster::RasterReader reader(path);
+  const raster::RasterInfo& info = reader.info();
+  if (info.data_type != "Byte" || info.layout != raster::BandLayout::kRgb) {
     throw InputError(StrCat(path, ": frame must be 8-bit RGBA"));
   }
-  if (pixels.cols != recording.camera.width_px || pixels.rows != recording.camera.height_px) {
+  if (info.width != recording.camera.width_px || info.height != recording.camera.height_px) {
     throw InputError(StrCat(path,
                             ": frame is ",
-                            pixels.cols,
+                            info.width,
                             "x",
-                            pixels.rows,
+                            info.height,
                             ", the camera ",
                             recording.camera.width_px,
                             "x",
                             recording.camera.height_px));
   }
-  raster::Image image;
-  image.layout = raster::BandLayout::kRgb;
+  raster::Image image = reader.ReadAll();
+  image.georef = raster::GeoRef();
   image.gsd_m = 0.0;
-  if (pixels.channels() == 4) {
-    image.colour.create(pixels.size(), CV_8UC3);
-    image.valid.create(pixels.size(), CV_8UC1);
-    cv::Mat outs[] = {image.colour, image.valid};
-    const int from_to[] = {0, 0, 1, 1, 2, 2, 3, 3};
-    cv::mixChannels(&pixels, 1, outs, 2, from_to, 4);
-    // Any alpha > 0 counts as valid, 0 as nodata.
-    cv::threshold(image.valid, image.valid, 0, 255, cv::THRESH_BINARY);
-  } else {
-    image.colour = pixels;
-    image.valid = cv::Mat(pixels.size(), CV_8UC1, cv::Scalar(255));
-  }
   return image;
 }
 

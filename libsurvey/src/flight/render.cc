@@ -41,7 +41,11 @@ FrameRenderer::FrameRenderer(const std::string& ortho_path,
   if (!info.georef.valid) {
     throw InputError(StrCat(ortho_path, ": not georeferenced (frames need the imagery's CRS)"));
   }
-  impl_->georeg = std::make_unique<geo::Georegistration>(info.georef);
+  try {
+    impl_->georeg = std::make_unique<geo::Georegistration>(info.georef);
+  } catch (const InputError& e) {  // e.g. a CRS with no transformation to WGS84
+    throw InputError(StrCat(ortho_path, ": ", e.what()));
+  }
   camera.Check();
   if (!(effects.blur_px >= 0.0 && effects.blur_px <= 10.0 && effects.noise_sigma >= 0.0 &&
         effects.noise_sigma <= 50.0 && effects.brightness_gain > 0.0 &&

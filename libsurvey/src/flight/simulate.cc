@@ -109,7 +109,13 @@ SimulateSummary SimulateFlight(const SimulateOptions& o) {
   if (!info.georef.valid) {
     throw InputError(StrCat(o.ortho, ": not georeferenced (a flight needs the imagery's CRS)"));
   }
-  geo::Georegistration georeg(info.georef);
+  const geo::Georegistration georeg = [&] {
+    try {
+      return geo::Georegistration(info.georef);
+    } catch (const InputError& e) {  // e.g. a CRS with no transformation to WGS84
+      throw InputError(StrCat(o.ortho, ": ", e.what()));
+    }
+  }();
   const geo::Geodetic origin{
       plan.waypoints.at(0).lon_deg, plan.waypoints[0].lat_deg, o.ground_height_m};
   const geo::LocalNed ned(origin);

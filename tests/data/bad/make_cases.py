@@ -14,7 +14,9 @@ hold (the bad file's name unless said otherwise). In the arguments
            roads, an extraction of it, a store holding it),
   {damaged}  a copy of {db} with its intersections' b-tree root page
            overwritten (the test makes it: it needs a real store),
-  {plan}   the sample's flight plan.
+  {plan}   the sample's flight plan,
+  {truncated_frame} {garbage_frame}  copies of a small recording over {image}
+           with its first frame cut short or overwritten (the test makes them).
 Nothing here is copied data: every case is made from scratch, rasters with
 GDAL's Python bindings (python3-gdal, as tools/install_deps.sh installs).
 """
@@ -297,6 +299,64 @@ def main():
           '"coordinates":[-94.55,37.08]}}]}\n')
     case("vector_many_branches.geojson/eval-pred",
          "eval --pred {case} --truth {roads} --report {out}/r.json", 3)
+
+    # --- inputs the libraries complain about (issue 15: one handler for
+    # GDAL's, PROJ's and OpenCV's diagnostics, so stderr has one line) ------
+    case("recipe_unknown_epsg.toml/synth", "synth --recipe {case} --out {out}/scene", 2,
+         "epsg = 999999")
+    write(os.path.join(out, "recipe_unknown_epsg.toml"), "epsg = 999999\n")
+    case("epsg_unknown/synth", "synth --epsg 999999 --out {out}/scene", 2, "epsg = 999999")
+    # A GeoTIFF whose ProjectedCSTypeGeoKey is no EPSG code (327xx has no zone 00).
+    path = os.path.join(out, "raster_unknown_epsg.tif")
+    geotiff(path)
+    with open(path, "rb") as f:
+        data = f.read()
+    key = struct.pack("<4H", 3072, 0, 1, 32615)
+    assert data.count(key) == 1
+    write(path, data.replace(key, struct.pack("<4H", 3072, 0, 1, 32700)))
+    case("raster_unknown_epsg.tif/classify", "classify {case} -m {model} -o {out}/c.tif", 3)
+    case("raster_unknown_epsg.tif/ingest", ingest + "--date 2011-06-01 {case}", 3)
+    case("raster_unknown_epsg.tif/flight-sim", "flight-sim -q --ortho {case} --plan {plan} "
+         "-o {out}/rec", 3)
+    ds = gdal.GetDriverByName("GTiff").Create(os.path.join(out, "raster_local_cs.tif"), 64, 64, 3)
+    ds.SetGeoTransform([0.0, 0.5, 0.0, 0.0, 0.0, -0.5])
+    ds.SetProjection('LOCAL_CS["arbitrary",UNIT["metre",1]]')
+    ds = None
+    case("raster_local_cs.tif/flight-sim", "flight-sim -q --ortho {case} --plan {plan} "
+         "-o {out}/rec", 3)
+    fc = ('{"type":"FeatureCollection",%s"features":[{"type":"Feature","properties":{},'
+          '"geometry":{"type":"%s","coordinates":%s}}]}\n')
+    unknown = '"crs":{"type":"name","properties":{"name":"urn:ogc:def:crs:EPSG::999999"}},'
+    line = "[[362010,4104990],[362200,4104800]]"
+    polygon = "[[[362000,4104000],[363000,4104000],[363000,4105000],[362000,4104000]]]"
+    write(os.path.join(out, "vector_unknown_crs.geojson"), fc % (unknown, "LineString", line))
+    write(os.path.join(out, "polygon_unknown_crs.geojson"), fc % (unknown, "Polygon", polygon))
+    write(os.path.join(out, "vector_metres.geojson"), fc % ("", "LineString", line))
+    write(os.path.join(out, "polygon_metres.geojson"), fc % ("", "Polygon", polygon))
+    ship = "ship -q --latest --db {db} -o {out}/s.gpkg "
+    for name in ["vector_unknown_crs.geojson", "vector_metres.geojson"]:
+        case(name + "/ship-corridor", ship + "--corridor {case} --buffer-m 50", 3)
+    for name in ["polygon_unknown_crs.geojson", "polygon_metres.geojson"]:
+        case(name + "/ship-polygon", ship + "--polygon {case}", 3)
+    case("vector_unknown_crs.geojson/eval-pred",
+         "eval --pred {case} --truth {roads} --report {out}/r.json", 3)
+    case("vector_unknown_crs.geojson/train",
+         "train -i {image} --vector-labels {case} -o {out}/m.yml", 3)
+    # Frames of a recording the test makes: one cut short, one not a PNG
+    # past its signature (libpng itself prints these unless GDAL reads them).
+    case("frame_truncated/navigate", "navigate --quiet --no-report --db {db} --frames "
+         "{truncated_frame} --out {out}/nav", 3, "000000.png")
+    case("frame_garbage/navigate", "navigate --quiet --no-report --db {db} --frames "
+         "{garbage_frame} --out {out}/nav", 3, "000000.png")
+
+    # --- eval branch counts out of range -------------------------------------
+    for name, value in [("vector_branches_negative.geojson", "-3"),
+                        ("vector_branches_huge.geojson", "99999999999")]:
+        write(os.path.join(out, name),
+              '{"type":"FeatureCollection","features":[{"type":"Feature","id":7,'
+              '"properties":{"n_branches":' + value + '},"geometry":{"type":"Point",'
+              '"coordinates":[-94.55,37.08]}}]}\n')
+        case(name + "/eval-pred", "eval --pred {case} --truth {roads} --report {out}/r.json", 3)
 
     with open(os.path.join(out, "cases.tsv"), "w") as f:
         for name, args, code, fragment in cases:
