@@ -28,10 +28,13 @@ inline std::string Slurp(const std::string& path) {
 }
 
 // Runs `survey ARGS` (SURVEY_BINARY), capturing stdout and stderr through
-// files in `tmp`.
-inline CliResult RunSurvey(const std::string& args, const TempDir& tmp) {
+// files in `tmp`; `shell_prefix` runs first in the same shell (e.g. a ulimit).
+inline CliResult RunSurvey(const std::string& args,
+                           const TempDir& tmp,
+                           const std::string& shell_prefix = "") {
   const std::string out = tmp.Path("stdout.txt"), err = tmp.Path("stderr.txt");
-  const std::string cmd = std::string(SURVEY_BINARY) + " " + args + " >" + out + " 2>" + err;
+  const std::string cmd =
+      shell_prefix + std::string(SURVEY_BINARY) + " " + args + " >" + out + " 2>" + err;
   const int status = std::system(cmd.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

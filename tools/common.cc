@@ -76,20 +76,13 @@ raster::Image ReadInputImage(const std::string& path,
 cv::Mat ReadAlignedLabels(const std::string& labels_path,
                           const std::string& image_path,
                           const ReadWindow& window) {
-  cv::Mat full = raster::ReadLabelRaster(labels_path);
-  if (full.size() != window.raster) {
-    throw InputError(StrCat(labels_path,
-                            ": ",
-                            full.cols,
-                            "x",
-                            full.rows,
-                            " labels do not match the ",
-                            window.raster.width,
-                            "x",
-                            window.raster.height,
-                            " image ",
-                            image_path));
-  }
+  // The size check comes before the read: a 100000 x 100000 truth raster
+  // is refused, not allocated.
+  const cv::Mat full = raster::ReadLabelRaster(
+      labels_path,
+      nullptr,
+      window.raster,
+      StrCat(window.raster.width, "x", window.raster.height, " image ", image_path));
   return full(window.rect).clone();
 }
 

@@ -1,4 +1,5 @@
 // Runs the real `survey` binary: exit codes, one-line errors, outputs.
+#include <gdal_priv.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -208,6 +209,41 @@ TEST(Cli, BadInputGetsOneLineAndExitThree) {
       tmp);
   EXPECT_EQ(r.exit_code, 3);
   ExpectOneErrorLine(r, "--gsd");
+}
+
+// A 100000 x 100000 label raster (10 GB of labels, a few kB as a sparse
+// tiled GeoTIFF) for a 256 x 128 image: refused for its size before any
+// pixel is allocated. Under a 3 GB address-space limit, so that reading it
+// first fails (exit 1, out of memory) instead of filling this machine's RAM.
+TEST(Cli, HugeLabelRasterIsRefusedBeforeItIsRead) {
+  testing::TempDir tmp;
+  WriteStripes(tmp);
+  ASSERT_EQ(TrainStripes(tmp).exit_code, 0);
+  {
+    const char* options[] = {"SPARSE_OK=TRUE", "TILED=YES", nullptr};
+    GDALDataset* ds = GetGDALDriverManager()->GetDriverByName("GTiff")->Create(
+        tmp.Path("huge_labels.tif").c_str(),
+        100000,
+        100000,
+        1,
+        GDT_Byte,
+        const_cast<char**>(options));
+    ASSERT_NE(ds, nullptr);
+    GDALClose(ds);
+  }
+  const std::string limit = "ulimit -v 3000000; ";
+  Result r = RunSurvey("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("huge_labels.tif") +
+                           " -o " + tmp.Path("m2.yml"),
+                       tmp,
+                       limit);
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  ExpectOneErrorLine(r, "100000x100000 labels do not match the 256x128 image");
+  r = RunSurvey("classify " + tmp.Path("rgb.tif") + " -m " + tmp.Path("m.yml") + " -o " +
+                    tmp.Path("c.tif") + " --truth " + tmp.Path("huge_labels.tif"),
+                tmp,
+                limit);
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  ExpectOneErrorLine(r, "100000x100000 labels do not match the 256x128 image");
 }
 
 TEST(Cli, ModelForAnotherBandLayoutIsRefused) {

@@ -118,7 +118,12 @@ void MapToLayout(Image* image, BandLayout to);
 Image ReadImage(const std::string& path);
 
 // Reads a single-band 8-bit raster (a label raster) whole. Throws InputError.
-cv::Mat ReadLabelRaster(const std::string& path, GeoRef* georef = nullptr);
+// With `expected_size`, a raster of another size is refused before any pixel
+// is read or allocated: "PATH: WxH labels do not match the <expected_what>".
+cv::Mat ReadLabelRaster(const std::string& path,
+                        GeoRef* georef = nullptr,
+                        const std::optional<cv::Size>& expected_size = std::nullopt,
+                        const std::string& expected_what = "");
 
 struct WriteOptions {
   std::optional<double> nodata;  // written as the band's nodata value
