@@ -5,6 +5,7 @@
 // -wal or -shm behind.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sqlite3.h>
 #include <sys/mount.h>
 
 #include <cerrno>
@@ -127,6 +128,86 @@ TEST_F(Concurrency, ReadVerbsLeaveNoWalOrShm) {
     }
     EXPECT_TRUE(Slurp(db) == before) << args << " changed the store";
   }
+}
+
+// The read-only verbs while an ingest writes the store: each reads it
+// (busy timeout, WAL), none removes the writer's -wal or -shm under it, the
+// ingest completes with the content of an undisturbed one, and once both
+// are done nothing is left beside the store.
+TEST_F(Concurrency, ReadVerbsDuringAWriteLeaveNoWalOrShmAndDoNotDisturbIt) {
+  const std::string reference = tmp_.Path("reference.gpkg");
+  ASSERT_EQ(RunSurvey(Ingest(reference, "a"), tmp_).exit_code, 0);
+  const std::string db = tmp_.Path("written.gpkg");
+  testing::ProgressChild writer(Ingest(db, "a", /*quiet=*/false));
+  // Three rounds of reads, at 2, 12 and 24 of the 56 tiles committed.
+  int reads = 0;
+  for (const int tiles : {2, 12, 24}) {
+    const int done = writer.WaitForTiles("ingest: ", tiles);
+    ASSERT_GE(done, tiles) << writer.err();
+    EXPECT_LT(done, 56) << "the ingest ended before the reads";
+    for (const std::string& args :
+         {"info --db " + db,
+          "query --db " + db + " --bbox -180 -90 180 90 -o " + tmp_.Path("q.geojson"),
+          "export-geojson --db " + db + " -o " + tmp_.Path("e.geojson")}) {
+      const Result r = RunSurvey(args, tmp_);
+      EXPECT_EQ(r.exit_code, 0) << args << ": " << r.err;
+      ++reads;
+    }
+  }
+  const int status = writer.Wait();
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << writer.err();
+  for (const char* suffix : {"-wal", "-shm", ".lock"}) {
+    EXPECT_FALSE(fs::exists(db + suffix)) << db << suffix << " left after " << reads << " reads";
+  }
+  EXPECT_EQ(testing::StoreContent(db, "a"), testing::StoreContent(reference, "a"));
+  store::Store st(db, store::OpenMode::kReadOnly);
+  EXPECT_TRUE(st.CheckIntegrity().empty());
+}
+
+// A store with changes still in its -wal (its writer was killed, or it was
+// copied with its -wal) on a read-only file system without a -shm: SQLite
+// cannot read it there, so the read verbs exit 3 with one line naming the
+// -wal and what to do; the same pair with the -shm beside it is read.
+TEST_F(Concurrency, AStoreWithAWalInAFolderTheyCannotWriteIsNamed) {
+  const std::string db = tmp_.Path("source.gpkg");
+  ASSERT_EQ(RunSurvey(Ingest(db, "a"), tmp_).exit_code, 0);
+  testing::TmpfsDisk disk(tmp_.Path("ro"), 16 << 20);
+  if (!disk.mounted()) GTEST_SKIP() << disk.reason();
+  const std::string ro = disk.dir() + "/source.gpkg", with_shm = disk.dir() + "/shm.gpkg";
+  {
+    // A write left in the -wal: copied while the writing connection is open
+    // (its close would checkpoint and remove the -wal).
+    sqlite3* writer = nullptr;
+    ASSERT_EQ(sqlite3_open(db.c_str(), &writer), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(writer,
+                           "PRAGMA journal_mode=WAL; CREATE TABLE wal_probe(x); "
+                           "DROP TABLE wal_probe;",
+                           nullptr,
+                           nullptr,
+                           nullptr),
+              SQLITE_OK)
+        << sqlite3_errmsg(writer);
+    ASSERT_TRUE(fs::exists(db + "-wal"));
+    for (const std::string& copy : {ro, with_shm}) {
+      fs::copy_file(db, copy);
+      fs::copy_file(db + "-wal", copy + "-wal");
+    }
+    fs::copy_file(db + "-shm", with_shm + "-shm");
+    sqlite3_close(writer);
+  }
+  ASSERT_EQ(::mount(nullptr, disk.dir().c_str(), nullptr, MS_REMOUNT | MS_RDONLY, nullptr), 0)
+      << std::strerror(errno);
+  for (const std::string& args :
+       {"info --db " + ro,
+        "query --db " + ro + " --bbox -180 -90 180 90 -o " + tmp_.Path("q.geojson"),
+        "export-geojson --db " + ro + " -o " + tmp_.Path("e.geojson")}) {
+    const Result r = RunSurvey(args, tmp_);
+    EXPECT_EQ(r.exit_code, 3) << args << ": " << r.err;
+    testing::ExpectOneErrorLine(r, ro + ": holds changes in " + ro + "-wal");
+  }
+  const Result r = RunSurvey("info --db " + with_shm, tmp_);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"a\""), std::string::npos) << r.out;
 }
 
 // A store on a read-only file system (a DVD, a read-only share, a folder
