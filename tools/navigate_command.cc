@@ -85,6 +85,17 @@ void WriteFile(const fs::path& path, const std::string& text) {
   WriteTextOutput(path.string(), text);
 }
 
+// Removes `dir` on the way out of a failing verb if the verb made it, so a
+// failure leaves no output folder behind.
+struct RemoveIfMade {
+  std::string dir;
+  bool made = false, done = false;
+  ~RemoveIfMade() {
+    std::error_code ignored;
+    if (made && !done) fs::remove_all(dir, ignored);
+  }
+};
+
 }  // namespace
 
 CLI::App* AddNavigateCommand(CLI::App& app, NavigateOptions* o) {
@@ -219,6 +230,9 @@ int RunNavigate(const NavigateOptions& o) {
   const double ground_down = meta.GroundDownM();
   nav::Navigator navigator(store, ned, model, rec.camera, ground_down, initial, p0, options);
 
+  // A failure from here on (an unreadable frame, a full disk) removes the
+  // output folder if this run made it.
+  RemoveIfMade cleanup{o.out_dir, !fs::exists(o.out_dir)};
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
   if (ec) throw OutputError(o.out_dir + ": cannot create: " + ec.message());
@@ -435,6 +449,7 @@ int RunNavigate(const NavigateOptions& o) {
   w.EndObject();
   const std::string summary = w.str() + "\n";
   WriteFile(fs::path(o.out_dir) / "summary.json", summary);
+  cleanup.done = true;  // the plots below are optional: their failure is a note
 
   if (o.report) {
     const std::string script = FindReportScript();
@@ -521,14 +536,7 @@ int RunFly(const FlyOptions& o) {
   }
   // A failure from here on (an unreadable --ortho, a full disk) removes the
   // output folder if this run made it: nothing is left behind.
-  struct RemoveIfMade {
-    std::string dir;
-    bool made = false, done = false;
-    ~RemoveIfMade() {
-      std::error_code ignored;
-      if (made && !done) fs::remove_all(dir, ignored);
-    }
-  } cleanup{n.out_dir, !fs::exists(n.out_dir)};
+  RemoveIfMade cleanup{n.out_dir, !fs::exists(n.out_dir)};
   std::error_code ec;
   fs::create_directories(n.out_dir, ec);
   if (ec) throw OutputError(n.out_dir + ": cannot create: " + ec.message());
