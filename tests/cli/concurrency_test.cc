@@ -12,6 +12,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "survey/store/store.h"
 #include "survey/store/writer_lock.h"
@@ -43,6 +45,12 @@ class Concurrency : public ::testing::Test {
     return std::string("ingest ") + (quiet ? "--quiet " : "") +
            "--threads 1 --tile-size 128 --db " + db + " --survey " + survey +
            " --date 2011-06-01 --model " + model_ + " " + image_;
+  }
+  // The read-only verbs, each reading all of `db`.
+  std::vector<std::string> ReadVerbs(const std::string& db) const {
+    return {"info --db " + db,
+            "query --db " + db + " --bbox -180 -90 180 90 -o " + tmp_.Path("q.geojson"),
+            "export-geojson --db " + db + " -o " + tmp_.Path("e.geojson")};
   }
   testing::TempDir tmp_;
   std::string image_, model_;
@@ -117,10 +125,7 @@ TEST_F(Concurrency, ReadVerbsLeaveNoWalOrShm) {
   const std::string db = tmp_.Path("read.gpkg");
   ASSERT_EQ(RunSurvey(Ingest(db, "a"), tmp_).exit_code, 0);
   const std::string before = Slurp(db);
-  for (const std::string& args :
-       {"info --db " + db,
-        "query --db " + db + " --bbox -180 -90 180 90 -o " + tmp_.Path("q.geojson"),
-        "export-geojson --db " + db + " -o " + tmp_.Path("e.geojson")}) {
+  for (const std::string& args : ReadVerbs(db)) {
     const Result r = RunSurvey(args, tmp_);
     EXPECT_EQ(r.exit_code, 0) << args << ": " << r.err;
     for (const char* suffix : {"-wal", "-shm", ".lock"}) {
@@ -145,10 +150,7 @@ TEST_F(Concurrency, ReadVerbsDuringAWriteLeaveNoWalOrShmAndDoNotDisturbIt) {
     const int done = writer.WaitForTiles("ingest: ", tiles);
     ASSERT_GE(done, tiles) << writer.err();
     EXPECT_LT(done, 56) << "the ingest ended before the reads";
-    for (const std::string& args :
-         {"info --db " + db,
-          "query --db " + db + " --bbox -180 -90 180 90 -o " + tmp_.Path("q.geojson"),
-          "export-geojson --db " + db + " -o " + tmp_.Path("e.geojson")}) {
+    for (const std::string& args : ReadVerbs(db)) {
       const Result r = RunSurvey(args, tmp_);
       EXPECT_EQ(r.exit_code, 0) << args << ": " << r.err;
       ++reads;
@@ -197,10 +199,7 @@ TEST_F(Concurrency, AStoreWithAWalInAFolderTheyCannotWriteIsNamed) {
   }
   ASSERT_EQ(::mount(nullptr, disk.dir().c_str(), nullptr, MS_REMOUNT | MS_RDONLY, nullptr), 0)
       << std::strerror(errno);
-  for (const std::string& args :
-       {"info --db " + ro,
-        "query --db " + ro + " --bbox -180 -90 180 90 -o " + tmp_.Path("q.geojson"),
-        "export-geojson --db " + ro + " -o " + tmp_.Path("e.geojson")}) {
+  for (const std::string& args : ReadVerbs(ro)) {
     const Result r = RunSurvey(args, tmp_);
     EXPECT_EQ(r.exit_code, 3) << args << ": " << r.err;
     testing::ExpectOneErrorLine(r, ro + ": holds changes in " + ro + "-wal");
