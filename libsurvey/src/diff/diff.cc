@@ -586,25 +586,36 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
         }
         return true;
       };
+  // One side of the diff for an intersection without a counterpart: its own
+  // survey (where it was extracted) and the other one, as words for the
+  // reasons, whether each has coverage stored, and what the intersection is
+  // when the other survey's pixels show it gone.
+  struct Side {
+    const char* own;    // "older" or "newer"
+    const char* other;  // the other survey
+    bool own_assumed, other_assumed;
+    Kind gone;           // removed (older feature) or added (newer)
+    const char* branch;  // the change when a branch is gone in the other survey
+  };
   // An intersection of one survey without a counterpart where the other
   // survey's pixels still show a junction (`arms` >= 3 road arms): not
   // extracted there. Changed when one of its branches is clearly gone in the
   // other survey (the kind of change from the arm count), else not observed.
   // Returns false when the evidence does not decide (a branch gone but no
   // fewer arms than branches): the caller's other rules then apply.
-  auto JudgeUnextracted = [&](const std::vector<double>& az,
-                              const Vec2& p,
-                              auto seen,
-                              int arms,
-                              const char* other,
-                              Change* c) {
+  auto judge_unextracted = [&](const std::vector<double>& az,
+                               const Vec2& p,
+                               auto seen,
+                               int arms,
+                               const Side& side,
+                               Change* c) {
     int gone = 0;
     for (double b : az) gone += BranchGone(p, b, seen, o.road_evidence_pct);
     const int n = static_cast<int>(az.size());
     if (gone == 0) {
       c->kind = Kind::kNotObserved;
       c->reason = StrCat("the ",
-                         other,
+                         side.other,
                          " survey's road pixels show a junction of ",
                          arms,
                          " arms here; not extracted there");
@@ -612,10 +623,9 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     }
     if (arms >= n) return false;
     c->kind = Kind::kChanged;
-    const bool older = std::string(other) == "newer";  // c is the older survey's feature
-    c->change = older ? "branch_lost" : "branch_added";
+    c->change = side.branch;
     c->reason = StrCat("not extracted in the ",
-                       other,
+                       side.other,
                        " survey, whose road pixels show ",
                        arms,
                        " arms here with ",
@@ -625,6 +635,49 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
                        " branches gone");
     return true;
   };
+  // The kind of an intersection at p (branch azimuths az, in the older
+  // survey's frame) that has no counterpart in the other survey: not
+  // observed where the other survey did not see it, or shows road pixels
+  // along every branch, or where its own survey shows no road along a branch
+  // (an artefact); changed or not observed where the other survey's pixels
+  // still show a junction; not observed where a branch runs off the other
+  // survey's pixels; else gone (removed or added).
+  auto judge_unmatched = [&](const Vec2& p,
+                             const std::vector<double>& az,
+                             auto seen_other,
+                             auto seen_own,
+                             const Side& side,
+                             Change* c) {
+    if (!seen_other(p).covered) {
+      c->kind = Kind::kNotObserved;
+      c->reason = side.other_assumed
+                      ? StrCat("no tile coverage stored for the ", side.other, " survey")
+                      : StrCat("no usable pixels in the ", side.other, " survey");
+    } else if (branches_seen(p, az, seen_other) && !branch_off(p, az, seen_other)) {
+      c->kind = Kind::kNotObserved;
+      c->reason = StrCat(
+          "road pixels along every branch in the ", side.other, " survey; not extracted there");
+    } else if (!side.own_assumed && !branches_seen(p, az, seen_own, 2)) {
+      c->kind = Kind::kNotObserved;
+      c->reason = StrCat("a branch without road pixels in the ",
+                         side.own,
+                         " survey itself: an extraction artefact");
+    } else if (const int arms = RoadArms(p, seen_other, o.road_evidence_pct);
+               arms >= 3 && judge_unextracted(az, p, seen_other, arms, side, c)) {
+      // A junction is still there in the other survey's pixels, not
+      // extracted: changed where it shows fewer arms, one of its
+      // branches clearly gone, else not observed.
+    } else if (branch_off(p, az, seen_other)) {
+      c->kind = Kind::kNotObserved;
+      c->reason = StrCat("a branch runs off the ", side.other, " survey's usable pixels");
+    } else {
+      c->kind = side.gone;
+    }
+  };
+  const Side older_side{
+      "older", "newer", from_seen.assumed(), to_seen_own.assumed(), Kind::kRemoved, "branch_lost"};
+  const Side newer_side{
+      "newer", "older", to_seen_own.assumed(), from_seen.assumed(), Kind::kAdded, "branch_added"};
   for (size_t i = 0; i < from_pts.size(); ++i) {
     if (from_used[i]) continue;
     const auto& fr = from.intersections[i];
@@ -632,30 +685,7 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     c.from_id = fr.id;
     c.geometry = Geometry(fr);
     c.from_branches = fr.n_branches();
-    if (!seen_new(from_pts[i]).covered) {
-      c.kind = Kind::kNotObserved;
-      c.reason = to_seen_own.assumed() ? "no tile coverage stored for the newer survey"
-                                       : "no usable pixels in the newer survey";
-    } else if (branches_seen(from_pts[i], fr.branch_azimuths_deg, seen_new) &&
-               !branch_off(from_pts[i], fr.branch_azimuths_deg, seen_new)) {
-      c.kind = Kind::kNotObserved;
-      c.reason = "road pixels along every branch in the newer survey; not extracted there";
-    } else if (!from_seen.assumed() &&
-               !branches_seen(from_pts[i], fr.branch_azimuths_deg, seen_old, 2)) {
-      c.kind = Kind::kNotObserved;
-      c.reason = "a branch without road pixels in the older survey itself: an extraction artefact";
-    } else if (const int arms = RoadArms(from_pts[i], seen_new, o.road_evidence_pct);
-               arms >= 3 &&
-               JudgeUnextracted(fr.branch_azimuths_deg, from_pts[i], seen_new, arms, "newer", &c)) {
-      // A junction is still there in the newer survey's pixels, not
-      // extracted: changed where it shows fewer arms, one of its branches
-      // clearly gone, else not observed.
-    } else if (branch_off(from_pts[i], fr.branch_azimuths_deg, seen_new)) {
-      c.kind = Kind::kNotObserved;
-      c.reason = "a branch runs off the newer survey's usable pixels";
-    } else {
-      c.kind = Kind::kRemoved;
-    }
+    judge_unmatched(from_pts[i], fr.branch_azimuths_deg, seen_new, seen_old, older_side, &c);
     result.changes.push_back(std::move(c));
   }
   for (size_t k = 0; k < to_pts.size(); ++k) {
@@ -665,25 +695,7 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     c.to_id = tr.id;
     c.geometry = Geometry(tr);
     c.to_branches = tr.n_branches();
-    if (!seen_old(to_pts[k]).covered) {
-      c.kind = Kind::kNotObserved;
-      c.reason = from_seen.assumed() ? "no tile coverage stored for the older survey"
-                                     : "no usable pixels in the older survey";
-    } else if (branches_seen(to_pts[k], to_az[k], seen_old) &&
-               !branch_off(to_pts[k], to_az[k], seen_old)) {
-      c.kind = Kind::kNotObserved;
-      c.reason = "road pixels along every branch in the older survey; not extracted there";
-    } else if (!to_seen_own.assumed() && !branches_seen(to_pts[k], to_az[k], seen_new, 2)) {
-      c.kind = Kind::kNotObserved;
-      c.reason = "a branch without road pixels in the newer survey itself: an extraction artefact";
-    } else if (const int arms = RoadArms(to_pts[k], seen_old, o.road_evidence_pct);
-               arms >= 3 && JudgeUnextracted(to_az[k], to_pts[k], seen_old, arms, "older", &c)) {
-    } else if (branch_off(to_pts[k], to_az[k], seen_old)) {
-      c.kind = Kind::kNotObserved;
-      c.reason = "a branch runs off the older survey's usable pixels";
-    } else {
-      c.kind = Kind::kAdded;
-    }
+    judge_unmatched(to_pts[k], to_az[k], seen_old, seen_new, newer_side, &c);
     result.changes.push_back(std::move(c));
   }
 
