@@ -109,8 +109,12 @@ class CoverageLookup {
 // (a road-like roof built over a removed street holds two).
 constexpr double kBranchSamplesM[] = {12.0, 18.0, 24.0, 30.0};
 struct BranchView {
-  bool covered = false;
+  bool covered = false;  // a sample seen
   bool road = false;
+  int seen = 0;  // samples seen
+  // Clearly without the road: three samples seen and not road (samples the
+  // survey did not see are no evidence either way).
+  bool absent() const { return seen >= 3 && !road; }
 };
 template <typename SeenFn>
 BranchView LookAlong(const Vec2& p,
@@ -122,10 +126,13 @@ BranchView LookAlong(const Vec2& p,
   int road = 0;
   for (double d : kBranchSamplesM) {
     const Seen s = seen(Vec2(p + Direction(azimuth_deg) * d));
-    v.covered = v.covered || s.covered;
+    v.seen += s.covered;
     road += s.covered && s.road_pct >= road_evidence_pct;
   }
-  v.road = road >= min_road_samples;
+  v.covered = v.seen > 0;
+  // Road: min_road_samples of the four, or every sample seen when at least
+  // two were (a branch half in an unseen patch is not gone for that).
+  v.road = road >= min_road_samples || (road == v.seen && road >= 2);
   return v;
 }
 
@@ -475,6 +482,36 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     return out;
   };
 
+  // Road matching first: the intersections' rules look at its result.
+  const double cell_m = std::max(4.0 * o.road_buffer_m, 10.0);
+  const eval::SegmentIndex from_index(from_lines, cell_m), to_index(to_lines, cell_m);
+  std::vector<RoadMatch> from_match(from_lines.size()), to_match(to_lines.size());
+  for (size_t i = 0; i < from_lines.size(); ++i)
+    from_match[i] = MatchRoad(from_lines[i], to_index, o, seen_new);
+  for (size_t k = 0; k < to_lines.size(); ++k)
+    to_match[k] = MatchRoad(to_lines[k], from_index, o, seen_old);
+  // The stretches of road each survey has and the other does not (of roads
+  // the road rules call changed, removed or added: at least
+  // min_change_length_m gone), as an index: a junction's branch is lost or
+  // gained only along such a stretch of its own survey's roads.
+  auto gone_index = [&](const std::vector<RoadMatch>& matches) {
+    std::vector<eval::Polyline> parts;
+    for (const RoadMatch& m : matches) {
+      if (m.gone_m < o.min_change_length_m) continue;
+      parts.insert(parts.end(), m.gone_parts.begin(), m.gone_parts.end());
+    }
+    return eval::SegmentIndex(parts, cell_m);
+  };
+  const eval::SegmentIndex from_gone = gone_index(from_match), to_gone = gone_index(to_match);
+  // A branch at p along a changed stretch of `gone`: two of its samples
+  // within road_buffer_m of it.
+  auto on_gone_road = [&](const Vec2& p, double azimuth_deg, const eval::SegmentIndex& gone) {
+    int near = 0;
+    for (double d : kBranchSamplesM)
+      near += gone.Nearest(Vec2(p + Direction(azimuth_deg) * d), o.road_buffer_m).found;
+    return near >= 2;
+  };
+
   // 2. Intersections.
   std::vector<std::vector<double>> to_az(to.intersections.size());
   for (size_t k = 0; k < to_az.size(); ++k) {
@@ -533,34 +570,43 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
                                                    : "branch_angles";
       // Each branch without a counterpart is looked at in the other survey:
       // not seen there (not_observed), road pixels there (not extracted, so
-      // no change), else a real change.
-      int unseen = 0, confirmed = 0;
+      // no change), no road there but the road along it matched in the
+      // other survey's network (the junction extracted differently, no
+      // change), else a real change.
+      int unseen = 0, confirmed = 0, roads_matched = 0;
       auto weigh = [&](const std::vector<double>& mine,
                        const std::vector<double>& other,
                        const Vec2& p,
-                       auto seen) {
+                       auto seen,
+                       const eval::SegmentIndex& own_gone) {
         for (double az : mine) {
           bool paired = false;
           for (double b : other)
             paired = paired || ingest::AngleDiffDeg(az, b) <= o.max_azimuth_diff_deg;
           if (paired) continue;
           const BranchView v = LookAlong(p, az, seen, o.road_evidence_pct);
-          if (!v.covered) {
+          if (v.road) continue;
+          if (!v.absent()) {
             ++unseen;
-          } else if (!v.road) {
+          } else if (on_gone_road(p, az, own_gone)) {
             ++confirmed;
+          } else {
+            ++roads_matched;
           }
         }
       };
-      weigh(fr.branch_azimuths_deg, to_az[k], from_pts[i], seen_new);
-      weigh(to_az[k], fr.branch_azimuths_deg, to_pts[k], seen_old);
+      weigh(fr.branch_azimuths_deg, to_az[k], from_pts[i], seen_new, from_gone);
+      weigh(to_az[k], fr.branch_azimuths_deg, to_pts[k], seen_old, to_gone);
       if (confirmed == 0) {
         c.kind = unseen > 0 ? Kind::kNotObserved : Kind::kUnchanged;
         c.reason = unseen > 0 && (to_seen_own.assumed() || from_seen.assumed())
                        ? "no tile coverage stored: the unpaired branches cannot be judged"
                    : unseen > 0 ? "a branch runs where the other survey has no usable pixels"
-                                : "the branches differ but the other survey shows road pixels "
-                                  "along the unpaired branches: not extracted there";
+                   : roads_matched > 0
+                       ? "the branches differ but no road is gone or new along the unpaired "
+                         "ones: the junction extracted differently"
+                       : "the branches differ but the other survey shows road pixels "
+                         "along the unpaired branches: not extracted there";
       }
     }
     result.changes.push_back(std::move(c));
@@ -594,8 +640,9 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     const char* own;    // "older" or "newer"
     const char* other;  // the other survey
     bool own_assumed, other_assumed;
-    Kind gone;           // removed (older feature) or added (newer)
-    const char* branch;  // the change when a branch is gone in the other survey
+    Kind gone;                           // removed (older feature) or added (newer)
+    const char* branch;                  // the change when a branch is gone in the other survey
+    const eval::SegmentIndex* own_gone;  // the own survey's roads the other lacks
   };
   // An intersection of one survey without a counterpart where the other
   // survey's pixels still show a junction (`arms` >= 3 road arms): not
@@ -610,7 +657,8 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
                                const Side& side,
                                Change* c) {
     int gone = 0;
-    for (double b : az) gone += BranchGone(p, b, seen, o.road_evidence_pct);
+    for (double b : az)
+      gone += BranchGone(p, b, seen, o.road_evidence_pct) && on_gone_road(p, b, *side.own_gone);
     const int n = static_cast<int>(az.size());
     if (gone == 0) {
       c->kind = Kind::kNotObserved;
@@ -670,14 +718,34 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     } else if (branch_off(p, az, seen_other)) {
       c->kind = Kind::kNotObserved;
       c->reason = StrCat("a branch runs off the ", side.other, " survey's usable pixels");
+    } else if (std::none_of(az.begin(), az.end(), [&](double b) {
+                 return on_gone_road(p, b, *side.own_gone);
+               })) {
+      // No road of its own survey gone along any branch: the roads there
+      // are the same in both networks; the junction was extracted
+      // differently (displaced, a branch traced astray).
+      c->kind = Kind::kNotObserved;
+      c->reason = StrCat("no road along its branches is missing from the ",
+                         side.other,
+                         " survey's network: the junction extracted differently there");
     } else {
       c->kind = side.gone;
     }
   };
-  const Side older_side{
-      "older", "newer", from_seen.assumed(), to_seen_own.assumed(), Kind::kRemoved, "branch_lost"};
-  const Side newer_side{
-      "newer", "older", to_seen_own.assumed(), from_seen.assumed(), Kind::kAdded, "branch_added"};
+  const Side older_side{"older",
+                        "newer",
+                        from_seen.assumed(),
+                        to_seen_own.assumed(),
+                        Kind::kRemoved,
+                        "branch_lost",
+                        &from_gone};
+  const Side newer_side{"newer",
+                        "older",
+                        to_seen_own.assumed(),
+                        from_seen.assumed(),
+                        Kind::kAdded,
+                        "branch_added",
+                        &to_gone};
   for (size_t i = 0; i < from_pts.size(); ++i) {
     if (from_used[i]) continue;
     const auto& fr = from.intersections[i];
@@ -699,14 +767,7 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     result.changes.push_back(std::move(c));
   }
 
-  // 3. Roads.
-  const double cell_m = std::max(4.0 * o.road_buffer_m, 10.0);
-  const eval::SegmentIndex from_index(from_lines, cell_m), to_index(to_lines, cell_m);
-  std::vector<RoadMatch> from_match(from_lines.size()), to_match(to_lines.size());
-  for (size_t i = 0; i < from_lines.size(); ++i)
-    from_match[i] = MatchRoad(from_lines[i], to_index, o, seen_new);
-  for (size_t k = 0; k < to_lines.size(); ++k)
-    to_match[k] = MatchRoad(to_lines[k], from_index, o, seen_old);
+  // 3. Roads (matched above).
   auto share = [](const RoadMatch& m) { return m.total_m > 0 ? m.matched_m / m.total_m : 1.0; };
   // A road "changed" in shape: a real unmatched stretch, with a counterpart.
   auto real_change = [&](const RoadMatch& m) {
