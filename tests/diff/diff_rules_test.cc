@@ -152,3 +152,63 @@ TEST(DiffRules, NodataAndRoadPixelsAreNotRemoval) {
 
 }  // namespace
 }  // namespace survey::diff
+
+namespace survey::diff {
+namespace {
+
+// A junction the newer survey extracted 12 m off, with a branch traced
+// astray (a crosswalk breaking the road pixels, seed 31): no road of the
+// newer network is missing from the older one along its branches, so it is
+// not an added junction.
+TEST(DiffRules, JunctionExtractedElsewhereIsNotAdded) {
+  const std::vector<Vec2> main_street = {{-150, 0}, {150, 0}}, south = {{0, 0}, {0, -150}};
+  SurveyData from, to;
+  from.survey.name = "old";
+  to.survey.name = "new";
+  from.intersections = {Junction(1, 0, 0, {90, 180, 270})};
+  to.intersections = {Junction(11, 12, 0, {90, 160, 270})};
+  from.roads = {Road(1, main_street), Road(2, south)};
+  // The stray branch's piece of road is short (under min_change_length_m).
+  to.roads = {Road(11, main_street), Road(12, south), Road(13, {{12, 0}, {16, -11}})};
+  // The newer survey's pixels along the stray branch are road-like (what
+  // the tracing followed), its network has only the short piece.
+  from.coverage = {Coverage({main_street, south})};
+  to.coverage = {Coverage({main_street, south, {{12, 0}, {22, -28}}})};
+  const DiffResult r = Diff(from, to, DiffOptions{});
+  const Change* stray = Find(r, false, 0, 11);
+  ASSERT_NE(stray, nullptr);
+  EXPECT_EQ(stray->kind, Kind::kNotObserved) << stray->reason;
+  EXPECT_EQ(Find(r, false, 1, 0)->kind, Kind::kNotObserved);
+  EXPECT_EQ(r.intersections_by_kind[static_cast<int>(Kind::kAdded)], 0);
+
+  // With a real new street along that branch: added.
+  const std::vector<Vec2> new_street = {
+      {12, 0}, {12 + 120 * std::sin(160 * CV_PI / 180), 120 * std::cos(160 * CV_PI / 180)}};
+  to.roads = {Road(11, main_street), Road(12, south), Road(13, new_street)};
+  to.coverage = {Coverage({main_street, south, new_street})};
+  const DiffResult added = Diff(from, to, DiffOptions{});
+  EXPECT_EQ(Find(added, false, 0, 11)->kind, Kind::kAdded);
+}
+
+// A pair whose older branch the newer survey did not extract, over a
+// rejected patch (a car, a shadow) that leaves two of the branch's four
+// samples seen, both road: no lost branch.
+TEST(DiffRules, BranchHalfUnseenIsNotLost) {
+  const std::vector<Vec2> ew = {{-150, 0}, {150, 0}}, ns = {{0, 150}, {0, -150}};
+  SurveyData from, to;
+  from.survey.name = "old";
+  to.survey.name = "new";
+  from.intersections = {Junction(1, 0, 0, {0, 90, 180, 270})};
+  to.intersections = {Junction(11, 0, 0, {0, 180, 270})};
+  from.roads = {Road(1, ew), Road(2, ns)};
+  to.roads = {Road(11, ew), Road(12, ns)};
+  from.coverage = {Coverage({ew, ns})};
+  to.coverage = {Coverage({ew, ns}, {9, -5, 13, 5})};
+  const DiffResult r = Diff(from, to, DiffOptions{});
+  const Change* c = Find(r, false, 1, 11);
+  ASSERT_NE(c, nullptr);
+  EXPECT_NE(c->kind, Kind::kChanged) << c->reason;
+}
+
+}  // namespace
+}  // namespace survey::diff

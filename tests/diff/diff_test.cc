@@ -342,15 +342,19 @@ void Print(const char* label, const Scores& r) {
 }
 
 // Seeds 3-29 are the ones the rules were developed on (23 and 29 were held
-// out once, then seen); 31 and 37 are held out (not looked at while
-// changing the rules): the figure to report.
+// out once, then seen); 31 and 37 were held out in 2026-12-21 and then used
+// to trace the false positives of 2026-12-25's rules (unseen samples, road
+// consistency); 41, 43 and 47 were never looked at before those rules were
+// fixed: the figure to report.
 TEST(Diff, SyntheticChangesFoundAndMisregistrationRecovered) {
   testing::TempDir tmp;
   const Scores tuned = ScoreSeeds({3, 7, 11, 13, 17, 19, 23, 29}, tmp);
-  const Scores held_out = ScoreSeeds({31, 37}, tmp);
+  const Scores traced = ScoreSeeds({31, 37}, tmp);
+  const Scores fresh = ScoreSeeds({41, 43, 47}, tmp);
   Print("tuning seeds", tuned);
-  Print("held-out seeds", held_out);
-  for (const Scores* r : {&tuned, &held_out}) {
+  Print("seeds 31, 37", traced);
+  Print("fresh held-out seeds 41, 43, 47", fresh);
+  for (const Scores* r : {&tuned, &traced, &fresh}) {
     EXPECT_LE(r->worst_alignment_m, 0.5);
     EXPECT_GT(r->nodata_features, 0);
     EXPECT_GT(r->cloud_features, 0);
@@ -360,21 +364,19 @@ TEST(Diff, SyntheticChangesFoundAndMisregistrationRecovered) {
     EXPECT_GT(r->branch_gains, 0);
   }
   // The issue asks for precision and recall >= 0.9 of each kind. Measured
-  // (2026-12-21), tuning seeds: added 0.97 (28 of 29) / 1.00 (28 of 28),
-  // changed 0.89 (39 of 44) / 0.93 (37 of 40), removed 0.88 (7 of 8) / 1.00
-  // (8 of 8); held-out seeds 31, 37: added 0.88 (7 of 8) / 1.00 (7 of 7),
-  // changed 0.82 (9 of 11) / 0.90 (9 of 10), removed 1.00 (2 of 2) / 1.00
-  // (2 of 2). Floors a little under those.
-  const std::map<std::string, std::pair<double, double>> tuned_floors = {
-      {"added", {0.9, 0.95}}, {"removed", {0.85, 0.95}}, {"changed", {0.85, 0.9}}};
-  for (const auto& [kind, t] : tuned.tally) {
-    EXPECT_GT(t.truth, 0) << kind;
-    EXPECT_GE(t.precision(), tuned_floors.at(kind).first) << kind;
-    EXPECT_GE(t.recall(), tuned_floors.at(kind).second) << kind;
+  // (2026-12-25), see the README: floors a little under those.
+  const std::map<std::string, std::pair<double, double>> floors = {
+      {"added", {0.95, 0.95}}, {"removed", {0.85, 0.95}}, {"changed", {0.95, 0.9}}};
+  for (const Scores* r : {&tuned, &traced}) {
+    for (const auto& [kind, t] : r->tally) {
+      EXPECT_GT(t.truth, 0) << kind;
+      EXPECT_GE(t.precision(), floors.at(kind).first) << kind;
+      EXPECT_GE(t.recall(), floors.at(kind).second) << kind;
+    }
   }
-  for (const auto& [kind, t] : held_out.tally) {
+  for (const auto& [kind, t] : fresh.tally) {
     EXPECT_GT(t.truth, 0) << kind;
-    EXPECT_GE(t.precision(), 0.75) << kind;
+    EXPECT_GE(t.precision(), 0.8) << kind;
     EXPECT_GE(t.recall(), 0.85) << kind;
   }
 }
