@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "survey/diff/stable.h"
 #include "survey/store/ship_file.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
@@ -105,7 +106,10 @@ CLI::App* AddShipCommand(CLI::App& app, ShipCommandOptions* o) {
       "connectivity, its R-trees, and FILE.manifest.json (SHA-256, counts, versions).\n"
       "Region: --bbox, --polygon or --corridor with --buffer-m (geodesic). Surveys:\n"
       "--survey NAME or --latest; --stable K keeps the features seen in at least K\n"
-      "surveys (lineage persistence >= K; roads whose intersection ends all are).\n"
+      "surveys: intersections by lineage persistence >= K; roads whose intersection\n"
+      "ends all are, or that the road consensus finds in K surveys (each earlier\n"
+      "survey diffed with the base one: misregistration removed, centrelines matched\n"
+      "over --stable-overlap of the road's length), shipped with their ends.\n"
       "Built aside, verified, then renamed: a failure leaves no file. Exit codes: 2 bad\n"
       "option (also --stable K over the survey count), 3 no such store/survey or an\n"
       "empty selection, 5 target exists (without --overwrite) or cannot be written.");
@@ -125,6 +129,13 @@ CLI::App* AddShipCommand(CLI::App& app, ShipCommandOptions* o) {
                   o->ship.min_surveys,
                   "Only features seen in at least K surveys up to the base survey (default\n"
                   "base: the latest)");
+  sub->add_option("--stable-overlap",
+                  o->stable_overlap,
+                  "--stable: share of a road's length another survey must match, (0, 1]")
+      ->capture_default_str();
+  sub->add_flag("!--no-road-consensus",
+                o->road_consensus,
+                "--stable: roads by their intersection ends' lineage only");
   sub->add_flag("--overwrite", o->ship.overwrite, "Replace an existing ship file");
   sub->add_option("--simplify-m",
                   o->ship.simplify_m,
@@ -160,6 +171,24 @@ int RunShip(const ShipCommandOptions& c) {
   }
   if (c.buffer_m != 0 && c.corridor.empty()) throw OptionError("--buffer-m goes with --corridor");
   if (o.min_surveys > 0 && o.survey.empty()) o.latest = true;  // --stable K alone: latest base
+  diff::StableRoadsOptions stable;
+  stable.min_overlap = c.stable_overlap;
+  stable.Check();
+  if (o.min_surveys > 0 && c.road_consensus) {
+    o.stable_roads = [&](const store::Store& st, const store::SurveyRecord& base, int k) {
+      const diff::StableRoads r = diff::FindStableRoads(st, base, k, stable);
+      if (!c.quiet) {
+        for (const std::string& n : r.notes) std::fprintf(stderr, "ship: stable: %s\n", n.c_str());
+        std::fprintf(stderr,
+                     "ship: stable: %zu of %d roads of '%s' seen in at least %d surveys\n",
+                     r.road_ids.size(),
+                     r.base_roads,
+                     base.name.c_str(),
+                     k);
+      }
+      return r.road_ids;
+    };
+  }
   const StopSignals signals;
   o.stop = signals.flag();
   const exports::ShipSummary s = exports::Ship(o);

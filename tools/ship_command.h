@@ -20,6 +20,9 @@ struct ShipCommandOptions {
   std::string polygon;       // GeoJSON of polygons
   std::string corridor;      // GeoJSON of the flight track (lines)
   double buffer_m = 0.0;
+  // --stable K: the road consensus (diff/stable.h); off: lineage ends only.
+  bool road_consensus = true;
+  double stable_overlap = 0.5;
   bool quiet = false;
 };
 CLI::App* AddShipCommand(CLI::App& app, ShipCommandOptions* options);

@@ -769,6 +769,8 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
 
   // 3. Roads (matched above).
   auto share = [](const RoadMatch& m) { return m.total_m > 0 ? m.matched_m / m.total_m : 1.0; };
+  for (const RoadMatch& m : from_match) result.from_road_overlap.push_back(share(m));
+  for (const RoadMatch& m : to_match) result.to_road_overlap.push_back(share(m));
   // A road "changed" in shape: a real unmatched stretch, with a counterpart.
   auto real_change = [&](const RoadMatch& m) {
     return m.gone_m >= o.min_change_length_m && share(m) > o.vanished_overlap;

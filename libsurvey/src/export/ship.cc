@@ -256,7 +256,11 @@ std::string SelectionJson(const ShipOptions& o, const store::SurveyRecord& base)
   w.Key("surveys").BeginObject();
   w.Key("mode").String(o.min_surveys > 0 ? "stable" : (o.survey.empty() ? "latest" : "survey"));
   w.Key("base_survey").String(base.name);
-  if (o.min_surveys > 0) w.Key("min_surveys").Int(o.min_surveys);
+  if (o.min_surveys > 0) {
+    w.Key("min_surveys").Int(o.min_surveys);
+    w.Key("stable_roads")
+        .String(o.stable_roads ? "lineage ends or road consensus" : "lineage ends");
+  }
   w.EndObject();
   w.Key("simplify_m").Double(o.simplify_m);
   w.EndObject();
@@ -529,6 +533,10 @@ ShipSummary Ship(const ShipOptions& o) {
            std::vector<store::IntersectionId>(missing.begin(), missing.end()))) {
     outside.emplace(x.id, std::move(x));
   }
+  std::set<store::RoadId> consensus;
+  if (k > 0 && o.stable_roads) {
+    for (store::RoadId id : o.stable_roads(source, base, k)) consensus.insert(id);
+  }
   for (RoadRecord& r : roads) {
     bool keep = true, any_end = false;
     for (const auto& end : r.ends) {
@@ -546,7 +554,7 @@ ShipSummary Ship(const ShipOptions& o) {
       if (k > 0 && x->persistence < k) keep = false;
     }
     if (k > 0 && !any_end) keep = false;
-    if (!keep) continue;
+    if (!keep && consensus.count(r.id) == 0) continue;
     for (const auto& end : r.ends) {
       if (end.empty() || shipped.count(end.stored_id)) continue;
       shipped.emplace(end.stored_id, outside.at(end.stored_id));

@@ -140,6 +140,9 @@ struct DiffResult {
   std::array<int, kKinds> roads_by_kind{};
   std::array<double, kKinds> road_length_m_by_kind{};
   int from_intersections = 0, to_intersections = 0, from_roads = 0, to_roads = 0;
+  // Each road's matched share of its length (step 3's overlap), by index in
+  // SurveyData::roads of the older and the newer survey.
+  std::vector<double> from_road_overlap, to_road_overlap;
   double covered_km2 = 0.0;     // the newer survey's usable area over the older's extent
   std::string coverage_source;  // "tile_coverage" or "unknown: ..."
 };

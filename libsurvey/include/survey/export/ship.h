@@ -21,9 +21,10 @@
 //    persistence is >= K: the lineage (one physical intersection matched
 //    across surveys after each survey's misregistration was removed,
 //    ingest/lineage.h) was seen in at least K surveys up to and including
-//    the base survey. Roads have no lineage across surveys yet, so a road of
+//    the base survey. Roads have no lineage across surveys, so a road of
 //    the base survey is stable when it has at least one intersection end and
-//    every intersection end is stable. K must not exceed the number of
+//    every intersection end is stable, or when the road consensus
+//    (stable_roads, given) names it. K must not exceed the number of
 //    surveys ingested up to the base survey.
 //
 // Writing: the file is built as OUTPUT.partial beside the target, VACUUMed,
@@ -37,6 +38,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -77,6 +79,13 @@ struct ShipOptions {
   std::string survey;   // base survey by name, or
   bool latest = false;  // the latest complete survey
   int min_surveys = 0;  // stable: K >= 1; 0 = every feature of the base survey
+  // Stable, optional: the road consensus, the base survey's roads seen in at
+  // least K surveys by road matching after alignment (diff/stable.h; the
+  // caller supplies it: export reads only the store). A road it names is
+  // stable as well, and its intersection ends are shipped with it.
+  std::function<std::vector<store::RoadId>(
+      const store::Store& store, const store::SurveyRecord& base, int k)>
+      stable_roads;
   bool overwrite = false;
   // Road geometry is the store's centreline simplified (Douglas-Peucker) to
   // within this many metres; the spline is shipped as it is.
