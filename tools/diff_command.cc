@@ -25,8 +25,8 @@ void DiffCommandOptions::Check() const {
     throw OptionError("with --db, name both surveys: --from SURVEY --to SURVEY");
   if (output.empty() && summary.empty() && !json && map.empty() && !write_layer)
     throw OptionError("no output: give -o, --summary, --json, --map or --write-layer");
-  if ((!map_options.from_image.empty() || !map_options.to_image.empty()) && map.empty())
-    throw OptionError("--from-image/--to-image draw the change map: give --map");
+  if (map_options.from_image.empty() != map_options.to_image.empty() && map.empty())
+    throw OptionError("--from-image and --to-image go together (the map, the raster fallback)");
   diff.Check();
   map_options.Check();
 }
@@ -56,8 +56,12 @@ CLI::App* AddDiffCommand(CLI::App& app, DiffCommandOptions* o) {
   sub->add_option("--summary", o->summary, "Summary JSON file");
   sub->add_flag("--json", o->json, "Print the summary JSON on stdout");
   sub->add_option("--map", o->map, "Change map PNG");
-  sub->add_option("--from-image", o->map_options.from_image, "Older survey's raster for the map");
-  sub->add_option("--to-image", o->map_options.to_image, "Newer survey's raster for the map");
+  sub->add_option("--from-image",
+                  o->map_options.from_image,
+                  "Older survey's raster: the map's background, and the misregistration by\n"
+                  "phase correlation where neither intersections nor centrelines give it");
+  sub->add_option(
+      "--to-image", o->map_options.to_image, "Newer survey's raster (with --from-image)");
   sub->add_flag("--side-by-side",
                 o->map_options.side_by_side,
                 "Map: the two images side by side instead of blended");
@@ -96,6 +100,9 @@ CLI::App* AddDiffCommand(CLI::App& app, DiffCommandOptions* o) {
 int RunDiff(const DiffCommandOptions& given) {
   DiffCommandOptions o = given;
   o.diff.estimate_rotation = !o.no_rotation;
+  // The rasters also give the misregistration where the features cannot.
+  o.diff.from_image = o.map_options.from_image;
+  o.diff.to_image = o.map_options.to_image;
   o.Check();
   CheckOutputsAreNotInputs({{"-o", o.output}, {"--summary", o.summary}, {"--map", o.map}},
                            {{"--db", o.db},

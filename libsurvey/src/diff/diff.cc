@@ -7,6 +7,7 @@
 #include <set>
 #include <tuple>
 
+#include "survey/diff/raster_registration.h"
 #include "survey/eval/geometry.h"
 #include "survey/ingest/branch_match.h"
 #include "survey/ingest/point_grid.h"
@@ -445,8 +446,19 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     }
     const std::string few = StrCat(a.pairs, " intersection pairs");
     a = ingest::EstimateMisregistrationFromCentrelines(fresh_lines, reference_lines, mo);
+    const std::string lines = a.note;
     a.note = a.pairs > 0 ? StrCat("from centrelines: only ", few)
-                         : StrCat("none: only ", few, "; centrelines: ", a.note);
+                         : StrCat("none: only ", few, "; centrelines: ", lines);
+    if (a.pairs == 0 && !o.from_image.empty() && !o.to_image.empty()) {
+      // Nor the centrelines: the rasters, when given.
+      a = EstimateMisregistrationFromRasters(o.from_image, o.to_image, frame, {});
+      a.note = StrCat(a.pairs > 0 ? "from rasters: only " : "none: only ",
+                      few,
+                      "; centrelines: ",
+                      lines,
+                      "; ",
+                      a.note);
+    }
   }
   result.misregistration = a;
   auto align = [&](const Vec2& p) { return Eig(a.Apply(Cv(p))); };

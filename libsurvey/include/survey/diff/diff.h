@@ -9,7 +9,9 @@
 //     A(to) ~ from. Everything of the newer survey is compared through A.
 //     With fewer than min_intersection_pairs inlier pairs, A comes from the
 //     roads' centrelines (EstimateMisregistrationFromCentrelines) instead;
-//     the summary's misregistration.method says which.
+//     the summary's misregistration.method says which; with neither, and
+//     the rasters given (from_image, to_image), from the rasters' phase
+//     correlation (raster_registration.h).
 //  2. Intersections: pairs within intersection_radius_m after A, closest
 //     first and one to one; equal branch counts whose azimuths (rotated by A)
 //     agree within max_azimuth_diff_deg under the best cyclic alignment are
@@ -88,6 +90,11 @@ struct DiffOptions {
   double vanished_overlap = 0.2;
   double min_usable_pct = 50.0;
   double road_evidence_pct = 15.0;
+  // The two surveys' rasters, optional: with both, when neither the
+  // intersections nor the centrelines give the misregistration, phase
+  // correlation of the rasters does (raster_registration.h, method
+  // "rasters").
+  std::string from_image, to_image;
   void Check() const;  // throws OptionError naming the option
 };
 
