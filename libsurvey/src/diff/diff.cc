@@ -7,6 +7,7 @@
 #include <set>
 #include <tuple>
 
+#include "survey/diff/raster_registration.h"
 #include "survey/eval/geometry.h"
 #include "survey/ingest/branch_match.h"
 #include "survey/ingest/point_grid.h"
@@ -109,8 +110,12 @@ class CoverageLookup {
 // (a road-like roof built over a removed street holds two).
 constexpr double kBranchSamplesM[] = {12.0, 18.0, 24.0, 30.0};
 struct BranchView {
-  bool covered = false;
+  bool covered = false;  // a sample seen
   bool road = false;
+  int seen = 0;  // samples seen
+  // Clearly without the road: three samples seen and not road (samples the
+  // survey did not see are no evidence either way).
+  bool absent() const { return seen >= 3 && !road; }
 };
 template <typename SeenFn>
 BranchView LookAlong(const Vec2& p,
@@ -122,10 +127,13 @@ BranchView LookAlong(const Vec2& p,
   int road = 0;
   for (double d : kBranchSamplesM) {
     const Seen s = seen(Vec2(p + Direction(azimuth_deg) * d));
-    v.covered = v.covered || s.covered;
+    v.seen += s.covered;
     road += s.covered && s.road_pct >= road_evidence_pct;
   }
-  v.road = road >= min_road_samples;
+  v.covered = v.seen > 0;
+  // Road: min_road_samples of the four, or every sample seen when at least
+  // two were (a branch half in an unseen patch is not gone for that).
+  v.road = road >= min_road_samples || (road == v.seen && road >= 2);
   return v;
 }
 
@@ -438,8 +446,19 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     }
     const std::string few = StrCat(a.pairs, " intersection pairs");
     a = ingest::EstimateMisregistrationFromCentrelines(fresh_lines, reference_lines, mo);
+    const std::string lines = a.note;
     a.note = a.pairs > 0 ? StrCat("from centrelines: only ", few)
-                         : StrCat("none: only ", few, "; centrelines: ", a.note);
+                         : StrCat("none: only ", few, "; centrelines: ", lines);
+    if (a.pairs == 0 && !o.from_image.empty() && !o.to_image.empty()) {
+      // Nor the centrelines: the rasters, when given.
+      a = EstimateMisregistrationFromRasters(o.from_image, o.to_image, frame, {});
+      a.note = StrCat(a.pairs > 0 ? "from rasters: only " : "none: only ",
+                      few,
+                      "; centrelines: ",
+                      lines,
+                      "; ",
+                      a.note);
+    }
   }
   result.misregistration = a;
   auto align = [&](const Vec2& p) { return Eig(a.Apply(Cv(p))); };
@@ -473,6 +492,36 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
       out.push_back({lon, lat});
     }
     return out;
+  };
+
+  // Road matching first: the intersections' rules look at its result.
+  const double cell_m = std::max(4.0 * o.road_buffer_m, 10.0);
+  const eval::SegmentIndex from_index(from_lines, cell_m), to_index(to_lines, cell_m);
+  std::vector<RoadMatch> from_match(from_lines.size()), to_match(to_lines.size());
+  for (size_t i = 0; i < from_lines.size(); ++i)
+    from_match[i] = MatchRoad(from_lines[i], to_index, o, seen_new);
+  for (size_t k = 0; k < to_lines.size(); ++k)
+    to_match[k] = MatchRoad(to_lines[k], from_index, o, seen_old);
+  // The stretches of road each survey has and the other does not (of roads
+  // the road rules call changed, removed or added: at least
+  // min_change_length_m gone), as an index: a junction's branch is lost or
+  // gained only along such a stretch of its own survey's roads.
+  auto gone_index = [&](const std::vector<RoadMatch>& matches) {
+    std::vector<eval::Polyline> parts;
+    for (const RoadMatch& m : matches) {
+      if (m.gone_m < o.min_change_length_m) continue;
+      parts.insert(parts.end(), m.gone_parts.begin(), m.gone_parts.end());
+    }
+    return eval::SegmentIndex(parts, cell_m);
+  };
+  const eval::SegmentIndex from_gone = gone_index(from_match), to_gone = gone_index(to_match);
+  // A branch at p along a changed stretch of `gone`: two of its samples
+  // within road_buffer_m of it.
+  auto on_gone_road = [&](const Vec2& p, double azimuth_deg, const eval::SegmentIndex& gone) {
+    int near = 0;
+    for (double d : kBranchSamplesM)
+      near += gone.Nearest(Vec2(p + Direction(azimuth_deg) * d), o.road_buffer_m).found;
+    return near >= 2;
   };
 
   // 2. Intersections.
@@ -533,34 +582,43 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
                                                    : "branch_angles";
       // Each branch without a counterpart is looked at in the other survey:
       // not seen there (not_observed), road pixels there (not extracted, so
-      // no change), else a real change.
-      int unseen = 0, confirmed = 0;
+      // no change), no road there but the road along it matched in the
+      // other survey's network (the junction extracted differently, no
+      // change), else a real change.
+      int unseen = 0, confirmed = 0, roads_matched = 0;
       auto weigh = [&](const std::vector<double>& mine,
                        const std::vector<double>& other,
                        const Vec2& p,
-                       auto seen) {
+                       auto seen,
+                       const eval::SegmentIndex& own_gone) {
         for (double az : mine) {
           bool paired = false;
           for (double b : other)
             paired = paired || ingest::AngleDiffDeg(az, b) <= o.max_azimuth_diff_deg;
           if (paired) continue;
           const BranchView v = LookAlong(p, az, seen, o.road_evidence_pct);
-          if (!v.covered) {
+          if (v.road) continue;
+          if (!v.absent()) {
             ++unseen;
-          } else if (!v.road) {
+          } else if (on_gone_road(p, az, own_gone)) {
             ++confirmed;
+          } else {
+            ++roads_matched;
           }
         }
       };
-      weigh(fr.branch_azimuths_deg, to_az[k], from_pts[i], seen_new);
-      weigh(to_az[k], fr.branch_azimuths_deg, to_pts[k], seen_old);
+      weigh(fr.branch_azimuths_deg, to_az[k], from_pts[i], seen_new, from_gone);
+      weigh(to_az[k], fr.branch_azimuths_deg, to_pts[k], seen_old, to_gone);
       if (confirmed == 0) {
         c.kind = unseen > 0 ? Kind::kNotObserved : Kind::kUnchanged;
         c.reason = unseen > 0 && (to_seen_own.assumed() || from_seen.assumed())
                        ? "no tile coverage stored: the unpaired branches cannot be judged"
                    : unseen > 0 ? "a branch runs where the other survey has no usable pixels"
-                                : "the branches differ but the other survey shows road pixels "
-                                  "along the unpaired branches: not extracted there";
+                   : roads_matched > 0
+                       ? "the branches differ but no road is gone or new along the unpaired "
+                         "ones: the junction extracted differently"
+                       : "the branches differ but the other survey shows road pixels "
+                         "along the unpaired branches: not extracted there";
       }
     }
     result.changes.push_back(std::move(c));
@@ -586,25 +644,38 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
         }
         return true;
       };
+  // One side of the diff for an intersection without a counterpart: its own
+  // survey (where it was extracted) and the other one, as words for the
+  // reasons, whether each has coverage stored, and what the intersection is
+  // when the other survey's pixels show it gone.
+  struct Side {
+    const char* own;    // "older" or "newer"
+    const char* other;  // the other survey
+    bool own_assumed, other_assumed;
+    Kind gone;                           // removed (older feature) or added (newer)
+    const char* branch;                  // the change when a branch is gone in the other survey
+    const eval::SegmentIndex* own_gone;  // the own survey's roads the other lacks
+  };
   // An intersection of one survey without a counterpart where the other
   // survey's pixels still show a junction (`arms` >= 3 road arms): not
   // extracted there. Changed when one of its branches is clearly gone in the
   // other survey (the kind of change from the arm count), else not observed.
   // Returns false when the evidence does not decide (a branch gone but no
   // fewer arms than branches): the caller's other rules then apply.
-  auto JudgeUnextracted = [&](const std::vector<double>& az,
-                              const Vec2& p,
-                              auto seen,
-                              int arms,
-                              const char* other,
-                              Change* c) {
+  auto judge_unextracted = [&](const std::vector<double>& az,
+                               const Vec2& p,
+                               auto seen,
+                               int arms,
+                               const Side& side,
+                               Change* c) {
     int gone = 0;
-    for (double b : az) gone += BranchGone(p, b, seen, o.road_evidence_pct);
+    for (double b : az)
+      gone += BranchGone(p, b, seen, o.road_evidence_pct) && on_gone_road(p, b, *side.own_gone);
     const int n = static_cast<int>(az.size());
     if (gone == 0) {
       c->kind = Kind::kNotObserved;
       c->reason = StrCat("the ",
-                         other,
+                         side.other,
                          " survey's road pixels show a junction of ",
                          arms,
                          " arms here; not extracted there");
@@ -612,10 +683,9 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     }
     if (arms >= n) return false;
     c->kind = Kind::kChanged;
-    const bool older = std::string(other) == "newer";  // c is the older survey's feature
-    c->change = older ? "branch_lost" : "branch_added";
+    c->change = side.branch;
     c->reason = StrCat("not extracted in the ",
-                       other,
+                       side.other,
                        " survey, whose road pixels show ",
                        arms,
                        " arms here with ",
@@ -625,6 +695,69 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
                        " branches gone");
     return true;
   };
+  // The kind of an intersection at p (branch azimuths az, in the older
+  // survey's frame) that has no counterpart in the other survey: not
+  // observed where the other survey did not see it, or shows road pixels
+  // along every branch, or where its own survey shows no road along a branch
+  // (an artefact); changed or not observed where the other survey's pixels
+  // still show a junction; not observed where a branch runs off the other
+  // survey's pixels; else gone (removed or added).
+  auto judge_unmatched = [&](const Vec2& p,
+                             const std::vector<double>& az,
+                             auto seen_other,
+                             auto seen_own,
+                             const Side& side,
+                             Change* c) {
+    if (!seen_other(p).covered) {
+      c->kind = Kind::kNotObserved;
+      c->reason = side.other_assumed
+                      ? StrCat("no tile coverage stored for the ", side.other, " survey")
+                      : StrCat("no usable pixels in the ", side.other, " survey");
+    } else if (branches_seen(p, az, seen_other) && !branch_off(p, az, seen_other)) {
+      c->kind = Kind::kNotObserved;
+      c->reason = StrCat(
+          "road pixels along every branch in the ", side.other, " survey; not extracted there");
+    } else if (!side.own_assumed && !branches_seen(p, az, seen_own, 2)) {
+      c->kind = Kind::kNotObserved;
+      c->reason = StrCat("a branch without road pixels in the ",
+                         side.own,
+                         " survey itself: an extraction artefact");
+    } else if (const int arms = RoadArms(p, seen_other, o.road_evidence_pct);
+               arms >= 3 && judge_unextracted(az, p, seen_other, arms, side, c)) {
+      // A junction is still there in the other survey's pixels, not
+      // extracted: changed where it shows fewer arms, one of its
+      // branches clearly gone, else not observed.
+    } else if (branch_off(p, az, seen_other)) {
+      c->kind = Kind::kNotObserved;
+      c->reason = StrCat("a branch runs off the ", side.other, " survey's usable pixels");
+    } else if (std::none_of(az.begin(), az.end(), [&](double b) {
+                 return on_gone_road(p, b, *side.own_gone);
+               })) {
+      // No road of its own survey gone along any branch: the roads there
+      // are the same in both networks; the junction was extracted
+      // differently (displaced, a branch traced astray).
+      c->kind = Kind::kNotObserved;
+      c->reason = StrCat("no road along its branches is missing from the ",
+                         side.other,
+                         " survey's network: the junction extracted differently there");
+    } else {
+      c->kind = side.gone;
+    }
+  };
+  const Side older_side{"older",
+                        "newer",
+                        from_seen.assumed(),
+                        to_seen_own.assumed(),
+                        Kind::kRemoved,
+                        "branch_lost",
+                        &from_gone};
+  const Side newer_side{"newer",
+                        "older",
+                        to_seen_own.assumed(),
+                        from_seen.assumed(),
+                        Kind::kAdded,
+                        "branch_added",
+                        &to_gone};
   for (size_t i = 0; i < from_pts.size(); ++i) {
     if (from_used[i]) continue;
     const auto& fr = from.intersections[i];
@@ -632,30 +765,7 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     c.from_id = fr.id;
     c.geometry = Geometry(fr);
     c.from_branches = fr.n_branches();
-    if (!seen_new(from_pts[i]).covered) {
-      c.kind = Kind::kNotObserved;
-      c.reason = to_seen_own.assumed() ? "no tile coverage stored for the newer survey"
-                                       : "no usable pixels in the newer survey";
-    } else if (branches_seen(from_pts[i], fr.branch_azimuths_deg, seen_new) &&
-               !branch_off(from_pts[i], fr.branch_azimuths_deg, seen_new)) {
-      c.kind = Kind::kNotObserved;
-      c.reason = "road pixels along every branch in the newer survey; not extracted there";
-    } else if (!from_seen.assumed() &&
-               !branches_seen(from_pts[i], fr.branch_azimuths_deg, seen_old, 2)) {
-      c.kind = Kind::kNotObserved;
-      c.reason = "a branch without road pixels in the older survey itself: an extraction artefact";
-    } else if (const int arms = RoadArms(from_pts[i], seen_new, o.road_evidence_pct);
-               arms >= 3 &&
-               JudgeUnextracted(fr.branch_azimuths_deg, from_pts[i], seen_new, arms, "newer", &c)) {
-      // A junction is still there in the newer survey's pixels, not
-      // extracted: changed where it shows fewer arms, one of its branches
-      // clearly gone, else not observed.
-    } else if (branch_off(from_pts[i], fr.branch_azimuths_deg, seen_new)) {
-      c.kind = Kind::kNotObserved;
-      c.reason = "a branch runs off the newer survey's usable pixels";
-    } else {
-      c.kind = Kind::kRemoved;
-    }
+    judge_unmatched(from_pts[i], fr.branch_azimuths_deg, seen_new, seen_old, older_side, &c);
     result.changes.push_back(std::move(c));
   }
   for (size_t k = 0; k < to_pts.size(); ++k) {
@@ -665,37 +775,14 @@ DiffResult Diff(const SurveyData& from, const SurveyData& to, const DiffOptions&
     c.to_id = tr.id;
     c.geometry = Geometry(tr);
     c.to_branches = tr.n_branches();
-    if (!seen_old(to_pts[k]).covered) {
-      c.kind = Kind::kNotObserved;
-      c.reason = from_seen.assumed() ? "no tile coverage stored for the older survey"
-                                     : "no usable pixels in the older survey";
-    } else if (branches_seen(to_pts[k], to_az[k], seen_old) &&
-               !branch_off(to_pts[k], to_az[k], seen_old)) {
-      c.kind = Kind::kNotObserved;
-      c.reason = "road pixels along every branch in the older survey; not extracted there";
-    } else if (!to_seen_own.assumed() && !branches_seen(to_pts[k], to_az[k], seen_new, 2)) {
-      c.kind = Kind::kNotObserved;
-      c.reason = "a branch without road pixels in the newer survey itself: an extraction artefact";
-    } else if (const int arms = RoadArms(to_pts[k], seen_old, o.road_evidence_pct);
-               arms >= 3 && JudgeUnextracted(to_az[k], to_pts[k], seen_old, arms, "older", &c)) {
-    } else if (branch_off(to_pts[k], to_az[k], seen_old)) {
-      c.kind = Kind::kNotObserved;
-      c.reason = "a branch runs off the older survey's usable pixels";
-    } else {
-      c.kind = Kind::kAdded;
-    }
+    judge_unmatched(to_pts[k], to_az[k], seen_old, seen_new, newer_side, &c);
     result.changes.push_back(std::move(c));
   }
 
-  // 3. Roads.
-  const double cell_m = std::max(4.0 * o.road_buffer_m, 10.0);
-  const eval::SegmentIndex from_index(from_lines, cell_m), to_index(to_lines, cell_m);
-  std::vector<RoadMatch> from_match(from_lines.size()), to_match(to_lines.size());
-  for (size_t i = 0; i < from_lines.size(); ++i)
-    from_match[i] = MatchRoad(from_lines[i], to_index, o, seen_new);
-  for (size_t k = 0; k < to_lines.size(); ++k)
-    to_match[k] = MatchRoad(to_lines[k], from_index, o, seen_old);
+  // 3. Roads (matched above).
   auto share = [](const RoadMatch& m) { return m.total_m > 0 ? m.matched_m / m.total_m : 1.0; };
+  for (const RoadMatch& m : from_match) result.from_road_overlap.push_back(share(m));
+  for (const RoadMatch& m : to_match) result.to_road_overlap.push_back(share(m));
   // A road "changed" in shape: a real unmatched stretch, with a counterpart.
   auto real_change = [&](const RoadMatch& m) {
     return m.gone_m >= o.min_change_length_m && share(m) > o.vanished_overlap;
