@@ -16,6 +16,7 @@
 #include "survey/classify/features.h"
 #include "survey/classify/labels.h"
 #include "survey/classify/training.h"
+#include "survey/classify/weak_labels.h"
 #include "survey/eval/evaluate.h"
 #include "survey/features/extract.h"
 #include "survey/ingest/ingest.h"
@@ -45,8 +46,11 @@ int RunSynth(const SynthOptions& options);
 struct TrainOptions {
   std::vector<std::string> images;         // one per training pair
   std::vector<std::string> label_rasters;  // aligned label rasters, or
-  std::vector<std::string> vector_labels;  // vector label files
-  std::vector<int> window;                 // training window (pixels), all images
+  std::vector<std::string> vector_labels;  // vector label files, or
+  std::vector<std::string> centrelines;    // road centrelines (weak labels)
+  std::string prior_model;                 // weak labels: "" = the bundled default
+  classify::WeakLabelOptions weak;
+  std::vector<int> window;  // training window (pixels), all images
   std::string output;
   double gsd_m = 0.0;  // override / for ungeoreferenced images
   classify::VectorLabelOptions vector;
@@ -187,6 +191,9 @@ struct ReadWindow {
 // The extraction core's thresholds as flags (survey extract and ingest):
 // filter, spur pruning and working resolution, defaults shown in --help.
 void AddExtractionOptions(CLI::App* sub, features::ExtractOptions* options);
+// --teach and its options (per image: extract only; a survey would need one
+// model for all tiles, as --adapt-tiles gives ingest).
+void AddTeachOptions(CLI::App* sub, features::TeachOptions* options);
 
 // --adapt and its tuning flags (classify/adapt.h), for classify, extract
 // and ingest.

@@ -249,6 +249,21 @@ std::string NothingFoundWarning(const Diagnostics& d, cv::Size working_size, boo
                 "lines with a few polygons of the other classes are enough)");
 }
 
+void AddTeachOptions(CLI::App* sub, features::TeachOptions* o) {
+  sub->add_flag("--teach",
+                o->enabled,
+                "Structure as a teacher (features/teach.h): re-estimate the model on this image "
+                "from its road-shaped components (confident road) and the pixels far from them "
+                "(not road), then classify again; falls back to the model with a warning when "
+                "too little road is road-shaped or the re-estimation is refused");
+  sub->add_option("--teach-rounds", o->rounds, "Classify-filter-re-estimate rounds [1, 5]")
+      ->capture_default_str();
+  sub->add_option("--teach-far-m",
+                  o->far_m,
+                  "Pixels farther than this from confident road teach the other classes")
+      ->capture_default_str();
+}
+
 void AddExtractionOptions(CLI::App* sub, features::ExtractOptions* o) {
   sub->add_option("--min-area-m2", o->filter.min_area_m2, "A_thresh: smallest road component")
       ->capture_default_str();

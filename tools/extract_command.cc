@@ -147,6 +147,7 @@ CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* o) {
       ->expected(4);
   sub->add_option("--gsd", o->gsd_m, "Metres per pixel (overrides the georeferencing)");
   AddExtractionOptions(sub, &o->extract);
+  AddTeachOptions(sub, &o->extract.teach);
   AddAdaptOptions(sub, &o->adapt, &o->adapt_options);
   sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
   return sub;
@@ -182,6 +183,13 @@ int RunExtract(const ExtractOptions& o) {
   features::NetworkExtractor extractor(model, o.extract);
   features::ExtractResult result;
   extractor.Extract(image, image.gsd_m, &result);
+  if (o.extract.teach.enabled && !result.teach.applied) {
+    std::fprintf(stderr,
+                 "survey: warning: extract: %s; classified with the untaught model\n",
+                 result.teach.warning.c_str());
+  } else if (o.extract.teach.enabled && !o.quiet) {
+    std::fprintf(stderr, "extract: %s\n", result.teach.Summary().c_str());
+  }
   const bool none = result.network.intersections.empty();
   std::optional<Diagnostics> diagnostics;
   if (!o.quiet || none) {

@@ -7,6 +7,10 @@
 # extract` runs on the region without and with --adapt, and `survey eval`
 # scores it (junction P/R/F1 within 8 m, completeness/correctness within 3 m,
 # APLS). The in-region row is the bundled model (trained with the region).
+# Also --teach (structure as a teacher, features/teach.h) on both models, and
+# weak labels: `survey train --centrelines` from the region's truth roads
+# with the model trained without the region as the prior (it labels the
+# other classes).
 # Prints a Markdown table. Not run in CI. Usage, from anywhere:
 #   bash tools/loro.sh [path/to/survey] [work-dir]
 set -euo pipefail
@@ -56,6 +60,11 @@ print("| %s%s | %d/%d/%d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |" % (
 EOF
 }
 
+# weak MODEL IMAGE CENTRELINES PRIOR: a weak-label model of the image.
+weak() {
+  [[ -f "$1" ]] || "$survey" train -q -i "$2" --centrelines "$3" --prior-model "$4" -o "$1"
+}
+
 echo "| region, model | matched/pred/truth | P | R | F1 | compl. 3 m | corr. 3 m | APLS |"
 echo "|---|---|---|---|---|---|---|---|"
 for year in 2009 2011; do
@@ -64,8 +73,16 @@ for year in 2009 2011; do
   row "Joplin $year, bundled --adapt" "$img" "$joplin_truth" --adapt
   row "Joplin $year, without Joplin" "$img" "$joplin_truth" -m "$work/no_joplin.yml"
   row "Joplin $year, without Joplin --adapt" "$img" "$joplin_truth" -m "$work/no_joplin.yml" --adapt
+  row "Joplin $year, bundled --teach" "$img" "$joplin_truth" --teach
+  row "Joplin $year, without Joplin --teach" "$img" "$joplin_truth" -m "$work/no_joplin.yml" --teach
+  weak "$work/weak_joplin_$year.yml" "$img" "$joplin_truth" "$work/no_joplin.yml"
+  row "Joplin $year, weak labels (truth centrelines)" "$img" "$joplin_truth" -m "$work/weak_joplin_$year.yml"
 done
 row "Vegas, bundled (trained with Vegas west)" "$vegas" "$vegas_truth"
 row "Vegas, bundled --adapt" "$vegas" "$vegas_truth" --adapt
 row "Vegas, without Vegas" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml"
 row "Vegas, without Vegas --adapt" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml" --adapt
+row "Vegas, bundled --teach" "$vegas" "$vegas_truth" --teach
+row "Vegas, without Vegas --teach" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml" --teach
+weak "$work/weak_vegas.yml" "$vegas" "$vegas_truth" "$work/no_vegas.yml"
+row "Vegas, weak labels (truth centrelines)" "$vegas" "$vegas_truth" -m "$work/weak_vegas.yml"

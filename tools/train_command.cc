@@ -2,6 +2,8 @@
 #include <cstdio>
 
 #include "survey/classify/classes.h"
+#include "survey/classify/default_model.h"
+#include "survey/classify/weak_labels.h"
 #include "survey/util/error.h"
 #include "survey/util/same_file.h"
 
@@ -43,11 +45,29 @@ CLI::App* AddTrainCommand(CLI::App& app, TrainOptions* o) {
       "from labelled images: each --image pairs with a --labels raster (label codes of\n"
       "`survey classify --help`, aligned pixel for pixel) or a --vector-labels file\n"
       "(GeoJSON or any OGR vector: a 'class' property road|greenery|water|background;\n"
-      "lines without it are roads, buffered to 'width_m' or --line-width-m).\n"
+      "lines without it are roads, buffered to 'width_m' or --line-width-m), or a\n"
+      "--centrelines file (weak labels: road centrelines alone, e.g. an OpenStreetMap\n"
+      "export; a prior model re-estimated on them, classify/weak_labels.h).\n"
       "Writes a human-readable YAML model.");
   sub->add_option("--image,-i", o->images, "Training image (repeat for 3-5 images)")->required();
   sub->add_option("--labels,-l", o->label_rasters, "Label raster for each --image");
   sub->add_option("--vector-labels", o->vector_labels, "Vector labels for each --image");
+  sub->add_option("--centrelines",
+                  o->centrelines,
+                  "Weak labels: road centrelines (lines) for each --image, or one file for all; "
+                  "road within --road-half-width-m (or a line's width_m / 2), not road beyond "
+                  "--far-m, the other classes there labelled by --prior-model");
+  sub->add_option("--prior-model",
+                  o->prior_model,
+                  std::string("With --centrelines: the model re-estimated (default: ") +
+                      classify::kDefaultModelSummary + ")");
+  sub->add_option("--road-half-width-m",
+                  o->weak.road_half_width_m,
+                  "With --centrelines: road half-width around a line without width_m")
+      ->capture_default_str();
+  sub->add_option(
+         "--far-m", o->weak.far_m, "With --centrelines: pixels farther from a road are not road")
+      ->capture_default_str();
   sub->add_option(
          "--window", o->window, "Train on this pixel window of every image: COL,ROW,WIDTH,HEIGHT")
       ->delimiter(',')
@@ -86,6 +106,63 @@ CLI::App* AddTrainCommand(CLI::App& app, TrainOptions* o) {
   return sub;
 }
 
+namespace {
+
+void PrintTrained(const classify::Model& model, size_t images, const std::string& output) {
+  std::fprintf(stderr,
+               "train: %zu image(s), %d features (%s), band layout %s\n",
+               images,
+               model.dims(),
+               model.road_uses_frequency ? "road on all" : "road on intensity",
+               raster::BandLayoutName(model.layout));
+  for (const auto& c : model.classes) {
+    std::fprintf(stderr,
+                 "train:   %-10s %9lld samples  prior %.3f\n",
+                 classify::ClassName(c.code),
+                 static_cast<long long>(c.sample_count),
+                 c.prior);
+  }
+  std::fprintf(stderr, "train: wrote %s\n", output.c_str());
+}
+
+// survey train --centrelines: weak labels (classify/weak_labels.h).
+int RunTrainFromCentrelines(const TrainOptions& o) {
+  o.weak.Check();
+  if (!o.label_rasters.empty() || !o.vector_labels.empty()) {
+    throw OptionError("--centrelines replaces --labels and --vector-labels: give one kind");
+  }
+  if (o.centrelines.size() != 1 && o.centrelines.size() != o.images.size()) {
+    throw OptionError(StrCat(o.images.size(),
+                             " --image but ",
+                             o.centrelines.size(),
+                             " --centrelines: give one file per image or one for all"));
+  }
+  classify::Model prior;
+  if (!o.prior_model.empty()) prior = classify::Model::Load(o.prior_model);
+  std::vector<classify::WeakImage> images;
+  for (size_t i = 0; i < o.images.size(); ++i) {
+    classify::WeakImage w;
+    w.image = ReadInputImage(o.images[i], o.window, o.gsd_m);
+    w.gsd_m = w.image.gsd_m;
+    if (i == 0 && o.prior_model.empty()) {
+      prior = classify::DefaultModel(w.image.layout, w.gsd_m, o.images[i]);
+    }
+    const std::string mapping = prior.FitImage(&w.image, o.images[i]);
+    if (!mapping.empty() && !o.quiet) std::fprintf(stderr, "train: %s\n", mapping.c_str());
+    const std::string& lines = o.centrelines[o.centrelines.size() == 1 ? 0 : i];
+    w.allowed = classify::WeakLabelsFromCentrelines(
+        lines, w.image.georef, w.image.colour.size(), w.gsd_m, o.weak);
+    w.source = StrCat(o.images[i], " + centrelines ", lines);
+    images.push_back(std::move(w));
+  }
+  const classify::Model model = classify::TrainFromWeakLabels(prior, images, o.weak);
+  model.Save(o.output);
+  if (!o.quiet) PrintTrained(model, images.size(), o.output);
+  return 0;
+}
+
+}  // namespace
+
 int RunTrain(const TrainOptions& o) {
   o.train.Check();
   o.vector.Check();
@@ -93,7 +170,11 @@ int RunTrain(const TrainOptions& o) {
   for (const auto& p : o.images) inputs.push_back({"--image", p});
   for (const auto& p : o.label_rasters) inputs.push_back({"--labels", p});
   for (const auto& p : o.vector_labels) inputs.push_back({"--vector-labels", p});
+  for (const auto& p : o.centrelines) inputs.push_back({"--centrelines", p});
+  inputs.push_back({"--prior-model", o.prior_model});
   CheckOutputsAreNotInputs({{"-o", o.output}}, inputs);
+  if (!o.centrelines.empty()) return RunTrainFromCentrelines(o);
+  if (!o.prior_model.empty()) throw OptionError("--prior-model needs --centrelines");
   const bool rasters = !o.label_rasters.empty();
   const bool vectors = !o.vector_labels.empty();
   if (rasters == vectors) {
@@ -121,22 +202,7 @@ int RunTrain(const TrainOptions& o) {
   classify::TrainReport report;
   classify::Model model = classify::Train(pairs, o.train, &report);
   model.Save(o.output);
-  if (!o.quiet) {
-    std::fprintf(stderr,
-                 "train: %zu image(s), %d features (%s), band layout %s\n",
-                 pairs.size(),
-                 model.dims(),
-                 model.road_uses_frequency ? "road on all" : "road on intensity",
-                 raster::BandLayoutName(model.layout));
-    for (const auto& c : model.classes) {
-      std::fprintf(stderr,
-                   "train:   %-10s %9lld samples  prior %.3f\n",
-                   classify::ClassName(c.code),
-                   static_cast<long long>(c.sample_count),
-                   c.prior);
-    }
-    std::fprintf(stderr, "train: wrote %s\n", o.output.c_str());
-  }
+  if (!o.quiet) PrintTrained(model, pairs.size(), o.output);
   return 0;
 }
 

@@ -147,14 +147,24 @@ void SampleFeatures(const Model& model,
                     const raster::Image& image,
                     double gsd_m,
                     int64_t max_samples,
-                    AdaptSample* sample) {
+                    AdaptSample* sample,
+                    const cv::Mat& allowed) {
   SURVEY_CHECK(sample != nullptr && max_samples > 0);
   const int d = model.dims();
   SURVEY_CHECK(sample->x.rows() == 0 || sample->x.cols() == d);
   const int w = image.width(), h = image.height();
   if (w == 0 || h == 0) return;
-  const int64_t valid =
-      image.valid.empty() ? static_cast<int64_t>(w) * h : cv::countNonZero(image.valid);
+  const bool labelled = !allowed.empty();
+  SURVEY_CHECK(!labelled || (allowed.type() == CV_8UC1 && allowed.size() == image.colour.size()));
+  // Rows sampled before without sets may take any class.
+  if (labelled && sample->allowed.empty()) sample->allowed.assign(sample->x.rows(), kAnyClass);
+  cv::Mat usable;
+  if (labelled) {
+    usable = allowed != 0;
+    if (!image.valid.empty()) usable &= image.valid;
+  }
+  const cv::Mat& mask = labelled ? usable : image.valid;
+  const int64_t valid = mask.empty() ? static_cast<int64_t>(w) * h : cv::countNonZero(mask);
   if (valid == 0) return;
   // A square grid of step s with about valid / s^2 <= max_samples points.
   const int step = std::max(1,
@@ -169,14 +179,16 @@ void SampleFeatures(const Model& model,
   for (int k = 0; k < d; ++k) dst[k] = rows.data() + static_cast<size_t>(k) * w;
   std::vector<double> values;
   for (int r = step / 2; r < h; r += step) {
-    const uint8_t* ok = image.valid.empty() ? nullptr : image.valid.ptr<uint8_t>(r);
+    const uint8_t* ok = mask.empty() ? nullptr : mask.ptr<uint8_t>(r);
     bool any = false;
     for (int c = step / 2; c < w && !any; c += step) any = !ok || ok[c];
     if (!any) continue;
     extractor.ComputeRow(r, dst.data());
+    const uint8_t* set = labelled ? allowed.ptr<uint8_t>(r) : nullptr;
     for (int c = step / 2; c < w; c += step) {
       if (ok && !ok[c]) continue;
       for (int k = 0; k < d; ++k) values.push_back(dst[k][c]);
+      if (set) sample->allowed.push_back(set[c]);
     }
   }
   const Eigen::Index added = static_cast<Eigen::Index>(values.size() / d);
@@ -187,6 +199,7 @@ void SampleFeatures(const Model& model,
       Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
           values.data(), added, d);
   sample->x = std::move(x);
+  if (!sample->allowed.empty()) sample->allowed.resize(sample->x.rows(), kAnyClass);
 }
 
 const ClassDomain* DomainReport::Find(ClassCode code) const {
@@ -327,12 +340,47 @@ std::string AdaptReport::Summary() const {
   return s;
 }
 
+namespace {
+
+// The rows of `sample` that may belong to some entry of `model`, and per
+// row and entry whether it may (an n x K 0/1 matrix; empty when every row
+// may take every entry).
+AdaptSample UsableRows(const Model& model, const AdaptSample& sample, Eigen::MatrixXd* allowed) {
+  allowed->resize(0, 0);
+  if (sample.allowed.empty()) return sample;
+  SURVEY_CHECK(static_cast<Eigen::Index>(sample.allowed.size()) == sample.x.rows());
+  uint8_t present = 0;
+  for (const auto& c : model.classes) present |= ClassBit(c.code);
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < sample.x.rows(); ++i) {
+    if (sample.allowed[i] & present) keep.push_back(i);
+  }
+  AdaptSample out;
+  out.x.resize(static_cast<Eigen::Index>(keep.size()), sample.x.cols());
+  allowed->resize(static_cast<Eigen::Index>(keep.size()),
+                  static_cast<Eigen::Index>(model.classes.size()));
+  for (size_t j = 0; j < keep.size(); ++j) {
+    const Eigen::Index i = keep[j];
+    out.x.row(static_cast<Eigen::Index>(j)) = sample.x.row(i);
+    out.allowed.push_back(sample.allowed[i]);
+    for (size_t k = 0; k < model.classes.size(); ++k) {
+      (*allowed)(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(k)) =
+          (sample.allowed[i] & ClassBit(model.classes[k].code)) ? 1.0 : 0.0;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 Model Adapt(const Model& model,
-            const AdaptSample& sample,
+            const AdaptSample& sample_in,
             const AdaptOptions& options_in,
             AdaptReport* report) {
   const AdaptOptions& options = options_in;
   options.Check();
+  Eigen::MatrixXd allowed;  // n x K, or empty: no constraint
+  const AdaptSample sample = UsableRows(model, sample_in, &allowed);
   AdaptReport local;
   AdaptReport& rep = report ? *report : local;
   rep = AdaptReport();
@@ -406,6 +454,11 @@ Model Adapt(const Model& model,
     for (size_t k = 0; k < kn; ++k) {
       logp.col(k) =
           (-0.5 * (d2.col(k).array() + terms[k].log_det + d * log_2pi) + terms[k].log_w).matrix();
+    }
+    // Labelled rows: entries of classes a row cannot be get no share of it.
+    if (allowed.size() > 0) {
+      logp =
+          (allowed.array() > 0.5).select(logp, -std::numeric_limits<double>::infinity()).matrix();
     }
     const Eigen::VectorXd row_max = logp.rowwise().maxCoeff();
     resp = (logp.colwise() - row_max).array().exp();
@@ -537,10 +590,11 @@ Model AdaptToImage(const Model& model,
                    const raster::Image& image,
                    double gsd_m,
                    const AdaptOptions& options,
-                   AdaptReport* report) {
+                   AdaptReport* report,
+                   const cv::Mat& allowed) {
   options.Check();
   AdaptSample sample;
-  SampleFeatures(model, image, gsd_m, options.max_samples, &sample);
+  SampleFeatures(model, image, gsd_m, options.max_samples, &sample, allowed);
   return Adapt(model, sample, options, report);
 }
 

@@ -73,6 +73,16 @@ void WriteOptionsJson(const ExtractOptions& o, JsonWriter* json) {
   w.Key("tee_length_m").Double(j.tee_length_m).Key("tee_half_width_m").Double(j.tee_half_width_m);
   w.Key("tee_min_angle_deg").Double(j.tee_min_angle_deg);
   w.EndObject();
+  if (o.teach.enabled) {
+    const TeachOptions& t = o.teach;
+    w.Key("teach").BeginObject();
+    w.Key("rounds").Int(t.rounds).Key("min_width_m").Double(t.min_width_m);
+    w.Key("max_width_m").Double(t.max_width_m).Key("min_length_m").Double(t.min_length_m);
+    w.Key("far_m").Double(t.far_m).Key("min_road_fraction").Double(t.min_road_fraction);
+    w.Key("relevance").Double(t.adapt.relevance).Key("max_shift").Double(t.adapt.max_shift);
+    w.Key("samples").Int(t.adapt.max_samples);
+    w.EndObject();
+  }
   w.Key("junction_merge_widths").Double(o.junction_merge_widths);
   w.Key("crossing_merge_widths").Double(o.crossing_merge_widths);
   const DescribeOptions& d = o.describe;
@@ -107,6 +117,7 @@ void ExtractOptions::Check() const {
   filter.Check();
   describe.Check();
   join.Check();
+  if (teach.enabled) teach.Check();
   if (!(spur_length_m >= 0.0 && spur_length_m <= 1000.0)) {
     throw OptionError(StrCat("spur_length_m must be in [0, 1000], got ", spur_length_m));
   }
@@ -139,7 +150,18 @@ void NetworkExtractor::Extract(const raster::Image& input, double input_gsd_m, E
   r->scale = WorkingScale(options_, input_gsd_m);
   const raster::Image image = raster::ReduceImage(input, r->scale);
   const double gsd_m = input_gsd_m * r->scale;
-  classifier_.Classify(image, gsd_m, &r->labels);
+  r->teach = TeachReport();
+  if (options_.teach.enabled) {
+    const classify::Model taught = TeachFromStructure(
+        classifier_.model(), image, gsd_m, options_.filter, options_.teach, &r->teach);
+    if (r->teach.applied) {
+      classify::ImageClassifier(taught).Classify(image, gsd_m, &r->labels);
+    } else {
+      classifier_.Classify(image, gsd_m, &r->labels);
+    }
+  } else {
+    classifier_.Classify(image, gsd_m, &r->labels);
+  }
   r->times.classify_ms = MsSince(&t);
   r->filter = roads::FilterRoads(r->labels, gsd_m, options_.filter);
   r->times.filter_ms = MsSince(&t);

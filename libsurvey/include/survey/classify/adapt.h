@@ -29,9 +29,17 @@
 // image gives the same sample and model), its features computed as the
 // classifier computes them (only the sampled rows beyond the whole-image
 // Gabor work).
+//
+// Partly labelled samples (structure as a teacher, features/teach.h; weak
+// labels from road centrelines, weak_labels.h): each sample may carry the
+// set of classes it can belong to (AdaptSample::allowed), and the E step
+// gives it to those classes' entries only, so EM is semi-supervised: a
+// sample known to be road moves only the road entries, one known not to be
+// road only the others. The safeguards are the same.
 #pragma once
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include <cstdint>
 #include <string>
@@ -69,21 +77,33 @@ struct AdaptOptions {
   void Check() const;  // throws OptionError naming the option
 };
 
+// A set of class codes (classes.h, 1-4) as the bits 1 << code.
+constexpr uint8_t ClassBit(ClassCode code) { return static_cast<uint8_t>(1u << code); }
+constexpr uint8_t kAnyClass =
+    (1u << kRoad) | (1u << kGreenery) | (1u << kWater) | (1u << kBackground);
+constexpr uint8_t kNotRoad = kAnyClass & ~(1u << kRoad);
+
 // Feature vectors sampled from imagery, one row per pixel (the model's
 // feature order).
 struct AdaptSample {
   Eigen::MatrixXd x;  // n x dims
+  // Empty (every sample may be of any class), or one ClassBit set per row:
+  // the classes that row may belong to.
+  std::vector<uint8_t> allowed;
   int rows() const { return static_cast<int>(x.rows()); }
 };
 
 // Appends up to `max_samples` feature vectors of `image`'s valid pixels, on
 // a regular grid, to `sample` (which must be empty or of the model's
-// dimension). Throws as FeatureExtractor::Compute.
+// dimension). With `allowed` (CV_8UC1 ClassBit sets at the image size), only
+// pixels with a non-empty set are sampled, the grid spaced for their count,
+// and each sample keeps its pixel's set. Throws as FeatureExtractor::Compute.
 void SampleFeatures(const Model& model,
                     const raster::Image& image,
                     double gsd_m,
                     int64_t max_samples,
-                    AdaptSample* sample);
+                    AdaptSample* sample,
+                    const cv::Mat& allowed = cv::Mat());
 
 // Per class: how well the model explains the pixels it labels. Mass is the
 // fraction of the sample whose most likely entry is of the class (rejected
@@ -132,16 +152,18 @@ struct AdaptReport {
 
 // The model adapted to `sample` (see above), or `model` itself with
 // report->warning set when a safeguard refuses the result. Deterministic.
+// A sample row whose allowed set holds no class of the model is ignored.
 Model Adapt(const Model& model,
             const AdaptSample& sample,
             const AdaptOptions& options,
             AdaptReport* report = nullptr);
 
-// SampleFeatures(options.max_samples) of the image, then Adapt.
+// SampleFeatures(options.max_samples, allowed) of the image, then Adapt.
 Model AdaptToImage(const Model& model,
                    const raster::Image& image,
                    double gsd_m,
                    const AdaptOptions& options,
-                   AdaptReport* report = nullptr);
+                   AdaptReport* report = nullptr,
+                   const cv::Mat& allowed = cv::Mat());
 
 }  // namespace survey::classify

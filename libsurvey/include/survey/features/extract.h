@@ -10,6 +10,7 @@
 
 #include "survey/classify/classifier.h"
 #include "survey/features/network.h"
+#include "survey/features/teach.h"
 #include "survey/raster/raster.h"
 #include "survey/roads/filter.h"
 #include "survey/roads/graph.h"
@@ -47,6 +48,10 @@ struct ExtractOptions {
   // Split crossings (roads::MergeCloseJunctions) merge up to this many; 0 = off.
   double crossing_merge_widths = 2.0;
   DescribeOptions describe;
+  // Structure as a teacher (teach.h): per image, the model is re-estimated
+  // from the road-shaped components of its own classification before the
+  // classification the rest uses. Off by default.
+  TeachOptions teach;
 
   void Check() const;  // throws OptionError
 };
@@ -62,7 +67,8 @@ int WorkingScale(const ExtractOptions& options, double input_gsd_m);
 int TileAlignment(const ExtractOptions& options, double input_gsd_m);
 
 // Every option above as one JSON object (nested as the structs are), e.g.
-// for a survey's recorded extraction parameters.
+// for a survey's recorded extraction parameters ("teach" only when enabled,
+// so the parameters of a survey without it are as before).
 void WriteOptionsJson(const ExtractOptions& options, JsonWriter* json);
 
 // Wall time of each stage of one Extract call, milliseconds.
@@ -82,7 +88,8 @@ struct ExtractResult {
   roads::RoadGraph graph;      // pruned, joined, junction clusters merged
   roads::JoinReport join;      // search regions and bridges (Fig. 5)
   RoadNetwork network;
-  StageTimes times;
+  StageTimes times;   // classify_ms includes the teaching rounds
+  TeachReport teach;  // ExtractOptions::teach; empty when off
 };
 
 // Not thread-safe (keeps buffers): one per thread.
