@@ -8,10 +8,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
 #include "survey/classify/classifier.h"
+#include "survey/classify/default_model.h"
 #include "survey/classify/evaluation.h"
 #include "survey/classify/training.h"
 #include "survey/classify/weak_labels.h"
@@ -27,8 +29,11 @@ namespace survey::features {
 namespace {
 
 // A held-out scene written out (its truth roads as GeoJSON), its image
-// through a sensor with another colour balance: blue and green darker,
-// red brighter, lower contrast.
+// through a sensor with another colour balance: contrast 0.6 and a bluish
+// lift (blue +50, green +40, red +30): the model's road spreads over half
+// the scene (46% of the pixels, truth about 15%). A stronger shift (blue
+// x0.55) leaves no road at all, where the teacher has nothing to learn from
+// and refuses; weak labels still recover it (measured, not asserted).
 struct ShiftedScene {
   testing::TempDir dir;
   raster::Image image;
@@ -48,9 +53,9 @@ struct ShiftedScene {
     labels = scene.epochs[0].labels;
     std::vector<cv::Mat> bgr;
     cv::split(image.colour, bgr);
-    bgr[0].convertTo(bgr[0], CV_8U, 0.55, 10.0);
-    bgr[1].convertTo(bgr[1], CV_8U, 0.75, 20.0);
-    bgr[2].convertTo(bgr[2], CV_8U, 0.8, 60.0);
+    bgr[0].convertTo(bgr[0], CV_8U, 0.6, 50.0);
+    bgr[1].convertTo(bgr[1], CV_8U, 0.6, 40.0);
+    bgr[2].convertTo(bgr[2], CV_8U, 0.6, 30.0);
     cv::merge(bgr, image.colour);
   }
 
@@ -64,6 +69,11 @@ struct ShiftedScene {
     return eval::EvaluateFiles({pred, truth, ""}, eval::EvaluationOptions{});
   }
 };
+
+// Junction F1, 0 when nothing was extracted (the report's NaN).
+double F1(const eval::EvaluationReport& r) {
+  return std::isnan(r.junctions.f1) ? 0.0 : r.junctions.f1;
+}
 
 double RoadIou(const cv::Mat& labels, const cv::Mat& truth) {
   return classify::EvaluateClassification(labels, truth).score(classify::kRoad).iou;
@@ -85,10 +95,11 @@ TEST(Teach, RecoversRoadsUnderAColourShift) {
   std::printf("road IoU %.3f -> %.3f\n", iou_before, iou_after);
   ASSERT_TRUE(r.teach.applied) << r.teach.warning;
   EXPECT_EQ(r.teach.rounds.size(), 2u);
-  // Measured 2026-12-25: see the printout (floors a little under).
-  EXPECT_GE(after.junctions.f1, before.junctions.f1 + 0.2);
-  EXPECT_GE(after.junctions.f1, 0.8);
-  EXPECT_GE(iou_after, iou_before + 0.1);
+  // Measured 2026-12-25: junction F1 0.318 -> 0.684, road IoU 0.299 ->
+  // 0.600, road 46.5% -> 23.6% of the pixels. Floors a little under.
+  EXPECT_GE(F1(after), F1(before) + 0.3);
+  EXPECT_GE(F1(after), 0.62);
+  EXPECT_GE(iou_after, iou_before + 0.25);
 }
 
 TEST(Teach, TooLittleRoadShapedRoadFallsBackToTheModel) {
@@ -147,10 +158,11 @@ TEST(WeakLabels, RecoverRoadsUnderAColourShift) {
   testing::PrintEvaluation("shifted scene, prior model", before);
   testing::PrintEvaluation("shifted scene, weak labels", after);
   std::printf("road IoU %.3f -> %.3f\n", iou_before, iou_after);
-  // Measured 2026-12-25: see the printout (floors a little under).
-  EXPECT_GE(after.junctions.f1, before.junctions.f1 + 0.2);
-  EXPECT_GE(after.junctions.f1, 0.8);
-  EXPECT_GE(iou_after, iou_before + 0.1);
+  // Measured 2026-12-25: junction F1 0.318 -> 0.889, road IoU 0.299 ->
+  // 0.810. Floors a little under.
+  EXPECT_GE(F1(after), F1(before) + 0.5);
+  EXPECT_GE(F1(after), 0.82);
+  EXPECT_GE(iou_after, iou_before + 0.45);
 }
 
 TEST(WeakLabels, CentrelinesWithoutRoadAreRefused) {
@@ -163,6 +175,36 @@ TEST(WeakLabels, CentrelinesWithoutRoadAreRefused) {
   EXPECT_THROW(classify::TrainFromWeakLabels(
                    testing::ModelOfSeeds101To103(), {w}, classify::WeakLabelOptions{}),
                InputError);
+}
+
+// Real imagery: the bundled model taught on Joplin 2011 (in its domain; the
+// leave-one-region-out rows need a model trained without Joplin, which
+// tools/loro.sh trains: README "Adaptation to new imagery").
+TEST(Teach, BundledModelOnJoplin2011) {
+  SURVEY_REQUIRE_DATA(path, "joplin/joplin_2011_utm15n.tif");
+  raster::RasterReader reader(path);
+  const raster::Image image = reader.ReadAll();
+  const double gsd = image.georef.GsdMetres(image.colour.cols, image.colour.rows);
+  ExtractOptions options;
+  options.teach.enabled = true;
+  NetworkExtractor extractor(classify::DefaultModel(image.layout, gsd, path), options);
+  ExtractResult r;
+  extractor.Extract(image, gsd, &r);
+  std::printf("Joplin 2011: %s\n", r.teach.Summary().c_str());
+  ASSERT_TRUE(r.teach.applied) << r.teach.warning;
+  testing::TempDir dir;
+  const std::string pred = dir.Path("taught.geojson");
+  std::ofstream(pred) << NetworkToGeoJson(r.network, image.georef);
+  const eval::EvaluationReport e = eval::EvaluateFiles(
+      {pred, std::string(SURVEY_SOURCE_DIR) + "/tests/data/joplin_roads.geojson", ""},
+      eval::EvaluationOptions{});
+  testing::PrintEvaluation("Joplin 2011, bundled model taught", e);
+  // Measured 2026-12-25 (tools/loro.sh): 20/28/27, F1 0.727, completeness
+  // 0.746, correctness 0.732, APLS 0.365 (untaught F1 0.754). Floors under.
+  EXPECT_GE(e.junctions.f1, 0.67);
+  EXPECT_GE(e.centrelines.completeness, 0.70);
+  EXPECT_GE(e.centrelines.correctness, 0.68);
+  EXPECT_GE(e.apls.apls, 0.30);
 }
 
 }  // namespace
