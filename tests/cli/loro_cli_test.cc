@@ -62,6 +62,43 @@ TEST(LeaveOneRegionOut, JoplinWithoutJoplinAdapted) {
   std::printf("Joplin 2009 without Joplin --adapt: F1 %.3f; %s\n", fallback, fallback_err.c_str());
   EXPECT_NE(fallback_err.find("collapsed class road"), std::string::npos) << fallback_err;
   EXPECT_NE(fallback_err.find("unadapted model"), std::string::npos) << fallback_err;
+
+  // Structure as a teacher and weak labels (README "Adaptation to new
+  // imagery"). Measured 2026-12-25: Joplin 2011 --teach 0.769; Joplin 2009
+  // --teach refused (warning, untaught model: 0.042); weak labels from the
+  // truth centrelines with this model as the prior: Joplin 2009 0.528.
+  const auto [taught, taught_err] = f1(j11, "--teach");
+  std::printf("Joplin 2011 without Joplin --teach: F1 %.3f\n", taught);
+  EXPECT_GE(taught, 0.70);
+  EXPECT_EQ(taught_err.find("warning"), std::string::npos) << taught_err;
+  const auto [refused, refused_err] = f1(j09, "--teach");
+  EXPECT_NE(refused_err.find("untaught model"), std::string::npos) << refused_err;
+  r = RunSurvey("train -q -i " + j09 + " --centrelines " + truth + " --prior-model " +
+                    tmp.Path("no_joplin.yml") + " -o " + tmp.Path("weak.yml"),
+                tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  testing::CliResult x = RunSurvey(
+      "extract " + j09 + " -m " + tmp.Path("weak.yml") + " -q -o " + tmp.Path("w.geojson"), tmp);
+  ASSERT_EQ(x.exit_code, 0) << x.err;
+  x = RunSurvey("eval -q --pred " + tmp.Path("w.geojson") + " --truth " + truth + " --report " +
+                    tmp.Path("w.json"),
+                tmp);
+  ASSERT_EQ(x.exit_code, 0) << x.err;
+  const double weak = FirstNumber(testing::Slurp(tmp.Path("w.json")), "f1");
+  std::printf("Joplin 2009 weak labels: F1 %.3f\n", weak);
+  EXPECT_GE(weak, 0.46);
+  // Option errors: --prior-model alone, and a centrelines count that is
+  // neither 1 nor one per image.
+  x = RunSurvey("train -q -i " + j09 + " --vector-labels " + truth + " --prior-model " +
+                    tmp.Path("no_joplin.yml") + " -o " + tmp.Path("bad.yml"),
+                tmp);
+  EXPECT_NE(x.exit_code, 0);
+  EXPECT_NE(x.err.find("--prior-model needs --centrelines"), std::string::npos) << x.err;
+  x = RunSurvey("train -q -i " + j09 + " -i " + j11 + " -i " + j09 + " --centrelines " + truth +
+                    " --centrelines " + truth + " -o " + tmp.Path("bad.yml"),
+                tmp);
+  EXPECT_NE(x.exit_code, 0);
+  EXPECT_NE(x.err.find("--centrelines"), std::string::npos) << x.err;
 }
 
 }  // namespace
