@@ -39,5 +39,22 @@ TEST(Angles, WrapInto0To360) {
   EXPECT_EQ(Wrap360Deg(-1e-20), 0.0);  // 360 - 1e-20 rounds to 360: wrapped to 0
 }
 
+TEST(Angles, SignedDifferenceInMinus180To180) {
+  EXPECT_DOUBLE_EQ(SignedAngleDifferenceDeg(10.0, 350.0), 20.0);
+  EXPECT_DOUBLE_EQ(SignedAngleDifferenceDeg(350.0, 10.0), -20.0);
+  EXPECT_DOUBLE_EQ(SignedAngleDifferenceDeg(0.0, 180.0), 180.0);  // -180 is 180
+  EXPECT_DOUBLE_EQ(SignedAngleDifferenceDeg(180.0, 0.0), 180.0);
+  EXPECT_DOUBLE_EQ(SignedAngleDifferenceDeg(-90.0, 630.0), 0.0);
+  EXPECT_DOUBLE_EQ(SignedAngleDifferenceDeg(725.0, -5.0), 10.0);
+}
+
+TEST(Angles, WrapIntoMinusPiToPi) {
+  EXPECT_DOUBLE_EQ(WrapPiRad(0.5), 0.5);
+  EXPECT_DOUBLE_EQ(WrapPiRad(-kPi), kPi);
+  EXPECT_DOUBLE_EQ(WrapPiRad(kPi), kPi);
+  EXPECT_NEAR(WrapPiRad(3.0 * kPi / 2.0), -kPi / 2.0, 1e-15);
+  EXPECT_NEAR(WrapPiRad(-7.0 * kPi / 2.0), kPi / 2.0, 1e-15);
+}
+
 }  // namespace
 }  // namespace survey

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "survey/util/angles.h"
 #include "survey/util/error.h"
 
 namespace survey::nav {
@@ -24,14 +25,7 @@ Eigen::Quaterniond ExpQuat(const Eigen::Vector3d& theta) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(angle, theta / angle));
 }
 
-double WrapPi(double a) {
-  a = std::remainder(a, 2.0 * M_PI);
-  return a <= -M_PI ? a + 2.0 * M_PI : a;
-}
-
 bool Finite(const Eigen::MatrixXd& m) { return m.allFinite(); }
-
-constexpr double kDegToRad = M_PI / 180.0;
 
 }  // namespace
 
@@ -278,9 +272,9 @@ UpdateResult ErrorStateEkf::UpdateHeading(double correction_deg, double sigma_de
   }
   h(0, kErrTheta + 2) = 1.0;
   Eigen::VectorXd y(1);
-  y(0) = WrapPi(correction_deg * kDegToRad);
+  y(0) = WrapPiRad(correction_deg * kRadPerDeg);
   Eigen::MatrixXd rm(1, 1);
-  const double sigma_rad = sigma_deg * kDegToRad;
+  const double sigma_rad = sigma_deg * kRadPerDeg;
   rm(0, 0) = sigma_rad * sigma_rad;
   if (c <= 1e-9) y(0) = std::numeric_limits<double>::quiet_NaN();  // heading undefined
   return Update(UpdateKind::kHeading, y, h, rm);
@@ -317,7 +311,7 @@ Vector15d ErrorState(const NominalState& estimate, const NominalState& truth) {
   dx.segment<3>(kErrV) = truth.velocity_ned_mps - estimate.velocity_ned_mps;
   const Eigen::AngleAxisd aa(truth.ned_from_body * estimate.ned_from_body.conjugate());
   Eigen::Vector3d theta = aa.angle() * aa.axis();
-  if (aa.angle() > M_PI) theta = (aa.angle() - 2.0 * M_PI) * aa.axis();
+  if (aa.angle() > kPi) theta = (aa.angle() - 2.0 * kPi) * aa.axis();
   dx.segment<3>(kErrTheta) = theta;
   dx.segment<3>(kErrBa) = truth.accel_bias_mps2 - estimate.accel_bias_mps2;
   dx.segment<3>(kErrBg) = truth.gyro_bias_radps - estimate.gyro_bias_radps;

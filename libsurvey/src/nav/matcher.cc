@@ -9,31 +9,22 @@
 #include <map>
 #include <numeric>
 
+#include "survey/util/angles.h"
 #include "survey/util/error.h"
 
 namespace survey::nav {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 constexpr size_t kMaxSplineSections = 8;  // tried per frame, by decreasing turning
 // One intersection's heading from its branch azimuths, 1-sigma before the
 // sqrt(n_b) (the town's errors were 1-1.3 deg).
 constexpr double kMinBranchHeadingSigmaDeg = 2.0;
 // Straight sections within 30 degrees of each other are parallel.
-const double kParallelCos = std::cos(30.0 * kDeg);
+const double kParallelCos = std::cos(30.0 * kRadPerDeg);
 
 using Clock = std::chrono::steady_clock;
 double MsBetween(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
-// Signed difference a - b of two angles, degrees in (-180, 180].
-double AngleDiffDeg(double a, double b) {
-  double d = std::fmod(a - b, 360.0);
-  if (d > 180.0) d -= 360.0;
-  if (d <= -180.0) d += 360.0;
-  return d;
 }
 
 Eigen::Vector2d Perp(const Eigen::Vector2d& v) { return {-v.y(), v.x()}; }
@@ -43,12 +34,12 @@ struct Rigid {
   Eigen::Matrix2d r = Eigen::Matrix2d::Identity();
   Eigen::Vector2d t = Eigen::Vector2d::Zero();
   Eigen::Vector2d operator()(const Eigen::Vector2d& x) const { return r * x + t; }
-  double angle_deg() const { return std::atan2(r(1, 0), r(0, 0)) / kDeg; }
+  double angle_deg() const { return std::atan2(r(1, 0), r(0, 0)) * kDegPerRad; }
 };
 
 Rigid RotationAbout(const Eigen::Vector2d& from, const Eigen::Vector2d& to, double angle_deg) {
   Rigid x;
-  x.r = Eigen::Rotation2Dd(angle_deg * kDeg).toRotationMatrix();
+  x.r = Eigen::Rotation2Dd(angle_deg * kRadPerDeg).toRotationMatrix();
   x.t = to - x.r * from;
   return x;
 }
@@ -102,7 +93,7 @@ bool AzimuthAgreement(const std::vector<double>& frame,
   for (size_t s = 0; s < n; ++s) {
     double sum_abs = 0.0, sum = 0.0, sum2 = 0.0;
     for (size_t i = 0; i < n; ++i) {
-      const double d = AngleDiffDeg(map[(i + s) % n], frame[i]);
+      const double d = SignedAngleDifferenceDeg(map[(i + s) % n], frame[i]);
       sum_abs += std::abs(d);
       sum += d;
       sum2 += d * d;
@@ -128,7 +119,7 @@ void PolygonShape(const std::vector<Eigen::Vector2d>& p,
     const Eigen::Vector2d& prev = p[(i + n - 1) % n];
     const Eigen::Vector2d& next = p[(i + 1) % n];
     const Eigen::Vector2d u = prev - p[i], v = next - p[i];
-    (*angles_deg)[i] = std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v)) / kDeg;
+    (*angles_deg)[i] = std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v)) * kDegPerRad;
     (*sides_m)[i] = (next - p[i]).norm();
   }
 }
@@ -256,12 +247,11 @@ void Matcher::Impl::Refresh(const Eigen::Vector2d& c, double radius) {
     // True north at the record, as an NED azimuth (meridian convergence).
     const Eigen::Vector3d q =
         ned.NedFromGeodetic({r.position.lon_deg, r.position.lat_deg + 1e-4, r.height_m});
-    const double north_deg = std::atan2(q.y() - p.y(), q.x() - p.x()) / kDeg;
+    const double north_deg = std::atan2(q.y() - p.y(), q.x() - p.x()) * kDegPerRad;
     m.ne = p.head<2>();
     m.id = r.id;
     for (double a : r.branch_azimuths_deg) {
-      double az = std::fmod(a + north_deg + 360.0, 360.0);
-      m.azimuths_deg.push_back(az);
+      m.azimuths_deg.push_back(Wrap360Deg(a + north_deg));
     }
     std::sort(m.azimuths_deg.begin(), m.azimuths_deg.end());
     intersections.push_back(std::move(m));
@@ -340,7 +330,7 @@ void Matcher::Impl::FixFromPoints(const std::vector<Eigen::Vector2d>& src,
       g * s2 * (Eigen::Matrix2d::Identity() / n + rho * rho.transpose() / std::max(spread, 1e-6));
   fix->has_heading = true;
   fix->heading_correction_deg = x.angle_deg();
-  fix->heading_sigma_deg = std::sqrt(g * s2 / std::max(spread, 1e-6)) / kDeg;
+  fix->heading_sigma_deg = std::sqrt(g * s2 / std::max(spread, 1e-6)) * kDegPerRad;
 }
 
 MatchResult Matcher::Impl::Pattern(const GroundFeatures& f, bool* ambiguous) {
@@ -454,8 +444,9 @@ MatchResult Matcher::Impl::Pattern(const GroundFeatures& f, bool* ambiguous) {
         for (size_t k = 0; k < n && ok; ++k) {
           const double shorter = std::min(ss[k], ss[(k + n - 1) % n]);
           const double angle_tol =
-              options.pattern_angle_deg + std::atan2(tol, std::max(shorter, 1e-6)) / kDeg;
-          ok = std::abs(ss[k] - sm[k]) <= tol && std::abs(AngleDiffDeg(as[k], am[k])) <= angle_tol;
+              options.pattern_angle_deg + std::atan2(tol, std::max(shorter, 1e-6)) * kDegPerRad;
+          ok = std::abs(ss[k] - sm[k]) <= tol &&
+               std::abs(SignedAngleDifferenceDeg(as[k], am[k])) <= angle_tol;
         }
       }
       if (!ok) continue;
@@ -605,7 +596,7 @@ MatchResult Matcher::Impl::Spline(const GroundFeatures& f) {
     std::vector<double> s(p.size(), 0.0), heading(p.size() - 1);
     for (size_t k = 1; k < p.size(); ++k) s[k] = s[k - 1] + (p[k] - p[k - 1]).norm();
     for (size_t k = 0; k + 1 < p.size(); ++k) {
-      heading[k] = std::atan2(p[k + 1].y() - p[k].y(), p[k + 1].x() - p[k].x()) / kDeg;
+      heading[k] = std::atan2(p[k + 1].y() - p[k].y(), p[k + 1].x() - p[k].x()) * kDegPerRad;
     }
     // The window of spline_section_m with the largest turning.
     Section best;
@@ -618,7 +609,7 @@ MatchResult Matcher::Impl::Spline(const GroundFeatures& f) {
       if (j <= i + 1) break;
       double turn = 0.0, lo = 0.0, hi = 0.0;
       for (size_t k = i + 1; k < j; ++k) {
-        turn += AngleDiffDeg(heading[k], heading[k - 1]);
+        turn += SignedAngleDifferenceDeg(heading[k], heading[k - 1]);
         lo = std::min(lo, turn), hi = std::max(hi, turn);
       }
       if (hi - lo > best_turn) best_turn = hi - lo, bi = i, bj = j;

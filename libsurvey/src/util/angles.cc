@@ -22,4 +22,16 @@ double Wrap360Deg(double deg) {
   return a >= 360.0 ? 0.0 : a;
 }
 
+double SignedAngleDifferenceDeg(double a_deg, double b_deg) {
+  double d = std::fmod(a_deg - b_deg, 360.0);
+  if (d > 180.0) d -= 360.0;
+  if (d <= -180.0) d += 360.0;
+  return d;
+}
+
+double WrapPiRad(double rad) {
+  const double a = std::remainder(rad, 2.0 * kPi);
+  return a <= -kPi ? a + 2.0 * kPi : a;
+}
+
 }  // namespace survey

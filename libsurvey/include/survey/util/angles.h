@@ -19,4 +19,10 @@ double AngleDifferenceDeg(double a_deg, double b_deg);
 // `deg` wrapped into [0, 360).
 double Wrap360Deg(double deg);
 
+// Signed difference a - b on the circle, degrees in (-180, 180].
+double SignedAngleDifferenceDeg(double a_deg, double b_deg);
+
+// `rad` wrapped into (-pi, pi].
+double WrapPiRad(double rad);
+
 }  // namespace survey
