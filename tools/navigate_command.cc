@@ -17,6 +17,7 @@
 #include "survey/flight/recording.h"
 #include "survey/flight/simulate.h"
 #include "survey/store/store.h"
+#include "survey/util/angles.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
 
@@ -26,7 +27,6 @@ namespace survey::tools {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr double kDegToRad = M_PI / 180.0;
 constexpr double kFalseFixM = 8.0;  // issue 12: an accepted fix more than 8 m wrong
 
 // The truth sample at time t (IMU rate; nearest).
@@ -41,7 +41,7 @@ const flight::TruthSample* TruthAt(const std::vector<flight::TruthSample>& truth
 
 double YawDeg(const Eigen::Quaterniond& q) {
   const Eigen::Matrix3d r = q.toRotationMatrix();
-  double y = std::atan2(r(1, 0), r(0, 0)) / kDegToRad;
+  double y = std::atan2(r(1, 0), r(0, 0)) * kDegPerRad;
   return y < 0 ? y + 360.0 : y;
 }
 
@@ -113,6 +113,18 @@ CLI::App* AddNavigateCommand(CLI::App& app, NavigateOptions* o) {
   sub->add_flag("!--no-report", o->report, "Do not run tools/nav_report.py");
   sub->add_flag("!--no-relative", o->relative, "No frame-to-frame velocity updates");
   sub->add_flag("--spline-fixes", o->spline_fixes, "Fuse the roads-only (spline) fixes too");
+  sub->add_option("--fix-correlation-s",
+                  o->fix_correlation_s,
+                  "Fixes sharing a map feature within this many seconds are correlated (0 off)")
+      ->capture_default_str();
+  sub->add_option("--fix-correlation-weight",
+                  o->fix_correlation_weight,
+                  "A fix with k such repeats is fused with its covariance times 1 + weight k")
+      ->capture_default_str();
+  sub->add_option("--relative-baseline-frames",
+                  o->relative_baseline_frames,
+                  "Frames between the two frames of a relative (velocity) update")
+      ->capture_default_str();
   sub->add_option("--max-frames", o->max_frames, "Stop after this many frames (0 = all)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--max-angle-deg", o->matcher.max_angle_deg, "Matcher branch angle gate")
@@ -178,6 +190,9 @@ int RunNavigate(const NavigateOptions& o) {
   options.extract = o.extract;
   options.relative_updates = o.relative;
   options.spline_fixes = o.spline_fixes;
+  options.fix_correlation_s = o.fix_correlation_s;
+  options.fix_correlation_weight = o.fix_correlation_weight;
+  options.relative_baseline_frames = o.relative_baseline_frames;
   const flight::ImuGrade& grade = meta.imu_grade;
   options.filter.gravity_mps2 = meta.gravity_mps2;
   // Floors keep the covariance positive for the "perfect" grade; scale-factor
@@ -202,8 +217,8 @@ int RunNavigate(const NavigateOptions& o) {
   nav::Vector15d sigma;
   const double ps = std::max(init.position_sigma_m, 0.5);
   const double vs = std::max(init.velocity_sigma_mps, 0.05);
-  const double att = std::max(init.attitude_sigma_deg, 0.1) * kDegToRad;
-  const double hdg = std::max(init.heading_sigma_deg, 0.1) * kDegToRad;
+  const double att = std::max(init.attitude_sigma_deg, 0.1) * kRadPerDeg;
+  const double hdg = std::max(init.heading_sigma_deg, 0.1) * kRadPerDeg;
   sigma << ps, ps, std::max(options.baro_sigma_m, 2.0), vs, vs, vs, att, att, hdg,
       Eigen::Vector3d::Constant(std::max(grade.accel_bias_sigma_mps2, 1e-3)),
       Eigen::Vector3d::Constant(std::max(grade.gyro_bias_sigma_radps, 1e-5));

@@ -31,6 +31,10 @@ struct NavigateOptions {
   int max_frames = 0;         // 0 = all
   bool relative = true;       // frame-to-frame velocity updates
   bool spline_fixes = false;  // fuse the matcher's roads-only fixes too
+  // nav::NavigatorOptions of the same names (their defaults there).
+  double fix_correlation_s = nav::NavigatorOptions().fix_correlation_s;
+  double fix_correlation_weight = nav::NavigatorOptions().fix_correlation_weight;
+  int relative_baseline_frames = nav::NavigatorOptions().relative_baseline_frames;
   nav::MatcherOptions matcher;
   features::ExtractOptions extract;
 };

@@ -10,6 +10,7 @@
 #include <deque>
 #include <limits>
 
+#include "survey/util/angles.h"
 #include "survey/util/error.h"
 
 namespace survey::nav {
@@ -20,8 +21,6 @@ using Clock = std::chrono::steady_clock;
 double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
-
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 // Road centreline points every `spacing_m` along each road.
 std::vector<Eigen::Vector2d> SampleRoads(const std::vector<GroundRoad>& roads, double spacing_m) {
@@ -64,10 +63,10 @@ EstimateRow Row(const ErrorStateEkf& ekf) {
   row.state = ekf.state();
   const Matrix15d& p = ekf.covariance();
   row.position_sigma_m = p.diagonal().segment<3>(kErrP).cwiseMax(0.0).cwiseSqrt();
-  double heading = ekf.HeadingRad() * kRadToDeg;
+  double heading = ekf.HeadingRad() * kDegPerRad;
   if (heading < 0.0) heading += 360.0;
   row.heading_deg = heading;
-  row.heading_sigma_deg = std::sqrt(std::max(0.0, p(kErrTheta + 2, kErrTheta + 2))) * kRadToDeg;
+  row.heading_sigma_deg = std::sqrt(std::max(0.0, p(kErrTheta + 2, kErrTheta + 2))) * kDegPerRad;
   return row;
 }
 
@@ -98,9 +97,15 @@ void NavigatorOptions::Check() const {
   if (relative_baseline_frames < 1 || relative_baseline_frames > 50) {
     throw OptionError("navigator relative_baseline_frames must be in [1, 50]");
   }
+  if (!(relative_max_heading_step_deg >= 0.0 && relative_max_heading_step_deg <= 10.0)) {
+    throw OptionError("navigator relative_max_heading_step_deg must be in [0, 10]");
+  }
   if (!(baro_sigma_m > 0.0)) throw OptionError("navigator baro_sigma_m must be > 0");
   if (!(fix_correlation_s >= 0.0 && fix_correlation_s <= 600.0)) {
     throw OptionError("navigator fix_correlation_s must be in [0, 600]");
+  }
+  if (!(fix_correlation_weight >= 0.0 && fix_correlation_weight <= 10.0)) {
+    throw OptionError("navigator fix_correlation_weight must be in [0, 10]");
   }
 }
 
@@ -251,7 +256,8 @@ struct Navigator::Impl {
   Eigen::Vector2d anchor_projection_ne = Eigen::Vector2d::Zero();
   double anchor_time_s = 0.0;
   Eigen::Vector2d integrated_since_anchor_ne = Eigen::Vector2d::Zero();
-  bool heading_fused_since_anchor = false;
+  // |heading change| the updates made since the anchor, degrees.
+  double heading_step_since_anchor_deg = 0.0;
   // Fused fixes of the last fix_correlation_s: time and map ids (empty for
   // roads-only fixes).
   struct RecentFix {
@@ -331,7 +337,7 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
   log.times.projection_ms = frame_times.projection_ms;
   log.detected = static_cast<int>(features.intersections.size() + features.roads.size());
 
-  bool heading_fused = false;
+  const double heading_before_deg = m.aided.HeadingRad() * kDegPerRad;
   if (m.options.absolute_updates) {
     const Matrix15d& p = m.aided.covariance();
     auto start = Clock::now();
@@ -354,7 +360,7 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
       log.pairs = std::move(match.pairs);
       if (m.options.fix_correlation_s > 0.0) {
         log.fix_repeats = m.Repeats(predicted.time_s, log.pairs);
-        const double inflate = 1.0 + log.fix_repeats;
+        const double inflate = 1.0 + m.options.fix_correlation_weight * log.fix_repeats;
         log.fix.covariance_ne_m2 *= inflate;
         log.fix.variance_m2 *= inflate;
         log.fix.heading_sigma_deg *= std::sqrt(inflate);
@@ -364,17 +370,19 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
       if (log.fix_update.accepted() && m.options.fix_correlation_s > 0.0)
         m.Remember(predicted.time_s, log.pairs);
       log.times.update_ms += MsSince(start);
-      heading_fused = log.heading_update.accepted();
       if (!log.fix_update.accepted()) log.matched = 0;  // not fused
     }
   }
 
-  m.heading_fused_since_anchor = m.heading_fused_since_anchor || heading_fused;
+  // This frame was projected before its own updates: their heading step
+  // counts for the pairs it anchors, not for the one it ends.
+  const double heading_step_deg =
+      std::abs(SignedAngleDifferenceDeg(m.aided.HeadingRad() * kDegPerRad, heading_before_deg));
   bool anchor_here = !m.have_anchor;
   if (m.options.relative_updates && m.have_anchor &&
       ++m.frames_since_anchor >= m.options.relative_baseline_frames) {
     const double dt = predicted.time_s - m.anchor_time_s;
-    if (!m.heading_fused_since_anchor && dt > 1e-3) {
+    if (m.heading_step_since_anchor_deg <= m.options.relative_max_heading_step_deg && dt > 1e-3) {
       auto start = Clock::now();
       log.registration = RegisterGroundFeatures(m.anchor, features, m.options.registration);
       log.times.registration_ms = MsSince(start);
@@ -386,7 +394,9 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
         log.displacement_ne_m = d;
         log.anchor_time_s = m.anchor_time_s;
         const Eigen::Vector2d velocity_error = (d - m.integrated_since_anchor_ne) / dt;
-        const Eigen::Vector2d v = m.aided.state().velocity_ned_mps.head<2>();
+        // The predicted velocity (before this frame's fix), the one D was
+        // integrated from.
+        const Eigen::Vector2d v = predicted.velocity_ned_mps.head<2>();
         if (log.registration.dof == 2) {
           log.velocity_update = m.aided.UpdateVelocity2(v + velocity_error,
                                                         log.registration.covariance_m2 / (dt * dt));
@@ -404,6 +414,8 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
     m.have_anchor = false;
   } else if (!m.have_anchor) {
     anchor_here = true;
+  } else {
+    m.heading_step_since_anchor_deg += heading_step_deg;  // a frame inside the pair
   }
   if (anchor_here) {
     m.have_anchor = true;
@@ -411,7 +423,7 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
     m.anchor = features;
     m.anchor_projection_ne = log.predicted_ne_m;
     m.anchor_time_s = predicted.time_s;
-    m.heading_fused_since_anchor = heading_fused;
+    m.heading_step_since_anchor_deg = heading_step_deg;
   }
   // D integrates the velocity from the anchor's time on (AddImu).
   if (anchor_here) m.integrated_since_anchor_ne.setZero();

@@ -26,7 +26,9 @@
 //      direction when the features constrain only one, a straight road).
 //      Pairs share no frame, as pairs that did would have correlated errors
 //      (the shared frame's extraction noise enters both, opposite signs); a
-//      pair across an accepted heading fix is skipped (rotated features);
+//      pair across which the updates turned the heading estimate by more
+//      than relative_max_heading_step_deg is skipped (the two frames'
+//      features are then rotated against each other about the camera);
 //   4. Matcher::Match with the predicted horizontal position and covariance;
 //      a fix goes through UpdatePosition (gated; a rejected fix is logged
 //      with its NIS and never fused), its covariance first inflated for the
@@ -96,7 +98,13 @@ struct NavigatorOptions {
   RegistrationOptions registration;
   bool relative_updates = true;
   int relative_baseline_frames = 2;  // frames from anchor to pair end, >= 1
-  bool absolute_updates = true;      // false: the matcher is not called
+  // A heading step of the updates between the two frames of a pair rotates
+  // one frame's features against the other's: 0.05 deg moves a feature 150
+  // m from the camera by 0.13 m, under the registration's 0.25 m floor. On
+  // the synthetic town nearly every frame has a fix with a heading, and
+  // skipping every pair across one left 20 velocity updates in 1045 frames.
+  double relative_max_heading_step_deg = 0.05;
+  bool absolute_updates = true;  // false: the matcher is not called
   // Fixes of the kSpline thread (roads only) are fused only with this: on
   // Joplin their curvature fit, started at the prediction, often settles near
   // it, so the fix follows the filter's own error (correlated with the state,
@@ -106,9 +114,11 @@ struct NavigatorOptions {
   // extraction error (an intersection stays in view for 4-7 s, 20-35
   // frames), so they are not independent: a fix sharing a map feature with
   // k fixes fused within the last fix_correlation_s (roads-only fixes: any
-  // roads-only fix) is fused with its covariance times (1 + k). The
-  // information of n repeats then grows like ln n, not n. 0 disables.
+  // roads-only fix) is fused with its covariance times (1 + w k), w =
+  // fix_correlation_weight. With w = 1 the information of n repeats grows
+  // like ln n, not n. fix_correlation_s 0 disables.
   double fix_correlation_s = 4.0;
+  double fix_correlation_weight = 1.0;  // w, in [0, 10]
   double baro_period_s = 1.0;
   double baro_sigma_m = 2.0;  // noise and offset together
   void Check() const;         // throws OptionError naming the option
