@@ -97,9 +97,6 @@ void NavigatorOptions::Check() const {
   if (relative_baseline_frames < 1 || relative_baseline_frames > 50) {
     throw OptionError("navigator relative_baseline_frames must be in [1, 50]");
   }
-  if (!(relative_max_heading_step_deg >= 0.0 && relative_max_heading_step_deg <= 10.0)) {
-    throw OptionError("navigator relative_max_heading_step_deg must be in [0, 10]");
-  }
   if (!(baro_sigma_m > 0.0)) throw OptionError("navigator baro_sigma_m must be > 0");
   if (!(fix_correlation_s >= 0.0 && fix_correlation_s <= 600.0)) {
     throw OptionError("navigator fix_correlation_s must be in [0, 600]");
@@ -256,8 +253,7 @@ struct Navigator::Impl {
   Eigen::Vector2d anchor_projection_ne = Eigen::Vector2d::Zero();
   double anchor_time_s = 0.0;
   Eigen::Vector2d integrated_since_anchor_ne = Eigen::Vector2d::Zero();
-  // |heading change| the updates made since the anchor, degrees.
-  double heading_step_since_anchor_deg = 0.0;
+  bool heading_fused_since_anchor = false;
   // Fused fixes of the last fix_correlation_s: time and map ids (empty for
   // roads-only fixes).
   struct RecentFix {
@@ -337,7 +333,7 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
   log.times.projection_ms = frame_times.projection_ms;
   log.detected = static_cast<int>(features.intersections.size() + features.roads.size());
 
-  const double heading_before_deg = m.aided.HeadingRad() * kDegPerRad;
+  bool heading_fused = false;
   if (m.options.absolute_updates) {
     const Matrix15d& p = m.aided.covariance();
     auto start = Clock::now();
@@ -370,19 +366,17 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
       if (log.fix_update.accepted() && m.options.fix_correlation_s > 0.0)
         m.Remember(predicted.time_s, log.pairs);
       log.times.update_ms += MsSince(start);
+      heading_fused = log.heading_update.accepted();
       if (!log.fix_update.accepted()) log.matched = 0;  // not fused
     }
   }
 
-  // This frame was projected before its own updates: their heading step
-  // counts for the pairs it anchors, not for the one it ends.
-  const double heading_step_deg =
-      std::abs(SignedAngleDifferenceDeg(m.aided.HeadingRad() * kDegPerRad, heading_before_deg));
+  m.heading_fused_since_anchor = m.heading_fused_since_anchor || heading_fused;
   bool anchor_here = !m.have_anchor;
   if (m.options.relative_updates && m.have_anchor &&
       ++m.frames_since_anchor >= m.options.relative_baseline_frames) {
     const double dt = predicted.time_s - m.anchor_time_s;
-    if (m.heading_step_since_anchor_deg <= m.options.relative_max_heading_step_deg && dt > 1e-3) {
+    if (!m.heading_fused_since_anchor && dt > 1e-3) {
       auto start = Clock::now();
       log.registration = RegisterGroundFeatures(m.anchor, features, m.options.registration);
       log.times.registration_ms = MsSince(start);
@@ -414,8 +408,6 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
     m.have_anchor = false;
   } else if (!m.have_anchor) {
     anchor_here = true;
-  } else {
-    m.heading_step_since_anchor_deg += heading_step_deg;  // a frame inside the pair
   }
   if (anchor_here) {
     m.have_anchor = true;
@@ -423,7 +415,7 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
     m.anchor = features;
     m.anchor_projection_ne = log.predicted_ne_m;
     m.anchor_time_s = predicted.time_s;
-    m.heading_step_since_anchor_deg = heading_step_deg;
+    m.heading_fused_since_anchor = heading_fused;
   }
   // D integrates the velocity from the anchor's time on (AddImu).
   if (anchor_here) m.integrated_since_anchor_ne.setZero();

@@ -26,9 +26,11 @@
 //      direction when the features constrain only one, a straight road).
 //      Pairs share no frame, as pairs that did would have correlated errors
 //      (the shared frame's extraction noise enters both, opposite signs); a
-//      pair across which the updates turned the heading estimate by more
-//      than relative_max_heading_step_deg is skipped (the two frames'
-//      features are then rotated against each other about the camera);
+//      pair across an accepted heading fix is skipped (rotated features; and
+//      the fixes' tilt corrections shift one frame against the other by
+//      h_agl times the step: fusing such pairs on the synthetic town, with
+//      or without a first-order correction for the injected attitude steps,
+//      raised the max error over the lake from 8.8 m to 15-17 m);
 //   4. Matcher::Match with the predicted horizontal position and covariance;
 //      a fix goes through UpdatePosition (gated; a rejected fix is logged
 //      with its NIS and never fused), its covariance first inflated for the
@@ -98,12 +100,6 @@ struct NavigatorOptions {
   RegistrationOptions registration;
   bool relative_updates = true;
   int relative_baseline_frames = 2;  // frames from anchor to pair end, >= 1
-  // A heading step of the updates between the two frames of a pair rotates
-  // one frame's features against the other's: 0.05 deg moves a feature 150
-  // m from the camera by 0.13 m, under the registration's 0.25 m floor. On
-  // the synthetic town nearly every frame has a fix with a heading, and
-  // skipping every pair across one left 20 velocity updates in 1045 frames.
-  double relative_max_heading_step_deg = 0.05;
   bool absolute_updates = true;  // false: the matcher is not called
   // Fixes of the kSpline thread (roads only) are fused only with this: on
   // Joplin their curvature fit, started at the prediction, often settles near
