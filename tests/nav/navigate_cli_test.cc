@@ -3,6 +3,7 @@
 // line, exit code 3).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -85,6 +86,17 @@ TEST(NavigateCli, FliesAShortFlightAndRefusesBadInput) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"horizontal_rmse_m\""), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"false_fixes\""), std::string::npos);
+  // Floors under this flight's figures (34 frames over year 1 with year 1's
+  // store; main at c4410c0: 13 fixes, 0 false, RMSE 2.97 m, max 4.85 m), so a
+  // matcher or filter regression fails here too.
+  auto number = [&](const std::string& key) {
+    const std::regex re("\"" + key + "\": ([-0-9.e]+)");
+    std::smatch m;
+    return std::regex_search(r.out, m, re) ? std::stod(m[1]) : NAN;
+  };
+  EXPECT_EQ(number("false_fixes"), 0.0) << r.out;
+  EXPECT_GE(number("fixes"), 8.0) << r.out;
+  EXPECT_LT(number("horizontal_max_error_m"), 10.0) << r.out;
   for (const char* f : {"nav.csv", "matches.csv", "summary.json", "recording/imu.csv"}) {
     EXPECT_TRUE(fs::exists(tmp.Path(std::string("out/") + f))) << f;
   }

@@ -83,6 +83,13 @@ TEST(NavigatorOptions, AreChecked) {
   o = NavigatorOptions{};
   o.baro_sigma_m = 0.0;
   EXPECT_THROW(o.Check(), OptionError);
+  o = NavigatorOptions{};
+  o.fix_correlation_weight = -0.5;
+  EXPECT_THROW(o.Check(), OptionError);
+  o.fix_correlation_weight = 11.0;
+  EXPECT_THROW(o.Check(), OptionError);
+  o.fix_correlation_weight = 0.25;
+  EXPECT_NO_THROW(o.Check());
 }
 
 }  // namespace
