@@ -100,7 +100,7 @@ struct NavigatorOptions {
   RegistrationOptions registration;
   bool relative_updates = true;
   int relative_baseline_frames = 2;  // frames from anchor to pair end, >= 1
-  bool absolute_updates = true;  // false: the matcher is not called
+  bool absolute_updates = true;      // false: the matcher is not called
   // Fixes of the kSpline thread (roads only) are fused only with this: on
   // Joplin their curvature fit, started at the prediction, often settles near
   // it, so the fix follows the filter's own error (correlated with the state,
