@@ -10,6 +10,7 @@
 #include <deque>
 #include <limits>
 
+#include "survey/util/angles.h"
 #include "survey/util/error.h"
 
 namespace survey::nav {
@@ -20,8 +21,6 @@ using Clock = std::chrono::steady_clock;
 double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
-
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 // Road centreline points every `spacing_m` along each road.
 std::vector<Eigen::Vector2d> SampleRoads(const std::vector<GroundRoad>& roads, double spacing_m) {
@@ -64,10 +63,10 @@ EstimateRow Row(const ErrorStateEkf& ekf) {
   row.state = ekf.state();
   const Matrix15d& p = ekf.covariance();
   row.position_sigma_m = p.diagonal().segment<3>(kErrP).cwiseMax(0.0).cwiseSqrt();
-  double heading = ekf.HeadingRad() * kRadToDeg;
+  double heading = ekf.HeadingRad() * kDegPerRad;
   if (heading < 0.0) heading += 360.0;
   row.heading_deg = heading;
-  row.heading_sigma_deg = std::sqrt(std::max(0.0, p(kErrTheta + 2, kErrTheta + 2))) * kRadToDeg;
+  row.heading_sigma_deg = std::sqrt(std::max(0.0, p(kErrTheta + 2, kErrTheta + 2))) * kDegPerRad;
   return row;
 }
 
@@ -101,6 +100,9 @@ void NavigatorOptions::Check() const {
   if (!(baro_sigma_m > 0.0)) throw OptionError("navigator baro_sigma_m must be > 0");
   if (!(fix_correlation_s >= 0.0 && fix_correlation_s <= 600.0)) {
     throw OptionError("navigator fix_correlation_s must be in [0, 600]");
+  }
+  if (!(fix_correlation_weight >= 0.0 && fix_correlation_weight <= 10.0)) {
+    throw OptionError("navigator fix_correlation_weight must be in [0, 10]");
   }
 }
 
@@ -354,7 +356,7 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
       log.pairs = std::move(match.pairs);
       if (m.options.fix_correlation_s > 0.0) {
         log.fix_repeats = m.Repeats(predicted.time_s, log.pairs);
-        const double inflate = 1.0 + log.fix_repeats;
+        const double inflate = 1.0 + m.options.fix_correlation_weight * log.fix_repeats;
         log.fix.covariance_ne_m2 *= inflate;
         log.fix.variance_m2 *= inflate;
         log.fix.heading_sigma_deg *= std::sqrt(inflate);
@@ -386,7 +388,9 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
         log.displacement_ne_m = d;
         log.anchor_time_s = m.anchor_time_s;
         const Eigen::Vector2d velocity_error = (d - m.integrated_since_anchor_ne) / dt;
-        const Eigen::Vector2d v = m.aided.state().velocity_ned_mps.head<2>();
+        // The predicted velocity (before this frame's fix), the one D was
+        // integrated from.
+        const Eigen::Vector2d v = predicted.velocity_ned_mps.head<2>();
         if (log.registration.dof == 2) {
           log.velocity_update = m.aided.UpdateVelocity2(v + velocity_error,
                                                         log.registration.covariance_m2 / (dt * dt));

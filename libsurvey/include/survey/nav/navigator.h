@@ -26,7 +26,11 @@
 //      direction when the features constrain only one, a straight road).
 //      Pairs share no frame, as pairs that did would have correlated errors
 //      (the shared frame's extraction noise enters both, opposite signs); a
-//      pair across an accepted heading fix is skipped (rotated features);
+//      pair across an accepted heading fix is skipped (rotated features; and
+//      the fixes' tilt corrections shift one frame against the other by
+//      h_agl times the step: fusing such pairs on the synthetic town, with
+//      or without a first-order correction for the injected attitude steps,
+//      raised the max error over the lake from 8.8 m to 15-17 m);
 //   4. Matcher::Match with the predicted horizontal position and covariance;
 //      a fix goes through UpdatePosition (gated; a rejected fix is logged
 //      with its NIS and never fused), its covariance first inflated for the
@@ -106,9 +110,11 @@ struct NavigatorOptions {
   // extraction error (an intersection stays in view for 4-7 s, 20-35
   // frames), so they are not independent: a fix sharing a map feature with
   // k fixes fused within the last fix_correlation_s (roads-only fixes: any
-  // roads-only fix) is fused with its covariance times (1 + k). The
-  // information of n repeats then grows like ln n, not n. 0 disables.
+  // roads-only fix) is fused with its covariance times (1 + w k), w =
+  // fix_correlation_weight. With w = 1 the information of n repeats grows
+  // like ln n, not n. fix_correlation_s 0 disables.
   double fix_correlation_s = 4.0;
+  double fix_correlation_weight = 1.0;  // w, in [0, 10]
   double baro_period_s = 1.0;
   double baro_sigma_m = 2.0;  // noise and offset together
   void Check() const;         // throws OptionError naming the option
