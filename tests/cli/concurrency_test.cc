@@ -62,7 +62,11 @@ TEST_F(Concurrency, ASecondWriterIsRefusedNamingTheFirst) {
   const std::string db = tmp_.Path("new.gpkg");
   testing::ProgressChild first(Ingest(db, "a", /*quiet=*/false));
   ASSERT_GE(first.WaitForTiles("ingest: ", 1), 1) << first.err();
+  // Stopped while it holds the lock, so on a loaded machine it cannot finish
+  // before the second writer tries (the test failed so once under load).
+  ASSERT_EQ(kill(first.pid(), SIGSTOP), 0);
   const Result second = RunSurvey(Ingest(db, "b"), tmp_);
+  ASSERT_EQ(kill(first.pid(), SIGCONT), 0);
   EXPECT_EQ(second.exit_code, 5) << second.err;
   testing::ExpectOneErrorLine(second,
                               "another writer has the store: pid " + std::to_string(first.pid()));
