@@ -16,6 +16,7 @@
 #include "survey/flight/plan.h"
 #include "survey/flight/recording.h"
 #include "survey/flight/simulate.h"
+#include "survey/store/ship_file.h"
 #include "survey/store/store.h"
 #include "survey/util/angles.h"
 #include "survey/util/error.h"
@@ -26,6 +27,17 @@
 namespace survey::tools {
 namespace fs = std::filesystem;
 namespace {
+
+// The store the matcher reads. A ship file (FILE.manifest.json beside it) is
+// opened through the aircraft's open path, store::OpenShipFile: its manifest,
+// hash and versions are checked and its intersections indexed in memory, so a
+// modified or truncated ship file is refused before the flight. Any other
+// store is opened read-only, or immutable with --immutable.
+store::Store OpenMatcherStore(const std::string& path, bool immutable) {
+  std::error_code ec;
+  if (fs::exists(store::ShipManifestPath(path), ec)) return store::OpenShipFile(path);
+  return store::Store(path, immutable ? store::OpenMode::kImmutable : store::OpenMode::kReadOnly);
+}
 
 constexpr double kFalseFixM = 8.0;  // issue 12: an accepted fix more than 8 m wrong
 
@@ -109,7 +121,11 @@ CLI::App* AddNavigateCommand(CLI::App& app, NavigateOptions* o) {
       "stderr, --json prints the summary on stdout. Exit codes as survey --help; 3 for a\n"
       "recording that is invalid (gaps or non-monotonic IMU time, missing fields), that\n"
       "starts outside the store's extent, or a store that is not a survey store.");
-  sub->add_option("--db", o->db, "Feature store (opened read-only)")->required();
+  sub->add_option("--db",
+                  o->db,
+                  "Feature store (opened read-only), or a ship file (verified and indexed when\n"
+                  "FILE.manifest.json is beside it)")
+      ->required();
   sub->add_option(
          "--frames", o->frames_dir, "Recording directory (flight.json, frames.csv, frames/)")
       ->required();
@@ -161,8 +177,7 @@ int RunNavigate(const NavigateOptions& o) {
                         (dir / "imu.csv").string() + "); a recording is read as a whole");
     }
   }
-  const store::Store store(o.db,
-                           o.immutable ? store::OpenMode::kImmutable : store::OpenMode::kReadOnly);
+  const store::Store store = OpenMatcherStore(o.db, o.immutable);
   const store::StoreInfo info = store.Info();
   if (!info.extent) throw InputError(o.db + ": the store holds no features");
 
@@ -495,7 +510,11 @@ CLI::App* AddFlyCommand(CLI::App& app, FlyOptions* o) {
       "summary.json and the report plots in --out. A plan with a waypoint outside the\n"
       "store's extent is refused (exit 3).");
   NavigateOptions* n = &o->navigate;
-  sub->add_option("--db", n->db, "Feature store (opened read-only)")->required();
+  sub->add_option("--db",
+                  n->db,
+                  "Feature store (opened read-only), or a ship file (verified and indexed when\n"
+                  "FILE.manifest.json is beside it)")
+      ->required();
   sub->add_option("--ortho", o->ortho, "Imagery the frames are rendered from")->required();
   sub->add_option("--plan", o->plan, "Flight plan JSON")->required();
   sub->add_option("--camera", o->camera, "Camera JSON (default: the plan's camera)");
@@ -534,8 +553,7 @@ int RunFly(const FlyOptions& o) {
   if (o.seed >= 0) s.seed = static_cast<uint64_t>(o.seed);
   s.ground_height_m = o.height_m;
   {
-    const store::Store store(
-        n.db, n.immutable ? store::OpenMode::kImmutable : store::OpenMode::kReadOnly);
+    const store::Store store = OpenMatcherStore(n.db, n.immutable);
     const store::StoreInfo info = store.Info();
     if (!info.extent) throw InputError(n.db + ": the store holds no features");
     const store::LonLatBox& e = *info.extent;

@@ -112,6 +112,37 @@ TEST(NavigateCli, FliesAShortFlightAndRefusesBadInput) {
                 tmp);
   EXPECT_EQ(r.exit_code, 0) << r.err;
 
+  // The same recording against a ship file of the store: opened through the
+  // aircraft's open path (store::OpenShipFile), so the same fixes, and a ship
+  // file changed after it was written is refused before the flight.
+  const std::string ship = tmp.Path("scene_ship.gpkg");
+  r = RunSurvey("ship --quiet --db " + db + " --latest -o " + ship + " --bbox " +
+                    std::to_string(e[0] - 0.01) + " " + std::to_string(e[1] - 0.01) + " " +
+                    std::to_string(e[2] + 0.01) + " " + std::to_string(e[3] + 0.01),
+                tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string navigate_ship = "navigate --db " + ship + " --frames " + rec + " --model " +
+                                    model + " --no-report --quiet --json --out ";
+  r = RunSurvey(navigate_ship + tmp.Path("nav_ship"), tmp);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_GE(number("fixes"), 8.0) << r.out;
+  EXPECT_EQ(number("false_fixes"), 0.0) << r.out;
+  {
+    std::fstream f(ship, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(0, std::ios::end);
+    const std::streamoff size = f.tellg();
+    f.seekg(size / 2);
+    char c = 0;
+    f.read(&c, 1);
+    c = static_cast<char>(c ^ 0x01);
+    f.seekp(size / 2);
+    f.write(&c, 1);
+  }
+  r = RunSurvey(navigate_ship + tmp.Path("nav_tampered"), tmp);
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  ExpectOneErrorLine(r, ship);
+  EXPECT_FALSE(fs::exists(tmp.Path("nav_tampered")));
+
   // A plan outside the store's extent.
   const double away = 0.05;  // degrees, about 5 km
   WriteText(tmp.Path("far.json"),
