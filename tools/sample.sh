@@ -41,7 +41,7 @@ echo "== survey ship: the sample's ship file for the aircraft (latest survey), a
 "$survey" ship --db "$out/suburb.gpkg" -o "$out/suburb_ship.gpkg" --overwrite --latest \
   --bbox -180 -90 180 90
 "$survey" verify --quiet "$out/suburb_ship.gpkg"
-echo "== survey ship --stable 2: only the intersections seen in both years"
+echo "== survey ship --stable 2: only the features seen in both years (intersection lineage, road consensus)"
 "$survey" ship --db "$out/suburb.gpkg" -o "$out/suburb_ship_stable.gpkg" --overwrite --stable 2 \
   --bbox -180 -90 180 90
 "$survey" verify --quiet "$out/suburb_ship_stable.gpkg"
