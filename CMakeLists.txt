@@ -43,6 +43,12 @@ if(SURVEY_NATIVE)
 endif()
 if(SURVEY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # GCC 12 reports std::regex's std::function members as maybe-uninitialized
+  # under -fsanitize at -O2 (a false positive its manual warns of; seen in
+  # tests/cli/synth_cli_test.cc), which -Werror turns into a failed build.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(SURVEY_FUZZ)
