@@ -231,7 +231,16 @@ TEST(Cli, HugeLabelRasterIsRefusedBeforeItIsRead) {
     ASSERT_NE(ds, nullptr);
     GDALClose(ds);
   }
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan reserves terabytes of shadow memory, which an address-space ulimit
+  // forbids (the program would not start); its own cap on one allocation
+  // stands in for the ulimit there.
+  const std::string limit =
+      "export "
+      "ASAN_OPTIONS=\"$ASAN_OPTIONS:max_allocation_size_mb=3000:allocator_may_return_null=1\"; ";
+#else
   const std::string limit = "ulimit -v 3000000; ";
+#endif
   Result r = RunSurvey("train -i " + tmp.Path("rgb.tif") + " -l " + tmp.Path("huge_labels.tif") +
                            " -o " + tmp.Path("m2.yml"),
                        tmp,

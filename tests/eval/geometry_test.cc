@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <set>
 
 namespace survey::eval {
 namespace {
@@ -88,6 +89,17 @@ TEST(SegmentIndex, FilterAndTies) {
   EXPECT_EQ(index.Nearest(Vec2(5, 0.5), 1.0).polyline, 0);
   EXPECT_EQ(index.Nearest(Vec2(5, 0.5), 1.0, [](int l, int) { return l != 0; }).polyline, 1);
   EXPECT_FALSE(index.Nearest(Vec2(5, 1.5), 1.0).found);
+}
+
+// Cells west and south of the origin (negative indices) get keys of their own;
+// the sanitizer build checks the key is computed without undefined shifts.
+TEST(Geometry, GridCellKeysAreDistinctAroundTheOrigin) {
+  std::set<int64_t> keys;
+  for (int64_t ix : {-70000LL, -2LL, -1LL, 0LL, 1LL, 70000LL}) {
+    for (int64_t iy : {-70000LL, -2LL, -1LL, 0LL, 1LL, 70000LL}) keys.insert(GridCellKey(ix, iy));
+  }
+  EXPECT_EQ(keys.size(), 36u);
+  EXPECT_EQ(GridCellKey(-1, -1), static_cast<int64_t>(0xffffffffffffffffULL));
 }
 
 }  // namespace

@@ -65,7 +65,7 @@ SegmentIndex::SegmentIndex(std::vector<Polyline> polylines, double cell_m)
       bool has_last = false;
       for (int s = 0; s <= n; ++s) {
         const Vec2 q = a + (b - a) * (static_cast<double>(s) / n);
-        const int64_t key = CellKey(CellOf(q.x()), CellOf(q.y()));
+        const int64_t key = GridCellKey(CellOf(q.x()), CellOf(q.y()));
         if (has_last && key == last) continue;
         auto& bucket = cells_[key];
         if (bucket.empty() || bucket.back() != id) bucket.push_back(id);
@@ -92,7 +92,7 @@ NearestSegment SegmentIndex::Nearest(
   std::vector<int> candidates;
   for (int64_t ix = x0; ix <= x1; ++ix) {
     for (int64_t iy = y0; iy <= y1; ++iy) {
-      auto it = cells_.find(CellKey(ix, iy));
+      auto it = cells_.find(GridCellKey(ix, iy));
       if (it == cells_.end()) continue;
       candidates.insert(candidates.end(), it->second.begin(), it->second.end());
     }

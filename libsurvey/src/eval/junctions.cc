@@ -99,10 +99,9 @@ JunctionScores ScoreJunctions(const std::vector<Junction>& truth,
   {
     const double cell = options.radius_m;
     std::unordered_map<int64_t, std::vector<int>> grid;
-    auto key = [](int64_t ix, int64_t iy) { return (ix << 32) ^ (iy & 0xffffffffLL); };
     auto cell_of = [cell](double v) { return static_cast<int64_t>(std::floor(v / cell)); };
     for (size_t p = 0; p < pred.size(); ++p) {
-      grid[key(cell_of(pred[p].position_m.x()), cell_of(pred[p].position_m.y()))].push_back(
+      grid[GridCellKey(cell_of(pred[p].position_m.x()), cell_of(pred[p].position_m.y()))].push_back(
           static_cast<int>(p));
     }
     for (size_t t = 0; t < truth.size(); ++t) {
@@ -110,7 +109,7 @@ JunctionScores ScoreJunctions(const std::vector<Junction>& truth,
       const int64_t cx = cell_of(q.x()), cy = cell_of(q.y());
       for (int64_t ix = cx - 1; ix <= cx + 1; ++ix) {
         for (int64_t iy = cy - 1; iy <= cy + 1; ++iy) {
-          auto it = grid.find(key(ix, iy));
+          auto it = grid.find(GridCellKey(ix, iy));
           if (it == grid.end()) continue;
           for (int p : it->second) {
             const double d = (pred[p].position_m - q).norm();

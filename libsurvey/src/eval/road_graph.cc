@@ -47,7 +47,7 @@ class UnionFind {
 class PointGrid {
  public:
   explicit PointGrid(double cell_m) : cell_m_(cell_m) {}
-  void Add(const Vec2& p, int id) { cells_[Key(Cell(p.x()), Cell(p.y()))].push_back(id); }
+  void Add(const Vec2& p, int id) { cells_[GridCellKey(Cell(p.x()), Cell(p.y()))].push_back(id); }
   // Calls f(id) for every id in the 3x3 cells around p (a superset of those
   // within cell_m of p).
   template <typename F>
@@ -55,7 +55,7 @@ class PointGrid {
     const int64_t cx = Cell(p.x()), cy = Cell(p.y());
     for (int64_t ix = cx - 1; ix <= cx + 1; ++ix) {
       for (int64_t iy = cy - 1; iy <= cy + 1; ++iy) {
-        auto it = cells_.find(Key(ix, iy));
+        auto it = cells_.find(GridCellKey(ix, iy));
         if (it == cells_.end()) continue;
         for (int id : it->second) f(id);
       }
@@ -64,7 +64,6 @@ class PointGrid {
 
  private:
   int64_t Cell(double v) const { return static_cast<int64_t>(std::floor(v / cell_m_)); }
-  static int64_t Key(int64_t ix, int64_t iy) { return (ix << 32) ^ (iy & 0xffffffffLL); }
   double cell_m_;
   std::unordered_map<int64_t, std::vector<int>> cells_;
 };

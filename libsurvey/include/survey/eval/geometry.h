@@ -71,6 +71,14 @@ struct NearestSegment {
   Vec2 point_m = Vec2::Zero();  // the closest point
 };
 
+// Key of the grid cell (ix, iy) for a hash map: ix in the high 32 bits, iy in
+// the low. Computed on unsigned values: shifting a negative int64 left is
+// undefined in C++17 (UBSan reported it for cells west or south of 0).
+inline int64_t GridCellKey(int64_t ix, int64_t iy) {
+  return static_cast<int64_t>((static_cast<uint64_t>(ix) << 32) ^
+                              (static_cast<uint64_t>(iy) & 0xffffffffULL));
+}
+
 // Uniform-grid index over the segments of a set of polylines (a copy is
 // kept). Built in O(total length / cell_m); a query visits the cells within
 // its radius, so keep cell_m near the typical query radius. Not thread-safe
@@ -90,7 +98,6 @@ class SegmentIndex {
   const std::vector<Polyline>& polylines() const { return polylines_; }
 
  private:
-  int64_t CellKey(int64_t ix, int64_t iy) const { return (ix << 32) ^ (iy & 0xffffffffLL); }
   int64_t CellOf(double v) const;
 
   std::vector<Polyline> polylines_;
