@@ -59,6 +59,11 @@ function(survey_add_module name)
                           SQLite::SQLite3 Threads::Threads $<BUILD_INTERFACE:survey_warnings>)
     target_include_directories(${target} SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
   endif()
+  if(SURVEY_SANITIZE AND scope STREQUAL "PUBLIC")
+    # A sanitized static library needs the sanitizer runtimes in whatever
+    # links it, the installed package's consumers too.
+    target_link_options(${target} INTERFACE -fsanitize=address,undefined)
+  endif()
   install(DIRECTORY "${module_dir}" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/survey"
           FILES_MATCHING PATTERN "*.h")
   set_property(GLOBAL APPEND PROPERTY SURVEY_MODULES ${name})
