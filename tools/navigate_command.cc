@@ -148,6 +148,19 @@ CLI::App* AddNavigateCommand(CLI::App& app, NavigateOptions* o) {
                   o->fix_correlation_weight,
                   "A fix with k such repeats is fused with its covariance times 1 + weight k")
       ->capture_default_str();
+  sub->add_flag("--fix-bias,!--no-fix-bias",
+                o->fix_bias,
+                "Fixes as a bias shared by fixes on the same map features plus white noise "
+                "(nav/navigator.h), instead of the repeated-fix inflation")
+      ->capture_default_str();
+  sub->add_option("--fix-white-fraction",
+                  o->fix_white_fraction,
+                  "With --fix-bias: the share of a fix's covariance that is white")
+      ->capture_default_str();
+  sub->add_option("--fix-shift-sigma-m",
+                  o->fix_shift_sigma_m,
+                  "With --fix-bias: 1-sigma of the shift common to all map features (m)")
+      ->capture_default_str();
   sub->add_option("--relative-baseline-frames",
                   o->relative_baseline_frames,
                   "Frames between the two frames of a relative (velocity) update")
@@ -218,6 +231,9 @@ int RunNavigate(const NavigateOptions& o) {
   options.spline_fixes = o.spline_fixes;
   options.fix_correlation_s = o.fix_correlation_s;
   options.fix_correlation_weight = o.fix_correlation_weight;
+  options.fix_bias = o.fix_bias;
+  options.fix_white_fraction = o.fix_white_fraction;
+  options.fix_shift_sigma_m = o.fix_shift_sigma_m;
   options.relative_baseline_frames = o.relative_baseline_frames;
   const flight::ImuGrade& grade = meta.imu_grade;
   options.filter.gravity_mps2 = meta.gravity_mps2;

@@ -34,6 +34,9 @@ struct NavigateOptions {
   // nav::NavigatorOptions of the same names (their defaults there).
   double fix_correlation_s = nav::NavigatorOptions().fix_correlation_s;
   double fix_correlation_weight = nav::NavigatorOptions().fix_correlation_weight;
+  bool fix_bias = nav::NavigatorOptions().fix_bias;
+  double fix_white_fraction = nav::NavigatorOptions().fix_white_fraction;
+  double fix_shift_sigma_m = nav::NavigatorOptions().fix_shift_sigma_m;
   int relative_baseline_frames = nav::NavigatorOptions().relative_baseline_frames;
   nav::MatcherOptions matcher;
   features::ExtractOptions extract;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "survey/flight/imu.h"
@@ -106,6 +107,12 @@ struct RunOptions {
   double velocity_sigma_mps = 0.2;
   double baro_sigma_m = 1.0;
   bool heading = true;
+  // A correlated fix error: a bias of this 1-sigma per axis held for
+  // fix_bias_hold fixes, then drawn anew (the map features in view change),
+  // on top of the white fix_sigma_m.
+  double fix_bias_sigma_m = 0.0;
+  int fix_bias_hold = 1;
+  bool model_fix_bias = false;  // UpdatePositionBiased with the exact step
 };
 
 struct RunResult {
@@ -140,6 +147,7 @@ RunResult Simulate(const RunOptions& o, uint64_t seed) {
   const int per_vel = static_cast<int>(std::lround(o.velocity_period_s * o.imu_rate_hz));
   const int per_baro = static_cast<int>(std::lround(0.1 * o.imu_rate_hz));
   const int per_sample = static_cast<int>(std::lround(o.imu_rate_hz));
+  Eigen::Vector2d fix_bias = Eigen::Vector2d::Zero();
   for (int k = 0; k <= steps; ++k) {
     const double t = k * dt;
     ImuSample s;
@@ -174,14 +182,18 @@ RunResult Simulate(const RunOptions& o, uint64_t seed) {
           v, Eigen::Matrix2d::Identity() * o.velocity_sigma_mps * o.velocity_sigma_mps);
     }
     if (per_fix > 0 && k % per_fix == 0) {
+      const int fix_index = k / per_fix - 1;
+      const bool new_bias = fix_index % o.fix_bias_hold == 0;
+      if (new_bias) fix_bias = o.fix_bias_sigma_m * Eigen::Vector2d(n01(rng), n01(rng));
       // The matcher's fix: the true position, shifted by the tilt error the
       // features were projected with (header), plus noise.
       const double h_agl = 0.0 - now.position_ned_m.z();
       const Eigen::Vector3d th = ErrorState(ekf.state(), now).segment<3>(kErrTheta);
       PositionFix fix;
       fix.position_ne_m = now.position_ned_m.head<2>() + h_agl * Eigen::Vector2d(th.y(), -th.x()) +
-                          o.fix_sigma_m * Eigen::Vector2d(n01(rng), n01(rng));
-      fix.covariance_ne_m2 = Eigen::Matrix2d::Identity() * o.fix_sigma_m * o.fix_sigma_m;
+                          o.fix_sigma_m * Eigen::Vector2d(n01(rng), n01(rng)) + fix_bias;
+      const double bias2 = o.fix_bias_sigma_m * o.fix_bias_sigma_m;
+      fix.covariance_ne_m2 = Eigen::Matrix2d::Identity() * (o.fix_sigma_m * o.fix_sigma_m + bias2);
       if (o.heading) {
         const Eigen::Matrix3d rt = now.ned_from_body.toRotationMatrix();
         const double sigma_deg = 1.0;
@@ -192,7 +204,17 @@ RunResult Simulate(const RunOptions& o, uint64_t seed) {
             std::remainder(true_yaw - ekf.HeadingRad(), 2 * kPi) * 180 / kPi + sigma_deg * n01(rng);
       }
       UpdateResult heading;
-      ekf.UpdatePosition(fix, 0.0, &heading);
+      if (o.model_fix_bias) {
+        FixBiasStep step;
+        step.correlation_ne = new_bias ? 0.0 : 1.0;
+        step.correlation_heading = 0.0;
+        step.bias_covariance_ne_m2 = bias2 * Eigen::Matrix2d::Identity();
+        step.white_covariance_ne_m2 = o.fix_sigma_m * o.fix_sigma_m * Eigen::Matrix2d::Identity();
+        step.white_variance_heading_rad2 = std::pow(fix.heading_sigma_deg * kPi / 180, 2);
+        ekf.UpdatePositionBiased(fix, 0.0, step, &heading);
+      } else {
+        ekf.UpdatePosition(fix, 0.0, &heading);
+      }
     }
   }
   result.counts = ekf.counts();
@@ -206,43 +228,99 @@ double ChiSquareQuantile(double dof, double z) {
   return dof * std::pow(1.0 - a + z * std::sqrt(a), 3.0);
 }
 
-TEST(ErrorStateEkf, NeesWithinItsNinetyFivePercentBoundsOverMonteCarloRuns) {
-  constexpr int kRuns = 30;
-  RunOptions o;
+// Share of steps whose mean NEES over `runs` lies in the 95% band of
+// chi-square(15 runs) / runs, and the mean over the steps.
+std::pair<double, double> NeesShareInBand(const RunOptions& o, int runs, uint64_t seed) {
   std::vector<double> mean;
-  for (int r = 0; r < kRuns; ++r) {
-    const RunResult run = Simulate(o, 1000 + r);
+  for (int r = 0; r < runs; ++r) {
+    const RunResult run = Simulate(o, seed + r);
     if (mean.empty()) mean.assign(run.nees.size(), 0.0);
-    for (size_t i = 0; i < run.nees.size(); ++i) mean[i] += run.nees[i] / kRuns;
+    for (size_t i = 0; i < run.nees.size(); ++i) mean[i] += run.nees[i] / runs;
   }
-  // N runs: N * mean NEES ~ chi-square with 15 N dof at every step.
-  const double lo = ChiSquareQuantile(15.0 * kRuns, -1.959964) / kRuns;
-  const double hi = ChiSquareQuantile(15.0 * kRuns, 1.959964) / kRuns;
+  const double lo = ChiSquareQuantile(15.0 * runs, -1.959964) / runs;
+  const double hi = ChiSquareQuantile(15.0 * runs, 1.959964) / runs;
   int inside = 0;
   double overall = 0.0;
   for (double m : mean) {
     inside += (m >= lo && m <= hi);
     overall += m / mean.size();
   }
-  const double share = static_cast<double>(inside) / mean.size();
+  return {static_cast<double>(inside) / mean.size(), overall};
+}
+
+TEST(ErrorStateEkf, NeesWithinItsNinetyFivePercentBoundsOverMonteCarloRuns) {
+  constexpr int kRuns = 30;
+  const auto [share, overall] = NeesShareInBand(RunOptions{}, kRuns, 1000);
+  // N runs: N * mean NEES ~ chi-square with 15 N dof at every step.
+  const double lo = ChiSquareQuantile(15.0 * kRuns, -1.959964) / kRuns;
+  const double hi = ChiSquareQuantile(15.0 * kRuns, 1.959964) / kRuns;
   RecordProperty("nees_mean", std::to_string(overall));
-  std::printf("NEES: mean %.2f over %zu steps, %.0f%% of steps in [%.2f, %.2f]\n",
-              overall,
-              mean.size(),
-              100 * share,
-              lo,
-              hi);
+  std::printf("NEES: mean %.2f, %.0f%% of steps in [%.2f, %.2f]\n", overall, 100 * share, lo, hi);
   EXPECT_GE(share, 0.90);
-  const double lo_all =
-      ChiSquareQuantile(15.0 * kRuns * mean.size(), -1.959964) / (kRuns * mean.size());
-  const double hi_all =
-      ChiSquareQuantile(15.0 * kRuns * mean.size(), 1.959964) / (kRuns * mean.size());
-  // The time average is not from independent steps; its band is only a guide,
-  // so the bound is the per-step band's.
+  // The time average is not from independent steps; its band is only a
+  // guide, so the bound is the per-step band's.
   EXPECT_GT(overall, lo);
   EXPECT_LT(overall, hi);
-  (void)lo_all;
-  (void)hi_all;
+}
+
+TEST(ErrorStateEkf, FixBiasKeepsTheNeesInItsBandWhenFixesShareTheirError) {
+  // 5 Hz fixes whose error is mostly a bias held for 4 s (20 fixes on the
+  // same map features), then drawn anew: fused as independent fixes (their
+  // full covariance every time) the filter becomes overconfident; with the
+  // fix bias model (rho 1 within a hold, 0 at a change) it stays consistent.
+  constexpr int kRuns = 30;
+  RunOptions o;
+  o.fix_period_s = 0.2;
+  o.fix_sigma_m = 0.3;
+  o.fix_bias_sigma_m = 2.0;
+  o.fix_bias_hold = 20;
+  o.heading = false;
+  o.model_fix_bias = true;
+  const auto [share, mean] = NeesShareInBand(o, kRuns, 5000);
+  std::printf("fix bias model: mean NEES %.2f, %.0f%% of steps in band\n", mean, 100 * share);
+  EXPECT_GE(share, 0.90);
+  o.model_fix_bias = false;
+  const auto [plain_share, plain_mean] = NeesShareInBand(o, kRuns, 5000);
+  std::printf("independent fixes: mean NEES %.2f, %.0f%% of steps in band\n",
+              plain_mean,
+              100 * plain_share);
+  EXPECT_LT(plain_share, 0.5);
+  EXPECT_GT(plain_mean, 2.0 * mean);
+}
+
+TEST(ErrorStateEkf, FixBiasOfRepeatedFixesDoesNotCollapseAndARejectedFixLeavesItAlone) {
+  // The same fix on the same features 200 times (rho = 1): the position's
+  // variance stays at the bias's, where independent fixes would shrink it
+  // like 1 / n. The ground at the camera's height: no tilt term.
+  Truth truth;
+  NominalState start = truth.State(0.0);
+  const double ground = start.position_ned_m.z();
+  ErrorStateEkf ekf(FilterOptions{}, start, InitialCovariance());
+  PositionFix fix;
+  fix.position_ne_m = start.position_ned_m.head<2>();
+  FixBiasStep step;
+  step.bias_covariance_ne_m2 = 4.0 * Eigen::Matrix2d::Identity();
+  step.white_covariance_ne_m2 = 0.25 * Eigen::Matrix2d::Identity();
+  for (int i = 0; i < 200; ++i) {
+    ASSERT_TRUE(ekf.UpdatePositionBiased(fix, ground, step).accepted()) << i;
+    step.correlation_ne = 1.0;
+  }
+  EXPECT_GT(ekf.covariance()(0, 0), 0.9 * 4.0 * 25.0 / (4.0 + 25.0));
+  EXPECT_LT(ekf.covariance()(0, 0), 4.0);
+  const Eigen::Matrix3d bias_covariance = ekf.fix_bias_covariance();
+  const Eigen::Vector3d bias = ekf.fix_bias();
+  const Matrix15d covariance = ekf.covariance();
+  PositionFix outlier = fix;
+  outlier.position_ne_m.x() += 80.0;
+  step.correlation_ne = 0.0;  // would reset the bias, had the fix been fused
+  EXPECT_EQ(ekf.UpdatePositionBiased(outlier, ground, step).status, UpdateStatus::kRejected);
+  EXPECT_EQ(ekf.fix_bias_covariance(), bias_covariance);
+  EXPECT_EQ(ekf.fix_bias(), bias);
+  EXPECT_EQ(ekf.covariance(), covariance);
+  // A new bias (rho = 0) on other features: the fix is informative again.
+  fix.position_ne_m.x() += 1.0;
+  ASSERT_TRUE(ekf.UpdatePositionBiased(fix, ground, step).accepted());
+  EXPECT_LT(ekf.covariance()(0, 0), covariance(0, 0));
 }
 
 TEST(ErrorStateEkf, GrossOutlierFixIsRejectedByTheGateAndCounted) {

@@ -90,6 +90,15 @@ TEST(NavigatorOptions, AreChecked) {
   EXPECT_THROW(o.Check(), OptionError);
   o.fix_correlation_weight = 0.25;
   EXPECT_NO_THROW(o.Check());
+  o.fix_white_fraction = 0.0;
+  EXPECT_THROW(o.Check(), OptionError);
+  o.fix_white_fraction = 1.5;
+  EXPECT_THROW(o.Check(), OptionError);
+  o.fix_white_fraction = 1.0;
+  o.fix_shift_sigma_m = -1.0;
+  EXPECT_THROW(o.Check(), OptionError);
+  o.fix_shift_sigma_m = 0.0;
+  EXPECT_NO_THROW(o.Check());
 }
 
 }  // namespace

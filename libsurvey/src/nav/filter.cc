@@ -159,6 +159,7 @@ void ErrorStateEkf::Propagate(const ImuSample& sample) {
   const Matrix15d qd = phi_g * qc.asDiagonal() * phi_g.transpose() * dt;
   covariance_ = phi * covariance_ * phi.transpose() + qd;
   covariance_ = 0.5 * (covariance_ + covariance_.transpose()).eval();
+  if (fix_bias_active_) fix_bias_cross_ = (phi * fix_bias_cross_).eval();
 
   state_.position_ned_m += state_.velocity_ned_mps * dt + 0.5 * dt * dt * accel_ned;
   state_.velocity_ned_mps += accel_ned * dt;
@@ -172,23 +173,49 @@ UpdateResult ErrorStateEkf::Update(UpdateKind kind,
                                    const Eigen::VectorXd& innovation,
                                    const Eigen::MatrixXd& h,
                                    const Eigen::MatrixXd& measurement_covariance) {
+  return Update(
+      kind, innovation, h, Eigen::MatrixXd::Zero(innovation.size(), 3), measurement_covariance);
+}
+
+UpdateResult ErrorStateEkf::Update(UpdateKind kind,
+                                   const Eigen::VectorXd& innovation,
+                                   const Eigen::MatrixXd& h,
+                                   const Eigen::MatrixXd& h_bias,
+                                   const Eigen::MatrixXd& measurement_covariance) {
   UpdateResult result;
   result.kind = kind;
   result.dof = static_cast<int>(innovation.size());
   const int k = static_cast<int>(kind);
   SURVEY_CHECK(result.dof >= 1 && result.dof <= 3) << "update of " << result.dof << " rows";
   SURVEY_CHECK(h.rows() == result.dof && h.cols() == 15) << "H is " << h.rows() << "x" << h.cols();
+  SURVEY_CHECK(h_bias.rows() == result.dof && h_bias.cols() == 3)
+      << "H of the fix bias is " << h_bias.rows() << "x" << h_bias.cols();
   SURVEY_CHECK(measurement_covariance.rows() == result.dof &&
                measurement_covariance.cols() == result.dof)
       << "measurement covariance size";
   result.gate = ChiSquareGate(result.dof, options_.gate_probability);
-  if (!Finite(innovation) || !Finite(h) || !Finite(measurement_covariance)) {
+  if (!Finite(innovation) || !Finite(h) || !Finite(h_bias) || !Finite(measurement_covariance)) {
     ++counts_.invalid[k];
     return result;
   }
+  // The 15 error states, and the fix bias behind them once it is in use
+  // (18; the same equations on the augmented state).
+  const int n = fix_bias_active_ ? 18 : 15;
+  Eigen::MatrixXd p(n, n);
+  Eigen::MatrixXd hn(result.dof, n);
+  p.topLeftCorner<15, 15>() = covariance_;
+  hn.leftCols<15>() = h;
+  if (fix_bias_active_) {
+    p.topRightCorner<15, 3>() = fix_bias_cross_;
+    p.bottomLeftCorner<3, 15>() = fix_bias_cross_.transpose();
+    p.bottomRightCorner<3, 3>() = fix_bias_covariance_;
+    hn.rightCols<3>() = h_bias;
+  } else {
+    SURVEY_CHECK(h_bias.isZero()) << "an update of the fix bias before the bias is in use";
+  }
   const Eigen::MatrixXd rm = 0.5 * (measurement_covariance + measurement_covariance.transpose());
-  const Eigen::MatrixXd ph = covariance_ * h.transpose();
-  const Eigen::MatrixXd s = h * ph + rm;
+  const Eigen::MatrixXd ph = p * hn.transpose();
+  const Eigen::MatrixXd s = hn * ph + rm;
   const Eigen::LLT<Eigen::MatrixXd> llt(s);
   if (llt.info() != Eigen::Success || rm.diagonal().minCoeff() <= 0.0) {
     ++counts_.invalid[k];
@@ -201,10 +228,16 @@ UpdateResult ErrorStateEkf::Update(UpdateKind kind,
     return result;
   }
   const Eigen::MatrixXd gain = llt.solve(ph.transpose()).transpose();  // P H^T S^-1
-  const Vector15d dx = gain * innovation;
-  Matrix15d i_kh = Matrix15d::Identity() - gain * h;
-  covariance_ = i_kh * covariance_ * i_kh.transpose() + gain * rm * gain.transpose();
-  covariance_ = 0.5 * (covariance_ + covariance_.transpose()).eval();
+  const Eigen::VectorXd dx = gain * innovation;
+  const Eigen::MatrixXd i_kh = Eigen::MatrixXd::Identity(n, n) - gain * hn;
+  Eigen::MatrixXd updated = i_kh * p * i_kh.transpose() + gain * rm * gain.transpose();
+  updated = 0.5 * (updated + updated.transpose()).eval();
+  covariance_ = updated.topLeftCorner<15, 15>();
+  if (fix_bias_active_) {
+    fix_bias_cross_ = updated.topRightCorner<15, 3>();
+    fix_bias_covariance_ = updated.bottomRightCorner<3, 3>();
+    fix_bias_ += dx.tail<3>();
+  }
 
   state_.position_ned_m += dx.segment<3>(kErrP);
   state_.velocity_ned_mps += dx.segment<3>(kErrV);
@@ -226,33 +259,128 @@ UpdateResult ErrorStateEkf::UpdateHeight(double down_m, double sigma_m) {
   return Update(UpdateKind::kHeight, y, h, rm);
 }
 
-UpdateResult ErrorStateEkf::UpdatePosition(const PositionFix& fix,
-                                           double ground_down_m,
-                                           UpdateResult* heading) {
-  if (heading != nullptr) *heading = UpdateResult{UpdateKind::kHeading};
+namespace {
+
+// H of a 2-dof fix (the position fix of the header: tilt and heading lever).
+Eigen::Matrix<double, 2, 15> PositionJacobian(const PositionFix& fix, double h_agl) {
   Eigen::Matrix<double, 2, 15> h2 = Eigen::Matrix<double, 2, 15>::Zero();
   h2.block<2, 2>(0, kErrP).setIdentity();
-  const double h_agl = ground_down_m - state_.position_ned_m.z();
   h2(0, kErrTheta + 1) = h_agl;
   h2(1, kErrTheta + 0) = -h_agl;
   // A translation-only fix moves with the heading error: dtheta_d J lever.
   h2(0, kErrTheta + 2) = -fix.heading_lever_ne_m.y();
   h2(1, kErrTheta + 2) = fix.heading_lever_ne_m.x();
-  const Eigen::Vector2d y2 = fix.position_ne_m - state_.position_ned_m.head<2>();
-  UpdateResult result;
-  if (fix.dof == 2) {
-    result = Update(UpdateKind::kPosition, y2, h2, fix.covariance_ne_m2);
-  } else {
-    SURVEY_CHECK(fix.dof == 1) << "fix dof " << fix.dof;
-    const Eigen::Vector2d u = fix.constrained_direction_ne.normalized();
-    Eigen::VectorXd y(1);
-    y(0) = u.dot(y2);
-    Eigen::MatrixXd rm(1, 1);
-    rm(0, 0) = fix.variance_m2;
-    result = Update(UpdateKind::kPosition, y, u.transpose() * h2, rm);
+  return h2;
+}
+
+// H of the heading (yaw of R); zero when the heading is undefined.
+Eigen::Matrix<double, 1, 15> HeadingJacobian(const Eigen::Matrix3d& r, bool* defined) {
+  const double c = r(0, 0) * r(0, 0) + r(1, 0) * r(1, 0);
+  Eigen::Matrix<double, 1, 15> h = Eigen::Matrix<double, 1, 15>::Zero();
+  *defined = c > 1e-9;
+  if (*defined) {
+    h(0, kErrTheta + 0) = -r(0, 0) * r(2, 0) / c;
+    h(0, kErrTheta + 1) = -r(1, 0) * r(2, 0) / c;
   }
+  h(0, kErrTheta + 2) = 1.0;
+  return h;
+}
+
+bool InUnit(double v) { return std::isfinite(v) && v >= 0.0 && v <= 1.0; }
+
+}  // namespace
+
+UpdateResult ErrorStateEkf::FusePosition(const PositionFix& fix,
+                                         double ground_down_m,
+                                         const Eigen::Matrix<double, 2, 3>& h_bias2,
+                                         const Eigen::Vector2d& offset_ne_m,
+                                         const Eigen::Matrix2d& covariance_ne_m2,
+                                         double variance_m2) {
+  const Eigen::Matrix<double, 2, 15> h2 =
+      PositionJacobian(fix, ground_down_m - state_.position_ned_m.z());
+  const Eigen::Vector2d y2 = fix.position_ne_m - state_.position_ned_m.head<2>() - offset_ne_m;
+  if (fix.dof == 2) return Update(UpdateKind::kPosition, y2, h2, h_bias2, covariance_ne_m2);
+  SURVEY_CHECK(fix.dof == 1) << "fix dof " << fix.dof;
+  const Eigen::Vector2d u = fix.constrained_direction_ne.normalized();
+  Eigen::VectorXd y(1);
+  y(0) = u.dot(y2);
+  Eigen::MatrixXd rm(1, 1);
+  rm(0, 0) = variance_m2;
+  return Update(UpdateKind::kPosition, y, u.transpose() * h2, u.transpose() * h_bias2, rm);
+}
+
+UpdateResult ErrorStateEkf::UpdatePosition(const PositionFix& fix,
+                                           double ground_down_m,
+                                           UpdateResult* heading) {
+  if (heading != nullptr) *heading = UpdateResult{UpdateKind::kHeading};
+  const UpdateResult result = FusePosition(fix,
+                                           ground_down_m,
+                                           Eigen::Matrix<double, 2, 3>::Zero(),
+                                           Eigen::Vector2d::Zero(),
+                                           fix.covariance_ne_m2,
+                                           fix.variance_m2);
   if (result.accepted() && fix.has_heading && heading != nullptr) {
     *heading = UpdateHeading(fix.heading_correction_deg, fix.heading_sigma_deg);
+  }
+  return result;
+}
+
+UpdateResult ErrorStateEkf::UpdatePositionBiased(const PositionFix& fix,
+                                                 double ground_down_m,
+                                                 const FixBiasStep& step,
+                                                 UpdateResult* heading) {
+  SURVEY_CHECK(InUnit(step.correlation_ne) && InUnit(step.correlation_heading))
+      << "fix bias correlations " << step.correlation_ne << ", " << step.correlation_heading;
+  if (heading != nullptr) *heading = UpdateResult{UpdateKind::kHeading};
+  // The Gauss-Markov step of the bias to this fix's features (header).
+  const bool was_active = fix_bias_active_;
+  const Eigen::Vector3d bias_before = fix_bias_;
+  const Eigen::Matrix3d bias_covariance_before = fix_bias_covariance_;
+  const Eigen::Matrix<double, 15, 3> cross_before = fix_bias_cross_;
+  Eigen::Matrix3d c = fix_bias_covariance_;  // a bias this fix does not see keeps its variance
+  c.topLeftCorner<2, 2>() =
+      0.5 * (step.bias_covariance_ne_m2 + step.bias_covariance_ne_m2.transpose());
+  c.block<2, 1>(0, 2).setZero();
+  c.block<1, 2>(2, 0).setZero();
+  if (fix.has_heading) c(2, 2) = step.bias_variance_heading_rad2;
+  // A bias component without a fix yet starts independent (rho = 0) at C.
+  const Eigen::Vector3d a(was_active ? step.correlation_ne : 0.0,
+                          was_active ? step.correlation_ne : 0.0,
+                          fix_bias_covariance_(2, 2) > 0.0 ? step.correlation_heading : 0.0);
+  const Eigen::Matrix3d am = a.asDiagonal();
+  fix_bias_active_ = true;
+  fix_bias_ = am * fix_bias_;
+  fix_bias_covariance_ = am * fix_bias_covariance_ * am + c - am * c * am;
+  fix_bias_covariance_ = 0.5 * (fix_bias_covariance_ + fix_bias_covariance_.transpose()).eval();
+  fix_bias_cross_ = fix_bias_cross_ * am;
+
+  Eigen::Matrix<double, 2, 3> hb2 = Eigen::Matrix<double, 2, 3>::Zero();
+  hb2.leftCols<2>().setIdentity();
+  const Eigen::Vector2d u = fix.constrained_direction_ne.normalized();
+  const UpdateResult result = FusePosition(fix,
+                                           ground_down_m,
+                                           hb2,
+                                           fix_bias_.head<2>(),
+                                           step.white_covariance_ne_m2,
+                                           u.dot(step.white_covariance_ne_m2 * u));
+  if (!result.accepted()) {
+    fix_bias_active_ = was_active;
+    fix_bias_ = bias_before;
+    fix_bias_covariance_ = bias_covariance_before;
+    fix_bias_cross_ = cross_before;
+    return result;
+  }
+  if (fix.has_heading && heading != nullptr) {
+    bool defined = false;
+    const Eigen::Matrix<double, 1, 15> h =
+        HeadingJacobian(state_.ned_from_body.toRotationMatrix(), &defined);
+    Eigen::Matrix<double, 1, 3> hb(0.0, 0.0, 1.0);
+    Eigen::VectorXd y(1);
+    y(0) = defined ? WrapPiRad(fix.heading_correction_deg * kRadPerDeg - fix_bias_(2))
+                   : std::numeric_limits<double>::quiet_NaN();
+    Eigen::MatrixXd rm(1, 1);
+    rm(0, 0) = step.white_variance_heading_rad2;
+    *heading = Update(UpdateKind::kHeading, y, h, hb, rm);
   }
   return result;
 }
@@ -263,20 +391,16 @@ double ErrorStateEkf::HeadingRad() const {
 }
 
 UpdateResult ErrorStateEkf::UpdateHeading(double correction_deg, double sigma_deg) {
-  const Eigen::Matrix3d r = state_.ned_from_body.toRotationMatrix();
-  const double c = r(0, 0) * r(0, 0) + r(1, 0) * r(1, 0);
-  Eigen::Matrix<double, 1, 15> h = Eigen::Matrix<double, 1, 15>::Zero();
-  if (c > 1e-9) {
-    h(0, kErrTheta + 0) = -r(0, 0) * r(2, 0) / c;
-    h(0, kErrTheta + 1) = -r(1, 0) * r(2, 0) / c;
-  }
-  h(0, kErrTheta + 2) = 1.0;
+  bool defined = false;
+  const Eigen::Matrix<double, 1, 15> h =
+      HeadingJacobian(state_.ned_from_body.toRotationMatrix(), &defined);
   Eigen::VectorXd y(1);
-  y(0) = WrapPiRad(correction_deg * kRadPerDeg);
+  // A NaN innovation when the heading is undefined: counted as invalid.
+  y(0) =
+      defined ? WrapPiRad(correction_deg * kRadPerDeg) : std::numeric_limits<double>::quiet_NaN();
   Eigen::MatrixXd rm(1, 1);
   const double sigma_rad = sigma_deg * kRadPerDeg;
   rm(0, 0) = sigma_rad * sigma_rad;
-  if (c <= 1e-9) y(0) = std::numeric_limits<double>::quiet_NaN();  // heading undefined
   return Update(UpdateKind::kHeading, y, h, rm);
 }
 

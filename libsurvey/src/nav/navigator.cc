@@ -104,6 +104,12 @@ void NavigatorOptions::Check() const {
   if (!(fix_correlation_weight >= 0.0 && fix_correlation_weight <= 10.0)) {
     throw OptionError("navigator fix_correlation_weight must be in [0, 10]");
   }
+  if (!(fix_white_fraction > 0.0 && fix_white_fraction <= 1.0)) {
+    throw OptionError("navigator fix_white_fraction must be in (0, 1]");
+  }
+  if (!(fix_shift_sigma_m >= 0.0 && fix_shift_sigma_m <= 100.0)) {
+    throw OptionError("navigator fix_shift_sigma_m must be in [0, 100]");
+  }
 }
 
 Registration RegisterGroundFeatures(const GroundFeatures& previous,
@@ -278,6 +284,54 @@ struct Navigator::Impl {
     }
     return k;
   }
+  // The last fix fused with the fix bias model: its map ids and f.
+  bool have_bias_fix = false;
+  std::vector<int64_t> bias_fix_ids;
+  double bias_fix_f_m2 = 0.0;
+  // The bias step of navigator.h for `fix` on `pairs` after the last one.
+  FixBiasStep BiasStep(const PositionFix& fix, const std::vector<MatchedPair>& pairs) const {
+    const double white = options.fix_white_fraction;
+    const double g2 = options.fix_shift_sigma_m * options.fix_shift_sigma_m;
+    const Eigen::Matrix2d cov =
+        fix.dof == 2 ? fix.covariance_ne_m2
+                     : Eigen::Matrix2d(fix.variance_m2 * Eigen::Matrix2d::Identity());
+    const double f = (1.0 - white) * 0.5 * cov.trace();
+    FixBiasStep step;
+    step.bias_covariance_ne_m2 = g2 * Eigen::Matrix2d::Identity() + (1.0 - white) * cov;
+    step.white_covariance_ne_m2 = white * cov;
+    const double heading_var = std::pow(fix.heading_sigma_deg * kRadPerDeg, 2);
+    step.bias_variance_heading_rad2 = (1.0 - white) * heading_var;
+    step.white_variance_heading_rad2 = white * heading_var;
+    if (have_bias_fix) {
+      const std::vector<int64_t> ids = MapIds(pairs);
+      double overlap = 0.0;
+      if (ids.empty() || bias_fix_ids.empty()) {
+        overlap = ids.empty() && bias_fix_ids.empty() ? 1.0 : 0.0;
+      } else {
+        int shared = 0;
+        for (int64_t id : ids)
+          shared += std::find(bias_fix_ids.begin(), bias_fix_ids.end(), id) != bias_fix_ids.end();
+        overlap = shared / std::sqrt(static_cast<double>(ids.size() * bias_fix_ids.size()));
+      }
+      const double rho = (g2 + std::sqrt(f * bias_fix_f_m2) * overlap) /
+                         std::sqrt((g2 + f) * (g2 + bias_fix_f_m2));
+      step.correlation_ne = std::clamp(rho, 0.0, 1.0);
+      step.correlation_heading = std::clamp(overlap, 0.0, 1.0);
+    }
+    return step;
+  }
+  void RememberBiasFix(const PositionFix& fix, const std::vector<MatchedPair>& pairs) {
+    have_bias_fix = true;
+    bias_fix_ids = MapIds(pairs);
+    const double trace = fix.dof == 2 ? fix.covariance_ne_m2.trace() : 2.0 * fix.variance_m2;
+    bias_fix_f_m2 = (1.0 - options.fix_white_fraction) * 0.5 * trace;
+  }
+  static std::vector<int64_t> MapIds(const std::vector<MatchedPair>& pairs) {
+    std::vector<int64_t> ids;
+    for (const MatchedPair& p : pairs)
+      if (p.map_id != 0) ids.push_back(p.map_id);
+    return ids;
+  }
   void Remember(double time_s, const std::vector<MatchedPair>& pairs) {
     RecentFix r{time_s, {}};
     for (const MatchedPair& p : pairs)
@@ -354,17 +408,24 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
       log.has_fix = true;
       log.fix = match.fix;
       log.pairs = std::move(match.pairs);
-      if (m.options.fix_correlation_s > 0.0) {
-        log.fix_repeats = m.Repeats(predicted.time_s, log.pairs);
-        const double inflate = 1.0 + m.options.fix_correlation_weight * log.fix_repeats;
-        log.fix.covariance_ne_m2 *= inflate;
-        log.fix.variance_m2 *= inflate;
-        log.fix.heading_sigma_deg *= std::sqrt(inflate);
-      }
       start = Clock::now();
-      log.fix_update = m.aided.UpdatePosition(log.fix, m.ground_down_m, &log.heading_update);
-      if (log.fix_update.accepted() && m.options.fix_correlation_s > 0.0)
-        m.Remember(predicted.time_s, log.pairs);
+      if (m.options.fix_bias) {
+        const FixBiasStep step = m.BiasStep(log.fix, log.pairs);
+        log.fix_update =
+            m.aided.UpdatePositionBiased(log.fix, m.ground_down_m, step, &log.heading_update);
+        if (log.fix_update.accepted()) m.RememberBiasFix(log.fix, log.pairs);
+      } else {
+        if (m.options.fix_correlation_s > 0.0) {
+          log.fix_repeats = m.Repeats(predicted.time_s, log.pairs);
+          const double inflate = 1.0 + m.options.fix_correlation_weight * log.fix_repeats;
+          log.fix.covariance_ne_m2 *= inflate;
+          log.fix.variance_m2 *= inflate;
+          log.fix.heading_sigma_deg *= std::sqrt(inflate);
+        }
+        log.fix_update = m.aided.UpdatePosition(log.fix, m.ground_down_m, &log.heading_update);
+        if (log.fix_update.accepted() && m.options.fix_correlation_s > 0.0)
+          m.Remember(predicted.time_s, log.pairs);
+      }
       log.times.update_ms += MsSince(start);
       heading_fused = log.heading_update.accepted();
       if (!log.fix_update.accepted()) log.matched = 0;  // not fused

@@ -116,6 +116,28 @@
 //     Velocity errors stay bounded, so the position error between absolute
 //     fixes grows like a random walk in time (linearly in its variance's
 //     square root bound) instead of quadratically as unaided.
+//
+// THE FIX BIAS (UpdatePositionBiased; optional, 3 more error states kept
+// beside the 15 above): the fixes of consecutive frames come from the same
+// map features, so their errors are not independent. A fix's error is
+// modelled as a correlated part b = (b_n, b_e, b_psi) (the map features'
+// and their extraction's error, shared by the next fixes on the same
+// features) plus a white part v:
+//   z_ne  = p_ne + (tilt and heading terms above) + b_ne + v_ne,
+//   z_psi = psi + (H above) + b_psi + v_psi,
+// so H gets I at b_ne (u^T for dof 1) and 1 at b_psi, and Rm = Cov(v).
+// Before a fix, b takes one Gauss-Markov step from the last fused fix's
+// features to this fix's, A = diag(rho_ne, rho_ne, rho_psi) given by the
+// caller (the navigator: the overlap of the two fixes' map features) and C
+// the bias covariance this fix's features imply (stationary at C):
+//   b <- A b,  P_bb <- A P_bb A + C - A C A,  P_xb <- P_xb A,
+// (rho = 0: a new, independent bias of covariance C; rho = 1: the same
+// bias). The bias is not propagated with the IMU (it changes only with the
+// features seen). With it the filter takes from repeated fixes what they
+// measure independently, their change from frame to frame (velocity and
+// tilt), instead of counting their common error again at every frame.
+// covariance() stays the 15 x 15 marginal; every update above also updates
+// b through P_xb once a biased fix has been fused.
 #pragma once
 
 #include <Eigen/Core>
@@ -201,6 +223,20 @@ struct UpdateCounts {
 // table above); throws CheckError otherwise.
 double ChiSquareGate(int dof, double probability);
 
+// The split of one fix's error for UpdatePositionBiased (the FIX BIAS
+// above), from the caller's model of how fixes share their features.
+struct FixBiasStep {
+  double correlation_ne = 0.0;       // rho_ne in [0, 1]
+  double correlation_heading = 0.0;  // rho_psi in [0, 1]
+  // C: covariance of the correlated part of this fix (north/east m^2, and
+  // heading rad^2).
+  Eigen::Matrix2d bias_covariance_ne_m2 = Eigen::Matrix2d::Zero();
+  double bias_variance_heading_rad2 = 0.0;
+  // Cov(v): the white part (dof 1 fixes use u^T white_covariance u).
+  Eigen::Matrix2d white_covariance_ne_m2 = Eigen::Matrix2d::Identity();
+  double white_variance_heading_rad2 = 0.0;
+};
+
 // Not thread-safe; cheap to copy (the navigator runs an unaided copy beside
 // the aided one).
 class ErrorStateEkf {
@@ -229,6 +265,15 @@ class ErrorStateEkf {
                               double ground_down_m,
                               UpdateResult* heading = nullptr);
 
+  // The fix as UpdatePosition, with the fix bias model (header): `step`
+  // moves the bias to this fix's features first (undone if the position is
+  // rejected); the fix's own covariance and heading sigma are replaced by
+  // step's white part. Throws CheckError for a step out of range.
+  UpdateResult UpdatePositionBiased(const PositionFix& fix,
+                                    double ground_down_m,
+                                    const FixBiasStep& step,
+                                    UpdateResult* heading = nullptr);
+
   // Heading alone: true heading = predicted + correction_deg.
   UpdateResult UpdateHeading(double correction_deg, double sigma_deg);
 
@@ -246,18 +291,44 @@ class ErrorStateEkf {
                       const Eigen::MatrixXd& h,
                       const Eigen::MatrixXd& measurement_covariance);
 
+  // The generic update with a block of H on the fix bias too.
+  UpdateResult Update(UpdateKind kind,
+                      const Eigen::VectorXd& innovation,
+                      const Eigen::MatrixXd& h,
+                      const Eigen::MatrixXd& h_bias,
+                      const Eigen::MatrixXd& measurement_covariance);
+
   const NominalState& state() const { return state_; }
   const Matrix15d& covariance() const { return covariance_; }
   const UpdateCounts& counts() const { return counts_; }
   const FilterOptions& options() const { return options_; }
   // Yaw of the attitude, radians in (-pi, pi].
   double HeadingRad() const;
+  // The fix bias (n, e in m, heading in rad), its covariance and its
+  // cross-covariance with the 15 error states; zero until a biased fix.
+  const Eigen::Vector3d& fix_bias() const { return fix_bias_; }
+  const Eigen::Matrix3d& fix_bias_covariance() const { return fix_bias_covariance_; }
+  const Eigen::Matrix<double, 15, 3>& fix_bias_cross_covariance() const { return fix_bias_cross_; }
 
  private:
+  // The position fix (dof 2 or 1) with H on the fix bias `h_bias2` (rows
+  // n, e), the measured position less `offset_ne_m`, Rm = covariance_ne_m2
+  // (dof 2) or variance_m2 (dof 1).
+  UpdateResult FusePosition(const PositionFix& fix,
+                            double ground_down_m,
+                            const Eigen::Matrix<double, 2, 3>& h_bias2,
+                            const Eigen::Vector2d& offset_ne_m,
+                            const Eigen::Matrix2d& covariance_ne_m2,
+                            double variance_m2);
+
   FilterOptions options_;
   NominalState state_;
   Matrix15d covariance_;
   UpdateCounts counts_;
+  bool fix_bias_active_ = false;
+  Eigen::Vector3d fix_bias_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d fix_bias_covariance_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix<double, 15, 3> fix_bias_cross_ = Eigen::Matrix<double, 15, 3>::Zero();
   bool have_last_sample_ = false;
   ImuSample last_sample_;
 };

@@ -115,6 +115,21 @@ struct NavigatorOptions {
   // like ln n, not n. fix_correlation_s 0 disables.
   double fix_correlation_s = 4.0;
   double fix_correlation_weight = 1.0;  // w, in [0, 10]
+  // Instead of that inflation, the fix bias model (filter.h, THE FIX BIAS):
+  // a fix's error is a bias shared with the fixes on the same map features
+  // plus a white part. The bias of a fix on the map features S, after one
+  // on T, has the correlation with the last one's that means of independent
+  // per-feature errors plus a common shift (sigma_g) have:
+  //   rho = (sigma_g^2 + sqrt(f_S f_T) o) / sqrt((sigma_g^2 + f_S)(sigma_g^2 + f_T)),
+  //   o = |S and T| / sqrt(|S| |T|)   (two roads-only fixes: 1),
+  // f = (1 - white fraction) of the fix's covariance (mean of its two
+  // axes); C = sigma_g^2 I + (1 - white fraction) covariance, the white
+  // part the rest; the heading's bias likewise with rho = o and no shift.
+  bool fix_bias = false;
+  double fix_white_fraction = 0.25;  // in (0, 1]
+  // sigma_g: the shift common to every map feature against the imagery
+  // flown (the two surveys' misregistration), metres, >= 0.
+  double fix_shift_sigma_m = 1.0;
   double baro_period_s = 1.0;
   double baro_sigma_m = 2.0;  // noise and offset together
   void Check() const;         // throws OptionError naming the option
