@@ -126,7 +126,7 @@ struct NavigatorOptions {
   // axes); C = sigma_g^2 I + (1 - white fraction) covariance, the white
   // part the rest; the heading's bias likewise with rho = o and no shift.
   bool fix_bias = false;
-  double fix_white_fraction = 0.25;  // in (0, 1]
+  double fix_white_fraction = 0.5;  // in (0, 1]; 0.5 measured best of 0.1-0.75 on the town (README)
   // sigma_g: the shift common to every map feature against the imagery
   // flown (the two surveys' misregistration), metres, >= 0.
   double fix_shift_sigma_m = 1.0;
