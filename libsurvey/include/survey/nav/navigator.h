@@ -35,8 +35,9 @@
 //      a fix goes through UpdatePosition (gated; a rejected fix is logged
 //      with its NIS and never fused), its covariance first inflated for the
 //      fixes of the last seconds that saw the same map features
-//      (fix_correlation_s); kSpline fixes only with spline_fixes (logged as
-//      "spline_fix_off" otherwise).
+//      (fix_correlation_s), or with fix_bias through UpdatePositionBiased
+//      (the fix bias model below); kSpline fixes only with spline_fixes
+//      (logged as "spline_fix_off" otherwise).
 // An unaided copy of the filter receives the same IMU and baro, nothing else,
 // for the drift figures.
 #pragma once
