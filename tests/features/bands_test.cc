@@ -67,6 +67,28 @@ TEST(Bands, ChicagoSpotPanGivesFreewaysAndGrid) {
   // pieces with false junctions along them, and not the street grid.
   EXPECT_GE(r.network.intersections.size(), 45u);
   EXPECT_GE(north_m, 11000.0);
+
+  // The street grid: seven arterials drawn by eye in the held-out north
+  // (tests/data/chicago_spot_grid.geojson, 16.8 km, 4 junctions), placed to
+  // 1-2 px, so a 15 m buffer and 20 m junctions. It covers only part of the
+  // roads there: its completeness and junction recall are the figures, the
+  // correctness is not.
+  testing::TempDir dir;
+  eval::EvaluationOptions options;
+  options.centrelines.buffer_m = 15.0;
+  options.junctions.radius_m = 20.0;
+  options.apls.snap_m = 15.0;
+  const eval::EvaluationReport e =
+      Score(r,
+            image,
+            std::string(SURVEY_SOURCE_DIR) + "/tests/data/chicago_spot_grid.geojson",
+            options,
+            dir,
+            "chicago");
+  testing::PrintEvaluation("Chicago SPOT street grid (15 m buffer, 20 m junctions)", e);
+  // Measured 2026-12-25: completeness 0.067 (1.1 of 16.8 km), no grid
+  // junction found: the grid is not given (issue 14's target missed).
+  EXPECT_GE(e.centrelines.completeness, 0.05);
 }
 
 TEST(Bands, JoplinPanScoredLikeRgb) {
@@ -126,8 +148,24 @@ TEST(Bands, AtlantaPanGivesStreets) {
               r.network.roads.size(),
               RoadLength(r.network));
   // Measured 2026-12-21: 1 intersection, 12 roads, 867 m, nearly all of it
-  // curves in the tree canopy, not the streets: "Atlanta gives its streets"
-  // is not reached, so there is no floor on them here.
+  // curves in the tree canopy, not the streets.
+
+  // Against the streets that can be seen (tests/data/atlanta_streets.geojson:
+  // 3 streets, 788 m, 1 junction, drawn by eye), at the default 3 m / 8 m.
+  testing::TempDir dir;
+  const eval::EvaluationReport e =
+      Score(r,
+            image,
+            std::string(SURVEY_SOURCE_DIR) + "/tests/data/atlanta_streets.geojson",
+            eval::EvaluationOptions{},
+            dir,
+            "atlanta");
+  testing::PrintEvaluation("Atlanta pan streets", e);
+  // Measured 2026-12-25: completeness 0.084, correctness 0.078, the junction
+  // not found: "Atlanta gives its streets" is missed; the floors guard the
+  // pieces there are.
+  EXPECT_GE(e.centrelines.completeness, 0.06);
+  EXPECT_GE(e.centrelines.correctness, 0.05);
 }
 
 TEST(Bands, NaipYearsGiveTheSectionLineRoad) {
