@@ -285,6 +285,30 @@ void AddExtractionOptions(CLI::App* sub, features::ExtractOptions* o) {
                   o->narrow_spur_length_m,
                   "Reach under which a narrow end branch is pruned")
       ->capture_default_str();
+  sub->add_option("--lane-width-m",
+                  o->lane_width_m,
+                  "End branches with a median width under this are pruned at any length (0 = off)")
+      ->capture_default_str();
+  sub->add_option("--join-fit-length-m",
+                  o->join.fit_length_m,
+                  "Joining: a tip's direction is fitted over this much of its branch")
+      ->capture_default_str();
+  sub->add_option("--join-search-length-m",
+                  o->join.search_length_m,
+                  "Joining: length of a tip's search region (the paper's Fig. 5)")
+      ->capture_default_str();
+  sub->add_option("--join-search-half-width-m",
+                  o->join.search_half_width_m,
+                  "Joining: half-width of a tip's search region")
+      ->capture_default_str();
+  sub->add_option("--tee-length-m",
+                  o->join.tee_length_m,
+                  "T revision: a tip's ray meeting another road within this ends on it (0 = off)")
+      ->capture_default_str();
+  sub->add_option("--tee-half-width-m",
+                  o->join.tee_half_width_m,
+                  "T revision: how far either side of the ray the other road may be")
+      ->capture_default_str();
   sub->add_option("--junction-merge-widths",
                   o->junction_merge_widths,
                   "Junctions joined by a branch shorter than this many road widths merge into one")

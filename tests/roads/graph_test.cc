@@ -239,6 +239,55 @@ TEST(RoadGraph, SpurRuleReadsNoWidthAlongTheFramesBorder) {
   EXPECT_EQ(junctions_left(150), 0);  // driveways: pruned
 }
 
+// Junction x positions left after the spur rule of 0.5 m imagery (spurs under
+// 10 m, narrow ones under 4 m up to 60 m) with the lane test at
+// lane_width_m (0: off).
+std::vector<double> JunctionsAfterLaneRule(const cv::Mat& mask, double lane_width_m) {
+  const double gsd = 0.5;
+  cv::Mat distance;
+  cv::distanceTransform(mask, distance, cv::DIST_L2, cv::DIST_MASK_3);
+  SpurRule rule;
+  rule.min_length_px = 10.0 / gsd;
+  rule.min_width_px = 4.0 / gsd;
+  rule.max_narrow_length_px = 60.0 / gsd;
+  rule.lane_width_px = lane_width_m / gsd;
+  RoadGraph g = BuildRoadGraph(Thin(mask));
+  PruneSpurs(&g, distance, rule, 25.0 / gsd);
+  std::vector<double> x;
+  for (const GraphNode& n : g.nodes) {
+    if (n.kind == NodeKind::kJunction) x.push_back(n.position_px.x);
+  }
+  return x;
+}
+
+// A dead end narrower than one traffic lane over most of its length is no
+// carriageway at any length (a tree line or driveway traced 85 m into the
+// yards, a railway's ballast strip): with SpurRule::lane_width_px it goes,
+// however far it reaches; a 6 m side street of the same length stays. Without
+// the lane test both stay (they reach beyond max_narrow_length_px).
+TEST(RoadGraph, SpurRulePrunesDeadEndsNarrowerThanALaneAtAnyLength) {
+  cv::Mat mask = cv::Mat::zeros(400, 500, CV_8UC1);                               // 0.5 m pixels
+  cv::rectangle(mask, cv::Rect(0, 142, 500, 16), cv::Scalar(255), cv::FILLED);    // 8 m
+  cv::rectangle(mask, cv::Rect(120, 158, 4, 170), cv::Scalar(255), cv::FILLED);   // 2 m x 85 m
+  cv::rectangle(mask, cv::Rect(350, 158, 12, 170), cv::Scalar(255), cv::FILLED);  // 6 m
+  EXPECT_EQ(JunctionsAfterLaneRule(mask, 0.0).size(), 2u);
+  const std::vector<double> kept = JunctionsAfterLaneRule(mask, 3.0);
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_NEAR(kept[0], 356.0, 3.0);  // the side street's T
+}
+
+// A yard path circling a house (a 2 m wide ring, 85 m round, on a short
+// stem off the street) is a loop on one node longer than the short-loop
+// limit: it goes with the lane test, and its stem with it.
+TEST(RoadGraph, SpurRulePrunesLoopsNarrowerThanALane) {
+  cv::Mat mask = cv::Mat::zeros(300, 400, CV_8UC1);                             // 0.5 m pixels
+  cv::rectangle(mask, cv::Rect(0, 200, 400, 16), cv::Scalar(255), cv::FILLED);  // 8 m
+  cv::rectangle(mask, cv::Rect(198, 150, 4, 50), cv::Scalar(255), cv::FILLED);  // stem
+  cv::circle(mask, {200, 123}, 27, cv::Scalar(255), 4);                         // 2 m ring
+  EXPECT_GE(JunctionsAfterLaneRule(mask, 0.0).size(), 1u);
+  EXPECT_TRUE(JunctionsAfterLaneRule(mask, 3.0).empty());
+}
+
 // T revision: a street that stops 6 m short of its cross street (the
 // corner's kerb radius, a shadow) ends on it at a new junction; one that
 // stops 6 m short of a parallel road does not.

@@ -64,6 +64,7 @@ void WriteOptionsJson(const ExtractOptions& o, JsonWriter* json) {
   w.Key("spur_length_m").Double(o.spur_length_m);
   w.Key("min_road_width_m").Double(o.min_road_width_m);
   w.Key("narrow_spur_length_m").Double(o.narrow_spur_length_m);
+  w.Key("lane_width_m").Double(o.lane_width_m);
   w.Key("min_isolated_length_m").Double(o.min_isolated_length_m);
   w.Key("join_branches").Bool(o.join_branches);
   const roads::JoinOptions& j = o.join;
@@ -128,6 +129,9 @@ void ExtractOptions::Check() const {
     throw OptionError(
         StrCat("narrow_spur_length_m must be in [0, 1000], got ", narrow_spur_length_m));
   }
+  if (!(lane_width_m >= 0.0 && lane_width_m <= 50.0)) {
+    throw OptionError(StrCat("lane_width_m must be in [0, 50], got ", lane_width_m));
+  }
   if (!(min_isolated_length_m >= 0.0 && min_isolated_length_m <= 1000.0)) {
     throw OptionError("min_isolated_length_m must be in [0, 1000]");
   }
@@ -174,6 +178,7 @@ void NetworkExtractor::Extract(const raster::Image& input, double input_gsd_m, E
   spurs.min_length_px = options_.spur_length_m / gsd_m;
   spurs.min_width_px = options_.min_road_width_m / gsd_m;
   spurs.max_narrow_length_px = options_.narrow_spur_length_m / gsd_m;
+  spurs.lane_width_px = options_.lane_width_m / gsd_m;
   const double min_isolated_px = options_.min_isolated_length_m / gsd_m;
   roads::PruneSpurs(&r->graph, distance, spurs, min_isolated_px);
   r->join = roads::JoinReport();

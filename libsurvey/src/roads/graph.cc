@@ -475,10 +475,12 @@ int MergeCloseJunctions(RoadGraph* graph,
 namespace {
 
 // `is_spur(branch, junction)`: whether an end branch hanging off `junction`
-// is to be removed. Loops on one node shorter than `max_loop_px` go too.
-template <typename SpurTest>
+// is to be removed. Loops on one node shorter than `max_loop_px` go too, and
+// those `is_spur_loop(branch)` says are no road.
+template <typename SpurTest, typename LoopTest>
 void PruneSpursIf(RoadGraph* graph,
                   const SpurTest& is_spur,
+                  const LoopTest& is_spur_loop,
                   double min_isolated_length_px,
                   double max_loop_px) {
   RoadGraph& g = *graph;
@@ -513,7 +515,7 @@ void PruneSpursIf(RoadGraph* graph,
       const bool isolated = df == 1 && dt == 1;
       // A short loop on one node is thinning's ring around a small hole in
       // the road mask (a car, a misclassified patch), not a road.
-      if (br.from == br.to && br.length_px < max_loop_px) {
+      if (br.from == br.to && (br.length_px < max_loop_px || is_spur_loop(br))) {
         detach(b);
         changed = true;
         continue;
@@ -595,6 +597,7 @@ void PruneSpurs(RoadGraph* graph, double min_length_px, double min_isolated_leng
   PruneSpursIf(
       graph,
       [&](const GraphBranch& br, int) { return br.length_px < min_length_px; },
+      [](const GraphBranch&) { return false; },
       min_isolated_length_px,
       2.0 * min_length_px);
 }
@@ -614,7 +617,8 @@ void PruneSpurs(RoadGraph* graph,
     const double inside = distance_px.at<float>(jp);
     const double reach = br.length_px - inside;
     if (reach < rule.min_length_px) return true;
-    if (reach >= rule.max_narrow_length_px) return false;
+    const bool may_be_narrow = reach < rule.max_narrow_length_px;
+    if (!may_be_narrow && rule.lane_width_px <= 0.0) return false;
     widths.clear();
     int censored = 0;
     const bool forward = br.from == junction;
@@ -638,13 +642,27 @@ void PruneSpurs(RoadGraph* graph,
       }
     }
     // A branch seen only along the frame's border has no width: not narrow.
-    if (widths.empty()) return censored == 0;
+    if (widths.empty()) return may_be_narrow && censored == 0;
+    if (rule.lane_width_px > 0.0) {
+      std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
+      if (widths[widths.size() / 2] < rule.lane_width_px) return true;
+    }
+    if (!may_be_narrow) return false;
     // The lower quartile, not the median: a driveway's neck still counts
     // when it opens onto a road-coloured roof or yard.
     std::nth_element(widths.begin(), widths.begin() + widths.size() / 4, widths.end());
     return widths[widths.size() / 4] < rule.min_width_px;
   };
-  PruneSpursIf(graph, is_spur, min_isolated_length_px, 2.0 * rule.min_length_px);
+  // A loop on one node narrower than a lane over most of its length: a
+  // driveway or yard path circling a house or a roof, not a road.
+  auto is_spur_loop = [&](const GraphBranch& br) {
+    if (rule.lane_width_px <= 0.0 || br.pixels.empty()) return false;
+    widths.clear();
+    for (const cv::Point& p : br.pixels) widths.push_back(2.0f * distance_px.at<float>(p));
+    std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
+    return widths[widths.size() / 2] < rule.lane_width_px;
+  };
+  PruneSpursIf(graph, is_spur, is_spur_loop, min_isolated_length_px, 2.0 * rule.min_length_px);
 }
 
 }  // namespace survey::roads

@@ -40,6 +40,14 @@ struct ExtractOptions {
   double spur_length_m = 10.0;
   double min_road_width_m = 4.0;
   double narrow_spur_length_m = 60.0;
+  // Dead ends of any length with a median width under this are pruned too
+  // (roads::SpurRule::lane_width_px): one traffic lane is about 3 m, and a
+  // dead end narrower than that over most of its length is a driveway or
+  // tree line traced into the yards, a bridge to a stub or a railway's
+  // ballast strip. On the Joplin street truth (tests/data, BENCHMARKS.md) it
+  // removed 3 (2009) and 2 (2011) false junctions and no true one; 2.5-3.5 m
+  // gave the same; the sample scene and Vegas did not move. 0 = off.
+  double lane_width_m = 3.0;
   double min_isolated_length_m = 25.0;  // isolated pieces shorter than this too
   roads::JoinOptions join;
   bool join_branches = true;

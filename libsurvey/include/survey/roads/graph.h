@@ -67,15 +67,21 @@ void PruneSpurs(RoadGraph* graph, double min_length_px, double min_isolated_leng
 // to the road edge), its width the lower quartile of twice the distance
 // transform over that part. A spur reaches less than min_length_px, or is narrower
 // than min_width_px and reaches less than max_narrow_length_px (driveways,
-// footpaths, the necks of parking bays).
+// footpaths, the necks of parking bays), or, at any reach, has a median
+// width under lane_width_px: narrower over most of its length than one
+// traffic lane, it is no carriageway (a driveway or tree line traced far
+// into the yards, a joining bridge to a stub, a railway's ballast strip).
+// 0 disables that test.
 struct SpurRule {
   double min_length_px = 0.0;
   double min_width_px = 0.0;
   double max_narrow_length_px = 0.0;
+  double lane_width_px = 0.0;
 };
 
 // As above with the spur rule; loops on one node shorter than twice
-// rule.min_length_px are removed too.
+// rule.min_length_px are removed too, and (lane_width_px > 0) loops of any
+// length whose median width is under lane_width_px.
 void PruneSpurs(RoadGraph* graph,
                 const cv::Mat& distance_px,
                 const SpurRule& rule,
