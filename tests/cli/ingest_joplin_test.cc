@@ -90,6 +90,8 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
   // (features::ExtractOptions::narrow_spur_length_m, chosen on the Joplin
   // street truth): 28 in 2009, 34 in 2011, 19 of the 2009 ones (67.9%)
   // continue; the 3 fewer continuing were driveway junctions seen twice.
+  // 2026-12-25, dead ends narrower than a lane pruned at any length
+  // (ExtractOptions::lane_width_m): 25 and 31, 18 (72%) continue.
   EXPECT_GE(continuing, 18);
   EXPECT_GT(share, 0.6);
 

@@ -115,8 +115,10 @@ TEST(Joplin, IntersectionsRepeatAcrossYears) {
   // concrete streets that one Gaussian gave to background are road now, so
   // the grid is traced in both years; what is left: driveway junctions in
   // 2009, streets in the 2011 debris field broken at their cross streets.
-  // The floor guards against regressions.
-  EXPECT_GE(repeat, 0.34);
+  // 2026-12-25, dead ends narrower than a lane pruned at any length: 25 and
+  // 31, 18 found, 12 with the same branch count (0.480; computed from the
+  // `survey extract` outputs). The floor guards against regressions.
+  EXPECT_GE(repeat, 0.42);
   // The offset is the mosaics' misregistration, 1-2 m per the data README.
   EXPECT_LT(cv::norm(offset), 3.0);
 }
@@ -175,16 +177,20 @@ TEST(Joplin, ExtractedNetworksAgainstHandDrawnStreets) {
   // at column 630-655 is traced with a gap at its north end) and driveways
   // add junctions; the tornado stripped the trees by 2011. Floors a little
   // under the measurement guard against regressions.
+  // 2026-12-25, dead ends and one-node loops narrower than a lane (3 m)
+  // pruned at any length (ExtractOptions::lane_width_m): 2009 17 of 25 (P
+  // 0.680, F1 0.654), 0.676 / 0.624, APLS 0.330; 2011 23 of 31 (P 0.742, F1
+  // 0.793), 0.758 / 0.695, APLS 0.516. The precision floors guard that gain.
   EXPECT_GE(a.junctions.matched, 15);
-  EXPECT_GE(a.junctions.precision, 0.54);
+  EXPECT_GE(a.junctions.precision, 0.64);
   EXPECT_GE(a.centrelines.completeness, 0.65);
-  EXPECT_GE(a.centrelines.correctness, 0.56);
-  EXPECT_GE(a.apls.apls, 0.28);
+  EXPECT_GE(a.centrelines.correctness, 0.60);
+  EXPECT_GE(a.apls.apls, 0.30);
   EXPECT_GE(b.junctions.matched, 21);
-  EXPECT_GE(b.junctions.precision, 0.62);
-  EXPECT_GE(b.centrelines.completeness, 0.71);
-  EXPECT_GE(b.centrelines.correctness, 0.62);
-  EXPECT_GE(b.apls.apls, 0.44);
+  EXPECT_GE(b.junctions.precision, 0.70);
+  EXPECT_GE(b.centrelines.completeness, 0.72);
+  EXPECT_GE(b.centrelines.correctness, 0.66);
+  EXPECT_GE(b.apls.apls, 0.48);
   EXPECT_GE(both, 15);
   EXPECT_GE(both_same, 9);
 }
