@@ -108,6 +108,27 @@ struct RemoveIfMade {
   }
 };
 
+// The matcher's options beyond the paper's gates (nav/matcher.h), for
+// navigate and fly alike.
+void AddMatcherExtraOptions(CLI::App* sub, nav::MatcherOptions* m) {
+  sub->add_flag("--adaptive-angle-gate,!--no-adaptive-angle-gate",
+                m->adaptive_angle_gate,
+                "Branch angle gate from the descriptor's uncertainty and the heading sigma, "
+                "--max-angle-deg its floor")
+      ->capture_default_str();
+  sub->add_option("--centreline-sigma-px",
+                  m->centreline_sigma_px,
+                  "Adaptive gate: lateral 1-sigma of a branch line's end, pixels")
+      ->capture_default_str();
+  sub->add_option("--branch-window-m",
+                  m->branch_window_m,
+                  "Adaptive gate: arc of a branch's line fit, metres")
+      ->capture_default_str();
+  sub->add_option(
+         "--store-gsd-m", m->store_gsd_m, "Adaptive gate: the store's GSD (0: its surveys')")
+      ->capture_default_str();
+}
+
 }  // namespace
 
 CLI::App* AddNavigateCommand(CLI::App& app, NavigateOptions* o) {
@@ -163,6 +184,7 @@ CLI::App* AddNavigateCommand(CLI::App& app, NavigateOptions* o) {
       ->capture_default_str();
   sub->add_option("--search-sigma", o->matcher.search_sigma, "k of the k-sigma search ellipse")
       ->capture_default_str();
+  AddMatcherExtraOptions(sub, &o->matcher);
   AddExtractionOptions(sub, &o->extract);
   return sub;
 }
@@ -538,6 +560,7 @@ CLI::App* AddFlyCommand(CLI::App& app, FlyOptions* o) {
       ->capture_default_str();
   sub->add_option("--search-sigma", n->matcher.search_sigma, "k of the k-sigma search ellipse")
       ->capture_default_str();
+  AddMatcherExtraOptions(sub, &n->matcher);
   AddExtractionOptions(sub, &n->extract);
   return sub;
 }

@@ -1,5 +1,6 @@
 #include "survey/nav/matcher.h"
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -203,11 +204,70 @@ TEST(Matcher, ACorrectMatchWithinTheGatesOnNoisyDetections) {
   GroundFeatures off = f;
   for (auto& g : off.intersections) g.position_ne_m += Eigen::Vector2d(6.0, 0.0);
   EXPECT_EQ(matcher.Match(off, {0.0, 0.0}, Cov(0.5)).status, MatchStatus::kNoCandidates);
-  // Azimuths 3 deg off (mean): nothing.
+  // Azimuths 3 deg off (mean), the paper's gate alone: nothing.
   GroundFeatures turned = f;
   for (auto& g : turned.intersections)
     for (double& a : g.branch_azimuths_deg) a = std::fmod(a + 3.5, 360.0);
-  EXPECT_EQ(matcher.Match(turned, {0.0, 0.0}, Cov(4.0)).status, MatchStatus::kNoCandidates);
+  MatcherOptions paper;
+  paper.adaptive_angle_gate = false;
+  Matcher fixed_gate(s, Ned(), paper);
+  EXPECT_EQ(fixed_gate.Match(turned, {0.0, 0.0}, Cov(4.0)).status, MatchStatus::kNoCandidates);
+}
+
+// Each frame intersection's branches turned by +d, -d, +d, ... (about zero
+// mean), or all by `common` (a heading error).
+GroundFeatures TurnedBranches(GroundFeatures f, double d, double common = 0.0) {
+  for (auto& g : f.intersections) {
+    for (size_t k = 0; k < g.branch_azimuths_deg.size(); ++k) {
+      const double turn = common + (k % 2 == 0 ? d : -d);
+      g.branch_azimuths_deg[k] = std::fmod(g.branch_azimuths_deg[k] + turn + 360.0, 360.0);
+    }
+    std::sort(g.branch_azimuths_deg.begin(), g.branch_azimuths_deg.end());
+  }
+  return f;
+}
+
+TEST(Matcher, TheAngleGateFollowsTheDescriptorUncertaintyAndTheHeadingSigma) {
+  MapStore ms;
+  const store::Store& s = ms.Write(Town());
+  const Eigen::Vector2d t(2.0, -1.0);
+  GroundFeatures f;
+  f.gsd_m = 0.25;  // frames at 0.25 m against a store of 0.45 m imagery (Joplin's)
+  for (const MapX& x : Town()) f.intersections.push_back(Seen(x, 0.0, t));
+  MatcherOptions adaptive;
+  adaptive.adaptive_angle_gate = true;
+  adaptive.store_gsd_m = 0.45;
+  MatcherOptions paper = adaptive;
+  paper.adaptive_angle_gate = false;
+  // Branches 4 deg off each (mean 4 > 2 deg): the paper's gate finds no
+  // candidate; within the two extractions' uncertainty (1.35 and 2.43 deg a
+  // branch) the adaptive one does, and the pattern fixes.
+  const GroundFeatures four = TurnedBranches(f, 4.0);
+  EXPECT_EQ(Matcher(s, Ned(), paper).Match(four, {0, 0}, Cov(4.0)).status,
+            MatchStatus::kNoCandidates);
+  const MatchResult r = Matcher(s, Ned(), adaptive).Match(four, {0, 0}, Cov(4.0));
+  ASSERT_EQ(r.status, MatchStatus::kFix) << r.reason;
+  EXPECT_EQ(r.matched, 6);
+  EXPECT_LT((r.fix.position_ne_m - t).norm(), 1e-3);
+  // 12 deg a branch is beyond it.
+  EXPECT_EQ(Matcher(s, Ned(), adaptive).Match(TurnedBranches(f, 12.0), {0, 0}, Cov(4.0)).status,
+            MatchStatus::kNoCandidates);
+  // The uncertainty scales with the GSD: at 0.05 m on both sides 4 deg is
+  // too much (the paper's 2 deg floor is then the gate).
+  MatcherOptions fine = adaptive;
+  fine.store_gsd_m = 0.05;
+  GroundFeatures fine_four = four;
+  fine_four.gsd_m = 0.05;
+  EXPECT_EQ(Matcher(s, Ned(), fine).Match(fine_four, {0, 0}, Cov(4.0)).status,
+            MatchStatus::kNoCandidates);
+  // All branches 7 deg off (the predicted heading's error): rejected by a
+  // filter sure of its heading, a candidate for one with a 4 deg sigma.
+  const GroundFeatures rotated = TurnedBranches(f, 0.0, 7.0);
+  EXPECT_EQ(Matcher(s, Ned(), adaptive).Match(rotated, {0, 0}, Cov(4.0), 0.0).status,
+            MatchStatus::kNoCandidates);
+  const MatchResult h = Matcher(s, Ned(), adaptive).Match(rotated, {0, 0}, Cov(4.0), 4.0);
+  ASSERT_EQ(h.status, MatchStatus::kFix) << h.reason;
+  EXPECT_EQ(h.matched, 6);
 }
 
 TEST(Matcher, OneLineageIsOneCandidate) {
@@ -377,6 +437,39 @@ TEST(Matcher, ACurvedRoadGivesATwoDofFix) {
   apart.roads.push_back(SeenRoad(other, 0.0, t + 6.0 * Eigen::Vector2d(-dir.y(), dir.x())));
   const MatchResult disagreed = two.Match(apart, {0.0, 0.0}, Cov(3.0));
   EXPECT_NE(disagreed.status, MatchStatus::kFix);
+}
+
+TEST(Matcher, TwoCrossingStraightRoadsGiveATwoDofFix) {
+  // A north-south road and an east-west one 200 m north; the frame sees 200 m
+  // of each, no intersection.
+  const std::vector<Eigen::Vector2d> a = Line({-400, 0}, {400, 0});
+  const std::vector<Eigen::Vector2d> b = Line({200, -400}, {200, 400});
+  const std::vector<Eigen::Vector2d> c = Line({-400, 150}, {400, 150});  // parallel to a
+  MapStore ms;
+  const store::Store& s = ms.Write({}, {a, b, c});
+  Matcher matcher(s, Ned(), MatcherOptions{});
+  const Eigen::Vector2d t(2.5, -1.5);  // map = frame + t
+  GroundFeatures f;
+  f.roads.push_back(SeenRoad(Line({-100, 0}, {100, 0}), 0.0, t));
+  f.roads.push_back(SeenRoad(Line({200, -100}, {200, 100}), 0.0, t));
+  const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(3.0));
+  ASSERT_EQ(r.status, MatchStatus::kFix) << r.reason;
+  EXPECT_EQ(r.thread, MatchThread::kSpline);
+  EXPECT_EQ(r.fix.dof, 2);
+  EXPECT_EQ(r.matched, 2);
+  EXPECT_LT((r.fix.position_ne_m - t).norm(), 0.3);
+  // Both directions constrained: the covariance is finite and positive.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(r.fix.covariance_ne_m2);
+  EXPECT_GT(eig.eigenvalues()(0), 0.0);
+  EXPECT_LT(eig.eigenvalues()(1), 2.0);
+  const Eigen::Vector2d e = r.fix.position_ne_m - t;
+  EXPECT_LT(e.dot(r.fix.covariance_ne_m2.inverse() * e), 9.21);
+  // A third road (parallel to the first) seen 5 m off across itself
+  // disagrees: no 2-dof fix from the crossing pair.
+  GroundFeatures g = f;
+  g.roads.push_back(SeenRoad(Line({-100, 150}, {100, 150}), 0.0, t + Eigen::Vector2d(0.0, 5.0)));
+  const MatchResult d = matcher.Match(g, {0.0, 0.0}, Cov(3.0));
+  EXPECT_FALSE(d.status == MatchStatus::kFix && d.fix.dof == 2) << ToString(d.status);
 }
 
 TEST(Matcher, OneIntersectionIsConfirmedByItsRoads) {

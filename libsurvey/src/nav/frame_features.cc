@@ -203,6 +203,7 @@ GroundFeatures FrameFeatureExtractor::Extract(const raster::Image& frame,
                                    gsd_m * down.x()};
   const double projection_ms = MsSince(&t);
 
+  out.gsd_m = gsd_m;
   m.extractor.Extract(grid, gsd_m, &m.result);
   if (times) {
     times->projection_ms = projection_ms;

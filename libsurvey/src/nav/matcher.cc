@@ -58,7 +58,11 @@ struct MapIntersection {
   Eigen::Vector2d ne;
   std::vector<double> azimuths_deg;  // from NED north, sorted
   int64_t id = 0;
+  double gsd_m = 0.0;  // of its survey's imagery, 0 unknown
 };
+
+// chi2_n(0.99) for n = 1..8 degrees of freedom (n_b branches).
+constexpr double kChi2_99[] = {6.635, 9.210, 11.345, 13.277, 15.086, 16.812, 18.475, 20.090};
 
 struct MapRoad {
   std::vector<Eigen::Vector2d> points;
@@ -146,6 +150,9 @@ void MatcherOptions::Check() const {
   in(straight_ratio, 0.0, 1.0, true, "straight_ratio");
   in(min_confirm_length_m, 0.0, 1000.0, false, "min_confirm_length_m");
   in(cache_margin_m, 0.0, 20000.0, false, "cache_margin_m");
+  in(centreline_sigma_px, 0.0, 10.0, true, "centreline_sigma_px");
+  in(branch_window_m, 0.0, 200.0, true, "branch_window_m");
+  if (store_gsd_m != 0.0) in(store_gsd_m, 0.01, 100.0, false, "store_gsd_m");
   if (spline_min_sections < 1 || spline_min_sections > 8) {
     throw OptionError(
         StrCat("matcher spline_min_sections must be in [1, 8], got ", spline_min_sections));
@@ -167,7 +174,9 @@ const char* ToString(MatchStatus status) {
 
 struct Matcher::Impl {
   Impl(const store::Store& s, const geo::LocalNed& f, const MatcherOptions& o)
-      : store(s), ned(f), options(o) {}
+      : store(s), ned(f), options(o) {
+    for (const store::SurveyRecord& r : store.Surveys()) survey_gsd_m[r.id] = r.gsd_m;
+  }
 
   const store::Store& store;
   geo::LocalNed ned;
@@ -180,10 +189,33 @@ struct Matcher::Impl {
   int64_t queries = 0;
   std::vector<MapIntersection> intersections;
   std::vector<MapRoad> roads;
+  std::map<store::SurveyId, double> survey_gsd_m;
 
   // Per call.
   Eigen::Matrix2d gate_info = Eigen::Matrix2d::Identity();  // (P + s^2 I)^-1
   double gate_radius_m = 0.0;
+  double frame_gsd_m = 0.0;
+  double heading_sigma_deg = 0.0;
+  double max_rotation_deg = 0.0;  // options' or search_sigma heading sigmas
+
+  // One extraction's branch azimuth 1-sigma at GSD g, degrees (header).
+  double BranchSigmaDeg(double g) const {
+    return std::sqrt(2.0) * options.centreline_sigma_px * g / options.branch_window_m * kDegPerRad;
+  }
+  // The adaptive gate's q (header) for n differences with this mean and
+  // spread (population standard deviation).
+  double AngleGateQ(const MapIntersection& mi, int n, double mean_deg, double spread_deg) const {
+    const double g_map = options.store_gsd_m > 0.0 ? options.store_gsd_m
+                         : mi.gsd_m > 0.0          ? mi.gsd_m
+                                                   : frame_gsd_m;
+    const double g_frame = frame_gsd_m > 0.0 ? frame_gsd_m : g_map;
+    const double s2 = std::pow(BranchSigmaDeg(g_frame), 2) + std::pow(BranchSigmaDeg(g_map), 2);
+    const double h2 = heading_sigma_deg * heading_sigma_deg;
+    const double sum = n * mean_deg;
+    const double sum2 = n * (spread_deg * spread_deg + mean_deg * mean_deg);
+    if (!(s2 > 0.0)) return 1e300;
+    return (sum2 - h2 * sum * sum / (s2 + n * h2)) / s2;
+  }
 
   void Refresh(const Eigen::Vector2d& c, double radius);
   bool InGate(const Eigen::Vector2d& d) const {
@@ -199,16 +231,54 @@ struct Matcher::Impl {
     if (static_cast<int>(mi.azimuths_deg.size()) != g.n_branches()) return false;
     if (!InGate(mi.ne - g.position_ne_m)) return false;
     double mean_abs = 0.0;
-    return AzimuthAgreement(
-               g.branch_azimuths_deg, mi.azimuths_deg, &mean_abs, mean_signed_deg, spread_deg) &&
-           mean_abs < options.max_angle_deg;
+    if (!AzimuthAgreement(
+            g.branch_azimuths_deg, mi.azimuths_deg, &mean_abs, mean_signed_deg, spread_deg))
+      return false;
+    if (mean_abs < options.max_angle_deg) return true;
+    // Within the descriptor's own uncertainty (header); never wider than the
+    // options' 45 degree range.
+    const int n = g.n_branches();
+    return options.adaptive_angle_gate && mean_abs < 45.0 && n <= 8 &&
+           AngleGateQ(mi, n, *mean_signed_deg, *spread_deg) <= kChi2_99[n - 1];
+  }
+  // Why the frame's intersections have no candidate, for the log: how many
+  // have a map intersection in the position gate, how many of those with
+  // their n_b, and the least mean branch difference among them.
+  std::string GateDiagnosis(const GroundFeatures& f) const {
+    int near = 0, same_nb = 0;
+    double best_deg = 1e300;
+    for (const GroundIntersection& g : f.intersections) {
+      bool any_near = false, any_nb = false;
+      for (const MapIntersection& mi : intersections) {
+        if (!InGate(mi.ne - g.position_ne_m)) continue;
+        any_near = true;
+        if (static_cast<int>(mi.azimuths_deg.size()) != g.n_branches()) continue;
+        any_nb = true;
+        double mean_abs = 0, mean_signed = 0, spread = 0;
+        if (AzimuthAgreement(
+                g.branch_azimuths_deg, mi.azimuths_deg, &mean_abs, &mean_signed, &spread))
+          best_deg = std::min(best_deg, mean_abs);
+      }
+      near += any_near ? 1 : 0;
+      same_nb += any_nb ? 1 : 0;
+    }
+    std::string out = StrCat(f.intersections.size(),
+                             " intersections: ",
+                             near,
+                             " with a map one in the position gate, ",
+                             same_nb,
+                             " of its n_b");
+    if (same_nb > 0) out += StrCat(", least mean branch difference ", best_deg, " deg");
+    return out;
   }
   // RMS distance of points (transformed by x) to the nearest map centreline,
   // and the share of points within 2 tolerances.
   double RoadRms(const std::vector<Eigen::Vector2d>& pts, const Rigid& x, double* inside) const;
 
   MatchResult Pattern(const GroundFeatures& f, bool* ambiguous);
-  bool OneIntersection(const GroundFeatures& f, int index, MatchResult* out, bool* ambiguous);
+  // False with `why` set when no candidate is confirmed.
+  bool OneIntersection(
+      const GroundFeatures& f, int index, MatchResult* out, bool* ambiguous, std::string* why);
   MatchResult Spline(const GroundFeatures& f);
   void FixFromPoints(const std::vector<Eigen::Vector2d>& src,
                      const std::vector<Eigen::Vector2d>& dst,
@@ -250,6 +320,8 @@ void Matcher::Impl::Refresh(const Eigen::Vector2d& c, double radius) {
     const double north_deg = std::atan2(q.y() - p.y(), q.x() - p.x()) * kDegPerRad;
     m.ne = p.head<2>();
     m.id = r.id;
+    const auto gsd = survey_gsd_m.find(r.survey_id);
+    m.gsd_m = gsd == survey_gsd_m.end() ? 0.0 : gsd->second;
     for (double a : r.branch_azimuths_deg) {
       m.azimuths_deg.push_back(Wrap360Deg(a + north_deg));
     }
@@ -355,7 +427,7 @@ MatchResult Matcher::Impl::Pattern(const GroundFeatures& f, bool* ambiguous) {
   }
   if (pairs.empty()) {
     out.status = MatchStatus::kNoCandidates;
-    out.reason = "no map intersection within the gates";
+    out.reason = "no map intersection within the gates (" + GateDiagnosis(f) + ")";
     return out;
   }
   const double tol = options.pattern_distance_m;
@@ -383,7 +455,7 @@ MatchResult Matcher::Impl::Pattern(const GroundFeatures& f, bool* ambiguous) {
       // Collect, refit.
       std::vector<Pair> set;
       for (int iter = 0; iter < 3; ++iter) {
-        if (std::abs(x.angle_deg()) > options.max_rotation_deg) break;
+        if (std::abs(x.angle_deg()) > max_rotation_deg) break;
         std::vector<Pair> next;
         std::vector<char> used(intersections.size(), 0);
         for (int i = 0; i < nf; ++i) {
@@ -407,7 +479,7 @@ MatchResult Matcher::Impl::Pattern(const GroundFeatures& f, bool* ambiguous) {
         }
         x = Umeyama(src, dst);
       }
-      if (set.size() < 2 || std::abs(x.angle_deg()) > options.max_rotation_deg) continue;
+      if (set.size() < 2 || std::abs(x.angle_deg()) > max_rotation_deg) continue;
       std::vector<std::pair<int, int>> key;
       for (const Pair& s : set) key.push_back({s.frame, s.map});
       if (!seen.emplace(key, true).second) continue;
@@ -515,10 +587,8 @@ MatchResult Matcher::Impl::Pattern(const GroundFeatures& f, bool* ambiguous) {
   return out;
 }
 
-bool Matcher::Impl::OneIntersection(const GroundFeatures& f,
-                                    int index,
-                                    MatchResult* out,
-                                    bool* ambiguous) {
+bool Matcher::Impl::OneIntersection(
+    const GroundFeatures& f, int index, MatchResult* out, bool* ambiguous, std::string* why) {
   const GroundIntersection& g = f.intersections[index];
   // The roads leaving it, long enough to confirm.
   std::vector<const GroundRoad*> attached;
@@ -527,8 +597,12 @@ bool Matcher::Impl::OneIntersection(const GroundFeatures& f,
         r.length_m >= options.min_confirm_length_m)
       attached.push_back(&r);
   }
-  if (attached.empty()) return false;
+  if (attached.empty()) {
+    *why = "no road of min_confirm_length_m leaves the intersection";
+    return false;
+  }
   const size_t need = std::min<size_t>(2, attached.size());
+  int candidates = 0;
   struct Confirmed {
     int map;
     Rigid x;
@@ -541,6 +615,7 @@ bool Matcher::Impl::OneIntersection(const GroundFeatures& f,
     double mean_signed = 0, spread = 0;
     if (!IsCandidate(g, mi, &mean_signed, &spread)) continue;
     const Rigid x = RotationAbout(g.position_ne_m, mi.ne, mean_signed);
+    ++candidates;
     size_t ok = 0;
     for (const GroundRoad* r : attached) {
       double inside = 0.0;
@@ -549,7 +624,16 @@ bool Matcher::Impl::OneIntersection(const GroundFeatures& f,
     }
     if (ok >= need) confirmed.push_back({m, x, mean_signed, spread, static_cast<int>(ok)});
   }
-  if (confirmed.empty()) return false;
+  if (confirmed.empty()) {
+    if (candidates == 0) {
+      GroundFeatures one;
+      one.intersections = {g};
+      *why = "no map intersection within the gates (" + GateDiagnosis(one) + ")";
+    } else {
+      *why = StrCat(candidates, " candidates, none confirmed by the intersection's roads");
+    }
+    return false;
+  }
   for (size_t k = 1; k < confirmed.size(); ++k) {
     if ((confirmed[k].x(f.camera_ground_ne_m) - confirmed[0].x(f.camera_ground_ne_m)).norm() >
         options.pattern_distance_m) {
@@ -804,6 +888,58 @@ MatchResult Matcher::Impl::Spline(const GroundFeatures& f) {
       return fits[i].m;
     }
   }
+  // Two straight sections crossing at more than 30 degrees: each fixes the
+  // offset across itself, together both directions (the intersection of
+  // their normal constraints), unless another fitted section disagrees.
+  {
+    int best_i = -1, best_j = -1;
+    double best_var = 1e300;
+    Eigen::Vector2d best_t = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d best_cov = Eigen::Matrix2d::Identity();
+    for (size_t i = 0; i < fits.size(); ++i) {
+      for (size_t j = i + 1; j < fits.size(); ++j) {
+        const SectionFit& a = fits[i];
+        const SectionFit& b = fits[j];
+        if (!a.straight || !b.straight || std::abs(a.normal.dot(b.normal)) >= kParallelCos)
+          continue;
+        Eigen::Matrix2d n;
+        n.row(0) = a.normal.transpose();
+        n.row(1) = b.normal.transpose();
+        const Eigen::Vector2d t =
+            n.inverse() * Eigen::Vector2d(a.normal.dot(a.t), b.normal.dot(b.t));
+        if (!InGate(t)) continue;
+        bool disagreed = false;
+        for (size_t k = 0; k < fits.size() && !disagreed; ++k) {
+          if (k == i || k == j) continue;
+          const Eigen::Vector2d d = fits[k].t - t;
+          disagreed = fits[k].straight ? std::abs(fits[k].normal.dot(d)) > tol : d.norm() > tol;
+        }
+        if (disagreed) continue;
+        const Eigen::Matrix2d info = a.normal * a.normal.transpose() / a.m.fix.variance_m2 +
+                                     b.normal * b.normal.transpose() / b.m.fix.variance_m2;
+        const Eigen::Matrix2d cov = info.inverse();
+        if (cov.trace() < best_var) {
+          best_var = cov.trace();
+          best_i = static_cast<int>(i), best_j = static_cast<int>(j);
+          best_t = t;
+          best_cov = cov;
+        }
+      }
+    }
+    // Every other fitted section agrees with it (none disagreed).
+    if (best_i >= 0 && static_cast<int>(fits.size()) >= need) {
+      MatchResult m = fits[best_i].m;
+      const Eigen::Vector2d mid_a = fits[best_i].m.pairs[0].frame_ne_m;
+      const Eigen::Vector2d mid_b = fits[best_j].m.pairs[0].frame_ne_m;
+      m.pairs = {{mid_a, mid_a + best_t, 0}, {mid_b, mid_b + best_t, 0}};
+      m.matched = static_cast<int>(fits.size());
+      m.fix.dof = 2;
+      m.fix.position_ne_m = f.camera_ground_ne_m + best_t;
+      m.fix.covariance_ne_m2 = best_cov;
+      m.fix.variance_m2 = 1.0;
+      return m;
+    }
+  }
   const SectionFit* straight = nullptr;
   int straight_support = 0;
   for (size_t i = 0; i < fits.size(); ++i) {
@@ -844,7 +980,8 @@ int Matcher::cached_roads() const { return static_cast<int>(impl_->roads.size())
 
 MatchResult Matcher::Match(const GroundFeatures& features,
                            const Eigen::Vector2d& predicted_position_ne_m,
-                           const Eigen::Matrix2d& position_covariance_ne_m2) {
+                           const Eigen::Matrix2d& position_covariance_ne_m2,
+                           double heading_sigma_deg) {
   Impl& m = *impl_;
   const auto t0 = Clock::now();
   SURVEY_CHECK(position_covariance_ne_m2.allFinite() &&
@@ -866,6 +1003,13 @@ MatchResult Matcher::Match(const GroundFeatures& features,
   const double major =
       std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(gate_cov).eigenvalues().maxCoeff());
   m.gate_radius_m = std::min(o.max_distance_m, o.search_sigma * major);
+  SURVEY_CHECK(std::isfinite(heading_sigma_deg) && heading_sigma_deg >= 0.0)
+      << "heading sigma must be finite and >= 0, got " << heading_sigma_deg;
+  m.frame_gsd_m = features.gsd_m;
+  m.heading_sigma_deg = heading_sigma_deg;
+  m.max_rotation_deg = o.adaptive_angle_gate
+                           ? std::max(o.max_rotation_deg, o.search_sigma * heading_sigma_deg)
+                           : o.max_rotation_deg;
 
   // The region needed: every feature plus the gate, about the prediction.
   double reach = 0.0;
@@ -888,13 +1032,17 @@ MatchResult Matcher::Match(const GroundFeatures& features,
     if (r.status != MatchStatus::kFix && !ambiguous) {
       // No pattern: each intersection with its roads (best-supported first
       // is not known; take the first that confirms uniquely).
+      std::string singly;
       for (int i = 0; i < static_cast<int>(features.intersections.size()) && !ambiguous; ++i) {
         MatchResult one;
-        if (m.OneIntersection(features, i, &one, &ambiguous)) {
+        std::string why;
+        if (m.OneIntersection(features, i, &one, &ambiguous, &why)) {
           r = one;
           break;
         }
+        if (i < 3) singly += StrCat(i == 0 ? "" : "; ", "#", i, ": ", why);
       }
+      if (r.status != MatchStatus::kFix && !ambiguous) r.reason += " | one by one: " + singly;
       if (ambiguous) {
         r.status = MatchStatus::kAmbiguous;
         r.thread = MatchThread::kIntersectionSpline;
@@ -903,18 +1051,22 @@ MatchResult Matcher::Match(const GroundFeatures& features,
     }
   } else if (features.intersections.size() == 1) {
     r.thread = MatchThread::kIntersectionSpline;
-    if (!m.OneIntersection(features, 0, &r, &ambiguous)) {
+    std::string why;
+    if (!m.OneIntersection(features, 0, &r, &ambiguous, &why)) {
       r.status = ambiguous ? MatchStatus::kAmbiguous : MatchStatus::kNoCandidates;
       r.reason = ambiguous ? "the intersection's roads confirm more than one candidate"
-                           : "no candidate confirmed by the intersection's roads";
+                           : "no candidate confirmed by the intersection's roads: " + why;
     }
   }
   if (r.status != MatchStatus::kFix && !ambiguous && !features.roads.empty()) {
     MatchResult s = m.Spline(features);
     // Keep the intersection thread's verdict when the roads say nothing new.
     if (s.status == MatchStatus::kFix || s.status == MatchStatus::kAmbiguous ||
-        r.thread == MatchThread::kNone)
+        r.thread == MatchThread::kNone) {
+      if (r.thread != MatchThread::kNone && s.status != MatchStatus::kFix)
+        s.reason += " | intersections: " + r.reason;
       r = s;
+    }
   }
   if (r.thread == MatchThread::kNone && r.status == MatchStatus::kNoFeatures) {
     r.reason = "nothing to match";

@@ -337,7 +337,10 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
   if (m.options.absolute_updates) {
     const Matrix15d& p = m.aided.covariance();
     auto start = Clock::now();
-    MatchResult match = m.matcher.Match(features, log.predicted_ne_m, p.block<2, 2>(kErrP, kErrP));
+    const double heading_sigma_deg =
+        std::sqrt(std::max(0.0, p(kErrTheta + 2, kErrTheta + 2))) * kDegPerRad;
+    MatchResult match = m.matcher.Match(
+        features, log.predicted_ne_m, p.block<2, 2>(kErrP, kErrP), heading_sigma_deg);
     log.times.matching_ms = MsSince(start);
     log.times.query_ms = match.query_ms;
     log.detected = match.detected;

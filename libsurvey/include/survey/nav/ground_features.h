@@ -38,6 +38,10 @@ struct GroundFeatures {
   // The predicted camera centre's ground point (nadir), about which a heading
   // error rotates the features.
   Eigen::Vector2d camera_ground_ne_m = Eigen::Vector2d::Zero();
+  // The ground sampling distance the features were extracted at (the ground
+  // grid's), metres; 0 when unknown. The matcher's branch-angle gate scales
+  // the descriptor's uncertainty with it.
+  double gsd_m = 0.0;
   std::vector<GroundIntersection> intersections;
   std::vector<GroundRoad> roads;
 };

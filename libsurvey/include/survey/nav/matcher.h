@@ -15,7 +15,26 @@
 //   equal n_b;
 //   branch azimuths: the MEAN absolute difference over the branches (eq. 5's
 //     sum divided by n_b, at the best cyclic alignment of the sorted
-//     azimuths) < max_angle_deg;
+//     azimuths) < max_angle_deg (the paper's 2 deg), OR, with
+//     adaptive_angle_gate, the differences are within the 99% chi-square
+//     bound of their own uncertainty:
+//       d_i = map_i - frame_i = h + e_i (i = 1..n_b), h the filter's heading
+//       error (1-sigma s_h, the `heading_sigma_deg` given to Match, common
+//       to all branches), e_i the two extractions' errors, independent,
+//       variance s^2 = s_b(g_frame)^2 + s_b(g_map)^2 with
+//         s_b(g) = sqrt(2) centreline_sigma_px g / branch_window_m  (rad):
+//       a branch's line is fitted over branch_window_m of centreline
+//       (features::NetworkOptions, azimuth_to_m - azimuth_from_m), each end
+//       of it located to centreline_sigma_px pixels of its imagery at GSD g
+//       (frame: GroundFeatures::gsd_m; map: the record's survey's gsd_m, or
+//       store_gsd_m). With C = s^2 I + s_h^2 1 1^T (Sherman-Morrison),
+//         q = d^T C^-1 d = (sum d_i^2 - s_h^2 (sum d_i)^2 / (s^2 + n_b s_h^2)) / s^2
+//       must be <= chi2_{n_b}(0.99) (6.63 for 1, 11.3 for 3, 13.3 for 4).
+//       The paper's 2 deg stays the floor: a gate never narrower than it.
+//       (Joplin, 0.25 m frames against a 0.45 m store, 1 px, 15 m, s_h 2 deg:
+//       s_b 1.35 and 2.43 deg; a T passes with per-branch differences of
+//       about 5 deg.) Pattern hypotheses may rotate by max_rotation_deg or
+//       search_sigma s_h, whichever is larger;
 //   distance dL = |map - frame| < max_distance_m AND inside the k-sigma
 //     (search_sigma) ellipse of P + detection_sigma_m^2 I, P the filter's
 //     horizontal position covariance. (A filter that starts with a larger
@@ -74,8 +93,15 @@
 //                        prediction on the wrong road does not repeat on a
 //                        second road; two straight sections agree only when
 //                        parallel within 30 deg). Then the first curved
-//                        section so supported gives the fix; else the
-//                        supported straight one of least variance.
+//                        section so supported gives the fix; else two
+//                        straight sections crossing at more than 30 deg
+//                        give a 2-dof fix, the translation meeting both
+//                        across-road offsets (information = sum of
+//                        n n^T / variance of the two), when no other fitted
+//                        section disagrees with it and the fitted sections
+//                        number spline_min_sections (the pair of least
+//                        covariance trace); else the supported straight one
+//                        of least variance (1 dof).
 //
 // Ambiguity rule (the paper: "If multiple possible matches cannot be
 // discriminated, none of them will be used"): kAmbiguous, no fix, when
@@ -135,9 +161,14 @@
 namespace survey::nav {
 
 struct MatcherOptions {
-  double max_angle_deg = 2.0;   // mean branch azimuth difference gate (paper: 2 deg)
-  double max_distance_m = 8.0;  // position gate (paper: 8 m), also <= k sigma
-  double search_sigma = 3.0;    // k of the k-sigma search ellipse
+  double max_angle_deg = 2.0;  // mean branch azimuth difference gate (paper: 2 deg)
+  // The gate from the descriptor's uncertainty (header), beside max_angle_deg.
+  bool adaptive_angle_gate = false;
+  double centreline_sigma_px = 1.0;  // a branch line's end, lateral 1-sigma, pixels, (0, 10]
+  double branch_window_m = 15.0;     // arc of a branch's line fit, (0, 200]
+  double store_gsd_m = 0.0;          // 0: the store's survey gsd_m; else [0.01, 100]
+  double max_distance_m = 8.0;       // position gate (paper: 8 m), also <= k sigma
+  double search_sigma = 3.0;         // k of the k-sigma search ellipse
   store::SurveyId survey = store::kAllSurveys;
   // Additions (see the header comment for their roles).
   double detection_sigma_m = 1.0;   // a detected feature's position noise, (0, 20]
@@ -214,10 +245,13 @@ class Matcher {
   ~Matcher();
 
   // Matches `features` against the map around the predicted position with
-  // the filter's horizontal position covariance (north/east, m^2).
+  // the filter's horizontal position covariance (north/east, m^2) and its
+  // heading 1-sigma (degrees, >= 0; used by the adaptive angle gate and the
+  // rotation a pattern may carry).
   MatchResult Match(const GroundFeatures& features,
                     const Eigen::Vector2d& predicted_position_ne_m,
-                    const Eigen::Matrix2d& position_covariance_ne_m2);
+                    const Eigen::Matrix2d& position_covariance_ne_m2,
+                    double heading_sigma_deg = 0.0);
 
   // Region refreshes run so far (the cache's misses; each is one
   // QueryEllipse and one QueryRoadsBox), for the report.
