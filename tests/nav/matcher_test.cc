@@ -307,15 +307,20 @@ TEST(Matcher, APermutedPatternIsRejected) {
   for (int k = 0; k < 4; ++k) permuted[k].ne = map[order[k]].ne;
   MapStore ms;
   const store::Store& s = ms.Write(permuted);
-  MatcherOptions o;
-  o.max_distance_m = 200.0;
-  Matcher matcher(s, Ned(), o);
-  GroundFeatures f;
-  for (const MapX& x : map) f.intersections.push_back(Seen(x, 0.0, {0, 0}));
-  const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(50.0));
-  EXPECT_NE(r.status, MatchStatus::kFix);
-  EXPECT_EQ(r.thread, MatchThread::kPattern);
-  std::printf("permuted: %s (%s)\n", ToString(r.status), r.reason.c_str());
+  // The paper's gate, and the adaptive one with an unsure heading (5 deg).
+  for (const bool adaptive : {false, true}) {
+    MatcherOptions o;
+    o.max_distance_m = 200.0;
+    o.adaptive_angle_gate = adaptive;
+    Matcher matcher(s, Ned(), o);
+    GroundFeatures f;
+    f.gsd_m = 0.5;
+    for (const MapX& x : map) f.intersections.push_back(Seen(x, 0.0, {0, 0}));
+    const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(50.0), adaptive ? 5.0 : 0.0);
+    EXPECT_NE(r.status, MatchStatus::kFix) << adaptive;
+    EXPECT_EQ(r.thread, MatchThread::kPattern);
+    std::printf("permuted: %s (%s)\n", ToString(r.status), r.reason.c_str());
+  }
 }
 
 TEST(Matcher, AMirroredPatternIsRejected) {
@@ -328,12 +333,16 @@ TEST(Matcher, AMirroredPatternIsRejected) {
   const store::Store& s = ms.Write(mirrored);
   MatcherOptions o;
   o.max_distance_m = 200.0;
-  Matcher matcher(s, Ned(), o);
   GroundFeatures f;
   for (const auto& p : pts) f.intersections.push_back(Seen({p, {0, 90, 180, 270}}, 0.0, {0, 0}));
-  const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(50.0));
-  EXPECT_NE(r.status, MatchStatus::kFix);
-  std::printf("mirrored: %s (%s)\n", ToString(r.status), r.reason.c_str());
+  for (const bool adaptive : {false, true}) {
+    o.adaptive_angle_gate = adaptive;
+    Matcher matcher(s, Ned(), o);
+    const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(50.0), adaptive ? 5.0 : 0.0);
+    EXPECT_NE(r.status, MatchStatus::kFix) << adaptive;
+    std::printf("mirrored: %s (%s)\n", ToString(r.status), r.reason.c_str());
+  }
+  o.adaptive_angle_gate = false;
   // The control: the unmirrored map is matched.
   MapStore ms2;
   std::vector<MapX> same;
@@ -363,6 +372,10 @@ TEST(Matcher, ARepeatedGridWithinTheSearchRegionIsAmbiguous) {
   const MatchResult r = m1.Match(f, {0.0, 0.0}, Cov(30.0));
   EXPECT_EQ(r.status, MatchStatus::kAmbiguous) << r.reason;
   EXPECT_FALSE(r.reason.empty());
+  // So with the adaptive angle gate and an unsure heading.
+  wide.adaptive_angle_gate = true;
+  Matcher m3(s, Ned(), wide);
+  EXPECT_EQ(m3.Match(f, {0.0, 0.0}, Cov(30.0), 5.0).status, MatchStatus::kAmbiguous);
   // A confident filter and the paper's gates: the one place.
   Matcher m2(s, Ned(), MatcherOptions{});
   const MatchResult ok = m2.Match(f, {0.0, 0.0}, Cov(3.0));
@@ -516,11 +529,13 @@ TEST(Matcher, AFrameOverAnotherAreaGivesNoFix) {
   }
   MapStore ms;
   const store::Store& s = ms.Write(elsewhere, roads);
-  Matcher matcher(s, Ned(), MatcherOptions{});
+  MatcherOptions o;
+  o.adaptive_angle_gate = true;  // the gate changes nothing 5 km away
+  Matcher matcher(s, Ned(), o);
   GroundFeatures f;
   for (const MapX& x : Town()) f.intersections.push_back(Seen(x, 0.0, {1.0, 1.0}));
   f.roads.push_back(SeenRoad(Line({0, 0}, {0, 100}), 0.0, {0, 0}));
-  const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(5.0));
+  const MatchResult r = matcher.Match(f, {0.0, 0.0}, Cov(5.0), 3.0);
   EXPECT_EQ(r.status, MatchStatus::kNoCandidates) << ToString(r.status) << " " << r.reason;
   EXPECT_EQ(matcher.cached_intersections(), 0);
   EXPECT_EQ(r.matched, 0);
