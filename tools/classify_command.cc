@@ -61,6 +61,7 @@ CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* o) {
                 o->classifier.coarse_to_fine,
                 "Classify even pixels first, re-classify only class borders (faster on smooth "
                 "label maps)");
+  AddNormaliseOptions(sub, &o->normalise);
   AddAdaptOptions(sub, &o->adapt, &o->adapt_options);
   sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
   return sub;
@@ -106,6 +107,8 @@ int RunClassify(const ClassifyOptions& o) {
   const std::string mapping = model.FitImage(&image, o.image);
   if (!mapping.empty() && !o.quiet) std::fprintf(stderr, "classify: %s\n", mapping.c_str());
   if (o.adapt) o.adapt_options.Check();
+  const classify::RadiometricTransform normalisation =
+      NormaliseIfAsked(model, o.normalise, &image, o.image, "classify", o.quiet);
   classify::AdaptReport adaptation;
   model = AdaptIfAsked(
       model, o.adapt, o.adapt_options, image, image.gsd_m, "classify", o.quiet, &adaptation);
@@ -133,6 +136,7 @@ int RunClassify(const ClassifyOptions& o) {
   std::optional<Diagnostics> diagnostics;
   if (diagnose) {
     diagnostics = Diagnose(model, image, image.gsd_m, labels, o.adapt ? &adaptation : nullptr);
+    if (o.normalise.enabled()) diagnostics->normalisation = &normalisation;
   }
   if (evaluate) {
     const cv::Mat truth = !o.truth.empty() ? ReadAlignedLabels(o.truth, o.image, window)

@@ -15,6 +15,7 @@
 #include "survey/classify/classifier.h"
 #include "survey/classify/features.h"
 #include "survey/classify/labels.h"
+#include "survey/classify/radiometry.h"
 #include "survey/classify/training.h"
 #include "survey/classify/weak_labels.h"
 #include "survey/eval/evaluate.h"
@@ -49,6 +50,9 @@ struct TrainOptions {
   std::vector<std::string> vector_labels;  // vector label files, or
   std::vector<std::string> centrelines;    // road centrelines (weak labels)
   std::string prior_model;                 // weak labels: "" = the bundled default
+  // Record the --image files' radiometry into a copy of this model, its
+  // classes unchanged (models trained before it was recorded).
+  std::string radiometry_of;
   classify::WeakLabelOptions weak;
   std::vector<int> window;  // training window (pixels), all images
   std::string output;
@@ -74,6 +78,7 @@ struct ClassifyOptions {
   classify::ClassifierOptions classifier;
   bool adapt = false;  // classify/adapt.h, per image
   classify::AdaptOptions adapt_options;
+  classify::NormaliseOptions normalise;  // classify/radiometry.h, per image
   bool quiet = false;
 };
 CLI::App* AddClassifyCommand(CLI::App& app, ClassifyOptions* options);
@@ -89,6 +94,7 @@ struct ExtractOptions {
   features::ExtractOptions extract;
   bool adapt = false;  // classify/adapt.h, per image
   classify::AdaptOptions adapt_options;
+  classify::NormaliseOptions normalise;  // classify/radiometry.h, per image
   bool quiet = false;
 };
 CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* options);
@@ -192,6 +198,20 @@ void AddTeachOptions(CLI::App* sub, features::TeachOptions* options);
 // and ingest.
 void AddAdaptOptions(CLI::App* sub, bool* adapt, classify::AdaptOptions* options);
 
+// --normalise and its bounds (classify/radiometry.h), for classify, extract
+// and ingest.
+void AddNormaliseOptions(CLI::App* sub, classify::NormaliseOptions* options);
+
+// Normalises `image` (of the model's layout) to the model's training
+// radiometry when options.enabled(); prints what was applied (or why
+// nothing was) on stderr unless quiet, prefixed by `verb`. Returns it.
+classify::RadiometricTransform NormaliseIfAsked(const classify::Model& model,
+                                                const classify::NormaliseOptions& options,
+                                                raster::Image* image,
+                                                const std::string& what,
+                                                const char* verb,
+                                                bool quiet);
+
 // The model adapted to `image` (at the resolution it will be classified at)
 // when `adapt`, else `model`; prints the adaptation's one-line summary, or
 // its warning when it falls back to `model`, on stderr (`verb` prefixes it;
@@ -214,6 +234,8 @@ struct Diagnostics {
   double unclassified = 0.0;
   classify::DomainReport domain;
   const classify::AdaptReport* adaptation = nullptr;
+  // The radiometric normalisation applied first (null without --normalise).
+  const classify::RadiometricTransform* normalisation = nullptr;
   std::string Json() const;     // one JSON object
   std::string Summary() const;  // one line
 };

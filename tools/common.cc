@@ -117,6 +117,41 @@ void AddAdaptOptions(CLI::App* sub, bool* adapt, classify::AdaptOptions* o) {
       ->capture_default_str();
 }
 
+void AddNormaliseOptions(CLI::App* sub, classify::NormaliseOptions* o) {
+  sub->add_option_function<std::string>(
+         "--normalise",
+         [o](const std::string& name) { o->mode = classify::NormaliseModeFromName(name); },
+         "Radiometric normalisation to the model's training images (classify/radiometry.h): "
+         "per band median and IQR brought into the range the training images span "
+         "(envelope: identity inside it) or to their mean (match); off by default")
+      ->type_name("MODE");
+  sub->add_option("--normalise-max-gain",
+                  o->max_gain,
+                  "Largest per-band gain either way of the normalisation [1, 8]")
+      ->capture_default_str();
+  sub->add_option("--normalise-max-shift",
+                  o->max_shift,
+                  "Largest per-band median shift of the normalisation, 8-bit levels [0, 255]")
+      ->capture_default_str();
+}
+
+classify::RadiometricTransform NormaliseIfAsked(const classify::Model& model,
+                                                const classify::NormaliseOptions& options,
+                                                raster::Image* image,
+                                                const std::string& what,
+                                                const char* verb,
+                                                bool quiet) {
+  if (!options.enabled()) return {};
+  options.Check();
+  const classify::RadiometricTransform t = classify::NormaliseToModel(model, image, options, what);
+  if (t.missing_radiometry) {
+    std::fprintf(stderr, "survey: warning: %s: %s; not normalised\n", verb, t.note.c_str());
+  } else if (!quiet) {
+    std::fprintf(stderr, "%s: %s\n", verb, t.Summary().c_str());
+  }
+  return t;
+}
+
 classify::Model AdaptIfAsked(const classify::Model& model,
                              bool adapt,
                              const classify::AdaptOptions& options,
@@ -178,6 +213,10 @@ std::string Diagnostics::Json() const {
   w.EndObject();
   w.Key("domain");
   domain.WriteJson(&w);
+  if (normalisation) {
+    w.Key("normalisation");
+    normalisation->WriteJson(&w);
+  }
   if (adaptation) {
     w.Key("adaptation");
     adaptation->WriteJson(&w);

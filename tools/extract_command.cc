@@ -40,6 +40,7 @@ CLI::App* AddExtractCommand(CLI::App& app, ExtractOptions* o) {
   sub->add_option("--gsd", o->gsd_m, "Metres per pixel (overrides the georeferencing)");
   AddExtractionOptions(sub, &o->extract);
   AddTeachOptions(sub, &o->extract.teach);
+  AddNormaliseOptions(sub, &o->normalise);
   AddAdaptOptions(sub, &o->adapt, &o->adapt_options);
   sub->add_flag("--quiet,-q", o->quiet, "No summary on stderr");
   return sub;
@@ -62,6 +63,10 @@ int RunExtract(const ExtractOptions& o) {
   if (o.model.empty()) model = classify::DefaultModel(image.layout, image.gsd_m, o.image);
   const std::string mapping = model.FitImage(&image, o.image);
   if (!mapping.empty() && !o.quiet) std::fprintf(stderr, "extract: %s\n", mapping.c_str());
+  // Normalised at full resolution, before adaptation (which then samples
+  // the normalised image).
+  const classify::RadiometricTransform normalisation =
+      NormaliseIfAsked(model, o.normalise, &image, o.image, "extract", o.quiet);
   // Adaptation and diagnostics see the image at the working resolution the
   // extractor classifies at.
   const int scale = features::WorkingScale(o.extract, image.gsd_m);
@@ -87,6 +92,7 @@ int RunExtract(const ExtractOptions& o) {
   if (!o.quiet || none) {
     diagnostics =
         Diagnose(model, work, image.gsd_m * scale, result.labels, o.adapt ? &adaptation : nullptr);
+    if (o.normalise.enabled()) diagnostics->normalisation = &normalisation;
   }
   geojson.Write(features::NetworkToGeoJson(result.network, image.georef));
   if (stages) features::WriteStageImages(stages->path(), image, result);

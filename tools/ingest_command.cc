@@ -74,10 +74,12 @@ CLI::App* AddIngestCommand(CLI::App& app, IngestOptions* o) {
       ->delimiter(',')
       ->expected(4);
   AddExtractionOptions(sub, &in.extract);
+  AddNormaliseOptions(sub, &in.normalise);
   AddAdaptOptions(sub, &in.adapt, &in.adapt_options);
   sub->add_option("--adapt-tiles",
                   in.adapt_tiles,
-                  "Tiles (evenly spaced in tiling order) the survey's adaptation samples [1, 1024]")
+                  "Tiles (evenly spaced in tiling order) the survey's adaptation and "
+                  "normalisation sample [1, 1024]")
       ->capture_default_str();
   sub->add_flag("--quiet,-q", o->quiet, "No progress or summary on stderr");
   return sub;
@@ -103,6 +105,14 @@ int RunIngest(const IngestOptions& o) {
     // main's error line goes on a line of its own.
     if (g_progress_open) std::fputc('\n', stderr);
     throw;
+  }
+  if (in.normalise.enabled() && (!o.quiet || s.normalisation.missing_radiometry)) {
+    if (g_progress_open) std::fputc('\n', stderr);
+    g_progress_open = false;
+    std::fprintf(stderr,
+                 "%s: %s\n",
+                 s.normalisation.missing_radiometry ? "survey: warning: ingest" : "ingest",
+                 s.normalisation.Summary().c_str());
   }
   if (s.adapted && !s.adaptation.applied) {
     if (g_progress_open) std::fputc('\n', stderr);

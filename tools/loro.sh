@@ -11,6 +11,10 @@
 # weak labels: `survey train --centrelines` from the region's truth roads
 # with the model trained without the region as the prior (it labels the
 # other classes).
+# And radiometric normalisation (classify/radiometry.h) to the model's
+# training images, alone and before --adapt; its in-region rows use the
+# bundled model with its training radiometry recorded (the bundled files
+# predate it).
 # Prints a Markdown table. Not run in CI. Usage, from anywhere:
 #   bash tools/loro.sh [path/to/survey] [work-dir]
 set -euo pipefail
@@ -41,6 +45,11 @@ vegas_truth="$data/vegas/vegas_img0_roads.geojson"
   -i "$j11" --vector-labels "$labels/joplin_2011_east.geojson" \
   -i "$pr" --vector-labels "$labels/puerto_rico_2017_pre.geojson" \
   -o "$work/no_vegas.yml"
+
+# The bundled RGB model with its training images' radiometry recorded (its
+# classes unchanged: `survey train --radiometry-of`).
+[[ -f "$work/bundled.yml" ]] || "$survey" train -q --radiometry-of libsurvey/models/default_rgb.yaml \
+  -i "$j09" -i "$j11" -i "$pr" -i "$vegas" -o "$work/bundled.yml"
 
 # row NAME IMAGE TRUTH MODEL-ARGS...: extract, eval, one table row.
 row() {
@@ -73,6 +82,11 @@ for year in 2009 2011; do
   row "Joplin $year, bundled --adapt" "$img" "$joplin_truth" --adapt
   row "Joplin $year, without Joplin" "$img" "$joplin_truth" -m "$work/no_joplin.yml"
   row "Joplin $year, without Joplin --adapt" "$img" "$joplin_truth" -m "$work/no_joplin.yml" --adapt
+  for n in envelope match; do
+    row "Joplin $year, bundled --normalise $n" "$img" "$joplin_truth" -m "$work/bundled.yml" --normalise $n
+    row "Joplin $year, without Joplin --normalise $n" "$img" "$joplin_truth" -m "$work/no_joplin.yml" --normalise $n
+    row "Joplin $year, without Joplin --normalise $n --adapt" "$img" "$joplin_truth" -m "$work/no_joplin.yml" --normalise $n --adapt
+  done
   row "Joplin $year, bundled --teach" "$img" "$joplin_truth" --teach
   row "Joplin $year, without Joplin --teach" "$img" "$joplin_truth" -m "$work/no_joplin.yml" --teach
   weak "$work/weak_joplin_$year.yml" "$img" "$joplin_truth" "$work/no_joplin.yml"
@@ -82,6 +96,11 @@ row "Vegas, bundled (trained with Vegas west)" "$vegas" "$vegas_truth"
 row "Vegas, bundled --adapt" "$vegas" "$vegas_truth" --adapt
 row "Vegas, without Vegas" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml"
 row "Vegas, without Vegas --adapt" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml" --adapt
+for n in envelope match; do
+  row "Vegas, bundled --normalise $n" "$vegas" "$vegas_truth" -m "$work/bundled.yml" --normalise $n
+  row "Vegas, without Vegas --normalise $n" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml" --normalise $n
+  row "Vegas, without Vegas --normalise $n --adapt" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml" --normalise $n --adapt
+done
 row "Vegas, bundled --teach" "$vegas" "$vegas_truth" --teach
 row "Vegas, without Vegas --teach" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml" --teach
 weak "$work/weak_vegas.yml" "$vegas" "$vegas_truth" "$work/no_vegas.yml"

@@ -61,6 +61,11 @@ CLI::App* AddTrainCommand(CLI::App& app, TrainOptions* o) {
                   o->prior_model,
                   std::string("With --centrelines: the model re-estimated (default: ") +
                       classify::kDefaultModelSummary + ")");
+  sub->add_option("--radiometry-of",
+                  o->radiometry_of,
+                  "Instead of training: copy this model to -o with the --image files' radiometry "
+                  "recorded as its training images' (classify/radiometry.h; for --normalise with "
+                  "a model trained before it was recorded); its classes are unchanged");
   sub->add_option("--road-half-width-m",
                   o->weak.road_half_width_m,
                   "With --centrelines: road half-width around a line without width_m")
@@ -125,6 +130,31 @@ void PrintTrained(const classify::Model& model, size_t images, const std::string
   std::fprintf(stderr, "train: wrote %s\n", output.c_str());
 }
 
+// survey train --radiometry-of: the model as it is, with the images'
+// radiometry recorded (the image as training reads it: --window, the band
+// layout the model takes).
+int RunRecordRadiometry(const TrainOptions& o) {
+  if (!o.label_rasters.empty() || !o.vector_labels.empty() || !o.centrelines.empty()) {
+    throw OptionError("--radiometry-of takes --image files only, no labels");
+  }
+  classify::Model model = classify::Model::Load(o.radiometry_of);
+  model.radiometry.images.clear();
+  for (const auto& path : o.images) {
+    raster::Image image = ReadInputImage(path, o.window, o.gsd_m);
+    model.FitImage(&image, path);
+    model.radiometry.images.push_back(classify::MeasureRadiometry(image, path));
+  }
+  model.Save(o.output);
+  if (!o.quiet) {
+    std::fprintf(stderr,
+                 "train: recorded the radiometry of %zu images into a copy of %s; wrote %s\n",
+                 o.images.size(),
+                 o.radiometry_of.c_str(),
+                 o.output.c_str());
+  }
+  return 0;
+}
+
 // survey train --centrelines: weak labels (classify/weak_labels.h).
 int RunTrainFromCentrelines(const TrainOptions& o) {
   o.weak.Check();
@@ -172,7 +202,9 @@ int RunTrain(const TrainOptions& o) {
   for (const auto& p : o.vector_labels) inputs.push_back({"--vector-labels", p});
   for (const auto& p : o.centrelines) inputs.push_back({"--centrelines", p});
   inputs.push_back({"--prior-model", o.prior_model});
+  inputs.push_back({"--radiometry-of", o.radiometry_of});
   CheckOutputsAreNotInputs({{"-o", o.output}}, inputs);
+  if (!o.radiometry_of.empty()) return RunRecordRadiometry(o);
   if (!o.centrelines.empty()) return RunTrainFromCentrelines(o);
   if (!o.prior_model.empty()) throw OptionError("--prior-model needs --centrelines");
   const bool rasters = !o.label_rasters.empty();

@@ -15,6 +15,7 @@
 #include "survey/classify/classifier.h"
 #include "survey/classify/default_model.h"
 #include "survey/classify/evaluation.h"
+#include "survey/classify/radiometry.h"
 #include "survey/classify/training.h"
 #include "survey/classify/weak_labels.h"
 #include "survey/eval/evaluate.h"
@@ -163,6 +164,41 @@ TEST(WeakLabels, RecoverRoadsUnderAColourShift) {
   EXPECT_GE(F1(after), F1(before) + 0.5);
   EXPECT_GE(F1(after), 0.82);
   EXPECT_GE(iou_after, iou_before + 0.45);
+}
+
+// Radiometric normalisation (classify/radiometry.h) of the same shifted
+// scene to the model's training images, with and without adaptation after.
+TEST(Normalise, RecoversRoadsUnderAColourShift) {
+  const ShiftedScene scene(31);
+  const classify::Model& model = testing::ModelOfSeeds101To103();
+  ExtractResult r;
+  const eval::EvaluationReport before = scene.Score(model, ExtractOptions{}, &r);
+  const double iou_before = RoadIou(r.labels, scene.labels);
+  ShiftedScene normalised(31);
+  classify::NormaliseOptions o;
+  o.mode = classify::NormaliseMode::kMatch;
+  const classify::RadiometricTransform t =
+      classify::NormaliseToModel(model, &normalised.image, o, "shifted scene");
+  std::printf("%s\n", t.Summary().c_str());
+  ASSERT_TRUE(t.applied);
+  const eval::EvaluationReport after = normalised.Score(model, ExtractOptions{}, &r);
+  const double iou_after = RoadIou(r.labels, scene.labels);
+  classify::AdaptReport report;
+  const classify::Model adapted = classify::AdaptToImage(
+      model, normalised.image, normalised.gsd_m, classify::AdaptOptions{}, &report);
+  const eval::EvaluationReport both = normalised.Score(adapted, ExtractOptions{}, &r);
+  const double iou_both = RoadIou(r.labels, scene.labels);
+  testing::PrintEvaluation("shifted scene", before);
+  testing::PrintEvaluation("shifted scene, normalised", after);
+  testing::PrintEvaluation("shifted scene, normalised then adapted", both);
+  std::printf("road IoU %.3f -> %.3f (then adapted %.3f, %s)\n",
+              iou_before,
+              iou_after,
+              iou_both,
+              report.applied ? "applied" : report.warning.c_str());
+  // Measured 2026-12-25: see the floors' comment in the README's table.
+  EXPECT_GE(F1(after), F1(before) + 0.3);
+  EXPECT_GE(iou_after, iou_before + 0.25);
 }
 
 TEST(WeakLabels, CentrelinesWithoutRoadAreRefused) {

@@ -114,6 +114,50 @@ std::string ReadModelText(const std::string& path) {
   return text;
 }
 
+// The optional radiometry block (radiometry.h). Recorded at other quantile
+// levels (a later version's) it is left out, not refused: the model still
+// classifies. Inconsistent values are refused (InputError).
+void ParseRadiometry(const cv::FileNode& node,
+                     raster::BandLayout layout,
+                     TrainingRadiometry* out) {
+  if (node.empty() || node.isNone()) return;
+  std::vector<double> levels;
+  node["levels"] >> levels;
+  if (levels != std::vector<double>(kRadiometryLevels.begin(), kRadiometryLevels.end())) return;
+  std::vector<std::string> bands;
+  node["bands"] >> bands;
+  if (bands != RadiometryBandNames(layout)) {
+    throw InputError("radiometry: its bands are not the band layout's");
+  }
+  const cv::FileNode images = node["images"];
+  if (images.size() > 4096) throw InputError("radiometry: more than 4096 images");
+  for (const auto& in : images) {
+    ImageRadiometry r;
+    in["source"] >> r.source;
+    double samples = 0;
+    in["samples"] >> samples;
+    if (!(samples >= 1.0 && samples <= 9e15)) {
+      throw InputError(StrCat("radiometry: samples ", samples, " is not a count"));
+    }
+    r.samples = static_cast<int64_t>(samples);
+    for (const auto& qn : in["quantiles"]) {
+      std::vector<double> q;
+      qn >> q;
+      if (q.size() != levels.size()) throw InputError("radiometry: a band of the wrong size");
+      for (size_t k = 0; k < q.size(); ++k) {
+        if (!(q[k] >= -1.0 && q[k] <= 256.0) || (k > 0 && q[k] < q[k - 1])) {
+          throw InputError("radiometry: quantiles outside [-1, 256] or decreasing");
+        }
+      }
+      r.quantiles.push_back(std::move(q));
+    }
+    if (r.quantiles.size() != bands.size()) {
+      throw InputError("radiometry: an image with the wrong band count");
+    }
+    out->images.push_back(std::move(r));
+  }
+}
+
 }  // namespace
 
 double ChiSquareQuantile(int dof, double probability) {
@@ -229,6 +273,27 @@ void Model::Save(const std::string& path) const {
       fs << "}";
     }
     fs << "]";
+    if (!radiometry.empty()) {
+      fs << "radiometry"
+         << "{";
+      fs << "levels"
+         << std::vector<double>(kRadiometryLevels.begin(), kRadiometryLevels.end());
+      fs << "bands" << RadiometryBandNames(layout);
+      fs << "images"
+         << "[";
+      for (const ImageRadiometry& r : radiometry.images) {
+        fs << "{";
+        fs << "source" << r.source;
+        fs << "samples" << static_cast<double>(r.samples);
+        fs << "quantiles"
+           << "[";
+        for (const auto& q : r.quantiles) fs << q;
+        fs << "]";
+        fs << "}";
+      }
+      fs << "]";
+      fs << "}";
+    }
     yaml = fs.releaseAndGetString();
   } catch (const cv::Exception& e) {
     throw OutputError(StrCat(path, ": cannot write model: ", e.what()));
@@ -316,6 +381,7 @@ Model Model::Parse(const std::string& text, const std::string& path) {
       cv::cv2eigen(cov, c.covariance);
       m.classes.push_back(c);
     }
+    ParseRadiometry(fs["radiometry"], m.layout, &m.radiometry);
   } catch (const cv::Exception& e) {
     // OpenCV's own message spans lines and names its sources: keep its gist.
     std::string msg = e.msg;

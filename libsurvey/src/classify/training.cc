@@ -364,7 +364,10 @@ Model Train(const std::vector<TrainingImage>& images,
       report->labelled_pixels.emplace_back(kClasses[k], acc[k].labelled);
     }
   }
-  for (const auto& ti : images) model.training_sources.push_back(ti.source);
+  for (const auto& ti : images) {
+    model.training_sources.push_back(ti.source);
+    model.radiometry.images.push_back(MeasureRadiometry(ti.image, ti.source));
+  }
   return model;
 }
 

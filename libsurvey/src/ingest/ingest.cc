@@ -49,6 +49,7 @@ class TilePipeline {
                const cv::Point& origin,
                const geo::Georegistration& shared_geo,
                const classify::Model& model,
+               const classify::RadiometricTransform& normalisation,
                const IngestOptions& options,
                std::vector<int> order,
                int threads)
@@ -71,6 +72,7 @@ class TilePipeline {
               const raster::Tile tile = grid.At(order_[k]);
               raster::Image image = reader->Read(tile.window + origin);
               model.FitImage(&image, "the tile");
+              normalisation.Apply(&image);
               out.features.index = tile.index;
               const bool any_valid = cv::countNonZero(image.valid) > 0;
               if (any_valid) {
@@ -153,24 +155,62 @@ class TilePipeline {
   std::vector<std::thread> workers_;
 };
 
+// The tiles a survey's adaptation and normalisation sample: up to
+// adapt_tiles, evenly spaced in tiling order.
+std::vector<int> SampledTiles(const raster::TileGrid& grid, int adapt_tiles) {
+  const int m = std::max(1, std::min(grid.size(), adapt_tiles));
+  std::vector<int> tiles;
+  for (int i = 0; i < m; ++i) {
+    tiles.push_back(static_cast<int>((2 * static_cast<int64_t>(i) + 1) * grid.size() / (2 * m)));
+  }
+  return tiles;
+}
+
+// The survey's radiometric normalisation (IngestOptions::normalise): the
+// band histograms of the sampled tiles' valid pixels (every second row and
+// column), one transform for all tiles. Unreadable tiles are left out.
+classify::RadiometricTransform NormaliseSurvey(const raster::SurveySource& source,
+                                               const raster::TileGrid& grid,
+                                               const cv::Point& origin,
+                                               const classify::Model& model,
+                                               const IngestOptions& o) {
+  auto reader = source.OpenReader();
+  classify::BandHistograms histograms(model.layout);
+  for (int t : SampledTiles(grid, o.adapt_tiles)) {
+    raster::Image image;
+    try {
+      image = reader->Read(grid.At(t).window + origin);
+    } catch (const InputError&) {
+      continue;
+    }
+    model.FitImage(&image, "the tile");
+    histograms.Add(image, 2);
+  }
+  return classify::NormalisationFor(model.radiometry,
+                                    model.layout,
+                                    classify::MeasureRadiometry(histograms, "the survey's sample"),
+                                    o.normalise);
+}
+
 // The model adapted to the survey (IngestOptions::adapt): a sample spread
-// over up to adapt_tiles tiles evenly spaced in tiling order, read at the
+// over the sampled tiles, normalised as every tile is, read at the
 // working resolution the extractor classifies at. Unreadable tiles are left
 // out of the sample (the pipeline reports them).
 classify::Model AdaptToSurvey(const raster::SurveySource& source,
                               const raster::TileGrid& grid,
                               const cv::Point& origin,
                               const classify::Model& model,
+                              const classify::RadiometricTransform& normalisation,
                               const IngestOptions& o,
                               classify::AdaptReport* report) {
-  const int m = std::max(1, std::min(grid.size(), o.adapt_tiles));
+  const std::vector<int> tiles = SampledTiles(grid, o.adapt_tiles);
+  const int m = static_cast<int>(tiles.size());
   const double gsd_m = source.info().gsd_m;
   const int scale = features::WorkingScale(o.extract, gsd_m);
   const int64_t per_tile = std::max<int64_t>(1000, o.adapt_options.max_samples / m);
   auto reader = source.OpenReader();
   classify::AdaptSample sample;
-  for (int i = 0; i < m; ++i) {
-    const int t = static_cast<int>((2 * static_cast<int64_t>(i) + 1) * grid.size() / (2 * m));
+  for (int t : tiles) {
     raster::Image image;
     try {
       image = reader->Read(grid.At(t).window + origin);
@@ -179,6 +219,7 @@ classify::Model AdaptToSurvey(const raster::SurveySource& source,
     }
     if (cv::countNonZero(image.valid) == 0) continue;
     model.FitImage(&image, "the tile");  // the band mapping the tiles get
+    normalisation.Apply(&image);
     const raster::Image work = scale > 1 ? raster::ReduceImage(image, scale) : image;
     classify::SampleFeatures(model, work, gsd_m * scale, per_tile, &sample);
   }
@@ -209,7 +250,8 @@ std::string ParametersJson(const IngestOptions& o,
                            const cv::Rect& window,
                            const raster::SurveySource& source,
                            const classify::Model& model,
-                           const classify::AdaptReport& adaptation) {
+                           const classify::AdaptReport& adaptation,
+                           const classify::RadiometricTransform& normalisation) {
   JsonWriter w;
   w.BeginObject();
   w.Key("tile_size_px").Int(o.tile_size_px).Key("overlap_m").Double(o.overlap_m);
@@ -222,6 +264,10 @@ std::string ParametersJson(const IngestOptions& o,
   w.Key("extract");
   features::WriteOptionsJson(o.extract, &w);
   // Only when asked, so earlier surveys' parameters stay as they were.
+  if (o.normalise.enabled()) {
+    w.Key("normalise");
+    normalisation.WriteJson(&w);
+  }
   if (o.adapt) {
     const classify::AdaptOptions& a = o.adapt_options;
     w.Key("adapt").BeginObject();
@@ -366,6 +412,7 @@ void IngestOptions::Check() const {
   if (adapt) adapt_options.Check();
   if (adapt_tiles < 1 || adapt_tiles > 1024)
     throw OptionError(StrCat("--adapt-tiles must be in [1, 1024], not ", adapt_tiles));
+  normalise.Check();
   stitch.Check();
   lineage.Check();
   store.Check();
@@ -505,12 +552,16 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
   // Pixels are relative to the window from here on.
   const geo::Georegistration geo(source.georef().OfWindow(window.x, window.y), o.terrain);
   IngestSummary summary;
+  if (o.normalise.enabled()) {
+    summary.normalisation = NormaliseSurvey(source, grid, window.tl(), model, o);
+  }
   if (o.adapt) {
-    model = AdaptToSurvey(source, grid, window.tl(), model, o, &summary.adaptation);
+    model = AdaptToSurvey(
+        source, grid, window.tl(), model, summary.normalisation, o, &summary.adaptation);
     summary.adapted = true;
   }
-  const std::string parameters =
-      ParametersJson(o, overlap_px, window, source, model, summary.adaptation);
+  const std::string parameters = ParametersJson(
+      o, overlap_px, window, source, model, summary.adaptation, summary.normalisation);
 
   store::Store st(o.db_path, store::OpenMode::kCreate, o.store);
   summary.tiles_total = grid.size();
@@ -551,6 +602,7 @@ IngestSummary Ingest(const IngestOptions& o, const ProgressCallback& progress) {
                             window.tl(),
                             geo,
                             model,
+                            summary.normalisation,
                             o,
                             order,
                             std::min<int>(threads, std::max<size_t>(1, order.size())));

@@ -21,7 +21,10 @@
 //
 // The model file is YAML (OpenCV FileStorage), human-readable and versioned:
 // `format: survey-ml-classifier`, `format_version: 1` (one Gaussian per class)
-// or 2 (a class may have several entries).
+// or 2 (a class may have several entries). An optional `radiometry` block
+// (radiometry.h: per training image, per band quantiles) needs no version of
+// its own: readers that predate it ignore it, and a model without it loads
+// with `radiometry` empty (no normalisation possible).
 #pragma once
 
 #include <Eigen/Core>
@@ -31,6 +34,7 @@
 
 #include "survey/classify/classes.h"
 #include "survey/classify/features.h"
+#include "survey/classify/radiometry.h"
 #include "survey/raster/raster.h"
 
 namespace survey::classify {
@@ -54,6 +58,8 @@ struct Model {
   double rejection_probability = 0.999;  // chi-square quantile; 1 disables rejection
   std::vector<ClassModel> classes;       // the trained classes, code order
   std::vector<std::string> training_sources;
+  // The training images' radiometry (radiometry.h); empty in older models.
+  TrainingRadiometry radiometry;
   std::string software_version;
   std::string created_utc;
 

@@ -72,6 +72,12 @@ struct IngestOptions {
   bool adapt = false;
   classify::AdaptOptions adapt_options;
   int adapt_tiles = 16;  // [1, 1024]
+  // Per-survey radiometric normalisation (classify/radiometry.h), before the
+  // adaptation: the band histograms of the same adapt_tiles sampled tiles
+  // give one transform, fixed for all tiles (deterministic as above); the
+  // survey's parameters record it ("normalise": mode, per band gain and
+  // offset) when enabled, IngestSummary::normalisation says what applied.
+  classify::NormaliseOptions normalise;
   StitchOptions stitch;
   LineageOptions lineage;
   store::StoreOptions store;
@@ -122,6 +128,7 @@ struct IngestSummary {
   LineageResult lineage;
   bool adapted = false;  // options.adapt was set: `adaptation` holds its report
   classify::AdaptReport adaptation;
+  classify::RadiometricTransform normalisation;  // identity unless options.normalise
 };
 
 // Throws OptionError for bad options (also: --resume with options other
