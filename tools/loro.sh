@@ -17,6 +17,7 @@
 # predate it).
 # Prints a Markdown table. Not run in CI. Usage, from anywhere:
 #   bash tools/loro.sh [path/to/survey] [work-dir]
+# LORO_ROWS=REGEX runs only the rows whose name matches (grep -E).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -55,6 +56,7 @@ vegas_truth="$data/vegas/vegas_img0_roads.geojson"
 row() {
   local name="$1" image="$2" truth="$3"
   shift 3
+  [[ -z "${LORO_ROWS:-}" ]] || grep -qE -- "$LORO_ROWS" <<< "$name" || return 0
   local out="$work/$(echo "$name" | tr -c 'A-Za-z0-9\n' '_')"
   "$survey" extract "$image" "$@" -o "$out.geojson" -q 2> "$out.log" || { cat "$out.log" >&2; exit 1; }
   "$survey" eval --pred "$out.geojson" --truth "$truth" -q --report "$out.json"
@@ -63,14 +65,17 @@ import json, sys
 r = json.load(open(sys.argv[2]))
 j, c, a = r["junctions"], r["centrelines"], r["apls"]
 note = " (fell back)" if "warning" in open(sys.argv[3]).read() else ""
-print("| %s%s | %d/%d/%d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |" % (
-    sys.argv[1], note, j["matched"], j["pred_count"], j["truth_count"], j["precision"],
-    j["recall"], j["f1"], c["completeness"], c["correctness"], a["apls"]))
+# A score is null (NaN) when nothing was predicted.
+f = lambda v: "-" if v is None else "%.3f" % v
+print("| %s%s | %d/%d/%d | %s | %s | %s | %s | %s | %s |" % (
+    sys.argv[1], note, j["matched"], j["pred_count"], j["truth_count"], f(j["precision"]),
+    f(j["recall"]), f(j["f1"]), f(c["completeness"]), f(c["correctness"]), f(a["apls"])))
 EOF
 }
 
 # weak MODEL IMAGE CENTRELINES PRIOR: a weak-label model of the image.
 weak() {
+  [[ -z "${LORO_ROWS:-}" ]] || grep -qE -- "$LORO_ROWS" <<< "weak labels" || return 0
   [[ -f "$1" ]] || "$survey" train -q -i "$2" --centrelines "$3" --prior-model "$4" -o "$1"
 }
 

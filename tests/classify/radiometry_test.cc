@@ -164,8 +164,11 @@ TEST(Radiometry, ModelRecordsItAndOlderModelsLoad) {
       }
     }
   }
-  // The bundled models predate it: they load, with nothing recorded.
-  EXPECT_TRUE(DefaultModel(raster::BandLayout::kRgb).radiometry.empty());
+  // The bundled RGB model has it (recorded by `survey train
+  // --radiometry-of`, its four training images); the others predate it and
+  // load with nothing recorded.
+  EXPECT_EQ(DefaultModel(raster::BandLayout::kRgb).radiometry.images.size(), 4u);
+  EXPECT_TRUE(DefaultModel(raster::BandLayout::kRgbNir).radiometry.empty());
   // Recorded at other levels (a later version): left out, the model loads.
   std::ifstream in(path);
   const std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -222,15 +225,16 @@ TEST_P(NormaliseScene, RecoversTheUnshiftedClassification) {
   const double agree_after = cv::countNonZero(labels == reference) / double(reference.total());
   const double iou_after = EvaluateClassification(labels, t.labels).score(kRoad).iou;
   const double iou_reference = EvaluateClassification(reference, t.labels).score(kRoad).iou;
-  std::printf("%s: %s\n  agreement with the unshifted labels %.3f -> %.3f; road IoU %.3f -> %.3f "
-              "(unshifted %.3f)\n",
-              sensor.name,
-              applied.Summary().c_str(),
-              agree_before,
-              agree_after,
-              iou_before,
-              iou_after,
-              iou_reference);
+  std::printf(
+      "%s: %s\n  agreement with the unshifted labels %.3f -> %.3f; road IoU %.3f -> %.3f "
+      "(unshifted %.3f)\n",
+      sensor.name,
+      applied.Summary().c_str(),
+      agree_before,
+      agree_after,
+      iou_before,
+      iou_after,
+      iou_reference);
   ASSERT_TRUE(applied.applied);
   EXPECT_GE(agree_after, 0.9);
   EXPECT_GE(agree_after, agree_before + 0.1);

@@ -85,6 +85,56 @@ TEST(IngestTest, ThreadCountDoesNotChangeTheStore) {
   EXPECT_EQ(content[0], content[1]);
 }
 
+// Per-survey radiometric normalisation (classify/radiometry.h): the scene
+// seen by a darker, flatter sensor (gain 0.5, offset +60), normalised on
+// the sampled tiles to the model's training image, gives about the
+// intersections of the unshifted scene, the same store with 1 and 2
+// workers, and the survey's parameters say what was applied.
+TEST(IngestTest, NormalisationIsPerSurveyAndRecoversTheScene) {
+  TempDir tmp;
+  const auto& scene = SharedIngestScene();
+  raster::Image image = raster::ReadImage(scene.year1);
+  image.colour.convertTo(image.colour, CV_8U, 0.5, 60.0);
+  const std::string dark = tmp.Path("dark.tif");
+  raster::WriteGeoTiff(dark, image.colour, image.georef);
+  IngestOptions plain = Options(tmp.Path("plain.gpkg"), "y1", scene.year1);
+  plain.tile_size_px = 256;
+  Ingest(plain);
+  std::string content[2];
+  size_t found[3] = {0, 0, 0};
+  {
+    IngestOptions o = Options(tmp.Path("dark.gpkg"), "y1", dark);
+    o.tile_size_px = 256;
+    Ingest(o);
+    store::Store st(o.db_path, store::OpenMode::kReadOnly);
+    found[2] = st.Intersections(st.FindSurvey("y1")->id).size();
+  }
+  for (int threads : {1, 2}) {
+    IngestOptions o = Options(tmp.Path(StrCat("n", threads, ".gpkg")), "y1", dark);
+    o.tile_size_px = 256;
+    o.threads = threads;
+    o.normalise.mode = classify::NormaliseMode::kMatch;
+    const IngestSummary s = Ingest(o);
+    EXPECT_TRUE(s.normalisation.applied) << s.normalisation.Summary();
+    content[threads - 1] = StoreContent(o.db_path, "y1");
+    store::Store st(o.db_path, store::OpenMode::kReadOnly);
+    const auto survey = st.FindSurvey("y1");
+    found[threads - 1] = st.Intersections(survey->id).size();
+    EXPECT_NE(survey->extraction_parameters_json.find("\"normalise\":{\"mode\":\"match\""),
+              std::string::npos)
+        << survey->extraction_parameters_json;
+  }
+  store::Store st(plain.db_path, store::OpenMode::kReadOnly);
+  const size_t unshifted = st.Intersections(st.FindSurvey("y1")->id).size();
+  std::printf("intersections: unshifted %zu, darker sensor %zu, normalised %zu\n",
+              unshifted,
+              found[2],
+              found[0]);
+  EXPECT_EQ(content[0], content[1]);
+  EXPECT_GE(found[0], unshifted * 9 / 10);
+  EXPECT_LE(found[0], unshifted * 11 / 10 + 1);
+}
+
 TEST(IngestTest, RoadsAreStitchedAcrossTiles) {
   TempDir tmp;
   const auto& scene = SharedIngestScene();

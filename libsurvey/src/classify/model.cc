@@ -117,9 +117,7 @@ std::string ReadModelText(const std::string& path) {
 // The optional radiometry block (radiometry.h). Recorded at other quantile
 // levels (a later version's) it is left out, not refused: the model still
 // classifies. Inconsistent values are refused (InputError).
-void ParseRadiometry(const cv::FileNode& node,
-                     raster::BandLayout layout,
-                     TrainingRadiometry* out) {
+void ParseRadiometry(const cv::FileNode& node, raster::BandLayout layout, TrainingRadiometry* out) {
   if (node.empty() || node.isNone()) return;
   std::vector<double> levels;
   node["levels"] >> levels;
@@ -276,8 +274,7 @@ void Model::Save(const std::string& path) const {
     if (!radiometry.empty()) {
       fs << "radiometry"
          << "{";
-      fs << "levels"
-         << std::vector<double>(kRadiometryLevels.begin(), kRadiometryLevels.end());
+      fs << "levels" << std::vector<double>(kRadiometryLevels.begin(), kRadiometryLevels.end());
       fs << "bands" << RadiometryBandNames(layout);
       fs << "images"
          << "[";

@@ -113,8 +113,7 @@ NormaliseMode NormaliseModeFromName(const std::string& name) {
   for (NormaliseMode m : {NormaliseMode::kOff, NormaliseMode::kEnvelope, NormaliseMode::kMatch}) {
     if (name == NormaliseModeName(m)) return m;
   }
-  throw OptionError(
-      StrCat("--normalise must be off, envelope or match, not '", name, "'"));
+  throw OptionError(StrCat("--normalise must be off, envelope or match, not '", name, "'"));
 }
 
 void NormaliseOptions::Check() const {
@@ -270,7 +269,8 @@ void RadiometricTransform::WriteJson(JsonWriter* json) const {
 }
 
 std::string RadiometricTransform::Summary() const {
-  if (!applied) return StrCat("radiometric normalisation (", NormaliseModeName(mode), "): none, ", note);
+  if (!applied)
+    return StrCat("radiometric normalisation (", NormaliseModeName(mode), "): none, ", note);
   std::string s = StrCat("radiometric normalisation (", NormaliseModeName(mode), "):");
   char buf[160];
   for (const BandTransform& b : bands) {
@@ -295,8 +295,8 @@ RadiometricTransform NormaliseToModel(const Model& model,
                                       const NormaliseOptions& options,
                                       const std::string& what) {
   model.CheckCompatible(image->layout, what);
-  const RadiometricTransform t = NormalisationFor(
-      model.radiometry, model.layout, MeasureRadiometry(*image, what), options);
+  const RadiometricTransform t =
+      NormalisationFor(model.radiometry, model.layout, MeasureRadiometry(*image, what), options);
   t.Apply(image);
   return t;
 }

@@ -97,8 +97,8 @@ NormaliseMode NormaliseModeFromName(const std::string& name);
 
 struct NormaliseOptions {
   NormaliseMode mode = NormaliseMode::kOff;
-  double max_gain = 2.0;     // per band gain within [1/max_gain, max_gain]; [1, 8]
-  double max_shift = 64.0;   // largest median shift, 8-bit levels; [0, 255]
+  double max_gain = 2.0;    // per band gain within [1/max_gain, max_gain]; [1, 8]
+  double max_shift = 64.0;  // largest median shift, 8-bit levels; [0, 255]
   // kEnvelope: the training range widened by this fraction of the
   // training images' mean IQR (median) and by this factor's log (IQR). [0, 1]
   double tolerance = 0.1;
@@ -111,7 +111,7 @@ struct BandTransform {
   double median = 0.0, iqr = 0.0;                // measured on the image
   double target_median = 0.0, target_iqr = 0.0;  // after the safeguards
   double gain = 1.0, offset = 0.0;               // y = gain x + offset
-  bool clamped = false;  // a gain or shift bound applied
+  bool clamped = false;                          // a gain or shift bound applied
 };
 
 // The per-band table an image gets (identity when nothing applies).
