@@ -196,9 +196,13 @@ TEST(Normalise, RecoversRoadsUnderAColourShift) {
               iou_after,
               iou_both,
               report.applied ? "applied" : report.warning.c_str());
-  // Measured 2026-12-25: see the floors' comment in the README's table.
-  EXPECT_GE(F1(after), F1(before) + 0.3);
-  EXPECT_GE(iou_after, iou_before + 0.25);
+  // Measured 2026-12-25: junction F1 0.318 -> 0.983 (then adapted 0.982),
+  // road IoU 0.299 -> 0.922 (0.923). Floors a little under.
+  EXPECT_GE(F1(after), 0.9);
+  EXPECT_GE(iou_after, 0.85);
+  EXPECT_TRUE(report.applied) << report.warning;
+  EXPECT_GE(F1(both), 0.9);
+  EXPECT_GE(iou_both, 0.85);
 }
 
 TEST(WeakLabels, CentrelinesWithoutRoadAreRefused) {
