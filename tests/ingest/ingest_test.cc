@@ -86,7 +86,7 @@ TEST(IngestTest, ThreadCountDoesNotChangeTheStore) {
 }
 
 // Per-survey radiometric normalisation (classify/radiometry.h): the scene
-// seen by a darker, flatter sensor (gain 0.5, offset +60), normalised on
+// seen by a brighter, flatter sensor (gain 0.35, offset +100), normalised on
 // the sampled tiles to the model's training image, gives about the
 // intersections of the unshifted scene, the same store with 1 and 2
 // workers, and the survey's parameters say what was applied.
@@ -94,7 +94,7 @@ TEST(IngestTest, NormalisationIsPerSurveyAndRecoversTheScene) {
   TempDir tmp;
   const auto& scene = SharedIngestScene();
   raster::Image image = raster::ReadImage(scene.year1);
-  image.colour.convertTo(image.colour, CV_8U, 0.5, 60.0);
+  image.colour.convertTo(image.colour, CV_8U, 0.35, 100.0);
   const std::string dark = tmp.Path("dark.tif");
   raster::WriteGeoTiff(dark, image.colour, image.georef);
   IngestOptions plain = Options(tmp.Path("plain.gpkg"), "y1", scene.year1);
@@ -126,11 +126,13 @@ TEST(IngestTest, NormalisationIsPerSurveyAndRecoversTheScene) {
   }
   store::Store st(plain.db_path, store::OpenMode::kReadOnly);
   const size_t unshifted = st.Intersections(st.FindSurvey("y1")->id).size();
-  std::printf("intersections: unshifted %zu, darker sensor %zu, normalised %zu\n",
+  std::printf("intersections: unshifted %zu, shifted sensor %zu, normalised %zu\n",
               unshifted,
               found[2],
               found[0]);
+  // Measured 2026-12-25: 31, 15 and 31.
   EXPECT_EQ(content[0], content[1]);
+  EXPECT_LT(found[2], unshifted * 7 / 10);
   EXPECT_GE(found[0], unshifted * 9 / 10);
   EXPECT_LE(found[0], unshifted * 11 / 10 + 1);
 }
