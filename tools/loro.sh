@@ -11,8 +11,13 @@
 # weak labels: `survey train --centrelines` from the region's truth roads
 # with the model trained without the region as the prior (it labels the
 # other classes).
+# And radiometric normalisation (classify/radiometry.h) to the model's
+# training images, alone and before --adapt; its in-region rows use the
+# bundled model with its training radiometry recorded (the bundled files
+# predate it).
 # Prints a Markdown table. Not run in CI. Usage, from anywhere:
 #   bash tools/loro.sh [path/to/survey] [work-dir]
+# LORO_ROWS=REGEX runs only the rows whose name matches (grep -E).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -42,10 +47,16 @@ vegas_truth="$data/vegas/vegas_img0_roads.geojson"
   -i "$pr" --vector-labels "$labels/puerto_rico_2017_pre.geojson" \
   -o "$work/no_vegas.yml"
 
+# The bundled RGB model with its training images' radiometry recorded (its
+# classes unchanged: `survey train --radiometry-of`).
+[[ -f "$work/bundled.yml" ]] || "$survey" train -q --radiometry-of libsurvey/models/default_rgb.yaml \
+  -i "$j09" -i "$j11" -i "$pr" -i "$vegas" -o "$work/bundled.yml"
+
 # row NAME IMAGE TRUTH MODEL-ARGS...: extract, eval, one table row.
 row() {
   local name="$1" image="$2" truth="$3"
   shift 3
+  [[ -z "${LORO_ROWS:-}" ]] || grep -qE -- "$LORO_ROWS" <<< "$name" || return 0
   local out="$work/$(echo "$name" | tr -c 'A-Za-z0-9\n' '_')"
   "$survey" extract "$image" "$@" -o "$out.geojson" -q 2> "$out.log" || { cat "$out.log" >&2; exit 1; }
   "$survey" eval --pred "$out.geojson" --truth "$truth" -q --report "$out.json"
@@ -54,14 +65,17 @@ import json, sys
 r = json.load(open(sys.argv[2]))
 j, c, a = r["junctions"], r["centrelines"], r["apls"]
 note = " (fell back)" if "warning" in open(sys.argv[3]).read() else ""
-print("| %s%s | %d/%d/%d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |" % (
-    sys.argv[1], note, j["matched"], j["pred_count"], j["truth_count"], j["precision"],
-    j["recall"], j["f1"], c["completeness"], c["correctness"], a["apls"]))
+# A score is null (NaN) when nothing was predicted.
+f = lambda v: "-" if v is None else "%.3f" % v
+print("| %s%s | %d/%d/%d | %s | %s | %s | %s | %s | %s |" % (
+    sys.argv[1], note, j["matched"], j["pred_count"], j["truth_count"], f(j["precision"]),
+    f(j["recall"]), f(j["f1"]), f(c["completeness"]), f(c["correctness"]), f(a["apls"])))
 EOF
 }
 
 # weak MODEL IMAGE CENTRELINES PRIOR: a weak-label model of the image.
 weak() {
+  [[ -z "${LORO_ROWS:-}" ]] || grep -qE -- "$LORO_ROWS" <<< "weak labels" || return 0
   [[ -f "$1" ]] || "$survey" train -q -i "$2" --centrelines "$3" --prior-model "$4" -o "$1"
 }
 
@@ -73,6 +87,11 @@ for year in 2009 2011; do
   row "Joplin $year, bundled --adapt" "$img" "$joplin_truth" --adapt
   row "Joplin $year, without Joplin" "$img" "$joplin_truth" -m "$work/no_joplin.yml"
   row "Joplin $year, without Joplin --adapt" "$img" "$joplin_truth" -m "$work/no_joplin.yml" --adapt
+  for n in envelope match; do
+    row "Joplin $year, bundled --normalise $n" "$img" "$joplin_truth" -m "$work/bundled.yml" --normalise $n
+    row "Joplin $year, without Joplin --normalise $n" "$img" "$joplin_truth" -m "$work/no_joplin.yml" --normalise $n
+    row "Joplin $year, without Joplin --normalise $n --adapt" "$img" "$joplin_truth" -m "$work/no_joplin.yml" --normalise $n --adapt
+  done
   row "Joplin $year, bundled --teach" "$img" "$joplin_truth" --teach
   row "Joplin $year, without Joplin --teach" "$img" "$joplin_truth" -m "$work/no_joplin.yml" --teach
   weak "$work/weak_joplin_$year.yml" "$img" "$joplin_truth" "$work/no_joplin.yml"
@@ -82,6 +101,11 @@ row "Vegas, bundled (trained with Vegas west)" "$vegas" "$vegas_truth"
 row "Vegas, bundled --adapt" "$vegas" "$vegas_truth" --adapt
 row "Vegas, without Vegas" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml"
 row "Vegas, without Vegas --adapt" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml" --adapt
+for n in envelope match; do
+  row "Vegas, bundled --normalise $n" "$vegas" "$vegas_truth" -m "$work/bundled.yml" --normalise $n
+  row "Vegas, without Vegas --normalise $n" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml" --normalise $n
+  row "Vegas, without Vegas --normalise $n --adapt" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml" --normalise $n --adapt
+done
 row "Vegas, bundled --teach" "$vegas" "$vegas_truth" --teach
 row "Vegas, without Vegas --teach" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml" --teach
 weak "$work/weak_vegas.yml" "$vegas" "$vegas_truth" "$work/no_vegas.yml"
