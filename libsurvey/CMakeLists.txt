@@ -149,6 +149,7 @@ survey_add_module(store DEPS util SOURCES ${SURVEY_SCHEMA_SOURCE} ${SURVEY_SHIP_
 survey_add_module(ingest DEPS features store geo roads classify raster util)
 survey_add_module(flight DEPS geo raster util)
 survey_add_module(nav DEPS features store geo classify raster util)
+survey_add_module(replay DEPS nav flight features store geo classify raster util)
 survey_add_module(export DEPS store util)
 survey_add_module(diff DEPS ingest eval store raster util)
 

@@ -1,19 +1,15 @@
-// The onboard verbs: `survey navigate` runs the navigator (nav/navigator.h) on
-// a flight recording (flight/recording.h), `survey fly` simulates a flight
-// into a recording and then navigates it. Both write into --out:
-//   nav.csv       one row per frame (columns in the README)
-//   matches.csv   one row per matched pair of an accepted fix (Fig. 13)
-//   summary.json  the figures of the flight (README)
-//   *.png         the report (tools/nav_report.py), when python3 with
-//                 matplotlib is found
+// The onboard verbs: `survey navigate` runs the navigator on a flight
+// recording (replay/replay.h), `survey fly` simulates a flight into a
+// recording (flight/simulate.h) and then navigates it. Both write into --out
+// nav.csv, matches.csv and summary.json (replay/report.h) and the report
+// plots *.png (tools/nav_report.py), when python3 with matplotlib is found.
 #pragma once
 
 #include <CLI/CLI.hpp>
 
 #include <string>
 
-#include "survey/features/extract.h"
-#include "survey/nav/navigator.h"
+#include "survey/replay/setup.h"
 
 namespace survey::tools {
 
@@ -27,16 +23,8 @@ struct NavigateOptions {
   bool immutable = false;  // open the store with OpenMode::kImmutable (ship files)
   bool json = false;       // summary on stdout
   bool quiet = false;
-  bool report = true;         // run tools/nav_report.py
-  int max_frames = 0;         // 0 = all
-  bool relative = true;       // frame-to-frame velocity updates
-  bool spline_fixes = false;  // fuse the matcher's roads-only fixes too
-  // nav::NavigatorOptions of the same names (their defaults there).
-  double fix_correlation_s = nav::NavigatorOptions().fix_correlation_s;
-  double fix_correlation_weight = nav::NavigatorOptions().fix_correlation_weight;
-  int relative_baseline_frames = nav::NavigatorOptions().relative_baseline_frames;
-  nav::MatcherOptions matcher;
-  features::ExtractOptions extract;
+  bool report = true;            // run tools/nav_report.py
+  replay::ReplayOptions replay;  // matcher, extraction, updates, --max-frames
 };
 CLI::App* AddNavigateCommand(CLI::App& app, NavigateOptions* options);
 int RunNavigate(const NavigateOptions& options);
