@@ -130,9 +130,10 @@ int RunClassify(const ClassifyOptions& o) {
   // Diagnostics (class fractions, out-of-domain figures, the adaptation)
   // go into the report, which --report alone also asks for.
   const bool diagnose = evaluate || !o.report.empty() || o.adapt;
-  std::optional<Diagnostics> diagnostics;
+  std::optional<classify::Diagnostics> diagnostics;
   if (diagnose) {
-    diagnostics = Diagnose(model, image, image.gsd_m, labels, o.adapt ? &adaptation : nullptr);
+    diagnostics =
+        classify::Diagnose(model, image, image.gsd_m, labels, o.adapt ? &adaptation : nullptr);
   }
   if (evaluate) {
     const cv::Mat truth = !o.truth.empty() ? ReadAlignedLabels(o.truth, o.image, window)

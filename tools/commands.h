@@ -13,6 +13,7 @@
 
 #include "survey/classify/adapt.h"
 #include "survey/classify/classifier.h"
+#include "survey/classify/diagnostics.h"
 #include "survey/classify/features.h"
 #include "survey/classify/labels.h"
 #include "survey/classify/training.h"
@@ -205,28 +206,13 @@ classify::Model AdaptIfAsked(const classify::Model& model,
                              bool quiet,
                              classify::AdaptReport* report = nullptr);
 
-// Diagnostics of a classification (classify --report, the extract log):
-// the label fractions, and how far each class's pixels lie from the model
-// (classify/adapt.h DomainReport, on a pixel sample). `model` is the one
-// that classified (adapted or not); `adaptation` is null without --adapt.
-struct Diagnostics {
-  std::vector<std::pair<classify::ClassCode, double>> fractions;  // of valid pixels
-  double unclassified = 0.0;
-  classify::DomainReport domain;
-  const classify::AdaptReport* adaptation = nullptr;
-  std::string Json() const;     // one JSON object
-  std::string Summary() const;  // one line
-};
-Diagnostics Diagnose(const classify::Model& model,
-                     const raster::Image& image,
-                     double gsd_m,
-                     const cv::Mat& labels,
-                     const classify::AdaptReport* adaptation);
 // The warning for an image of at least 512 x 512 working pixels in which
 // the extraction found no intersection: the likely cause (the model does
 // not suit the imagery, from the diagnostics) and the fixes. Empty if it
 // does not apply.
-std::string NothingFoundWarning(const Diagnostics& d, cv::Size working_size, bool adapted);
+std::string NothingFoundWarning(const classify::Diagnostics& d,
+                                cv::Size working_size,
+                                bool adapted);
 
 // Reads an image (optionally a window) and its GSD (override > georef);
 // throws InputError if no GSD is known.

@@ -83,10 +83,10 @@ int RunExtract(const ExtractOptions& o) {
     std::fprintf(stderr, "extract: %s\n", result.teach.Summary().c_str());
   }
   const bool none = result.network.intersections.empty();
-  std::optional<Diagnostics> diagnostics;
+  std::optional<classify::Diagnostics> diagnostics;
   if (!o.quiet || none) {
-    diagnostics =
-        Diagnose(model, work, image.gsd_m * scale, result.labels, o.adapt ? &adaptation : nullptr);
+    diagnostics = classify::Diagnose(
+        model, work, image.gsd_m * scale, result.labels, o.adapt ? &adaptation : nullptr);
   }
   geojson.Write(features::NetworkToGeoJson(result.network, image.georef));
   if (stages) features::WriteStageImages(stages->path(), image, result);
