@@ -9,18 +9,12 @@
 #include "survey/raster/reduce.h"
 #include "survey/roads/distance.h"
 #include "survey/roads/thinning.h"
+#include "survey/util/elapsed.h"
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
 
 namespace survey::features {
 namespace {
-
-double MsSince(std::chrono::steady_clock::time_point* t) {
-  const auto now = std::chrono::steady_clock::now();
-  const double ms = std::chrono::duration<double, std::milli>(now - *t).count();
-  *t = now;
-  return ms;
-}
 
 // The network's pixel coordinates from working pixels to the input's.
 void ToInputPixels(int scale, RoadNetwork* network) {

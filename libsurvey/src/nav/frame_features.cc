@@ -7,17 +7,11 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "survey/util/elapsed.h"
 #include "survey/util/error.h"
 
 namespace survey::nav {
 namespace {
-
-double MsSince(std::chrono::steady_clock::time_point* t) {
-  const auto now = std::chrono::steady_clock::now();
-  const double ms = std::chrono::duration<double, std::milli>(now - *t).count();
-  *t = now;
-  return ms;
-}
 
 int RoundUp32(double v) { return std::max(32, static_cast<int>(std::ceil(v / 32.0)) * 32); }
 
