@@ -132,23 +132,17 @@ int RunDiff(const DiffCommandOptions& given) {
 
   const diff::SurveyData from = diff::LoadSurvey(from_store, o.from_survey);
   const diff::SurveyData to = diff::LoadSurvey(to_store, o.to_survey);
-  note(StrCat("from ",
-              from.survey.name,
-              " (",
-              from.intersections.size(),
-              " intersections, ",
-              from.roads.size(),
-              " roads, ",
-              from.tiles_done,
-              " tiles), to ",
-              to.survey.name,
-              " (",
-              to.intersections.size(),
-              " intersections, ",
-              to.roads.size(),
-              " roads, ",
-              to.tiles_done,
-              " tiles)"));
+  const auto counts = [](const diff::SurveyData& d) {
+    return StrCat(d.survey.name,
+                  " (",
+                  d.intersections.size(),
+                  " intersections, ",
+                  d.roads.size(),
+                  " roads, ",
+                  d.tiles_done,
+                  " tiles)");
+  };
+  note(StrCat("from ", counts(from), ", to ", counts(to)));
   for (const diff::SurveyData* s : {&from, &to}) {
     if (s->survey.status != store::SurveyStatus::kComplete || s->tiles_failed > 0) {
       note(StrCat("survey ",
@@ -160,19 +154,7 @@ int RunDiff(const DiffCommandOptions& given) {
   }
   const diff::DiffResult result = diff::Diff(from, to, o.diff);
   const ingest::Misregistration& m = result.misregistration;
-  char buf[256];
-  std::snprintf(
-      buf,
-      sizeof buf,
-      "misregistration (%.2f, %.2f) m +- %.2f, rotation %.3f deg +- %.3f, %d inliers (%s)",
-      m.offset_m.x,
-      m.offset_m.y,
-      m.offset_sigma_m,
-      m.rotation_deg(),
-      m.rotation_sigma_rad * 180.0 / CV_PI,
-      m.pairs,
-      m.method.empty() ? "none" : m.method.c_str());
-  note(buf);
+  note("misregistration " + m.Summary());
   if (!m.note.empty()) note("misregistration " + m.note);
   std::string counts;
   for (int k = 0; k < diff::kKinds; ++k) {

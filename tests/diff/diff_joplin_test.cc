@@ -92,15 +92,7 @@ TEST(DiffJoplin, StreetsOfTheDebrisFieldAreNotRemoved) {
     }
   }
   const ingest::Misregistration& m = result.misregistration;
-  std::printf(
-      "Joplin diff: misregistration (%.2f, %.2f) m +- %.2f, rotation %.3f deg +- %.3f, %d "
-      "inliers\n",
-      m.offset_m.x,
-      m.offset_m.y,
-      m.offset_sigma_m,
-      m.rotation_deg(),
-      m.rotation_sigma_rad * 180 / CV_PI,
-      m.pairs);
+  std::printf("Joplin diff: misregistration %s\n", m.Summary().c_str());
   std::printf(
       "intersections (unchanged/added/removed/changed/not observed): %d %d %d %d %d; "
       "roads: %d %d %d %d %d\n",

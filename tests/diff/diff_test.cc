@@ -190,16 +190,7 @@ Scores ScoreSeeds(const std::vector<uint64_t>& seeds, const testing::TempDir& tm
                                    (Vec2(aligned.x, aligned.y) - s.FromMap({j.x_m, j.y_m})).norm());
     }
     const auto& m = c.result.misregistration;
-    std::printf(
-        "seed %d: misregistration (%.2f, %.2f) m +- %.2f, rotation %.3f deg +- %.3f, %d "
-        "inliers\n",
-        int(seed),
-        m.offset_m.x,
-        m.offset_m.y,
-        m.offset_sigma_m,
-        m.rotation_deg(),
-        m.rotation_sigma_rad * 180 / CV_PI,
-        m.pairs);
+    std::printf("seed %d: misregistration %s\n", int(seed), m.Summary().c_str());
 
     const std::vector<sim::TruthChange> truth = sim::TruthChanges(e0, e1);
     for (const std::string kind : {"added", "removed", "changed"}) {

@@ -190,5 +190,18 @@ TEST(MisregistrationCentrelines, TranslationOnlyParallelStreetsAndTooFew) {
   EXPECT_FALSE(none.note.empty());
 }
 
+TEST(Misregistration, SummaryIsOneLineWithTheMethod) {
+  Misregistration m;
+  EXPECT_EQ(m.Summary(), "(0.00, 0.00) m +- 0.00, rotation 0.000 deg +- 0.000, 0 inliers (none)");
+  m.offset_m = {-0.556, 2.35};
+  m.offset_sigma_m = 0.47;
+  m.rotation_rad = -0.1 * CV_PI / 180.0;
+  m.rotation_sigma_rad = 0.09 * CV_PI / 180.0;
+  m.pairs = 8;
+  m.method = "intersections";
+  EXPECT_EQ(m.Summary(),
+            "(-0.56, 2.35) m +- 0.47, rotation -0.100 deg +- 0.090, 8 inliers (intersections)");
+}
+
 }  // namespace
 }  // namespace survey::ingest

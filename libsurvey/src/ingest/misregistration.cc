@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "survey/ingest/point_grid.h"
 #include "survey/util/error.h"
@@ -80,6 +81,21 @@ cv::Point2d Misregistration::Invert(const cv::Point2d& q) const {
   const double c = std::cos(rotation_rad) / scale, s = std::sin(rotation_rad) / scale;
   const cv::Point2d d = q - centre_m - offset_m;
   return centre_m + cv::Point2d(c * d.x + s * d.y, -s * d.x + c * d.y);
+}
+
+std::string Misregistration::Summary() const {
+  char buf[256];
+  std::snprintf(buf,
+                sizeof buf,
+                "(%.2f, %.2f) m +- %.2f, rotation %.3f deg +- %.3f, %d inliers (%s)",
+                offset_m.x,
+                offset_m.y,
+                offset_sigma_m,
+                rotation_deg(),
+                rotation_sigma_rad * 180.0 / CV_PI,
+                pairs,
+                method.empty() ? "none" : method.c_str());
+  return buf;
 }
 
 double Misregistration::ApplyAzimuthDeg(double azimuth_deg) const {

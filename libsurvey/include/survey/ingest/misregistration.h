@@ -100,6 +100,9 @@ struct Misregistration {
   // An azimuth of the newer survey (degrees clockwise from north) in the
   // reference's frame, in [0, 360).
   double ApplyAzimuthDeg(double azimuth_deg) const;
+  // One line: "(E, N) m +- S, rotation R deg +- S, K inliers (method)",
+  // method "none" for the identity.
+  std::string Summary() const;
 };
 
 // Throws OptionError for bad options. Empty inputs give the identity.
