@@ -8,6 +8,7 @@
 #include <signal.h>
 
 #include <atomic>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -167,6 +168,10 @@ class StopSignals {
   struct sigaction old_int_ {
   }, old_term_{};
 };
+
+// A progress callback (fraction done, 0..1) printing "PREFIX N%" on stderr
+// once per tenth: flight::SimulateOptions::progress of flight-sim and fly.
+std::function<void(double)> DecileProgress(const std::string& prefix);
 
 // The survey id of `name` in `store` (kAllSurveys for ""); throws InputError
 // naming the store when there is no such survey.

@@ -41,6 +41,16 @@ const std::atomic<bool>* StopSignals::flag() const { return &g_stop; }
 
 int StopSignals::signal() const { return g_signal ? static_cast<int>(g_signal) : SIGINT; }
 
+std::function<void(double)> DecileProgress(const std::string& prefix) {
+  return [prefix, last_decile = -1](double done) mutable {
+    const int decile = static_cast<int>(done * 10.0 + 1e-9);
+    if (decile != last_decile) {
+      last_decile = decile;
+      std::fprintf(stderr, "%s %d%%\n", prefix.c_str(), 10 * decile);
+    }
+  };
+}
+
 raster::Image ReadInputImage(const std::string& path,
                              const std::vector<int>& window,
                              double gsd_override_m,

@@ -9,7 +9,34 @@
 #include "survey/util/error.h"
 #include "survey/util/json_writer.h"
 
+#include "commands.h"
+
 namespace survey::tools {
+
+void AddSimulationFlags(CLI::App* sub, SimulationFlags* o) {
+  sub->add_option("--ortho", o->ortho, "Imagery the frames are rendered from")->required();
+  sub->add_option("--plan", o->plan, "Flight plan JSON")->required();
+  sub->add_option("--camera", o->camera, "Camera JSON (overrides the plan's \"camera\")");
+  sub->add_option("--seed", o->seed, "Random seed (default: the plan's, else 1)")
+      ->check(CLI::Validator(
+          [](std::string& value) {
+            return value.rfind('-', 0) == 0 ? std::string("must be >= 0") : std::string();
+          },
+          "N >= 0"));
+  sub->add_option("--height-m", o->height_m, "Ground height (flat terrain, WGS84 ellipsoidal)")
+      ->capture_default_str();
+}
+
+flight::SimulateOptions SimulateOptionsOf(const SimulationFlags& o) {
+  flight::SimulateOptions s;
+  s.ortho = o.ortho;
+  s.plan_path = o.plan;
+  s.plan = flight::ReadFlightPlan(o.plan);
+  if (!o.camera.empty()) s.camera = flight::ReadCameraJson(o.camera);
+  if (o.seed >= 0) s.seed = static_cast<uint64_t>(o.seed);
+  s.ground_height_m = o.height_m;
+  return s;
+}
 
 CLI::App* AddFlightSimCommand(CLI::App& app, FlightSimOptions* o) {
   CLI::App* sub = app.add_subcommand(
@@ -22,45 +49,20 @@ CLI::App* AddFlightSimCommand(CLI::App& app, FlightSimOptions* o) {
       "ground. Plan and camera formats: README \"Flight plans and cameras\". Exit codes:\n"
       "2 bad option, 3 bad plan/camera/imagery (a waypoint outside the imagery), 5\n"
       "cannot write.");
-  sub->add_option("--ortho", o->ortho, "Imagery the frames are rendered from")->required();
-  sub->add_option("--plan", o->plan, "Flight plan JSON")->required();
-  sub->add_option("--camera", o->camera, "Camera JSON (overrides the plan's \"camera\")");
+  AddSimulationFlags(sub, &o->simulation);
   sub->add_option("--out,-o", o->out_dir, "Recording directory (replaced if a recording)")
       ->required();
   sub->add_flag("--no-frames", o->no_frames, "Write truth and IMU only, no frames");
-  sub->add_option("--seed", o->seed, "Random seed (default: the plan's, else 1)")
-      ->check(CLI::Validator(
-          [](std::string& value) {
-            return value.rfind('-', 0) == 0 ? std::string("must be >= 0") : std::string();
-          },
-          "N >= 0"));
-  sub->add_option("--height-m", o->height_m, "Ground height (flat terrain, WGS84 ellipsoidal)")
-      ->capture_default_str();
   sub->add_flag("--json", o->json, "Print a JSON summary on stdout");
   sub->add_flag("--quiet,-q", o->quiet, "No progress on stderr");
   return sub;
 }
 
 int RunFlightSim(const FlightSimOptions& o) {
-  flight::SimulateOptions s;
-  s.ortho = o.ortho;
-  s.plan_path = o.plan;
-  s.plan = flight::ReadFlightPlan(o.plan);
-  if (!o.camera.empty()) s.camera = flight::ReadCameraJson(o.camera);
+  flight::SimulateOptions s = SimulateOptionsOf(o.simulation);
   s.out_dir = o.out_dir;
   s.frames = !o.no_frames;
-  if (o.seed >= 0) s.seed = static_cast<uint64_t>(o.seed);
-  s.ground_height_m = o.height_m;
-  int last_decile = -1;
-  if (!o.quiet) {
-    s.progress = [&last_decile](double done) {
-      const int decile = static_cast<int>(done * 10.0 + 1e-9);
-      if (decile != last_decile) {
-        last_decile = decile;
-        std::fprintf(stderr, "flight-sim: %d%%\n", 10 * decile);
-      }
-    };
-  }
+  if (!o.quiet) s.progress = DecileProgress("flight-sim:");
   const flight::SimulateSummary r = flight::SimulateFlight(s);
   if (!o.quiet) {
     std::fprintf(stderr,

@@ -7,16 +7,29 @@
 #include <cstdint>
 #include <string>
 
+#include "survey/flight/simulate.h"
+
 namespace survey::tools {
 
+// The flight to simulate, as flight-sim and fly take it.
+struct SimulationFlags {
+  std::string ortho;      // imagery the frames are rendered from
+  std::string plan;       // flight plan JSON
+  std::string camera;     // "" = the plan's camera
+  int64_t seed = -1;      // < 0: the plan's seed
+  double height_m = 0.0;  // ground height, WGS84 ellipsoidal
+};
+// --ortho, --plan, --camera, --seed, --height-m.
+void AddSimulationFlags(CLI::App* sub, SimulationFlags* flags);
+// The simulation of `flags` (the plan and camera files read; out_dir,
+// frames and progress left to the caller). Throws as flight::ReadFlightPlan
+// and ReadCameraJson.
+flight::SimulateOptions SimulateOptionsOf(const SimulationFlags& flags);
+
 struct FlightSimOptions {
-  std::string ortho;
-  std::string plan;
-  std::string camera;  // optional camera JSON; overrides the plan's camera
+  SimulationFlags simulation;
   std::string out_dir;
   bool no_frames = false;
-  int64_t seed = -1;  // < 0: the plan's seed
-  double height_m = 0.0;
   bool json = false;
   bool quiet = false;
 };

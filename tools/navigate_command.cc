@@ -63,7 +63,7 @@ void AddNavigatorFlags(CLI::App* sub, NavigateOptions* o) {
   sub->add_flag("--json", o->json, "Print the summary JSON on stdout");
   sub->add_flag("--quiet", o->quiet, "No progress on stderr");
   sub->add_flag("!--no-report", o->report, "Do not run tools/nav_report.py");
-  replay::ReplayOptions* r = &o->replay;
+  nav::NavigatorOptions* r = &o->replay.navigator;
   sub->add_flag("!--no-relative", r->relative_updates, "No frame-to-frame velocity updates");
   sub->add_flag("--spline-fixes", r->spline_fixes, "Fuse the roads-only (spline) fixes too");
   sub->add_option("--max-angle-deg", r->matcher.max_angle_deg, "Matcher branch angle gate")
@@ -97,7 +97,7 @@ CLI::App* AddNavigateCommand(CLI::App& app, NavigateOptions* o) {
   sub->add_option("--imu", o->imu, "IMU CSV (default: the recording's imu.csv, the only one read)");
   sub->add_option("--camera", o->camera, "Camera JSON (default: the recording's camera.json)");
   AddNavigatorFlags(sub, o);
-  replay::ReplayOptions* r = &o->replay;
+  nav::NavigatorOptions* r = &o->replay.navigator;
   sub->add_option("--fix-correlation-s",
                   r->fix_correlation_s,
                   "Fixes sharing a map feature within this many seconds are correlated (0 off)")
@@ -110,7 +110,7 @@ CLI::App* AddNavigateCommand(CLI::App& app, NavigateOptions* o) {
                   r->relative_baseline_frames,
                   "Frames between the two frames of a relative (velocity) update")
       ->capture_default_str();
-  sub->add_option("--max-frames", r->max_frames, "Stop after this many frames (0 = all)")
+  sub->add_option("--max-frames", o->replay.max_frames, "Stop after this many frames (0 = all)")
       ->check(CLI::NonNegativeNumber);
   return sub;
 }
@@ -158,10 +158,11 @@ int RunNavigate(const NavigateOptions& o) {
   if (!o.quiet) std::fprintf(stderr, "\n");
   WriteTextOutput((fs::path(o.out_dir) / "nav.csv").string(), report.NavCsv());
   WriteTextOutput((fs::path(o.out_dir) / "matches.csv").string(), report.MatchesCsv());
-  const std::string summary = report.SummaryJson({o.frames_dir, o.db, o.replay.relative_updates},
-                                                 rec.meta,
-                                                 rec.imu.back().t_s - rec.meta.initial_state.t_s,
-                                                 flight_replay.navigator().aided_filter().counts());
+  const std::string summary =
+      report.SummaryJson({o.frames_dir, o.db, o.replay.navigator.relative_updates},
+                         rec.meta,
+                         rec.imu.back().t_s - rec.meta.initial_state.t_s,
+                         flight_replay.navigator().aided_filter().counts());
   WriteTextOutput((fs::path(o.out_dir) / "summary.json").string(), summary);
   cleanup.done = true;  // the plots below are optional: their failure is a note
 
@@ -193,12 +194,7 @@ CLI::App* AddFlyCommand(CLI::App& app, FlyOptions* o) {
       "and navigate it against the store (as survey navigate): nav.csv, matches.csv,\n"
       "summary.json and the report plots in --out. A plan with a waypoint outside the\n"
       "store's extent is refused (exit 3).");
-  sub->add_option("--ortho", o->ortho, "Imagery the frames are rendered from")->required();
-  sub->add_option("--plan", o->plan, "Flight plan JSON")->required();
-  sub->add_option("--camera", o->camera, "Camera JSON (default: the plan's camera)");
-  sub->add_option("--height-m", o->height_m, "Ground height (flat terrain, WGS84 ellipsoidal)")
-      ->capture_default_str();
-  sub->add_option("--seed", o->seed, "Overrides the plan's seed (< 0: the plan's)");
+  AddSimulationFlags(sub, &o->simulation);
   AddNavigatorFlags(sub, &o->navigate);
   return sub;
 }
@@ -206,16 +202,10 @@ CLI::App* AddFlyCommand(CLI::App& app, FlyOptions* o) {
 int RunFly(const FlyOptions& o) {
   const NavigateOptions& n = o.navigate;
   n.replay.Check();
-  flight::SimulateOptions s;
-  s.ortho = o.ortho;
-  s.plan_path = o.plan;
-  s.plan = flight::ReadFlightPlan(o.plan);
-  if (!o.camera.empty()) s.camera = flight::ReadCameraJson(o.camera);
-  if (o.seed >= 0) s.seed = static_cast<uint64_t>(o.seed);
-  s.ground_height_m = o.height_m;
+  flight::SimulateOptions s = SimulateOptionsOf(o.simulation);
   {
     const store::Store store = replay::OpenMatcherStore(n.db, n.immutable);
-    replay::CheckPlanOverStore(s.plan, replay::ExtentOf(store, n.db), o.plan, n.db);
+    replay::CheckPlanOverStore(s.plan, replay::ExtentOf(store, n.db), o.simulation.plan, n.db);
   }
   // A failure from here on (an unreadable --ortho, a full disk) removes the
   // output folder if this run made it: nothing is left behind.
@@ -224,16 +214,7 @@ int RunFly(const FlyOptions& o) {
   fs::create_directories(n.out_dir, ec);
   if (ec) throw OutputError(n.out_dir + ": cannot create: " + ec.message());
   s.out_dir = (fs::path(n.out_dir) / "recording").string();
-  int last_decile = -1;
-  if (!n.quiet) {
-    s.progress = [&last_decile](double done) {
-      const int decile = static_cast<int>(done * 10.0 + 1e-9);
-      if (decile != last_decile) {
-        last_decile = decile;
-        std::fprintf(stderr, "fly: simulating %d%%\n", 10 * decile);
-      }
-    };
-  }
+  if (!n.quiet) s.progress = DecileProgress("fly: simulating");
   const flight::SimulateSummary r = flight::SimulateFlight(s);
   if (!n.quiet) {
     std::fprintf(stderr,

@@ -11,6 +11,8 @@
 
 #include "survey/replay/setup.h"
 
+#include "flight_sim_command.h"
+
 namespace survey::tools {
 
 struct NavigateOptions {
@@ -30,12 +32,8 @@ CLI::App* AddNavigateCommand(CLI::App& app, NavigateOptions* options);
 int RunNavigate(const NavigateOptions& options);
 
 struct FlyOptions {
-  std::string ortho;         // imagery the frames are rendered from
-  std::string plan;          // flight plan JSON
-  std::string camera;        // "" = the plan's camera
-  double height_m = 0.0;     // ground height, WGS84 ellipsoidal
-  int64_t seed = -1;         // < 0: the plan's
-  NavigateOptions navigate;  // db, out_dir, model, json, ...
+  SimulationFlags simulation;  // ortho, plan, camera, seed, height
+  NavigateOptions navigate;    // db, out_dir, model, json, ...
 };
 CLI::App* AddFlyCommand(CLI::App& app, FlyOptions* options);
 int RunFly(const FlyOptions& options);

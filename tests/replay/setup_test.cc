@@ -30,10 +30,11 @@ flight::RecordingMeta Meta(const std::string& grade) {
 
 TEST(SetUpNavigator, FloorsThePerfectGradeAndRaisesTheDistanceGate) {
   ReplayOptions o;
-  o.matcher.max_distance_m = 8.0;
-  o.matcher.search_sigma = 3.0;
-  o.relative_updates = false;
-  o.fix_correlation_s = 2.5;
+  o.navigator.matcher.max_distance_m = 8.0;
+  o.navigator.matcher.search_sigma = 3.0;
+  o.navigator.relative_updates = false;
+  o.navigator.fix_correlation_s = 2.5;
+  o.navigator.baro_sigma_m = 9.0;  // the recording's replaces it
   const NavigatorSetup s = SetUpNavigator(Meta("perfect"), o);
   EXPECT_EQ(s.options.filter.imu.accel_noise_density, 1e-4);
   EXPECT_EQ(s.options.filter.imu.gyro_noise_density, 1e-5);
@@ -64,7 +65,7 @@ TEST(SetUpNavigator, FloorsThePerfectGradeAndRaisesTheDistanceGate) {
 
 TEST(SetUpNavigator, KeepsAGradeAboveTheFloorsAndAWideGate) {
   ReplayOptions o;
-  o.matcher.max_distance_m = 100.0;
+  o.navigator.matcher.max_distance_m = 100.0;
   const flight::RecordingMeta meta = Meta("consumer-mems");
   const flight::ImuGrade& g = meta.imu_grade;
   const NavigatorSetup s = SetUpNavigator(meta, o);
@@ -78,7 +79,7 @@ TEST(SetUpNavigator, KeepsAGradeAboveTheFloorsAndAWideGate) {
 TEST(ReplayOptions, CheckNamesTheMatcherOptionAndMaxFrames) {
   ReplayOptions o;
   EXPECT_NO_THROW(o.Check());
-  o.matcher.search_sigma = 0.0;
+  o.navigator.matcher.search_sigma = 0.0;
   try {
     o.Check();
     FAIL() << "no error";

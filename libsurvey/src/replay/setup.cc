@@ -13,7 +13,7 @@ namespace survey::replay {
 namespace fs = std::filesystem;
 
 void ReplayOptions::Check() const {
-  matcher.Check();
+  navigator.matcher.Check();
   if (max_frames < 0) throw OptionError(StrCat("max_frames must be >= 0, got ", max_frames));
 }
 
@@ -79,13 +79,7 @@ void ReplaceCamera(flight::Recording* recording, const std::string& path) {
 NavigatorSetup SetUpNavigator(const flight::RecordingMeta& meta, const ReplayOptions& o) {
   NavigatorSetup setup;
   nav::NavigatorOptions& options = setup.options;
-  options.matcher = o.matcher;
-  options.extract = o.extract;
-  options.relative_updates = o.relative_updates;
-  options.spline_fixes = o.spline_fixes;
-  options.fix_correlation_s = o.fix_correlation_s;
-  options.fix_correlation_weight = o.fix_correlation_weight;
-  options.relative_baseline_frames = o.relative_baseline_frames;
+  options = o.navigator;
   const flight::ImuGrade& grade = meta.imu_grade;
   options.filter.gravity_mps2 = meta.gravity_mps2;
   options.filter.imu.accel_noise_density =
@@ -115,8 +109,8 @@ NavigatorSetup SetUpNavigator(const flight::RecordingMeta& meta, const ReplayOpt
       Eigen::Vector3d::Constant(std::max(grade.accel_bias_sigma_mps2, 1e-3)),
       Eigen::Vector3d::Constant(std::max(grade.gyro_bias_sigma_radps, 1e-5));
   setup.initial_covariance = sigma.cwiseAbs2().asDiagonal();
-  options.matcher.max_distance_m =
-      std::max(o.matcher.max_distance_m, o.matcher.search_sigma * ps * std::sqrt(2.0));
+  options.matcher.max_distance_m = std::max(o.navigator.matcher.max_distance_m,
+                                            o.navigator.matcher.search_sigma * ps * std::sqrt(2.0));
   return setup;
 }
 

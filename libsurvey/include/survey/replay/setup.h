@@ -7,28 +7,20 @@
 
 #include <string>
 
-#include "survey/features/extract.h"
 #include "survey/flight/plan.h"
 #include "survey/flight/recording.h"
 #include "survey/nav/filter.h"
-#include "survey/nav/matcher.h"
 #include "survey/nav/navigator.h"
 #include "survey/store/query.h"
 #include "survey/store/store.h"
 
 namespace survey::replay {
 
-// What a user tunes; the rest of nav::NavigatorOptions comes from the
-// recording (SetUpNavigator).
+// What a user tunes: the navigator's options (the matcher's gates, the
+// extraction, relative updates, spline fixes, the fix correlation, ...) and
+// how many frames. SetUpNavigator replaces what the recording describes.
 struct ReplayOptions {
-  nav::MatcherOptions matcher;
-  features::ExtractOptions extract;
-  bool relative_updates = true;  // frame-to-frame velocity updates
-  bool spline_fixes = false;     // fuse the matcher's roads-only fixes too
-  // nav::NavigatorOptions of the same names (their defaults there).
-  double fix_correlation_s = nav::NavigatorOptions().fix_correlation_s;
-  double fix_correlation_weight = nav::NavigatorOptions().fix_correlation_weight;
-  int relative_baseline_frames = nav::NavigatorOptions().relative_baseline_frames;
+  nav::NavigatorOptions navigator;
   int max_frames = 0;  // frames navigated, 0 = all
 
   // The matcher's options and max_frames >= 0; the rest is checked with the
@@ -79,8 +71,9 @@ struct NavigatorSetup {
   nav::Matrix15d initial_covariance = nav::Matrix15d::Identity();
 };
 
-// From the recording's sensor description (its IMU grade is the sensor's
-// data sheet; the drawn errors in imu_errors.csv are not read):
+// options.navigator with, from the recording's sensor description (its IMU
+// grade is the sensor's data sheet; the drawn errors in imu_errors.csv are
+// not read):
 //  - the IMU noise and bias random walks of the grade, floored at 1e-4 m/s^2
 //    and 1e-5 rad/s per sqrt(Hz), 1e-5 m/s^3 and 1e-7 rad/s^2 per sqrt(Hz)
 //    (the floors keep the covariance positive for the "perfect" grade;
