@@ -16,12 +16,9 @@
 #include "cli_support.h"
 #include "test_support.h"
 
-namespace survey {
+namespace survey::testing {
 namespace {
 
-using testing::RunSurvey;
-using testing::Slurp;
-using Result = testing::CliResult;
 namespace fs = std::filesystem;
 
 struct Case {
@@ -68,7 +65,7 @@ void DamageIntersectionsPage(const std::string& from, const std::string& to) {
 }
 
 TEST(BadInput, EveryCaseGetsItsExitCodeOneLineAndLeavesNothing) {
-  testing::TempDir tmp;
+  TempDir tmp;
   const std::string corpus = tmp.Path("bad");
   const std::string script = std::string(SURVEY_SOURCE_DIR) + "/tests/data/bad/make_cases.py";
   if (std::system(("/usr/bin/python3 " + script + " " + corpus + " >/dev/null").c_str()) != 0) {
@@ -92,13 +89,13 @@ TEST(BadInput, EveryCaseGetsItsExitCodeOneLineAndLeavesNothing) {
   }
   ASSERT_GE(cases.size(), 210u);
 
-  const std::string image = testing::SynthScene(tmp, "scene", 240, 240);
-  const std::string model = testing::TrainSynthModel(tmp, "scene");
+  const std::string image = SynthScene(tmp, "scene", 240, 240);
+  const std::string model = TrainSynthModel(tmp, "scene");
   const std::string db = tmp.Path("good.gpkg");
   const std::string pred = tmp.Path("pred.geojson");
-  Result r = RunSurvey("ingest -q --threads 1 --db " + db + " --survey s --date 2011-06-01 " +
-                           "--model " + model + " " + image,
-                       tmp);
+  CliResult r = RunSurvey("ingest -q --threads 1 --db " + db + " --survey s --date 2011-06-01 " +
+                              "--model " + model + " " + image,
+                          tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = RunSurvey("extract -q " + image + " -m " + model + " -o " + pred, tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -158,7 +155,7 @@ TEST(BadInput, EveryCaseGetsItsExitCodeOneLineAndLeavesNothing) {
     const int failures_before =
         ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
     EXPECT_EQ(r.exit_code, c.exit_code) << r.err;
-    testing::ExpectOneErrorLine(r, c.fragment);
+    ExpectOneErrorLine(r, c.fragment);
     EXPECT_TRUE(fs::is_empty(out))
         << "left in " << out << ": " << fs::directory_iterator(out)->path();
     for (size_t i = 0; i < good.size(); ++i) {
@@ -182,4 +179,4 @@ TEST(BadInput, EveryCaseGetsItsExitCodeOneLineAndLeavesNothing) {
 }
 
 }  // namespace
-}  // namespace survey
+}  // namespace survey::testing

@@ -25,22 +25,16 @@
 #include "ingest/ingest_support.h"
 #include "test_support.h"
 
-namespace survey {
+namespace survey::testing {
 namespace {
 
-using testing::RunSurvey;
-using testing::Slurp;
-using Result = testing::CliResult;
 namespace fs = std::filesystem;
 
 // A 1000x800 px scene in 128 px tiles (8 x 7 = 56): an ingest runs for a few
 // seconds, long enough to meet another process.
-class Concurrency : public ::testing::Test {
+class Concurrency : public SceneTest {
  protected:
-  void SetUp() override {
-    image_ = testing::SynthScene(tmp_, "scene", 500, 400);
-    model_ = testing::TrainSynthModel(tmp_, "scene");
-  }
+  Concurrency() : SceneTest(500, 400) {}
   std::string Ingest(const std::string& db, const std::string& survey, bool quiet = true) const {
     return std::string("ingest ") + (quiet ? "--quiet " : "") +
            "--threads 1 --tile-size 128 --db " + db + " --survey " + survey +
@@ -52,25 +46,22 @@ class Concurrency : public ::testing::Test {
             "query --db " + db + " --bbox -180 -90 180 90 -o " + tmp_.Path("q.geojson"),
             "export-geojson --db " + db + " -o " + tmp_.Path("e.geojson")};
   }
-  testing::TempDir tmp_;
-  std::string image_, model_;
 };
 
 // Two ingests creating one new store: the second fails at once with exit 5
 // naming the first (pid, command), and the first completes undisturbed.
 TEST_F(Concurrency, ASecondWriterIsRefusedNamingTheFirst) {
   const std::string db = tmp_.Path("new.gpkg");
-  testing::ProgressChild first(Ingest(db, "a", /*quiet=*/false));
+  ProgressChild first(Ingest(db, "a", /*quiet=*/false));
   ASSERT_GE(first.WaitForTiles("ingest: ", 1), 1) << first.err();
   // Stopped while it holds the lock, so on a loaded machine it cannot finish
   // before the second writer tries (the test failed so once under load).
   ASSERT_EQ(kill(first.pid(), SIGSTOP), 0);
-  const Result second = RunSurvey(Ingest(db, "b"), tmp_);
+  const CliResult second = RunSurvey(Ingest(db, "b"), tmp_);
   ASSERT_EQ(kill(first.pid(), SIGCONT), 0);
   EXPECT_EQ(second.exit_code, 5) << second.err;
-  testing::ExpectOneErrorLine(second,
-                              "another writer has the store: pid " + std::to_string(first.pid()));
-  testing::ExpectOneErrorLine(second, "survey ingest");
+  ExpectOneErrorLine(second, "another writer has the store: pid " + std::to_string(first.pid()));
+  ExpectOneErrorLine(second, "survey ingest");
   const int status = first.Wait();
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << first.err();
   store::Store st(db, store::OpenMode::kReadOnly);
@@ -85,11 +76,11 @@ TEST_F(Concurrency, AKilledWritersLockIsTakenOver) {
   const std::string db = tmp_.Path("killed.gpkg");
   int seen = 0;
   std::string err;
-  const int status = testing::SignalAfterTiles(
-      Ingest(db, "a", /*quiet=*/false), "ingest: ", 2, SIGKILL, &seen, &err);
+  const int status =
+      SignalAfterTiles(Ingest(db, "a", /*quiet=*/false), "ingest: ", 2, SIGKILL, &seen, &err);
   ASSERT_TRUE(WIFSIGNALED(status)) << err;
   ASSERT_TRUE(fs::exists(store::WriterLock::LockPath(db)));
-  const Result r = RunSurvey(Ingest(db, "a") + " --resume", tmp_);
+  const CliResult r = RunSurvey(Ingest(db, "a") + " --resume", tmp_);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(store::WriterLock::LockPath(db)));
 }
@@ -104,14 +95,15 @@ TEST_F(Concurrency, MergeCompletesWithAReaderOnTheOutput) {
   std::string shards;
   for (int k = 1; k <= 2; ++k) {
     const std::string shard = tmp_.Path("shard" + std::to_string(k) + ".gpkg");
-    const Result r = RunSurvey(Ingest(shard, "s") + " --shard " + std::to_string(k) + "/2", tmp_);
+    const CliResult r =
+        RunSurvey(Ingest(shard, "s") + " --shard " + std::to_string(k) + "/2", tmp_);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     shards += " " + shard;
   }
   {
     store::Store reader(output, store::OpenMode::kReadOnly);
     ASSERT_EQ(reader.Surveys().size(), 1u);
-    const Result r = RunSurvey("merge --quiet -o " + output + shards, tmp_);
+    const CliResult r = RunSurvey("merge --quiet -o " + output + shards, tmp_);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     // The merge wrote into the file the reader has open (one transaction),
     // not a new file renamed over it: the reader sees the merged store.
@@ -130,7 +122,7 @@ TEST_F(Concurrency, ReadVerbsLeaveNoWalOrShm) {
   ASSERT_EQ(RunSurvey(Ingest(db, "a"), tmp_).exit_code, 0);
   const std::string before = Slurp(db);
   for (const std::string& args : ReadVerbs(db)) {
-    const Result r = RunSurvey(args, tmp_);
+    const CliResult r = RunSurvey(args, tmp_);
     EXPECT_EQ(r.exit_code, 0) << args << ": " << r.err;
     for (const char* suffix : {"-wal", "-shm", ".lock"}) {
       EXPECT_FALSE(fs::exists(db + suffix)) << args << " left " << db << suffix;
@@ -147,7 +139,7 @@ TEST_F(Concurrency, ReadVerbsDuringAWriteLeaveNoWalOrShmAndDoNotDisturbIt) {
   const std::string reference = tmp_.Path("reference.gpkg");
   ASSERT_EQ(RunSurvey(Ingest(reference, "a"), tmp_).exit_code, 0);
   const std::string db = tmp_.Path("written.gpkg");
-  testing::ProgressChild writer(Ingest(db, "a", /*quiet=*/false));
+  ProgressChild writer(Ingest(db, "a", /*quiet=*/false));
   // Three rounds of reads, at 2, 12 and 24 of the 56 tiles committed.
   int reads = 0;
   for (const int tiles : {2, 12, 24}) {
@@ -155,7 +147,7 @@ TEST_F(Concurrency, ReadVerbsDuringAWriteLeaveNoWalOrShmAndDoNotDisturbIt) {
     ASSERT_GE(done, tiles) << writer.err();
     EXPECT_LT(done, 56) << "the ingest ended before the reads";
     for (const std::string& args : ReadVerbs(db)) {
-      const Result r = RunSurvey(args, tmp_);
+      const CliResult r = RunSurvey(args, tmp_);
       EXPECT_EQ(r.exit_code, 0) << args << ": " << r.err;
       ++reads;
     }
@@ -165,7 +157,7 @@ TEST_F(Concurrency, ReadVerbsDuringAWriteLeaveNoWalOrShmAndDoNotDisturbIt) {
   for (const char* suffix : {"-wal", "-shm", ".lock"}) {
     EXPECT_FALSE(fs::exists(db + suffix)) << db << suffix << " left after " << reads << " reads";
   }
-  EXPECT_EQ(testing::StoreContent(db, "a"), testing::StoreContent(reference, "a"));
+  EXPECT_EQ(StoreContent(db, "a"), StoreContent(reference, "a"));
   store::Store st(db, store::OpenMode::kReadOnly);
   EXPECT_TRUE(st.CheckIntegrity().empty());
 }
@@ -177,7 +169,7 @@ TEST_F(Concurrency, ReadVerbsDuringAWriteLeaveNoWalOrShmAndDoNotDisturbIt) {
 TEST_F(Concurrency, AStoreWithAWalInAFolderTheyCannotWriteIsNamed) {
   const std::string db = tmp_.Path("source.gpkg");
   ASSERT_EQ(RunSurvey(Ingest(db, "a"), tmp_).exit_code, 0);
-  testing::TmpfsDisk disk(tmp_.Path("ro"), 16 << 20);
+  TmpfsDisk disk(tmp_.Path("ro"), 16 << 20);
   if (!disk.mounted()) GTEST_SKIP() << disk.reason();
   const std::string ro = disk.dir() + "/source.gpkg", with_shm = disk.dir() + "/shm.gpkg";
   {
@@ -204,11 +196,11 @@ TEST_F(Concurrency, AStoreWithAWalInAFolderTheyCannotWriteIsNamed) {
   ASSERT_EQ(::mount(nullptr, disk.dir().c_str(), nullptr, MS_REMOUNT | MS_RDONLY, nullptr), 0)
       << std::strerror(errno);
   for (const std::string& args : ReadVerbs(ro)) {
-    const Result r = RunSurvey(args, tmp_);
+    const CliResult r = RunSurvey(args, tmp_);
     EXPECT_EQ(r.exit_code, 3) << args << ": " << r.err;
-    testing::ExpectOneErrorLine(r, ro + ": holds changes in " + ro + "-wal");
+    ExpectOneErrorLine(r, ro + ": holds changes in " + ro + "-wal");
   }
-  const Result r = RunSurvey("info --db " + with_shm, tmp_);
+  const CliResult r = RunSurvey("info --db " + with_shm, tmp_);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"a\""), std::string::npos) << r.out;
 }
@@ -219,15 +211,15 @@ TEST_F(Concurrency, AStoreWithAWalInAFolderTheyCannotWriteIsNamed) {
 TEST_F(Concurrency, ReadVerbsReadAStoreInAFolderTheyCannotWrite) {
   const std::string db = tmp_.Path("source.gpkg");
   ASSERT_EQ(RunSurvey(Ingest(db, "a"), tmp_).exit_code, 0);
-  const Result reference = RunSurvey("info --db " + db, tmp_);
+  const CliResult reference = RunSurvey("info --db " + db, tmp_);
   ASSERT_EQ(reference.exit_code, 0) << reference.err;
-  testing::TmpfsDisk disk(tmp_.Path("ro"), 16 << 20);
+  TmpfsDisk disk(tmp_.Path("ro"), 16 << 20);
   if (!disk.mounted()) GTEST_SKIP() << disk.reason();
   const std::string ro = disk.dir() + "/source.gpkg";
   fs::copy_file(db, ro);
   ASSERT_EQ(::mount(nullptr, disk.dir().c_str(), nullptr, MS_REMOUNT | MS_RDONLY, nullptr), 0)
       << std::strerror(errno);
-  Result r = RunSurvey("info --db " + ro, tmp_);
+  CliResult r = RunSurvey("info --db " + ro, tmp_);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   const auto surveys = [](const std::string& info) {
     return info.substr(info.find("\"surveys\""));
@@ -240,7 +232,7 @@ TEST_F(Concurrency, ReadVerbsReadAStoreInAFolderTheyCannotWrite) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   r = RunSurvey(Ingest(ro, "b"), tmp_);
   EXPECT_EQ(r.exit_code, 5) << "writing is refused: " << r.err;
-  testing::ExpectOneErrorLine(r, ro);
+  ExpectOneErrorLine(r, ro);
 }
 
 // --threads 256 over a mosaic of 256 files: each worker's VRT holds its
@@ -252,16 +244,16 @@ TEST_F(Concurrency, TwoHundredFiftySixThreadsOverAFolderMosaic) {
   fs::create_directories(folder);
   for (int row = 0; row < 16; ++row) {
     for (int col = 0; col < 16; ++col) {
-      testing::WriteTinyGeoTiff(StrCat(folder, "/t_", row, "_", col, ".tif"),
-                                32615,
-                                362000.0 + 32.0 * col,
-                                4105000.0 - 32.0 * row);
+      WriteTinyGeoTiff(StrCat(folder, "/t_", row, "_", col, ".tif"),
+                       32615,
+                       362000.0 + 32.0 * col,
+                       4105000.0 - 32.0 * row);
     }
   }
   const std::string db = tmp_.Path("vrt.gpkg");
-  const Result r = RunSurvey("ingest --quiet --threads 256 --tile-size 64 --overlap-m 0 --db " +
-                                 db + " --survey s --date 2011-06-01 " + folder,
-                             tmp_);
+  const CliResult r = RunSurvey("ingest --quiet --threads 256 --tile-size 64 --overlap-m 0 --db " +
+                                    db + " --survey s --date 2011-06-01 " + folder,
+                                tmp_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   store::Store st(db, store::OpenMode::kReadOnly);
   const auto s = st.FindSurvey("s");
@@ -271,4 +263,4 @@ TEST_F(Concurrency, TwoHundredFiftySixThreadsOverAFolderMosaic) {
 }
 
 }  // namespace
-}  // namespace survey
+}  // namespace survey::testing

@@ -57,6 +57,20 @@ inline std::string TrainSynthModel(const TempDir& tmp, const std::string& dir) {
   return model;
 }
 
+// A test on a SynthScene of width_m x height_m and the model trained on it
+// (TrainSynthModel), made in SetUp; image_ and model_ are their paths in tmp_.
+class SceneTest : public ::testing::Test {
+ protected:
+  SceneTest(double width_m, double height_m) : width_m_(width_m), height_m_(height_m) {}
+  void SetUp() override {
+    image_ = SynthScene(tmp_, "scene", width_m_, height_m_);
+    model_ = TrainSynthModel(tmp_, "scene");
+  }
+  const double width_m_, height_m_;
+  TempDir tmp_;
+  std::string image_, model_;
+};
+
 // A w x h 3-band GeoTIFF at 0.5 m in EPSG `epsg` (a projected CRS in metres),
 // top-left corner at (x0, y0).
 inline void WriteTinyGeoTiff(

@@ -13,21 +13,16 @@
 #include "cli_support.h"
 #include "test_support.h"
 
-namespace survey {
+namespace survey::testing {
 namespace {
-
-using testing::ExpectOneErrorLine;
-using testing::RunSurvey;
-using testing::Slurp;
-using Result = testing::CliResult;
 
 // A small scene (600x400 px) ingested once as survey "a" into tmp/store.gpkg.
 class IngestCliBadInput : public ::testing::Test {
  protected:
   void SetUp() override {
-    image_ = testing::SynthScene(tmp_, "scene", 300, 200);
+    image_ = SynthScene(tmp_, "scene", 300, 200);
     store_ = tmp_.Path("store.gpkg");
-    const Result r = RunSurvey(Ingest("a") + image_, tmp_);
+    const CliResult r = RunSurvey(Ingest("a") + image_, tmp_);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     ASSERT_FALSE(std::filesystem::exists(store_ + "-wal")) << "closed cleanly";
   }
@@ -43,20 +38,20 @@ class IngestCliBadInput : public ::testing::Test {
                      const std::string& db) {
     const std::string before = Slurp(db);
     ASSERT_FALSE(before.empty()) << db;
-    const Result r = RunSurvey(args, tmp_);
+    const CliResult r = RunSurvey(args, tmp_);
     EXPECT_EQ(r.exit_code, code) << r.err;
     ExpectOneErrorLine(r, fragment);
     EXPECT_TRUE(Slurp(db) == before) << db << " changed";
     EXPECT_FALSE(std::filesystem::exists(db + "-wal")) << db << "-wal left behind";
   }
 
-  testing::TempDir tmp_;
+  TempDir tmp_;
   std::string image_, store_;
 };
 
 TEST_F(IngestCliBadInput, InfoPrintsTheExtractionParametersOfEachSurvey) {
   ASSERT_EQ(RunSurvey(Ingest("b") + "--spur-length-m 12.5 " + image_, tmp_).exit_code, 0);
-  const Result r = RunSurvey("info --db " + store_, tmp_);
+  const CliResult r = RunSurvey("info --db " + store_, tmp_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"extraction_parameters\": {"), r.out.rfind("\"extraction_parameters\": {"))
       << "one per survey, so two different finds";
@@ -100,11 +95,11 @@ TEST_F(IngestCliBadInput, StoreThatIsNotAGeoPackageExitsThree) {
 TEST_F(IngestCliBadInput, MixedCrsExitsThree) {
   // Two tiny adjacent GeoTIFFs, one in UTM 15N and one in UTM 16N.
   const std::string a = tmp_.Path("utm15.tif"), b = tmp_.Path("utm16.tif");
-  testing::WriteTinyGeoTiff(a, 32615, 362000.0, 4105000.0);
-  testing::WriteTinyGeoTiff(b, 32616, 362032.0, 4105000.0);
+  WriteTinyGeoTiff(a, 32615, 362000.0, 4105000.0);
+  WriteTinyGeoTiff(b, 32616, 362032.0, 4105000.0);
   ExpectRefused(Ingest("b") + a + " " + b, 3, "mixed coordinate reference systems", store_);
   // Into a new store: refused before the store is created.
-  const Result r = RunSurvey(Ingest("b", tmp_.Path("new.gpkg")) + a + " " + b, tmp_);
+  const CliResult r = RunSurvey(Ingest("b", tmp_.Path("new.gpkg")) + a + " " + b, tmp_);
   EXPECT_EQ(r.exit_code, 3);
   ExpectOneErrorLine(r, "reproject the inputs to one CRS");
   EXPECT_FALSE(std::filesystem::exists(tmp_.Path("new.gpkg")));
@@ -125,7 +120,7 @@ TEST_F(IngestCliBadInput, ReadOnlyStoreExitsFive) {
     prefix = "--reuid=65534 --regid=65534 --clear-groups " + std::string(SURVEY_BINARY) + " ";
   }
   const std::string before = Slurp(store_);
-  Result r;
+  CliResult r;
   if (prefix.empty()) {
     r = RunSurvey(Ingest("b") + image_, tmp_);
   } else {
@@ -155,15 +150,15 @@ TEST_F(IngestCliBadInput, NewerSchemaExitsFour) {
   ASSERT_FALSE(std::filesystem::exists(store_ + "-wal"));
   ExpectRefused(Ingest("b") + image_, 4, "is newer than this survey software supports", store_);
   // The other verbs refuse it the same way.
-  const Result r = RunSurvey("info --db " + store_, tmp_);
+  const CliResult r = RunSurvey("info --db " + store_, tmp_);
   EXPECT_EQ(r.exit_code, 4);
   ExpectOneErrorLine(r, "newer");
 }
 
 }  // namespace
-}  // namespace survey
+}  // namespace survey::testing
 
-namespace survey {
+namespace survey::testing {
 namespace {
 
 // A folder holding a `*.tif` that is not a raster: the ingest fails naming
@@ -183,7 +178,7 @@ TEST_F(IngestCliBadInput, FolderWithAnUnreadableTifFailsUnlessSkipped) {
     notes << "notes\n";
   }
   ExpectRefused(Ingest("f") + folder, 3, "b.tif", store_);
-  testing::CliResult r = RunSurvey(Ingest("f") + "--skip-unreadable " + folder, tmp_);
+  CliResult r = RunSurvey(Ingest("f") + "--skip-unreadable " + folder, tmp_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("b.tif"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("skipped"), std::string::npos) << r.err;
@@ -195,4 +190,4 @@ TEST_F(IngestCliBadInput, FolderWithAnUnreadableTifFailsUnlessSkipped) {
 }
 
 }  // namespace
-}  // namespace survey
+}  // namespace survey::testing

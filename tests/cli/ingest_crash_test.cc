@@ -15,21 +15,17 @@
 #include "ingest/ingest_support.h"
 #include "test_support.h"
 
-namespace survey {
+namespace survey::testing {
 namespace {
-
-using testing::RunSurvey;
-using testing::StoreContent;
-using Result = testing::CliResult;
 
 // A 2000x1600 px scene in 256 px tiles: 8 x 7 = 56 tiles, a few seconds on
 // one thread, so a signal lands in the middle.
-class IngestCrash : public ::testing::Test {
+class IngestCrash : public SceneTest {
  protected:
+  IngestCrash() : SceneTest(1000, 800) {}
   void SetUp() override {
-    image_ = testing::SynthScene(tmp_, "scene", 1000, 800);
-    model_ = testing::TrainSynthModel(tmp_, "scene");
-    const Result r = RunSurvey(Args(tmp_.Path("reference.gpkg")), tmp_);
+    SceneTest::SetUp();
+    const CliResult r = RunSurvey(Args(tmp_.Path("reference.gpkg")), tmp_);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     reference_ = StoreContent(tmp_.Path("reference.gpkg"), "s");
     ASSERT_GT(reference_.size(), 1000u) << reference_;
@@ -43,12 +39,11 @@ class IngestCrash : public ::testing::Test {
   // committed (some roads are then written, others wait on later tiles);
   // returns the wait status. Fails if the ingest ended first.
   int InterruptAfterFirstTile(const std::string& db, int sig, int* done_at_signal) {
-    return testing::SignalAfterTiles(
+    return SignalAfterTiles(
         Args(db, false, /*quiet=*/false), "ingest: ", kSignalAfter, sig, done_at_signal, &err_);
   }
   static constexpr int kSignalAfter = 6;
-  testing::TempDir tmp_;
-  std::string image_, model_, reference_, err_;
+  std::string reference_, err_;
 };
 
 TEST_F(IngestCrash, KillNineThenResumeEqualsUninterruptedRun) {
@@ -56,11 +51,11 @@ TEST_F(IngestCrash, KillNineThenResumeEqualsUninterruptedRun) {
   int seen = 0;
   const int status = InterruptAfterFirstTile(db, SIGKILL, &seen);
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "status " << status << err_;
-  const int done = testing::ExpectWholeTiles(db, "s");
+  const int done = ExpectWholeTiles(db, "s");
   std::printf("SIGKILL with %d tiles seen done; store holds %d of 56 whole tiles\n", seen, done);
   EXPECT_GE(done, seen);
   EXPECT_LT(done, 56);
-  const Result r = RunSurvey(Args(db, true), tmp_);
+  const CliResult r = RunSurvey(Args(db, true), tmp_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(StoreContent(db, "s"), reference_);
   store::Store st(db, store::OpenMode::kReadOnly);
@@ -74,12 +69,12 @@ TEST_F(IngestCrash, SigintStopsCleanlyWithExit130ThenResumes) {
   const int status = InterruptAfterFirstTile(db, SIGINT, &seen);
   ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping: " << status;
   EXPECT_EQ(WEXITSTATUS(status), 130) << err_;
-  testing::CliResult r;
-  r.err = testing::FromErrorLine(err_);
-  testing::ExpectOneErrorLine(r, "interrupted by SIGINT");
-  testing::ExpectOneErrorLine(r, "--resume");
+  CliResult r;
+  r.err = FromErrorLine(err_);
+  ExpectOneErrorLine(r, "interrupted by SIGINT");
+  ExpectOneErrorLine(r, "--resume");
   EXPECT_FALSE(std::filesystem::exists(db + "-wal")) << "the store was not closed cleanly";
-  const int done = testing::ExpectWholeTiles(db, "s");
+  const int done = ExpectWholeTiles(db, "s");
   std::printf("SIGINT with %d tiles seen done; store holds %d of 56 whole tiles\n", seen, done);
   EXPECT_GE(done, seen);
   EXPECT_LT(done, 56);
@@ -89,4 +84,4 @@ TEST_F(IngestCrash, SigintStopsCleanlyWithExit130ThenResumes) {
 }
 
 }  // namespace
-}  // namespace survey
+}  // namespace survey::testing

@@ -22,12 +22,9 @@
 #include "ingest/ingest_support.h"
 #include "test_support.h"
 
-namespace survey {
+namespace survey::testing {
 namespace {
 
-using testing::RunSurvey;
-using testing::StoreContent;
-using Result = testing::CliResult;
 namespace fs = std::filesystem;
 
 // Failed assertions so far in the running test.
@@ -41,12 +38,9 @@ int Trials() {
 }
 
 // 1000x800 px in 128 px tiles with 20 m overlap: 8 x 7 = 56 tiles.
-class KillTrials : public ::testing::Test {
+class KillTrials : public SceneTest {
  protected:
-  void SetUp() override {
-    image_ = testing::SynthScene(tmp_, "scene", 500, 400);
-    model_ = testing::TrainSynthModel(tmp_, "scene");
-  }
+  KillTrials() : SceneTest(500, 400) {}
   std::string Ingest(const std::string& db, const std::string& extra = "") const {
     return "ingest --threads 2 --tile-size 128 --overlap-m 20 --db " + db +
            " --survey s --date 2011-06-01 --model " + model_ + " " + extra + image_;
@@ -57,7 +51,7 @@ class KillTrials : public ::testing::Test {
                         const std::string& prefix,
                         int tiles,
                         int delay_ms) {
-    testing::ProgressChild child(args);
+    ProgressChild child(args);
     const int seen = child.WaitForTiles(prefix, tiles);
     if (seen >= 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
@@ -71,13 +65,11 @@ class KillTrials : public ::testing::Test {
     const auto problems = st.CheckIntegrity();  // integrity_check, foreign keys, rtreecheck()
     EXPECT_TRUE(problems.empty()) << problems.front();
   }
-  testing::TempDir tmp_;
-  std::string image_, model_;
 };
 
 TEST_F(KillTrials, IngestKilledAtRandomThenResumedGivesTheUninterruptedStore) {
   const std::string reference_db = tmp_.Path("reference.gpkg");
-  const Result r = RunSurvey(Ingest(reference_db, "--quiet "), tmp_);
+  const CliResult r = RunSurvey(Ingest(reference_db, "--quiet "), tmp_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string reference = StoreContent(reference_db, "s");
   std::mt19937 random(15);
@@ -96,8 +88,8 @@ TEST_F(KillTrials, IngestKilledAtRandomThenResumedGivesTheUninterruptedStore) {
       ExpectSound(db);
       late += complete ? 1 : 0;
       if (!complete) {
-        testing::ExpectWholeTiles(db, "s");
-        const Result resumed = RunSurvey(Ingest(db, "--quiet --resume "), tmp_);
+        ExpectWholeTiles(db, "s");
+        const CliResult resumed = RunSurvey(Ingest(db, "--quiet --resume "), tmp_);
         EXPECT_EQ(resumed.exit_code, 0) << resumed.err;
       }
     }
@@ -119,23 +111,24 @@ TEST_F(KillTrials, MergeKilledAtRandomLeavesTheOutputAsItWasThenRerunCompletes) 
   std::string shards;
   for (int k = 1; k <= 2; ++k) {
     const std::string shard = tmp_.Path(StrCat("shard", k, ".gpkg"));
-    const Result r = RunSurvey(Ingest(shard, StrCat("--quiet --shard ", k, "/2 ")), tmp_);
+    const CliResult r = RunSurvey(Ingest(shard, StrCat("--quiet --shard ", k, "/2 ")), tmp_);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     shards += " " + shard;
   }
   // Into a store holding an earlier survey, the harder case (copied into
   // it in one transaction at the end).
   const std::string base = tmp_.Path("base.gpkg");
-  Result r = RunSurvey("ingest --quiet --threads 2 --tile-size 256 --db " + base +
-                           " --survey earlier --date 2010-06-01 --model " + model_ + " " + image_,
-                       tmp_);
+  CliResult r =
+      RunSurvey("ingest --quiet --threads 2 --tile-size 256 --db " + base +
+                    " --survey earlier --date 2010-06-01 --model " + model_ + " " + image_,
+                tmp_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string reference_db = tmp_.Path("reference.gpkg");
   fs::copy_file(base, reference_db);
   r = RunSurvey("merge --quiet -o " + reference_db + shards, tmp_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string reference = StoreContent(reference_db, "s");
-  const std::string base_bytes = testing::Slurp(base);
+  const std::string base_bytes = Slurp(base);
   std::mt19937 random(15);
   int survived = 0, killed = 0, late = 0;
   for (int trial = 0; trial < Trials(); ++trial) {
@@ -174,7 +167,7 @@ TEST_F(KillTrials, MergeKilledAtRandomLeavesTheOutputAsItWasThenRerunCompletes) 
     }
     if (Failures() == failures) ++survived;
   }
-  EXPECT_EQ(testing::Slurp(base), base_bytes);
+  EXPECT_EQ(Slurp(base), base_bytes);
   std::printf(
       "merge kill trials: %d of %d survived (%d killed, %d of them after the final commit)\n",
       survived,
@@ -184,4 +177,4 @@ TEST_F(KillTrials, MergeKilledAtRandomLeavesTheOutputAsItWasThenRerunCompletes) 
 }
 
 }  // namespace
-}  // namespace survey
+}  // namespace survey::testing

@@ -18,25 +18,20 @@
 #include "ingest/ingest_support.h"
 #include "test_support.h"
 
-namespace survey {
+namespace survey::testing {
 namespace {
-
-using testing::RunSurvey;
-using testing::Slurp;
-using testing::StoreContent;
-using Result = testing::CliResult;
 
 // A 2000x1600 px scene in 128 px tiles with a narrow overlap: 16 x 13 = 208
 // tiles in two shards, so a merge writes for about half a second and a
 // signal lands in the middle.
-class MergeCrash : public ::testing::Test {
+class MergeCrash : public SceneTest {
  protected:
+  MergeCrash() : SceneTest(1000, 800) {}
   void SetUp() override {
-    image_ = testing::SynthScene(tmp_, "scene", 1000, 800);
-    model_ = testing::TrainSynthModel(tmp_, "scene");
+    SceneTest::SetUp();
     for (int k = 1; k <= 2; ++k) {
       const std::string shard = tmp_.Path("shard" + std::to_string(k) + ".gpkg");
-      const Result r = RunSurvey(
+      const CliResult r = RunSurvey(
           IngestArgs(shard, "s") + " --shard " + std::to_string(k) + "/2 " + image_, tmp_);
       ASSERT_EQ(r.exit_code, 0) << r.err;
       shards_ += " " + shard;
@@ -57,7 +52,7 @@ class MergeCrash : public ::testing::Test {
   // are in the partial output; returns the wait status.
   int InterruptMerge(const std::string& output, int sig) {
     int seen = -1;
-    const int status = testing::SignalAfterTiles(
+    const int status = SignalAfterTiles(
         MergeArgs(output, /*quiet=*/false), "merge: ", kSignalAfter, sig, &seen, &err_);
     std::printf("signal %d with %d of 208 tiles in the partial output\n", sig, seen);
     return status;
@@ -65,7 +60,7 @@ class MergeCrash : public ::testing::Test {
   // The merge run again completes and gives `reference`; no partial output
   // is left.
   void ExpectRerunGives(const std::string& output, const std::string& reference) {
-    const Result r = RunSurvey(MergeArgs(output), tmp_);
+    const CliResult r = RunSurvey(MergeArgs(output), tmp_);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(StoreContent(output, "s"), reference);
     EXPECT_FALSE(std::filesystem::exists(output + ".partial"));
@@ -75,13 +70,12 @@ class MergeCrash : public ::testing::Test {
   }
 
   static constexpr int kSignalAfter = 5;
-  testing::TempDir tmp_;
-  std::string image_, model_, shards_, shard_bytes_, err_;
+  std::string shards_, shard_bytes_, err_;
 };
 
 TEST_F(MergeCrash, SigintLeavesNoOutputAndExits130ThenRerunCompletes) {
   const std::string reference_db = tmp_.Path("reference.gpkg");
-  Result r = RunSurvey(MergeArgs(reference_db), tmp_);
+  CliResult r = RunSurvey(MergeArgs(reference_db), tmp_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string reference = StoreContent(reference_db, "s");
   ASSERT_GT(reference.size(), 1000u) << reference;
@@ -90,9 +84,9 @@ TEST_F(MergeCrash, SigintLeavesNoOutputAndExits130ThenRerunCompletes) {
   const int status = InterruptMerge(output, SIGINT);
   ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping: " << status;
   EXPECT_EQ(WEXITSTATUS(status), 130) << err_;
-  r.err = testing::FromErrorLine(err_);
-  testing::ExpectOneErrorLine(r, "merge interrupted by SIGINT");
-  testing::ExpectOneErrorLine(r, "run the same command again");
+  r.err = FromErrorLine(err_);
+  ExpectOneErrorLine(r, "merge interrupted by SIGINT");
+  ExpectOneErrorLine(r, "run the same command again");
   for (const char* suffix : {"", "-wal", "-shm", ".partial", ".partial-wal", ".partial-shm"}) {
     EXPECT_FALSE(std::filesystem::exists(output + suffix)) << output << suffix;
   }
@@ -106,7 +100,7 @@ TEST_F(MergeCrash, SigintLeavesNoOutputAndExits130ThenRerunCompletes) {
 // into a copy of it (lineage matched to the earlier survey).
 TEST_F(MergeCrash, KillNineLeavesTheExistingOutputAsItWasThenRerunCompletes) {
   const std::string output = tmp_.Path("multi.gpkg");
-  Result r = RunSurvey(IngestArgs(output, "earlier") + " " + image_, tmp_);
+  CliResult r = RunSurvey(IngestArgs(output, "earlier") + " " + image_, tmp_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string copy = tmp_.Path("multi_copy.gpkg");
   std::filesystem::copy_file(output, copy);
@@ -131,4 +125,4 @@ TEST_F(MergeCrash, KillNineLeavesTheExistingOutputAsItWasThenRerunCompletes) {
 }
 
 }  // namespace
-}  // namespace survey
+}  // namespace survey::testing

@@ -16,13 +16,9 @@
 #include "cli_support.h"
 #include "test_support.h"
 
-namespace survey {
+namespace survey::testing {
 namespace {
 
-using testing::ExpectOneErrorLine;
-using testing::RunSurvey;
-using testing::Slurp;
-using Result = testing::CliResult;
 namespace fs = std::filesystem;
 
 // The names in a folder, hidden ones included.
@@ -42,15 +38,16 @@ std::string Join(const std::set<std::string>& names) {
 class Outputs : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    shared_ = std::make_unique<testing::TempDir>();
-    image_ = testing::SynthScene(*shared_, "scene", 240, 240);
-    model_ = testing::TrainSynthModel(*shared_, "scene");
+    shared_ = std::make_unique<TempDir>();
+    image_ = SynthScene(*shared_, "scene", 240, 240);
+    model_ = TrainSynthModel(*shared_, "scene");
     store_ = shared_->Path("s.gpkg");
-    const Result r = RunSurvey("ingest --quiet --threads 1 --tile-size 256 --db " + store_ +
-                                   " --survey s --date 2011-06-01 --model " + model_ + " " + image_,
-                               *shared_);
+    const CliResult r =
+        RunSurvey("ingest --quiet --threads 1 --tile-size 256 --db " + store_ +
+                      " --survey s --date 2011-06-01 --model " + model_ + " " + image_,
+                  *shared_);
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    const Result e =
+    const CliResult e =
         RunSurvey("extract -q " + image_ + " -m " + model_ + " -o " + shared_->Path("pred.geojson"),
                   *shared_);
     ASSERT_EQ(e.exit_code, 0) << e.err;
@@ -68,13 +65,13 @@ class Outputs : public ::testing::Test {
     return to;
   }
 
-  static std::unique_ptr<testing::TempDir> shared_;
+  static std::unique_ptr<TempDir> shared_;
   static std::string image_, model_, store_;
-  testing::TempDir tmp_;
+  TempDir tmp_;
   std::string out_;  // the output folder, empty at the start
 };
 
-std::unique_ptr<testing::TempDir> Outputs::shared_;
+std::unique_ptr<TempDir> Outputs::shared_;
 std::string Outputs::image_, Outputs::model_, Outputs::store_;
 
 // An output that is an input, by any spelling, is refused with exit 2 and a
@@ -108,7 +105,7 @@ TEST_F(Outputs, AnOutputThatIsAnInputIsRefused) {
   const std::string model_bytes = Slurp(model_);
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);
-    const Result r = RunSurvey(c.args, tmp_);
+    const CliResult r = RunSurvey(c.args, tmp_);
     EXPECT_EQ(r.exit_code, 2) << r.err;
     ExpectOneErrorLine(r, "is the same file as");
     EXPECT_NE(r.err.find(c.options), std::string::npos) << r.err;
@@ -128,7 +125,7 @@ TEST_F(Outputs, DeeplyNestedModelIsRefusedNotACrash) {
     out << "%YAML:1.0\n---\nformat: survey-ml-classifier\nformat_version: 1\nclasses: "
         << std::string(50000, '[') << "\n";
   }
-  Result r = RunSurvey("classify " + image_ + " -m " + deep + " -o " + out_ + "/c.tif", tmp_);
+  CliResult r = RunSurvey("classify " + image_ + " -m " + deep + " -o " + out_ + "/c.tif", tmp_);
   EXPECT_EQ(r.exit_code, 3) << r.err;
   ExpectOneErrorLine(r, deep);
   ExpectOneErrorLine(r, "nested");
@@ -157,27 +154,27 @@ TEST_F(Outputs, IngestRefusesBadTerrainBeforeWriting) {
   const std::string bytes = Slurp(db);
   for (const std::string h : {"nan", "inf", "-inf", "1e12", "-20000"}) {
     SCOPED_TRACE(h);
-    const Result r = RunSurvey("ingest -q --threads 1 --tile-size 256 --db " + db +
-                                   " --survey t --date 2011-06-02 --model " + model_ +
-                                   " --height-m " + h + " " + image_,
-                               tmp_);
+    const CliResult r = RunSurvey("ingest -q --threads 1 --tile-size 256 --db " + db +
+                                      " --survey t --date 2011-06-02 --model " + model_ +
+                                      " --height-m " + h + " " + image_,
+                                  tmp_);
     EXPECT_EQ(r.exit_code, 2) << r.err;
     ExpectOneErrorLine(r, "--height-m");
     EXPECT_TRUE(Slurp(db) == bytes) << "the store changed";
     EXPECT_FALSE(fs::exists(db + "-wal"));
   }
   // Into a new store: none is created.
-  const Result r = RunSurvey("ingest -q --db " + out_ +
-                                 "/new.gpkg --survey t --date 2011-06-02 "
-                                 "--height-m nan " +
-                                 image_,
-                             tmp_);
+  const CliResult r = RunSurvey("ingest -q --db " + out_ +
+                                    "/new.gpkg --survey t --date 2011-06-02 "
+                                    "--height-m nan " +
+                                    image_,
+                                tmp_);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_TRUE(Names(out_).empty()) << Join(Names(out_));
 }
 
 TEST_F(Outputs, ClassifyRefusesBadClassifierOptions) {
-  const Result r = RunSurvey(
+  const CliResult r = RunSurvey(
       "classify " + image_ + " -m " + model_ + " -o " + out_ + "/c.tif --majority-passes 9", tmp_);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   ExpectOneErrorLine(r, "--majority-passes");
@@ -223,7 +220,7 @@ TEST_F(Outputs, LateFailuresLeaveNothingBehind) {
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);
-    const Result r = RunSurvey(c.args, tmp_);
+    const CliResult r = RunSurvey(c.args, tmp_);
     EXPECT_EQ(r.exit_code, c.exit_code) << r.err;
     ExpectOneErrorLine(r, "");
     EXPECT_EQ(r.err.find("Success"), std::string::npos) << r.err;
@@ -235,7 +232,7 @@ TEST_F(Outputs, LateFailuresLeaveNothingBehind) {
 // The outputs of a successful run, for comparison: classify writes its TIFF,
 // PNGs and report together; extract its GeoJSON and stage folder.
 TEST_F(Outputs, SuccessfulRunsWriteEveryOutput) {
-  Result r =
+  CliResult r =
       RunSurvey("classify -q " + image_ + " -m " + model_ + " -o " + out_ + "/c.tif --truth " +
                     shared_->Path("scene/year1_labels.tif") + " --report " + out_ + "/r.json",
                 tmp_);
@@ -263,11 +260,11 @@ class OutputsFullDisk : public Outputs {
  protected:
   void SetUp() override {
     Outputs::SetUp();
-    disk_ = std::make_unique<testing::TmpfsDisk>(tmp_.Path("disk"), 1 << 20);
+    disk_ = std::make_unique<TmpfsDisk>(tmp_.Path("disk"), 1 << 20);
     if (!disk_->mounted()) GTEST_SKIP() << disk_->reason();
   }
   void TearDown() override { disk_.reset(); }
-  std::unique_ptr<testing::TmpfsDisk> disk_;
+  std::unique_ptr<TmpfsDisk> disk_;
 };
 
 // `train -o M.yml` on a full disk: exit 5, the earlier model kept (it used
@@ -276,7 +273,7 @@ TEST_F(OutputsFullDisk, TrainKeepsTheEarlierModel) {
   const std::string model = disk_->dir() + "/model.yml";
   fs::copy_file(model_, model);
   disk_->Fill();
-  const Result r = RunSurvey(
+  const CliResult r = RunSurvey(
       "train -i " + image_ + " -l " + shared_->Path("scene/year1_labels.tif") + " -o " + model,
       tmp_);
   EXPECT_EQ(r.exit_code, 5) << r.err;
@@ -308,7 +305,7 @@ TEST_F(OutputsFullDisk, EveryVerbLeavesNothingBehind) {
   };
   for (const std::string& args : cases) {
     SCOPED_TRACE(args);
-    const Result r = RunSurvey(args, tmp_);
+    const CliResult r = RunSurvey(args, tmp_);
     EXPECT_EQ(r.exit_code, 5) << r.err;
     ExpectOneErrorLine(r, "");
     EXPECT_EQ(Names(d), std::set<std::string>{"ballast"}) << Join(Names(d));
@@ -317,4 +314,4 @@ TEST_F(OutputsFullDisk, EveryVerbLeavesNothingBehind) {
 }
 
 }  // namespace
-}  // namespace survey
+}  // namespace survey::testing

@@ -22,12 +22,10 @@
 namespace survey::testing {
 namespace {
 
-class ShipCli : public ::testing::Test {
+class ShipCli : public GridStoreTest {
  protected:
   void SetUp() override {
-    store_ = tmp_.Path("grid.gpkg");
-    MakeGridStore(store_);
-    store_sha256_ = Sha256OfFile(store_);
+    GridStoreTest::SetUp();
     // The flight track: the grid's diagonal.
     const store::LonLat a = GridPoint(1, 1), b = GridPoint(10, 10);
     track_ = tmp_.Path("track.geojson");
@@ -37,8 +35,6 @@ class ShipCli : public ::testing::Test {
                           << std::setprecision(15) << a.lon_deg << "," << a.lat_deg << "],["
                           << b.lon_deg << "," << b.lat_deg << "]]}}]}";
   }
-  void TearDown() override { EXPECT_EQ(Sha256OfFile(store_), store_sha256_); }
-
   std::string Ship(const std::string& output, const std::string& more) const {
     return "ship --db " + store_ + " -o " + output + " " + more;
   }
@@ -55,8 +51,7 @@ class ShipCli : public ::testing::Test {
     EXPECT_FALSE(std::filesystem::exists(store::ShipManifestPath(output)));
   }
 
-  TempDir tmp_;
-  std::string store_, store_sha256_, track_;
+  std::string track_;
 };
 
 TEST_F(ShipCli, CorridorShipsVerifiesAndAnswersQueries) {

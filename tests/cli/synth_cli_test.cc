@@ -12,13 +12,8 @@
 #include "cli_support.h"
 #include "test_support.h"
 
-namespace survey {
+namespace survey::testing {
 namespace {
-
-using testing::ExpectOneErrorLine;
-using testing::RunSurvey;
-using testing::Slurp;
-using Result = testing::CliResult;
 
 void WriteFile(const std::string& path, const std::string& text) {
   std::ofstream out(path);
@@ -28,13 +23,13 @@ void WriteFile(const std::string& path, const std::string& text) {
 constexpr const char* kSmall = "width-m = 200\nheight-m = 200\nyears = 1\n";
 
 TEST(SynthRecipe, RecipeKeysSetTheirFlags) {
-  testing::TempDir tmp;
+  TempDir tmp;
   WriteFile(tmp.Path("seed7.toml"), std::string("# a comment\nseed = 7\n") + kSmall);
   WriteFile(tmp.Path("seed1.toml"), std::string("seed = 1  # the default\n") + kSmall);
-  Result r = RunSurvey("synth --out " + tmp.Path("plain") +
-                           " --years 1 --width-m 200 "
-                           "--height-m 200",
-                       tmp);
+  CliResult r = RunSurvey("synth --out " + tmp.Path("plain") +
+                              " --years 1 --width-m 200 "
+                              "--height-m 200",
+                          tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = RunSurvey("synth --recipe " + tmp.Path("seed7.toml") + " --out " + tmp.Path("r7"), tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -55,12 +50,12 @@ TEST(SynthRecipe, RecipeKeysSetTheirFlags) {
 // The bundled recipe gives the sample the README describes: two years of a
 // 512 m suburb at 0.5 m (1024 x 1024 px), year 2 misregistered by 1.4 m.
 TEST(SynthRecipe, BundledRecipeGivesTheReadmeSample) {
-  testing::TempDir tmp;
-  const Result r = RunSurvey("synth --recipe " SURVEY_SOURCE_DIR
-                             "/samples/suburb/scene.toml "
-                             "--out " +
-                                 tmp.Path("scene"),
-                             tmp);
+  TempDir tmp;
+  const CliResult r = RunSurvey("synth --recipe " SURVEY_SOURCE_DIR
+                                "/samples/suburb/scene.toml "
+                                "--out " +
+                                    tmp.Path("scene"),
+                                tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string scene = Slurp(tmp.Path("scene/scene.json"));
   EXPECT_NE(scene.find("\"width_px\": 1024"), std::string::npos) << scene;
@@ -75,7 +70,7 @@ TEST(SynthRecipe, BundledRecipeGivesTheReadmeSample) {
 }
 
 TEST(SynthRecipe, BadRecipesAreOneErrorLine) {
-  testing::TempDir tmp;
+  TempDir tmp;
   struct Case {
     std::string text;  // "" = no file
     int exit_code;
@@ -96,7 +91,7 @@ TEST(SynthRecipe, BadRecipesAreOneErrorLine) {
     const std::string recipe = tmp.Path("r" + std::to_string(i) + ".toml");
     if (!c.text.empty()) WriteFile(recipe, c.text);
     const std::string out = tmp.Path("out" + std::to_string(i++));
-    const Result r = RunSurvey("synth --recipe " + recipe + " --out " + out, tmp);
+    const CliResult r = RunSurvey("synth --recipe " + recipe + " --out " + out, tmp);
     EXPECT_EQ(r.exit_code, c.exit_code) << r.err;
     ExpectOneErrorLine(r, c.fragment);
     if (c.fragment != "gsd") ExpectOneErrorLine(r, recipe);
@@ -105,4 +100,4 @@ TEST(SynthRecipe, BadRecipesAreOneErrorLine) {
 }
 
 }  // namespace
-}  // namespace survey
+}  // namespace survey::testing

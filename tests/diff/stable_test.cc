@@ -26,12 +26,7 @@ store::SurveyId WriteRoads(store::Store& store,
                            const std::string& date,
                            const std::vector<std::array<double, 4>>& roads,
                            double shift_m) {
-  store::SurveyRecord s;
-  s.name = name;
-  s.acquisition_date = date;
-  s.gsd_m = 5.0;
-  s.crs_wkt = "EPSG:32614";
-  const store::SurveyId id = store.CreateSurvey(s);
+  const store::SurveyId id = store.CreateSurvey(testing::SurveyOf(name, date, 5.0, "EPSG:32614"));
   std::vector<store::RoadRecord> records;
   for (const auto& r : roads)
     records.push_back(GridRoad(GridPoint(r[0], r[1], shift_m), GridPoint(r[2], r[3], shift_m)));

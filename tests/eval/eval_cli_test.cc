@@ -11,18 +11,13 @@
 #include "cli_support.h"
 #include "test_support.h"
 
-namespace survey {
+namespace survey::testing {
 namespace {
-
-using testing::ExpectOneErrorLine;
-using testing::RunSurvey;
-using testing::Slurp;
-using Result = testing::CliResult;
 
 // Truth: a T of two roads near Joplin (lon/lat). Prediction: the same T moved
 // 1e-5 deg east and north (0.89 m, 1.11 m) as one MultiLineString, and its
 // junction point.
-void WriteInputs(const testing::TempDir& tmp) {
+void WriteInputs(const TempDir& tmp) {
   std::ofstream(tmp.Path("truth.geojson")) << R"({"type": "FeatureCollection", "features": [
 {"type": "Feature", "properties": {}, "geometry": {"type": "LineString",
  "coordinates": [[-94.5500, 37.0700], [-94.5480, 37.0700], [-94.5460, 37.0700]]}},
@@ -50,9 +45,9 @@ double Number(const std::string& json, const std::string& key) {
 }
 
 TEST(EvalCli, ReportsJson) {
-  testing::TempDir tmp;
+  TempDir tmp;
   WriteInputs(tmp);
-  Result r = RunSurvey(
+  CliResult r = RunSurvey(
       "eval --pred " + tmp.Path("pred.geojson") + " --truth " + tmp.Path("truth.geojson"), tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* key : {"junctions",
@@ -94,9 +89,9 @@ TEST(EvalCli, ReportsJson) {
 }
 
 TEST(EvalCli, ErrorsExitWithOneLine) {
-  testing::TempDir tmp;
+  TempDir tmp;
   WriteInputs(tmp);
-  Result r = RunSurvey(
+  CliResult r = RunSurvey(
       "eval --pred " + tmp.Path("missing.geojson") + " --truth " + tmp.Path("truth.geojson"), tmp);
   EXPECT_EQ(r.exit_code, 3);
   ExpectOneErrorLine(r, "missing.geojson: no such file");
@@ -134,7 +129,7 @@ TEST(EvalCli, ErrorsExitWithOneLine) {
 // doubles back along the through road for 2 vertices) is cut there by
 // default, as the CosmiQ reference does, and whole with keep-one.
 TEST(EvalCli, AplsDuplicates) {
-  testing::TempDir tmp;
+  TempDir tmp;
   WriteInputs(tmp);
   std::ofstream(tmp.Path("dup.geojson")) << R"({"type": "FeatureCollection", "features": [
 {"type": "Feature", "properties": {}, "geometry": {"type": "LineString",
@@ -144,17 +139,17 @@ TEST(EvalCli, AplsDuplicates) {
  "coordinates": [[-94.5470, 37.0700], [-94.5480, 37.0700], [-94.5480, 37.0720]]}}]})";
   const std::string args =
       "eval -q --pred " + tmp.Path("pred.geojson") + " --truth " + tmp.Path("dup.geojson");
-  Result reference = RunSurvey(args, tmp);
+  CliResult reference = RunSurvey(args, tmp);
   ASSERT_EQ(reference.exit_code, 0) << reference.err;
   EXPECT_NE(reference.out.find("\"apls_duplicates\": \"remove-all\""), std::string::npos);
   EXPECT_EQ(Number(reference.out, "removed_duplicates_gt"), 2.0);
-  Result fixed = RunSurvey(args + " --apls-duplicates keep-one", tmp);
+  CliResult fixed = RunSurvey(args + " --apls-duplicates keep-one", tmp);
   ASSERT_EQ(fixed.exit_code, 0) << fixed.err;
   EXPECT_EQ(Number(fixed.out, "removed_duplicates_gt"), 1.0);
   EXPECT_GT(Number(fixed.out, "apls"), 0.9);
   EXPECT_LT(Number(reference.out, "apls"), Number(fixed.out, "apls") - 0.1);
 
-  Result bad = RunSurvey(args + " --apls-duplicates some", tmp);
+  CliResult bad = RunSurvey(args + " --apls-duplicates some", tmp);
   EXPECT_EQ(bad.exit_code, 2);
   ExpectOneErrorLine(bad, "--apls-duplicates");
 }
@@ -163,7 +158,7 @@ TEST(EvalCli, AplsDuplicates) {
 // tangent plane away from everything else: refused with exit 3, naming the
 // file and the feature, and no report written.
 TEST(EvalCli, FarAwayFeatureIsRefused) {
-  testing::TempDir tmp;
+  TempDir tmp;
   WriteInputs(tmp);
   std::ofstream(tmp.Path("far.geojson")) << R"({"type": "FeatureCollection", "features": [
 {"type": "Feature", "properties": {}, "geometry": {"type": "MultiLineString",
@@ -171,9 +166,10 @@ TEST(EvalCli, FarAwayFeatureIsRefused) {
                  [[-94.54799, 37.07001], [-94.54799, 37.07201]]]}},
 {"type": "Feature", "properties": {}, "geometry": {"type": "LineString",
  "coordinates": [[179.99, -16.5], [-179.99, -16.5]]}}]})";
-  const Result r = RunSurvey("eval --pred " + tmp.Path("far.geojson") + " --truth " +
-                                 tmp.Path("truth.geojson") + " --report " + tmp.Path("report.json"),
-                             tmp);
+  const CliResult r =
+      RunSurvey("eval --pred " + tmp.Path("far.geojson") + " --truth " + tmp.Path("truth.geojson") +
+                    " --report " + tmp.Path("report.json"),
+                tmp);
   EXPECT_EQ(r.exit_code, 3);
   ExpectOneErrorLine(r, "far.geojson: feature 1 at (179.99, -16.5)");
   EXPECT_NE(r.err.find("within 100 km"), std::string::npos) << r.err;
@@ -181,8 +177,8 @@ TEST(EvalCli, FarAwayFeatureIsRefused) {
 }
 
 TEST(EvalCli, HelpStatesTheDefinitions) {
-  testing::TempDir tmp;
-  const Result r = RunSurvey("eval --help", tmp);
+  TempDir tmp;
+  const CliResult r = RunSurvey("eval --help", tmp);
   EXPECT_EQ(r.exit_code, 0);
   for (const char* text : {"precision = matched/predicted",
                            "completeness =",
@@ -196,4 +192,4 @@ TEST(EvalCli, HelpStatesTheDefinitions) {
 }
 
 }  // namespace
-}  // namespace survey
+}  // namespace survey::testing

@@ -11,6 +11,9 @@
 #include <vector>
 
 #include "survey/store/store.h"
+#include "survey/util/sha256.h"
+
+#include "test_support.h"
 
 namespace survey::testing {
 
@@ -70,18 +73,26 @@ inline store::RoadRecord GridRoad(const store::LonLat& a, const store::LonLat& b
   return r;
 }
 
+// A survey record of a test store.
+inline store::SurveyRecord SurveyOf(const std::string& name,
+                                    const std::string& date,
+                                    double gsd_m,
+                                    const std::string& crs) {
+  store::SurveyRecord s;
+  s.name = name;
+  s.acquisition_date = date;
+  s.gsd_m = gsd_m;
+  s.crs_wkt = crs;
+  return s;
+}
+
 // One survey of the grid as one tile; returns the written ids (row-major
 // intersection index -> id).
 inline std::vector<store::IntersectionId> WriteGridSurvey(store::Store& store,
                                                           const std::string& name,
                                                           const std::string& date,
                                                           double shift_m) {
-  store::SurveyRecord s;
-  s.name = name;
-  s.acquisition_date = date;
-  s.gsd_m = 0.5;
-  s.crs_wkt = "EPSG:32615";
-  const store::SurveyId id = store.CreateSurvey(s);
+  const store::SurveyId id = store.CreateSurvey(SurveyOf(name, date, 0.5, "EPSG:32615"));
   std::vector<store::IntersectionRecord> xs;
   for (int j = 0; j < kGrid; ++j) {
     for (int i = 0; i < kGrid; ++i) xs.push_back(GridIntersection(i, j, shift_m));
@@ -151,5 +162,20 @@ inline void MakeGridStore(const std::string& path) {
   alignment.matched = static_cast<int>(updates.size());
   store.RecordAlignment(alignment, updates);
 }
+
+// A test on MakeGridStore's store (store_ in tmp_), which must end as it
+// began: shipping only reads it.
+class GridStoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    store_ = tmp_.Path("grid.gpkg");
+    MakeGridStore(store_);
+    store_sha256_ = Sha256OfFile(store_);
+  }
+  void TearDown() override { EXPECT_EQ(Sha256OfFile(store_), store_sha256_); }
+
+  TempDir tmp_;
+  std::string store_, store_sha256_;
+};
 
 }  // namespace survey::testing

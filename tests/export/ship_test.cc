@@ -30,18 +30,8 @@ using exports::ShipOptions;
 using exports::ShipRegion;
 using store::LonLat;
 
-class ShipTest : public ::testing::Test {
+class ShipTest : public GridStoreTest {
  protected:
-  void SetUp() override {
-    store_ = tmp_.Path("grid.gpkg");
-    MakeGridStore(store_);
-    store_sha256_ = Sha256OfFile(store_);
-  }
-  void TearDown() override {
-    // Shipping only reads the store.
-    EXPECT_EQ(Sha256OfFile(store_), store_sha256_);
-  }
-
   // A corridor along the grid's diagonal, 150 m either side.
   ShipOptions Corridor(const std::string& output) const {
     ShipOptions o;
@@ -63,10 +53,6 @@ class ShipTest : public ::testing::Test {
     o.region.box = {a.lon_deg, a.lat_deg, b.lon_deg, b.lat_deg};
     return o;
   }
-
-  TempDir tmp_;
-  std::string store_;
-  std::string store_sha256_;
 };
 
 void ExpectSameIntersections(const std::vector<store::IntersectionRecord>& ship,

@@ -35,19 +35,14 @@ TEST(AdaptJoplin, AdaptedBundledModelOn2011) {
   ExtractResult r;
   extractor.Extract(image, gsd, &r);
   testing::TempDir dir;
-  const std::string pred = dir.Path("adapted.geojson");
-  std::ofstream(pred) << NetworkToGeoJson(r.network, image.georef);
-  const eval::EvaluationReport e = eval::EvaluateFiles(
-      {pred, std::string(SURVEY_SOURCE_DIR) + "/tests/data/joplin_roads.geojson", ""},
-      eval::EvaluationOptions{});
+  const eval::EvaluationReport e =
+      testing::ScoreNetwork(r.network, image.georef, testing::JoplinRoadsPath(), dir, "adapted");
   testing::PrintEvaluation("Joplin 2011, bundled model adapted", e);
   // Measured 2026-12-21 (tools/loro.sh): 20 of 27 matched, P 0.714 R 0.741
   // F1 0.727, completeness 0.756, correctness 0.735, APLS 0.342 (unadapted:
   // F1 0.754). Floors a little under.
-  EXPECT_GE(e.junctions.f1, 0.65);
-  EXPECT_GE(e.centrelines.completeness, 0.70);
-  EXPECT_GE(e.centrelines.correctness, 0.67);
-  EXPECT_GE(e.apls.apls, 0.29);
+  testing::ExpectFloors(e,
+                        {/*f1=*/0.65, /*completeness=*/0.70, /*correctness=*/0.67, /*apls=*/0.29});
 }
 
 }  // namespace

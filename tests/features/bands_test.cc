@@ -38,17 +38,6 @@ double RoadLength(const RoadNetwork& n, double min_row = -1.0, double max_row = 
   return sum;
 }
 
-eval::EvaluationReport Score(const ExtractResult& r,
-                             const raster::Image& image,
-                             const std::string& truth,
-                             const eval::EvaluationOptions& options,
-                             const testing::TempDir& dir,
-                             const std::string& name) {
-  const std::string pred = dir.Path(name + ".geojson");
-  std::ofstream(pred) << NetworkToGeoJson(r.network, image.georef);
-  return eval::EvaluateFiles({pred, truth, ""}, options);
-}
-
 TEST(Bands, ChicagoSpotPanGivesFreewaysAndGrid) {
   SURVEY_REQUIRE_DATA(path, "chicago_spot/chicago_spot_nad27_utm16n.tif");
   raster::Image image;
@@ -71,7 +60,7 @@ TEST(Bands, ChicagoSpotPanGivesFreewaysAndGrid) {
 
 TEST(Bands, JoplinPanScoredLikeRgb) {
   SURVEY_REQUIRE_DATA(path, "joplin/joplin_2009_utm15n.tif");
-  const std::string truth = std::string(SURVEY_SOURCE_DIR) + "/tests/data/joplin_roads.geojson";
+  const std::string truth = testing::JoplinRoadsPath();
   testing::TempDir dir;
   raster::Image rgb_image, pan_image;
   const ExtractResult rgb = testing::ExtractWithDefaultModel(path, &rgb_image);
@@ -79,8 +68,10 @@ TEST(Bands, JoplinPanScoredLikeRgb) {
       testing::ExtractWithDefaultModel(path, &pan_image, raster::BandLayout::kGray);
   ASSERT_EQ(pan_image.layout, raster::BandLayout::kGray);
   const eval::EvaluationOptions options;  // 8 m, 3 m, APLS 50 m / 4 m
-  const eval::EvaluationReport a = Score(rgb, rgb_image, truth, options, dir, "rgb");
-  const eval::EvaluationReport b = Score(pan, pan_image, truth, options, dir, "pan");
+  const eval::EvaluationReport a =
+      testing::ScoreNetwork(rgb.network, rgb_image.georef, truth, dir, "rgb", options);
+  const eval::EvaluationReport b =
+      testing::ScoreNetwork(pan.network, pan_image.georef, truth, dir, "pan", options);
   testing::PrintEvaluation("Joplin 2009 RGB", a);
   testing::PrintEvaluation("Joplin 2009 pan (luma)", b);
   // Measured 2026-12-21: RGB F1 0.618, pan 0.353 (P 0.375 R 0.333),
@@ -147,7 +138,8 @@ TEST(Bands, NaipYearsGiveTheSectionLineRoad) {
     raster::Image image;
     const ExtractResult r = testing::ExtractWithDefaultModel(path, &image);
     ASSERT_EQ(image.layout, raster::BandLayout::kRgbNir);
-    const eval::EvaluationReport e = Score(r, image, truth, options, dir, date);
+    const eval::EvaluationReport e =
+        testing::ScoreNetwork(r.network, image.georef, truth, dir, date, options);
     testing::PrintEvaluation(std::string("NAIP ") + date, e);
     EXPECT_GE(e.centrelines.completeness, floor) << date;
     EXPECT_GE(e.centrelines.correctness, 0.12) << date;

@@ -2,7 +2,10 @@
 // extract` runs it, for the real-data tests.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <cstdio>
+#include <fstream>
 #include <optional>
 #include <string>
 #include <utility>
@@ -11,6 +14,8 @@
 #include "survey/eval/evaluate.h"
 #include "survey/features/extract.h"
 #include "survey/raster/raster.h"
+
+#include "test_support.h"
 
 namespace survey::testing {
 
@@ -32,6 +37,37 @@ inline features::ExtractResult ExtractWithDefaultModel(
   extractor.Extract(read, gsd, &r);
   if (image) *image = std::move(read);
   return r;
+}
+
+// The hand-drawn streets of the Joplin mosaics (tests/data/README.md).
+inline std::string JoplinRoadsPath() {
+  return std::string(SURVEY_SOURCE_DIR) + "/tests/data/joplin_roads.geojson";
+}
+
+// `network` scored against the truth centrelines at `truth_path` as `survey
+// eval` scores an extraction: written as GeoJSON to NAME.geojson in `dir`
+// and read back (junction indices are the network's intersection order).
+inline eval::EvaluationReport ScoreNetwork(const features::RoadNetwork& network,
+                                           const raster::GeoRef& georef,
+                                           const std::string& truth_path,
+                                           const TempDir& dir,
+                                           const std::string& name,
+                                           const eval::EvaluationOptions& options = {}) {
+  const std::string pred = dir.Path(name + ".geojson");
+  std::ofstream(pred) << features::NetworkToGeoJson(network, georef);
+  return eval::EvaluateFiles({pred, truth_path, ""}, options);
+}
+
+// Floors under an evaluation's headline figures: junction F1, centreline
+// completeness and correctness, APLS.
+struct HeadlineFloors {
+  double f1 = 0.0, completeness = 0.0, correctness = 0.0, apls = 0.0;
+};
+inline void ExpectFloors(const eval::EvaluationReport& r, const HeadlineFloors& floors) {
+  EXPECT_GE(r.junctions.f1, floors.f1);
+  EXPECT_GE(r.centrelines.completeness, floors.completeness);
+  EXPECT_GE(r.centrelines.correctness, floors.correctness);
+  EXPECT_GE(r.apls.apls, floors.apls);
 }
 
 // One line of an evaluation's headline figures, prefixed by `what`.

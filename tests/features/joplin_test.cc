@@ -121,14 +121,14 @@ TEST(Joplin, IntersectionsRepeatAcrossYears) {
   EXPECT_LT(cv::norm(offset), 3.0);
 }
 
-const std::string kTruth = std::string(SURVEY_SOURCE_DIR) + "/tests/data/joplin_roads.geojson";
-
 eval::EvaluationReport ScoreYear(const std::string& path, const testing::TempDir& dir) {
   const Year& y = ExtractYearOnce(path);
-  const std::string pred = dir.Path(std::filesystem::path(path).stem().string() + ".geojson");
-  std::ofstream(pred) << NetworkToGeoJson(y.result.network, y.image.georef);
-  const eval::EvaluationOptions options;  // 8 m, 3 m, APLS 50 m / 4 m
-  eval::EvaluationReport r = eval::EvaluateFiles({pred, kTruth, ""}, options);
+  // 8 m, 3 m, APLS 50 m / 4 m
+  eval::EvaluationReport r = testing::ScoreNetwork(y.result.network,
+                                                   y.image.georef,
+                                                   testing::JoplinRoadsPath(),
+                                                   dir,
+                                                   std::filesystem::path(path).stem().string());
   // The junction points are written in the network's order: match indices
   // refer to its intersections.
   EXPECT_EQ(r.junctions.pred_count, static_cast<int>(y.result.network.intersections.size()));

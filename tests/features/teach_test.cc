@@ -64,9 +64,7 @@ struct ShiftedScene {
                                ExtractResult* r) const {
     NetworkExtractor extractor(model, options);
     extractor.Extract(image, gsd_m, r);
-    const std::string pred = dir.Path("pred.geojson");
-    std::ofstream(pred) << NetworkToGeoJson(r->network, image.georef);
-    return eval::EvaluateFiles({pred, truth, ""}, eval::EvaluationOptions{});
+    return testing::ScoreNetwork(r->network, image.georef, truth, dir, "pred");
   }
 };
 
@@ -193,18 +191,13 @@ TEST(Teach, BundledModelOnJoplin2011) {
   std::printf("Joplin 2011: %s\n", r.teach.Summary().c_str());
   ASSERT_TRUE(r.teach.applied) << r.teach.warning;
   testing::TempDir dir;
-  const std::string pred = dir.Path("taught.geojson");
-  std::ofstream(pred) << NetworkToGeoJson(r.network, image.georef);
-  const eval::EvaluationReport e = eval::EvaluateFiles(
-      {pred, std::string(SURVEY_SOURCE_DIR) + "/tests/data/joplin_roads.geojson", ""},
-      eval::EvaluationOptions{});
+  const eval::EvaluationReport e =
+      testing::ScoreNetwork(r.network, image.georef, testing::JoplinRoadsPath(), dir, "taught");
   testing::PrintEvaluation("Joplin 2011, bundled model taught", e);
   // Measured 2026-12-25 (tools/loro.sh): 20/28/27, F1 0.727, completeness
   // 0.746, correctness 0.732, APLS 0.365 (untaught F1 0.754). Floors under.
-  EXPECT_GE(e.junctions.f1, 0.67);
-  EXPECT_GE(e.centrelines.completeness, 0.70);
-  EXPECT_GE(e.centrelines.correctness, 0.68);
-  EXPECT_GE(e.apls.apls, 0.30);
+  testing::ExpectFloors(e,
+                        {/*f1=*/0.67, /*completeness=*/0.70, /*correctness=*/0.68, /*apls=*/0.30});
 }
 
 }  // namespace

@@ -51,14 +51,14 @@ TEST(Vegas, ExtractedNetworkAgainstSpaceNetCentrelines) {
   const ExtractResult r = testing::ExtractWithDefaultModel(image_path, &image);
 
   testing::TempDir dir;
-  const std::string pred = dir.Path("vegas_features.geojson");
-  std::ofstream(pred) << NetworkToGeoJson(r.network, image.georef);
   const std::string arterial = dir.Path("vegas_arterial.geojson");
   WriteArterialTruth(truth_path, arterial);
 
-  const eval::EvaluationOptions options;  // 8 m, 3 m, APLS 50 m / 4 m
-  const eval::EvaluationReport all = eval::EvaluateFiles({pred, truth_path, ""}, options);
-  const eval::EvaluationReport art = eval::EvaluateFiles({pred, arterial, ""}, options);
+  // 8 m, 3 m, APLS 50 m / 4 m
+  const eval::EvaluationReport all =
+      testing::ScoreNetwork(r.network, image.georef, truth_path, dir, "vegas_features");
+  const eval::EvaluationReport art =
+      testing::ScoreNetwork(r.network, image.georef, arterial, dir, "vegas_features");
   testing::PrintEvaluation("vegas, all 38 SpaceNet lines", all);
   testing::PrintEvaluation("vegas, arterial only", art);
   ASSERT_EQ(all.truth_lines, 38);

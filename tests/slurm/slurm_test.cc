@@ -28,13 +28,9 @@
 #include "ingest/ingest_support.h"
 #include "test_support.h"
 
-namespace survey {
+namespace survey::testing {
 namespace {
 
-using testing::RunSurvey;
-using testing::Slurp;
-using testing::StoreContent;
-using Result = testing::CliResult;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
@@ -186,11 +182,11 @@ TEST(SlurmArray, ReadmeRecipeOnALocalSlurmMergesToTheSingleMachineStore) {
             std::string::npos)
       << "README.md does not show " << script << " as it is";
 
-  testing::TempDir tmp;
-  const std::string image = testing::SynthScene(tmp, "scene", 600, 500);
-  const std::string model = testing::TrainSynthModel(tmp, "scene");
+  TempDir tmp;
+  const std::string image = SynthScene(tmp, "scene", 600, 500);
+  const std::string model = TrainSynthModel(tmp, "scene");
   const std::string options = "--tile-size 256 --model " + model + " " + image;
-  Result r = RunSurvey(
+  CliResult r = RunSurvey(
       "ingest --quiet --db " + tmp.Path("single.gpkg") + " --survey s --date 2011-06-01 " + options,
       tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -236,4 +232,4 @@ TEST(SlurmArray, ReadmeRecipeOnALocalSlurmMergesToTheSingleMachineStore) {
 }
 
 }  // namespace
-}  // namespace survey
+}  // namespace survey::testing

@@ -12,18 +12,11 @@
 #include "survey/features/extract.h"
 #include "survey/sim/scene.h"
 
+#include "../../tests/sim_support.h"
+
 namespace {
 
 using namespace survey;
-
-classify::TrainingImage FromEpoch(const sim::Epoch& e, double gsd_m) {
-  classify::TrainingImage ti;
-  ti.image = sim::ImageOfEpoch(e, gsd_m);
-  ti.gsd_m = gsd_m;
-  ti.labels = e.labels;
-  ti.source = e.name;
-  return ti;
-}
 
 struct Fixture {
   raster::Image frame;
@@ -35,12 +28,12 @@ struct Fixture {
     o.years = 1;
     for (uint64_t seed : {201, 202, 203}) {
       o.seed = seed;
-      training.push_back(FromEpoch(sim::GenerateScene(o).epochs[0], o.gsd_m));
+      training.push_back(testing::TrainingImageFromEpoch(sim::GenerateScene(o).epochs[0], o.gsd_m));
     }
     model = classify::Train(training, classify::TrainOptions{});
     o.seed = 200;
     const sim::Epoch e = sim::GenerateScene(o).epochs[0];
-    frame = FromEpoch(e, o.gsd_m).image;
+    frame = testing::TrainingImageFromEpoch(e, o.gsd_m).image;
     const cv::Rect crop(0, 0, 1024, 768);
     frame.colour = frame.colour(crop).clone();
     frame.valid = frame.valid(crop).clone();

@@ -18,6 +18,7 @@
 #include "survey/nav/matcher.h"
 
 #include "../../tests/nav/nav_support.h"
+#include "../../tests/sim_support.h"
 
 namespace {
 
@@ -43,12 +44,7 @@ struct Fixture {
     std::vector<classify::TrainingImage> training;
     for (uint64_t seed : {201, 202, 203}) {
       o.seed = seed;
-      const sim::Epoch e = sim::GenerateScene(o).epochs[0];
-      classify::TrainingImage ti;
-      ti.image = sim::ImageOfEpoch(e, o.gsd_m);
-      ti.gsd_m = o.gsd_m;
-      ti.labels = e.labels;
-      training.push_back(std::move(ti));
+      training.push_back(testing::TrainingImageFromEpoch(sim::GenerateScene(o).epochs[0], o.gsd_m));
     }
     model = classify::Train(training, classify::TrainOptions{});
     o.seed = 200;
