@@ -132,7 +132,7 @@ int RunDiff(const DiffCommandOptions& given) {
 
   const diff::SurveyData from = diff::LoadSurvey(from_store, o.from_survey);
   const diff::SurveyData to = diff::LoadSurvey(to_store, o.to_survey);
-  const auto counts = [](const diff::SurveyData& d) {
+  const auto survey_counts = [](const diff::SurveyData& d) {
     return StrCat(d.survey.name,
                   " (",
                   d.intersections.size(),
@@ -142,7 +142,7 @@ int RunDiff(const DiffCommandOptions& given) {
                   d.tiles_done,
                   " tiles)");
   };
-  note(StrCat("from ", counts(from), ", to ", counts(to)));
+  note(StrCat("from ", survey_counts(from), ", to ", survey_counts(to)));
   for (const diff::SurveyData* s : {&from, &to}) {
     if (s->survey.status != store::SurveyStatus::kComplete || s->tiles_failed > 0) {
       note(StrCat("survey ",
