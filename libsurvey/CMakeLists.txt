@@ -59,10 +59,14 @@ function(survey_add_module name)
                           SQLite::SQLite3 Threads::Threads $<BUILD_INTERFACE:survey_warnings>)
     target_include_directories(${target} SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
   endif()
-  if(SURVEY_SANITIZE AND scope STREQUAL "PUBLIC")
-    # A sanitized static library needs the sanitizer runtimes in whatever
-    # links it, the installed package's consumers too.
-    target_link_options(${target} INTERFACE -fsanitize=address,undefined)
+  if(SURVEY_SANITIZE)
+    # Whatever links a sanitized module (the installed package's consumers
+    # too) needs the sanitizer runtimes and must compile the headers the same
+    # way: Eigen allocates differently under __SANITIZE_ADDRESS__, so a
+    # consumer compiled without it frees the library's matrices wrongly.
+    # (Inside this build add_compile_options/add_link_options do it.)
+    target_compile_options(${target} INTERFACE $<INSTALL_INTERFACE:-fsanitize=address,undefined>)
+    target_link_options(${target} INTERFACE $<INSTALL_INTERFACE:-fsanitize=address,undefined>)
   endif()
   install(DIRECTORY "${module_dir}" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/survey"
           FILES_MATCHING PATTERN "*.h")
