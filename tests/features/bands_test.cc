@@ -74,7 +74,7 @@ TEST(Bands, ChicagoSpotPanGivesFreewaysAndGrid) {
       dir,
       "chicago",
       options);
-  testing::PrintEvaluation("Chicago SPOT street grid (15 m buffer, 20 m junctions)", e);
+  testing::PrintEvaluation("Chicago SPOT street grid", e, options);
   // Measured 2026-12-25: completeness 0.067 (1.1 of 16.8 km), no grid
   // junction found: the grid is not given (issue 14's target missed).
   EXPECT_GE(e.centrelines.completeness, 0.05);
@@ -178,7 +178,7 @@ TEST(Bands, NaipYearsGiveTheSectionLineRoad) {
     ASSERT_EQ(image.layout, raster::BandLayout::kRgbNir);
     const eval::EvaluationReport e =
         testing::ScoreNetwork(r.network, image.georef, truth, dir, date, options);
-    testing::PrintEvaluation(std::string("NAIP ") + date, e);
+    testing::PrintEvaluation(std::string("NAIP ") + date, e, options);
     EXPECT_GE(e.centrelines.completeness, floor) << date;
     EXPECT_GE(e.centrelines.correctness, 0.12) << date;
     EXPECT_LE(r.network.intersections.size(), 20u) << date << ": there is no junction";

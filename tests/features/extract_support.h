@@ -70,12 +70,15 @@ inline void ExpectFloors(const eval::EvaluationReport& r, const HeadlineFloors& 
   EXPECT_GE(r.apls.apls, floors.apls);
 }
 
-// One line of an evaluation's headline figures, prefixed by `what`.
-inline void PrintEvaluation(const std::string& what, const eval::EvaluationReport& r) {
+// One line of an evaluation's headline figures, prefixed by `what`; the radii
+// printed are those of `options`, the ones the report was scored with.
+inline void PrintEvaluation(const std::string& what,
+                            const eval::EvaluationReport& r,
+                            const eval::EvaluationOptions& options = {}) {
   std::printf(
       "%s: junctions %d truth, %d extracted, %d matched (P %.3f R %.3f F1 %.3f, same branch "
-      "count %.3f, median error %.1f m) at 8 m; centrelines %.0f m truth, %.0f m extracted: "
-      "completeness %.3f correctness %.3f quality %.3f at 3 m; APLS %.3f (gt->prop %.3f, "
+      "count %.3f, median error %.1f m) at %g m; centrelines %.0f m truth, %.0f m extracted: "
+      "completeness %.3f correctness %.3f quality %.3f at %g m; APLS %.3f (gt->prop %.3f, "
       "prop->gt %.3f)\n",
       what.c_str(),
       r.junctions.truth_count,
@@ -86,11 +89,13 @@ inline void PrintEvaluation(const std::string& what, const eval::EvaluationRepor
       r.junctions.f1,
       r.junctions.branch_count_agreement,
       r.junctions.median_position_error_m,
+      options.junctions.radius_m,
       r.centrelines.truth_length_m,
       r.centrelines.pred_length_m,
       r.centrelines.completeness,
       r.centrelines.correctness,
       r.centrelines.quality,
+      options.centrelines.buffer_m,
       r.apls.apls,
       r.apls.gt_to_prop.score,
       r.apls.prop_to_gt.score);
