@@ -225,6 +225,20 @@ void AddTeachOptions(CLI::App* sub, features::TeachOptions* o) {
                 "from its road-shaped components (confident road) and the pixels far from them "
                 "(not road), then classify again; falls back to the model with a warning when "
                 "too little road is road-shaped or the re-estimation is refused");
+  // Before --teach-rounds: CLI11 runs the callbacks in this order, so an
+  // explicit --teach-rounds still wins over the preset.
+  sub->add_flag_callback(
+      "--teach-retrain",
+      [o] {
+        o->enabled = true;
+        o->retrain = true;
+        o->rounds = features::TeachOptions::kRetrainRounds;
+      },
+      "Self-training by structure (implies --teach; features/teach.h): each round's confident "
+      "road comes from the most road-shaped class but greenery and water, the model is "
+      "retrained from it (weak labels), and the model whose road class is most road-shaped is "
+      "kept (4 rounds unless --teach-rounds); for a model whose road class took another "
+      "material (lawns, soil); falls back with a warning when no round improves on the model");
   sub->add_option("--teach-rounds", o->rounds, "Classify-filter-re-estimate rounds [1, 5]")
       ->capture_default_str();
   sub->add_option("--teach-far-m",

@@ -7,7 +7,8 @@
 # extract` runs on the region without and with --adapt, and `survey eval`
 # scores it (junction P/R/F1 within 8 m, completeness/correctness within 3 m,
 # APLS). The in-region row is the bundled model (trained with the region).
-# Also --teach (structure as a teacher, features/teach.h) on both models, and
+# Also --teach (structure as a teacher, features/teach.h) and --teach-retrain
+# (self-training by structure, the same header) on both models, and
 # weak labels: `survey train --centrelines` from the region's truth roads
 # with the model trained without the region as the prior (it labels the
 # other classes).
@@ -94,6 +95,8 @@ for year in 2009 2011; do
   done
   row "Joplin $year, bundled --teach" "$img" "$joplin_truth" --teach
   row "Joplin $year, without Joplin --teach" "$img" "$joplin_truth" -m "$work/no_joplin.yml" --teach
+  row "Joplin $year, bundled --teach-retrain" "$img" "$joplin_truth" --teach-retrain
+  row "Joplin $year, without Joplin --teach-retrain" "$img" "$joplin_truth" -m "$work/no_joplin.yml" --teach-retrain
   weak "$work/weak_joplin_$year.yml" "$img" "$joplin_truth" "$work/no_joplin.yml"
   row "Joplin $year, weak labels (truth centrelines)" "$img" "$joplin_truth" -m "$work/weak_joplin_$year.yml"
 done
@@ -108,5 +111,7 @@ for n in envelope match; do
 done
 row "Vegas, bundled --teach" "$vegas" "$vegas_truth" --teach
 row "Vegas, without Vegas --teach" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml" --teach
+row "Vegas, bundled --teach-retrain" "$vegas" "$vegas_truth" --teach-retrain
+row "Vegas, without Vegas --teach-retrain" "$vegas" "$vegas_truth" -m "$work/no_vegas.yml" --teach-retrain
 weak "$work/weak_vegas.yml" "$vegas" "$vegas_truth" "$work/no_vegas.yml"
 row "Vegas, weak labels (truth centrelines)" "$vegas" "$vegas_truth" -m "$work/weak_vegas.yml"

@@ -42,7 +42,7 @@ struct ShiftedScene {
   double gsd_m = 0.0;
   std::string truth;  // truth centrelines
 
-  explicit ShiftedScene(uint64_t seed) {
+  explicit ShiftedScene(uint64_t seed, bool shift = true) {
     sim::SceneOptions o;
     o.seed = seed;
     o.years = 1;
@@ -52,6 +52,7 @@ struct ShiftedScene {
     truth = dir.Path("scene/" + scene.epochs[0].name + "_roads.geojson");
     image = sim::ImageOfEpoch(scene.epochs[0], gsd_m);
     labels = scene.epochs[0].labels;
+    if (!shift) return;
     std::vector<cv::Mat> bgr;
     cv::split(image.colour, bgr);
     bgr[0].convertTo(bgr[0], CV_8U, 0.6, 50.0);
@@ -102,21 +103,97 @@ TEST(Teach, RecoversRoadsUnderAColourShift) {
 }
 
 TEST(Teach, TooLittleRoadShapedRoadFallsBackToTheModel) {
-  // A uniform image: no road-shaped component, the model is kept.
+  // A uniform image: no road-shaped component, the model is kept (by the
+  // bounded EM teacher and by self-training).
   raster::Image image;
   image.colour = cv::Mat(256, 256, CV_8UC3, cv::Scalar(90, 90, 90));
   image.layout = raster::BandLayout::kRgb;
-  TeachOptions options;
-  options.enabled = true;
-  TeachReport report;
+  for (bool retrain : {false, true}) {
+    TeachOptions options;
+    options.enabled = true;
+    options.retrain = retrain;
+    TeachReport report;
+    const classify::Model& model = testing::ModelOfSeeds101To103();
+    const classify::Model out =
+        TeachFromStructure(model, image, 0.5, roads::FilterOptions{}, options, &report);
+    EXPECT_FALSE(report.applied);
+    EXPECT_EQ(report.self_trained, retrain);
+    EXPECT_NE(report.warning.find("too little road-shaped road"), std::string::npos)
+        << report.warning;
+    ASSERT_EQ(out.classes.size(), model.classes.size());
+    EXPECT_EQ(out.classes[0].mean, model.classes[0].mean);
+  }
+}
+
+// Self-training (TeachOptions::retrain). The shared synthetic model with
+// its road and background classes swapped is a model whose road class took
+// another material (as the model trained without Joplin calls Joplin 2009's
+// lawns road and its streets background): the roads are its background, and
+// the bounded EM cannot move them; self-training seeds from the most
+// road-shaped class and retrains.
+classify::Model WithRoadAndBackgroundSwapped(const classify::Model& model) {
+  classify::Model swapped = model;
+  for (classify::ClassModel& c : swapped.classes) {
+    if (c.code == classify::kRoad) {
+      c.code = classify::kBackground;
+    } else if (c.code == classify::kBackground) {
+      c.code = classify::kRoad;
+    }
+  }
+  return swapped;
+}
+
+TEST(Teach, SelfTrainingRecoversRoadsOfASwappedModel) {
+  const ShiftedScene scene(31, /*shift=*/false);
+  const classify::Model model = WithRoadAndBackgroundSwapped(testing::ModelOfSeeds101To103());
+  ExtractResult r;
+  const eval::EvaluationReport before = scene.Score(model, ExtractOptions{}, &r);
+  const double iou_before = RoadIou(r.labels, scene.labels);
+  ExtractOptions em;
+  em.teach.enabled = true;
+  const eval::EvaluationReport taught = scene.Score(model, em, &r);
+  std::printf("bounded EM teacher: %s\n", r.teach.Summary().c_str());
+  ExtractOptions self = em;
+  self.teach.retrain = true;
+  self.teach.rounds = TeachOptions::kRetrainRounds;
+  const eval::EvaluationReport after = scene.Score(model, self, &r);
+  const double iou_after = RoadIou(r.labels, scene.labels);
+  std::printf("%s\n", r.teach.Summary().c_str());
+  testing::PrintEvaluation("swapped model", before);
+  testing::PrintEvaluation("swapped model, bounded EM teacher", taught);
+  testing::PrintEvaluation("swapped model, self-trained", after);
+  std::printf("road IoU %.3f -> %.3f\n", iou_before, iou_after);
+  ASSERT_TRUE(r.teach.applied) << r.teach.warning;
+  EXPECT_TRUE(r.teach.self_trained);
+  EXPECT_GE(r.teach.kept_round, 1);
+  ASSERT_FALSE(r.teach.rounds.empty());
+  EXPECT_EQ(r.teach.rounds[0].seed_class, classify::kBackground);
+  // Measured 2026-12-25: junction F1 0.000 -> 0.982 (the bounded EM
+  // teacher refuses: 0.000), road IoU 0.008 -> 0.909; round 1 seeds from
+  // background, the model after it is kept. Floors a little under.
+  EXPECT_LT(F1(before), 0.2);
+  EXPECT_GE(F1(after), 0.9);
+  EXPECT_GE(iou_after, 0.85);
+}
+
+TEST(Teach, SelfTrainingUnderAColourShift) {
+  const ShiftedScene scene(31);
   const classify::Model& model = testing::ModelOfSeeds101To103();
-  const classify::Model out =
-      TeachFromStructure(model, image, 0.5, roads::FilterOptions{}, options, &report);
-  EXPECT_FALSE(report.applied);
-  EXPECT_NE(report.warning.find("too little road-shaped road"), std::string::npos)
-      << report.warning;
-  ASSERT_EQ(out.classes.size(), model.classes.size());
-  EXPECT_EQ(out.classes[0].mean, model.classes[0].mean);
+  ExtractResult r;
+  const eval::EvaluationReport before = scene.Score(model, ExtractOptions{}, &r);
+  ExtractOptions self;
+  self.teach.enabled = true;
+  self.teach.retrain = true;
+  self.teach.rounds = TeachOptions::kRetrainRounds;
+  const eval::EvaluationReport after = scene.Score(model, self, &r);
+  std::printf("%s\n", r.teach.Summary().c_str());
+  testing::PrintEvaluation("shifted scene", before);
+  testing::PrintEvaluation("shifted scene, self-trained", after);
+  ASSERT_TRUE(r.teach.applied) << r.teach.warning;
+  // Measured 2026-12-25: junction F1 0.326 -> 0.704 (the bounded EM
+  // teacher: 0.684). Floors a little under.
+  EXPECT_GE(F1(after), F1(before) + 0.3);
+  EXPECT_GE(F1(after), 0.64);
 }
 
 TEST(Teach, OptionsAreChecked) {
@@ -128,6 +205,9 @@ TEST(Teach, OptionsAreChecked) {
   EXPECT_THROW(o.Check(), OptionError);
   o = TeachOptions();
   o.far_m = 0.0;
+  EXPECT_THROW(o.Check(), OptionError);
+  o = TeachOptions();
+  o.retrain_samples = 10;
   EXPECT_THROW(o.Check(), OptionError);
   o = TeachOptions();
   EXPECT_NO_THROW(o.Check());

@@ -16,6 +16,10 @@ void WeakLabelOptions::Check() const {
   if (!(far_m > 0.0 && far_m <= 1000.0)) {
     throw OptionError(StrCat("far distance must be in (0, 1000] m, got ", far_m));
   }
+  if (max_samples_per_class < 1000 || max_samples_per_class > 100000000) {
+    throw OptionError(
+        StrCat("weak-label samples per class must be in [1000, 1e8], got ", max_samples_per_class));
+  }
 }
 
 cv::Mat WeakLabelsFromCentrelines(const std::string& path,
@@ -79,6 +83,7 @@ Model TrainFromWeakLabels(const Model& prior,
   for (ClassCode c : kClasses)
     train.components = std::max(train.components, prior.ComponentCount(c));
   train.components = std::min(train.components, 4);
+  train.max_samples_per_class = options.max_samples_per_class;
   Model model = Train(labelled, train, report);
   model.training_sources.push_back(
       "weak labels: road from the centrelines, the other classes from the prior model of:");

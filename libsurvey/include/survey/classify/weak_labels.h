@@ -15,6 +15,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,10 @@ struct WeakLabelOptions {
   // Pixels farther than this from every road pixel are not road. (0, 1000]
   // 15 m measured best of 8, 15 and 25 on Joplin 2009 (README).
   double far_m = 15.0;
+  // Training samples per class (TrainOptions::max_samples_per_class); the
+  // structure teacher's retraining (features/teach.h) takes fewer, for
+  // cost. [1000, 10^8]
+  int64_t max_samples_per_class = 200000;
 
   void Check() const;  // throws OptionError naming the option
 };

@@ -23,6 +23,23 @@
 // confident road (min_road_fraction of the valid pixels) or the adaptation
 // refuses (its safeguards: collapse, merge, non-convergence).
 //
+// Self-training (TeachOptions::retrain, `--teach-retrain`), for a model
+// whose road class has taken the wrong material (the model trained without
+// Joplin calls Joplin 2009's dry lawns road and its streets background):
+// each round's confident road is the road-shaped components of whichever
+// class other than greenery and water is most road-shaped (the largest
+// share of its pixels in components passing step 2's tests), and step 4 is
+// a weak-label training (classify/weak_labels.h: road from the confident
+// road, the far pixels' classes the current model's most likely among the
+// others, retrain_samples per class) instead of the bounded EM, so the road
+// class can move to another material altogether. The model returned is the
+// one, of the given model and each round's, whose own road class is most
+// road-shaped (the same share, with at least min_road_fraction of the
+// pixels road-shaped; one more classification after the last round):
+// rounds that make the road class less road-like are not kept, and when no
+// round beats the given model it is returned with a warning. README
+// "Adaptation to new imagery" has the measurements.
+//
 // It runs in features, the layer that may see both the classifier and the
 // road filter (README "The layer rule"). It is a per-image stage of the
 // extractor (ExtractOptions::teach), off by default (README "Adaptation to
@@ -36,6 +53,7 @@
 #include <vector>
 
 #include "survey/classify/adapt.h"
+#include "survey/classify/classes.h"
 #include "survey/classify/model.h"
 #include "survey/raster/raster.h"
 #include "survey/roads/filter.h"
@@ -60,6 +78,12 @@ struct TeachOptions {
   // bounds are wider than --adapt's (the road class may have to move far
   // from what the prior called road).
   classify::AdaptOptions adapt = DefaultAdapt();
+  // Self-training (above): seed from the most road-shaped class, retrain,
+  // keep the most road-shaped round.
+  bool retrain = false;
+  // Samples per class of each retraining. [1000, 10^8]
+  int64_t retrain_samples = 10000;
+  static constexpr int kRetrainRounds = 4;  // `--teach-retrain`'s default
 
   static classify::AdaptOptions DefaultAdapt() {
     classify::AdaptOptions a;
@@ -75,12 +99,21 @@ struct TeachRound {
   int64_t not_road_px = 0;
   int components = 0;                 // confident road components
   double road_fraction_before = 0.0;  // road class share of the valid pixels
-  classify::AdaptReport adaptation;
+  classify::AdaptReport adaptation;   // the EM's (not with retrain)
+  // Retrain: the class the confident road came from, and the share of the
+  // road class's pixels that are road-shaped under the round's model.
+  classify::ClassCode seed_class = classify::kRoad;
+  double road_shape_share = 0.0;
 };
 
 struct TeachReport {
   bool applied = false;  // false: the prior is returned (warning says why)
   std::vector<TeachRound> rounds;
+  // Retrain: the model kept, 0 the given one, k the one after round k; and
+  // the road-shaped share of the last round's model (scored after it).
+  bool self_trained = false;  // TeachOptions::retrain
+  int kept_round = 0;
+  double last_road_shape_share = 0.0;
   std::string warning;  // one line, empty when applied
   void WriteJson(JsonWriter* json) const;
   std::string Summary() const;  // one line
@@ -93,6 +126,15 @@ cv::Mat ConfidentRoad(const roads::FilterResult& filter,
                       double gsd_m,
                       const TeachOptions& options,
                       int* components = nullptr);
+
+// The road-shaped components of class `code` of `labels` (classes.h
+// codes): `code` filtered as the road class and tested as ConfidentRoad.
+cv::Mat RoadShapedOfClass(const cv::Mat& labels,
+                          classify::ClassCode code,
+                          double gsd_m,
+                          const roads::FilterOptions& filter,
+                          const TeachOptions& options,
+                          int* components = nullptr);
 
 // Steps 1-4 for options.rounds rounds on `image` (at the GSD the extractor
 // classifies at). Deterministic. Throws as classify::ImageClassifier.
