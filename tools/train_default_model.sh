@@ -3,8 +3,13 @@
 # from the committed labels in libsurvey/models/labels/ (see its README) over the
 # real imagery in ../shared/data (or $SURVEY_DATA_DIR), then prints the held-out
 # accuracy. Not run in CI. Usage, from anywhere:
-#   bash tools/train_default_model.sh [path/to/survey] [rgb|gray|gray_coarse|rgbn|all]
+#   bash tools/train_default_model.sh [path/to/survey] [rgb|gray|gray_coarse|rgbn|all|radiometry]
 # (default all). Rebuild afterwards: the models are compiled into libsurvey.
+# Training records each training image's radiometry in the model (per band
+# quantiles, classify/radiometry.h: what --normalise brings an image to);
+# `radiometry` records it into the committed models without retraining
+# (`survey train --radiometry-of`, classes unchanged), from the same images
+# each model was trained on (pan synthesised as below).
 # The gray models train on pan synthesised from colour imagery
 # (libsurvey/models/labels/drawing/pan.py, Rec. 601 luma), written to a
 # temporary directory; it needs GDAL's Python bindings (/usr/bin/python3).
@@ -13,8 +18,8 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 survey="${1:-build/tools/survey}"
 which="${2:-all}"
-case "$which" in rgb | gray | gray_coarse | rgbn | all) ;; *)
-  echo "unknown model '$which' (rgb, gray, gray_coarse, rgbn or all)" >&2
+case "$which" in rgb | gray | gray_coarse | rgbn | all | radiometry) ;; *)
+  echo "unknown model '$which' (rgb, gray, gray_coarse, rgbn, all or radiometry)" >&2
   exit 2
   ;;
 esac
@@ -98,6 +103,34 @@ if want gray_coarse; then
     -i "$data/chicago_spot/chicago_spot_nad27_utm16n.tif" \
     --vector-labels "$labels/chicago_spot_south.geojson" \
     -o libsurvey/models/default_gray_coarse.yaml
+fi
+
+# The committed models' training radiometry, classes unchanged (2026-12-25:
+# rgb's block so recorded reproduces the committed quantiles; gray,
+# gray_coarse and rgbn recorded the first time). The images are those each
+# model was trained on, read as training reads them.
+if [[ "$which" == radiometry ]]; then
+  record() {
+    local model="libsurvey/models/default_$1.yaml"
+    shift
+    "$survey" train -q --radiometry-of "$model" "$@" -o "$tmp/radiometry.yaml"
+    mv "$tmp/radiometry.yaml" "$model"
+    echo "recorded the radiometry of $(( $# / 2 )) images into $model"
+  }
+  record rgb -i "$j09" -i "$j11" -i "$pr" -i "$vegas"
+  for img in "$j09" "$j11" "$pr" "$vegas"; do
+    "$py" "$drawing/pan.py" "$img" "$tmp/$(basename "${img%.tif}")_pan.tif"
+  done
+  record gray -i "$tmp/joplin_2009_utm15n_pan.tif" -i "$tmp/joplin_2011_utm15n_pan.tif" \
+    -i "$tmp/pr_2017_pre_utm19n_pan.tif" -i "$tmp/vegas_img0_rgb_pan.tif"
+  for d in 20090818 20120731 20160816; do
+    "$py" "$drawing/pan.py" "${naip}$d.tif" "$tmp/naip_$d.tif"
+  done
+  gdalwarp -q -tr 10 10 -r average "$tmp/naip_20120731.tif" "$tmp/naip10_20120731.tif"
+  record gray_coarse -i "$tmp/naip_20090818.tif" -i "$tmp/naip_20160816.tif" \
+    -i "$tmp/naip10_20120731.tif" -i "$data/chicago_spot/chicago_spot_nad27_utm16n.tif"
+  record rgbn -i "${naip}20090818.tif" -i "${naip}20120731.tif" -i "${naip}20160816.tif"
+  exit 0
 fi
 
 # Held-out road accuracy (areas and protocol as tests/classify/default_model_test.cc).

@@ -164,11 +164,15 @@ TEST(Radiometry, ModelRecordsItAndOlderModelsLoad) {
       }
     }
   }
-  // The bundled RGB model has it (recorded by `survey train
-  // --radiometry-of`, its four training images); the others predate it and
-  // load with nothing recorded.
+  // Every bundled model has it (recorded by `survey train --radiometry-of`,
+  // tools/train_default_model.sh radiometry): the images each was trained
+  // on, in its bands.
   EXPECT_EQ(DefaultModel(raster::BandLayout::kRgb).radiometry.images.size(), 4u);
-  EXPECT_TRUE(DefaultModel(raster::BandLayout::kRgbNir).radiometry.empty());
+  EXPECT_EQ(DefaultModel(raster::BandLayout::kGray, 0.5).radiometry.images.size(), 4u);
+  EXPECT_EQ(DefaultModel(raster::BandLayout::kGray, 10.0).radiometry.images.size(), 4u);
+  EXPECT_EQ(DefaultModel(raster::BandLayout::kRgbNir).radiometry.images.size(), 3u);
+  EXPECT_EQ(DefaultModel(raster::BandLayout::kGray, 0.5).radiometry.images[0].quantiles.size(), 1u);
+  EXPECT_EQ(DefaultModel(raster::BandLayout::kRgbNir).radiometry.images[0].quantiles.size(), 4u);
   // Recorded at other levels (a later version): left out, the model loads.
   std::ifstream in(path);
   const std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <ogr_spatialref.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <vector>
@@ -43,6 +44,29 @@ TEST(CliDefaultModel, ExtractAndClassifyWithoutModel) {
   r = RunSurvey("extract --help", tmp);
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("default_rgb.yaml"), std::string::npos) << "help names the default";
+}
+
+// Every bundled model records its training images' radiometry
+// (tools/train_default_model.sh radiometry), so `--normalise envelope` runs
+// on pan (fine and coarse gray models) and NAIP (rgbn) as on RGB: a
+// transform is measured and printed, no "records no training radiometry"
+// warning.
+TEST(CliDefaultModel, NormaliseEnvelopeOnEveryBandLayout) {
+  const char* images[] = {"atlanta/atlanta_pan_utm16n.tif",
+                          "chicago_spot/chicago_spot_nad27_utm16n.tif",
+                          "naip_nd/naip_nd_20200831.tif"};
+  for (const char* name : images) {
+    SURVEY_REQUIRE_DATA(image, name);
+    testing::TempDir tmp;
+    const Result r =
+        RunSurvey("extract " + image + " --normalise envelope -o " + tmp.Path("out.geojson"), tmp);
+    ASSERT_EQ(r.exit_code, 0) << name << ": " << r.err;
+    std::printf("%s: %s\n", name, r.err.substr(0, r.err.find('\n')).c_str());
+    EXPECT_NE(r.err.find("radiometric normalisation (envelope)"), std::string::npos)
+        << name << ": " << r.err;
+    EXPECT_EQ(r.err.find("records no training radiometry"), std::string::npos)
+        << name << ": " << r.err;
+  }
 }
 
 TEST(CliDefaultModel, ExtractFindsRoadsOnRealImagery) {
