@@ -2,7 +2,8 @@
 // new imagery"): a model trained as the bundled one but without Joplin's
 // labels, run on the Joplin 2011 mosaic with --adapt, scored against the
 // hand-drawn streets; and on Joplin 2009, where that model calls the lawns
-// road, the adaptation's safeguard refuses the collapse with a warning.
+// road, the adaptation's safeguard refuses the collapse with a warning and
+// self-training by structure (--teach-retrain) recovers the streets.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -73,6 +74,17 @@ TEST(LeaveOneRegionOut, JoplinWithoutJoplinAdapted) {
   EXPECT_EQ(taught_err.find("warning"), std::string::npos) << taught_err;
   const auto [refused, refused_err] = f1(j09, "--teach");
   EXPECT_NE(refused_err.find("untaught model"), std::string::npos) << refused_err;
+  // Self-training by structure (--teach-retrain, features/teach.h): the
+  // seed comes from the most road-shaped class (Joplin 2009's streets are
+  // this model's background). Measured 2026-12-25: Joplin 2009 0.043 ->
+  // 0.723 (in-region bundled model 0.654), Joplin 2011 0.724; floors under.
+  const auto [self09, self09_err] = f1(j09, "--teach-retrain");
+  const auto [self11, self11_err] = f1(j11, "--teach-retrain");
+  std::printf("without Joplin --teach-retrain: Joplin 2009 F1 %.3f, 2011 %.3f\n", self09, self11);
+  EXPECT_GE(self09, 0.62);
+  EXPECT_GE(self11, 0.65);
+  EXPECT_EQ(self09_err.find("warning"), std::string::npos) << self09_err;
+  EXPECT_EQ(self11_err.find("warning"), std::string::npos) << self11_err;
   r = RunSurvey("train -q -i " + j09 + " --centrelines " + truth + " --prior-model " +
                     tmp.Path("no_joplin.yml") + " -o " + tmp.Path("weak.yml"),
                 tmp);
