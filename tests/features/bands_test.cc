@@ -185,6 +185,33 @@ TEST(Bands, NaipYearsGiveTheSectionLineRoad) {
   }
 }
 
+// The rgbn model's training radiometry (three NAIP years) and `--normalise
+// envelope`: the three training years lie inside it (identity), the
+// held-out 2020 does not (its NIR IQR is wider than any training year's).
+TEST(Bands, NaipHeldOutYearNormalisedToTheTrainingYears) {
+  SURVEY_REQUIRE_DATA(path, "naip_nd/naip_nd_20200831.tif");
+  const std::string truth = std::string(SURVEY_SOURCE_DIR) + "/tests/data/naip_nd_roads.geojson";
+  testing::TempDir dir;
+  eval::EvaluationOptions options;
+  options.centrelines.buffer_m = 10.0;
+  options.apls.snap_m = 10.0;
+  raster::Image image;
+  classify::RadiometricTransform t;
+  const ExtractResult r = testing::ExtractWithDefaultModel(
+      path, &image, std::nullopt, classify::NormaliseMode::kEnvelope, &t);
+  std::printf("NAIP 2020: %s\n", t.Summary().c_str());
+  ASSERT_TRUE(t.applied) << t.note;
+  const eval::EvaluationReport e =
+      testing::ScoreNetwork(r.network, image.georef, truth, dir, "naip2020_envelope", options);
+  testing::PrintEvaluation("NAIP 2020, --normalise envelope", e);
+  // Measured 2026-12-25: NIR x0.665 +56 (IQR 136.2 -> 90.6), red, green and
+  // blue medians up 5-10 levels; completeness 0.361 -> 0.488, correctness
+  // 0.463 -> 0.800 (10 m buffer). Floors a little under.
+  EXPECT_GE(e.centrelines.completeness, 0.44);
+  EXPECT_GE(e.centrelines.correctness, 0.70);
+  EXPECT_LE(r.network.intersections.size(), 20u);
+}
+
 TEST(Bands, AdelaideFieldsGiveNoIntersections) {
   SURVEY_REQUIRE_DATA(path, "adelaide/adelaide_fields_wgs84.tif");
   raster::Image image;

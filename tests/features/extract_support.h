@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "survey/classify/default_model.h"
+#include "survey/classify/radiometry.h"
 #include "survey/eval/evaluate.h"
 #include "survey/features/extract.h"
 #include "survey/raster/raster.h"
@@ -22,17 +23,27 @@ namespace survey::testing {
 // Reads all of `path`, extracts with default options at its geodesic GSD
 // with the bundled model of its band layout and GSD (or, with `as_layout`,
 // mapped to that layout first: raster::MapToLayout); the image read is left
-// in `image` when given.
+// in `image` when given. With `normalise`, the image is first brought to
+// the model's training radiometry (classify/radiometry.h, as `survey
+// extract --normalise`), the transform left in `transform` when given.
 inline features::ExtractResult ExtractWithDefaultModel(
     const std::string& path,
     raster::Image* image = nullptr,
-    std::optional<raster::BandLayout> as_layout = std::nullopt) {
+    std::optional<raster::BandLayout> as_layout = std::nullopt,
+    classify::NormaliseMode normalise = classify::NormaliseMode::kOff,
+    classify::RadiometricTransform* transform = nullptr) {
   raster::RasterReader reader(path);
   raster::Image read = reader.ReadAll();
   if (as_layout) raster::MapToLayout(&read, *as_layout);
   const double gsd = read.georef.GsdMetres(read.colour.cols, read.colour.rows);
-  features::NetworkExtractor extractor(classify::DefaultModel(read.layout, gsd, path),
-                                       features::ExtractOptions{});
+  const classify::Model& model = classify::DefaultModel(read.layout, gsd, path);
+  if (normalise != classify::NormaliseMode::kOff) {
+    classify::NormaliseOptions o;
+    o.mode = normalise;
+    const classify::RadiometricTransform t = classify::NormaliseToModel(model, &read, o, path);
+    if (transform) *transform = t;
+  }
+  features::NetworkExtractor extractor(model, features::ExtractOptions{});
   features::ExtractResult r;
   extractor.Extract(read, gsd, &r);
   if (image) *image = std::move(read);
