@@ -76,6 +76,8 @@ void WriteOptionsJson(const ExtractOptions& o, JsonWriter* json) {
     w.Key("far_m").Double(t.far_m).Key("min_road_fraction").Double(t.min_road_fraction);
     w.Key("relevance").Double(t.adapt.relevance).Key("max_shift").Double(t.adapt.max_shift);
     w.Key("samples").Int(t.adapt.max_samples);
+    // Only with self-training, so the bounded EM teacher's record is as it was.
+    if (t.retrain) w.Key("retrain").Bool(true).Key("retrain_samples").Int(t.retrain_samples);
     w.EndObject();
   }
   w.Key("junction_merge_widths").Double(o.junction_merge_widths);
