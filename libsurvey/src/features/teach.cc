@@ -160,6 +160,7 @@ classify::Model SelfTrain(const classify::Model& model,
   weak.max_samples_per_class = options.retrain_samples;
   classify::Model current = model, best = model;
   double best_share = -1.0;
+  std::vector<double> given_fraction;  // per kClasses, under the given model
   cv::Mat labels;
   for (int round = 0; round <= options.rounds; ++round) {
     classify::ImageClassifier(current).Classify(image, gsd_m, &labels);
@@ -188,8 +189,22 @@ classify::Model SelfTrain(const classify::Model& model,
         tr.components = components;
       }
     }
-    // The model classified here is a candidate (the given one at round 0).
-    if (static_cast<double>(road_shaped_road) >= min_px && road_share > best_share) {
+    // The model classified here is a candidate (the given one at round 0),
+    // unless a class the given model found (min_class_mass of the pixels)
+    // has collapsed under half that (the adaptation's safeguard).
+    std::vector<double> fraction;
+    for (classify::ClassCode code : classify::kClasses) {
+      const int64_t px = cv::countNonZero(labels == code);
+      fraction.push_back(valid > 0 ? static_cast<double>(px) / static_cast<double>(valid) : 0.0);
+    }
+    if (round == 0) given_fraction = fraction;
+    bool collapsed = false;
+    for (size_t c = 0; c < fraction.size(); ++c) {
+      collapsed |= given_fraction[c] >= options.adapt.min_class_mass &&
+                   fraction[c] < 0.5 * options.adapt.min_class_mass;
+    }
+    if (collapsed) ++rep->collapsed_rounds;
+    if (!collapsed && static_cast<double>(road_shaped_road) >= min_px && road_share > best_share) {
       best_share = road_share;
       best = current;
       rep->kept_round = round;
@@ -300,6 +315,7 @@ void TeachReport::WriteJson(JsonWriter* json) const {
   json->BeginObject();
   json->Key("applied").Bool(applied).Key("warning").String(warning);
   json->Key("self_trained").Bool(self_trained).Key("kept_round").Int(kept_round);
+  json->Key("collapsed_rounds").Int(collapsed_rounds);
   json->Key("last_road_shape_share").Double(last_road_shape_share, 4);
   json->Key("rounds").BeginArray();
   for (const TeachRound& r : rounds) {
@@ -356,9 +372,10 @@ std::string TeachReport::Summary() const {
     char buf[120];
     std::snprintf(buf,
                   sizeof(buf),
-                  "; last model's road %.1f%% road-shaped; kept the model of round %d",
+                  "; last model's road %.1f%% road-shaped; kept the model of round %d%s",
                   100.0 * last_road_shape_share,
-                  kept_round);
+                  kept_round,
+                  collapsed_rounds > 0 ? " (some rounds collapsed a class)" : "");
     s += buf;
   }
   if (!warning.empty()) s += " (" + warning + ")";

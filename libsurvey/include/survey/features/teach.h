@@ -35,7 +35,9 @@
 // class can move to another material altogether. The model returned is the
 // one, of the given model and each round's, whose own road class is most
 // road-shaped (the same share, with at least min_road_fraction of the
-// pixels road-shaped; one more classification after the last round):
+// pixels road-shaped, and no class the given model found collapsed as
+// adapt.min_class_mass defines it; one more classification after the last
+// round):
 // rounds that make the road class less road-like are not kept, and when no
 // round beats the given model it is returned with a warning. README
 // "Adaptation to new imagery" has the measurements.
@@ -113,6 +115,9 @@ struct TeachReport {
   // the road-shaped share of the last round's model (scored after it).
   bool self_trained = false;  // TeachOptions::retrain
   int kept_round = 0;
+  // Retrain: models not kept because a class the given model found (at
+  // least adapt.min_class_mass of the pixels) fell under half that.
+  int collapsed_rounds = 0;
   double last_road_shape_share = 0.0;
   std::string warning;  // one line, empty when applied
   void WriteJson(JsonWriter* json) const;
