@@ -68,6 +68,25 @@ void AddMatcherExtraOptions(CLI::App* sub, nav::MatcherOptions* m) {
   sub->add_option(
          "--store-gsd-m", m->store_gsd_m, "Adaptive gate: the store's GSD (0: its surveys')")
       ->capture_default_str();
+  sub->add_flag("--consensus-candidates,!--no-consensus-candidates",
+                m->consensus_candidates,
+                "Pattern thread: intersections failing only the descriptor gates (n_b within "
+                "one, azimuths within --consensus-angle-deg) match when --consensus-min-pairs "
+                "agree on one transform")
+      ->capture_default_str();
+  sub->add_option("--consensus-angle-deg",
+                  m->consensus_angle_deg,
+                  "Mean branch difference bound of a consensus candidate")
+      ->capture_default_str();
+  sub->add_option("--one-intersection-max-gate-m",
+                  m->one_intersection_max_gate_m,
+                  "One-intersection fixes only while the position gate's radius is at most this "
+                  "(0: always)")
+      ->capture_default_str();
+  sub->add_option("--consensus-min-pairs",
+                  m->consensus_min_pairs,
+                  "Pairs a consensus-candidate pattern needs (3-16)")
+      ->capture_default_str();
 }
 
 // The flags navigate and fly share: the store, the outputs, the navigator.

@@ -351,19 +351,30 @@ TEST(Matcher, AMirroredPatternIsRejected) {
   EXPECT_EQ(control.Match(f, {0.0, 0.0}, Cov(50.0)).status, MatchStatus::kFix);
 }
 
-TEST(Matcher, ARepeatedGridWithinTheSearchRegionIsAmbiguous) {
-  // Identical X junctions every 40 m; the frame sees a 2x2 block of them.
+// Identical X junctions every 40 m, and a frame seeing a 2x2 block of them
+// (shifted by (2, 1) m).
+std::vector<MapX> XGrid() {
   std::vector<MapX> grid;
   for (int i = -5; i <= 5; ++i)
     for (int j = -5; j <= 5; ++j) grid.push_back({{40.0 * i, 40.0 * j}, {0, 90, 180, 270}});
-  MapStore ms;
-  const store::Store& s = ms.Write(grid);
+  return grid;
+}
+
+GroundFeatures GridBlock() {
   GroundFeatures f;
   for (const auto& p : {Eigen::Vector2d(0, 0),
                         Eigen::Vector2d(40, 0),
                         Eigen::Vector2d(0, 40),
                         Eigen::Vector2d(40, 40)})
     f.intersections.push_back(Seen({p, {0, 90, 180, 270}}, 0.0, {2.0, 1.0}));
+  return f;
+}
+
+TEST(Matcher, ARepeatedGridWithinTheSearchRegionIsAmbiguous) {
+  // Identical X junctions every 40 m; the frame sees a 2x2 block of them.
+  MapStore ms;
+  const store::Store& s = ms.Write(XGrid());
+  GroundFeatures f = GridBlock();
   // A filter unsure by 30 m, gates opened to 100 m: the block fits at 9
   // places (each one grid step away): ambiguous, no fix.
   MatcherOptions wide;
@@ -381,6 +392,122 @@ TEST(Matcher, ARepeatedGridWithinTheSearchRegionIsAmbiguous) {
   const MatchResult ok = m2.Match(f, {0.0, 0.0}, Cov(3.0));
   ASSERT_EQ(ok.status, MatchStatus::kFix) << ok.reason;
   EXPECT_LT((ok.fix.position_ne_m - Eigen::Vector2d(2.0, 1.0)).norm(), 1e-3);
+}
+
+// The frame's intersections as another year's extraction repeats them: the
+// positions, but branch azimuths 8 deg off each (alternating signs) and the
+// first intersection (an X) seen as a T.
+GroundFeatures LooselyRepeated(const std::vector<MapX>& map, const Eigen::Vector2d& t) {
+  GroundFeatures f;
+  f.gsd_m = 0.45;
+  for (const MapX& x : map) f.intersections.push_back(Seen(x, 0.5, t));
+  f = TurnedBranches(f, 8.0);
+  GroundIntersection& x = f.intersections[0];
+  x.branch_azimuths_deg.pop_back();
+  x.angle_gaps_deg.pop_back();
+  x.branch_widths_m.pop_back();
+  return f;
+}
+
+TEST(Matcher, ThreeIntersectionsAgreeingOnOneTransformOutweighTheirDescriptors) {
+  MapStore ms;
+  const store::Store& s = ms.Write(Town());
+  const Eigen::Vector2d t(2.0, -3.0);
+  const GroundFeatures f = LooselyRepeated(Town(), t);
+  // The descriptor gates (paper and adaptive) leave nothing.
+  for (const bool adaptive : {false, true}) {
+    MatcherOptions o;
+    o.adaptive_angle_gate = adaptive;
+    Matcher m(s, Ned(), o);
+    const MatchResult r = m.Match(f, {0.0, 0.0}, Cov(4.0), 1.0);
+    EXPECT_EQ(r.status, MatchStatus::kNoCandidates) << adaptive << " " << r.reason;
+  }
+  MatcherOptions o;
+  o.consensus_candidates = true;
+  Matcher m(s, Ned(), o);
+  const MatchResult r = m.Match(f, {0.0, 0.0}, Cov(4.0), 1.0);
+  ASSERT_EQ(r.status, MatchStatus::kFix) << r.reason;
+  EXPECT_EQ(r.thread, MatchThread::kPattern);
+  EXPECT_EQ(r.matched, 6);
+  EXPECT_LT((r.fix.position_ne_m - t).norm(), 0.1);
+  EXPECT_FALSE(r.fix.has_heading);  // loose positions: no heading measured
+  // Two loose pairs are no consensus.
+  GroundFeatures two = f;
+  two.intersections.resize(2);
+  EXPECT_NE(m.Match(two, {0.0, 0.0}, Cov(4.0), 1.0).status, MatchStatus::kFix);
+  // Three are, unless consensus_min_pairs asks for more.
+  GroundFeatures three = f;
+  three.intersections.resize(3);
+  EXPECT_EQ(m.Match(three, {0.0, 0.0}, Cov(4.0), 1.0).status, MatchStatus::kFix);
+  MatcherOptions four = o;
+  four.consensus_min_pairs = 4;
+  Matcher m4(s, Ned(), four);
+  EXPECT_NE(m4.Match(three, {0.0, 0.0}, Cov(4.0), 1.0).status, MatchStatus::kFix);
+  // Branches 20 deg off are beyond consensus_angle_deg (15).
+  const GroundFeatures far_off = TurnedBranches(f, 12.0);
+  EXPECT_NE(m.Match(far_off, {0.0, 0.0}, Cov(4.0), 1.0).status, MatchStatus::kFix);
+  // Outside the position gate: nothing, as without the option.
+  GroundFeatures shifted = f;
+  for (auto& g : shifted.intersections) g.position_ne_m += Eigen::Vector2d(12.0, 0.0);
+  EXPECT_EQ(m.Match(shifted, {0.0, 0.0}, Cov(20.0), 1.0).status, MatchStatus::kNoCandidates);
+}
+
+TEST(Matcher, ConsensusCandidatesKeepThePolygonAndAmbiguityRules) {
+  MatcherOptions o;
+  o.consensus_candidates = true;
+  // A 2x2 block of a grid of identical X junctions every 40 m, branches 8
+  // deg off: within a 100 m gate the block fits at 9 places.
+  MapStore ms;
+  const store::Store& s = ms.Write(XGrid());
+  GroundFeatures f = GridBlock();
+  f = TurnedBranches(f, 8.0);
+  MatcherOptions wide = o;
+  wide.max_distance_m = 100.0;
+  Matcher m1(s, Ned(), wide);
+  const MatchResult r = m1.Match(f, {0.0, 0.0}, Cov(30.0));
+  EXPECT_EQ(r.status, MatchStatus::kAmbiguous) << r.reason;
+  // A confident filter: the one place.
+  Matcher m2(s, Ned(), o);
+  const MatchResult ok = m2.Match(f, {0.0, 0.0}, Cov(3.0));
+  ASSERT_EQ(ok.status, MatchStatus::kFix) << ok.reason;
+  EXPECT_LT((ok.fix.position_ne_m - Eigen::Vector2d(2.0, 1.0)).norm(), 1e-3);
+  // A mirrored scalene quadrilateral of X junctions, branches 8 deg off, so
+  // every pair is a loose one: no fix.
+  const std::vector<Eigen::Vector2d> pts = {{0, 0}, {50, 15}, {35, 80}, {-30, 45}};
+  std::vector<MapX> mirrored;
+  for (const auto& p : pts) mirrored.push_back({{p.x(), 20.0 - p.y()}, {0, 90, 180, 270}});
+  MapStore ms2;
+  wide.max_distance_m = 200.0;
+  Matcher m3(ms2.Write(mirrored), Ned(), wide);
+  GroundFeatures g;
+  for (const auto& p : pts) g.intersections.push_back(Seen({p, {0, 90, 180, 270}}, 0.0, {0, 0}));
+  g = TurnedBranches(g, 8.0);
+  const MatchResult mr = m3.Match(g, {0.0, 0.0}, Cov(50.0));
+  EXPECT_NE(mr.status, MatchStatus::kFix) << mr.reason;
+  // Three detections, two of them 20 m apart and off by 0.8 m across their
+  // side: the pair's own fit misses the third by 4.8 m, so it is kept as an
+  // association of its own whose camera point (150 m away) differs; it is a
+  // subset of the best one, the same match, not a rival.
+  const std::vector<MapX> tri = {
+      {{0, 0}, {0, 90, 180, 270}}, {{20, 0}, {0, 90, 270}}, {{0, 60}, {0, 90, 180}}};
+  MapStore ms4;
+  Matcher m5(ms4.Write(tri), Ned(), o);
+  GroundFeatures h;
+  for (const MapX& x : tri) h.intersections.push_back(Seen(x, 0.0, {0, 0}));
+  h = TurnedBranches(h, 8.0);
+  h.intersections[0].position_ne_m += Eigen::Vector2d(0.0, 0.8);
+  h.intersections[1].position_ne_m += Eigen::Vector2d(0.0, -0.8);
+  h.camera_ground_ne_m = {-150.0, 0.0};
+  const MatchResult sub = m5.Match(h, {0.0, 0.0}, Cov(4.0));
+  ASSERT_EQ(sub.status, MatchStatus::kFix) << sub.reason;
+  EXPECT_EQ(sub.matched, 3);
+  // A map 5 km away: nothing.
+  std::vector<MapX> elsewhere = Town();
+  for (MapX& x : elsewhere) x.ne += Eigen::Vector2d(5000.0, 0.0);
+  MapStore ms3;
+  Matcher m4(ms3.Write(elsewhere), Ned(), o);
+  EXPECT_EQ(m4.Match(LooselyRepeated(Town(), {1.0, 1.0}), {0.0, 0.0}, Cov(5.0), 1.0).status,
+            MatchStatus::kNoCandidates);
 }
 
 TEST(Matcher, AStraightRoadConstrainsOnlyAcrossTrack) {
@@ -517,6 +644,18 @@ TEST(Matcher, OneIntersectionIsConfirmedByItsRoads) {
     for (auto& p : road.centreline_ne_m) p = c + turn * (p - c);
   const MatchResult b = matcher.Match(bent, {0.0, 0.0}, Cov(3.0));
   EXPECT_NE(b.status, MatchStatus::kFix) << ToString(b.thread) << " " << b.fix.dof;
+  // A filter unsure by 15 m (the gate raised to 60 m, as replay does for
+  // its start): with one_intersection_max_gate_m 20 the 45 m gate is too
+  // wide for one intersection; a confident filter still gets its fix.
+  MatcherOptions narrow;
+  narrow.max_distance_m = 60.0;
+  Matcher wide_gate(s, Ned(), narrow);
+  EXPECT_EQ(wide_gate.Match(f, {0.0, 0.0}, Cov(15.0)).thread, MatchThread::kIntersectionSpline);
+  narrow.one_intersection_max_gate_m = 20.0;
+  Matcher limited(s, Ned(), narrow);
+  const MatchResult w = limited.Match(f, {0.0, 0.0}, Cov(15.0));
+  EXPECT_NE(w.thread, MatchThread::kIntersectionSpline) << w.reason;
+  EXPECT_EQ(limited.Match(f, {0.0, 0.0}, Cov(3.0)).thread, MatchThread::kIntersectionSpline);
 }
 
 TEST(Matcher, AFrameOverAnotherAreaGivesNoFix) {
@@ -580,6 +719,12 @@ TEST(Matcher, RejectsBadOptions) {
   EXPECT_THROW(Matcher(s, Ned(), o), OptionError);
   o = MatcherOptions{};
   o.search_sigma = -1.0;
+  EXPECT_THROW(Matcher(s, Ned(), o), OptionError);
+  o = MatcherOptions{};
+  o.consensus_min_pairs = 2;
+  EXPECT_THROW(Matcher(s, Ned(), o), OptionError);
+  o = MatcherOptions{};
+  o.consensus_angle_deg = 0.0;
   EXPECT_THROW(Matcher(s, Ned(), o), OptionError);
   EXPECT_STREQ(ToString(MatchStatus::kAmbiguous), "ambiguous");
   EXPECT_STREQ(ToString(MatchThread::kIntersectionSpline), "intersection_spline");

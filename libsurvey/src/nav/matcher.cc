@@ -153,6 +153,12 @@ void MatcherOptions::Check() const {
   in(centreline_sigma_px, 0.0, 10.0, true, "centreline_sigma_px");
   in(branch_window_m, 0.0, 200.0, true, "branch_window_m");
   if (store_gsd_m != 0.0) in(store_gsd_m, 0.01, 100.0, false, "store_gsd_m");
+  in(consensus_angle_deg, 0.0, 180.0, true, "consensus_angle_deg");
+  in(one_intersection_max_gate_m, 0.0, 5000.0, false, "one_intersection_max_gate_m");
+  if (consensus_min_pairs < 3 || consensus_min_pairs > 16) {
+    throw OptionError(
+        StrCat("matcher consensus_min_pairs must be in [3, 16], got ", consensus_min_pairs));
+  }
   if (spline_min_sections < 1 || spline_min_sections > 8) {
     throw OptionError(
         StrCat("matcher spline_min_sections must be in [1, 8], got ", spline_min_sections));
@@ -241,6 +247,25 @@ struct Matcher::Impl {
     return options.adaptive_angle_gate && mean_abs < 45.0 && n <= 8 &&
            AngleGateQ(mi, n, *mean_signed_deg, *spread_deg) <= kChi2_99[n - 1];
   }
+  // A loose candidate (consensus_candidates): in the position gate, n_b
+  // equal or one apart, the mean branch difference (over the fewer
+  // branches, the other's best subset) < consensus_angle_deg.
+  bool IsLooseCandidate(const GroundIntersection& g, const MapIntersection& mi) const {
+    const int nm = static_cast<int>(mi.azimuths_deg.size()), ng = g.n_branches();
+    if (std::abs(nm - ng) > 1 || ng == 0 || nm == 0 || !InGate(mi.ne - g.position_ne_m))
+      return false;
+    const std::vector<double>& more = nm > ng ? mi.azimuths_deg : g.branch_azimuths_deg;
+    const std::vector<double>& fewer = nm > ng ? g.branch_azimuths_deg : mi.azimuths_deg;
+    double best = 1e300;
+    for (size_t drop = 0; drop < (nm == ng ? 1 : more.size()); ++drop) {
+      std::vector<double> subset = more;
+      if (nm != ng) subset.erase(subset.begin() + static_cast<std::ptrdiff_t>(drop));
+      double mean_abs = 0, mean_signed = 0, spread = 0;
+      if (AzimuthAgreement(fewer, subset, &mean_abs, &mean_signed, &spread))
+        best = std::min(best, mean_abs);
+    }
+    return best < options.consensus_angle_deg;
+  }
   // Why the frame's intersections have no candidate, for the log: how many
   // have a map intersection in the position gate, how many of those with
   // their n_b, and the least mean branch difference among them.
@@ -276,6 +301,12 @@ struct Matcher::Impl {
   double RoadRms(const std::vector<Eigen::Vector2d>& pts, const Rigid& x, double* inside) const;
 
   MatchResult Pattern(const GroundFeatures& f, bool* ambiguous);
+  // The pattern thread's associations over these candidates per frame
+  // intersection; a fix needs a best association of min_pairs pairs.
+  MatchResult Associate(const GroundFeatures& f,
+                        const std::vector<std::vector<int>>& cand,
+                        int min_pairs,
+                        bool* ambiguous);
   // False with `why` set when no candidate is confirmed.
   bool OneIntersection(
       const GroundFeatures& f, int index, MatchResult* out, bool* ambiguous, std::string* why);
@@ -406,30 +437,61 @@ void Matcher::Impl::FixFromPoints(const std::vector<Eigen::Vector2d>& src,
 }
 
 MatchResult Matcher::Impl::Pattern(const GroundFeatures& f, bool* ambiguous) {
-  MatchResult out;
-  out.thread = MatchThread::kPattern;
   *ambiguous = false;
   const int nf = static_cast<int>(f.intersections.size());
-  // Candidates per frame intersection (eq. 5-6).
-  struct Pair {
-    int frame, map;
-  };
-  std::vector<Pair> pairs;
-  std::vector<std::vector<int>> cand(nf);
+  // Candidates per frame intersection (eq. 5-6); with consensus_candidates
+  // also the loose ones (the position gate and n_b within one).
+  std::vector<std::vector<int>> cand(nf), loose(nf);
+  bool any = false, any_loose = false;
   for (int i = 0; i < nf; ++i) {
     const GroundIntersection& g = f.intersections[i];
     for (int m = 0; m < static_cast<int>(intersections.size()); ++m) {
       double mean_signed = 0, spread = 0;
-      if (!IsCandidate(g, intersections[m], &mean_signed, &spread)) continue;
-      cand[i].push_back(m);
-      pairs.push_back({i, m});
+      if (IsCandidate(g, intersections[m], &mean_signed, &spread)) {
+        cand[i].push_back(m);
+        loose[i].push_back(m);
+        any = true;
+      } else if (options.consensus_candidates && IsLooseCandidate(g, intersections[m])) {
+        loose[i].push_back(m);
+        any_loose = true;
+      }
     }
   }
-  if (pairs.empty()) {
+  MatchResult out;
+  out.thread = MatchThread::kPattern;
+  if (!any && !any_loose) {
     out.status = MatchStatus::kNoCandidates;
     out.reason = "no map intersection within the gates (" + GateDiagnosis(f) + ")";
     return out;
   }
+  if (any) {
+    out = Associate(f, cand, 2, ambiguous);
+    if (out.status == MatchStatus::kFix || *ambiguous || !any_loose) return out;
+  } else {
+    out.reason = "no map intersection within the gates (" + GateDiagnosis(f) + ")";
+  }
+  // The descriptor gates found no pattern: geometric consensus of
+  // consensus_min_pairs loose candidates may.
+  MatchResult c = Associate(f, loose, options.consensus_min_pairs, ambiguous);
+  if (c.status == MatchStatus::kFix || *ambiguous) return c;
+  out.status = any ? out.status : MatchStatus::kNoCandidates;
+  out.reason += " | consensus: " + c.reason;
+  return out;
+}
+
+MatchResult Matcher::Impl::Associate(const GroundFeatures& f,
+                                     const std::vector<std::vector<int>>& cand,
+                                     int min_pairs,
+                                     bool* ambiguous) {
+  MatchResult out;
+  out.thread = MatchThread::kPattern;
+  const int nf = static_cast<int>(f.intersections.size());
+  struct Pair {
+    int frame, map;
+  };
+  std::vector<Pair> pairs;
+  for (int i = 0; i < nf; ++i)
+    for (int m : cand[i]) pairs.push_back({i, m});
   const double tol = options.pattern_distance_m;
   // Hypotheses from two pairs; associations by their pair sets.
   struct Association {
@@ -541,12 +603,29 @@ MatchResult Matcher::Impl::Pattern(const GroundFeatures& f, bool* ambiguous) {
         (kept[k].pairs.size() == kept[best].pairs.size() && kept[k].rms < kept[best].rms))
       best = k;
   }
+  if (static_cast<int>(kept[best].pairs.size()) < min_pairs) {
+    out.status = MatchStatus::kInconsistent;
+    out.reason = StrCat(
+        "the best association has ", kept[best].pairs.size(), " pairs, ", min_pairs, " needed");
+    return out;
+  }
   // Rivals: associations of at least half the best's pairs (and two) that
   // put the camera elsewhere. A pair of coincidences beside a pattern of ten
-  // is not a rival; a grid shifted by one block (half the pairs) is.
+  // is not a rival; a grid shifted by one block (half the pairs) is. In the
+  // consensus search (min_pairs > 2) a subset of the best's pairs is the
+  // same association fitted to fewer points, not a rival.
+  auto subset_of_best = [&](const Association& k) {
+    for (const Pair& p : k.pairs) {
+      bool in = false;
+      for (const Pair& q : kept[best].pairs) in = in || (p.frame == q.frame && p.map == q.map);
+      if (!in) return false;
+    }
+    return true;
+  };
   for (size_t k = 0; k < kept.size(); ++k) {
     if (k != best && 2 * kept[k].pairs.size() >= kept[best].pairs.size() &&
-        (kept[k].camera_fix - kept[best].camera_fix).norm() > tol) {
+        (kept[k].camera_fix - kept[best].camera_fix).norm() > tol &&
+        !(min_pairs > 2 && subset_of_best(kept[k]))) {
       *ambiguous = true;
       out.status = MatchStatus::kAmbiguous;
       out.reason = StrCat(kept.size(),
@@ -582,6 +661,11 @@ MatchResult Matcher::Impl::Pattern(const GroundFeatures& f, bool* ambiguous) {
     out.pairs.push_back({src.back(), dst.back(), intersections[s.map].id});
   }
   FixFromPoints(src, dst, a.x, f.camera_ground_ne_m, &out.fix);
+  // Loose candidates' positions carry the two extractions' offsets (1-3 m
+  // on Joplin), which over a few tens of metres turn the rotation by
+  // degrees: a consensus fix measures no heading (its position's
+  // covariance keeps the rotation's lever).
+  if (min_pairs > 2) out.fix.has_heading = false;
   out.status = MatchStatus::kFix;
   out.matched = static_cast<int>(a.pairs.size());
   return out;
@@ -590,6 +674,12 @@ MatchResult Matcher::Impl::Pattern(const GroundFeatures& f, bool* ambiguous) {
 bool Matcher::Impl::OneIntersection(
     const GroundFeatures& f, int index, MatchResult* out, bool* ambiguous, std::string* why) {
   const GroundIntersection& g = f.intersections[index];
+  if (options.one_intersection_max_gate_m > 0.0 &&
+      gate_radius_m > options.one_intersection_max_gate_m) {
+    *why = StrCat(
+        "the position gate (", gate_radius_m, " m) is wider than one_intersection_max_gate_m");
+    return false;
+  }
   // The roads leaving it, long enough to confirm.
   std::vector<const GroundRoad*> attached;
   for (const GroundRoad& r : f.roads) {

@@ -57,9 +57,29 @@
 //                        angle pattern_distance_m subtends on the shorter
 //                        adjacent side (eq. 7); signed angles reject a
 //                        mirrored pattern, per-vertex comparison a permuted
-//                        one. If no association of >= 2 pairs holds, each
-//                        intersection is tried as in kIntersectionSpline.
-//   kIntersectionSpline  one intersection: each candidate gives a transform
+//                        one. With consensus_candidates, when this gives
+//                        neither a fix nor an ambiguity, the same search
+//                        runs again over loose candidates too (a map
+//                        intersection in the position gate whose n_b is
+//                        equal or one apart and whose mean absolute branch
+//                        difference, over the fewer branches at the best
+//                        subset of the other's, is < consensus_angle_deg:
+//                        extraction repeats positions between years better
+//                        than branch counts and azimuths), and the best
+//                        association must then hold consensus_min_pairs
+//                        (>= 3) pairs; the polygon tests and the ambiguity
+//                        rule below are the same (rivals of two pairs
+//                        count; a subset of the best's pairs, the same
+//                        match fitted to fewer points, is no rival). Such
+//                        a fix measures no heading: the two years' 1-3 m
+//                        offsets turn a rotation fitted over a few tens of
+//                        metres by degrees (on Joplin it made the heading
+//                        1.4 deg wrong at a sigma of 0.27). If no
+//                        association holds, each intersection is tried as
+//                        in kIntersectionSpline.
+//   kIntersectionSpline  one intersection (with one_intersection_max_gate_m
+//                        > 0, only while the gate radius is at most it):
+//                        each candidate gives a transform
 //                        (translation of the intersection, rotation = the
 //                        mean signed branch azimuth difference); it is
 //                        confirmed when the roads leaving the intersection
@@ -182,7 +202,19 @@ struct MatcherOptions {
   double min_confirm_length_m = 15.0;  // roads confirming one intersection
   double cache_margin_m = 200.0;       // cached region beyond the needed one, >= 0
   int spline_min_sections = 2;         // road sections that must agree on a spline fix, [1, 8]
-  void Check() const;                  // throws OptionError naming the option
+  // Pattern thread: when the descriptor gates give no pattern, candidates
+  // in the position gate whose n_b differs by at most one and whose mean
+  // branch difference is below consensus_angle_deg form associations too;
+  // a fix needs consensus_min_pairs of them under one rigid transform
+  // (header).
+  bool consensus_candidates = false;
+  double consensus_angle_deg = 15.0;  // (0, 180]
+  int consensus_min_pairs = 3;        // [3, 16]
+  // kIntersectionSpline only while the position gate's radius is at most
+  // this (0: always): one intersection and its roads cannot tell a map
+  // intersection from its neighbours in a wide gate (header).
+  double one_intersection_max_gate_m = 0.0;
+  void Check() const;  // throws OptionError naming the option
 };
 
 enum class MatchThread { kNone, kPattern, kIntersectionSpline, kSpline };
