@@ -73,9 +73,12 @@ TEST(NavigateJoplin, FlightOverTwentyElevenAgainstTheTwoThousandNineStore) {
               false_fixes,
               unaided);
   EXPECT_EQ(false_fixes, 0.0);
-  EXPECT_GE(fixes, 15.0);  // measured 19 (2026-12-21, branch nav)
-  EXPECT_LT(rmse, 25.0);
-  EXPECT_LT(max_error, 50.0);
+  // Measured 2026-12-25 (lane rule, branch navjoplin): 24 fixes, RMSE 18.68
+  // m, max 38.44 m (2026-12-21: 19, 22.3, 43.0). The 70 degree camera
+  // gave 27 fixes, 7 false here (README "Navigation").
+  EXPECT_GE(fixes, 20.0);
+  EXPECT_LT(rmse, 22.0);
+  EXPECT_LT(max_error, 45.0);
   EXPECT_GT(unaided, 2.0 * max_error);
 }
 
