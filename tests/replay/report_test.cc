@@ -131,8 +131,8 @@ TEST(FlightReport, ScoresFromTheFirstFixAndCountsFalseFixes) {
   const auto column = [&](const std::string& name) {
     return std::find(header.begin(), header.end(), name) - header.begin();
   };
-  EXPECT_EQ(header.size(), 50u);
-  EXPECT_EQ(header.back(), "update_ms");
+  EXPECT_EQ(header.size(), 72u);
+  EXPECT_EQ(header.back(), "sigma_bg_z_mradps");
   const std::vector<std::string> row1 = Fields(nav[2]);
   ASSERT_EQ(row1.size(), header.size()) << nav[2];
   EXPECT_EQ(row1[column("frame")], "1");

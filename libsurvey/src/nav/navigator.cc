@@ -67,6 +67,7 @@ EstimateRow Row(const ErrorStateEkf& ekf) {
   if (heading < 0.0) heading += 360.0;
   row.heading_deg = heading;
   row.heading_sigma_deg = std::sqrt(std::max(0.0, p(kErrTheta + 2, kErrTheta + 2))) * kDegPerRad;
+  row.sigma = p.diagonal().cwiseMax(0.0).cwiseSqrt();
   return row;
 }
 

@@ -61,7 +61,11 @@ FlightReport::FlightReport(const flight::Recording& recording)
           "matched,thread,outcome,reason,fix_dof,fix_n_m,fix_e_m,fix_nis,fix_error_m,fix_repeats,"
           "heading_update,velocity_update,velocity_nis,registration_dof,registration_pairs,"
           "registration_error_m,registration_truth_nis,extraction_ms,projection_ms,query_ms,"
-          "matching_ms,registration_ms,update_ms\n";
+          "matching_ms,registration_ms,update_ms,est_vn_mps,est_ve_mps,sigma_vn_mps,sigma_ve_mps,"
+          "err_vn_mps,err_ve_mps,err_tilt_n_mrad,err_tilt_e_mrad,sigma_tilt_n_mrad,"
+          "sigma_tilt_e_mrad,est_ba_x_mps2,est_ba_y_mps2,est_ba_z_mps2,sigma_ba_x_mps2,"
+          "sigma_ba_y_mps2,sigma_ba_z_mps2,est_bg_x_mradps,est_bg_y_mradps,est_bg_z_mradps,"
+          "sigma_bg_x_mradps,sigma_bg_y_mradps,sigma_bg_z_mradps\n";
   matches_ << "frame,t_s,map_id,frame_n_m,frame_e_m,map_n_m,map_e_m,distance_m,"
               "heading_correction_deg\n";
 }
@@ -169,7 +173,31 @@ FrameScore FlightReport::Add(size_t frame_number, const nav::FrameLog& log) {
   }
   csv << Fmt(log.times.extraction_ms, 3) << "," << Fmt(log.times.projection_ms, 3) << ","
       << Fmt(log.times.query_ms, 3) << "," << Fmt(log.times.matching_ms, 3) << ","
-      << Fmt(log.times.registration_ms, 3) << "," << Fmt(log.times.update_ms, 3) << "\n";
+      << Fmt(log.times.registration_ms, 3) << "," << Fmt(log.times.update_ms, 3) << ",";
+  // The filter's velocity, attitude and biases with their 1-sigma, and the
+  // velocity and tilt errors against the truth (error state of nav/filter.h:
+  // truth = estimate + dx), for the diagnosis of drift between fixes.
+  const nav::NominalState& s = log.aided.state;
+  const nav::Vector15d& sg = log.aided.sigma;
+  csv << Fmt(s.velocity_ned_mps.x()) << "," << Fmt(s.velocity_ned_mps.y()) << ","
+      << Fmt(sg(nav::kErrV)) << "," << Fmt(sg(nav::kErrV + 1)) << ",";
+  if (truth != nullptr) {
+    nav::NominalState t = s;
+    t.position_ned_m = truth->position_ned_m;
+    t.velocity_ned_mps = truth->velocity_ned_mps;
+    t.ned_from_body = truth->ned_from_body;
+    const nav::Vector15d dx = nav::ErrorState(s, t);
+    csv << Fmt(dx(nav::kErrV)) << "," << Fmt(dx(nav::kErrV + 1)) << ","
+        << Fmt(1e3 * dx(nav::kErrTheta)) << "," << Fmt(1e3 * dx(nav::kErrTheta + 1)) << ",";
+  } else {
+    csv << ",,,,";
+  }
+  csv << Fmt(1e3 * sg(nav::kErrTheta)) << "," << Fmt(1e3 * sg(nav::kErrTheta + 1));
+  for (int i = 0; i < 3; ++i) csv << "," << Fmt(s.accel_bias_mps2(i), 6);
+  for (int i = 0; i < 3; ++i) csv << "," << Fmt(sg(nav::kErrBa + i), 6);
+  for (int i = 0; i < 3; ++i) csv << "," << Fmt(1e3 * s.gyro_bias_radps(i));
+  for (int i = 0; i < 3; ++i) csv << "," << Fmt(1e3 * sg(nav::kErrBg + i));
+  csv << "\n";
   extraction_.values.push_back(log.times.extraction_ms);
   projection_.values.push_back(log.times.projection_ms);
   query_.values.push_back(log.times.query_ms);

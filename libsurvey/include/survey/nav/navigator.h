@@ -152,6 +152,7 @@ struct EstimateRow {
   Eigen::Vector3d position_sigma_m = Eigen::Vector3d::Zero();  // N, E, D
   double heading_deg = 0.0;                                    // [0, 360)
   double heading_sigma_deg = 0.0;
+  Vector15d sigma = Vector15d::Zero();  // 1-sigma of every error state (filter.h indices)
 };
 
 struct FrameLog {
