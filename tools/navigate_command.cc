@@ -141,6 +141,11 @@ CLI::App* AddNavigateCommand(CLI::App& app, NavigateOptions* o) {
                   r->fix_shift_sigma_m,
                   "With --fix-bias: 1-sigma of the shift common to all map features (m)")
       ->capture_default_str();
+  sub->add_flag("--relative-clone,!--no-relative-clone",
+                r->relative_clone,
+                "Relative updates as the feature shift against a clone of the anchor's pose "
+                "(nav/filter.h), across heading fixes too")
+      ->capture_default_str();
   sub->add_option("--relative-baseline-frames",
                   r->relative_baseline_frames,
                   "Frames between the two frames of a relative (velocity) update")

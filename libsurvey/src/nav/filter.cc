@@ -160,6 +160,7 @@ void ErrorStateEkf::Propagate(const ImuSample& sample) {
   covariance_ = phi * covariance_ * phi.transpose() + qd;
   covariance_ = 0.5 * (covariance_ + covariance_.transpose()).eval();
   if (fix_bias_active_) fix_bias_cross_ = (phi * fix_bias_cross_).eval();
+  if (clone_active_) clone_cross_ = (phi * clone_cross_).eval();
 
   state_.position_ned_m += state_.velocity_ned_mps * dt + 0.5 * dt * dt * accel_ned;
   state_.velocity_ned_mps += accel_ned * dt;
@@ -182,6 +183,20 @@ UpdateResult ErrorStateEkf::Update(UpdateKind kind,
                                    const Eigen::MatrixXd& h,
                                    const Eigen::MatrixXd& h_bias,
                                    const Eigen::MatrixXd& measurement_covariance) {
+  return Update(kind,
+                innovation,
+                h,
+                h_bias,
+                Eigen::MatrixXd::Zero(innovation.size(), 6),
+                measurement_covariance);
+}
+
+UpdateResult ErrorStateEkf::Update(UpdateKind kind,
+                                   const Eigen::VectorXd& innovation,
+                                   const Eigen::MatrixXd& h,
+                                   const Eigen::MatrixXd& h_bias,
+                                   const Eigen::MatrixXd& h_clone,
+                                   const Eigen::MatrixXd& measurement_covariance) {
   UpdateResult result;
   result.kind = kind;
   result.dof = static_cast<int>(innovation.size());
@@ -190,28 +205,45 @@ UpdateResult ErrorStateEkf::Update(UpdateKind kind,
   SURVEY_CHECK(h.rows() == result.dof && h.cols() == 15) << "H is " << h.rows() << "x" << h.cols();
   SURVEY_CHECK(h_bias.rows() == result.dof && h_bias.cols() == 3)
       << "H of the fix bias is " << h_bias.rows() << "x" << h_bias.cols();
+  SURVEY_CHECK(h_clone.rows() == result.dof && h_clone.cols() == 6)
+      << "H of the clone is " << h_clone.rows() << "x" << h_clone.cols();
   SURVEY_CHECK(measurement_covariance.rows() == result.dof &&
                measurement_covariance.cols() == result.dof)
       << "measurement covariance size";
   result.gate = ChiSquareGate(result.dof, options_.gate_probability);
-  if (!Finite(innovation) || !Finite(h) || !Finite(h_bias) || !Finite(measurement_covariance)) {
+  if (!Finite(innovation) || !Finite(h) || !Finite(h_bias) || !Finite(h_clone) ||
+      !Finite(measurement_covariance)) {
     ++counts_.invalid[k];
     return result;
   }
-  // The 15 error states, and the fix bias behind them once it is in use
-  // (18; the same equations on the augmented state).
-  const int n = fix_bias_active_ ? 18 : 15;
-  Eigen::MatrixXd p(n, n);
+  // The 15 error states, then the fix bias (3) once it is in use, then the
+  // clone (6) while there is one: the same equations on the augmented state.
+  const int ib = 15;                              // first fix bias index
+  const int ic = fix_bias_active_ ? 18 : 15;      // first clone index
+  const int n = ic + (clone_active_ ? 6 : 0);
+  Eigen::MatrixXd p = Eigen::MatrixXd::Zero(n, n);
   Eigen::MatrixXd hn(result.dof, n);
   p.topLeftCorner<15, 15>() = covariance_;
   hn.leftCols<15>() = h;
   if (fix_bias_active_) {
-    p.topRightCorner<15, 3>() = fix_bias_cross_;
-    p.bottomLeftCorner<3, 15>() = fix_bias_cross_.transpose();
-    p.bottomRightCorner<3, 3>() = fix_bias_covariance_;
-    hn.rightCols<3>() = h_bias;
+    p.block<15, 3>(0, ib) = fix_bias_cross_;
+    p.block<3, 15>(ib, 0) = fix_bias_cross_.transpose();
+    p.block<3, 3>(ib, ib) = fix_bias_covariance_;
+    hn.middleCols<3>(ib) = h_bias;
   } else {
     SURVEY_CHECK(h_bias.isZero()) << "an update of the fix bias before the bias is in use";
+  }
+  if (clone_active_) {
+    p.block<15, 6>(0, ic) = clone_cross_;
+    p.block<6, 15>(ic, 0) = clone_cross_.transpose();
+    p.block<6, 6>(ic, ic) = clone_covariance_;
+    if (fix_bias_active_) {
+      p.block<3, 6>(ib, ic) = clone_bias_cross_;
+      p.block<6, 3>(ic, ib) = clone_bias_cross_.transpose();
+    }
+    hn.middleCols<6>(ic) = h_clone;
+  } else {
+    SURVEY_CHECK(h_clone.isZero()) << "an update of the clone without a clone";
   }
   const Eigen::MatrixXd rm = 0.5 * (measurement_covariance + measurement_covariance.transpose());
   const Eigen::MatrixXd ph = p * hn.transpose();
@@ -234,9 +266,16 @@ UpdateResult ErrorStateEkf::Update(UpdateKind kind,
   updated = 0.5 * (updated + updated.transpose()).eval();
   covariance_ = updated.topLeftCorner<15, 15>();
   if (fix_bias_active_) {
-    fix_bias_cross_ = updated.topRightCorner<15, 3>();
-    fix_bias_covariance_ = updated.bottomRightCorner<3, 3>();
-    fix_bias_ += dx.tail<3>();
+    fix_bias_cross_ = updated.block<15, 3>(0, ib);
+    fix_bias_covariance_ = updated.block<3, 3>(ib, ib);
+    fix_bias_ += dx.segment<3>(ib);
+  }
+  if (clone_active_) {
+    clone_cross_ = updated.block<15, 6>(0, ic);
+    clone_covariance_ = updated.block<6, 6>(ic, ic);
+    if (fix_bias_active_) clone_bias_cross_ = updated.block<3, 6>(ib, ic);
+    clone_position_ += dx.segment<3>(ic);
+    clone_attitude_ = (ExpQuat(dx.segment<3>(ic + 3)) * clone_attitude_).normalized();
   }
 
   state_.position_ned_m += dx.segment<3>(kErrP);
@@ -337,6 +376,7 @@ UpdateResult ErrorStateEkf::UpdatePositionBiased(const PositionFix& fix,
   const Eigen::Vector3d bias_before = fix_bias_;
   const Eigen::Matrix3d bias_covariance_before = fix_bias_covariance_;
   const Eigen::Matrix<double, 15, 3> cross_before = fix_bias_cross_;
+  const Eigen::Matrix<double, 3, 6> clone_cross_before = clone_bias_cross_;
   Eigen::Matrix3d c = fix_bias_covariance_;  // a bias this fix does not see keeps its variance
   c.topLeftCorner<2, 2>() =
       0.5 * (step.bias_covariance_ne_m2 + step.bias_covariance_ne_m2.transpose());
@@ -353,6 +393,7 @@ UpdateResult ErrorStateEkf::UpdatePositionBiased(const PositionFix& fix,
   fix_bias_covariance_ = am * fix_bias_covariance_ * am + c - am * c * am;
   fix_bias_covariance_ = 0.5 * (fix_bias_covariance_ + fix_bias_covariance_.transpose()).eval();
   fix_bias_cross_ = fix_bias_cross_ * am;
+  clone_bias_cross_ = am * clone_bias_cross_;
 
   Eigen::Matrix<double, 2, 3> hb2 = Eigen::Matrix<double, 2, 3>::Zero();
   hb2.leftCols<2>().setIdentity();
@@ -368,6 +409,7 @@ UpdateResult ErrorStateEkf::UpdatePositionBiased(const PositionFix& fix,
     fix_bias_ = bias_before;
     fix_bias_covariance_ = bias_covariance_before;
     fix_bias_cross_ = cross_before;
+    clone_bias_cross_ = clone_cross_before;
     return result;
   }
   if (fix.has_heading && heading != nullptr) {
@@ -427,6 +469,134 @@ UpdateResult ErrorStateEkf::UpdateVelocity1(const Eigen::Vector2d& direction_ne,
   Eigen::MatrixXd rm(1, 1);
   rm(0, 0) = variance_m2ps2;
   return Update(UpdateKind::kVelocity, y, h, rm);
+}
+
+namespace {
+
+// The indices of the cloned error states: dp 0-2, dtheta 6-8.
+constexpr int kCloned[6] = {0, 1, 2, 6, 7, 8};
+
+// Log of the global rotation taking `from` to `to` (to = Exp(theta) from).
+Eigen::Vector3d GlobalAngle(const Eigen::Quaterniond& to, const Eigen::Quaterniond& from) {
+  Eigen::AngleAxisd aa(to * from.conjugate());
+  double angle = aa.angle();
+  if (angle > kPi) angle -= 2.0 * kPi;
+  return angle * aa.axis();
+}
+
+// d(g)/d(dp, dtheta) of a frame's projected features (THE POSE CLONE): at
+// height h_agl, lever L = the features' centroid minus the camera's ground
+// point.
+Eigen::Matrix<double, 2, 6> ProjectionBlock(double h_agl, const Eigen::Vector2d& lever) {
+  Eigen::Matrix<double, 2, 6> b;
+  b << -1.0, 0.0, lever.x() / h_agl, 0.0, -h_agl, lever.y(),  //
+      0.0, -1.0, lever.y() / h_agl, h_agl, 0.0, -lever.x();
+  return b;
+}
+
+// The correction of a projection pose by the current estimate: (p - p_proj,
+// Log of the attitude step).
+Eigen::Matrix<double, 6, 1> Correction(const Eigen::Vector3d& p,
+                                       const Eigen::Quaterniond& q,
+                                       const ProjectionPose& projected) {
+  Eigen::Matrix<double, 6, 1> c;
+  c << p - projected.position_ned_m, GlobalAngle(q, projected.ned_from_body);
+  return c;
+}
+
+}  // namespace
+
+void ErrorStateEkf::CloneAnchorPose() {
+  clone_active_ = true;
+  clone_position_ = state_.position_ned_m;
+  clone_attitude_ = state_.ned_from_body;
+  for (int i = 0; i < 6; ++i) {
+    clone_cross_.col(i) = covariance_.col(kCloned[i]);
+    for (int j = 0; j < 6; ++j) clone_covariance_(i, j) = covariance_(kCloned[i], kCloned[j]);
+    clone_bias_cross_.col(i) = fix_bias_active_ ? Eigen::Vector3d(fix_bias_cross_.row(kCloned[i]))
+                                                : Eigen::Vector3d::Zero();
+  }
+}
+
+void ErrorStateEkf::DropAnchorClone() {
+  clone_active_ = false;
+  clone_covariance_.setZero();
+  clone_cross_.setZero();
+  clone_bias_cross_.setZero();
+}
+
+Eigen::Vector2d ErrorStateEkf::PredictedShift(const ProjectionPose& anchor,
+                                              const ProjectionPose& current,
+                                              double ground_down_m) const {
+  const Eigen::Matrix<double, 2, 6> bk =
+      ProjectionBlock(ground_down_m - state_.position_ned_m.z(), current.lever_ne_m);
+  const Eigen::Matrix<double, 2, 6> ba =
+      ProjectionBlock(ground_down_m - clone_position_.z(), anchor.lever_ne_m);
+  return bk * Correction(state_.position_ned_m, state_.ned_from_body, current) -
+         ba * Correction(clone_position_, clone_attitude_, anchor);
+}
+
+UpdateResult ErrorStateEkf::UpdateShift(const Eigen::Vector2d& shift_ne_m,
+                                        const Eigen::Matrix2d& covariance_m2,
+                                        const Eigen::Vector2d* direction_ne,
+                                        double variance_m2,
+                                        const ProjectionPose& anchor,
+                                        const ProjectionPose& current,
+                                        double ground_down_m) {
+  const int dof = direction_ne != nullptr ? 1 : 2;
+  if (!clone_active_) {
+    UpdateResult invalid;
+    invalid.kind = UpdateKind::kVelocity;
+    invalid.dof = dof;
+    invalid.gate = ChiSquareGate(dof, options_.gate_probability);
+    ++counts_.invalid[static_cast<int>(UpdateKind::kVelocity)];
+    return invalid;
+  }
+  const Eigen::Matrix<double, 2, 6> bk =
+      ProjectionBlock(ground_down_m - state_.position_ned_m.z(), current.lever_ne_m);
+  Eigen::Matrix<double, 2, 15> h2 = Eigen::Matrix<double, 2, 15>::Zero();
+  h2.block<2, 3>(0, kErrP) = bk.leftCols<3>();
+  h2.block<2, 3>(0, kErrTheta) = bk.rightCols<3>();
+  const Eigen::Matrix<double, 2, 6> hc =
+      -ProjectionBlock(ground_down_m - clone_position_.z(), anchor.lever_ne_m);
+  const Eigen::Vector2d y2 = shift_ne_m - PredictedShift(anchor, current, ground_down_m);
+  const Eigen::Matrix<double, 2, 3> no_bias = Eigen::Matrix<double, 2, 3>::Zero();
+  if (dof == 2) return Update(UpdateKind::kVelocity, y2, h2, no_bias, hc, covariance_m2);
+  const Eigen::Vector2d u = direction_ne->normalized();
+  Eigen::VectorXd y(1);
+  y(0) = u.dot(y2);
+  Eigen::MatrixXd rm(1, 1);
+  rm(0, 0) = variance_m2;
+  return Update(UpdateKind::kVelocity,
+                y,
+                u.transpose() * h2,
+                u.transpose() * no_bias,
+                u.transpose() * hc,
+                rm);
+}
+
+UpdateResult ErrorStateEkf::UpdateShift2(const Eigen::Vector2d& shift_ne_m,
+                                         const Eigen::Matrix2d& covariance_m2,
+                                         const ProjectionPose& anchor,
+                                         const ProjectionPose& current,
+                                         double ground_down_m) {
+  return UpdateShift(shift_ne_m, covariance_m2, nullptr, 0.0, anchor, current, ground_down_m);
+}
+
+UpdateResult ErrorStateEkf::UpdateShift1(const Eigen::Vector2d& direction_ne,
+                                         double shift_m,
+                                         double variance_m2,
+                                         const ProjectionPose& anchor,
+                                         const ProjectionPose& current,
+                                         double ground_down_m) {
+  const Eigen::Vector2d u = direction_ne.normalized();
+  return UpdateShift(u * shift_m,
+                     Eigen::Matrix2d::Zero(),
+                     &u,
+                     variance_m2,
+                     anchor,
+                     current,
+                     ground_down_m);
 }
 
 Vector15d ErrorState(const NominalState& estimate, const NominalState& truth) {

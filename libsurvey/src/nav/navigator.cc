@@ -115,13 +115,14 @@ void NavigatorOptions::Check() const {
 
 Registration RegisterGroundFeatures(const GroundFeatures& previous,
                                     const GroundFeatures& current,
-                                    const RegistrationOptions& options) {
+                                    const RegistrationOptions& options,
+                                    const Eigen::Vector2d& initial_shift_ne_m) {
   Registration out;
   const std::vector<Eigen::Vector2d> samples =
       SampleRoads(previous.roads, options.sample_spacing_m);
   const std::vector<Segment> segments = Segments(current.roads);
   const double w = 1.0 / (options.point_sigma_m * options.point_sigma_m);
-  Eigen::Vector2d t = Eigen::Vector2d::Zero();
+  Eigen::Vector2d t = initial_shift_ne_m;
   Eigen::Matrix2d info = Eigen::Matrix2d::Zero();
   double chi2 = 0.0;
   int residuals = 0;
@@ -137,6 +138,7 @@ Registration RegisterGroundFeatures(const GroundFeatures& previous,
     chi2 = 0.0;
     residuals = 0;
     out.pairs = 0;
+    out.centroid_ne_m.setZero();
     for (const GroundIntersection& p : previous.intersections) {
       const Eigen::Vector2d moved = p.position_ne_m + t;
       double best = gate2;
@@ -152,6 +154,7 @@ Registration RegisterGroundFeatures(const GroundFeatures& previous,
       chi2 += w * r.squaredNorm();
       residuals += 2;
       ++out.pairs;
+      out.centroid_ne_m += p.position_ne_m;
     }
     for (const Eigen::Vector2d& s : samples) {
       const Eigen::Vector2d moved = s + t;
@@ -172,8 +175,10 @@ Registration RegisterGroundFeatures(const GroundFeatures& previous,
       chi2 += w * r * r;
       residuals += 1;
       ++out.pairs;
+      out.centroid_ne_m += s;
     }
     if (out.pairs < options.min_pairs) return out;
+    out.centroid_ne_m /= out.pairs;
     // Pseudo-inverse: an unconstrained direction (a straight road) moves no
     // shift along it.
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(info);
@@ -258,6 +263,7 @@ struct Navigator::Impl {
   int frames_since_anchor = 0;
   GroundFeatures anchor;
   Eigen::Vector2d anchor_projection_ne = Eigen::Vector2d::Zero();
+  ProjectionPose anchor_pose;  // the anchor's projection pose (relative_clone)
   double anchor_time_s = 0.0;
   Eigen::Vector2d integrated_since_anchor_ne = Eigen::Vector2d::Zero();
   bool heading_fused_since_anchor = false;
@@ -441,11 +447,38 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
   if (m.options.relative_updates && m.have_anchor &&
       ++m.frames_since_anchor >= m.options.relative_baseline_frames) {
     const double dt = predicted.time_s - m.anchor_time_s;
-    if (!m.heading_fused_since_anchor && dt > 1e-3) {
+    const bool cloned = m.options.relative_clone;
+    ProjectionPose current{predicted.position_ned_m, predicted.ned_from_body};
+    if ((cloned || !m.heading_fused_since_anchor) && dt > 1e-3) {
       auto start = Clock::now();
-      log.registration = RegisterGroundFeatures(m.anchor, features, m.options.registration);
+      const Eigen::Vector2d initial =
+          cloned ? m.aided.PredictedShift(m.anchor_pose, current, m.ground_down_m)
+                 : Eigen::Vector2d::Zero();
+      log.registration =
+          RegisterGroundFeatures(m.anchor, features, m.options.registration, initial);
       log.times.registration_ms = MsSince(start);
-      if (log.registration.ok) {
+      if (log.registration.ok && cloned) {
+        start = Clock::now();
+        // The levers of the registered features in each frame.
+        const Registration& r = log.registration;
+        m.anchor_pose.lever_ne_m = r.centroid_ne_m - m.anchor_projection_ne;
+        current.lever_ne_m = r.centroid_ne_m + r.shift_ne_m - log.predicted_ne_m;
+        log.displacement_ne_m =
+            log.predicted_ne_m - m.anchor_projection_ne - log.registration.shift_ne_m;
+        log.anchor_time_s = m.anchor_time_s;
+        const Registration& g = log.registration;
+        log.velocity_update =
+            g.dof == 2
+                ? m.aided.UpdateShift2(
+                      g.shift_ne_m, g.covariance_m2, m.anchor_pose, current, m.ground_down_m)
+                : m.aided.UpdateShift1(g.direction_ne,
+                                       g.direction_ne.dot(g.shift_ne_m),
+                                       g.variance_m2,
+                                       m.anchor_pose,
+                                       current,
+                                       m.ground_down_m);
+        log.times.update_ms += MsSince(start);
+      } else if (log.registration.ok) {
         start = Clock::now();
         // d = (p_k - p_A) - t, against the filter's integrated velocity D.
         const Eigen::Vector2d d =
@@ -471,6 +504,7 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
     // have correlated errors (the shared frame's extraction noise enters both
     // with opposite signs).
     m.have_anchor = false;
+    m.aided.DropAnchorClone();
   } else if (!m.have_anchor) {
     anchor_here = true;
   }
@@ -481,6 +515,8 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
     m.anchor_projection_ne = log.predicted_ne_m;
     m.anchor_time_s = predicted.time_s;
     m.heading_fused_since_anchor = heading_fused;
+    m.anchor_pose = ProjectionPose{predicted.position_ned_m, predicted.ned_from_body};
+    if (m.options.relative_updates && m.options.relative_clone) m.aided.CloneAnchorPose();
   }
   // D integrates the velocity from the anchor's time on (AddImu).
   if (anchor_here) m.integrated_since_anchor_ne.setZero();

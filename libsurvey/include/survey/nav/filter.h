@@ -186,6 +186,16 @@ struct NominalState {
   Eigen::Vector3d gyro_bias_radps = Eigen::Vector3d::Zero();
 };
 
+// The pose a frame was projected with (the prediction before the frame's
+// updates), for the relative update.
+struct ProjectionPose {
+  Eigen::Vector3d position_ned_m = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond ned_from_body = Eigen::Quaterniond::Identity();
+  // The centroid of the frame's registered features minus its camera ground
+  // point (position_ned_m's north, east), metres.
+  Eigen::Vector2d lever_ne_m = Eigen::Vector2d::Zero();
+};
+
 struct FilterOptions {
   ImuNoise imu;
   double gravity_mps2 = 9.80665;   // down; must match the IMU simulator's
@@ -298,6 +308,36 @@ class ErrorStateEkf {
                       const Eigen::MatrixXd& h_bias,
                       const Eigen::MatrixXd& measurement_covariance);
 
+  // THE POSE CLONE (header): the current position and attitude, and their
+  // errors, copied into the state as the anchor of the next relative update
+  // (replaces a previous clone).
+  void CloneAnchorPose();
+  void DropAnchorClone();
+  bool has_anchor_clone() const { return clone_active_; }
+  // The feature shift t the header predicts from the current estimates, for
+  // frames projected with `anchor` (the clone's frame) and `current`.
+  Eigen::Vector2d PredictedShift(const ProjectionPose& anchor,
+                                 const ProjectionPose& current,
+                                 double ground_down_m) const;
+  // The relative update of the header: the shift measured between the
+  // clone's frame and the current one, dof 2 (covariance) or dof 1 (along
+  // unit `direction_ne`); counted as UpdateKind::kVelocity. kInvalid without
+  // a clone.
+  UpdateResult UpdateShift2(const Eigen::Vector2d& shift_ne_m,
+                            const Eigen::Matrix2d& covariance_m2,
+                            const ProjectionPose& anchor,
+                            const ProjectionPose& current,
+                            double ground_down_m);
+  UpdateResult UpdateShift1(const Eigen::Vector2d& direction_ne,
+                            double shift_m,
+                            double variance_m2,
+                            const ProjectionPose& anchor,
+                            const ProjectionPose& current,
+                            double ground_down_m);
+  // The clone's position and attitude (valid with has_anchor_clone()).
+  const Eigen::Vector3d& clone_position_ned_m() const { return clone_position_; }
+  const Eigen::Quaterniond& clone_ned_from_body() const { return clone_attitude_; }
+
   const NominalState& state() const { return state_; }
   const Matrix15d& covariance() const { return covariance_; }
   const UpdateCounts& counts() const { return counts_; }
@@ -311,6 +351,20 @@ class ErrorStateEkf {
   const Eigen::Matrix<double, 15, 3>& fix_bias_cross_covariance() const { return fix_bias_cross_; }
 
  private:
+  // The generic update with blocks of H on the fix bias and on the clone.
+  UpdateResult Update(UpdateKind kind,
+                      const Eigen::VectorXd& innovation,
+                      const Eigen::MatrixXd& h,
+                      const Eigen::MatrixXd& h_bias,
+                      const Eigen::MatrixXd& h_clone,
+                      const Eigen::MatrixXd& measurement_covariance);
+  UpdateResult UpdateShift(const Eigen::Vector2d& shift_ne_m,
+                           const Eigen::Matrix2d& covariance_m2,
+                           const Eigen::Vector2d* direction_ne,
+                           double variance_m2,
+                           const ProjectionPose& anchor,
+                           const ProjectionPose& current,
+                           double ground_down_m);
   // The position fix (dof 2 or 1) with H on the fix bias `h_bias2` (rows
   // n, e), the measured position less `offset_ne_m`, Rm = covariance_ne_m2
   // (dof 2) or variance_m2 (dof 1).
@@ -329,6 +383,14 @@ class ErrorStateEkf {
   Eigen::Vector3d fix_bias_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d fix_bias_covariance_ = Eigen::Matrix3d::Zero();
   Eigen::Matrix<double, 15, 3> fix_bias_cross_ = Eigen::Matrix<double, 15, 3>::Zero();
+  // The pose clone (6 error states: dp, dtheta of the anchor), its
+  // covariance, its cross-covariance with the 15 and with the fix bias.
+  bool clone_active_ = false;
+  Eigen::Vector3d clone_position_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond clone_attitude_ = Eigen::Quaterniond::Identity();
+  Eigen::Matrix<double, 6, 6> clone_covariance_ = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 15, 6> clone_cross_ = Eigen::Matrix<double, 15, 6>::Zero();
+  Eigen::Matrix<double, 3, 6> clone_bias_cross_ = Eigen::Matrix<double, 3, 6>::Zero();
   bool have_last_sample_ = false;
   ImuSample last_sample_;
 };

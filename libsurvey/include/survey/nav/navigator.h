@@ -87,11 +87,17 @@ struct Registration {
   Eigen::Vector2d direction_ne = Eigen::Vector2d::UnitX();  // dof 1: the constrained one
   double variance_m2 = 0.0;                                 // dof 1, along direction_ne
   int pairs = 0;
+  // The mean of the previous frame's points in the pairs (intersections and
+  // road samples).
+  Eigen::Vector2d centroid_ne_m = Eigen::Vector2d::Zero();
 };
 
+// `initial_shift_ne_m`: the shift the iterations start from (the filter's
+// prediction).
 Registration RegisterGroundFeatures(const GroundFeatures& previous,
                                     const GroundFeatures& current,
-                                    const RegistrationOptions& options);
+                                    const RegistrationOptions& options,
+                                    const Eigen::Vector2d& initial_shift_ne_m = Eigen::Vector2d::Zero());
 
 struct NavigatorOptions {
   FilterOptions filter;
@@ -101,6 +107,11 @@ struct NavigatorOptions {
   RegistrationOptions registration;
   bool relative_updates = true;
   int relative_baseline_frames = 2;  // frames from anchor to pair end, >= 1
+  // The relative update as the shift between the anchor's pose clone and the
+  // current pose (filter.h, THE POSE CLONE), fused across heading fixes too;
+  // false: the ground velocity against the integrated one (pairs across an
+  // accepted heading fix skipped).
+  bool relative_clone = false;
   bool absolute_updates = true;      // false: the matcher is not called
   // Fixes of the kSpline thread (roads only) are fused only with this: on
   // Joplin their curvature fit, started at the prediction, often settles near
