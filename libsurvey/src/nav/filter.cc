@@ -218,8 +218,8 @@ UpdateResult ErrorStateEkf::Update(UpdateKind kind,
   }
   // The 15 error states, then the fix bias (3) once it is in use, then the
   // clone (6) while there is one: the same equations on the augmented state.
-  const int ib = 15;                              // first fix bias index
-  const int ic = fix_bias_active_ ? 18 : 15;      // first clone index
+  const int ib = 15;                          // first fix bias index
+  const int ic = fix_bias_active_ ? 18 : 15;  // first clone index
   const int n = ic + (clone_active_ ? 6 : 0);
   Eigen::MatrixXd p = Eigen::MatrixXd::Zero(n, n);
   Eigen::MatrixXd hn(result.dof, n);
@@ -590,13 +590,8 @@ UpdateResult ErrorStateEkf::UpdateShift1(const Eigen::Vector2d& direction_ne,
                                          const ProjectionPose& current,
                                          double ground_down_m) {
   const Eigen::Vector2d u = direction_ne.normalized();
-  return UpdateShift(u * shift_m,
-                     Eigen::Matrix2d::Zero(),
-                     &u,
-                     variance_m2,
-                     anchor,
-                     current,
-                     ground_down_m);
+  return UpdateShift(
+      u * shift_m, Eigen::Matrix2d::Zero(), &u, variance_m2, anchor, current, ground_down_m);
 }
 
 Vector15d ErrorState(const NominalState& estimate, const NominalState& truth) {

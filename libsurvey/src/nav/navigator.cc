@@ -468,15 +468,14 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
         log.anchor_time_s = m.anchor_time_s;
         const Registration& g = log.registration;
         log.velocity_update =
-            g.dof == 2
-                ? m.aided.UpdateShift2(
-                      g.shift_ne_m, g.covariance_m2, m.anchor_pose, current, m.ground_down_m)
-                : m.aided.UpdateShift1(g.direction_ne,
-                                       g.direction_ne.dot(g.shift_ne_m),
-                                       g.variance_m2,
-                                       m.anchor_pose,
-                                       current,
-                                       m.ground_down_m);
+            g.dof == 2 ? m.aided.UpdateShift2(
+                             g.shift_ne_m, g.covariance_m2, m.anchor_pose, current, m.ground_down_m)
+                       : m.aided.UpdateShift1(g.direction_ne,
+                                              g.direction_ne.dot(g.shift_ne_m),
+                                              g.variance_m2,
+                                              m.anchor_pose,
+                                              current,
+                                              m.ground_down_m);
         log.times.update_ms += MsSince(start);
       } else if (log.registration.ok) {
         start = Clock::now();

@@ -94,10 +94,11 @@ struct Registration {
 
 // `initial_shift_ne_m`: the shift the iterations start from (the filter's
 // prediction).
-Registration RegisterGroundFeatures(const GroundFeatures& previous,
-                                    const GroundFeatures& current,
-                                    const RegistrationOptions& options,
-                                    const Eigen::Vector2d& initial_shift_ne_m = Eigen::Vector2d::Zero());
+Registration RegisterGroundFeatures(
+    const GroundFeatures& previous,
+    const GroundFeatures& current,
+    const RegistrationOptions& options,
+    const Eigen::Vector2d& initial_shift_ne_m = Eigen::Vector2d::Zero());
 
 struct NavigatorOptions {
   FilterOptions filter;
@@ -112,7 +113,7 @@ struct NavigatorOptions {
   // false: the ground velocity against the integrated one (pairs across an
   // accepted heading fix skipped).
   bool relative_clone = false;
-  bool absolute_updates = true;      // false: the matcher is not called
+  bool absolute_updates = true;  // false: the matcher is not called
   // Fixes of the kSpline thread (roads only) are fused only with this: on
   // Joplin their curvature fit, started at the prediction, often settles near
   // it, so the fix follows the filter's own error (correlated with the state,
