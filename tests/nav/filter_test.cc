@@ -113,7 +113,28 @@ struct RunOptions {
   double fix_bias_sigma_m = 0.0;
   int fix_bias_hold = 1;
   bool model_fix_bias = false;  // UpdatePositionBiased with the exact step
+  // > 0: relative updates from a pose clone (filter.h, THE POSE CLONE): the
+  // ground points near the two cameras projected through each frame's
+  // predicted pose, their mean shift measured with shift_sigma_m.
+  double shift_period_s = 0.0;
+  double shift_sigma_m = 0.3;
+  bool shift_corrections = true;  // false: the shift predicted as zero (a broken model)
 };
+
+// The ground point (down 0) that the true camera sees at `ground_ne` appears
+// at, projected through the predicted pose (the frame feature extractor's
+// projection: the body ray through the predicted attitude from the predicted
+// position).
+Eigen::Vector2d ProjectThroughPrediction(const Eigen::Vector2d& ground_ne,
+                                         const NominalState& truth,
+                                         const ProjectionPose& predicted) {
+  const Eigen::Vector3d g(ground_ne.x(), ground_ne.y(), 0.0);
+  const Eigen::Vector3d ray_body = truth.ned_from_body.conjugate() * (g - truth.position_ned_m);
+  const Eigen::Vector3d ray = predicted.ned_from_body * ray_body;
+  const Eigen::Vector3d hit =
+      predicted.position_ned_m + ray * (-predicted.position_ned_m.z() / ray.z());
+  return hit.head<2>();
+}
 
 struct RunResult {
   std::vector<double> nees;  // at each sample time (1 Hz), before the update
@@ -147,7 +168,10 @@ RunResult Simulate(const RunOptions& o, uint64_t seed) {
   const int per_vel = static_cast<int>(std::lround(o.velocity_period_s * o.imu_rate_hz));
   const int per_baro = static_cast<int>(std::lround(0.1 * o.imu_rate_hz));
   const int per_sample = static_cast<int>(std::lround(o.imu_rate_hz));
+  const int per_shift = static_cast<int>(std::lround(o.shift_period_s * o.imu_rate_hz));
   Eigen::Vector2d fix_bias = Eigen::Vector2d::Zero();
+  ProjectionPose anchor;  // the clone's frame as projected
+  NominalState anchor_truth;
   for (int k = 0; k <= steps; ++k) {
     const double t = k * dt;
     ImuSample s;
@@ -162,6 +186,7 @@ RunResult Simulate(const RunOptions& o, uint64_t seed) {
     now.accel_bias_mps2 = ba;
     now.gyro_bias_radps = bg;
     const Vector15d dx = ErrorState(ekf.state(), now);
+    const ProjectionPose projected{ekf.state().position_ned_m, ekf.state().ned_from_body};
     if (k % per_sample == 0) {
       result.nees.push_back(dx.dot(ekf.covariance().ldlt().solve(dx)));
       result.horizontal_error_m.push_back(dx.head<2>().norm());
@@ -216,6 +241,32 @@ RunResult Simulate(const RunOptions& o, uint64_t seed) {
         ekf.UpdatePosition(fix, 0.0, &heading);
       }
     }
+    if (per_shift > 0 && k % per_shift == 0) {
+      if (ekf.has_anchor_clone()) {
+        // Five ground points about the middle of the two camera ground
+        // points, registered by their mean shift.
+        const Eigen::Vector2d mid =
+            0.5 * (anchor_truth.position_ned_m + now.position_ned_m).head<2>();
+        const Eigen::Vector2d offsets[] = {{0, 0}, {50, 20}, {-40, 45}, {-30, -50}, {45, -35}};
+        Eigen::Vector2d shift = Eigen::Vector2d::Zero(), centroid = Eigen::Vector2d::Zero();
+        for (const Eigen::Vector2d& off : offsets) {
+          const Eigen::Vector2d ga = ProjectThroughPrediction(mid + off, anchor_truth, anchor);
+          const Eigen::Vector2d gk = ProjectThroughPrediction(mid + off, now, projected);
+          shift += (gk - ga) / 5.0;
+          centroid += ga / 5.0;
+        }
+        ProjectionPose a = anchor, c = projected;
+        a.lever_ne_m = centroid - anchor.position_ned_m.head<2>();
+        c.lever_ne_m = centroid + shift - projected.position_ned_m.head<2>();
+        shift += o.shift_sigma_m * Eigen::Vector2d(n01(rng), n01(rng));
+        if (!o.shift_corrections) shift += ekf.PredictedShift(a, c, 0.0);
+        ekf.UpdateShift2(
+            shift, o.shift_sigma_m * o.shift_sigma_m * Eigen::Matrix2d::Identity(), a, c, 0.0);
+      }
+      ekf.CloneAnchorPose();
+      anchor = projected;
+      anchor_truth = now;
+    }
   }
   result.counts = ekf.counts();
   return result;
@@ -261,6 +312,47 @@ TEST(ErrorStateEkf, NeesWithinItsNinetyFivePercentBoundsOverMonteCarloRuns) {
   // guide, so the bound is the per-step band's.
   EXPECT_GT(overall, lo);
   EXPECT_LT(overall, hi);
+}
+
+TEST(ErrorStateEkf, ShiftUpdatesFromAPoseCloneKeepTheNeesInItsBandAcrossFixes) {
+  // Relative updates every 2 s between a clone of the anchor's pose and the
+  // current one, with a position and heading fix between the two frames (its
+  // correction of the current pose) and at the end frame (before the shift):
+  // the frames were projected through the poses predicted before those
+  // corrections, which the clone's shift model accounts for.
+  constexpr int kRuns = 30;
+  RunOptions o;
+  o.shift_period_s = 2.0;
+  const auto [share, mean] = NeesShareInBand(o, kRuns, 7000);
+  std::printf("pose clone shifts: mean NEES %.2f, %.0f%% of steps in band\n", mean, 100 * share);
+  EXPECT_GE(share, 0.90);
+  // The same shifts with the corrections left out of their prediction (as if
+  // the anchor's pose were not in the state): inconsistent.
+  o.shift_corrections = false;
+  const auto [broken_share, broken_mean] = NeesShareInBand(o, kRuns, 7000);
+  std::printf("shifts without the corrections: mean NEES %.2f, %.0f%% of steps in band\n",
+              broken_mean,
+              100 * broken_share);
+  EXPECT_LT(broken_share, 0.5);
+}
+
+TEST(ErrorStateEkf, ShiftUpdatesWithoutFixesMakeDriftLinearNotQuadratic) {
+  // No absolute fix: the shifts between clones 1 s apart bound the velocity
+  // error, so the horizontal sigma grows far slower than unaided.
+  RunOptions o;
+  o.duration_s = 120.0;
+  o.fix_period_s = 0.0;
+  o.shift_period_s = 1.0;
+  const RunResult aided = Simulate(o, 42);
+  o.shift_period_s = 0.0;
+  const RunResult unaided = Simulate(o, 42);
+  const double a60 = aided.horizontal_sigma_m[59], a120 = aided.horizontal_sigma_m[119];
+  const double u120 = unaided.horizontal_sigma_m[119];
+  std::printf(
+      "shift-aided sigma %.1f / %.1f m at 60 / 120 s, unaided %.1f m at 120 s\n", a60, a120, u120);
+  EXPECT_LT(a120, 2.5 * a60);
+  EXPECT_LT(a120, 0.3 * u120);
+  EXPECT_EQ(aided.counts.accepted[static_cast<int>(UpdateKind::kVelocity)], 119);
 }
 
 TEST(ErrorStateEkf, FixBiasKeepsTheNeesInItsBandWhenFixesShareTheirError) {

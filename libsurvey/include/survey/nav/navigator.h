@@ -107,12 +107,14 @@ struct NavigatorOptions {
   FrameGridOptions grid;
   RegistrationOptions registration;
   bool relative_updates = true;
-  int relative_baseline_frames = 2;  // frames from anchor to pair end, >= 1
+  // Frames from anchor to pair end, >= 1: 5 (1 s at 5 Hz) was the best of 2-20 on the first
+  // town flight with relative_clone (README).
+  int relative_baseline_frames = 5;
   // The relative update as the shift between the anchor's pose clone and the
   // current pose (filter.h, THE POSE CLONE), fused across heading fixes too;
   // false: the ground velocity against the integrated one (pairs across an
   // accepted heading fix skipped).
-  bool relative_clone = false;
+  bool relative_clone = true;
   bool absolute_updates = true;  // false: the matcher is not called
   // Fixes of the kSpline thread (roads only) are fused only with this: on
   // Joplin their curvature fit, started at the prediction, often settles near
