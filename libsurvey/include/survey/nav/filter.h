@@ -106,7 +106,10 @@
 //   Heading (from a fix with has_heading): z = psi + correction, psi =
 //     atan2(R_10, R_00) the yaw of R, and with c = R_00^2 + R_10^2
 //       H(theta) = [-R_00 R_20 / c, -R_10 R_20 / c, 1], zero elsewhere.
-//   Ground velocity (relative, frame-to-frame registration, dof 2 or 1):
+//   Feature shift (relative, frame-to-frame registration against THE POSE
+//     CLONE below, dof 2 or 1; the navigator's default): see there.
+//   Ground velocity (relative, frame-to-frame registration, dof 2 or 1; the
+//     navigator's alternative without the clone):
 //     z = v_ne measured (displacement of the camera between two frames over
 //     their interval). Both frames are projected through the predicted
 //     heading, so the measured displacement is the true one rotated by minus
@@ -138,6 +141,34 @@
 // tilt), instead of counting their common error again at every frame.
 // covariance() stays the 15 x 15 marginal; every update above also updates
 // b through P_xb once a biased fix has been fused.
+//
+// THE POSE CLONE (CloneAnchorPose; stochastic cloning as OpenVINS does it):
+// at an anchor frame A the position and attitude, and their errors
+// c = (dp_A, dtheta_A) (6), are copied into the state: P_cc = P[s, s],
+// P_xc = P[:, s], P_bc = P_xb[s, :]^T for s = (dp, dtheta); the clone is not
+// propagated (P_xc <- Phi P_xc at each IMU step) and every update corrects
+// it through P_xc (p_A += dp_A, q_A <- Exp(dtheta_A) q_A). The augmented
+// order in an update is (x 15, b 3 when in use, c 6 when cloned).
+// The relative update (UpdateShift2/1) at a later frame k: both frames were
+// projected through the pose predicted before their updates (ProjectionPose
+// j: p_j', q_j', lever L_j = the registered features' centroid minus the
+// camera ground point), so a ground point G appears at
+//   g_j = G + B_j e_j,   e_j = (p_true - p_j', Log(q_true q_j'^-1)) (6),
+//   B(h, L) = [[-1, 0, L_n/h, 0, -h,  L_e],      h = h_agl of frame j,
+//              [ 0,-1, L_e/h, h,  0, -L_n]]
+// (position: the features move against the position error; height: they
+// scale by h_pred / h_true about the camera's ground point; tilt: the
+// position fix's h_agl term; heading: they turn about the camera ground
+// point, the fix's lever term). The registration measures the shift
+// t = g_k - g_A, so with the corrections d_j = (p_j - p_j', Log(q_j q_j'^-1))
+// the estimates (current state for k, clone for A) have made since the
+// projection (e_j = dx_j + d_j):
+//   z = t,  h = B_k d_k - B_A d_A  (PredictedShift),
+//   H = [B_k at (dp, dtheta) | 0 | -B_A at c],  Rm = the registration's
+//   covariance (dof 1: u^T, u^T Rm u).
+// Fixes between A and k correct both the current pose and the clone through
+// P_xc, so the update stays consistent across heading fixes (the ground
+// velocity update above has to skip those pairs). Counted as kVelocity.
 #pragma once
 
 #include <Eigen/Core>

@@ -11,7 +11,11 @@
 //   2. FrameFeatureExtractor: the frame's road features on the ground plane;
 //   3. relative update (with relative_updates), on disjoint pairs of frames
 //      (an anchor A and the frame relative_baseline_frames later; then the
-//      next frame is the new anchor): the features registered onto the
+//      next frame is the new anchor). With relative_clone (default) the
+//      filter clones the anchor's pose after A's updates and the
+//      registration's shift t (started from the filter's PredictedShift) is
+//      fused against the clone (filter.h, THE POSE CLONE), pairs across
+//      heading fixes included. Without it: the features registered onto the
 //      anchor's (RegisterGroundFeatures below) give the camera's true ground
 //      displacement between the two frames
 //        d = (p_k - p_A) - t,
