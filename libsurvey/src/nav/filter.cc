@@ -488,9 +488,10 @@ Eigen::Vector3d GlobalAngle(const Eigen::Quaterniond& to, const Eigen::Quaternio
 // height h_agl, lever L = the features' centroid minus the camera's ground
 // point.
 Eigen::Matrix<double, 2, 6> ProjectionBlock(double h_agl, const Eigen::Vector2d& lever) {
+  const double n = lever.x(), e = lever.y(), h = h_agl;
   Eigen::Matrix<double, 2, 6> b;
-  b << -1.0, 0.0, lever.x() / h_agl, 0.0, -h_agl, lever.y(),  //
-      0.0, -1.0, lever.y() / h_agl, h_agl, 0.0, -lever.x();
+  b << -1.0, 0.0, n / h, n * e / h, -h - n * n / h, e,  //
+      0.0, -1.0, e / h, h + e * e / h, -n * e / h, -n;
   return b;
 }
 

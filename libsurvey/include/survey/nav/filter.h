@@ -154,12 +154,15 @@
 // j: p_j', q_j', lever L_j = the registered features' centroid minus the
 // camera ground point), so a ground point G appears at
 //   g_j = G + B_j e_j,   e_j = (p_true - p_j', Log(q_true q_j'^-1)) (6),
-//   B(h, L) = [[-1, 0, L_n/h, 0, -h,  L_e],      h = h_agl of frame j,
-//              [ 0,-1, L_e/h, h,  0, -L_n]]
-// (position: the features move against the position error; height: they
-// scale by h_pred / h_true about the camera's ground point; tilt: the
-// position fix's h_agl term; heading: they turn about the camera ground
-// point, the fix's lever term). The registration measures the shift
+//   B(h, L) = [[-1, 0, L_n/h, L_n L_e/h, -h - L_n^2/h,  L_e],
+//              [ 0,-1, L_e/h, h + L_e^2/h, -L_n L_e/h,   -L_n]]
+// with h = h_agl of frame j (position: the features move against the
+// position error; height: they scale by h_pred / h_true about the camera's
+// ground point; tilt: the position fix's h_agl term, exact to first order
+// for a ray L off the nadir, whose ground point moves by h + L^2/h along L
+// for a tilt about the axis across it, so it holds in banked turns where
+// L reaches h tan(bank); heading: they turn about the camera ground point,
+// the fix's lever term). The registration measures the shift
 // t = g_k - g_A, so with the corrections d_j = (p_j - p_j', Log(q_j q_j'^-1))
 // the estimates (current state for k, clone for A) have made since the
 // projection (e_j = dx_j + d_j):
