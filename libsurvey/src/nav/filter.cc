@@ -301,11 +301,17 @@ UpdateResult ErrorStateEkf::UpdateHeight(double down_m, double sigma_m) {
 namespace {
 
 // H of a 2-dof fix (the position fix of the header: tilt and heading lever).
-Eigen::Matrix<double, 2, 15> PositionJacobian(const PositionFix& fix, double h_agl) {
+Eigen::Matrix<double, 2, 15> PositionJacobian(const PositionFix& fix,
+                                              double h_agl,
+                                              const Eigen::Vector2d& tilt_lever) {
   Eigen::Matrix<double, 2, 15> h2 = Eigen::Matrix<double, 2, 15>::Zero();
   h2.block<2, 2>(0, kErrP).setIdentity();
-  h2(0, kErrTheta + 1) = h_agl;
-  h2(1, kErrTheta + 0) = -h_agl;
+  // The tilt term off the nadir (the features at `tilt_lever` from it).
+  const double n = tilt_lever.x(), e = tilt_lever.y();
+  h2(0, kErrTheta + 0) = -n * e / h_agl;
+  h2(0, kErrTheta + 1) = h_agl + n * n / h_agl;
+  h2(1, kErrTheta + 0) = -h_agl - e * e / h_agl;
+  h2(1, kErrTheta + 1) = n * e / h_agl;
   // A translation-only fix moves with the heading error: dtheta_d J lever.
   h2(0, kErrTheta + 2) = -fix.heading_lever_ne_m.y();
   h2(1, kErrTheta + 2) = fix.heading_lever_ne_m.x();
@@ -334,9 +340,10 @@ UpdateResult ErrorStateEkf::FusePosition(const PositionFix& fix,
                                          const Eigen::Matrix<double, 2, 3>& h_bias2,
                                          const Eigen::Vector2d& offset_ne_m,
                                          const Eigen::Matrix2d& covariance_ne_m2,
-                                         double variance_m2) {
+                                         double variance_m2,
+                                         const Eigen::Vector2d& tilt_lever_ne_m) {
   const Eigen::Matrix<double, 2, 15> h2 =
-      PositionJacobian(fix, ground_down_m - state_.position_ned_m.z());
+      PositionJacobian(fix, ground_down_m - state_.position_ned_m.z(), tilt_lever_ne_m);
   const Eigen::Vector2d y2 = fix.position_ne_m - state_.position_ned_m.head<2>() - offset_ne_m;
   if (fix.dof == 2) return Update(UpdateKind::kPosition, y2, h2, h_bias2, covariance_ne_m2);
   SURVEY_CHECK(fix.dof == 1) << "fix dof " << fix.dof;
@@ -350,14 +357,16 @@ UpdateResult ErrorStateEkf::FusePosition(const PositionFix& fix,
 
 UpdateResult ErrorStateEkf::UpdatePosition(const PositionFix& fix,
                                            double ground_down_m,
-                                           UpdateResult* heading) {
+                                           UpdateResult* heading,
+                                           const Eigen::Vector2d& tilt_lever_ne_m) {
   if (heading != nullptr) *heading = UpdateResult{UpdateKind::kHeading};
   const UpdateResult result = FusePosition(fix,
                                            ground_down_m,
                                            Eigen::Matrix<double, 2, 3>::Zero(),
                                            Eigen::Vector2d::Zero(),
                                            fix.covariance_ne_m2,
-                                           fix.variance_m2);
+                                           fix.variance_m2,
+                                           tilt_lever_ne_m);
   if (result.accepted() && fix.has_heading && heading != nullptr) {
     *heading = UpdateHeading(fix.heading_correction_deg, fix.heading_sigma_deg);
   }
@@ -367,7 +376,8 @@ UpdateResult ErrorStateEkf::UpdatePosition(const PositionFix& fix,
 UpdateResult ErrorStateEkf::UpdatePositionBiased(const PositionFix& fix,
                                                  double ground_down_m,
                                                  const FixBiasStep& step,
-                                                 UpdateResult* heading) {
+                                                 UpdateResult* heading,
+                                                 const Eigen::Vector2d& tilt_lever_ne_m) {
   SURVEY_CHECK(InUnit(step.correlation_ne) && InUnit(step.correlation_heading))
       << "fix bias correlations " << step.correlation_ne << ", " << step.correlation_heading;
   if (heading != nullptr) *heading = UpdateResult{UpdateKind::kHeading};
@@ -403,7 +413,8 @@ UpdateResult ErrorStateEkf::UpdatePositionBiased(const PositionFix& fix,
                                            hb2,
                                            fix_bias_.head<2>(),
                                            step.white_covariance_ne_m2,
-                                           u.dot(step.white_covariance_ne_m2 * u));
+                                           u.dot(step.white_covariance_ne_m2 * u),
+                                           tilt_lever_ne_m);
   if (!result.accepted()) {
     fix_bias_active_ = was_active;
     fix_bias_ = bias_before;

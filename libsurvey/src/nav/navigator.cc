@@ -419,10 +419,17 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
       log.fix = match.fix;
       log.pairs = std::move(match.pairs);
       start = Clock::now();
+      // The tilt term's lever: the matched frame features' centroid from the
+      // nadir point the frame was projected from.
+      Eigen::Vector2d tilt_lever = Eigen::Vector2d::Zero();
+      if (!log.pairs.empty()) {
+        for (const MatchedPair& pair : log.pairs) tilt_lever += pair.frame_ne_m;
+        tilt_lever = tilt_lever / static_cast<double>(log.pairs.size()) - log.predicted_ne_m;
+      }
       if (m.options.fix_bias) {
         const FixBiasStep step = m.BiasStep(log.fix, log.pairs);
-        log.fix_update =
-            m.aided.UpdatePositionBiased(log.fix, m.ground_down_m, step, &log.heading_update);
+        log.fix_update = m.aided.UpdatePositionBiased(
+            log.fix, m.ground_down_m, step, &log.heading_update, tilt_lever);
         if (log.fix_update.accepted()) m.RememberBiasFix(log.fix, log.pairs);
       } else {
         if (m.options.fix_correlation_s > 0.0) {
@@ -432,7 +439,8 @@ FrameLog Navigator::AddFrame(int index, const raster::Image& frame) {
           log.fix.variance_m2 *= inflate;
           log.fix.heading_sigma_deg *= std::sqrt(inflate);
         }
-        log.fix_update = m.aided.UpdatePosition(log.fix, m.ground_down_m, &log.heading_update);
+        log.fix_update =
+            m.aided.UpdatePosition(log.fix, m.ground_down_m, &log.heading_update, tilt_lever);
         if (log.fix_update.accepted() && m.options.fix_correlation_s > 0.0)
           m.Remember(predicted.time_s, log.pairs);
       }

@@ -305,18 +305,23 @@ class ErrorStateEkf {
   // ground plane the frame was projected on (for the tilt term of H). With
   // fix.has_heading and the position accepted, the heading is fused after it
   // (its own gate); `heading` receives that result (kInvalid when none).
+  // `tilt_lever_ne_m`: the fix's features' centroid minus the camera's
+  // nadir point, for the tilt term off the nadir (header; zero: at the nadir).
   UpdateResult UpdatePosition(const PositionFix& fix,
                               double ground_down_m,
-                              UpdateResult* heading = nullptr);
+                              UpdateResult* heading = nullptr,
+                              const Eigen::Vector2d& tilt_lever_ne_m = Eigen::Vector2d::Zero());
 
   // The fix as UpdatePosition, with the fix bias model (header): `step`
   // moves the bias to this fix's features first (undone if the position is
   // rejected); the fix's own covariance and heading sigma are replaced by
   // step's white part. Throws CheckError for a step out of range.
-  UpdateResult UpdatePositionBiased(const PositionFix& fix,
-                                    double ground_down_m,
-                                    const FixBiasStep& step,
-                                    UpdateResult* heading = nullptr);
+  UpdateResult UpdatePositionBiased(
+      const PositionFix& fix,
+      double ground_down_m,
+      const FixBiasStep& step,
+      UpdateResult* heading = nullptr,
+      const Eigen::Vector2d& tilt_lever_ne_m = Eigen::Vector2d::Zero());
 
   // Heading alone: true heading = predicted + correction_deg.
   UpdateResult UpdateHeading(double correction_deg, double sigma_deg);
@@ -407,7 +412,8 @@ class ErrorStateEkf {
                             const Eigen::Matrix<double, 2, 3>& h_bias2,
                             const Eigen::Vector2d& offset_ne_m,
                             const Eigen::Matrix2d& covariance_ne_m2,
-                            double variance_m2);
+                            double variance_m2,
+                            const Eigen::Vector2d& tilt_lever_ne_m);
 
   FilterOptions options_;
   NominalState state_;
