@@ -94,6 +94,13 @@
 //     it, so the fix is z = p_true,ne + h_agl (dtheta_e, -dtheta_n) + noise:
 //       h = p_ne,  H = [I2 0 | 0 | h_agl [[0 1 0], [-1 0 0]] | 0 | 0],
 //       Rm = the fix's covariance.
+//     Off the nadir (the fix's features at the lever N = their centroid
+//     minus the camera's nadir point, `tilt_lever_ne_m`; in a banked turn
+//     N reaches h_agl tan(bank)) a ray's ground point moves, to first order,
+//     by h + N^2/h along N for a tilt about the axis across it, so the tilt
+//     columns are
+//       [[-N_n N_e/h, h + N_n^2/h], [-h - N_e^2/h, N_n N_e/h]]   (h = h_agl;
+//     the nadir form above for N = 0).
 //     A fix without a rotation (one intersection, its translation alone;
 //     PositionFix::heading_lever_ne_m = L, the feature minus the camera
 //     ground point, both as projected) also moves with the heading error:
