@@ -336,6 +336,45 @@ TEST(ErrorStateEkf, ShiftUpdatesFromAPoseCloneKeepTheNeesInItsBandAcrossFixes) {
   EXPECT_LT(broken_share, 0.5);
 }
 
+TEST(ErrorStateEkf, AFixOffTheNadirCorrectsTheTiltItWasProjectedWith) {
+  // One intersection 150 m north and 40 m east of the nadir at about 150 m
+  // above the ground (a 45 degree bank's footprint), seen through an
+  // attitude 3 mrad / -2 mrad off in tilt; only the tilt is uncertain. The
+  // fix (camera point + map - frame feature) then measures the tilt through
+  // the off-nadir block (h + N^2/h along the lever), which the update must
+  // invert; the nadir block (lever 0) takes it for half as much tilt.
+  const Truth truth;
+  const NominalState t0 = truth.State(0.0);
+  const Eigen::Vector3d tilt(3e-3, -2e-3, 0.0);
+  NominalState estimate = t0;  // truth = Exp(tilt) estimate
+  estimate.ned_from_body =
+      Eigen::Quaterniond(Eigen::AngleAxisd(tilt.norm(), tilt.normalized())).conjugate() *
+      t0.ned_from_body;
+  Vector15d sigma = Vector15d::Constant(1e-4);
+  sigma.segment<2>(kErrTheta) = Eigen::Vector2d::Constant(1e-2);
+  const Matrix15d p0 = sigma.cwiseAbs2().asDiagonal();
+  const Eigen::Vector2d lever(150.0, 40.0);
+  const Eigen::Vector2d ground = t0.position_ned_m.head<2>() + lever;
+  const ProjectionPose predicted{estimate.position_ned_m, estimate.ned_from_body};
+  const Eigen::Vector2d seen = ProjectThroughPrediction(ground, t0, predicted);
+  PositionFix fix;
+  fix.position_ne_m = estimate.position_ned_m.head<2>() + ground - seen;
+  fix.covariance_ne_m2 = 1e-4 * Eigen::Matrix2d::Identity();
+  const auto tilt_left = [&](const Eigen::Vector2d& tilt_lever) {
+    ErrorStateEkf ekf(FilterOptions{}, estimate, p0);
+    EXPECT_TRUE(ekf.UpdatePosition(fix, 0.0, nullptr, tilt_lever).accepted());
+    return ErrorState(ekf.state(), t0).segment<2>(kErrTheta).norm();
+  };
+  const double off_nadir = tilt_left(seen - estimate.position_ned_m.head<2>());
+  const double nadir = tilt_left(Eigen::Vector2d::Zero());
+  std::printf("tilt error %.2f mrad: left %.3f mrad (off-nadir block), %.3f mrad (nadir block)\n",
+              1e3 * tilt.norm(),
+              1e3 * off_nadir,
+              1e3 * nadir);
+  EXPECT_LT(off_nadir, 0.1 * tilt.norm());
+  EXPECT_GT(nadir, 0.3 * tilt.norm());
+}
+
 TEST(ErrorStateEkf, ShiftUpdatesWithoutFixesMakeDriftLinearNotQuadratic) {
   // No absolute fix: the shifts between clones 1 s apart bound the velocity
   // error, so the horizontal sigma grows far slower than unaided.
