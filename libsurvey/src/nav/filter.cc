@@ -307,11 +307,13 @@ Eigen::Matrix<double, 2, 15> PositionJacobian(const PositionFix& fix,
   Eigen::Matrix<double, 2, 15> h2 = Eigen::Matrix<double, 2, 15>::Zero();
   h2.block<2, 2>(0, kErrP).setIdentity();
   // The tilt term off the nadir (the features at `tilt_lever` from it).
+  // (No off-nadir term for a camera on the ground plane, h_agl 0.)
   const double n = tilt_lever.x(), e = tilt_lever.y();
-  h2(0, kErrTheta + 0) = -n * e / h_agl;
-  h2(0, kErrTheta + 1) = h_agl + n * n / h_agl;
-  h2(1, kErrTheta + 0) = -h_agl - e * e / h_agl;
-  h2(1, kErrTheta + 1) = n * e / h_agl;
+  const double inv_h = std::abs(h_agl) > 1e-6 ? 1.0 / h_agl : 0.0;
+  h2(0, kErrTheta + 0) = -n * e * inv_h;
+  h2(0, kErrTheta + 1) = h_agl + n * n * inv_h;
+  h2(1, kErrTheta + 0) = -h_agl - e * e * inv_h;
+  h2(1, kErrTheta + 1) = n * e * inv_h;
   // A translation-only fix moves with the heading error: dtheta_d J lever.
   h2(0, kErrTheta + 2) = -fix.heading_lever_ne_m.y();
   h2(1, kErrTheta + 2) = fix.heading_lever_ne_m.x();
@@ -500,9 +502,10 @@ Eigen::Vector3d GlobalAngle(const Eigen::Quaterniond& to, const Eigen::Quaternio
 // point.
 Eigen::Matrix<double, 2, 6> ProjectionBlock(double h_agl, const Eigen::Vector2d& lever) {
   const double n = lever.x(), e = lever.y(), h = h_agl;
+  const double inv_h = std::abs(h) > 1e-6 ? 1.0 / h : 0.0;  // none on the ground plane
   Eigen::Matrix<double, 2, 6> b;
-  b << -1.0, 0.0, n / h, n * e / h, -h - n * n / h, e,  //
-      0.0, -1.0, e / h, h + e * e / h, -n * e / h, -n;
+  b << -1.0, 0.0, n * inv_h, n * e * inv_h, -h - n * n * inv_h, e,  //
+      0.0, -1.0, e * inv_h, h + e * e * inv_h, -n * e * inv_h, -n;
   return b;
 }
 
