@@ -94,6 +94,13 @@
 //     it, so the fix is z = p_true,ne + h_agl (dtheta_e, -dtheta_n) + noise:
 //       h = p_ne,  H = [I2 0 | 0 | h_agl [[0 1 0], [-1 0 0]] | 0 | 0],
 //       Rm = the fix's covariance.
+//     Off the nadir (the fix's features at the lever N = their centroid
+//     minus the camera's nadir point, `tilt_lever_ne_m`; in a banked turn
+//     N reaches h_agl tan(bank)) a ray's ground point moves, to first order,
+//     by h + N^2/h along N for a tilt about the axis across it, so the tilt
+//     columns are
+//       [[-N_n N_e/h, h + N_n^2/h], [-h - N_e^2/h, N_n N_e/h]]   (h = h_agl;
+//     the nadir form above for N = 0).
 //     A fix without a rotation (one intersection, its translation alone;
 //     PositionFix::heading_lever_ne_m = L, the feature minus the camera
 //     ground point, both as projected) also moves with the heading error:
@@ -106,7 +113,10 @@
 //   Heading (from a fix with has_heading): z = psi + correction, psi =
 //     atan2(R_10, R_00) the yaw of R, and with c = R_00^2 + R_10^2
 //       H(theta) = [-R_00 R_20 / c, -R_10 R_20 / c, 1], zero elsewhere.
-//   Ground velocity (relative, frame-to-frame registration, dof 2 or 1):
+//   Feature shift (relative, frame-to-frame registration against THE POSE
+//     CLONE below, dof 2 or 1; the navigator's default): see there.
+//   Ground velocity (relative, frame-to-frame registration, dof 2 or 1; the
+//     navigator's alternative without the clone):
 //     z = v_ne measured (displacement of the camera between two frames over
 //     their interval). Both frames are projected through the predicted
 //     heading, so the measured displacement is the true one rotated by minus
@@ -138,6 +148,37 @@
 // tilt), instead of counting their common error again at every frame.
 // covariance() stays the 15 x 15 marginal; every update above also updates
 // b through P_xb once a biased fix has been fused.
+//
+// THE POSE CLONE (CloneAnchorPose; stochastic cloning as OpenVINS does it):
+// at an anchor frame A the position and attitude, and their errors
+// c = (dp_A, dtheta_A) (6), are copied into the state: P_cc = P[s, s],
+// P_xc = P[:, s], P_bc = P_xb[s, :]^T for s = (dp, dtheta); the clone is not
+// propagated (P_xc <- Phi P_xc at each IMU step) and every update corrects
+// it through P_xc (p_A += dp_A, q_A <- Exp(dtheta_A) q_A). The augmented
+// order in an update is (x 15, b 3 when in use, c 6 when cloned).
+// The relative update (UpdateShift2/1) at a later frame k: both frames were
+// projected through the pose predicted before their updates (ProjectionPose
+// j: p_j', q_j', lever L_j = the registered features' centroid minus the
+// camera ground point), so a ground point G appears at
+//   g_j = G + B_j e_j,   e_j = (p_true - p_j', Log(q_true q_j'^-1)) (6),
+//   B(h, L) = [[-1, 0, L_n/h, L_n L_e/h, -h - L_n^2/h,  L_e],
+//              [ 0,-1, L_e/h, h + L_e^2/h, -L_n L_e/h,   -L_n]]
+// with h = h_agl of frame j (position: the features move against the
+// position error; height: they scale by h_pred / h_true about the camera's
+// ground point; tilt: the position fix's h_agl term, exact to first order
+// for a ray L off the nadir, whose ground point moves by h + L^2/h along L
+// for a tilt about the axis across it, so it holds in banked turns where
+// L reaches h tan(bank); heading: they turn about the camera ground point,
+// the fix's lever term). The registration measures the shift
+// t = g_k - g_A, so with the corrections d_j = (p_j - p_j', Log(q_j q_j'^-1))
+// the estimates (current state for k, clone for A) have made since the
+// projection (e_j = dx_j + d_j):
+//   z = t,  h = B_k d_k - B_A d_A  (PredictedShift),
+//   H = [B_k at (dp, dtheta) | 0 | -B_A at c],  Rm = the registration's
+//   covariance (dof 1: u^T, u^T Rm u).
+// Fixes between A and k correct both the current pose and the clone through
+// P_xc, so the update stays consistent across heading fixes (the ground
+// velocity update above has to skip those pairs). Counted as kVelocity.
 #pragma once
 
 #include <Eigen/Core>
@@ -184,6 +225,16 @@ struct NominalState {
   Eigen::Quaterniond ned_from_body = Eigen::Quaterniond::Identity();
   Eigen::Vector3d accel_bias_mps2 = Eigen::Vector3d::Zero();
   Eigen::Vector3d gyro_bias_radps = Eigen::Vector3d::Zero();
+};
+
+// The pose a frame was projected with (the prediction before the frame's
+// updates), for the relative update.
+struct ProjectionPose {
+  Eigen::Vector3d position_ned_m = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond ned_from_body = Eigen::Quaterniond::Identity();
+  // The centroid of the frame's registered features minus its camera ground
+  // point (position_ned_m's north, east), metres.
+  Eigen::Vector2d lever_ne_m = Eigen::Vector2d::Zero();
 };
 
 struct FilterOptions {
@@ -261,18 +312,23 @@ class ErrorStateEkf {
   // ground plane the frame was projected on (for the tilt term of H). With
   // fix.has_heading and the position accepted, the heading is fused after it
   // (its own gate); `heading` receives that result (kInvalid when none).
+  // `tilt_lever_ne_m`: the fix's features' centroid minus the camera's
+  // nadir point, for the tilt term off the nadir (header; zero: at the nadir).
   UpdateResult UpdatePosition(const PositionFix& fix,
                               double ground_down_m,
-                              UpdateResult* heading = nullptr);
+                              UpdateResult* heading = nullptr,
+                              const Eigen::Vector2d& tilt_lever_ne_m = Eigen::Vector2d::Zero());
 
   // The fix as UpdatePosition, with the fix bias model (header): `step`
   // moves the bias to this fix's features first (undone if the position is
   // rejected); the fix's own covariance and heading sigma are replaced by
   // step's white part. Throws CheckError for a step out of range.
-  UpdateResult UpdatePositionBiased(const PositionFix& fix,
-                                    double ground_down_m,
-                                    const FixBiasStep& step,
-                                    UpdateResult* heading = nullptr);
+  UpdateResult UpdatePositionBiased(
+      const PositionFix& fix,
+      double ground_down_m,
+      const FixBiasStep& step,
+      UpdateResult* heading = nullptr,
+      const Eigen::Vector2d& tilt_lever_ne_m = Eigen::Vector2d::Zero());
 
   // Heading alone: true heading = predicted + correction_deg.
   UpdateResult UpdateHeading(double correction_deg, double sigma_deg);
@@ -298,6 +354,36 @@ class ErrorStateEkf {
                       const Eigen::MatrixXd& h_bias,
                       const Eigen::MatrixXd& measurement_covariance);
 
+  // THE POSE CLONE (header): the current position and attitude, and their
+  // errors, copied into the state as the anchor of the next relative update
+  // (replaces a previous clone).
+  void CloneAnchorPose();
+  void DropAnchorClone();
+  bool has_anchor_clone() const { return clone_active_; }
+  // The feature shift t the header predicts from the current estimates, for
+  // frames projected with `anchor` (the clone's frame) and `current`.
+  Eigen::Vector2d PredictedShift(const ProjectionPose& anchor,
+                                 const ProjectionPose& current,
+                                 double ground_down_m) const;
+  // The relative update of the header: the shift measured between the
+  // clone's frame and the current one, dof 2 (covariance) or dof 1 (along
+  // unit `direction_ne`); counted as UpdateKind::kVelocity. kInvalid without
+  // a clone.
+  UpdateResult UpdateShift2(const Eigen::Vector2d& shift_ne_m,
+                            const Eigen::Matrix2d& covariance_m2,
+                            const ProjectionPose& anchor,
+                            const ProjectionPose& current,
+                            double ground_down_m);
+  UpdateResult UpdateShift1(const Eigen::Vector2d& direction_ne,
+                            double shift_m,
+                            double variance_m2,
+                            const ProjectionPose& anchor,
+                            const ProjectionPose& current,
+                            double ground_down_m);
+  // The clone's position and attitude (valid with has_anchor_clone()).
+  const Eigen::Vector3d& clone_position_ned_m() const { return clone_position_; }
+  const Eigen::Quaterniond& clone_ned_from_body() const { return clone_attitude_; }
+
   const NominalState& state() const { return state_; }
   const Matrix15d& covariance() const { return covariance_; }
   const UpdateCounts& counts() const { return counts_; }
@@ -311,6 +397,20 @@ class ErrorStateEkf {
   const Eigen::Matrix<double, 15, 3>& fix_bias_cross_covariance() const { return fix_bias_cross_; }
 
  private:
+  // The generic update with blocks of H on the fix bias and on the clone.
+  UpdateResult Update(UpdateKind kind,
+                      const Eigen::VectorXd& innovation,
+                      const Eigen::MatrixXd& h,
+                      const Eigen::MatrixXd& h_bias,
+                      const Eigen::MatrixXd& h_clone,
+                      const Eigen::MatrixXd& measurement_covariance);
+  UpdateResult UpdateShift(const Eigen::Vector2d& shift_ne_m,
+                           const Eigen::Matrix2d& covariance_m2,
+                           const Eigen::Vector2d* direction_ne,
+                           double variance_m2,
+                           const ProjectionPose& anchor,
+                           const ProjectionPose& current,
+                           double ground_down_m);
   // The position fix (dof 2 or 1) with H on the fix bias `h_bias2` (rows
   // n, e), the measured position less `offset_ne_m`, Rm = covariance_ne_m2
   // (dof 2) or variance_m2 (dof 1).
@@ -319,7 +419,8 @@ class ErrorStateEkf {
                             const Eigen::Matrix<double, 2, 3>& h_bias2,
                             const Eigen::Vector2d& offset_ne_m,
                             const Eigen::Matrix2d& covariance_ne_m2,
-                            double variance_m2);
+                            double variance_m2,
+                            const Eigen::Vector2d& tilt_lever_ne_m);
 
   FilterOptions options_;
   NominalState state_;
@@ -329,6 +430,14 @@ class ErrorStateEkf {
   Eigen::Vector3d fix_bias_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d fix_bias_covariance_ = Eigen::Matrix3d::Zero();
   Eigen::Matrix<double, 15, 3> fix_bias_cross_ = Eigen::Matrix<double, 15, 3>::Zero();
+  // The pose clone (6 error states: dp, dtheta of the anchor), its
+  // covariance, its cross-covariance with the 15 and with the fix bias.
+  bool clone_active_ = false;
+  Eigen::Vector3d clone_position_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond clone_attitude_ = Eigen::Quaterniond::Identity();
+  Eigen::Matrix<double, 6, 6> clone_covariance_ = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 15, 6> clone_cross_ = Eigen::Matrix<double, 15, 6>::Zero();
+  Eigen::Matrix<double, 3, 6> clone_bias_cross_ = Eigen::Matrix<double, 3, 6>::Zero();
   bool have_last_sample_ = false;
   ImuSample last_sample_;
 };

@@ -11,7 +11,11 @@
 //   2. FrameFeatureExtractor: the frame's road features on the ground plane;
 //   3. relative update (with relative_updates), on disjoint pairs of frames
 //      (an anchor A and the frame relative_baseline_frames later; then the
-//      next frame is the new anchor): the features registered onto the
+//      next frame is the new anchor). With relative_clone (default) the
+//      filter clones the anchor's pose after A's updates and the
+//      registration's shift t (started from the filter's PredictedShift) is
+//      fused against the clone (filter.h, THE POSE CLONE), pairs across
+//      heading fixes included. Without it: the features registered onto the
 //      anchor's (RegisterGroundFeatures below) give the camera's true ground
 //      displacement between the two frames
 //        d = (p_k - p_A) - t,
@@ -87,11 +91,18 @@ struct Registration {
   Eigen::Vector2d direction_ne = Eigen::Vector2d::UnitX();  // dof 1: the constrained one
   double variance_m2 = 0.0;                                 // dof 1, along direction_ne
   int pairs = 0;
+  // The mean of the previous frame's points in the pairs (intersections and
+  // road samples).
+  Eigen::Vector2d centroid_ne_m = Eigen::Vector2d::Zero();
 };
 
-Registration RegisterGroundFeatures(const GroundFeatures& previous,
-                                    const GroundFeatures& current,
-                                    const RegistrationOptions& options);
+// `initial_shift_ne_m`: the shift the iterations start from (the filter's
+// prediction).
+Registration RegisterGroundFeatures(
+    const GroundFeatures& previous,
+    const GroundFeatures& current,
+    const RegistrationOptions& options,
+    const Eigen::Vector2d& initial_shift_ne_m = Eigen::Vector2d::Zero());
 
 struct NavigatorOptions {
   FilterOptions filter;
@@ -100,8 +111,15 @@ struct NavigatorOptions {
   FrameGridOptions grid;
   RegistrationOptions registration;
   bool relative_updates = true;
-  int relative_baseline_frames = 2;  // frames from anchor to pair end, >= 1
-  bool absolute_updates = true;      // false: the matcher is not called
+  // Frames from anchor to pair end, >= 1: 5 (1 s at 5 Hz) was the best of 2-20 on the first
+  // town flight with relative_clone (README).
+  int relative_baseline_frames = 5;
+  // The relative update as the shift between the anchor's pose clone and the
+  // current pose (filter.h, THE POSE CLONE), fused across heading fixes too;
+  // false: the ground velocity against the integrated one (pairs across an
+  // accepted heading fix skipped).
+  bool relative_clone = true;
+  bool absolute_updates = true;  // false: the matcher is not called
   // Fixes of the kSpline thread (roads only) are fused only with this: on
   // Joplin their curvature fit, started at the prediction, often settles near
   // it, so the fix follows the filter's own error (correlated with the state,
@@ -152,6 +170,7 @@ struct EstimateRow {
   Eigen::Vector3d position_sigma_m = Eigen::Vector3d::Zero();  // N, E, D
   double heading_deg = 0.0;                                    // [0, 360)
   double heading_sigma_deg = 0.0;
+  Vector15d sigma = Vector15d::Zero();  // 1-sigma of every error state (filter.h indices)
 };
 
 struct FrameLog {
