@@ -512,5 +512,36 @@ TEST(RoadGraph, SplitCrossingMergesStaggeredTeesDoNot) {
   EXPECT_EQ(CountKind(s.g, NodeKind::kJunction), 2);
 }
 
+TEST(RoadGraph, SplitCrossingOfANarrowStreetOnAWideRoadMerges) {
+  // A 10 px street (x 145-154) crossing a 24 px road (y 138-161), split by
+  // thinning along the street: one T at (150, 114) in the street north of
+  // the road (the road's east half bends up to it), one at the road's
+  // middle (150, 150) with the west half and the street's south arm. The
+  // link's middle (150, 132) lies in the street, 11 px wide there: the
+  // 36 px link is over three of those widths, but under two of the road's
+  // 23 px (twice the largest distance along the link). The road's halves
+  // meet the crossing 6 px apart at the link's middle.
+  cv::Mat mask(300, 300, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(mask, {0, 138}, {299, 161}, cv::Scalar(255), -1);
+  cv::rectangle(mask, {145, 0}, {154, 299}, cv::Scalar(255), -1);
+  cv::Mat dist;
+  cv::distanceTransform(mask, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  GraphBuilder b;
+  const int j1 = b.Node({150, 114}, NodeKind::kJunction);
+  const int j2 = b.Node({150, 150}, NodeKind::kJunction);
+  b.Branch(j1, j2, {{150, 114}, {150, 150}});
+  b.Branch(j1, b.Node({150, 0}, NodeKind::kEnd), {{150, 114}, {150, 0}});
+  b.Branch(j1, b.Node({299, 144}, NodeKind::kEnd), {{150, 114}, {170, 144}, {299, 144}});
+  b.Branch(j2, b.Node({150, 299}, NodeKind::kEnd), {{150, 150}, {150, 299}});
+  b.Branch(j2, b.Node({0, 150}, NodeKind::kEnd), {{150, 150}, {0, 150}});
+  ASSERT_EQ(MergeCloseJunctions(&b.g, dist, 1.0, 2.0), 1);
+  ASSERT_EQ(CountKind(b.g, NodeKind::kJunction), 1);
+  for (const auto& n : b.g.nodes) {
+    if (n.kind == NodeKind::kJunction) {
+      EXPECT_EQ(n.branches.size(), 4u);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace survey::roads

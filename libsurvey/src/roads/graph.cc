@@ -348,10 +348,12 @@ bool BranchLine(const RoadGraph& g,
 }
 
 // Whether junctions j1 and j2 (three branches each, one of them `link`
-// between them) are one crossing that thinning split in two: their other
-// branches pair up (one of j1's with one of j2's) as two straight roads
-// through, each pair opposite within 30 deg and each line passing within
-// max_offset_px of the other's points.
+// between them) are one crossing of width `width_px` that thinning split in
+// two: their other branches pair up (one of j1's with one of j2's) as two
+// straight roads through, each pair opposite within 30 deg, its lines
+// passing the link's middle within a width each and within 0.75 widths of
+// one another. Staggered T's: the stems' lines pass the middle on either
+// side, as far apart as the link is long.
 bool IsSplitCrossing(const RoadGraph& g, int j1, int j2, int link, double width_px) {
   if (g.Degree(j1) != 3 || g.Degree(j2) != 3) return false;
   std::vector<int> a, b;
@@ -371,21 +373,32 @@ bool IsSplitCrossing(const RoadGraph& g, int j1, int j2, int link, double width_
       return false;
     }
   }
-  const double max_offset_px = 0.4 * width_px;
+  const double max_offset_px = 0.75 * width_px;
   const GraphBranch& l = g.branches[link];
   const cv::Point2d centre(l.pixels[l.pixels.size() / 2].x, l.pixels[l.pixels.size() / 2].y);
   const double opposite = -std::cos(30.0 * CV_PI / 180.0);
   auto through = [&](int i, int k) {
     if (aa[i].dot(ba[k]) > opposite) return false;
-    auto offset = [](const cv::Point2d& m, const cv::Point2d& axis, const cv::Point2d& p) {
-      const cv::Point2d d = p - m;
-      return std::abs(d.x * axis.y - d.y * axis.x);
-    };
-    return offset(am[i], aa[i], centre) <= max_offset_px &&
-           offset(bm[k], ba[k], centre) <= max_offset_px;
+    // Signed offsets of the link's middle from both lines, each across its
+    // own line, the normals on the same side (the axes point apart).
+    const cv::Point2d na(-aa[i].y, aa[i].x), nb(ba[k].y, -ba[k].x);
+    const double da = na.dot(centre - am[i]), db = nb.dot(centre - bm[k]);
+    return std::abs(da - db) <= max_offset_px && std::abs(da) <= width_px &&
+           std::abs(db) <= width_px;
   };
   const bool r = (through(0, 0) && through(1, 1)) || (through(0, 1) && through(1, 0));
   return r;
+}
+
+// The size of the crossing a link between two junctions runs through: twice
+// the largest distance transform along it (the largest disc inside the
+// road mask there). The link's middle need not be the crossing's middle: a
+// narrow street's X on a wide road is split along the narrow street, and
+// its middle can lie on the narrow street's width.
+double CrossingWidth(const GraphBranch& link, const cv::Mat& distance_px) {
+  float widest = 0.0f;
+  for (const cv::Point& p : link.pixels) widest = std::max(widest, distance_px.at<float>(p));
+  return 2.0 * widest;
 }
 
 }  // namespace
@@ -409,10 +422,12 @@ int MergeCloseJunctions(RoadGraph* graph,
       }
       const cv::Point mid = br.pixels[br.pixels.size() / 2];
       const double width_px = 2.0 * distance_px.at<float>(mid);
-      if (br.length_px >= width_factor * width_px &&
-          (br.length_px >= crossing_width_factor * width_px ||
-           !IsSplitCrossing(g, br.from, br.to, static_cast<int>(b), width_px))) {
-        continue;
+      if (br.length_px >= width_factor * width_px) {
+        const double crossing_px = CrossingWidth(br, distance_px);
+        if (br.length_px >= crossing_width_factor * crossing_px ||
+            !IsSplitCrossing(g, br.from, br.to, static_cast<int>(b), crossing_px)) {
+          continue;
+        }
       }
       // Contract: keep `from`, move `to`'s branches onto it.
       const int keep = br.from, gone = br.to;

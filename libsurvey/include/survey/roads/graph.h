@@ -92,13 +92,18 @@ void PruneSpurs(RoadGraph* graph,
 // distance transform at the branch's middle pixel) become one node at their
 // mean position carrying the union of their other branches; repeated until
 // none is left. `distance_px` is the road mask's CV_32FC1 distance transform.
-// Pairs joined by a longer branch, up to `crossing_width_factor` widths,
-// merge too when they are one crossing that thinning split in two (an X of
-// wide roads or with rounded corners becomes two T's): both have three
-// branches and their other branches pair up as two straight roads through,
-// each pair opposite within 30 deg and each line (fitted from half a width to
-// 3.5 widths out) passing within half a width of the other's points;
-// staggered T's (stems offset along the road by the link) stay apart.
+// Pairs joined by a longer branch merge too when they are one crossing that
+// thinning split in two (an X of wide roads or with rounded corners becomes
+// two T's): the link is shorter than `crossing_width_factor` crossing widths
+// (twice the largest distance transform along the link: a narrow street's X
+// on a wide road is split along the street, and the link's middle may lie
+// on the street's width), both have three branches and their other branches
+// pair up as two straight roads through, each pair opposite within 30 deg,
+// its two lines (fitted from half a crossing width to 3.5 widths out)
+// passing the link's middle within one crossing width each and within 0.75
+// of one another (the halves continue each other across the crossing);
+// staggered T's (stems offset along the road by the whole link, when that is
+// over 0.75 crossing widths) stay apart.
 // Returns the number of merges.
 int MergeCloseJunctions(RoadGraph* graph,
                         const cv::Mat& distance_px,
