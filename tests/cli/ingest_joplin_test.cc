@@ -72,7 +72,7 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
       a.offset_north_m,
       a.pairs);
   EXPECT_EQ(continuing, a.matched);
-  EXPECT_GE(old_ones.size(), 25u);
+  EXPECT_GE(old_ones.size(), 21u);
   // Measured (default model with three Gaussians per class, 1024 px tiles on
   // the 32 px alignment grid, 60 m overlap, split crossings merged, spurs
   // pruned again after joining everywhere, lineage matching within 10 m with
@@ -91,9 +91,13 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
   // street truth): 28 in 2009, 34 in 2011, 19 of the 2009 ones (67.9%)
   // continue; the 3 fewer continuing were driveway junctions seen twice.
   // 2026-12-25, dead ends narrower than a lane pruned at any length
-  // (ExtractOptions::lane_width_m): 25 and 31, 18 (72%) continue.
-  EXPECT_GE(continuing, 18);
-  EXPECT_GT(share, 0.6);
+  // (ExtractOptions::lane_width_m): 25 and 31, 18 (72%) continue. Then
+  // an X that thinning split into two T's merged by the crossing's width
+  // (roads::MergeCloseJunctions; against the street truth 3 false junctions
+  // fewer in 2009, 1 in 2011, none of the true ones lost): 22 and 30, 17
+  // (77.3%) continue.
+  EXPECT_GE(continuing, 16);
+  EXPECT_GT(share, 0.7);
 
   // The result does not depend on the tile size: 2009 again with 2048 px
   // tiles gives the same intersections within 1 m.
