@@ -351,12 +351,10 @@ bool BranchLine(const RoadGraph& g,
 // between them) are one crossing of width `width_px` that thinning split in
 // two: their other branches pair up (one of j1's with one of j2's) as two
 // straight roads through, each pair opposite within 30 deg, its lines
-// passing the link's middle within a width each and within a width of
+// passing the link's middle within a width each and within 0.75 widths of
 // one another. Staggered T's: the stems' lines pass the middle on either
-// side, as far apart as the link is long. `*crossing_px` (if given): where
-// the two roads through meet (MergeCloseJunctions, graph.h).
-bool IsSplitCrossing(
-    const RoadGraph& g, int j1, int j2, int link, double width_px, cv::Point2d* crossing_px) {
+// side, as far apart as the link is long.
+bool IsSplitCrossing(const RoadGraph& g, int j1, int j2, int link, double width_px) {
   if (g.Degree(j1) != 3 || g.Degree(j2) != 3) return false;
   std::vector<int> a, b;
   for (int x : g.nodes[j1].branches) {
@@ -375,7 +373,7 @@ bool IsSplitCrossing(
       return false;
     }
   }
-  const double max_offset_px = width_px;
+  const double max_offset_px = 0.75 * width_px;
   const GraphBranch& l = g.branches[link];
   const cv::Point2d centre(l.pixels[l.pixels.size() / 2].x, l.pixels[l.pixels.size() / 2].y);
   const double opposite = -std::cos(30.0 * CV_PI / 180.0);
@@ -388,34 +386,8 @@ bool IsSplitCrossing(
     return std::abs(da - db) <= max_offset_px && std::abs(da) <= width_px &&
            std::abs(db) <= width_px;
   };
-  int pair_of_first = -1;  // a[0] continues as b[pair_of_first]
-  if (through(0, 0) && through(1, 1)) {
-    pair_of_first = 0;
-  } else if (through(0, 1) && through(1, 0)) {
-    pair_of_first = 1;
-  }
-  if (pair_of_first < 0) return false;
-  if (crossing_px) {
-    // Each road through: the mean of its halves' lines (axes pointing
-    // apart), the crossing where the two meet; the link's middle when
-    // they are near parallel or meet farther than half the link from it.
-    *crossing_px = centre;
-    cv::Point2d m[2], d[2];
-    for (int i = 0; i < 2; ++i) {
-      const int k = i == 0 ? pair_of_first : 1 - pair_of_first;
-      m[i] = 0.5 * (am[i] + bm[k]);
-      d[i] = aa[i] - ba[k];
-      d[i] /= cv::norm(d[i]);
-    }
-    const double det = d[0].x * (-d[1].y) - d[0].y * (-d[1].x);
-    if (std::abs(det) > 0.5) {  // over 30 deg apart
-      const cv::Point2d r = m[1] - m[0];
-      const double t = (r.x * (-d[1].y) - r.y * (-d[1].x)) / det;
-      const cv::Point2d x = m[0] + t * d[0];
-      if (cv::norm(x - centre) <= 0.5 * l.length_px) *crossing_px = x;
-    }
-  }
-  return true;
+  const bool r = (through(0, 0) && through(1, 1)) || (through(0, 1) && through(1, 0));
+  return r;
 }
 
 // The size of the crossing a link between two junctions runs through: twice
@@ -450,11 +422,10 @@ int MergeCloseJunctions(RoadGraph* graph,
       }
       const cv::Point mid = br.pixels[br.pixels.size() / 2];
       const double width_px = 2.0 * distance_px.at<float>(mid);
-      cv::Point2d position = 0.5 * (g.nodes[br.from].position_px + g.nodes[br.to].position_px);
       if (br.length_px >= width_factor * width_px) {
         const double crossing_px = CrossingWidth(br, distance_px);
         if (br.length_px >= crossing_width_factor * crossing_px ||
-            !IsSplitCrossing(g, br.from, br.to, static_cast<int>(b), crossing_px, &position)) {
+            !IsSplitCrossing(g, br.from, br.to, static_cast<int>(b), crossing_px)) {
           continue;
         }
       }
@@ -462,7 +433,7 @@ int MergeCloseJunctions(RoadGraph* graph,
       const int keep = br.from, gone = br.to;
       GraphNode& k = g.nodes[keep];
       GraphNode& o = g.nodes[gone];
-      k.position_px = position;
+      k.position_px = 0.5 * (k.position_px + o.position_px);
       auto drop = [&](std::vector<int>& v, int id) {
         v.erase(std::remove(v.begin(), v.end(), id), v.end());
       };

@@ -100,12 +100,10 @@ void PruneSpurs(RoadGraph* graph,
 // on the street's width), both have three branches and their other branches
 // pair up as two straight roads through, each pair opposite within 30 deg,
 // its two lines (fitted from half a crossing width to 3.5 widths out)
-// passing the link's middle within one crossing width each and within one
+// passing the link's middle within one crossing width each and within 0.75
 // of one another (the halves continue each other across the crossing);
 // staggered T's (stems offset along the road by the whole link, when that is
-// over a crossing width) stay apart. A split crossing's node goes where the
-// two roads through (each the mean of its halves' lines) meet, when that is
-// within half the link of its middle (else the middle).
+// over 0.75 crossing widths) stay apart.
 // Returns the number of merges.
 int MergeCloseJunctions(RoadGraph* graph,
                         const cv::Mat& distance_px,
