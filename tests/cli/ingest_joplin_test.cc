@@ -93,9 +93,9 @@ TEST(IngestJoplin, TwoYearsIntoOneStoreKeepLineages) {
   // 2026-12-25, dead ends narrower than a lane pruned at any length
   // (ExtractOptions::lane_width_m): 25 and 31, 18 (72%) continue. Then
   // an X that thinning split into two T's merged by the crossing's width
-  // (roads::MergeCloseJunctions; against the street truth 3 false junctions
-  // fewer in 2009, 1 in 2011, none of the true ones lost): 22 and 30, 17
-  // (77.3%) continue.
+  // (roads::MergeCloseJunctions; against the street truth 2 false junctions
+  // fewer in 2009, 1 in 2011, none of the true ones lost): 23 and 30, 17
+  // (73.9%) continue.
   EXPECT_GE(continuing, 16);
   EXPECT_GT(share, 0.7);
 
