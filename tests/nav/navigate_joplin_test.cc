@@ -75,7 +75,8 @@ TEST(NavigateJoplin, FlightOverTwentyElevenAgainstTheTwoThousandNineStore) {
   EXPECT_EQ(false_fixes, 0.0);
   // Measured 2026-12-25 (lane rule, branch navjoplin): 24 fixes, RMSE 18.68
   // m, max 38.44 m (2026-12-21: 19, 22.3, 43.0). The 70 degree camera
-  // gave 27 fixes, 7 false here (README "Navigation").
+  // gave 27 fixes, 7 false here (README "Navigation"). After the merges of
+  // the pose clone and split crossings: 25 fixes, 18.35 m, 40.42 m.
   EXPECT_GE(fixes, 20.0);
   EXPECT_LT(rmse, 22.0);
   EXPECT_LT(max_error, 45.0);
